@@ -1,0 +1,12 @@
+//! pontryagin: constrained optimal control problems solved by the indirect method.
+//!
+//! Layers (each knows only the ones listed before it; see `ARCHITECTURE.md`):
+//! - [`expr`]: symbolic expressions (hash-consed DAG, differentiation, printing, f64 tapes);
+//! - [`ocp`]: the optimal-control model and the problem-file reader;
+//! - [`bvp`]: a two-point boundary value solver that knows nothing of optimal control;
+//! - [`direct`]: direct transcription and NLP solution (verification).
+
+pub mod bvp;
+pub mod direct;
+pub mod expr;
+pub mod ocp;
