@@ -1,1 +1,35 @@
-//! placeholder, being written
+//! Symbolic expressions: a hash-consed DAG with differentiation, trivial simplification,
+//! printing (plain text and LaTeX), a parser for problem files, and compilation to a flat
+//! `f64` tape.
+//!
+//! ```
+//! use pontryagin::expr::{parse, sin, Expr, Tape};
+//! let x = Expr::symbol("x");
+//! let e = sin(&x) * &x;
+//! assert_eq!(parse(&e.to_string()).unwrap(), e);
+//! let de = e.diff(&x); // cos(x) * x + sin(x)
+//! let tape = Tape::compile(&[e, de], &[x]).unwrap();
+//! let mut out = [0.0; 2];
+//! tape.eval(&[1.0], &mut out, &mut tape.scratch());
+//! assert!((out[1] - (1f64.cos() + 1f64.sin())).abs() < 1e-15);
+//! ```
+//!
+//! Layout: [`node`] (nodes, interner, simplifying constructors, operators),
+//! [`calculus`] (derivatives, substitution, reference evaluator), `print` (text and
+//! LaTeX), `parse` (recursive descent with spans), `tape` (compiled evaluation).
+
+pub mod calculus;
+#[doc(hidden)]
+pub mod models;
+pub mod node;
+mod parse;
+mod print;
+mod tape;
+
+pub use calculus::{dag_size, gradient, hessian, jacobian, postorder, tree_size, EvalError};
+pub use node::{
+    abs, atan, atan2, cos, cosh, exp, ln, max, min, sat, select_nonneg, signum, sin, sinh,
+    smooth_step, sqrt, tan, tanh, Expr, Func1, Func2, Node,
+};
+pub use parse::{parse, ParseError, ParseErrorKind};
+pub use tape::{CompileError, Tape, TapeScratch};

@@ -1,0 +1,1 @@
+//! The planar two-link manipulator (placeholder, being written).
