@@ -1,0 +1,161 @@
+//! Solver settings, separate from the problem, with documented defaults and validation.
+
+use super::BvpSetupError;
+
+/// Tuning of [`crate::bvp::solve`]. Build with `BvpSettings::default()` and the `with_*`
+/// methods (or set the public fields); `solve` calls [`BvpSettings::validate`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct BvpSettings {
+    /// Required relative rms residual of the continuous extension on every interval:
+    /// `||(S'(t) - F(t, S(t))) / (1 + |F(t, S(t))|)||` rms over the interval `<= tol`.
+    /// Default `1e-3` (scipy's `solve_bvp` default).
+    pub tol: f64,
+    /// Required max-abs boundary-condition residual. Default `1e-3` (scipy: `bc_tol = tol`).
+    pub bc_tol: f64,
+    /// Maximal number of mesh nodes (all regions together). Default 1000 (scipy's default).
+    pub max_nodes: usize,
+    /// Maximal Newton iterations on one mesh. Default 10.
+    pub max_newton_iterations: usize,
+    /// Number of meshes on which Newton may fail (the mesh is then refined from the last
+    /// iterate's residuals) before the run ends with `NotConverged`. Default 3.
+    pub max_newton_failures: usize,
+    /// Newton stops on a mesh when, on every interval `i` and component `j`,
+    /// `|Phi_ij| <= newton_tol_fraction * tol * h_i * (1 + |f_mid,ij|)` and the bc residual is
+    /// `<= bc_tol`. The collocation residual `Phi_i` is an integral over the interval, hence
+    /// the factor `h_i` (a fixed absolute threshold makes the mesh run away after
+    /// refinement). Default `0.05`, close to scipy's `2/3 * 5e-2`.
+    pub newton_tol_fraction: f64,
+    /// Armijo constant `sigma` of the natural-level test: a step `alpha dx` is accepted when
+    /// `||J^-1 r(x + alpha dx)||^2 <= (1 - 2 alpha sigma) ||dx||^2` (Deuflhard 2004, sec. 3.3;
+    /// scipy uses the same form). Default `0.2`.
+    pub armijo_sigma: f64,
+    /// Factor by which a rejected damping `alpha` is multiplied. Default `0.5`.
+    pub backtrack_factor: f64,
+    /// Maximal number of step reductions per Newton iteration (the last trial is taken
+    /// anyway). Default 4 (as scipy), i.e. `alpha >= 1/16`.
+    pub max_backtracks: usize,
+    /// After a full step, the factorization is kept for the next iteration (simplified Newton)
+    /// when the contraction `||J^-1 r(x_new)|| / ||dx|| <= jacobian_reuse_contraction`.
+    /// `0` disables reuse. Default `0.5`.
+    pub jacobian_reuse_contraction: f64,
+    /// Coarsen over-resolved meshes (bvp4c): two adjacent intervals whose residuals are both
+    /// below `coarsen_fraction * tol` are merged when the mesh is rebuilt. Default true.
+    pub coarsen: bool,
+    /// See `coarsen`. The residual of the cubic extension is `O(h^3)`, so merging two
+    /// intervals multiplies it by about 8; the default `0.05` keeps the merged residual
+    /// below `tol / 2`.
+    pub coarsen_fraction: f64,
+    /// Relative step of forward finite differences: `delta_j = fd_step * max(1, |y_j|)`.
+    /// Default `sqrt(machine epsilon)`.
+    pub fd_step: f64,
+    /// Maximal number of mesh refinements. Default 100.
+    pub max_refinements: usize,
+}
+
+impl Default for BvpSettings {
+    fn default() -> Self {
+        BvpSettings {
+            tol: 1e-3,
+            bc_tol: 1e-3,
+            max_nodes: 1000,
+            max_newton_iterations: 10,
+            max_newton_failures: 3,
+            newton_tol_fraction: 0.05,
+            armijo_sigma: 0.2,
+            backtrack_factor: 0.5,
+            max_backtracks: 4,
+            jacobian_reuse_contraction: 0.5,
+            coarsen: true,
+            coarsen_fraction: 0.05,
+            fd_step: f64::EPSILON.sqrt(),
+            max_refinements: 100,
+        }
+    }
+}
+
+impl BvpSettings {
+    /// Sets `tol` and, as scipy does, `bc_tol = tol`.
+    #[must_use]
+    pub fn with_tol(mut self, tol: f64) -> Self {
+        self.tol = tol;
+        self.bc_tol = tol;
+        self
+    }
+    /// Sets `bc_tol`.
+    #[must_use]
+    pub fn with_bc_tol(mut self, bc_tol: f64) -> Self {
+        self.bc_tol = bc_tol;
+        self
+    }
+    /// Sets `max_nodes`.
+    #[must_use]
+    pub fn with_max_nodes(mut self, max_nodes: usize) -> Self {
+        self.max_nodes = max_nodes;
+        self
+    }
+    /// Sets `max_newton_iterations`.
+    #[must_use]
+    pub fn with_max_newton_iterations(mut self, it: usize) -> Self {
+        self.max_newton_iterations = it;
+        self
+    }
+    /// Sets `max_newton_failures`.
+    #[must_use]
+    pub fn with_max_newton_failures(mut self, k: usize) -> Self {
+        self.max_newton_failures = k;
+        self
+    }
+    /// Sets `coarsen`.
+    #[must_use]
+    pub fn with_coarsen(mut self, coarsen: bool) -> Self {
+        self.coarsen = coarsen;
+        self
+    }
+
+    /// Checks every setting; the error names the setting and its value.
+    pub fn validate(&self) -> Result<(), BvpSetupError> {
+        let bad = |name: &'static str, value: f64, reason: &'static str| {
+            Err(BvpSetupError::InvalidSetting { name, value, reason })
+        };
+        let pos = |name, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                bad(name, v, "must be finite and > 0")
+            }
+        };
+        pos("tol", self.tol)?;
+        if self.tol >= 1.0 {
+            return bad("tol", self.tol, "must be < 1 (a relative residual)");
+        }
+        pos("bc_tol", self.bc_tol)?;
+        pos("newton_tol_fraction", self.newton_tol_fraction)?;
+        pos("fd_step", self.fd_step)?;
+        if self.max_nodes < 3 {
+            return bad("max_nodes", self.max_nodes as f64, "must be >= 3");
+        }
+        if self.max_newton_iterations == 0 {
+            return bad("max_newton_iterations", 0.0, "must be >= 1");
+        }
+        if self.max_newton_failures == 0 {
+            return bad("max_newton_failures", 0.0, "must be >= 1");
+        }
+        if !(self.armijo_sigma > 0.0 && self.armijo_sigma < 0.5) {
+            return bad("armijo_sigma", self.armijo_sigma, "must be in (0, 0.5)");
+        }
+        if !(self.backtrack_factor > 0.0 && self.backtrack_factor < 1.0) {
+            return bad("backtrack_factor", self.backtrack_factor, "must be in (0, 1)");
+        }
+        if !(self.jacobian_reuse_contraction >= 0.0 && self.jacobian_reuse_contraction < 1.0) {
+            return bad(
+                "jacobian_reuse_contraction",
+                self.jacobian_reuse_contraction,
+                "must be in [0, 1)",
+            );
+        }
+        if !(self.coarsen_fraction > 0.0 && self.coarsen_fraction < 1.0) {
+            return bad("coarsen_fraction", self.coarsen_fraction, "must be in (0, 1)");
+        }
+        Ok(())
+    }
+}
