@@ -1,6 +1,17 @@
 //! Compilation of expressions into a flat f64 tape.
+//!
+//! The register file is laid out as `[inputs | constants | one register per instruction]`.
+//! Instructions are emitted in topological order of the DAG (children first), one per
+//! distinct non-leaf node reachable from any output, so common subexpressions (across all
+//! outputs) are computed once: the CSE comes from hash-consing. Constants are loaded into
+//! the scratch registers once, when the scratch is created; an evaluation copies the
+//! inputs in, runs the instructions and copies the outputs out, without allocating.
 
-use super::node::Expr;
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use super::calculus::postorder;
+use super::node::{select, sign, Expr, Func1, Func2, Node};
 
 /// Error compiling a tape.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -29,48 +40,256 @@ pub enum CompileError {
     },
 }
 
-/// A compiled list of expressions.
-#[derive(Debug, Clone)]
-pub struct Tape {}
+/// Register index.
+type Reg = u32;
 
-/// Registers for [`Tape::eval`]; create with [`Tape::scratch`].
+/// One instruction; its result goes to the register `first_tmp + position`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Instr {
+    Add(Reg, Reg),
+    Sub(Reg, Reg),
+    Mul(Reg, Reg),
+    Div(Reg, Reg),
+    Neg(Reg),
+    /// `x * x`
+    Square(Reg),
+    /// `1 / x`
+    Recip(Reg),
+    Powi(Reg, i32),
+    Pow(Reg, Reg),
+    Sqrt(Reg),
+    Exp(Reg),
+    Ln(Reg),
+    Sin(Reg),
+    Cos(Reg),
+    Tan(Reg),
+    Atan(Reg),
+    Sinh(Reg),
+    Cosh(Reg),
+    Tanh(Reg),
+    Abs(Reg),
+    Sign(Reg),
+    Atan2(Reg, Reg),
+    Min(Reg, Reg),
+    Max(Reg, Reg),
+    Select(Reg, Reg, Reg),
+}
+
+static NEXT_TAPE_ID: AtomicU64 = AtomicU64::new(1);
+
+/// A compiled list of expressions: `outputs = f(inputs)` as a flat instruction list.
+/// Clone, Send and Sync; evaluation needs a [`TapeScratch`] per thread.
 #[derive(Debug, Clone)]
-pub struct TapeScratch {}
+pub struct Tape {
+    /// Identifies the scratch layout (clones share it).
+    id: u64,
+    n_inputs: usize,
+    /// Constant pool, registers `n_inputs ..`.
+    constants: Vec<f64>,
+    instrs: Vec<Instr>,
+    /// Register of each output.
+    outputs: Vec<Reg>,
+}
+
+/// Registers for [`Tape::eval`]; create with [`Tape::scratch`] (holds the constants).
+#[derive(Debug, Clone)]
+pub struct TapeScratch {
+    tape_id: u64,
+    regs: Vec<f64>,
+}
 
 impl Tape {
-    /// Compile `outputs` as functions of `inputs` (symbols, in order).
+    /// Compile `outputs` as functions of `inputs` (distinct symbols, in order).
     ///
     /// # Errors
-    /// See [`CompileError`].
-    pub fn compile(_outputs: &[Expr], _inputs: &[Expr]) -> Result<Tape, CompileError> {
-        todo!()
+    /// [`CompileError::InputNotSymbol`], [`CompileError::DuplicateInput`], or
+    /// [`CompileError::UnboundSymbol`] naming a symbol an output uses that is not an input.
+    pub fn compile(outputs: &[Expr], inputs: &[Expr]) -> Result<Tape, CompileError> {
+        let mut reg: HashMap<Expr, Reg> = HashMap::new();
+        for (index, x) in inputs.iter().enumerate() {
+            let Some(name) = x.as_symbol() else {
+                return Err(CompileError::InputNotSymbol { index, text: x.to_string() });
+            };
+            if reg.insert(x.clone(), index as Reg).is_some() {
+                return Err(CompileError::DuplicateInput { name: name.to_owned() });
+            }
+        }
+        let order = postorder(outputs);
+        // Constants first (their registers precede all instructions).
+        let mut constants = Vec::new();
+        for e in &order {
+            if let Some(v) = e.as_constant() {
+                reg.insert(e.clone(), (inputs.len() + constants.len()) as Reg);
+                constants.push(v);
+            }
+        }
+        let first_tmp = inputs.len() + constants.len();
+        let mut instrs = Vec::new();
+        for e in &order {
+            if let Node::Sym(name) = e.node() {
+                if !reg.contains_key(e) {
+                    let output = outputs.iter().position(|o| o.depends_on(e)).unwrap_or(0);
+                    return Err(CompileError::UnboundSymbol { name: name.to_string(), output });
+                }
+                continue;
+            }
+            if e.as_constant().is_some() {
+                continue;
+            }
+            instrs.push(instruction(e, &reg));
+            reg.insert(e.clone(), (first_tmp + instrs.len() - 1) as Reg);
+        }
+        let outputs = outputs.iter().map(|o| reg[o]).collect();
+        let id = NEXT_TAPE_ID.fetch_add(1, Ordering::Relaxed);
+        Ok(Tape { id, n_inputs: inputs.len(), constants, instrs, outputs })
     }
+
     /// Number of inputs.
     #[must_use]
     pub fn n_inputs(&self) -> usize {
-        todo!()
+        self.n_inputs
     }
+
     /// Number of outputs.
     #[must_use]
     pub fn n_outputs(&self) -> usize {
-        todo!()
+        self.outputs.len()
     }
-    /// Number of instructions.
+
+    /// Number of instructions (one per distinct operation node; inputs and constants are
+    /// registers, not instructions).
     #[must_use]
     pub fn n_instructions(&self) -> usize {
-        todo!()
+        self.instrs.len()
     }
-    /// Fresh registers for this tape.
+
+    /// Number of distinct constants in the pool.
+    #[must_use]
+    pub fn n_constants(&self) -> usize {
+        self.constants.len()
+    }
+
+    fn first_tmp(&self) -> usize {
+        self.n_inputs + self.constants.len()
+    }
+
+    /// Fresh registers for this tape (and its clones), with the constants loaded.
     #[must_use]
     pub fn scratch(&self) -> TapeScratch {
-        todo!()
+        let mut regs = vec![0.0; self.first_tmp() + self.instrs.len()];
+        regs[self.n_inputs..self.first_tmp()].copy_from_slice(&self.constants);
+        TapeScratch { tape_id: self.id, regs }
     }
-    /// Evaluate at one point.
-    pub fn eval(&self, _inputs: &[f64], _outputs: &mut [f64], _scratch: &mut TapeScratch) {
-        todo!()
+
+    /// Evaluate at one point: `outputs = f(inputs)`. Does not allocate. IEEE semantics; never
+    /// panics on values.
+    ///
+    /// # Panics
+    /// If `inputs.len() != n_inputs()`, `outputs.len() != n_outputs()`, or `scratch` was not
+    /// made by this tape (programming errors).
+    pub fn eval(&self, inputs: &[f64], outputs: &mut [f64], scratch: &mut TapeScratch) {
+        assert_eq!(inputs.len(), self.n_inputs, "Tape::eval: wrong number of inputs");
+        assert_eq!(outputs.len(), self.outputs.len(), "Tape::eval: wrong number of outputs");
+        assert_eq!(scratch.tape_id, self.id, "Tape::eval: scratch belongs to another tape");
+        let r = &mut scratch.regs;
+        r[..self.n_inputs].copy_from_slice(inputs);
+        self.run(r);
+        for (o, &k) in outputs.iter_mut().zip(&self.outputs) {
+            *o = r[k as usize];
+        }
     }
-    /// Evaluate at many points (row-major).
-    pub fn eval_batch(&self, _inputs: &[f64], _outputs: &mut [f64], _scratch: &mut TapeScratch) {
-        todo!()
+
+    /// Evaluate at `n` points: `inputs` is `n × n_inputs` row-major, `outputs` is
+    /// `n × n_outputs` row-major. Does not allocate.
+    ///
+    /// # Panics
+    /// If the lengths are not multiples of the same `n`, or `scratch` is not this tape's.
+    pub fn eval_batch(&self, inputs: &[f64], outputs: &mut [f64], scratch: &mut TapeScratch) {
+        let (ni, no) = (self.n_inputs, self.outputs.len());
+        let n = if ni > 0 { inputs.len() / ni } else if no > 0 { outputs.len() / no } else { 0 };
+        assert_eq!(inputs.len(), n * ni, "Tape::eval_batch: inputs not a multiple of n_inputs");
+        assert_eq!(outputs.len(), n * no, "Tape::eval_batch: outputs do not match the inputs");
+        for p in 0..n {
+            self.eval(&inputs[p * ni..(p + 1) * ni], &mut outputs[p * no..(p + 1) * no], scratch);
+        }
+    }
+
+    /// Run the instructions over the register file.
+    fn run(&self, r: &mut [f64]) {
+        let base = self.first_tmp();
+        for (k, ins) in self.instrs.iter().enumerate() {
+            let g = |i: Reg| r[i as usize];
+            let v = match *ins {
+                Instr::Add(a, b) => g(a) + g(b),
+                Instr::Sub(a, b) => g(a) - g(b),
+                Instr::Mul(a, b) => g(a) * g(b),
+                Instr::Div(a, b) => g(a) / g(b),
+                Instr::Neg(a) => -g(a),
+                Instr::Square(a) => g(a) * g(a),
+                Instr::Recip(a) => 1.0 / g(a),
+                Instr::Powi(a, n) => g(a).powi(n),
+                Instr::Pow(a, b) => g(a).powf(g(b)),
+                Instr::Sqrt(a) => g(a).sqrt(),
+                Instr::Exp(a) => g(a).exp(),
+                Instr::Ln(a) => g(a).ln(),
+                Instr::Sin(a) => g(a).sin(),
+                Instr::Cos(a) => g(a).cos(),
+                Instr::Tan(a) => g(a).tan(),
+                Instr::Atan(a) => g(a).atan(),
+                Instr::Sinh(a) => g(a).sinh(),
+                Instr::Cosh(a) => g(a).cosh(),
+                Instr::Tanh(a) => g(a).tanh(),
+                Instr::Abs(a) => g(a).abs(),
+                Instr::Sign(a) => sign(g(a)),
+                Instr::Atan2(a, b) => g(a).atan2(g(b)),
+                Instr::Min(a, b) => g(a).min(g(b)),
+                Instr::Max(a, b) => g(a).max(g(b)),
+                Instr::Select(c, t, f) => select(g(c), g(t), g(f)),
+            };
+            r[base + k] = v;
+        }
+    }
+}
+
+/// The instruction computing the operation node `e` whose children have registers.
+fn instruction(e: &Expr, reg: &HashMap<Expr, Reg>) -> Instr {
+    let r = |x: &Expr| reg[x];
+    match e.node() {
+        Node::Const(_) | Node::Sym(_) => unreachable!("leaves are registers"),
+        Node::Add(a, b) => Instr::Add(r(a), r(b)),
+        Node::Sub(a, b) => Instr::Sub(r(a), r(b)),
+        Node::Mul(a, b) => Instr::Mul(r(a), r(b)),
+        Node::Div(a, b) => Instr::Div(r(a), r(b)),
+        Node::Neg(a) => Instr::Neg(r(a)),
+        Node::Powi(a, 2) => Instr::Square(r(a)),
+        Node::Powi(a, -1) => Instr::Recip(r(a)),
+        Node::Powi(a, n) => Instr::Powi(r(a), *n),
+        Node::Pow(a, b) => Instr::Pow(r(a), r(b)),
+        Node::Call1(f, a) => {
+            let a = r(a);
+            match f {
+                Func1::Sqrt => Instr::Sqrt(a),
+                Func1::Exp => Instr::Exp(a),
+                Func1::Ln => Instr::Ln(a),
+                Func1::Sin => Instr::Sin(a),
+                Func1::Cos => Instr::Cos(a),
+                Func1::Tan => Instr::Tan(a),
+                Func1::Atan => Instr::Atan(a),
+                Func1::Sinh => Instr::Sinh(a),
+                Func1::Cosh => Instr::Cosh(a),
+                Func1::Tanh => Instr::Tanh(a),
+                Func1::Abs => Instr::Abs(a),
+                Func1::Sign => Instr::Sign(a),
+            }
+        }
+        Node::Call2(f, a, b) => {
+            let (a, b) = (r(a), r(b));
+            match f {
+                Func2::Atan2 => Instr::Atan2(a, b),
+                Func2::Min => Instr::Min(a, b),
+                Func2::Max => Instr::Max(a, b),
+            }
+        }
+        Node::Select(c, t, f) => Instr::Select(r(c), r(t), r(f)),
     }
 }
