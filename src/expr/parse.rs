@@ -273,17 +273,19 @@ pub(crate) fn edit_distance(a: &str, b: &str) -> usize {
     prev[b.len()]
 }
 
-/// The closest known function name (distance at most 1 for names up to 4 letters, else 2).
+/// The closest known function name (edit distance at most 1 for names up to 4 letters,
+/// else 2; ties go to the longer common prefix, so `sinn` suggests `sin`, not `sign`).
 fn suggest(name: &str, fs: &[Function]) -> Option<String> {
     if let Some((_, to)) = ALIASES.iter().find(|(from, _)| *from == name) {
         return Some((*to).to_owned());
     }
     let limit = if name.len() <= 4 { 1 } else { 2 };
+    let common_prefix = |a: &str, b: &str| a.bytes().zip(b.bytes()).take_while(|(x, y)| x == y).count();
     fs.iter()
-        .map(|f| (edit_distance(name, f.name), f.name))
-        .filter(|(d, _)| *d <= limit)
+        .map(|f| (edit_distance(name, f.name), std::cmp::Reverse(common_prefix(name, f.name)), f.name))
+        .filter(|(d, _, _)| *d <= limit)
         .min()
-        .map(|(_, n)| n.to_owned())
+        .map(|(_, _, n)| n.to_owned())
 }
 
 struct Parser<'a> {

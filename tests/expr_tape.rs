@@ -1,0 +1,184 @@
+//! expr: compiled tapes against the reference evaluator, batch evaluation, compile errors,
+//! and common-subexpression sharing on the two-link manipulator.
+
+mod expr_common;
+
+use expr_common::{any_constant, arb_expr, eval_at, nice_constant, vars};
+use pontryagin::expr::models::two_link;
+use pontryagin::expr::{
+    dag_size, jacobian, sin, tree_size, CompileError, Expr, Tape,
+};
+use proptest::prelude::*;
+use proptest::test_runner::{RngSeed, TestRunner};
+
+fn config(cases: u32) -> ProptestConfig {
+    ProptestConfig {
+        cases,
+        rng_seed: RngSeed::Fixed(0x5eed_0005),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    }
+}
+
+/// Same value, or both NaN.
+fn same(a: f64, b: f64) -> bool {
+    a == b || (a.is_nan() && b.is_nan())
+}
+
+/// The tape computes exactly (bit for bit, NaN for NaN) what the reference evaluator
+/// computes, for random expressions (raw domains: NaN and infinities occur) and points;
+/// several outputs in one tape, evaluated singly and in a batch.
+#[test]
+fn tape_matches_reference_evaluator() {
+    for constants in [nice_constant(), any_constant(true)] {
+        let strategy = (
+            prop::collection::vec(arb_expr(constants, false), 1..4),
+            prop::collection::vec(prop::array::uniform3(-3.0f64..3.0), 1..5),
+        );
+        TestRunner::new(config(500))
+            .run(&strategy, |(es, points)| {
+                let tape = Tape::compile(&es, &vars()).unwrap();
+                let mut scratch = tape.scratch();
+                let n_out = es.len();
+                let flat: Vec<f64> = points.iter().flatten().copied().collect();
+                let mut batch = vec![0.0; points.len() * n_out];
+                tape.eval_batch(&flat, &mut batch, &mut scratch);
+                let mut out = vec![0.0; n_out];
+                for (k, p) in points.iter().enumerate() {
+                    tape.eval(p, &mut out, &mut scratch);
+                    for (i, e) in es.iter().enumerate() {
+                        let r = eval_at(e, p);
+                        prop_assert!(same(out[i], r), "{} at {:?}: tape {} vs reference {}", e, p, out[i], r);
+                        prop_assert!(same(batch[k * n_out + i], r));
+                    }
+                }
+                Ok(())
+            })
+            .unwrap();
+    }
+}
+
+#[test]
+fn tape_shares_common_subexpressions_and_handles_leaf_outputs() {
+    let (x, y) = (Expr::symbol("x"), Expr::symbol("y"));
+    let s = sin(&x * &y);
+    // sin(xy) is computed once for both outputs: x*y, sin, +1, *2 = 4 instructions.
+    let tape = Tape::compile(&[&s + 1.0, 2.0 * &s, x.clone(), Expr::constant(7.5)], &[x.clone(), y.clone()]).unwrap();
+    assert_eq!(tape.n_instructions(), 4);
+    assert_eq!((tape.n_inputs(), tape.n_outputs()), (2, 4));
+    let mut out = [0.0; 4];
+    tape.eval(&[0.5, 3.0], &mut out, &mut tape.scratch());
+    assert_eq!(out, [1.5f64.sin() + 1.0, 2.0 * 1.5f64.sin(), 0.5, 7.5]);
+    // An input the outputs do not use is fine.
+    let t = Tape::compile(&[x.clone()], &[y.clone(), x.clone()]).unwrap();
+    let mut o = [0.0];
+    t.eval(&[1.0, 2.0], &mut o, &mut t.scratch());
+    assert_eq!(o, [2.0]);
+}
+
+#[test]
+fn compile_errors_name_the_symbol() {
+    let (x, y) = (Expr::symbol("x"), Expr::symbol("y"));
+    let err = Tape::compile(&[x.clone(), &x + &y], &[x.clone()]).unwrap_err();
+    assert_eq!(err, CompileError::UnboundSymbol { name: "y".into(), output: 1 });
+    assert_eq!(err.to_string(), "symbol `y` is used by output 1 but is not an input");
+    let err = Tape::compile(&[x.clone()], &[x.clone(), &x + 1.0]).unwrap_err();
+    assert_eq!(err, CompileError::InputNotSymbol { index: 1, text: "x + 1".into() });
+    let err = Tape::compile(&[x.clone()], &[x.clone(), x.clone()]).unwrap_err();
+    assert_eq!(err, CompileError::DuplicateInput { name: "x".into() });
+}
+
+#[test]
+#[should_panic(expected = "scratch belongs to another tape")]
+fn scratch_of_another_tape_is_rejected() {
+    let x = Expr::symbol("x");
+    let a = Tape::compile(&[&x + 1.0], &[x.clone()]).unwrap();
+    let b = Tape::compile(&[&x + 2.0], &[x.clone()]).unwrap();
+    let mut out = [0.0];
+    a.eval(&[1.0], &mut out, &mut b.scratch());
+}
+
+/// Deterministic sample points for the two-link model.
+fn two_link_points() -> Vec<([f64; 4], [f64; 2])> {
+    (0..20)
+        .map(|k| {
+            let t = f64::from(k);
+            ([0.3 * t - 2.0, (0.7 * t).sin() * 3.0, (1.3 * t).cos() * 2.0, 0.1 * t - 1.0], [5.0 * (0.9 * t).sin(), -3.0 + 0.4 * t])
+        })
+        .collect()
+}
+
+fn z(x: &[f64; 4], u: &[f64; 2]) -> [f64; 6] {
+    [x[0], x[1], x[2], x[3], u[0], u[1]]
+}
+
+#[test]
+fn two_link_tape_matches_hand_written_dynamics_and_jacobian() {
+    let (xs, us) = two_link::symbols();
+    let inputs: Vec<Expr> = xs.iter().chain(&us).cloned().collect();
+    let f = two_link::dynamics();
+    let jac: Vec<Expr> = jacobian(&f, &inputs).into_iter().flatten().collect();
+    let tf = Tape::compile(&f, &inputs).unwrap();
+    let tj = Tape::compile(&jac, &inputs).unwrap();
+    let (mut sf, mut sj) = (tf.scratch(), tj.scratch());
+    let (mut of, mut oj) = ([0.0; 4], [0.0; 24]);
+    for (x, u) in two_link_points() {
+        tf.eval(&z(&x, &u), &mut of, &mut sf);
+        tj.eval(&z(&x, &u), &mut oj, &mut sj);
+        let hf = two_link::hand_dynamics(&x, &u);
+        let hj = two_link::hand_jacobian(&x, &u);
+        for i in 0..4 {
+            assert!((of[i] - hf[i]).abs() <= 1e-12 * (1.0 + hf[i].abs()), "f[{i}] at {x:?} {u:?}: {} vs {}", of[i], hf[i]);
+            for j in 0..6 {
+                let (a, b) = (oj[i * 6 + j], hj[i][j]);
+                assert!((a - b).abs() <= 1e-11 * (1.0 + b.abs()), "J[{i}][{j}] at {x:?} {u:?}: {a} vs {b}");
+            }
+        }
+    }
+}
+
+#[test]
+fn two_link_hand_jacobian_matches_central_differences() {
+    for (x, u) in two_link_points() {
+        let hj = two_link::hand_jacobian(&x, &u);
+        let z0 = z(&x, &u);
+        for j in 0..6 {
+            let h = 1e-6 * (1.0 + z0[j].abs());
+            let (mut zp, mut zm) = (z0, z0);
+            zp[j] += h;
+            zm[j] -= h;
+            let f = |z: &[f64; 6]| two_link::hand_dynamics(&[z[0], z[1], z[2], z[3]], &[z[4], z[5]]);
+            let (fp, fm) = (f(&zp), f(&zm));
+            for i in 0..4 {
+                let fd = (fp[i] - fm[i]) / (2.0 * h);
+                assert!((fd - hj[i][j]).abs() <= 1e-6 * (1.0 + fd.abs()), "J[{i}][{j}]: {} vs FD {fd}", hj[i][j]);
+            }
+        }
+    }
+}
+
+/// The CSE measurement quoted in the docs: the tape of the two-link dynamics and of their
+/// Jacobian vs the size of the same expressions expanded as trees.
+#[test]
+fn two_link_jacobian_tape_is_far_smaller_than_the_tree() {
+    let (xs, us) = two_link::symbols();
+    let inputs: Vec<Expr> = xs.iter().chain(&us).cloned().collect();
+    let f = two_link::dynamics();
+    let jac: Vec<Expr> = jacobian(&f, &inputs).into_iter().flatten().collect();
+    let both: Vec<Expr> = f.iter().chain(&jac).cloned().collect();
+    let mut report = Vec::new();
+    for (name, outs) in [("f", &f), ("J", &jac), ("f+J", &both)] {
+        let tape = Tape::compile(outs, &inputs).unwrap();
+        let (tree, dag, instr) = (tree_size(outs), dag_size(outs), tape.n_instructions());
+        report.push(format!("{name}: tree {tree} nodes, DAG {dag} nodes, tape {instr} instructions"));
+        assert!(instr as u64 * 4 < tree, "{name}: tape {instr} instructions vs tree {tree}");
+    }
+    let jt = Tape::compile(&jac, &inputs).unwrap();
+    let (tree, instr) = (tree_size(&jac), jt.n_instructions());
+    eprintln!("two-link CSE: {}", report.join("; "));
+    assert!(
+        instr as u64 * 10 < tree,
+        "two-link Jacobian: tape {instr} instructions vs expanded tree {tree} nodes ({})",
+        report.join("; ")
+    );
+}
