@@ -1,1 +1,632 @@
-//! (being written)
+//! Almost-block-diagonal (ABD) linear algebra for the collocation Newton matrix.
+//!
+//! Unknowns: the node values `x_0, ..., x_{M-1}` (each `n`) then the parameters `p` (`n_p`).
+//! Equations: one block row `A_i x_k + B_i x_{k+1} + C_i p` (each `n x n`, `n x n`, `n x n_p`)
+//! per interval `(k, k+1)` inside a region (interval index `i = k - region(k)`), in mesh
+//! order, then the `n_bc = n R + n_p` boundary rows, which touch the region ends
+//! `x_{s_r}` (= `ya[r]`), `x_{e_r}` (= `yb[r]`) and `p`. Two-point case, `M = 4`:
+//!
+//! ```text
+//!          x0   x1   x2   x3   p
+//!   i=0  [ A0   B0             C0 ]
+//!   i=1  [      A1   B1        C1 ]
+//!   i=2  [           A2   B2   C2 ]
+//!   bc   [ Da             Db   Dp ]
+//! ```
+//!
+//! With an interface after node 1 (regions {0,1} and {2,3}) there is no block row linking
+//! `x1` and `x2`; the bc rows then touch `x0, x1, x2, x3` and `p`.
+//!
+//! Factorization: Gaussian elimination with partial (row) pivoting, column block by column
+//! block (`x_0, x_1, ...`, then `p`). At step `k` the candidate rows are the rows left over
+//! from step `k-1` (initially the bc rows) plus the block row of interval `(k, k+1)`; `n`
+//! pivots are chosen among them, exactly as dense partial pivoting would (the other rows are
+//! zero in column block `k`). Leftover rows are nonzero only in `x_{k+1}`, the region ends
+//! beyond `k+1` and `p`, so each step costs `O((2n + n_p) n (2n + 2Rn + n_p))` and the whole
+//! factorization `O(M n^3)` with `O(M n^2)` storage. This is a standard structured GEPP
+//! (cf. Ascher, Mattheij and Russell, "Numerical Solution of BVPs for ODEs", sec. 7.3); the
+//! code is ours.
+
+/// The block Newton matrix (see the module documentation for the layout).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AbdMatrix {
+    /// Components per node.
+    pub n: usize,
+    /// Parameters.
+    pub n_p: usize,
+    /// `region_start[r]` = first node of region `r`, `region_start[R]` = number of nodes `M`.
+    pub region_start: Vec<usize>,
+    /// `A_i`, row-major `n x n`, interval after interval (`M - R` blocks).
+    pub a: Vec<f64>,
+    /// `B_i`, same layout.
+    pub b: Vec<f64>,
+    /// `C_i`, row-major `n x n_p` per interval.
+    pub c: Vec<f64>,
+    /// `d bc / d ya`, row-major `n_bc x (R n)`.
+    pub bc_ya: Vec<f64>,
+    /// `d bc / d yb`, row-major `n_bc x (R n)`.
+    pub bc_yb: Vec<f64>,
+    /// `d bc / d p`, row-major `n_bc x n_p`.
+    pub bc_p: Vec<f64>,
+}
+
+/// The factorization failed: a pivot in column `column` (global unknown index) was zero to
+/// working precision.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("singular Newton matrix (zero pivot in unknown {column})")]
+pub struct SingularMatrix {
+    pub column: usize,
+}
+
+/// A pivot `|u_jj| <= PIVOT_RTOL * max|a_ij|` counts as zero. `64 eps` is a few rounding
+/// errors of the largest entry (the usual LAPACK-style "exactly singular to working
+/// precision" test, relaxed to catch rank deficiency that rounding hides).
+pub const PIVOT_RTOL: f64 = 64.0 * f64::EPSILON;
+
+impl AbdMatrix {
+    /// A zero matrix with the structure of `region_start`.
+    #[must_use]
+    pub fn zeros(n: usize, n_p: usize, region_start: &[usize]) -> Self {
+        let r = region_start.len() - 1;
+        let m = region_start[r];
+        let n_int = m - r;
+        let n_bc = n * r + n_p;
+        AbdMatrix {
+            n,
+            n_p,
+            region_start: region_start.to_vec(),
+            a: vec![0.0; n_int * n * n],
+            b: vec![0.0; n_int * n * n],
+            c: vec![0.0; n_int * n * n_p],
+            bc_ya: vec![0.0; n_bc * r * n],
+            bc_yb: vec![0.0; n_bc * r * n],
+            bc_p: vec![0.0; n_bc * n_p],
+        }
+    }
+
+    /// Number of regions `R`.
+    #[must_use]
+    pub fn n_regions(&self) -> usize {
+        self.region_start.len() - 1
+    }
+
+    /// Number of nodes `M`.
+    #[must_use]
+    pub fn n_nodes(&self) -> usize {
+        self.region_start[self.n_regions()]
+    }
+
+    /// Number of intervals `M - R`.
+    #[must_use]
+    pub fn n_intervals(&self) -> usize {
+        self.n_nodes() - self.n_regions()
+    }
+
+    /// Number of bc rows `n R + n_p`.
+    #[must_use]
+    pub fn n_bc(&self) -> usize {
+        self.n * self.n_regions() + self.n_p
+    }
+
+    /// Order of the square system, `M n + n_p`.
+    #[must_use]
+    pub fn dim(&self) -> usize {
+        self.n_nodes() * self.n + self.n_p
+    }
+
+    /// Nonzero structure as `(row, col, value)` triplets in the global ordering of the
+    /// module documentation (explicit zeros inside blocks included).
+    #[must_use]
+    pub fn triplets(&self) -> Vec<(usize, usize, f64)> {
+        let (n, np) = (self.n, self.n_p);
+        let rr = self.n_regions();
+        let pcol = self.n_nodes() * n;
+        let mut out = Vec::new();
+        let mut i = 0;
+        for r in 0..rr {
+            for k in self.region_start[r]..self.region_start[r + 1] - 1 {
+                for row in 0..n {
+                    for col in 0..n {
+                        out.push((i * n + row, k * n + col, self.a[(i * n + row) * n + col]));
+                        out.push((i * n + row, (k + 1) * n + col, self.b[(i * n + row) * n + col]));
+                    }
+                    for col in 0..np {
+                        out.push((i * n + row, pcol + col, self.c[(i * n + row) * np + col]));
+                    }
+                }
+                i += 1;
+            }
+        }
+        let row0 = self.n_intervals() * n;
+        for m in 0..self.n_bc() {
+            for r in 0..rr {
+                let (s, e) = (self.region_start[r], self.region_start[r + 1] - 1);
+                for j in 0..n {
+                    out.push((row0 + m, s * n + j, self.bc_ya[m * rr * n + r * n + j]));
+                    out.push((row0 + m, e * n + j, self.bc_yb[m * rr * n + r * n + j]));
+                }
+            }
+            for k in 0..np {
+                out.push((row0 + m, pcol + k, self.bc_p[m * np + k]));
+            }
+        }
+        out
+    }
+
+    /// The matrix as a dense row-major `dim x dim` array (for tests and small problems).
+    #[must_use]
+    pub fn to_dense(&self) -> Vec<f64> {
+        let d = self.dim();
+        let mut out = vec![0.0; d * d];
+        for (i, j, v) in self.triplets() {
+            out[i * d + j] += v;
+        }
+        out
+    }
+
+    /// `y = J x` for a global vector `x` (length `dim`), in the global row ordering.
+    #[must_use]
+    pub fn mul_vec(&self, x: &[f64]) -> Vec<f64> {
+        let mut y = vec![0.0; self.dim()];
+        for (i, j, v) in self.triplets() {
+            y[i] += v * x[j];
+        }
+        y
+    }
+}
+
+/// Column layout of a working row at step `k`:
+/// `[cur: n | next: n | slot_0 .. slot_{2R-1}: n each | p: n_p]`, where slot `2r` holds the
+/// coefficients of `ya[r]` (node `s_r`) and slot `2r + 1` those of `yb[r]` (node `e_r`) while
+/// that node is beyond `next`.
+#[derive(Debug, Clone)]
+struct Layout {
+    n: usize,
+    n_p: usize,
+    /// Nodes of the slots, ascending.
+    slot_node: Vec<usize>,
+}
+
+impl Layout {
+    fn stride(&self) -> usize {
+        2 * self.n + self.slot_node.len() * self.n + self.n_p
+    }
+    fn slot_col(&self, s: usize) -> usize {
+        2 * self.n + s * self.n
+    }
+    fn p_col(&self) -> usize {
+        2 * self.n + self.slot_node.len() * self.n
+    }
+    /// First slot whose node is beyond `k + 1` (slots before it are dead at step `k`).
+    fn first_live_slot(&self, k: usize) -> usize {
+        self.slot_node.partition_point(|&s| s <= k + 1)
+    }
+}
+
+/// Data of one elimination step (column block `k`, or the final `p` block).
+#[derive(Debug, Clone)]
+struct Step {
+    /// Number of candidate rows.
+    m: usize,
+    /// Row interchanges: at column `j`, row `j` was swapped with row `ipiv[j] >= j`.
+    ipiv: Vec<usize>,
+    /// Panel `m x nc` after elimination: `U` on and above the diagonal of the first `nc`
+    /// rows, multipliers `L` below it (LAPACK `getrf` storage), row-major.
+    panel: Vec<f64>,
+    /// Trailing part of the `nc` pivot rows, `nc x w`, in the order `[next | live slots | p]`.
+    upper: Vec<f64>,
+    /// Width of `upper`.
+    w: usize,
+    /// First live slot at this step.
+    live: usize,
+}
+
+/// LU factors of an [`AbdMatrix`], for any number of right-hand sides.
+#[derive(Debug, Clone)]
+pub struct AbdFactor {
+    layout: Layout,
+    region_start: Vec<usize>,
+    steps: Vec<Step>,
+    /// The `n_p x n_p` final block (as a `Step` with no trailing part).
+    last: Step,
+}
+
+/// Region of node `k`.
+fn region_of(region_start: &[usize], k: usize) -> usize {
+    region_start.partition_point(|&s| s <= k) - 1
+}
+
+impl AbdFactor {
+    /// Factors `mat`; `Err` if a pivot is zero to working precision ([`PIVOT_RTOL`]).
+    pub fn new(mat: &AbdMatrix) -> Result<Self, SingularMatrix> {
+        let (n, np) = (mat.n, mat.n_p);
+        let rr = mat.n_regions();
+        let mm = mat.n_nodes();
+        let mut slot_node = Vec::with_capacity(2 * rr);
+        for r in 0..rr {
+            slot_node.push(mat.region_start[r]);
+            slot_node.push(mat.region_start[r + 1] - 1);
+        }
+        let layout = Layout { n, n_p: np, slot_node };
+        let stride = layout.stride();
+        let amax = [&mat.a, &mat.b, &mat.c, &mat.bc_ya, &mat.bc_yb, &mat.bc_p]
+            .iter()
+            .flat_map(|v| v.iter())
+            .fold(0.0_f64, |m, &x| m.max(x.abs()));
+        let tiny = PIVOT_RTOL * amax;
+
+        // Working rows: start with the bc rows.
+        let n_bc = mat.n_bc();
+        let mut work = vec![0.0; (n_bc + n) * stride];
+        for m in 0..n_bc {
+            let row = &mut work[m * stride..(m + 1) * stride];
+            for r in 0..rr {
+                for (slot, src) in [(2 * r, &mat.bc_ya), (2 * r + 1, &mat.bc_yb)] {
+                    let c0 = layout.slot_col(slot);
+                    row[c0..c0 + n].copy_from_slice(&src[m * rr * n + r * n..m * rr * n + (r + 1) * n]);
+                }
+            }
+            let pc = layout.p_col();
+            row[pc..pc + np].copy_from_slice(&mat.bc_p[m * np..(m + 1) * np]);
+        }
+        let mut m_rows = n_bc;
+        // Move the slots of nodes 0 and 1 into cur / next.
+        shift_slots_into(&layout, &mut work[..m_rows * stride], usize::MAX, 0);
+
+        let mut steps = Vec::with_capacity(mm);
+        for k in 0..mm {
+            let r = region_of(&mat.region_start, k);
+            // Block row of interval (k, k+1) if inside region r.
+            if k + 1 < mat.region_start[r + 1] {
+                let i = k - r;
+                if work.len() < (m_rows + n) * stride {
+                    work.resize((m_rows + n) * stride, 0.0);
+                }
+                for row in 0..n {
+                    let w = &mut work[(m_rows + row) * stride..(m_rows + row + 1) * stride];
+                    w.fill(0.0);
+                    w[..n].copy_from_slice(&mat.a[(i * n + row) * n..(i * n + row + 1) * n]);
+                    w[n..2 * n].copy_from_slice(&mat.b[(i * n + row) * n..(i * n + row + 1) * n]);
+                    let pc = layout.p_col();
+                    w[pc..pc + np].copy_from_slice(&mat.c[(i * n + row) * np..(i * n + row + 1) * np]);
+                }
+                m_rows += n;
+            }
+            if m_rows < n {
+                return Err(SingularMatrix { column: k * n + m_rows });
+            }
+            let live = layout.first_live_slot(k);
+            let step = eliminate(&layout, &mut work[..m_rows * stride], m_rows, live, tiny)
+                .map_err(|j| SingularMatrix { column: k * n + j })?;
+            steps.push(step);
+            // Leftover rows: move rows n..m_rows to the front, shift next -> cur, etc.
+            work.copy_within(n * stride..m_rows * stride, 0);
+            m_rows -= n;
+            shift_slots_into(&layout, &mut work[..m_rows * stride], k, k + 1);
+        }
+        // Final block: the p columns of the n_p leftover rows.
+        debug_assert_eq!(m_rows, np);
+        let pc = layout.p_col();
+        let mut pblock = vec![0.0; np * np];
+        for i in 0..np {
+            pblock[i * np..(i + 1) * np].copy_from_slice(&work[i * stride + pc..i * stride + pc + np]);
+        }
+        let last = factor_dense(pblock, np, tiny).map_err(|j| SingularMatrix { column: mm * n + j })?;
+        Ok(AbdFactor {
+            layout,
+            region_start: mat.region_start.clone(),
+            steps,
+            last,
+        })
+    }
+
+    /// Solves `J x = rhs` in place. `rhs` is in the global row order (collocation rows
+    /// interval by interval, then bc rows); on return it holds `x` in the global unknown
+    /// order (node values, then `p`).
+    pub fn solve_in_place(&self, rhs: &mut [f64]) {
+        let lay = &self.layout;
+        let (n, np) = (lay.n, lay.n_p);
+        let rr = self.region_start.len() - 1;
+        let mm = self.region_start[rr];
+        let n_int = mm - rr;
+        let n_bc = n * rr + np;
+        // Forward: replay the row operations on the right-hand side.
+        let mut act: Vec<f64> = Vec::with_capacity(n_bc + n);
+        act.extend_from_slice(&rhs[n_int * n..n_int * n + n_bc]);
+        let mut z = vec![0.0; mm * n];
+        for (k, st) in self.steps.iter().enumerate() {
+            let r = region_of(&self.region_start, k);
+            if k + 1 < self.region_start[r + 1] {
+                let i = k - r;
+                act.extend_from_slice(&rhs[i * n..(i + 1) * n]);
+            }
+            forward(st, n, &mut act);
+            z[k * n..(k + 1) * n].copy_from_slice(&act[..n]);
+            act.drain(..n);
+        }
+        forward(&self.last, np, &mut act);
+        // Backward.
+        let x = rhs;
+        let pstart = mm * n;
+        backward_dense(&self.last, np, &mut act);
+        x[pstart..pstart + np].copy_from_slice(&act[..np]);
+        for k in (0..mm).rev() {
+            let st = &self.steps[k];
+            let mut v = z[k * n..(k + 1) * n].to_vec();
+            // Subtract U_trailing * [x_{k+1} | live slot nodes | p].
+            for row in 0..n {
+                let u = &st.upper[row * st.w..(row + 1) * st.w];
+                let mut s = 0.0;
+                let mut c = 0;
+                if k + 1 < mm {
+                    let xn = &x[(k + 1) * n..(k + 2) * n];
+                    s += dot(&u[..n], xn);
+                }
+                c += n;
+                for slot in st.live..lay.slot_node.len() {
+                    let node = lay.slot_node[slot];
+                    s += dot(&u[c..c + n], &x[node * n..(node + 1) * n]);
+                    c += n;
+                }
+                s += dot(&u[c..c + np], &x[pstart..pstart + np]);
+                v[row] -= s;
+            }
+            // Solve U_kk x_k = v (upper triangle of the panel's first n rows).
+            for row in (0..n).rev() {
+                let prow = &st.panel[row * n..(row + 1) * n];
+                let s = dot(&prow[row + 1..], &v[row + 1..]);
+                v[row] = (v[row] - s) / prow[row];
+            }
+            x[k * n..(k + 1) * n].copy_from_slice(&v);
+        }
+    }
+}
+
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Moves coefficients between columns when the step advances from `k_old` to `k_new`:
+/// the old `next` block becomes `cur`, and the slot of node `k_new + 1`, if any and live,
+/// becomes the new `next`. For the initial call (`k_old = usize::MAX`, `k_new = 0`) the slots
+/// of nodes 0 and 1 are moved into `cur` and `next`.
+fn shift_slots_into(lay: &Layout, rows: &mut [f64], k_old: usize, k_new: usize) {
+    let (n, stride) = (lay.n, lay.stride());
+    let m = rows.len() / stride;
+    for i in 0..m {
+        let row = &mut rows[i * stride..(i + 1) * stride];
+        if k_old == usize::MAX {
+            row[..2 * n].fill(0.0);
+            for (s, &node) in lay.slot_node.iter().enumerate() {
+                if node <= 1 {
+                    let c0 = lay.slot_col(s);
+                    for j in 0..n {
+                        row[node * n + j] += row[c0 + j];
+                        row[c0 + j] = 0.0;
+                    }
+                }
+            }
+        } else {
+            row.copy_within(n..2 * n, 0);
+            row[n..2 * n].fill(0.0);
+            for (s, &node) in lay.slot_node.iter().enumerate() {
+                if node == k_new + 1 {
+                    let c0 = lay.slot_col(s);
+                    for j in 0..n {
+                        row[n + j] += row[c0 + j];
+                        row[c0 + j] = 0.0;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Partial LU with row pivoting of the first `n` columns of the `m` working rows, updating
+/// the live trailing columns `[next | live slots | p]`. Returns the step record, or the
+/// local column of a zero pivot.
+fn eliminate(lay: &Layout, rows: &mut [f64], m: usize, live: usize, tiny: f64) -> Result<Step, usize> {
+    let (n, stride) = (lay.n, lay.stride());
+    let tail0 = lay.slot_col(live); // live slots and p are contiguous from here
+    let mut ipiv = Vec::with_capacity(n);
+    for j in 0..n {
+        // Pivot search in column j.
+        let mut piv = j;
+        let mut best = rows[j * stride + j].abs();
+        for i in j + 1..m {
+            let v = rows[i * stride + j].abs();
+            if v > best {
+                best = v;
+                piv = i;
+            }
+        }
+        if !(best > tiny) {
+            return Err(j);
+        }
+        ipiv.push(piv);
+        if piv != j {
+            let (lo, hi) = rows.split_at_mut(piv * stride);
+            lo[j * stride..(j + 1) * stride].swap_with_slice(&mut hi[..stride]);
+        }
+        let (top, bottom) = rows.split_at_mut((j + 1) * stride);
+        let prow = &top[j * stride..(j + 1) * stride];
+        let d = prow[j];
+        for i in 0..m - j - 1 {
+            let row = &mut bottom[i * stride..(i + 1) * stride];
+            let l = row[j] / d;
+            row[j] = l;
+            if l == 0.0 {
+                continue;
+            }
+            for c in j + 1..2 * n {
+                row[c] -= l * prow[c];
+            }
+            for c in tail0..stride {
+                row[c] -= l * prow[c];
+            }
+        }
+    }
+    let mut panel = vec![0.0; m * n];
+    for i in 0..m {
+        panel[i * n..(i + 1) * n].copy_from_slice(&rows[i * stride..i * stride + n]);
+    }
+    let w = n + (stride - tail0);
+    let mut upper = Vec::with_capacity(n * w);
+    for i in 0..n {
+        upper.extend_from_slice(&rows[i * stride + n..i * stride + 2 * n]);
+        upper.extend_from_slice(&rows[i * stride + tail0..(i + 1) * stride]);
+    }
+    Ok(Step { m, ipiv, panel, upper, w, live })
+}
+
+/// Dense LU with partial pivoting of an `np x np` row-major block.
+fn factor_dense(mut a: Vec<f64>, np: usize, tiny: f64) -> Result<Step, usize> {
+    let mut ipiv = Vec::with_capacity(np);
+    for j in 0..np {
+        let mut piv = j;
+        for i in j + 1..np {
+            if a[i * np + j].abs() > a[piv * np + j].abs() {
+                piv = i;
+            }
+        }
+        if !(a[piv * np + j].abs() > tiny) {
+            return Err(j);
+        }
+        ipiv.push(piv);
+        if piv != j {
+            for c in 0..np {
+                a.swap(j * np + c, piv * np + c);
+            }
+        }
+        for i in j + 1..np {
+            let l = a[i * np + j] / a[j * np + j];
+            a[i * np + j] = l;
+            for c in j + 1..np {
+                a[i * np + c] -= l * a[j * np + c];
+            }
+        }
+    }
+    Ok(Step { m: np, ipiv, panel: a, upper: Vec::new(), w: 0, live: 0 })
+}
+
+/// Applies the interchanges and the unit lower multipliers of `st` (panel width `nc`) to
+/// the active right-hand side `act` (length `st.m`).
+fn forward(st: &Step, nc: usize, act: &mut [f64]) {
+    debug_assert_eq!(act.len(), st.m);
+    // P b first (the multipliers are stored in final row positions, as LAPACK does), then L.
+    for j in 0..nc {
+        act.swap(j, st.ipiv[j]);
+    }
+    for j in 0..nc {
+        let v = act[j];
+        if v != 0.0 {
+            for i in j + 1..st.m {
+                act[i] -= st.panel[i * nc + j] * v;
+            }
+        }
+    }
+}
+
+/// Back substitution with the `nc x nc` upper triangle of a dense step.
+fn backward_dense(st: &Step, nc: usize, v: &mut [f64]) {
+    for row in (0..nc).rev() {
+        let s = dot(&st.panel[row * nc + row + 1..(row + 1) * nc], &v[row + 1..nc]);
+        v[row] = (v[row] - s) / st.panel[row * nc + row];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Deterministic pseudo-random numbers in [-1, 1) (splitmix64).
+    pub(crate) fn rng(seed: &mut u64) -> f64 {
+        *seed = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = *seed;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+
+    fn random(n: usize, np: usize, region_start: &[usize], seed: u64) -> AbdMatrix {
+        let mut s = seed;
+        let mut m = AbdMatrix::zeros(n, np, region_start);
+        for v in [&mut m.a, &mut m.b, &mut m.c, &mut m.bc_ya, &mut m.bc_yb, &mut m.bc_p] {
+            for x in v.iter_mut() {
+                *x = rng(&mut s);
+            }
+        }
+        // B_i close to the identity, as in collocation (well conditioned).
+        for i in 0..m.n_intervals() {
+            for j in 0..n {
+                m.b[i * n * n + j * n + j] += 3.0;
+                m.a[i * n * n + j * n + j] -= 3.0;
+            }
+        }
+        m
+    }
+
+    fn dense_solve(a: &[f64], b: &[f64]) -> Vec<f64> {
+        let d = b.len();
+        let mut a = a.to_vec();
+        let mut x = b.to_vec();
+        for j in 0..d {
+            let piv = (j..d).max_by(|&p, &q| a[p * d + j].abs().total_cmp(&a[q * d + j].abs())).unwrap();
+            for c in 0..d {
+                a.swap(j * d + c, piv * d + c);
+            }
+            x.swap(j, piv);
+            for i in j + 1..d {
+                let l = a[i * d + j] / a[j * d + j];
+                for c in j..d {
+                    a[i * d + c] -= l * a[j * d + c];
+                }
+                x[i] -= l * x[j];
+            }
+        }
+        for j in (0..d).rev() {
+            let s: f64 = (j + 1..d).map(|c| a[j * d + c] * x[c]).sum();
+            x[j] = (x[j] - s) / a[j * d + j];
+        }
+        x
+    }
+
+    #[test]
+    fn abd_matches_dense_lu_two_point_and_multipoint() {
+        for (n, np, rs, seed) in [
+            (1, 0, vec![0, 5], 1u64),
+            (2, 1, vec![0, 6], 2),
+            (3, 2, vec![0, 2], 3),
+            (2, 0, vec![0, 3, 7], 4),
+            (3, 1, vec![0, 2, 4, 9], 5),
+        ] {
+            let m = random(n, np, &rs, seed);
+            let d = m.dim();
+            let mut s = seed + 100;
+            let b: Vec<f64> = (0..d).map(|_| rng(&mut s)).collect();
+            let xd = dense_solve(&m.to_dense(), &b);
+            let f = AbdFactor::new(&m).expect("nonsingular");
+            let mut x = b.clone();
+            f.solve_in_place(&mut x);
+            for j in 0..d {
+                assert!((x[j] - xd[j]).abs() < 1e-10 * (1.0 + xd[j].abs()), "n={n} np={np} j={j}: {} vs {}", x[j], xd[j]);
+            }
+            // And the residual.
+            let r = m.mul_vec(&x);
+            for j in 0..d {
+                assert!((r[j] - b[j]).abs() < 1e-11, "residual {j}");
+            }
+        }
+    }
+
+    #[test]
+    fn abd_detects_singular_matrix() {
+        let mut m = random(2, 0, &[0, 4], 7);
+        // Zero bc rows: rank deficient.
+        m.bc_ya.fill(0.0);
+        m.bc_yb.fill(0.0);
+        assert!(AbdFactor::new(&m).is_err());
+    }
+}

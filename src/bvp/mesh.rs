@@ -1,1 +1,217 @@
-//! (being written)
+//! The mesh, residual control of the continuous extension, refinement and coarsening.
+
+use super::collocation::{Collocation, Counters, NonFiniteAt};
+use super::solution::hermite_weights;
+use super::{BvpProblem, BvpSettings, EvalSource};
+
+/// Node times split into regions. `region_start[r]` is the first node of region `r`,
+/// `region_start[R] = M`; interface times appear twice (last node of region `r`, first node
+/// of region `r + 1`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mesh {
+    pub t: Vec<f64>,
+    pub region_start: Vec<usize>,
+}
+
+impl Mesh {
+    /// Number of nodes `M`.
+    #[must_use]
+    pub fn n_nodes(&self) -> usize {
+        self.t.len()
+    }
+    /// Number of regions `R`.
+    #[must_use]
+    pub fn n_regions(&self) -> usize {
+        self.region_start.len() - 1
+    }
+    /// Number of intervals `M - R`.
+    #[must_use]
+    pub fn n_intervals(&self) -> usize {
+        self.n_nodes() - self.n_regions()
+    }
+    /// The intervals as `(interval index i, left node k, region r)` with `i = k - r`.
+    pub fn intervals(&self) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
+        (0..self.n_regions()).flat_map(move |r| {
+            (self.region_start[r]..self.region_start[r + 1] - 1).map(move |k| (k - r, k, r))
+        })
+    }
+    /// Interval widths `h_i`.
+    #[must_use]
+    pub fn widths(&self) -> Vec<f64> {
+        self.intervals().map(|(_, k, _)| self.t[k + 1] - self.t[k]).collect()
+    }
+}
+
+/// Interior points of 5-point Gauss-Lobatto quadrature on `[0, 1]`: `1/2 -+ sqrt(3/7)/2`
+/// (and the midpoint), with weights `49/180`, `49/180`, `16/45` (the end points, weight
+/// `1/20` each, carry a zero residual: `S'(t_k) = F(t_k, y_k)` by construction).
+/// Kierzenka and Shampine 2001 sec. 3; scipy's `solve_bvp` uses the same rule.
+const LOBATTO_OFFSET: f64 = 0.327_326_835_353_988_9; // sqrt(3/7)/2
+const LOBATTO_W_SIDE: f64 = 49.0 / 180.0;
+const LOBATTO_W_MID: f64 = 16.0 / 45.0;
+
+/// Relative rms residual of the cubic extension `S` on every interval:
+///
+/// ```text
+///   rho_i = sqrt( sum_q w_q |(S'(t_q) - F(t_q, S(t_q))) / (1 + |F(t_q, S(t_q))|)|_2^2 )
+/// ```
+///
+/// with the Lobatto points `t_q` and weights above (normalized to sum 1 over the interval,
+/// so `rho_i` is an rms over time; `|.|_2` over components, division componentwise).
+pub fn rms_residuals(
+    problem: &dyn BvpProblem,
+    mesh: &Mesh,
+    x: &[f64],
+    col: &Collocation,
+    cnt: &mut Counters,
+) -> Result<Vec<f64>, NonFiniteAt> {
+    let n = problem.n_states();
+    let mm = mesh.n_nodes();
+    let p = &x[mm * n..];
+    let mut out = Vec::with_capacity(mesh.n_intervals());
+    let mut s = vec![0.0; n];
+    let mut ds = vec![0.0; n];
+    let mut fq = vec![0.0; n];
+    for (i, k, r) in mesh.intervals() {
+        let h = mesh.t[k + 1] - mesh.t[k];
+        let (y0, y1) = (&x[k * n..(k + 1) * n], &x[(k + 1) * n..(k + 2) * n]);
+        let (f0, f1) = (&col.f[k * n..(k + 1) * n], &col.f[(k + 1) * n..(k + 2) * n]);
+        let mut acc = 0.0;
+        // Midpoint: S = y_m, F = f_m already known.
+        {
+            let w = hermite_weights(0.5, h, true);
+            let fm = &col.f_mid[i * n..(i + 1) * n];
+            let mut e = 0.0;
+            for j in 0..n {
+                let d = w[0] * y0[j] + w[1] * f0[j] + w[2] * y1[j] + w[3] * f1[j];
+                let rel = (d - fm[j]) / (1.0 + fm[j].abs());
+                e += rel * rel;
+            }
+            acc += LOBATTO_W_MID * e;
+        }
+        for sq in [0.5 - LOBATTO_OFFSET, 0.5 + LOBATTO_OFFSET] {
+            let w = hermite_weights(sq, h, false);
+            let wd = hermite_weights(sq, h, true);
+            for j in 0..n {
+                s[j] = w[0] * y0[j] + w[1] * f0[j] + w[2] * y1[j] + w[3] * f1[j];
+                ds[j] = wd[0] * y0[j] + wd[1] * f0[j] + wd[2] * y1[j] + wd[3] * f1[j];
+            }
+            let tq = mesh.t[k] + sq * h;
+            problem.rhs(tq, r, &s, p, &mut fq);
+            cnt.rhs += 1;
+            if let Some(c) = fq.iter().position(|v| !v.is_finite()) {
+                return Err(NonFiniteAt { t: tq, component: c, source: EvalSource::Rhs });
+            }
+            let mut e = 0.0;
+            for j in 0..n {
+                let rel = (ds[j] - fq[j]) / (1.0 + fq[j].abs());
+                e += rel * rel;
+            }
+            acc += LOBATTO_W_SIDE * e;
+        }
+        out.push(acc.sqrt());
+    }
+    Ok(out)
+}
+
+/// An interval whose residual exceeds `tol` gets one node in its middle if the residual is
+/// below `TWO_NODE_FACTOR * tol`, else two nodes at its thirds (Kierzenka and Shampine
+/// 2001; scipy's `solve_bvp` documents the same rule with factor 100).
+pub const TWO_NODE_FACTOR: f64 = 100.0;
+
+/// The new mesh and what changed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Refinement {
+    pub mesh: Mesh,
+    pub refined_once: usize,
+    pub refined_twice: usize,
+    pub removed: usize,
+}
+
+/// Builds the next mesh from the residuals `rho` (one per interval):
+/// - `rho_i > tol`: insert 1 node (`rho_i < TWO_NODE_FACTOR tol`) or 2 nodes;
+/// - if `settings.coarsen`: an interior node of a region whose two neighbouring intervals
+///   both have `rho < coarsen_fraction * tol` (and neither is refined) is removed; removed
+///   nodes never neighbour each other, so a merged interval is at most two old ones.
+///
+/// Region ends (and so interfaces) are kept.
+#[must_use]
+pub fn refine(mesh: &Mesh, rho: &[f64], settings: &BvpSettings) -> Refinement {
+    let tol = settings.tol;
+    let low = settings.coarsen_fraction * tol;
+    let mut t = Vec::with_capacity(mesh.n_nodes() * 2);
+    let mut region_start = Vec::with_capacity(mesh.region_start.len());
+    let (mut once, mut twice, mut removed) = (0, 0, 0);
+    for r in 0..mesh.n_regions() {
+        region_start.push(t.len());
+        let (s, e) = (mesh.region_start[r], mesh.region_start[r + 1] - 1);
+        let mut skip_next_node = false;
+        for k in s..e {
+            let i = k - r;
+            // Node k (left end of interval i) unless removed.
+            if !skip_next_node {
+                t.push(mesh.t[k]);
+            }
+            skip_next_node = false;
+            let h = mesh.t[k + 1] - mesh.t[k];
+            if rho[i] > tol {
+                if rho[i] < TWO_NODE_FACTOR * tol {
+                    t.push(mesh.t[k] + 0.5 * h);
+                    once += 1;
+                } else {
+                    t.push(mesh.t[k] + h / 3.0);
+                    t.push(mesh.t[k] + 2.0 * h / 3.0);
+                    twice += 1;
+                }
+            } else if settings.coarsen
+                && k + 1 < e
+                && rho[i] < low
+                && rho[i + 1] < low
+                && removed_allowed(&t, mesh.t[k])
+            {
+                // Remove node k + 1: intervals i and i + 1 merge.
+                skip_next_node = true;
+                removed += 1;
+            }
+        }
+        t.push(mesh.t[e]);
+    }
+    region_start.push(t.len());
+    Refinement { mesh: Mesh { t, region_start }, refined_once: once, refined_twice: twice, removed }
+}
+
+/// A node may be removed after `t_k` only if `t_k` itself is still in the new mesh (so no
+/// two consecutive nodes disappear).
+fn removed_allowed(new_t: &[f64], tk: f64) -> bool {
+    new_t.last() == Some(&tk)
+}
+
+/// Values of the current iterate's cubic extension at the nodes of `new` (same regions).
+/// `x = [y (M n), p]`, `f` the node derivatives; returns `[y_new, p]`.
+#[must_use]
+pub fn interpolate(old: &Mesh, n: usize, x: &[f64], f: &[f64], new: &Mesh) -> Vec<f64> {
+    let mm = old.n_nodes();
+    let p = &x[mm * n..];
+    let mut out = Vec::with_capacity(new.n_nodes() * n + p.len());
+    for r in 0..new.n_regions() {
+        let lo = old.region_start[r];
+        let hi = old.region_start[r + 1] - 1;
+        let mut k = lo;
+        for q in new.region_start[r]..new.region_start[r + 1] {
+            let tq = new.t[q];
+            while k + 1 < hi && old.t[k + 1] <= tq {
+                k += 1;
+            }
+            let h = old.t[k + 1] - old.t[k];
+            let s = (tq - old.t[k]) / h;
+            let w = hermite_weights(s, h, false);
+            for j in 0..n {
+                out.push(
+                    w[0] * x[k * n + j] + w[1] * f[k * n + j] + w[2] * x[(k + 1) * n + j] + w[3] * f[(k + 1) * n + j],
+                );
+            }
+        }
+    }
+    out.extend_from_slice(p);
+    out
+}

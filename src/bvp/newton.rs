@@ -1,1 +1,167 @@
-//! (being written)
+//! Damped Newton on a fixed mesh: natural-level (affine-invariant) Armijo test, backtracking,
+//! Jacobian reuse after full steps (Deuflhard, "Newton Methods for Nonlinear Problems",
+//! 2004, sec. 3.3 and 8.3; scipy's `solve_bvp` uses the same test with `sigma = 0.2`).
+
+use super::abd::{AbdFactor, AbdMatrix};
+use super::collocation::{assemble_jacobian, Collocation, Counters, NonFiniteAt};
+use super::mesh::Mesh;
+use super::{BvpObserver, BvpProblem, BvpSettings, NewtonInfo};
+
+/// How Newton ended on a mesh.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum NewtonEnd {
+    /// The stopping test (see [`converged`]) holds.
+    Converged,
+    /// `max_newton_iterations` reached.
+    MaxIterations,
+    /// The Newton matrix is singular.
+    Singular,
+    /// The model returned NaN/inf at the current iterate (or at every trial point).
+    NonFinite(NonFiniteAt),
+}
+
+/// Stopping test on the iterate evaluated in `col`:
+/// `|Phi_ij| <= fraction * tol * h_i * (1 + |f_m,ij|)` for every interval `i` and component
+/// `j`, and `|bc_m| <= bc_tol`. Returns `(collocation_ok, bc_ok)`.
+#[must_use]
+pub fn converged(col: &Collocation, h: &[f64], n: usize, settings: &BvpSettings) -> (bool, bool) {
+    let thr = settings.newton_tol_fraction * settings.tol;
+    let n_int = h.len();
+    let colloc = (0..n_int).all(|i| {
+        (0..n).all(|j| col.res[i * n + j].abs() <= thr * h[i] * (1.0 + col.f_mid[i * n + j].abs()))
+    });
+    let bc = col.res[n_int * n..].iter().all(|v| v.abs() <= settings.bc_tol);
+    (colloc, bc)
+}
+
+/// Scaled norm `sqrt(mean((d_j / (1 + |x_j|))^2))` of a correction `d` at the iterate `x`.
+fn scaled_norm(d: &[f64], x: &[f64]) -> f64 {
+    let s: f64 = d.iter().zip(x).map(|(di, xi)| (di / (1.0 + xi.abs())).powi(2)).sum();
+    (s / d.len().max(1) as f64).sqrt()
+}
+
+/// Newton state shared with the caller.
+pub struct NewtonRun<'a, 'o> {
+    pub problem: &'a dyn BvpProblem,
+    pub mesh: &'a Mesh,
+    pub settings: &'a BvpSettings,
+    pub mesh_index: usize,
+    pub counters: &'a mut Counters,
+    pub iterations: &'a mut usize,
+    pub factorizations: &'a mut usize,
+    pub observer: Option<&'a mut (dyn BvpObserver + 'o)>,
+}
+
+impl NewtonRun<'_, '_> {
+    /// Iterates from `x` (updated in place); `col` holds the model at the final `x`.
+    pub fn run(&mut self, x: &mut Vec<f64>, col: &mut Collocation) -> NewtonEnd {
+        let n = self.problem.n_states();
+        let h = self.mesh.widths();
+        let s = self.settings;
+        if let Err(e) = col.evaluate(self.problem, self.mesh, x, self.counters) {
+            return NewtonEnd::NonFinite(e);
+        }
+        let mut mat = AbdMatrix::zeros(n, self.problem.n_params(), &self.mesh.region_start);
+        let mut factor: Option<AbdFactor> = None;
+        // A simplified-Newton correction computed with a kept factorization.
+        let mut reuse_step: Option<Vec<f64>> = None;
+        let mut trial = Collocation::default();
+        let mut it = 0;
+        while it < s.max_newton_iterations {
+            let (c_ok, b_ok) = converged(col, &h, n, s);
+            if c_ok && b_ok {
+                return NewtonEnd::Converged;
+            }
+            it += 1;
+            *self.iterations += 1;
+            let reused = reuse_step.is_some();
+            let dx = match reuse_step.take() {
+                Some(d) => d,
+                None => {
+                    if let Err(e) = assemble_jacobian(self.problem, self.mesh, x, col, s.fd_step, &mut mat, self.counters) {
+                        return NewtonEnd::NonFinite(e);
+                    }
+                    *self.factorizations += 1;
+                    match AbdFactor::new(&mat) {
+                        Ok(f) => factor = Some(f),
+                        Err(_) => return NewtonEnd::Singular,
+                    }
+                    let mut d = col.res.clone();
+                    factor.as_ref().expect("just set").solve_in_place(&mut d);
+                    d.iter_mut().for_each(|v| *v = -*v);
+                    d
+                }
+            };
+            let fac = factor.as_ref().expect("factor exists when a step exists");
+            let norm0 = scaled_norm(&dx, x);
+            if !norm0.is_finite() {
+                return NewtonEnd::Singular;
+            }
+            // Armijo backtracking on the natural level ||J^-1 r(x + alpha dx)||.
+            let mut alpha = 1.0;
+            let mut accepted: Option<(Vec<f64>, Vec<f64>, f64)> = None;
+            let mut last_err = None;
+            for b in 0..=s.max_backtracks {
+                let xt: Vec<f64> = x.iter().zip(&dx).map(|(xi, di)| xi + alpha * di).collect();
+                match trial.evaluate(self.problem, self.mesh, &xt, self.counters) {
+                    Ok(()) => {
+                        let mut dt = trial.res.clone();
+                        fac.solve_in_place(&mut dt);
+                        dt.iter_mut().for_each(|v| *v = -*v);
+                        let normt = scaled_norm(&dt, x);
+                        let ok = normt * normt <= (1.0 - 2.0 * alpha * s.armijo_sigma) * norm0 * norm0;
+                        if ok || b == s.max_backtracks {
+                            accepted = Some((xt, dt, normt));
+                            break;
+                        }
+                        if reused && b == 0 {
+                            // A stale factorization did not give a good full step: refactor.
+                            break;
+                        }
+                    }
+                    Err(e) => {
+                        if reused && b == 0 {
+                            break;
+                        }
+                        last_err = Some(e);
+                    }
+                }
+                alpha *= s.backtrack_factor;
+            }
+            let Some((xt, dt, normt)) = accepted else {
+                if reused && last_err.is_none() {
+                    // Redo this iteration with a fresh Jacobian at x.
+                    it -= 1;
+                    *self.iterations -= 1;
+                    continue;
+                }
+                return NewtonEnd::NonFinite(last_err.expect("a trial failed"));
+            };
+            *x = xt;
+            std::mem::swap(col, &mut trial);
+            let full = alpha == 1.0;
+            if full && s.jacobian_reuse_contraction > 0.0 && normt <= s.jacobian_reuse_contraction * norm0 {
+                reuse_step = Some(dt);
+            }
+            if let Some(obs) = self.observer.as_deref_mut() {
+                let n_int = h.len();
+                let bc_res = col.res[n_int * n..].iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+                obs.on_newton_iteration(&NewtonInfo {
+                    mesh_index: self.mesh_index,
+                    iteration: it,
+                    nodes: self.mesh.n_nodes(),
+                    step_norm: norm0,
+                    alpha,
+                    jacobian_reused: reused,
+                    bc_residual: bc_res,
+                });
+            }
+        }
+        let (c_ok, b_ok) = converged(col, &h, n, s);
+        if c_ok && b_ok {
+            NewtonEnd::Converged
+        } else {
+            NewtonEnd::MaxIterations
+        }
+    }
+}

@@ -2,6 +2,18 @@
 
 use super::BvpSetupError;
 
+/// Whether the mesh adapts to the residual.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MeshControl {
+    /// Refine/coarsen until the residual meets `tol` (the normal mode).
+    #[default]
+    Adaptive,
+    /// Solve the collocation equations on the guess mesh only (convergence studies,
+    /// comparisons on a given mesh): the status is `Converged` when Newton converged;
+    /// residuals are computed and reported but not enforced.
+    Fixed,
+}
+
 /// Tuning of [`crate::bvp::solve`]. Build with `BvpSettings::default()` and the `with_*`
 /// methods (or set the public fields); `solve` calls [`BvpSettings::validate`].
 #[derive(Debug, Clone, PartialEq)]
@@ -50,6 +62,8 @@ pub struct BvpSettings {
     pub fd_step: f64,
     /// Maximal number of mesh refinements. Default 100.
     pub max_refinements: usize,
+    /// Adaptive (default) or fixed mesh.
+    pub mesh_control: MeshControl,
 }
 
 impl Default for BvpSettings {
@@ -69,6 +83,7 @@ impl Default for BvpSettings {
             coarsen_fraction: 0.05,
             fd_step: f64::EPSILON.sqrt(),
             max_refinements: 100,
+            mesh_control: MeshControl::Adaptive,
         }
     }
 }
@@ -103,6 +118,12 @@ impl BvpSettings {
     #[must_use]
     pub fn with_max_newton_failures(mut self, k: usize) -> Self {
         self.max_newton_failures = k;
+        self
+    }
+    /// Sets `mesh_control`.
+    #[must_use]
+    pub fn with_mesh_control(mut self, mesh_control: MeshControl) -> Self {
+        self.mesh_control = mesh_control;
         self
     }
     /// Sets `coarsen`.
