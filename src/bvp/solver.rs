@@ -25,7 +25,7 @@ pub fn solve(
     problem: &dyn BvpProblem,
     guess: &BvpGuess,
     settings: &BvpSettings,
-    mut observer: Option<&mut dyn BvpObserver>,
+    mut observer: Option<&mut (dyn BvpObserver + '_)>,
 ) -> Result<BvpSolution, BvpSetupError> {
     let start = Instant::now();
     settings.validate()?;
