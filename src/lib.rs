@@ -9,4 +9,6 @@
 pub mod bvp;
 pub mod direct;
 pub mod expr;
+pub mod homotopy;
+pub mod indirect;
 pub mod ocp;

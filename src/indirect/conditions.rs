@@ -1,0 +1,358 @@
+//! Step 5: Pontryagin's necessary conditions of a transformed problem (no integrals, no
+//! parameter bounds, fixed horizon, no state constraints), as symbolic expressions.
+//!
+//! ```text
+//!   H   = L + lambda^T f                                    (eq 8 without mu)
+//!   Lag = H + mu^T h            (stationarity: Lag_u = 0, eq 11; mu >= 0, mu h = 0, eq 12)
+//!   lambda' = -(H_x + w mu^T h_x),   m' = -(H_b + w mu^T h_b)           (eqs 9, 13)
+//! ```
+//! with `w = c` (the paper's homotopy factor on the multiplier terms, eqs 38-40) or `w = 1`.
+//! Boundary conditions per state: fixed value, or transversality
+//! `lambda_i(tf) = phi_{x_i} + sum_k nu_k psi_k,x_i` (terminal equations) and
+//! `lambda_i(t0) = -sum_k nu_k psi_k,x_i` (initial equations); `m(t0) = 0`,
+//! `m(tf) = phi_b + sum_k nu_k psi_k,b`; and `psi_k = 0`.
+
+use super::normal::{sym_name, BoundaryValue, End, NormalOcp};
+use crate::expr::{hessian, jacobian, Expr};
+
+/// Whether the multiplier terms of the costate equations carry the homotopy factor `c`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MultiplierHomotopy {
+    /// `lambda' = -(H_x + mu^T h_x)`: the true conditions.
+    #[default]
+    None,
+    /// `lambda' = -(H_x + c mu^T h_x)` (paper eqs 38-40): at `c = 0` the constraints act on
+    /// the control only, an easier auxiliary problem.
+    FactorC,
+}
+
+/// The symbols of the BVP and the order of the tape input vector
+/// `V = [t, x, lambda, m, b, nu, u, mu, constants, c]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Layout {
+    pub t: Expr,
+    pub x: Vec<Expr>,
+    pub lambda: Vec<Expr>,
+    pub m: Vec<Expr>,
+    pub b: Vec<Expr>,
+    pub nu: Vec<Expr>,
+    pub u: Vec<Expr>,
+    pub mu: Vec<Expr>,
+    pub constants: Vec<Expr>,
+    pub c: Expr,
+}
+
+impl Layout {
+    /// All symbols in the order of `V`.
+    #[must_use]
+    pub fn inputs(&self) -> Vec<Expr> {
+        let mut v = vec![self.t.clone()];
+        for s in [&self.x, &self.lambda, &self.m, &self.b, &self.nu, &self.u, &self.mu, &self.constants] {
+            v.extend(s.iter().cloned());
+        }
+        v.push(self.c.clone());
+        v
+    }
+    /// `n` states.
+    #[must_use]
+    pub fn n(&self) -> usize {
+        self.x.len()
+    }
+    /// BVP dimension `2n + n_b`.
+    #[must_use]
+    pub fn ny(&self) -> usize {
+        2 * self.x.len() + self.b.len()
+    }
+    /// BVP parameters `n_b + n_nu`.
+    #[must_use]
+    pub fn np(&self) -> usize {
+        self.b.len() + self.nu.len()
+    }
+    /// Offsets in `V`.
+    #[must_use]
+    pub fn off_x(&self) -> usize {
+        1
+    }
+    #[must_use]
+    pub fn off_lambda(&self) -> usize {
+        1 + self.x.len()
+    }
+    #[must_use]
+    pub fn off_m(&self) -> usize {
+        1 + 2 * self.x.len()
+    }
+    #[must_use]
+    pub fn off_b(&self) -> usize {
+        self.off_m() + self.m.len()
+    }
+    #[must_use]
+    pub fn off_nu(&self) -> usize {
+        self.off_b() + self.b.len()
+    }
+    #[must_use]
+    pub fn off_u(&self) -> usize {
+        self.off_nu() + self.nu.len()
+    }
+    #[must_use]
+    pub fn off_mu(&self) -> usize {
+        self.off_u() + self.u.len()
+    }
+    #[must_use]
+    pub fn off_const(&self) -> usize {
+        self.off_mu() + self.mu.len()
+    }
+    #[must_use]
+    pub fn off_c(&self) -> usize {
+        self.off_const() + self.constants.len()
+    }
+    /// Length of `V`.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.off_c() + 1
+    }
+    /// Never empty (always has `t` and `c`).
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+    /// `z = (x, lambda, b)`: the variables the control law depends on.
+    #[must_use]
+    pub fn z(&self) -> Vec<Expr> {
+        let mut v = self.x.clone();
+        v.extend(self.lambda.iter().cloned());
+        v.extend(self.b.iter().cloned());
+        v
+    }
+}
+
+/// One boundary condition with its meaning (for `derive` and diagnostics).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BoundaryCondition {
+    /// Human-readable description, e.g. `x1(t0) = 0` or `lambda_x2(tf) = phi_x2`.
+    pub label: String,
+    /// Residual in the BC symbols (see [`Conditions::bc_inputs`]).
+    pub residual: Expr,
+}
+
+/// The derived conditions (all expressions over [`Layout::inputs`], BCs over `bc_inputs`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Conditions {
+    /// The symbols.
+    pub layout: Layout,
+    /// Names of the mixed constraints (`mu` order).
+    pub constraint_names: Vec<String>,
+    /// Names of the states, controls, parameters (before the BVP additions).
+    pub state_names: Vec<String>,
+    pub control_names: Vec<String>,
+    pub param_names: Vec<String>,
+    /// Control boxes.
+    pub boxes: Vec<(f64, f64)>,
+    /// `H = L + lambda^T f`.
+    pub hamiltonian: Expr,
+    /// `Lag = H + mu^T h` (stationarity).
+    pub lagrangian: Expr,
+    /// `h` (mixed constraints).
+    pub h: Vec<Expr>,
+    /// `F = (f, -(H_x + w mu^T h_x), -(H_b + w mu^T h_b))`.
+    pub rhs: Vec<Expr>,
+    /// `Lag_u`.
+    pub lag_u: Vec<Expr>,
+    /// `Lag_uu` (row-major rows).
+    pub lag_uu: Vec<Vec<Expr>>,
+    /// Boundary conditions (`2n + 2 n_b + n_nu` of them).
+    pub bcs: Vec<BoundaryCondition>,
+    /// `[x(t0), lambda(t0), m(t0), x(tf), lambda(tf), m(tf), b, nu]` symbols of the BCs.
+    pub bc_ya: Vec<Expr>,
+    pub bc_yb: Vec<Expr>,
+    /// The interval of the independent variable.
+    pub t0: f64,
+    pub tf: f64,
+    /// The multiplier homotopy used.
+    pub multiplier_homotopy: MultiplierHomotopy,
+}
+
+impl Conditions {
+    /// Inputs of the BC tapes: `[ya, yb, b, nu, constants, c]`.
+    #[must_use]
+    pub fn bc_inputs(&self) -> Vec<Expr> {
+        let l = &self.layout;
+        let mut v = self.bc_ya.clone();
+        v.extend(self.bc_yb.iter().cloned());
+        v.extend(l.b.iter().cloned());
+        v.extend(l.nu.iter().cloned());
+        v.extend(l.constants.iter().cloned());
+        v.push(l.c.clone());
+        v
+    }
+}
+
+/// `sum_k a_k b_k`.
+fn dot(a: &[Expr], b: &[Expr]) -> Expr {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Derives the conditions of a transformed problem (see the module documentation).
+///
+/// # Panics
+/// If the problem still has integrals, state constraints or a free horizon (run
+/// [`super::steps::run_chain`] first; a programming error).
+#[must_use]
+pub fn derive_conditions(ocp: &NormalOcp, homotopy: MultiplierHomotopy) -> Conditions {
+    assert!(ocp.integrals.is_empty() && ocp.state_constraints.is_empty(), "run the chain first");
+    let (t0, tf) = match ocp.horizon {
+        super::normal::Horizon::Fixed { t0, tf } => (t0, tf),
+        super::normal::Horizon::FreeFinal { .. } => panic!("run the chain first (free horizon)"),
+    };
+    let x = ocp.state_symbols();
+    let u = ocp.control_symbols();
+    let b = ocp.param_symbols();
+    let lambda: Vec<Expr> = x.iter().map(|s| Expr::symbol(&format!("lambda_{}", sym_name(s)))).collect();
+    let m: Vec<Expr> = b.iter().map(|s| Expr::symbol(&format!("m_{}", sym_name(s)))).collect();
+    let mu: Vec<Expr> = (0..ocp.mixed.len()).map(|k| Expr::symbol(&format!("mu_{}", k + 1))).collect();
+    let nu: Vec<Expr> = (0..ocp.boundary_equations.len()).map(|k| Expr::symbol(&format!("nu_{}", k + 1))).collect();
+    let layout = Layout {
+        t: ocp.time.clone(),
+        x: x.clone(),
+        lambda: lambda.clone(),
+        m: m.clone(),
+        b: b.clone(),
+        nu: nu.clone(),
+        u: u.clone(),
+        mu: mu.clone(),
+        constants: ocp.constants.iter().map(|(s, _)| s.clone()).collect(),
+        c: ocp.homotopy.clone(),
+    };
+    let h: Vec<Expr> = ocp.mixed.iter().map(|m| m.h.clone()).collect();
+    let hamiltonian = &ocp.running_cost + dot(&lambda, &ocp.dynamics);
+    let mu_h = dot(&mu, &h);
+    let lagrangian = &hamiltonian + &mu_h;
+    let w = match homotopy {
+        MultiplierHomotopy::None => Expr::one(),
+        MultiplierHomotopy::FactorC => ocp.homotopy.clone(),
+    };
+    let lag_costate = &hamiltonian + &w * &mu_h;
+    let mut rhs = ocp.dynamics.clone();
+    rhs.extend(x.iter().map(|xi| -lag_costate.diff(xi)));
+    rhs.extend(b.iter().map(|bi| -lag_costate.diff(bi)));
+    let lag_u: Vec<Expr> = u.iter().map(|ui| lagrangian.diff(ui)).collect();
+    let lag_uu = hessian(&lagrangian, &u);
+    let (bc_ya, bc_yb, bcs) = boundary_conditions(ocp, &layout, t0, tf);
+    Conditions {
+        layout,
+        constraint_names: ocp.mixed.iter().map(|m| m.name.clone()).collect(),
+        state_names: x.iter().map(sym_name).collect(),
+        control_names: u.iter().map(sym_name).collect(),
+        param_names: b.iter().map(sym_name).collect(),
+        boxes: ocp.controls.iter().map(|c| (c.lo, c.hi)).collect(),
+        hamiltonian,
+        lagrangian,
+        h,
+        rhs,
+        lag_u,
+        lag_uu,
+        bcs,
+        bc_ya,
+        bc_yb,
+        t0,
+        tf,
+        multiplier_homotopy: homotopy,
+    }
+}
+
+/// The boundary conditions and the symbols of `y(t0)`, `y(tf)`.
+fn boundary_conditions(
+    ocp: &NormalOcp,
+    l: &Layout,
+    t0: f64,
+    tf: f64,
+) -> (Vec<Expr>, Vec<Expr>, Vec<BoundaryCondition>) {
+    let end_syms = |suffix: &str| -> Vec<Expr> {
+        l.x.iter()
+            .chain(&l.lambda)
+            .chain(&l.m)
+            .map(|s| Expr::symbol(&format!("{}_{suffix}", sym_name(s))))
+            .collect()
+    };
+    let ya = end_syms("t0");
+    let yb = end_syms("tf");
+    let n = l.n();
+    let nb = l.b.len();
+    // Substitutions x -> x(t0) / x(tf), t -> t0 / tf.
+    let to_end = |ys: &[Expr], t: f64| -> Vec<(Expr, Expr)> {
+        let mut pairs: Vec<(Expr, Expr)> = l.x.iter().cloned().zip(ys[..n].iter().cloned()).collect();
+        pairs.push((l.t.clone(), Expr::constant(t)));
+        pairs
+    };
+    let at_a = to_end(&ya, t0);
+    let at_b = to_end(&yb, tf);
+    let phi = ocp.terminal_cost.clone();
+    // nu^T psi at each end, in the plain state symbols.
+    let nu_psi = |end: End| -> Expr {
+        ocp.boundary_equations
+            .iter()
+            .zip(&l.nu)
+            .filter(|(e, _)| e.at == end)
+            .map(|(e, nu)| nu * &e.psi)
+            .sum()
+    };
+    let psi_a = nu_psi(End::Initial);
+    let psi_b = nu_psi(End::Terminal);
+    let g_b = &phi + &psi_b; // phi + nu^T psi_f
+    let mut bcs = Vec::new();
+    for (i, st) in ocp.states.iter().enumerate() {
+        let name = sym_name(&st.symbol);
+        bcs.push(match &st.initial {
+            BoundaryValue::Fixed(v) => BoundaryCondition {
+                label: format!("{name}(t0) = {v}"),
+                residual: &ya[i] - v.substitute(&at_a),
+            },
+            BoundaryValue::Free => {
+                let d = psi_a.diff(&l.x[i]).substitute(&at_a);
+                BoundaryCondition {
+                    label: format!("lambda_{name}(t0) = {}", -&d),
+                    residual: &ya[n + i] + d,
+                }
+            }
+        });
+        bcs.push(match &st.terminal {
+            BoundaryValue::Fixed(v) => BoundaryCondition {
+                label: format!("{name}(tf) = {v}"),
+                residual: &yb[i] - v.substitute(&at_b),
+            },
+            BoundaryValue::Free => {
+                let d = g_b.diff(&l.x[i]).substitute(&at_b);
+                BoundaryCondition {
+                    label: format!("lambda_{name}(tf) = {d}"),
+                    residual: &yb[n + i] - d,
+                }
+            }
+        });
+    }
+    let all_psi_b = (&psi_a).substitute(&at_a) + (&g_b).substitute(&at_b);
+    for k in 0..nb {
+        let name = sym_name(&l.b[k]);
+        bcs.push(BoundaryCondition { label: format!("m_{name}(t0) = 0"), residual: ya[2 * n + k].clone() });
+        let d = all_psi_b.diff(&l.b[k]);
+        bcs.push(BoundaryCondition {
+            label: format!("m_{name}(tf) = {d}"),
+            residual: &yb[2 * n + k] - d,
+        });
+    }
+    for e in &ocp.boundary_equations {
+        let sub = match e.at {
+            End::Initial => &at_a,
+            End::Terminal => &at_b,
+        };
+        let r = e.psi.substitute(sub);
+        bcs.push(BoundaryCondition { label: format!("{}: {} = 0", e.name, r), residual: r });
+    }
+    (ya, yb, bcs)
+}
+
+/// `d F / d (z, u, mu)` and the implicit-function pieces, symbolic (for tests and tapes).
+#[must_use]
+pub fn jacobian_pieces(c: &Conditions) -> (Vec<Vec<Expr>>, Vec<Vec<Expr>>, Vec<Vec<Expr>>) {
+    let l = &c.layout;
+    let z = l.z();
+    (jacobian(&c.rhs, &z), jacobian(&c.rhs, &l.u), jacobian(&c.rhs, &l.mu))
+}

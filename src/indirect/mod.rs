@@ -1,0 +1,178 @@
+//! The indirect method: from an optimal control problem to the BVP of Pontryagin's
+//! necessary conditions, solved by [`crate::bvp`] and mapped back (DESIGN.md 3.2-3.3).
+//!
+//! The pipeline is a chain of named steps on the normal form [`NormalOcp`]:
+//! 1. [`steps::integrals_to_states`] (eq 26; optional cost state, eqs 27-28);
+//! 2. [`steps::substitute_param_bounds`] (eq 29);
+//! 3. [`steps::scale_time`] (free final time, eqs 51-52, 59);
+//! 4. [`steps::convert_state_constraints`] (FDA eq 25, or the Taylor form);
+//! 5. [`conditions::derive_conditions`] (H, costates eq 9, adjoints eq 13, transversality);
+//! 6. [`problem::IndirectBvp`]: the control law (eqs 10, 20-22) by a pointwise active-set
+//!    Newton method, with the implicit-function-theorem Jacobian, as a `BvpProblem`.
+//!
+//! [`Indirect`] runs it all; [`Indirect::solution`] maps a `BvpSolution` back to an
+//! [`OcpSolution`] in the user's variables.
+//!
+//! ```no_run
+//! use pontryagin::indirect::{normal::{BoundaryValue::*, NormalOcp}, Indirect, IndirectSettings};
+//! use pontryagin::expr::Expr;
+//! // Minimum energy double integrator, rest to rest in 1 s.
+//! let mut p = NormalOcp::new("double integrator");
+//! let x = p.state("x", Fixed(0.0.into()), Fixed(1.0.into()));
+//! let v = p.state("v", Fixed(0.0.into()), Fixed(0.0.into()));
+//! let u = p.control("u", f64::NEG_INFINITY, f64::INFINITY);
+//! p.set_dynamics(&x, v.clone());
+//! p.set_dynamics(&v, u.clone());
+//! p.running_cost = 0.5 * u.powi(2);
+//! let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
+//! let run = ind.solve(&ind.zero_guess(11), None).unwrap();
+//! let sol = ind.solution(&run.bvp);
+//! assert!((sol.cost - 6.0).abs() < 1e-6);
+//! ```
+
+pub mod conditions;
+pub mod derive;
+mod error;
+pub mod linalg;
+pub mod normal;
+pub mod problem;
+pub mod solution;
+pub mod steps;
+
+pub use conditions::{derive_conditions, Conditions, Layout, MultiplierHomotopy};
+pub use derive::{derive_report, derive_report_normal, DerivedReport};
+pub use error::{IndirectError, PointDiagnostic};
+pub use normal::NormalOcp;
+pub use problem::{IndirectBvp, InfeasiblePolicy, JacobianMode, LawSettings, PointSolution, Row};
+pub use solution::{ConstraintKind, ConstraintReport, OcpSolution};
+pub use steps::{run_chain, Chain, ChainOptions, StepRecord};
+
+use crate::bvp::{solve as bvp_solve, BvpGuess, BvpObserver, BvpSettings, BvpSetupError, BvpSolution};
+
+/// Settings of the whole pipeline (the problem is separate).
+#[derive(Debug, Clone, PartialEq)]
+pub struct IndirectSettings {
+    /// Steps 1-4.
+    pub chain: ChainOptions,
+    /// The homotopy factor on the multiplier terms of the costate equations.
+    pub multiplier_homotopy: MultiplierHomotopy,
+    /// The control law.
+    pub law: LawSettings,
+    /// The BVP solver.
+    pub bvp: BvpSettings,
+    /// Sub-intervals per mesh interval of the fine grid on which the cost is integrated
+    /// (composite Simpson) and the constraints are checked. Default 8 (even).
+    pub fine_grid_per_interval: usize,
+    /// A constraint counts as active on the fine grid where its row is in the control law's
+    /// active set; a state constraint also where `g >= -active_tol`. Default 1e-6.
+    pub active_tol: f64,
+}
+
+impl Default for IndirectSettings {
+    fn default() -> Self {
+        IndirectSettings {
+            chain: ChainOptions::default(),
+            multiplier_homotopy: MultiplierHomotopy::None,
+            law: LawSettings::default(),
+            bvp: BvpSettings::default().with_tol(1e-6).with_max_nodes(100_000),
+            fine_grid_per_interval: 8,
+            active_tol: 1e-6,
+        }
+    }
+}
+
+/// One BVP run of the indirect problem, with the pointwise diagnostic if the control law
+/// failed somewhere (the BVP then reports `NonFinite`).
+#[derive(Debug, Clone)]
+#[must_use]
+pub struct IndirectRun {
+    /// The BVP result (status, last iterate).
+    pub bvp: BvpSolution,
+    /// The last control-law failure seen during the run, if any.
+    pub diagnostic: Option<PointDiagnostic>,
+    /// Point evaluations at which a box bound yielded to a mixed constraint.
+    pub yielded_points: usize,
+}
+
+/// Errors of [`Indirect::solve`].
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SolveError {
+    /// The BVP solver refused the inputs.
+    #[error(transparent)]
+    Bvp(#[from] BvpSetupError),
+}
+
+/// The compiled indirect problem: chain, conditions, BVP and the output tapes.
+#[derive(Debug)]
+pub struct Indirect {
+    /// The chain of steps 1-4.
+    pub chain: Chain,
+    /// The BVP (steps 5-6).
+    pub bvp: IndirectBvp,
+    /// Settings.
+    pub settings: IndirectSettings,
+    outputs: solution::OutputTapes,
+}
+
+impl Indirect {
+    /// Runs steps 1-6 and compiles everything.
+    ///
+    /// # Errors
+    /// Any [`IndirectError`] of the steps.
+    pub fn new(ocp: &NormalOcp, settings: &IndirectSettings) -> Result<Self, IndirectError> {
+        let chain = run_chain(ocp, settings.chain)?;
+        let conditions = derive_conditions(&chain.transformed, settings.multiplier_homotopy);
+        let values: Vec<f64> = chain.transformed.constants.iter().map(|(_, v)| *v).collect();
+        let bvp = IndirectBvp::new(conditions, values, settings.law)?;
+        let outputs = solution::OutputTapes::new(&chain, &bvp.conditions)?;
+        Ok(Indirect { chain, bvp, settings: settings.clone(), outputs })
+    }
+
+    /// Sets the homotopy parameter `c`.
+    pub fn set_c(&mut self, c: f64) {
+        self.bvp.set_c(c);
+    }
+
+    /// The BVP's independent-variable interval.
+    #[must_use]
+    pub fn interval(&self) -> (f64, f64) {
+        (self.bvp.conditions.t0, self.bvp.conditions.tf)
+    }
+
+    /// Parameter guesses `p = (b, nu)`: the problem's guesses, `nu = 0`.
+    #[must_use]
+    pub fn param_guess(&self) -> Vec<f64> {
+        let mut p: Vec<f64> = self.chain.transformed.params.iter().map(|b| b.guess).collect();
+        p.resize(self.bvp.dims().1, 0.0);
+        p
+    }
+
+    /// The zero guess `y = 0` on `nodes` equally spaced nodes, parameters from their guesses.
+    #[must_use]
+    pub fn zero_guess(&self, nodes: usize) -> BvpGuess {
+        let (a, b) = self.interval();
+        let ny = self.bvp.dims().0;
+        BvpGuess::constant(&self.bvp, a, b, nodes, &vec![0.0; ny], &self.param_guess())
+    }
+
+    /// Solves the BVP from `guess` at the current `c`.
+    ///
+    /// # Errors
+    /// [`SolveError::Bvp`] if the BVP solver refuses the inputs.
+    pub fn solve(&self, guess: &BvpGuess, observer: Option<&mut dyn BvpObserver>) -> Result<IndirectRun, SolveError> {
+        self.bvp.clear_diagnostic();
+        self.bvp.reset_warm_start();
+        let sol = bvp_solve(&self.bvp, guess, &self.settings.bvp, observer)?;
+        Ok(IndirectRun {
+            diagnostic: if sol.status.is_converged() { None } else { self.bvp.last_diagnostic() },
+            yielded_points: self.bvp.yielded_points(),
+            bvp: sol,
+        })
+    }
+
+    /// Maps a BVP solution back to the user's variables (see [`OcpSolution`]).
+    #[must_use]
+    pub fn solution(&self, bvp: &BvpSolution) -> OcpSolution {
+        solution::map_back(self, bvp)
+    }
+}

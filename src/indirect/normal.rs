@@ -1,0 +1,400 @@
+//! The internal normal form of an optimal control problem (DESIGN.md 3.1), on which every
+//! step of the transformation chain operates.
+//!
+//! ```text
+//!   minimize  J = phi(x(tf), b, tf) + int_{t0}^{tf} L(x, u, b, t) dt
+//!   subject to x' = f(x, u, b, t),  u_lo <= u <= u_hi,  h(x, u, b, t) <= 0,
+//!              g(x, b, t) <= 0 (state constraints, each with its conversion method),
+//!              int k dt = k_f (integral constraints), b_lo <= b <= b_hi,
+//!              x_i(t0), x_i(tf) fixed or free, psi(x(end), b) = 0 at either end.
+//! ```
+//! Every expression may use the named constants (kept as symbols, with values) and the
+//! homotopy symbol `c`; the values are inputs of the compiled tapes, so changing `c` or a
+//! constant never recompiles. In the terminal cost and in terminal boundary equations the
+//! time symbol means `tf`.
+
+use crate::expr::Expr;
+
+/// A boundary value of one state at one end.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BoundaryValue {
+    /// `x_i(end) = value` (the value may use constants and `c`).
+    Fixed(Expr),
+    /// Not prescribed: transversality gives the costate at that end.
+    Free,
+}
+
+/// An end of the horizon.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum End {
+    /// `t0`.
+    Initial,
+    /// `tf`.
+    Terminal,
+}
+
+/// A state variable with its boundary values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct State {
+    /// The symbol (its name is the state's name).
+    pub symbol: Expr,
+    /// `x_i(t0)`.
+    pub initial: BoundaryValue,
+    /// `x_i(tf)`.
+    pub terminal: BoundaryValue,
+}
+
+/// A control with its box `lo <= u <= hi` (infinite bounds allowed).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Control {
+    /// The symbol.
+    pub symbol: Expr,
+    /// Lower bound (`-inf` for none).
+    pub lo: f64,
+    /// Upper bound (`+inf` for none).
+    pub hi: f64,
+}
+
+/// Bounds of an unknown parameter (PIC, eq 6), removed by substitution (eq 29).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ParamBound {
+    /// Unbounded.
+    None,
+    /// `lo <= b <= hi`.
+    Interval { lo: f64, hi: f64 },
+    /// `lo <= b`.
+    Lower(f64),
+    /// `b <= hi`.
+    Upper(f64),
+}
+
+/// An unknown constant parameter `b_k` of the problem.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Parameter {
+    /// The symbol.
+    pub symbol: Expr,
+    /// Initial guess for the BVP.
+    pub guess: f64,
+    /// Bounds.
+    pub bound: ParamBound,
+}
+
+/// How a state constraint `g(x, b, t) <= 0` is turned into a mixed one (DESIGN.md 3.2, 4).
+#[derive(Debug, Clone, PartialEq)]
+pub enum SvicMethod {
+    /// First-order finite difference approximation (eq 25):
+    /// `h = g(x + f(x, u) dt, t + dt) + kappa`; `dt` is physical time.
+    Fda {
+        /// The look-ahead step (physical time).
+        dt: f64,
+    },
+    /// k-th order Taylor form `h = sum_{j=0..k} g^(j) dt^j / j! + kappa` with `g^(j)` the
+    /// total time derivatives (Lie derivatives along f), `k` the order at which `u` first
+    /// appears. Handles constraints of higher order, where the FDA form has no `u`.
+    Taylor {
+        /// The look-ahead step (physical time).
+        dt: f64,
+    },
+}
+
+/// A pure state constraint.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StateConstraint {
+    /// Name used in reports and diagnostics.
+    pub name: String,
+    /// `g(x, b, t)`, feasible where `g <= 0`.
+    pub g: Expr,
+    /// Conversion method.
+    pub method: SvicMethod,
+    /// The homotopic offset `kappa >= 0` of eq 67 (may use `c`; usually `0`).
+    pub kappa: Expr,
+}
+
+/// Where a mixed constraint came from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ConstraintOrigin {
+    /// Given by the user.
+    User,
+    /// Converted from state constraint `index` by the FDA / Taylor form of `order`.
+    StateConstraint {
+        /// Index into `state_constraints` of the problem before conversion.
+        index: usize,
+        /// Order of the Taylor form (1 for the FDA).
+        order: usize,
+        /// Look-ahead step (physical time).
+        dt: f64,
+    },
+}
+
+/// A mixed state-control constraint `h(x, u, b, t) <= 0` (SCIC, eq 3).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MixedConstraint {
+    /// Name.
+    pub name: String,
+    /// `h`.
+    pub h: Expr,
+    /// Origin.
+    pub origin: ConstraintOrigin,
+}
+
+/// An integral constraint `int k dt = value` (IVEC, eq 5).
+#[derive(Debug, Clone, PartialEq)]
+pub struct IntegralConstraint {
+    /// Name.
+    pub name: String,
+    /// Integrand `k(x, u, b, t)`.
+    pub k: Expr,
+    /// Required value `k_f`.
+    pub value: Expr,
+}
+
+/// A general boundary equation `psi(x(end), b) = 0` at one end.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BoundaryEquation {
+    /// Name.
+    pub name: String,
+    /// Which end the states refer to.
+    pub at: End,
+    /// `psi`, in the state symbols (meaning their values at `at`), parameters, constants.
+    pub psi: Expr,
+}
+
+/// The horizon `[t0, tf]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Horizon {
+    /// Both ends fixed.
+    Fixed { t0: f64, tf: f64 },
+    /// `tf` free (an unknown), with a guess.
+    FreeFinal { t0: f64, tf_guess: f64 },
+}
+
+/// Time scaling applied by [`crate::indirect::steps::scale_time`] (eqs 51-52):
+/// `t = t0 + duration * tau`, `tau` in `[0, 1]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimeScale {
+    /// Physical start time.
+    pub t0: f64,
+    /// `T = tf - t0`, an expression of the parameters (usually one parameter symbol).
+    pub duration: Expr,
+}
+
+/// The normal form. Build with [`NormalOcp::new`] and the builder methods, or from an
+/// [`crate::ocp::Ocp`] with `NormalOcp::from_ocp`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NormalOcp {
+    /// Problem name.
+    pub name: String,
+    /// The independent variable (`t`; after time scaling it means `tau`).
+    pub time: Expr,
+    /// The homotopy symbol `c`.
+    pub homotopy: Expr,
+    /// Named constants and their values.
+    pub constants: Vec<(Expr, f64)>,
+    /// States.
+    pub states: Vec<State>,
+    /// `f`, one per state.
+    pub dynamics: Vec<Expr>,
+    /// Controls with boxes.
+    pub controls: Vec<Control>,
+    /// Unknown parameters.
+    pub params: Vec<Parameter>,
+    /// `L`.
+    pub running_cost: Expr,
+    /// `phi` (time symbol = tf).
+    pub terminal_cost: Expr,
+    /// Mixed constraints `h <= 0`.
+    pub mixed: Vec<MixedConstraint>,
+    /// State constraints `g <= 0` (removed by [`crate::indirect::steps::convert_state_constraints`]).
+    pub state_constraints: Vec<StateConstraint>,
+    /// Integral constraints (removed by [`crate::indirect::steps::integrals_to_states`]).
+    pub integrals: Vec<IntegralConstraint>,
+    /// General boundary equations.
+    pub boundary_equations: Vec<BoundaryEquation>,
+    /// The horizon (after time scaling: `Fixed { 0, 1 }`).
+    pub horizon: Horizon,
+    /// Set once time has been scaled.
+    pub time_scale: Option<TimeScale>,
+}
+
+impl NormalOcp {
+    /// An empty problem on `[0, 1]` with time symbol `t`, homotopy symbol `c`, `L = phi = 0`.
+    #[must_use]
+    pub fn new(name: &str) -> Self {
+        NormalOcp {
+            name: name.to_owned(),
+            time: Expr::symbol("t"),
+            homotopy: Expr::symbol("c"),
+            constants: Vec::new(),
+            states: Vec::new(),
+            dynamics: Vec::new(),
+            controls: Vec::new(),
+            params: Vec::new(),
+            running_cost: Expr::zero(),
+            terminal_cost: Expr::zero(),
+            mixed: Vec::new(),
+            state_constraints: Vec::new(),
+            integrals: Vec::new(),
+            boundary_equations: Vec::new(),
+            horizon: Horizon::Fixed { t0: 0.0, tf: 1.0 },
+            time_scale: None,
+        }
+    }
+
+    /// Adds a state with dynamics `f` (may be set later with [`NormalOcp::set_dynamics`]).
+    pub fn state(&mut self, name: &str, initial: BoundaryValue, terminal: BoundaryValue) -> Expr {
+        let symbol = Expr::symbol(name);
+        self.states.push(State { symbol: symbol.clone(), initial, terminal });
+        self.dynamics.push(Expr::zero());
+        symbol
+    }
+
+    /// Sets `x_i' = f` for the state `x`.
+    ///
+    /// # Panics
+    /// If `x` is not a state of this problem (a programming error of the caller).
+    pub fn set_dynamics(&mut self, x: &Expr, f: Expr) {
+        let i = self.state_index(x).expect("set_dynamics: not a state");
+        self.dynamics[i] = f;
+    }
+
+    /// Adds a control with bounds `lo <= u <= hi`.
+    pub fn control(&mut self, name: &str, lo: f64, hi: f64) -> Expr {
+        let symbol = Expr::symbol(name);
+        self.controls.push(Control { symbol: symbol.clone(), lo, hi });
+        symbol
+    }
+
+    /// Adds an unknown parameter.
+    pub fn parameter(&mut self, name: &str, guess: f64, bound: ParamBound) -> Expr {
+        let symbol = Expr::symbol(name);
+        self.params.push(Parameter { symbol: symbol.clone(), guess, bound });
+        symbol
+    }
+
+    /// Adds a named constant (kept as a symbol).
+    pub fn constant(&mut self, name: &str, value: f64) -> Expr {
+        let symbol = Expr::symbol(name);
+        self.constants.push((symbol.clone(), value));
+        symbol
+    }
+
+    /// Adds a mixed constraint `h <= 0`.
+    pub fn mixed_constraint(&mut self, name: &str, h: Expr) {
+        self.mixed.push(MixedConstraint { name: name.to_owned(), h, origin: ConstraintOrigin::User });
+    }
+
+    /// Adds a state constraint `g <= 0` with its conversion method (kappa = 0).
+    pub fn state_constraint(&mut self, name: &str, g: Expr, method: SvicMethod) {
+        self.state_constraints.push(StateConstraint {
+            name: name.to_owned(),
+            g,
+            method,
+            kappa: Expr::zero(),
+        });
+    }
+
+    /// Adds an integral constraint `int k dt = value`.
+    pub fn integral_constraint(&mut self, name: &str, k: Expr, value: Expr) {
+        self.integrals.push(IntegralConstraint { name: name.to_owned(), k, value });
+    }
+
+    /// Adds a boundary equation `psi = 0` at `at`.
+    pub fn boundary_equation(&mut self, name: &str, at: End, psi: Expr) {
+        self.boundary_equations.push(BoundaryEquation { name: name.to_owned(), at, psi });
+    }
+
+    /// Index of a state symbol.
+    #[must_use]
+    pub fn state_index(&self, x: &Expr) -> Option<usize> {
+        self.states.iter().position(|s| &s.symbol == x)
+    }
+
+    /// State symbols in order.
+    #[must_use]
+    pub fn state_symbols(&self) -> Vec<Expr> {
+        self.states.iter().map(|s| s.symbol.clone()).collect()
+    }
+
+    /// Control symbols in order.
+    #[must_use]
+    pub fn control_symbols(&self) -> Vec<Expr> {
+        self.controls.iter().map(|s| s.symbol.clone()).collect()
+    }
+
+    /// Parameter symbols in order.
+    #[must_use]
+    pub fn param_symbols(&self) -> Vec<Expr> {
+        self.params.iter().map(|s| s.symbol.clone()).collect()
+    }
+
+    /// Names of every symbol declared (time, c, constants, states, controls, parameters).
+    #[must_use]
+    pub fn declared_names(&self) -> Vec<String> {
+        let mut v: Vec<String> = vec![sym_name(&self.time), sym_name(&self.homotopy)];
+        v.extend(self.constants.iter().map(|(s, _)| sym_name(s)));
+        v.extend(self.states.iter().map(|s| sym_name(&s.symbol)));
+        v.extend(self.controls.iter().map(|s| sym_name(&s.symbol)));
+        v.extend(self.params.iter().map(|s| sym_name(&s.symbol)));
+        v
+    }
+
+    /// A symbol name starting with `base` not yet declared (appends `_` until free).
+    #[must_use]
+    pub fn fresh_name(&self, base: &str) -> String {
+        let used = self.declared_names();
+        let mut name = base.to_owned();
+        while used.contains(&name) {
+            name.push('_');
+        }
+        name
+    }
+
+    /// `(t0, tf)` of the independent variable (with the guess for a free `tf`).
+    #[must_use]
+    pub fn interval(&self) -> (f64, f64) {
+        match self.horizon {
+            Horizon::Fixed { t0, tf } => (t0, tf),
+            Horizon::FreeFinal { t0, tf_guess } => (t0, tf_guess),
+        }
+    }
+
+    /// Applies a simultaneous substitution to every expression of the problem.
+    pub fn substitute_all(&mut self, pairs: &[(Expr, Expr)]) {
+        let s = |e: &Expr| e.substitute(pairs);
+        for f in &mut self.dynamics {
+            *f = s(f);
+        }
+        self.running_cost = s(&self.running_cost);
+        self.terminal_cost = s(&self.terminal_cost);
+        for m in &mut self.mixed {
+            m.h = s(&m.h);
+        }
+        for g in &mut self.state_constraints {
+            g.g = s(&g.g);
+            g.kappa = s(&g.kappa);
+        }
+        for k in &mut self.integrals {
+            k.k = s(&k.k);
+            k.value = s(&k.value);
+        }
+        for b in &mut self.boundary_equations {
+            b.psi = s(&b.psi);
+        }
+        for st in &mut self.states {
+            for bv in [&mut st.initial, &mut st.terminal] {
+                if let BoundaryValue::Fixed(v) = bv {
+                    *v = s(v);
+                }
+            }
+        }
+        if let Some(ts) = &mut self.time_scale {
+            ts.duration = s(&ts.duration);
+        }
+    }
+}
+
+/// The name of a symbol (empty for a non-symbol).
+#[must_use]
+pub(crate) fn sym_name(e: &Expr) -> String {
+    e.as_symbol().unwrap_or("").to_owned()
+}

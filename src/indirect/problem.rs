@@ -1,0 +1,747 @@
+//! Step 6: the control law (DESIGN.md 3.3) and the BVP `y' = F(t, y, p)` of the conditions,
+//! with `y = (x, lambda, m)`, `p = (b, nu)` and analytic Jacobians.
+//!
+//! The control law at each point solves `min_u H(x, lambda, u)` subject to the boxes
+//! `u_lo <= u <= u_hi` and the mixed constraints `h(x, u) <= 0` (eqs 10, 20-22) by an
+//! active-set Newton method on the KKT system
+//! ```text
+//!   [Lag_uu  A^T] [du ]     [Lag_u]
+//!   [A       0  ] [dmu] = - [c_A  ]       (A: gradients of the active constraints c_A)
+//! ```
+//! (exact in one step when H is quadratic and the constraints are linear in u), adding the
+//! most violated constraint and dropping the most negative multiplier until the KKT
+//! conditions hold; warm-started from the previous point's active set and control. The
+//! constraint rows are scaled to unit gradient norm. Then, by the implicit function theorem
+//! on the active set, `[Lag_uu A^T; A 0] [du/dz; dmu/dz] = -[Lag_uz; c_Az]` with
+//! `z = (x, lambda, b)`, and `dF/dz = F_z + F_u du/dz + F_mu dmu/dz`.
+
+use std::cell::RefCell;
+
+use super::conditions::Conditions;
+use super::error::{IndirectError, PointDiagnostic};
+use super::linalg::{lu_factor, lu_solve, positive_definite};
+use crate::bvp::BvpProblem;
+use crate::expr::{jacobian, Expr, Tape, TapeScratch};
+
+/// What to do where the boxes and the mixed constraints cannot hold together.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum InfeasiblePolicy {
+    /// The mixed constraints win: the conflicting box bounds are dropped at that point (as
+    /// the paper's one-link code, where the FDA bound overrides `u >= -10`). The final
+    /// solution reports any remaining box violation.
+    #[default]
+    MixedOverBoxes,
+    /// The point fails: NaN goes to the BVP and a [`PointDiagnostic::Infeasible`] is kept.
+    Fail,
+}
+
+/// Which Jacobian of `F` the BVP solver gets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum JacobianMode {
+    /// Analytic: symbolic partials plus the implicit function theorem on the active set.
+    #[default]
+    Analytic,
+    /// Finite differences inside the BVP solver (fallback and test).
+    FiniteDifference,
+}
+
+/// Settings of the control law and the BVP wrapper.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LawSettings {
+    /// See [`InfeasiblePolicy`].
+    pub infeasible: InfeasiblePolicy,
+    /// See [`JacobianMode`].
+    pub jacobian: JacobianMode,
+    /// Maximal active-set changes per point. Default 50 (a point has at most a few
+    /// constraints; more changes mean cycling).
+    pub max_active_set_changes: usize,
+    /// Maximal Newton iterations on one active set. Default 30.
+    pub max_newton_iterations: usize,
+    /// Newton stops when `||du||_inf <= newton_tol (1 + ||u||_inf)`. Default 1e-13.
+    pub newton_tol: f64,
+    /// A constraint counts as violated when `c_j / ||grad c_j|| > feasibility_tol (1 + ||u||_inf)`.
+    /// Default 1e-11.
+    pub feasibility_tol: f64,
+    /// A multiplier counts as negative when `mu_j ||grad c_j|| < -multiplier_tol (1 + ||Lag_u||)`.
+    /// Default 1e-11.
+    pub multiplier_tol: f64,
+}
+
+impl Default for LawSettings {
+    fn default() -> Self {
+        LawSettings {
+            infeasible: InfeasiblePolicy::default(),
+            jacobian: JacobianMode::default(),
+            max_active_set_changes: 50,
+            max_newton_iterations: 30,
+            newton_tol: 1e-13,
+            feasibility_tol: 1e-11,
+            multiplier_tol: 1e-11,
+        }
+    }
+}
+
+/// A constraint row of the pointwise problem.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Row {
+    /// `lo - u_i <= 0`.
+    Lower { control: usize, bound: f64 },
+    /// `u_i - hi <= 0`.
+    Upper { control: usize, bound: f64 },
+    /// `h_k <= 0`.
+    Mixed { index: usize },
+}
+
+/// The pointwise result of the control law at the last evaluated point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointSolution {
+    /// `u*`.
+    pub u: Vec<f64>,
+    /// Multiplier of each row (boxes and mixed), `>= 0`.
+    pub mu_rows: Vec<f64>,
+    /// Indices of the active rows.
+    pub active: Vec<usize>,
+}
+
+/// Scratch of one evaluation (interior mutability: the BVP trait takes `&self`).
+#[derive(Debug, Clone)]
+struct Work {
+    v: Vec<f64>,
+    law_out: Vec<f64>,
+    jac_out: Vec<f64>,
+    s_law: TapeScratch,
+    s_rhs: TapeScratch,
+    s_jac: TapeScratch,
+    s_bc: TapeScratch,
+    s_bcj: TapeScratch,
+    kkt: Vec<f64>,
+    chol: Vec<f64>,
+    piv: Vec<usize>,
+    rhs: Vec<f64>,
+    bc_in: Vec<f64>,
+    bc_out: Vec<f64>,
+    active: Vec<usize>,
+    ignored: Vec<bool>,
+    scale: Vec<f64>,
+    mu_rows: Vec<f64>,
+    u_prev: Vec<f64>,
+    last_added: Option<usize>,
+    diagnostic: Option<PointDiagnostic>,
+    yielded_points: usize,
+}
+
+/// The BVP of the necessary conditions of one problem, for a settable `c`.
+#[derive(Debug)]
+pub struct IndirectBvp {
+    /// The conditions it was compiled from.
+    pub conditions: Conditions,
+    /// Constraint rows (boxes with finite bounds, then mixed).
+    pub rows: Vec<Row>,
+    /// Values of the named constants.
+    pub constant_values: Vec<f64>,
+    settings: LawSettings,
+    c: f64,
+    n: usize,
+    r: usize,
+    nh: usize,
+    nz: usize,
+    ny: usize,
+    np: usize,
+    nbc: usize,
+    t_law: Tape,
+    t_rhs: Tape,
+    t_jac: Tape,
+    t_bc: Tape,
+    t_bcj: Tape,
+    work: RefCell<Work>,
+}
+
+fn compile(what: &'static str, out: &[Expr], inputs: &[Expr]) -> Result<Tape, IndirectError> {
+    Tape::compile(out, inputs).map_err(|source| IndirectError::Compile { what, source })
+}
+
+fn flat(m: Vec<Vec<Expr>>) -> Vec<Expr> {
+    m.into_iter().flatten().collect()
+}
+
+impl IndirectBvp {
+    /// Compiles the tapes (once) and allocates the scratch.
+    ///
+    /// # Errors
+    /// [`IndirectError::Compile`] if an expression uses a symbol outside the layout.
+    pub fn new(
+        conditions: Conditions,
+        constant_values: Vec<f64>,
+        settings: LawSettings,
+    ) -> Result<Self, IndirectError> {
+        let l = &conditions.layout;
+        let inputs = l.inputs();
+        let (n, r, nh) = (l.n(), l.u.len(), l.mu.len());
+        let z = l.z();
+        let (nz, ny, np) = (z.len(), l.ny(), l.np());
+        let nbc = conditions.bcs.len();
+        // Law tape: [Lag_u (r), Lag_uu (r r), h (nh), h_u (nh r)].
+        let mut law = conditions.lag_u.clone();
+        law.extend(flat(conditions.lag_uu.clone()));
+        law.extend(conditions.h.iter().cloned());
+        law.extend(flat(jacobian(&conditions.h, &l.u)));
+        let t_law = compile("the control law", &law, &inputs)?;
+        let t_rhs = compile("the BVP right-hand side", &conditions.rhs, &inputs)?;
+        // Jacobian tape: [F_z (ny nz), F_u (ny r), F_mu (ny nh), Lag_uz (r nz), h_z (nh nz)].
+        let mut jac = flat(jacobian(&conditions.rhs, &z));
+        jac.extend(flat(jacobian(&conditions.rhs, &l.u)));
+        jac.extend(flat(jacobian(&conditions.rhs, &l.mu)));
+        jac.extend(flat(jacobian(&conditions.lag_u, &z)));
+        jac.extend(flat(jacobian(&conditions.h, &z)));
+        let t_jac = compile("the BVP Jacobian", &jac, &inputs)?;
+        let bc_inputs = conditions.bc_inputs();
+        let bc: Vec<Expr> = conditions.bcs.iter().map(|b| b.residual.clone()).collect();
+        let t_bc = compile("the boundary conditions", &bc, &bc_inputs)?;
+        let mut p_syms = l.b.clone();
+        p_syms.extend(l.nu.iter().cloned());
+        let mut bcj = flat(jacobian(&bc, &conditions.bc_ya));
+        bcj.extend(flat(jacobian(&bc, &conditions.bc_yb)));
+        bcj.extend(flat(jacobian(&bc, &p_syms)));
+        let t_bcj = compile("the boundary-condition Jacobian", &bcj, &bc_inputs)?;
+        let mut rows = Vec::new();
+        for (i, &(lo, hi)) in conditions.boxes.iter().enumerate() {
+            if lo.is_finite() {
+                rows.push(Row::Lower { control: i, bound: lo });
+            }
+            if hi.is_finite() {
+                rows.push(Row::Upper { control: i, bound: hi });
+            }
+        }
+        rows.extend((0..nh).map(|index| Row::Mixed { index }));
+        let nr = rows.len();
+        let d = r + nr;
+        let mut v = vec![0.0; l.len()];
+        let oc = l.off_const();
+        v[oc..oc + constant_values.len()].copy_from_slice(&constant_values);
+        let work = Work {
+            v,
+            law_out: vec![0.0; t_law.n_outputs()],
+            jac_out: vec![0.0; t_jac.n_outputs()],
+            s_law: t_law.scratch(),
+            s_rhs: t_rhs.scratch(),
+            s_jac: t_jac.scratch(),
+            s_bc: t_bc.scratch(),
+            s_bcj: t_bcj.scratch(),
+            kkt: vec![0.0; d * d],
+            chol: vec![0.0; r * r],
+            piv: vec![0; d],
+            rhs: vec![0.0; d],
+            bc_in: vec![0.0; bc_inputs.len()],
+            bc_out: vec![0.0; t_bcj.n_outputs().max(nbc)],
+            active: Vec::with_capacity(nr),
+            ignored: vec![false; nr],
+            scale: vec![1.0; nr],
+            mu_rows: vec![0.0; nr],
+            u_prev: vec![0.0; r],
+            last_added: None,
+            diagnostic: None,
+            yielded_points: 0,
+        };
+        Ok(IndirectBvp {
+            conditions,
+            rows,
+            constant_values,
+            settings,
+            c: 0.0,
+            n,
+            r,
+            nh,
+            nz,
+            ny,
+            np,
+            nbc,
+            t_law,
+            t_rhs,
+            t_jac,
+            t_bc,
+            t_bcj,
+            work: RefCell::new(work),
+        })
+    }
+
+    /// Sets the homotopy parameter `c`.
+    pub fn set_c(&mut self, c: f64) {
+        self.c = c;
+    }
+
+    /// The current `c`.
+    #[must_use]
+    pub fn c(&self) -> f64 {
+        self.c
+    }
+
+    /// Sets the value of constant `index` (order of the layout).
+    pub fn set_constant(&mut self, index: usize, value: f64) {
+        self.constant_values[index] = value;
+    }
+
+    /// The settings.
+    #[must_use]
+    pub fn settings(&self) -> &LawSettings {
+        &self.settings
+    }
+
+    /// The last pointwise failure (cleared by [`IndirectBvp::clear_diagnostic`]).
+    #[must_use]
+    pub fn last_diagnostic(&self) -> Option<PointDiagnostic> {
+        self.work.borrow().diagnostic.clone()
+    }
+
+    /// Clears the stored diagnostic and counters.
+    pub fn clear_diagnostic(&self) {
+        let mut w = self.work.borrow_mut();
+        w.diagnostic = None;
+        w.yielded_points = 0;
+    }
+
+    /// Number of point evaluations at which a box bound yielded to a mixed constraint.
+    #[must_use]
+    pub fn yielded_points(&self) -> usize {
+        self.work.borrow().yielded_points
+    }
+
+    /// Fills `V` with `t`, `y`, `p`, the constants and `c`.
+    fn load(&self, w: &mut Work, t: f64, y: &[f64], p: &[f64]) {
+        let l = &self.conditions.layout;
+        w.v[0] = t;
+        w.v[l.off_x()..l.off_x() + self.ny].copy_from_slice(&y[..self.ny]);
+        w.v[l.off_b()..l.off_b() + self.np].copy_from_slice(&p[..self.np]);
+        let oc = l.off_const();
+        w.v[oc..oc + self.constant_values.len()].copy_from_slice(&self.constant_values);
+        w.v[l.off_c()] = self.c;
+    }
+
+    /// Writes `u` and the mixed multipliers into `V` and evaluates the law tape.
+    fn eval_law(&self, w: &mut Work, u: &[f64]) {
+        let l = &self.conditions.layout;
+        let ou = l.off_u();
+        w.v[ou..ou + self.r].copy_from_slice(u);
+        let om = l.off_mu();
+        for (j, row) in self.rows.iter().enumerate() {
+            if let Row::Mixed { index } = row {
+                w.v[om + index] = w.mu_rows[j];
+            }
+        }
+        let Work { v, law_out, s_law, .. } = w;
+        self.t_law.eval(v, law_out, s_law);
+    }
+
+    /// Value and `u`-gradient (unscaled) of row `j` at the current law evaluation.
+    fn row_value(&self, w: &Work, j: usize) -> f64 {
+        let r = self.r;
+        let u = &w.v[self.conditions.layout.off_u()..];
+        match self.rows[j] {
+            Row::Lower { control, bound } => bound - u[control],
+            Row::Upper { control, bound } => u[control] - bound,
+            Row::Mixed { index } => w.law_out[r + r * r + index],
+        }
+    }
+
+    fn row_grad(&self, w: &Work, j: usize, i: usize) -> f64 {
+        let r = self.r;
+        match self.rows[j] {
+            Row::Lower { control, .. } => {
+                if control == i {
+                    -1.0
+                } else {
+                    0.0
+                }
+            }
+            Row::Upper { control, .. } => {
+                if control == i {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+            Row::Mixed { index } => w.law_out[r + r * r + self.nh + index * r + i],
+        }
+    }
+
+    fn row_name(&self, j: usize) -> String {
+        let names = &self.conditions.control_names;
+        match self.rows[j] {
+            Row::Lower { control, bound } => format!("{} >= {bound}", names[control]),
+            Row::Upper { control, bound } => format!("{} <= {bound}", names[control]),
+            Row::Mixed { index } => format!("`{}` <= 0", self.conditions.constraint_names[index]),
+        }
+    }
+
+    /// Assembles the scaled KKT matrix of the active set into `w.kkt` (dimension returned).
+    fn assemble_kkt(&self, w: &mut Work) -> usize {
+        let r = self.r;
+        let a = w.active.len();
+        let d = r + a;
+        for v in w.kkt[..d * d].iter_mut() {
+            *v = 0.0;
+        }
+        for i in 0..r {
+            for k in 0..r {
+                w.kkt[i * d + k] = w.law_out[r + i * r + k];
+            }
+        }
+        for q in 0..a {
+            let j = w.active[q];
+            for i in 0..r {
+                let g = self.row_grad(w, j, i) * w.scale[j];
+                w.kkt[i * d + r + q] = g;
+                w.kkt[(r + q) * d + i] = g;
+            }
+        }
+        d
+    }
+
+    /// Newton on the KKT conditions of the current active set. `Ok(true)` converged,
+    /// `Ok(false)` the KKT matrix is singular (dependent / conflicting active rows).
+    fn newton_on_active_set(&self, w: &mut Work, u: &mut [f64], t: f64) -> Result<bool, PointDiagnostic> {
+        let r = self.r;
+        let s = &self.settings;
+        for it in 0..s.max_newton_iterations {
+            self.eval_law(w, u);
+            if let Err(pivot) = positive_definite(&w.law_out[r..r + r * r], r, &mut w.chol) {
+                return Err(PointDiagnostic::NonConvex { t, pivot });
+            }
+            // Scales of the active rows: 1 / ||grad||.
+            for q in 0..w.active.len() {
+                let j = w.active[q];
+                let norm = (0..r).map(|i| self.row_grad(w, j, i).powi(2)).sum::<f64>().sqrt();
+                w.scale[j] = if norm > 0.0 { 1.0 / norm } else { 0.0 };
+            }
+            let d = self.assemble_kkt(w);
+            // Residual: Lag_u (mixed mu inside the tape) + box multipliers; scaled c_A.
+            for i in 0..r {
+                let mut g = w.law_out[i];
+                for &j in &w.active {
+                    if !matches!(self.rows[j], Row::Mixed { .. }) {
+                        g += w.mu_rows[j] * self.row_grad(w, j, i);
+                    }
+                }
+                w.rhs[i] = -g;
+            }
+            for q in 0..w.active.len() {
+                let j = w.active[q];
+                w.rhs[r + q] = -self.row_value(w, j) * w.scale[j];
+            }
+            let Work { kkt, piv, rhs, .. } = w;
+            if !lu_factor(kkt, d, piv) {
+                return Ok(false);
+            }
+            lu_solve(kkt, d, piv, &mut rhs[..d]);
+            let mut step = 0.0_f64;
+            let mut size = 0.0_f64;
+            for i in 0..r {
+                u[i] += w.rhs[i];
+                step = step.max(w.rhs[i].abs());
+                size = size.max(u[i].abs());
+            }
+            for q in 0..w.active.len() {
+                let j = w.active[q];
+                // Scaled multiplier increment -> unscaled: mu_j = s_j mu~_j.
+                w.mu_rows[j] += w.rhs[r + q] * w.scale[j];
+            }
+            if !step.is_finite() {
+                return Ok(false);
+            }
+            if step <= s.newton_tol * (1.0 + size) || (it > 0 && step == 0.0) {
+                self.eval_law(w, u);
+                return Ok(true);
+            }
+        }
+        Err(PointDiagnostic::NoConvergence { t, iterations: s.max_newton_iterations })
+    }
+
+    /// The pointwise minimum of H (see the module documentation). On success `V` holds `u*`
+    /// and the mixed multipliers, `w.law_out` the law tape at that point, `w.active` the
+    /// active set.
+    fn control_law(&self, w: &mut Work, t: f64) -> Result<(), PointDiagnostic> {
+        let r = self.r;
+        let s = self.settings;
+        let mut u = [0.0_f64; 32];
+        assert!(r <= u.len(), "more than 32 controls");
+        let u = &mut u[..r];
+        u.copy_from_slice(&w.u_prev);
+        for v in w.mu_rows.iter_mut() {
+            *v = 0.0;
+        }
+        for v in w.ignored.iter_mut() {
+            *v = false;
+        }
+        w.last_added = None;
+        let mut yielded = false;
+        for _change in 0..s.max_active_set_changes {
+            let ok = self.newton_on_active_set(w, u, t)?;
+            if !ok {
+                // Singular KKT: the active rows are dependent or conflict.
+                match w.last_added {
+                    None => {
+                        // The warm-started set was bad: start from the empty set.
+                        let act = std::mem::take(&mut w.active);
+                        for j in act {
+                            w.mu_rows[j] = 0.0;
+                        }
+                        w.last_added = Some(usize::MAX);
+                        continue;
+                    }
+                    Some(j) => {
+                        let boxes: Vec<usize> = w
+                            .active
+                            .iter()
+                            .copied()
+                            .filter(|&k| !matches!(self.rows[k], Row::Mixed { .. }))
+                            .collect();
+                        let is_box = j != usize::MAX && !matches!(self.rows[j], Row::Mixed { .. });
+                        let has_mixed = w.active.iter().any(|&k| matches!(self.rows[k], Row::Mixed { .. }));
+                        if s.infeasible == InfeasiblePolicy::MixedOverBoxes && has_mixed && !boxes.is_empty() {
+                            let drop: Vec<usize> = if is_box { vec![j] } else { boxes };
+                            for k in drop {
+                                w.active.retain(|&a| a != k);
+                                w.ignored[k] = true;
+                                w.mu_rows[k] = 0.0;
+                            }
+                            yielded = true;
+                            u.copy_from_slice(&w.u_prev);
+                            continue;
+                        }
+                        let constraints = w.active.iter().map(|&k| self.row_name(k)).collect();
+                        return Err(PointDiagnostic::Infeasible { t, constraints });
+                    }
+                }
+            }
+            // Most negative multiplier of an active row.
+            let lag_norm = (0..r).fold(0.0_f64, |m, i| m.max(w.law_out[i].abs()));
+            let mut worst: Option<(usize, f64)> = None;
+            for &j in &w.active {
+                let scaled = w.mu_rows[j] / w.scale[j].max(f64::MIN_POSITIVE);
+                if scaled < -s.multiplier_tol * (1.0 + lag_norm) && worst.is_none_or(|(_, m)| scaled < m) {
+                    worst = Some((j, scaled));
+                }
+            }
+            if let Some((j, _)) = worst {
+                w.active.retain(|&a| a != j);
+                w.mu_rows[j] = 0.0;
+                w.last_added = None;
+                continue;
+            }
+            // Most violated inactive row.
+            let size = u.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            let mut worst: Option<(usize, f64)> = None;
+            for j in 0..self.rows.len() {
+                if w.ignored[j] || w.active.contains(&j) {
+                    continue;
+                }
+                let norm = (0..r).map(|i| self.row_grad(w, j, i).powi(2)).sum::<f64>().sqrt();
+                let val = self.row_value(w, j);
+                let viol = if norm > 0.0 { val / norm } else { val };
+                if viol > s.feasibility_tol * (1.0 + size) && worst.is_none_or(|(_, m)| viol > m) {
+                    worst = Some((j, viol));
+                }
+            }
+            if let Some((j, _)) = worst {
+                let norm = (0..r).map(|i| self.row_grad(w, j, i).powi(2)).sum::<f64>().sqrt();
+                if norm == 0.0 {
+                    // Violated and independent of u at this point.
+                    let constraints = vec![self.row_name(j)];
+                    return Err(PointDiagnostic::Infeasible { t, constraints });
+                }
+                w.active.push(j);
+                w.last_added = Some(j);
+                continue;
+            }
+            w.u_prev.copy_from_slice(u);
+            if yielded {
+                w.yielded_points += 1;
+            }
+            return Ok(());
+        }
+        Err(PointDiagnostic::NoConvergence { t, iterations: s.max_active_set_changes })
+    }
+
+    /// Runs the control law at `(t, y, p)`; on failure stores the diagnostic and returns false.
+    fn law_at(&self, w: &mut Work, t: f64, y: &[f64], p: &[f64]) -> bool {
+        self.load(w, t, y, p);
+        if y[..self.ny].iter().chain(&p[..self.np]).any(|v| !v.is_finite()) {
+            return false;
+        }
+        match self.control_law(w, t) {
+            Ok(()) => true,
+            Err(d) => {
+                w.diagnostic = Some(d);
+                // Next point starts afresh.
+                w.active.clear();
+                for v in w.u_prev.iter_mut() {
+                    *v = 0.0;
+                }
+                false
+            }
+        }
+    }
+
+    /// The control law at one point: `u*`, the row multipliers and the active set.
+    ///
+    /// # Errors
+    /// The pointwise diagnostic.
+    pub fn point(&self, t: f64, y: &[f64], p: &[f64]) -> Result<PointSolution, PointDiagnostic> {
+        let mut w = self.work.borrow_mut();
+        self.load(&mut w, t, y, p);
+        self.control_law(&mut w, t)?;
+        let ou = self.conditions.layout.off_u();
+        Ok(PointSolution {
+            u: w.v[ou..ou + self.r].to_vec(),
+            mu_rows: w.mu_rows.clone(),
+            active: w.active.clone(),
+        })
+    }
+
+    /// The full input vector `V` at the last successful point (for output tapes).
+    #[must_use]
+    pub fn inputs_at(&self, t: f64, y: &[f64], p: &[f64]) -> Option<Vec<f64>> {
+        let mut w = self.work.borrow_mut();
+        if self.law_at(&mut w, t, y, p) {
+            Some(w.v.clone())
+        } else {
+            None
+        }
+    }
+
+    /// Resets the warm start (active set and previous control).
+    pub fn reset_warm_start(&self) {
+        let mut w = self.work.borrow_mut();
+        w.active.clear();
+        for v in w.u_prev.iter_mut() {
+            *v = 0.0;
+        }
+    }
+
+    /// Number of BVP components and parameters.
+    #[must_use]
+    pub fn dims(&self) -> (usize, usize) {
+        (self.ny, self.np)
+    }
+}
+
+impl BvpProblem for IndirectBvp {
+    fn n_states(&self) -> usize {
+        self.ny
+    }
+
+    fn n_params(&self) -> usize {
+        self.np
+    }
+
+    fn rhs(&self, t: f64, _region: usize, y: &[f64], p: &[f64], dy: &mut [f64]) {
+        let mut w = self.work.borrow_mut();
+        if !self.law_at(&mut w, t, y, p) {
+            dy[..self.ny].fill(f64::NAN);
+            return;
+        }
+        let Work { v, s_rhs, .. } = &mut *w;
+        self.t_rhs.eval(v, &mut dy[..self.ny], s_rhs);
+    }
+
+    fn bc(&self, ya: &[f64], yb: &[f64], p: &[f64], res: &mut [f64]) {
+        let mut w = self.work.borrow_mut();
+        self.load_bc(&mut w, ya, yb, p);
+        let Work { bc_in, s_bc, .. } = &mut *w;
+        self.t_bc.eval(bc_in, &mut res[..self.nbc], s_bc);
+    }
+
+    fn rhs_jac(&self, t: f64, _region: usize, y: &[f64], p: &[f64], dfdy: &mut [f64], dfdp: &mut [f64]) -> bool {
+        if self.settings.jacobian == JacobianMode::FiniteDifference {
+            return false;
+        }
+        let (ny, np, nz, r, n) = (self.ny, self.np, self.nz, self.r, self.n);
+        let mut w = self.work.borrow_mut();
+        dfdy[..ny * ny].fill(0.0);
+        dfdp[..ny * np].fill(0.0);
+        if !self.law_at(&mut w, t, y, p) {
+            dfdy[..ny * ny].fill(f64::NAN);
+            return true;
+        }
+        {
+            let Work { v, jac_out, s_jac, .. } = &mut *w;
+            self.t_jac.eval(v, jac_out, s_jac);
+        }
+        let nh = self.nh;
+        let o_fu = ny * nz;
+        let o_fmu = o_fu + ny * r;
+        let o_luz = o_fmu + ny * nh;
+        let o_hz = o_luz + r * nz;
+        let a = w.active.len();
+        let d = r + a;
+        // IFT: factor the scaled KKT matrix at the solution.
+        let have_ift = r > 0 && {
+            self.assemble_kkt(&mut w);
+            let Work { kkt, piv, .. } = &mut *w;
+            lu_factor(kkt, d, piv)
+        };
+        for k in 0..nz {
+            // Column k of dF/dz, total derivative.
+            let col_into = |i: usize, val: f64, dfdy: &mut [f64], dfdp: &mut [f64]| {
+                if k < 2 * n {
+                    dfdy[i * ny + k] = val;
+                } else {
+                    dfdp[i * np + (k - 2 * n)] = val;
+                }
+            };
+            if have_ift {
+                for i in 0..r {
+                    w.rhs[i] = -w.jac_out[o_luz + i * nz + k];
+                }
+                for q in 0..a {
+                    let j = w.active[q];
+                    w.rhs[r + q] = match self.rows[j] {
+                        Row::Mixed { index } => -w.jac_out[o_hz + index * nz + k] * w.scale[j],
+                        _ => 0.0,
+                    };
+                }
+                let Work { kkt, piv, rhs, .. } = &mut *w;
+                lu_solve(kkt, d, piv, &mut rhs[..d]);
+            }
+            for i in 0..ny {
+                let mut val = w.jac_out[i * nz + k];
+                if have_ift {
+                    for q in 0..r {
+                        val += w.jac_out[o_fu + i * r + q] * w.rhs[q];
+                    }
+                    for q in 0..a {
+                        let j = w.active[q];
+                        if let Row::Mixed { index } = self.rows[j] {
+                            val += w.jac_out[o_fmu + i * nh + index] * w.rhs[r + q] * w.scale[j];
+                        }
+                    }
+                }
+                col_into(i, val, dfdy, dfdp);
+            }
+        }
+        true
+    }
+
+    fn bc_jac(&self, ya: &[f64], yb: &[f64], p: &[f64], dya: &mut [f64], dyb: &mut [f64], dp: &mut [f64]) -> bool {
+        let (ny, np, nbc) = (self.ny, self.np, self.nbc);
+        let mut w = self.work.borrow_mut();
+        self.load_bc(&mut w, ya, yb, p);
+        let Work { bc_in, bc_out, s_bcj, .. } = &mut *w;
+        self.t_bcj.eval(bc_in, bc_out, s_bcj);
+        dya[..nbc * ny].copy_from_slice(&bc_out[..nbc * ny]);
+        dyb[..nbc * ny].copy_from_slice(&bc_out[nbc * ny..2 * nbc * ny]);
+        dp[..nbc * np].copy_from_slice(&bc_out[2 * nbc * ny..2 * nbc * ny + nbc * np]);
+        true
+    }
+}
+
+impl IndirectBvp {
+    fn load_bc(&self, w: &mut Work, ya: &[f64], yb: &[f64], p: &[f64]) {
+        let (ny, np) = (self.ny, self.np);
+        w.bc_in[..ny].copy_from_slice(&ya[..ny]);
+        w.bc_in[ny..2 * ny].copy_from_slice(&yb[..ny]);
+        w.bc_in[2 * ny..2 * ny + np].copy_from_slice(&p[..np]);
+        let k = self.constant_values.len();
+        w.bc_in[2 * ny + np..2 * ny + np + k].copy_from_slice(&self.constant_values);
+        w.bc_in[2 * ny + np + k] = self.c;
+    }
+}

@@ -1,0 +1,386 @@
+//! Mapping a BVP solution back to the user's problem: physical time, states, controls,
+//! costates, multipliers, `H(t)`, the cost by quadrature, parameters, constraint
+//! violations on a fine grid and the arcs where each constraint is active.
+
+use super::conditions::Conditions;
+use super::error::IndirectError;
+use super::normal::sym_name;
+use super::problem::Row;
+use super::steps::{Chain, StepRecord};
+use super::Indirect;
+use crate::bvp::{BvpSolution, BvpStats, BvpStatus};
+use crate::expr::{Expr, Tape};
+
+/// The kind of a reported constraint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ConstraintKind {
+    /// `u_i >= lo`.
+    ControlLower,
+    /// `u_i <= hi`.
+    ControlUpper,
+    /// A user mixed constraint `h <= 0`.
+    Mixed,
+    /// A state constraint `g <= 0` (checked in its original form, not the FDA form).
+    State,
+    /// An integral constraint (violation = |int k dt - k_f|).
+    Integral,
+}
+
+/// Violation and activity of one constraint of the user's problem.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConstraintReport {
+    /// Name (e.g. `u <= 10`, or the constraint's name).
+    pub name: String,
+    /// Kind.
+    pub kind: ConstraintKind,
+    /// `max(0, max over the fine grid of the constraint function)` (integral: abs error).
+    pub max_violation: f64,
+    /// Maximal value of the constraint function on the fine grid (`g - bound` form; may be
+    /// negative when never active).
+    pub max_value: f64,
+    /// Time intervals (physical) where the constraint is active.
+    pub active_arcs: Vec<(f64, f64)>,
+}
+
+/// The solution in the user's variables.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OcpSolution {
+    /// How the BVP run ended.
+    pub status: BvpStatus,
+    /// The homotopy parameter of this solution.
+    pub c: f64,
+    /// Names.
+    pub state_names: Vec<String>,
+    pub control_names: Vec<String>,
+    pub param_names: Vec<String>,
+    /// Names of the multipliers (control-bound rows, then mixed constraints incl. converted
+    /// state constraints).
+    pub multiplier_names: Vec<String>,
+    /// Physical time at the BVP mesh nodes.
+    pub t: Vec<f64>,
+    /// `states[k][i]`: state `i` at node `k` (the user's states only).
+    pub states: Vec<Vec<f64>>,
+    /// `controls[k][i]`.
+    pub controls: Vec<Vec<f64>>,
+    /// `costates[k][i]` (physical time: the same as in scaled time).
+    pub costates: Vec<Vec<f64>>,
+    /// `multipliers[k][j]` in physical time (`mu / T` under time scaling).
+    pub multipliers: Vec<Vec<f64>>,
+    /// `H(t)` in physical time.
+    pub hamiltonian: Vec<f64>,
+    /// `J = phi + int L dt`, by composite Simpson on the fine grid.
+    pub cost: f64,
+    /// `t0`, `tf`.
+    pub initial_time: f64,
+    pub final_time: f64,
+    /// The user's parameters.
+    pub parameters: Vec<f64>,
+    /// Every constraint: violation and active arcs.
+    pub constraints: Vec<ConstraintReport>,
+    /// Max-abs BC residual and max rms collocation residual of the BVP.
+    pub bc_residual: f64,
+    pub max_residual: f64,
+    /// Fine-grid points at which the control law failed (NaN there; 0 for a good solution).
+    pub failed_points: usize,
+    /// BVP work counters and mesh size.
+    pub stats: BvpStats,
+    pub nodes: usize,
+}
+
+impl OcpSolution {
+    /// The report of the constraint called `name`.
+    #[must_use]
+    pub fn constraint(&self, name: &str) -> Option<&ConstraintReport> {
+        self.constraints.iter().find(|c| c.name == name)
+    }
+
+    /// Largest violation over all constraints.
+    #[must_use]
+    pub fn max_violation(&self) -> f64 {
+        self.constraints.iter().fold(0.0, |m, c| m.max(c.max_violation))
+    }
+}
+
+/// Tape of the user's quantities as functions of the BVP inputs `V`:
+/// `[t_phys, T, L, phi, H, b_user.., g.., h_user.., k..]`.
+#[derive(Debug, Clone)]
+pub(crate) struct OutputTapes {
+    tape: Tape,
+    n_b: usize,
+    n_g: usize,
+    n_h: usize,
+    n_k: usize,
+    /// Values `k_f` of the integral constraints.
+    k_values: Vec<f64>,
+}
+
+impl OutputTapes {
+    pub(crate) fn new(chain: &Chain, cond: &Conditions) -> Result<Self, IndirectError> {
+        let orig = &chain.original;
+        let l = &cond.layout;
+        // Original symbols -> expressions of the BVP layout.
+        let mut pairs: Vec<(Expr, Expr)> = Vec::new();
+        let mut duration = Expr::one();
+        for rec in &chain.records {
+            match rec {
+                StepRecord::ParamSubstitution { original, value, .. } => pairs.push((original.clone(), value.clone())),
+                StepRecord::TimeScaling { t0, param } => {
+                    duration = l.b[*param].clone();
+                    pairs.push((orig.time.clone(), *t0 + &duration * &l.t));
+                }
+                _ => {}
+            }
+        }
+        let s = |e: &Expr| e.substitute(&pairs);
+        let mut out = vec![s(&orig.time), duration.clone(), s(&orig.running_cost), s(&orig.terminal_cost)];
+        out.push(cond.hamiltonian.clone() / &duration);
+        out.extend(orig.params.iter().map(|p| s(&p.symbol)));
+        out.extend(orig.state_constraints.iter().map(|g| s(&g.g)));
+        out.extend(orig.mixed.iter().map(|h| s(&h.h)));
+        out.extend(orig.integrals.iter().map(|k| s(&k.k)));
+        let tape = Tape::compile(&out, &l.inputs()).map_err(|source| IndirectError::Compile { what: "the output quantities", source })?;
+        let lookup = |name: &str| -> Option<f64> {
+            orig.constants.iter().find(|(s, _)| s.as_symbol() == Some(name)).map(|(_, v)| *v)
+        };
+        let mut k_values = Vec::new();
+        for k in &orig.integrals {
+            let v = k.value.eval(&|n| if n == sym_name(&orig.homotopy) { Some(1.0) } else { lookup(n) }).map_err(|e| {
+                IndirectError::Eval { what: format!("the value of integral constraint `{}`", k.name), reason: e.to_string() }
+            })?;
+            k_values.push(v);
+        }
+        Ok(OutputTapes {
+            tape,
+            n_b: orig.params.len(),
+            n_g: orig.state_constraints.len(),
+            n_h: orig.mixed.len(),
+            n_k: orig.integrals.len(),
+            k_values,
+        })
+    }
+}
+
+/// Contiguous runs of `true` in `flags` at times `ts`, as `(start, end)`.
+fn arcs(ts: &[f64], flags: &[bool]) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    let mut start: Option<usize> = None;
+    for (i, &f) in flags.iter().enumerate() {
+        match (f, start) {
+            (true, None) => start = Some(i),
+            (false, Some(s)) => {
+                out.push((ts[s], ts[i - 1]));
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    if let Some(s) = start {
+        out.push((ts[s], ts[ts.len() - 1]));
+    }
+    out
+}
+
+/// Everything evaluated at one point of the BVP solution.
+struct PointEval {
+    ok: bool,
+    out: Vec<f64>,
+    u: Vec<f64>,
+    mu: Vec<f64>,
+    active: Vec<usize>,
+}
+
+fn eval_point(ind: &Indirect, t: f64, y: &[f64], p: &[f64], buf: &mut Vec<f64>) -> PointEval {
+    let n_out = ind.outputs.tape.n_outputs();
+    match ind.bvp.point(t, y, p) {
+        Ok(ps) => {
+            let v = ind.bvp.inputs_at(t, y, p).unwrap_or_default();
+            buf.resize(n_out, 0.0);
+            if v.is_empty() {
+                buf.fill(f64::NAN);
+            } else {
+                ind.outputs.tape.eval(&v, buf, &mut ind.outputs.tape.scratch());
+            }
+            PointEval { ok: !v.is_empty(), out: buf.clone(), u: ps.u, mu: ps.mu_rows, active: ps.active }
+        }
+        Err(_) => PointEval {
+            ok: false,
+            out: vec![f64::NAN; n_out],
+            u: vec![f64::NAN; ind.bvp.conditions.layout.u.len()],
+            mu: vec![f64::NAN; ind.bvp.rows.len()],
+            active: Vec::new(),
+        },
+    }
+}
+
+/// See [`Indirect::solution`].
+pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
+    let cond = &ind.bvp.conditions;
+    let orig = &ind.chain.original;
+    let l = &cond.layout;
+    let n_user = orig.states.len();
+    let n = l.n();
+    let p = &sol.p;
+    let ot = &ind.outputs;
+    let (o_b, o_g) = (5, 5 + ot.n_b);
+    let o_h = o_g + ot.n_g;
+    let o_k = o_h + ot.n_h;
+    let mut buf = Vec::new();
+    ind.bvp.reset_warm_start();
+    // Node values.
+    let mut t = Vec::new();
+    let mut states = Vec::new();
+    let mut controls = Vec::new();
+    let mut costates = Vec::new();
+    let mut multipliers = Vec::new();
+    let mut hamiltonian = Vec::new();
+    for k in 0..sol.n_nodes() {
+        let y = sol.y_at(k);
+        let pe = eval_point(ind, sol.mesh[k], y, p, &mut buf);
+        let big_t = pe.out[1];
+        t.push(pe.out[0]);
+        states.push(y[..n_user].to_vec());
+        costates.push(y[n..n + n_user].to_vec());
+        controls.push(pe.u.clone());
+        multipliers.push(pe.mu.iter().map(|m| m / big_t).collect());
+        hamiltonian.push(pe.out[4]);
+    }
+    // Fine grid: every mesh interval split into `sub` parts (Simpson).
+    let sub = (ind.settings.fine_grid_per_interval.max(2) + 1) / 2 * 2;
+    let mut ft = Vec::new();
+    let mut fine: Vec<PointEval> = Vec::new();
+    let mut weights = Vec::new();
+    let mut yv = vec![0.0; sol.n];
+    ind.bvp.reset_warm_start();
+    for r in 0..sol.n_regions() {
+        let (lo, hi) = (sol.region_start[r], sol.region_start[r + 1] - 1);
+        for k in lo..hi {
+            let (a, b) = (sol.mesh[k], sol.mesh[k + 1]);
+            let h = (b - a) / sub as f64;
+            for j in 0..=sub {
+                if j == 0 && k > lo {
+                    // Shared node: add the Simpson end weight to the previous point.
+                    *weights.last_mut().unwrap() += h / 3.0;
+                    continue;
+                }
+                let s = a + j as f64 * h;
+                sol.eval_in_region(s, r, &mut yv, false);
+                fine.push(eval_point(ind, s, &yv, p, &mut buf));
+                ft.push(s);
+                let w = if j == 0 || j == sub { 1.0 } else if j % 2 == 1 { 4.0 } else { 2.0 };
+                weights.push(w * h / 3.0);
+            }
+        }
+    }
+    let failed_points = fine.iter().filter(|e| !e.ok).count();
+    let tphys: Vec<f64> = fine.iter().map(|e| e.out[0]).collect();
+    // Cost: int L dt = int L T dtau; phi at the end.
+    let mut integral = 0.0;
+    let mut kint = vec![0.0; ot.n_k];
+    for (e, w) in fine.iter().zip(&weights) {
+        integral += w * e.out[2] * e.out[1];
+        for (q, v) in kint.iter_mut().enumerate() {
+            *v += w * e.out[o_k + q] * e.out[1];
+        }
+    }
+    let last = fine.last();
+    let phi = last.map_or(f64::NAN, |e| e.out[3]);
+    let cost = phi + integral;
+    let parameters: Vec<f64> = last.map_or(vec![], |e| e.out[o_b..o_b + ot.n_b].to_vec());
+    let (initial_time, final_time) = (t.first().copied().unwrap_or(f64::NAN), t.last().copied().unwrap_or(f64::NAN));
+    // Constraint reports.
+    let mut constraints = Vec::new();
+    let max_of = |vals: &mut dyn Iterator<Item = f64>| vals.fold(f64::NEG_INFINITY, f64::max);
+    for (j, row) in ind.bvp.rows.iter().enumerate() {
+        let (name, kind, vals): (String, ConstraintKind, Vec<f64>) = match *row {
+            Row::Lower { control, bound } => (
+                format!("{} >= {bound}", cond.control_names[control]),
+                ConstraintKind::ControlLower,
+                fine.iter().map(|e| bound - e.u[control]).collect(),
+            ),
+            Row::Upper { control, bound } => (
+                format!("{} <= {bound}", cond.control_names[control]),
+                ConstraintKind::ControlUpper,
+                fine.iter().map(|e| e.u[control] - bound).collect(),
+            ),
+            Row::Mixed { index } if index < ot.n_h => (
+                orig.mixed[index].name.clone(),
+                ConstraintKind::Mixed,
+                fine.iter().map(|e| e.out[o_h + index]).collect(),
+            ),
+            Row::Mixed { .. } => continue,
+        };
+        let flags: Vec<bool> = fine.iter().map(|e| e.active.contains(&j)).collect();
+        let max_value = max_of(&mut vals.iter().copied());
+        constraints.push(ConstraintReport {
+            name,
+            kind,
+            max_violation: max_value.max(0.0),
+            max_value,
+            active_arcs: arcs(&tphys, &flags),
+        });
+    }
+    for (q, sc) in orig.state_constraints.iter().enumerate() {
+        let row = ind.chain.records.iter().find_map(|r| match r {
+            StepRecord::StateToMixed { svic, mixed, .. } if *svic == q => {
+                ind.bvp.rows.iter().position(|row| *row == Row::Mixed { index: *mixed })
+            }
+            _ => None,
+        });
+        let vals: Vec<f64> = fine.iter().map(|e| e.out[o_g + q]).collect();
+        let flags: Vec<bool> = fine
+            .iter()
+            .zip(&vals)
+            .map(|(e, &g)| row.is_some_and(|j| e.active.contains(&j)) || g >= -ind.settings.active_tol)
+            .collect();
+        let max_value = max_of(&mut vals.iter().copied());
+        constraints.push(ConstraintReport {
+            name: sc.name.clone(),
+            kind: ConstraintKind::State,
+            max_violation: max_value.max(0.0),
+            max_value,
+            active_arcs: arcs(&tphys, &flags),
+        });
+    }
+    for (q, k) in orig.integrals.iter().enumerate() {
+        let err = (kint[q] - ot.k_values[q]).abs();
+        constraints.push(ConstraintReport {
+            name: k.name.clone(),
+            kind: ConstraintKind::Integral,
+            max_violation: err,
+            max_value: err,
+            active_arcs: Vec::new(),
+        });
+    }
+    let mut multiplier_names: Vec<String> = Vec::new();
+    for row in &ind.bvp.rows {
+        multiplier_names.push(match *row {
+            Row::Lower { control, bound } => format!("mu[{} >= {bound}]", cond.control_names[control]),
+            Row::Upper { control, bound } => format!("mu[{} <= {bound}]", cond.control_names[control]),
+            Row::Mixed { index } => format!("mu[{}]", cond.constraint_names[index]),
+        });
+    }
+    OcpSolution {
+        status: sol.status,
+        c: ind.bvp.c(),
+        state_names: orig.states.iter().map(|s| sym_name(&s.symbol)).collect(),
+        control_names: cond.control_names.clone(),
+        param_names: orig.params.iter().map(|b| sym_name(&b.symbol)).collect(),
+        multiplier_names,
+        t,
+        states,
+        controls,
+        costates,
+        multipliers,
+        hamiltonian,
+        cost,
+        initial_time,
+        final_time,
+        parameters,
+        constraints,
+        bc_residual: sol.bc_residual,
+        max_residual: sol.max_residual,
+        failed_points,
+        stats: sol.stats.clone(),
+        nodes: sol.n_nodes(),
+    }
+}

@@ -1,0 +1,345 @@
+//! The transformation chain of DESIGN.md 3.2, steps 1-4. Each step is a pure function
+//! `NormalOcp -> (NormalOcp, StepRecord)`; the record says how to map a solution of the
+//! new problem back to the old one ([`StepRecord`], used by `solution`).
+
+use super::error::IndirectError;
+use super::normal::{
+    sym_name, BoundaryValue, ConstraintOrigin, End, Horizon, MixedConstraint, NormalOcp, ParamBound,
+    State, SvicMethod, TimeScale,
+};
+use crate::expr::{sin, Expr};
+
+/// What a step did, to map solutions back.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StepRecord {
+    /// Integral constraints became states `first .. first + count` (eq 26).
+    IntegralStates { first: usize, count: usize },
+    /// The running cost became state `index` (Mayer form, eqs 27-28).
+    CostState { index: usize },
+    /// Parameter `index` (symbol `original`) was replaced by `value`, an expression of the
+    /// new unconstrained parameter at the same index (eq 29).
+    ParamSubstitution { index: usize, original: Expr, value: Expr },
+    /// Time was scaled (eqs 51-52): `t = t0 + T tau`, `T` the parameter `param`.
+    TimeScaling { t0: f64, param: usize },
+    /// State constraint `svic` became mixed constraint `mixed` (Taylor order `order`).
+    StateToMixed { svic: usize, mixed: usize, order: usize },
+}
+
+/// Checks the problem before the chain: dynamics count, symbols declared, finite bounds.
+///
+/// # Errors
+/// [`IndirectError::DynamicsCount`], [`IndirectError::UndeclaredSymbol`] naming the place,
+/// [`IndirectError::Invalid`] for inverted bounds.
+pub fn validate(ocp: &NormalOcp) -> Result<(), IndirectError> {
+    if ocp.dynamics.len() != ocp.states.len() {
+        return Err(IndirectError::DynamicsCount { states: ocp.states.len(), dynamics: ocp.dynamics.len() });
+    }
+    let declared = ocp.declared_names();
+    let check = |place: String, e: &Expr| -> Result<(), IndirectError> {
+        for s in e.free_symbols() {
+            if !declared.contains(&s) {
+                return Err(IndirectError::UndeclaredSymbol { place, symbol: s });
+            }
+        }
+        Ok(())
+    };
+    for (s, f) in ocp.states.iter().zip(&ocp.dynamics) {
+        check(format!("the dynamics of `{}`", sym_name(&s.symbol)), f)?;
+    }
+    check("the running cost".into(), &ocp.running_cost)?;
+    check("the terminal cost".into(), &ocp.terminal_cost)?;
+    for m in &ocp.mixed {
+        check(format!("mixed constraint `{}`", m.name), &m.h)?;
+    }
+    for g in &ocp.state_constraints {
+        check(format!("state constraint `{}`", g.name), &g.g)?;
+    }
+    for k in &ocp.integrals {
+        check(format!("integral constraint `{}`", k.name), &k.k)?;
+    }
+    for b in &ocp.boundary_equations {
+        check(format!("boundary equation `{}`", b.name), &b.psi)?;
+    }
+    for c in &ocp.controls {
+        if c.lo.is_nan() || c.hi.is_nan() || c.lo > c.hi {
+            return Err(IndirectError::Invalid {
+                what: "control bounds",
+                name: sym_name(&c.symbol),
+                reason: format!("lo = {} > hi = {}", c.lo, c.hi),
+            });
+        }
+    }
+    for p in &ocp.params {
+        if let ParamBound::Interval { lo, hi } = p.bound {
+            if !(lo < hi) {
+                return Err(IndirectError::Invalid {
+                    what: "parameter bounds",
+                    name: sym_name(&p.symbol),
+                    reason: format!("lo = {lo} must be < hi = {hi}"),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Step 1 (eq 26): every integral constraint `int k dt = k_f` becomes a state `q` with
+/// `q' = k`, `q(t0) = 0`, `q(tf) = k_f`. With `cost_state`, also the running cost becomes a
+/// state `J` with `J' = L`, `J(t0) = 0`, free `J(tf)`, and `phi <- phi + J(tf)`, `L <- 0`
+/// (Mayer form, eqs 27-28).
+#[must_use]
+pub fn integrals_to_states(ocp: &NormalOcp, cost_state: bool) -> (NormalOcp, Vec<StepRecord>) {
+    let mut out = ocp.clone();
+    let mut records = Vec::new();
+    let first = out.states.len();
+    let integrals = std::mem::take(&mut out.integrals);
+    for k in &integrals {
+        let name = out.fresh_name(&format!("int_{}", k.name));
+        let q = Expr::symbol(&name);
+        out.states.push(State {
+            symbol: q,
+            initial: BoundaryValue::Fixed(Expr::zero()),
+            terminal: BoundaryValue::Fixed(k.value.clone()),
+        });
+        out.dynamics.push(k.k.clone());
+    }
+    if !integrals.is_empty() {
+        records.push(StepRecord::IntegralStates { first, count: integrals.len() });
+    }
+    if cost_state {
+        let name = out.fresh_name("J");
+        let j = Expr::symbol(&name);
+        out.states.push(State {
+            symbol: j.clone(),
+            initial: BoundaryValue::Fixed(Expr::zero()),
+            terminal: BoundaryValue::Free,
+        });
+        out.dynamics.push(out.running_cost.clone());
+        out.running_cost = Expr::zero();
+        out.terminal_cost = &out.terminal_cost + &j;
+        records.push(StepRecord::CostState { index: out.states.len() - 1 });
+    }
+    (out, records)
+}
+
+/// Step 2 (eq 29): each bounded parameter `b` is replaced by an unconstrained `b'`:
+/// `b = lo + (hi - lo)(1 + sin b')/2`, `b = lo + b'^2` or `b = hi - b'^2`. The guess of `b'`
+/// inverts the map (`asin`, `sqrt`), moved off the stationary points `b' = +-pi/2, 0`.
+#[must_use]
+pub fn substitute_param_bounds(ocp: &NormalOcp) -> (NormalOcp, Vec<StepRecord>) {
+    /// Fraction of the range kept between the guess and a bound (the map is stationary there).
+    const GUESS_MARGIN: f64 = 1e-3;
+    let mut out = ocp.clone();
+    let mut records = Vec::new();
+    let mut pairs = Vec::new();
+    for index in 0..out.params.len() {
+        let p = out.params[index].clone();
+        if matches!(p.bound, ParamBound::None) {
+            continue;
+        }
+        let name = out.fresh_name(&format!("{}_free", sym_name(&p.symbol)));
+        let bp = Expr::symbol(&name);
+        let (value, guess) = match p.bound {
+            ParamBound::Interval { lo, hi } => {
+                let s = (2.0 * (p.guess - lo) / (hi - lo) - 1.0).clamp(-1.0 + GUESS_MARGIN, 1.0 - GUESS_MARGIN);
+                (lo + (hi - lo) * (1.0 + sin(&bp)) / 2.0, s.asin())
+            }
+            ParamBound::Lower(lo) => (lo + bp.powi(2), (p.guess - lo).max(GUESS_MARGIN).sqrt()),
+            ParamBound::Upper(hi) => (hi - bp.powi(2), (hi - p.guess).max(GUESS_MARGIN).sqrt()),
+            ParamBound::None => unreachable!(),
+        };
+        out.params[index].symbol = bp;
+        out.params[index].guess = guess;
+        out.params[index].bound = ParamBound::None;
+        pairs.push((p.symbol.clone(), value.clone()));
+        records.push(StepRecord::ParamSubstitution { index, original: p.symbol.clone(), value });
+    }
+    if !pairs.is_empty() {
+        out.substitute_all(&pairs);
+    }
+    (out, records)
+}
+
+/// Step 3 (eqs 51-52, 59): a free final time becomes the parameter `T = tf - t0`, time the
+/// variable `tau = (t - t0)/T` in `[0, 1]`: every `t` becomes `t0 + T tau`, `f <- T f`,
+/// `L <- T L`, integrands `k <- T k`; in `phi` and terminal boundary equations `t = t0 + T`.
+/// A fixed horizon is left as it is (no record).
+#[must_use]
+pub fn scale_time(ocp: &NormalOcp) -> (NormalOcp, Vec<StepRecord>) {
+    let Horizon::FreeFinal { t0, tf_guess } = ocp.horizon else {
+        return (ocp.clone(), Vec::new());
+    };
+    let mut out = ocp.clone();
+    let name = out.fresh_name("T");
+    let big_t = out.parameter(&name, tf_guess - t0, ParamBound::None);
+    let param = out.params.len() - 1;
+    let tau = out.time.clone();
+    let inner = [(tau.clone(), t0 + &big_t * &tau)];
+    let at_end = [(tau.clone(), t0 + &big_t)];
+    let at_start = [(tau.clone(), Expr::constant(t0))];
+    for f in &mut out.dynamics {
+        *f = &big_t * f.substitute(&inner);
+    }
+    out.running_cost = &big_t * out.running_cost.substitute(&inner);
+    out.terminal_cost = out.terminal_cost.substitute(&at_end);
+    for m in &mut out.mixed {
+        m.h = m.h.substitute(&inner);
+    }
+    for g in &mut out.state_constraints {
+        g.g = g.g.substitute(&inner);
+        g.kappa = g.kappa.substitute(&inner);
+    }
+    for k in &mut out.integrals {
+        k.k = &big_t * k.k.substitute(&inner);
+    }
+    for b in &mut out.boundary_equations {
+        b.psi = b.psi.substitute(match b.at {
+            End::Initial => &at_start,
+            End::Terminal => &at_end,
+        });
+    }
+    out.horizon = Horizon::Fixed { t0: 0.0, tf: 1.0 };
+    out.time_scale = Some(TimeScale { t0, duration: big_t });
+    (out, vec![StepRecord::TimeScaling { t0, param }])
+}
+
+/// Total derivative with respect to physical time along the dynamics (a Lie derivative):
+/// `dg/dt = (g_t + g_x . f) * rate` with `rate = 1/T` under time scaling (then `f` is the
+/// scaled `T f_phys` and `g_t` a `tau`-derivative), else `rate = 1`.
+fn lie_derivative(ocp: &NormalOcp, g: &Expr) -> Expr {
+    let mut d = g.diff(&ocp.time);
+    for (s, f) in ocp.states.iter().zip(&ocp.dynamics) {
+        d = d + g.diff(&s.symbol) * f;
+    }
+    match &ocp.time_scale {
+        Some(ts) => d / &ts.duration,
+        None => d,
+    }
+}
+
+/// True if `e` depends on some control.
+fn has_control(ocp: &NormalOcp, e: &Expr) -> bool {
+    ocp.controls.iter().any(|c| e.depends_on(&c.symbol))
+}
+
+/// The lowest order `k <= n` at which a control appears in `g^(k)` (0 if none).
+fn control_order(ocp: &NormalOcp, g: &Expr) -> usize {
+    let mut d = g.clone();
+    for k in 1..=ocp.states.len() {
+        d = lie_derivative(ocp, &d);
+        if has_control(ocp, &d) {
+            return k;
+        }
+    }
+    0
+}
+
+/// FDA form (eq 25): `h = g(x + f_phys dt, t + dt) + kappa`. Under time scaling
+/// `f_phys = f / T` and the time shift is `dt / T` in `tau`.
+fn fda_form(ocp: &NormalOcp, g: &Expr, kappa: &Expr, dt: f64) -> Expr {
+    let rate = ocp.time_scale.as_ref().map(|ts| 1.0 / &ts.duration);
+    let scaled = |e: Expr| match &rate {
+        Some(r) => e * r,
+        None => e,
+    };
+    let mut pairs: Vec<(Expr, Expr)> = ocp
+        .states
+        .iter()
+        .zip(&ocp.dynamics)
+        .map(|(s, f)| (s.symbol.clone(), &s.symbol + scaled(f * dt)))
+        .collect();
+    pairs.push((ocp.time.clone(), &ocp.time + scaled(Expr::constant(dt))));
+    g.substitute(&pairs) + kappa
+}
+
+/// Taylor form of order `k`: `h = sum_{j=0..k} g^(j) dt^j / j! + kappa`.
+fn taylor_form(ocp: &NormalOcp, g: &Expr, kappa: &Expr, dt: f64, k: usize) -> Expr {
+    let mut sum = g.clone();
+    let mut d = g.clone();
+    let mut coef = 1.0;
+    for j in 1..=k {
+        d = lie_derivative(ocp, &d);
+        coef *= dt / j as f64;
+        sum = sum + coef * &d;
+    }
+    sum + kappa
+}
+
+/// Step 4: every state constraint becomes a mixed constraint by its method (eq 25 or the
+/// Taylor form); see [`StateRecord`](StepRecord::StateToMixed).
+///
+/// # Errors
+/// [`IndirectError::HigherOrderConstraint`] when the FDA form has no control,
+/// [`IndirectError::UncontrollableConstraint`] when no control appears up to order n.
+pub fn convert_state_constraints(ocp: &NormalOcp) -> Result<(NormalOcp, Vec<StepRecord>), IndirectError> {
+    let mut out = ocp.clone();
+    let constraints = std::mem::take(&mut out.state_constraints);
+    let mut records = Vec::new();
+    for (svic, sc) in constraints.iter().enumerate() {
+        let (h, order, dt) = match sc.method {
+            SvicMethod::Fda { dt } => {
+                let h = fda_form(ocp, &sc.g, &sc.kappa, dt);
+                if !has_control(ocp, &h) {
+                    return Err(IndirectError::HigherOrderConstraint {
+                        name: sc.name.clone(),
+                        order_hint: control_order(ocp, &sc.g),
+                    });
+                }
+                (h, 1, dt)
+            }
+            SvicMethod::Taylor { dt } => {
+                let k = control_order(ocp, &sc.g);
+                if k == 0 {
+                    return Err(IndirectError::UncontrollableConstraint {
+                        name: sc.name.clone(),
+                        max_order: ocp.states.len(),
+                    });
+                }
+                (taylor_form(ocp, &sc.g, &sc.kappa, dt, k), k, dt)
+            }
+        };
+        out.mixed.push(MixedConstraint {
+            name: sc.name.clone(),
+            h,
+            origin: ConstraintOrigin::StateConstraint { index: svic, order, dt },
+        });
+        records.push(StepRecord::StateToMixed { svic, mixed: out.mixed.len() - 1, order });
+    }
+    Ok((out, records))
+}
+
+/// Options of the chain (steps 1-4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ChainOptions {
+    /// Turn the running cost into a cost state (eqs 27-28). Default false.
+    pub cost_state: bool,
+}
+
+/// The problem as given, the transformed problem and the records of every step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Chain {
+    /// Before any step.
+    pub original: NormalOcp,
+    /// After steps 1-4: no integrals, no parameter bounds, fixed horizon, no state constraints.
+    pub transformed: NormalOcp,
+    /// Records in the order applied.
+    pub records: Vec<StepRecord>,
+}
+
+/// Runs steps 1-4 in the order integrals, parameter bounds, time scaling, state constraints.
+///
+/// # Errors
+/// From [`validate`] and [`convert_state_constraints`].
+pub fn run_chain(ocp: &NormalOcp, options: ChainOptions) -> Result<Chain, IndirectError> {
+    validate(ocp)?;
+    let mut records = Vec::new();
+    let (p, r) = integrals_to_states(ocp, options.cost_state);
+    records.extend(r);
+    let (p, r) = substitute_param_bounds(&p);
+    records.extend(r);
+    let (p, r) = scale_time(&p);
+    records.extend(r);
+    let (p, r) = convert_state_constraints(&p)?;
+    records.extend(r);
+    Ok(Chain { original: ocp.clone(), transformed: p, records })
+}

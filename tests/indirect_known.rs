@@ -1,0 +1,132 @@
+//! The indirect method on problems with known answers (analytic / Riccati).
+
+use pontryagin::bvp::BvpGuess;
+use pontryagin::expr::Expr;
+use pontryagin::indirect::normal::{BoundaryValue::*, Horizon, NormalOcp};
+use pontryagin::indirect::{Indirect, IndirectSettings};
+
+const INF: f64 = f64::INFINITY;
+
+fn fixed(v: f64) -> pontryagin::indirect::normal::BoundaryValue {
+    Fixed(Expr::constant(v))
+}
+
+/// Minimum energy double integrator, rest to rest: x'' = u, x(0) = 0, x(1) = 1,
+/// J = 1/2 int u^2. Closed form u = 6 - 12 t, lambda_v = 12 t - 6, lambda_x = -12, J = 6.
+#[test]
+fn double_integrator_rest_to_rest() {
+    let mut p = NormalOcp::new("double integrator");
+    let x = p.state("x", fixed(0.0), fixed(1.0));
+    let v = p.state("v", fixed(0.0), fixed(0.0));
+    let u = p.control("u", -INF, INF);
+    p.set_dynamics(&x, v.clone());
+    p.set_dynamics(&v, u.clone());
+    p.running_cost = 0.5 * u.powi(2);
+    let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
+    let run = ind.solve(&ind.zero_guess(11), None).unwrap();
+    assert!(run.bvp.status.is_converged(), "{:?}", run.bvp.status);
+    let s = ind.solution(&run.bvp);
+    assert!((s.cost - 6.0).abs() < 1e-8, "J = {}", s.cost);
+    for k in 0..s.t.len() {
+        let t = s.t[k];
+        assert!((s.controls[k][0] - (6.0 - 12.0 * t)).abs() < 1e-7);
+        assert!((s.costates[k][0] + 12.0).abs() < 1e-7);
+        assert!((s.costates[k][1] - (12.0 * t - 6.0)).abs() < 1e-7);
+        assert!((s.states[k][0] - (3.0 * t * t - 2.0 * t * t * t)).abs() < 1e-7);
+    }
+}
+
+/// Scalar LQ: x' = a x + b u, J = 1/2 int (q x^2 + r u^2) + 1/2 s x(T)^2, x(0) = x0, x(T) free.
+/// The costate is lambda = P x with the Riccati ODE -P' = 2 a P + q - b^2 P^2 / r, P(T) = s,
+/// and u = -(b / r) P x; P and x are integrated here by RK4 with 20000 steps.
+#[test]
+fn scalar_lq_matches_riccati() {
+    let (a, b, q, r, s, tf, x0) = (0.5, 1.0, 1.0, 0.5, 2.0, 2.0, 1.0);
+    let mut p = NormalOcp::new("lq");
+    let x = p.state("x", fixed(x0), Free);
+    let u = p.control("u", -INF, INF);
+    p.set_dynamics(&x, a * &x + b * &u);
+    p.running_cost = 0.5 * (q * x.powi(2) + r * u.powi(2));
+    p.terminal_cost = 0.5 * s * x.powi(2);
+    p.horizon = Horizon::Fixed { t0: 0.0, tf };
+    let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
+    let run = ind.solve(&ind.zero_guess(11), None).unwrap();
+    assert!(run.bvp.status.is_converged(), "{:?}", run.bvp.status);
+    let sol = ind.solution(&run.bvp);
+    // Reference: RK4 backward for P, then forward for x with the feedback.
+    let steps = 20000;
+    let h = tf / steps as f64;
+    let dp = |pp: f64| -(2.0 * a * pp + q - b * b * pp * pp / r);
+    let mut pv = vec![0.0; steps + 1];
+    pv[steps] = s;
+    for k in (0..steps).rev() {
+        let y = pv[k + 1];
+        let (k1, k2) = (dp(y), dp(y - 0.5 * h * dp(y)));
+        let k3 = dp(y - 0.5 * h * k2);
+        let k4 = dp(y - h * k3);
+        pv[k] = y - h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    }
+    // P at half steps by the same RK4 stages is not needed: x uses P interpolated linearly
+    // on a fine grid would lose accuracy, so integrate (P, x) jointly forward instead from P(0).
+    let f = |pp: f64, xx: f64| (dp(pp), (a - b * b * pp / r) * xx);
+    let mut traj = vec![(0.0, pv[0], x0)];
+    let (mut pp, mut xx) = (pv[0], x0);
+    for k in 0..steps {
+        let (a1, b1) = f(pp, xx);
+        let (a2, b2) = f(pp + 0.5 * h * a1, xx + 0.5 * h * b1);
+        let (a3, b3) = f(pp + 0.5 * h * a2, xx + 0.5 * h * b2);
+        let (a4, b4) = f(pp + h * a3, xx + h * b3);
+        pp += h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+        xx += h / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4);
+        traj.push(((k + 1) as f64 * h, pp, xx));
+    }
+    for k in 0..sol.t.len() {
+        let t = sol.t[k];
+        let i = ((t / h).round() as usize).min(steps);
+        let (ti, pi, xi) = traj[i];
+        assert!((ti - t).abs() < h, "grid");
+        // Linear correction for the offset t - ti (|t - ti| <= h/2).
+        let (xd, lam, uu) = (sol.states[k][0], sol.costates[k][0], sol.controls[k][0]);
+        let xr = xi + (t - ti) * (a - b * b * pi / r) * xi;
+        let pr = pi + (t - ti) * dp(pi);
+        assert!((xd - xr).abs() < 1e-6, "x({t}) = {xd} vs {xr}");
+        assert!((lam - pr * xr).abs() < 1e-6, "lambda({t}) = {lam} vs {}", pr * xr);
+        assert!((uu + b / r * pr * xr).abs() < 1e-6, "u({t})");
+    }
+    // Optimal cost of LQ: J = 1/2 P(0) x0^2.
+    assert!((sol.cost - 0.5 * pv[0] * x0 * x0).abs() < 1e-7, "J = {} vs {}", sol.cost, 0.5 * pv[0]);
+}
+
+/// Free final time: x'' = u, rest to rest over distance 1, J = int (1 + u^2 / 2) dt.
+/// For fixed tf the energy is 6 / tf^3, so J(tf) = tf + 6/tf^3 is minimal at tf = 18^(1/4)
+/// with J = 4 tf / 3; H = 0 along the optimum (autonomous, free tf).
+#[test]
+fn free_final_time_double_integrator() {
+    let mut p = NormalOcp::new("min time + energy");
+    let x = p.state("x", fixed(0.0), fixed(1.0));
+    let v = p.state("v", fixed(0.0), fixed(0.0));
+    let u = p.control("u", -INF, INF);
+    p.set_dynamics(&x, v.clone());
+    p.set_dynamics(&v, u.clone());
+    p.running_cost = 1.0 + 0.5 * u.powi(2);
+    p.horizon = Horizon::FreeFinal { t0: 0.0, tf_guess: 1.0 };
+    let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
+    // The zero guess is structurally singular here: with x = v = lambda = 0 every partial
+    // derivative of F with respect to T vanishes. A guess with v = 1 is enough.
+    let guess = BvpGuess::from_fn(&ind.bvp, 0.0, 1.0, 11, &ind.param_guess(), |t, _, y| {
+        y.fill(0.0);
+        y[0] = t;
+        y[1] = 1.0;
+    });
+    let run = ind.solve(&guess, None).unwrap();
+    assert!(run.bvp.status.is_converged(), "{:?}", run.bvp.status);
+    let s = ind.solution(&run.bvp);
+    let tf = 18f64.powf(0.25);
+    assert!((s.final_time - tf).abs() < 1e-7, "tf = {} vs {tf}", s.final_time);
+    assert!((s.cost - 4.0 * tf / 3.0).abs() < 1e-7, "J = {}", s.cost);
+    for (k, hk) in s.hamiltonian.iter().enumerate() {
+        assert!(hk.abs() < 1e-6, "H({}) = {hk}", s.t[k]);
+        let t = s.t[k];
+        assert!((s.controls[k][0] - (6.0 / tf.powi(2) - 12.0 * t / tf.powi(3))).abs() < 1e-6);
+    }
+}
