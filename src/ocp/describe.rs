@@ -1,0 +1,213 @@
+//! Readable summaries of models (what `pontryagin check` prints).
+
+use std::fmt::{self, Write};
+
+use super::bvp_model::BvpModel;
+use super::model::*;
+use crate::expr::Expr;
+
+fn bound_text(lower: Option<&Expr>, upper: Option<&Expr>) -> String {
+    match (lower, upper) {
+        (None, None) => "unbounded".into(),
+        (Some(l), None) => format!(">= {l}"),
+        (None, Some(u)) => format!("<= {u}"),
+        (Some(l), Some(u)) => format!("in [{l}, {u}]"),
+    }
+}
+
+fn plural(n: usize, word: &str) -> String {
+    format!("{n} {word}{}", if n == 1 { "" } else { "s" })
+}
+
+fn method_text(m: &StateConstraintMethod) -> String {
+    let kappa = |k: &Expr| if k.as_constant() == Some(0.0) { String::new() } else { format!(", kappa = {k}") };
+    match m {
+        StateConstraintMethod::Fda { dt, kappa: k } => format!("FDA, dt = {dt}{}", kappa(k)),
+        StateConstraintMethod::Taylor { dt, order, kappa: k } => format!("Taylor order {order}, dt = {dt}{}", kappa(k)),
+        StateConstraintMethod::Penalty { eps } => format!("penalty, eps = {eps}"),
+        StateConstraintMethod::Scop => "SCOP".into(),
+    }
+}
+
+fn stage_text(s: &Stage) -> String {
+    let p = s.parameter.name();
+    match &s.path {
+        StagePath::Automatic { from, to, scale } => format!(
+            "{p}: {from} -> {to} (automatic steps{})",
+            if *scale == StepScale::Logarithmic { ", log scale" } else { "" }
+        ),
+        StagePath::Values(v) => format!(
+            "{p}: values [{}]",
+            v.iter().map(f64::to_string).collect::<Vec<_>>().join(", ")
+        ),
+    }
+}
+
+impl fmt::Display for Ocp {
+    /// Several lines: sizes, variables with bounds, equations, constraints with methods,
+    /// boundary conditions and homotopy declarations.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut o = String::new();
+        writeln!(o, "optimal control problem `{}`", self.name)?;
+        if !self.description.is_empty() {
+            writeln!(o, "  {}", self.description.trim())?;
+        }
+        writeln!(
+            o,
+            "sizes: {}, {}, {}, {}",
+            plural(self.states.len(), "state"),
+            plural(self.controls.len(), "control"),
+            plural(self.parameters.len(), "parameter"),
+            plural(self.constants.len(), "constant")
+        )?;
+        match &self.horizon.tf {
+            FinalTime::Fixed(tf) => writeln!(o, "horizon: t in [{}, {tf}]", self.horizon.t0)?,
+            FinalTime::Free { guess, lower, upper } => writeln!(
+                o,
+                "horizon: t in [{}, tf], tf free (guess {guess}{}{})",
+                self.horizon.t0,
+                lower.map_or(String::new(), |l| format!(", >= {l}")),
+                upper.map_or(String::new(), |u| format!(", <= {u}")),
+            )?,
+        }
+        if !self.constants.is_empty() {
+            writeln!(o, "constants:")?;
+            for k in &self.constants {
+                writeln!(o, "  {} = {}", k.name, k.value)?;
+            }
+        }
+        writeln!(o, "states:")?;
+        for (s, fx) in self.states.iter().zip(&self.dynamics) {
+            let end = |c: &EndCondition| c.value().map_or("free".to_string(), |v| v.to_string());
+            writeln!(o, "  {}' = {}", s.name, fx)?;
+            writeln!(o, "      {}(t0) = {}, {}(tf) = {}", s.name, end(&s.initial), s.name, end(&s.terminal))?;
+        }
+        if !self.controls.is_empty() {
+            writeln!(o, "controls:")?;
+            for u in &self.controls {
+                writeln!(o, "  {} {}", u.name, bound_text(u.lower.as_ref(), u.upper.as_ref()))?;
+            }
+        }
+        if !self.parameters.is_empty() {
+            writeln!(o, "parameters:")?;
+            for b in &self.parameters {
+                writeln!(o, "  {} {} (guess {})", b.name, bound_text(b.lower.as_ref(), b.upper.as_ref()), b.guess)?;
+            }
+        }
+        writeln!(o, "cost: J = {} + int {} dt", self.terminal_cost, self.running_cost)?;
+        if !self.mixed_constraints.is_empty() {
+            writeln!(o, "mixed constraints (h <= 0):")?;
+            for m in &self.mixed_constraints {
+                writeln!(o, "  {}: {} <= 0", m.name, m.h)?;
+            }
+        }
+        if !self.state_constraints.is_empty() {
+            writeln!(o, "state constraints (g <= 0):")?;
+            for s in &self.state_constraints {
+                writeln!(o, "  {}: {} <= 0   [{}]", s.name, s.g, method_text(&s.method))?;
+            }
+        }
+        if !self.integral_constraints.is_empty() {
+            writeln!(o, "integral constraints:")?;
+            for k in &self.integral_constraints {
+                writeln!(o, "  {}: int {} dt = {}", k.name, k.integrand, k.value)?;
+            }
+        }
+        if !self.boundary_equations.is_empty() {
+            writeln!(o, "boundary equations (psi = 0):")?;
+            for b in &self.boundary_equations {
+                writeln!(o, "  {}: {} = 0", b.name, b.psi)?;
+            }
+        }
+        let h = &self.homotopy;
+        if !h.aux.is_empty() || h.multiplier_scale.is_some() || !h.schedules.is_empty() {
+            writeln!(o, "homotopy (c = 0 auxiliary, c = 1 real problem):")?;
+            let p = h.powers;
+            writeln!(o, "  powers: n_s = {}, n_p = {}, n_B = {}, n_b = {}", p.system, p.cost, p.boundary, p.parameters)?;
+            if let Some(s) = &h.multiplier_scale {
+                writeln!(o, "  multiplier scale: {s}")?;
+            }
+            for (s, fh) in self.states.iter().zip(&h.aux.dynamics) {
+                if let Some(fh) = fh {
+                    writeln!(o, "  aux {}' = {}", s.name, fh)?;
+                }
+            }
+            if let Some(l) = &h.aux.running_cost {
+                writeln!(o, "  aux running cost: {l}")?;
+            }
+            if let Some(p) = &h.aux.terminal_cost {
+                writeln!(o, "  aux terminal cost: {p}")?;
+            }
+            for (s, v) in self.states.iter().zip(&h.aux.initial) {
+                if let Some(v) = v {
+                    writeln!(o, "  aux {}(t0) = {v}", s.name)?;
+                }
+            }
+            for (s, v) in self.states.iter().zip(&h.aux.terminal) {
+                if let Some(v) = v {
+                    writeln!(o, "  aux {}(tf) = {v}", s.name)?;
+                }
+            }
+            for (b, v) in self.boundary_equations.iter().zip(&h.aux.boundary_equations) {
+                if let Some(v) = v {
+                    writeln!(o, "  aux {}: {v} = 0", b.name)?;
+                }
+            }
+            for (b, v) in self.parameters.iter().zip(&h.aux.parameter_start) {
+                if let Some(v) = v {
+                    writeln!(o, "  start {} = {v}", b.name)?;
+                }
+            }
+            for (i, s) in h.schedules.iter().enumerate() {
+                writeln!(o, "  schedule `{}`{}:", s.name, if i == 0 { " (default)" } else { "" })?;
+                for (j, st) in s.stages.iter().enumerate() {
+                    writeln!(o, "    {}. {}", j + 1, stage_text(st))?;
+                }
+            }
+        }
+        f.write_str(o.trim_end())
+    }
+}
+
+impl fmt::Display for BvpModel {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut o = String::new();
+        writeln!(o, "boundary value problem `{}`", self.name)?;
+        if !self.description.is_empty() {
+            writeln!(o, "  {}", self.description.trim())?;
+        }
+        writeln!(
+            o,
+            "sizes: {}, {}, {}, {}",
+            plural(self.variables.len(), "variable"),
+            plural(self.parameters.len(), "parameter"),
+            plural(self.constants.len(), "constant"),
+            plural(self.bc.len(), "boundary condition")
+        )?;
+        writeln!(o, "interval: [{}, {}]", self.interval[0], self.interval[1])?;
+        if !self.interior.is_empty() {
+            writeln!(o, "interior points: {:?}", self.interior)?;
+        }
+        if !self.constants.is_empty() {
+            writeln!(o, "constants:")?;
+            for k in &self.constants {
+                writeln!(o, "  {} = {}", k.name, k.value)?;
+            }
+        }
+        writeln!(o, "equations:")?;
+        for (v, e) in self.variables.iter().zip(&self.rhs) {
+            writeln!(o, "  {v}' = {e}")?;
+        }
+        if !self.parameters.is_empty() {
+            writeln!(o, "parameters:")?;
+            for (p, g) in self.parameters.iter().zip(&self.parameter_guess) {
+                writeln!(o, "  {p} (guess {g})")?;
+            }
+        }
+        writeln!(o, "boundary conditions (= 0):")?;
+        for b in &self.bc {
+            writeln!(o, "  {b}")?;
+        }
+        f.write_str(o.trim_end())
+    }
+}

@@ -1,0 +1,199 @@
+//! Error reports that point into a problem file, rendered like rustc's:
+//!
+//! ```text
+//! error: unknown symbol `x3` in the dynamics of `x2`
+//!   --> bad.toml:12:12
+//!    |
+//! 12 | x2 = "x1 + x3"
+//!    |            ^^ not declared
+//!    |
+//!    = help: did you mean `x2`?
+//! ```
+
+use std::fmt;
+use std::ops::Range;
+
+/// One problem found in a file: a message, the byte span it points at (if any), a short
+/// label under the caret line, and notes/help lines.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Diagnostic {
+    /// The headline, after `error: `.
+    pub message: String,
+    /// Byte range in the source text (`None`: the whole file, no snippet).
+    pub span: Option<Range<usize>>,
+    /// Text printed after the carets.
+    pub label: String,
+    /// `= note: ...` lines.
+    pub notes: Vec<String>,
+    /// `= help: ...` line.
+    pub help: Option<String>,
+}
+
+impl Diagnostic {
+    /// A diagnostic with a message and no location yet.
+    #[must_use]
+    pub fn new(message: impl Into<String>) -> Self {
+        Diagnostic {
+            message: message.into(),
+            span: None,
+            label: String::new(),
+            notes: Vec::new(),
+            help: None,
+        }
+    }
+    /// Sets the span and its label.
+    #[must_use]
+    pub fn at(mut self, span: Range<usize>, label: impl Into<String>) -> Self {
+        self.span = Some(span);
+        self.label = label.into();
+        self
+    }
+    /// Adds a note line.
+    #[must_use]
+    pub fn note(mut self, note: impl Into<String>) -> Self {
+        self.notes.push(note.into());
+        self
+    }
+    /// Sets the help line.
+    #[must_use]
+    pub fn help(mut self, help: impl Into<String>) -> Self {
+        self.help = Some(help.into());
+        self
+    }
+}
+
+/// A named source text (the problem file) against which spans are rendered.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SourceFile {
+    /// The name printed in `--> name:line:col` (the path as given by the user).
+    pub name: String,
+    /// The full text.
+    pub text: String,
+}
+
+impl SourceFile {
+    /// A source file from its name and text.
+    #[must_use]
+    pub fn new(name: impl Into<String>, text: impl Into<String>) -> Self {
+        SourceFile {
+            name: name.into(),
+            text: text.into(),
+        }
+    }
+
+    /// 1-based line and column (in chars) of byte offset `pos` (clamped to the text).
+    #[must_use]
+    pub fn line_col(&self, pos: usize) -> (usize, usize) {
+        let pos = floor_char_boundary(&self.text, pos.min(self.text.len()));
+        let before = &self.text[..pos];
+        let line = before.matches('\n').count() + 1;
+        let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+        let col = self.text[line_start..pos].chars().count() + 1;
+        (line, col)
+    }
+
+    /// Renders `diag` as text (several lines, ending with a newline).
+    #[must_use]
+    pub fn render(&self, diag: &Diagnostic) -> String {
+        let mut out = format!("error: {}\n", diag.message);
+        let gutter;
+        if let Some(span) = &diag.span {
+            let start = floor_char_boundary(&self.text, span.start.min(self.text.len()));
+            let (line, col) = self.line_col(start);
+            let line_start = self.text[..start].rfind('\n').map_or(0, |i| i + 1);
+            let line_end = self.text[start..]
+                .find('\n')
+                .map_or(self.text.len(), |i| start + i);
+            let line_text = self.text[line_start..line_end].trim_end_matches('\r');
+            let end = floor_char_boundary(&self.text, span.end.clamp(start, line_end));
+            let width = self.text[start..end].chars().count().max(1);
+            let pad: String = self.text[line_start..start]
+                .chars()
+                .map(|ch| if ch == '\t' { '\t' } else { ' ' })
+                .collect();
+            let num = line.to_string();
+            gutter = " ".repeat(num.len());
+            out += &format!("{gutter}--> {}:{line}:{col}\n", self.name);
+            out += &format!("{gutter} |\n");
+            out += &format!("{num} | {line_text}\n");
+            let label = if diag.label.is_empty() {
+                String::new()
+            } else {
+                format!(" {}", diag.label)
+            };
+            out += &format!("{gutter} | {pad}{}{label}\n", "^".repeat(width));
+        } else {
+            gutter = String::new();
+            out += &format!("{gutter}--> {}\n", self.name);
+        }
+        if !diag.notes.is_empty() || diag.help.is_some() {
+            out += &format!("{gutter} |\n");
+        }
+        for note in &diag.notes {
+            out += &format!("{gutter} = note: {note}\n");
+        }
+        if let Some(help) = &diag.help {
+            out += &format!("{gutter} = help: {help}\n");
+        }
+        out
+    }
+}
+
+fn floor_char_boundary(s: &str, mut i: usize) -> usize {
+    while i > 0 && !s.is_char_boundary(i) {
+        i -= 1;
+    }
+    i
+}
+
+/// Everything wrong with one problem file: the diagnostics and the source they point into.
+/// `Display` renders all of them, separated by blank lines.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub struct FileError {
+    /// The file.
+    pub source_file: SourceFile,
+    /// At least one diagnostic, in file order where possible.
+    pub diagnostics: Vec<Diagnostic>,
+}
+
+impl fmt::Display for FileError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (i, d) in self.diagnostics.iter().enumerate() {
+            if i > 0 {
+                writeln!(f)?;
+            }
+            write!(f, "{}", self.source_file.render(d))?;
+        }
+        if self.diagnostics.len() > 1 {
+            write!(f, "\nerror: {} problems found in {}", self.diagnostics.len(), self.source_file.name)?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_and_column() {
+        let src = SourceFile::new("a.toml", "ab\ncdé f\n");
+        assert_eq!(src.line_col(0), (1, 1));
+        assert_eq!(src.line_col(3), (2, 1));
+        // 'f' comes after the 2-byte 'é': byte 8, char column 5
+        assert_eq!(src.line_col(8), (2, 5));
+    }
+
+    #[test]
+    fn render_caret() {
+        let src = SourceFile::new("a.toml", "[dynamics]\nx2 = \"x1 + x3\"\n");
+        let d = Diagnostic::new("unknown symbol `x3`")
+            .at(22..24, "not declared")
+            .help("did you mean `x2`?");
+        let text = src.render(&d);
+        assert_eq!(
+            text,
+            "error: unknown symbol `x3`\n --> a.toml:2:12\n  |\n2 | x2 = \"x1 + x3\"\n  |            ^^ not declared\n  |\n  = help: did you mean `x2`?\n"
+        );
+    }
+}

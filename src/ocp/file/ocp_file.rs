@@ -1,0 +1,455 @@
+//! The OCP problem file (format: docs/problem-format.md) into an [`Ocp`] via the builder.
+
+use toml::Spanned;
+
+use super::raw::*;
+use super::reader::{name_or, Reader};
+use crate::expr::Expr;
+use crate::ocp::diagnostic::Diagnostic;
+use crate::ocp::error::Item;
+use crate::ocp::model::*;
+use crate::ocp::suggest::suggest;
+use crate::ocp::OcpBuilder;
+
+const METHODS: [&str; 4] = ["fda", "taylor", "penalty", "scop"];
+
+/// Converts a deserialized OCP file; errors are left in `r.diags`.
+pub(crate) fn convert(r: &mut Reader<'_>, raw: &RawOcpFile) -> Option<Ocp> {
+    let header = raw.ocp.get_ref();
+    let name = header.name.as_ref().map_or_else(|| "ocp".to_string(), |n| n.get_ref().clone());
+    let mut b = OcpBuilder::new(&name);
+    if let Some(d) = &header.description {
+        b.description(d);
+    }
+
+    // constants: plain numbers
+    for (i, (key, value)) in raw.constants.0.iter().enumerate() {
+        r.locate(Item::Constant(i), key.span());
+        match value.get_ref() {
+            Formula::Number(v) => {
+                r.constants.insert(key.get_ref().clone(), *v);
+                b.constant(key.get_ref(), *v);
+            }
+            Formula::Text(s) => {
+                r.error(
+                    Diagnostic::new(format!("constant `{}` must be a number, found the string \"{s}\"", key.get_ref()))
+                        .at(value.span(), "not a number")
+                        .help("constants are plain numbers (they stay named symbols, so a continuation can vary them); write formulas where the constant is used"),
+                );
+                b.constant(key.get_ref(), f64::NAN);
+            }
+        }
+    }
+
+    // horizon
+    let t0 = header.t0.as_ref().map_or(Some(0.0), |f| r.number(f, "t0"));
+    r.locate(Item::Horizon, header.tf.span());
+    match header.tf.get_ref() {
+        RawFinalTime::Fixed(f) => {
+            let f = Spanned::new(header.tf.span(), f.clone());
+            if let (Some(t0), Some(tf)) = (t0, r.number(&f, "tf")) {
+                b.horizon(t0, tf);
+            }
+        }
+        RawFinalTime::Free(free) => {
+            let guess = r.number(&free.guess, "the guess of tf");
+            let lower = free.lower.as_ref().map(|f| r.number(f, "the lower bound of tf"));
+            let upper = free.upper.as_ref().map(|f| r.number(f, "the upper bound of tf"));
+            if let (Some(t0), Some(g)) = (t0, guess) {
+                b.free_final_time(t0, g, lower.flatten(), upper.flatten());
+            }
+        }
+    }
+
+    // declarations
+    let mut states = Vec::new();
+    for (i, (key, st)) in raw.states.get_ref().0.iter().enumerate() {
+        r.locate(Item::State(i), key.span());
+        let x = b.state(key.get_ref());
+        let name = key.get_ref();
+        for (cond, initial) in [(&st.get_ref().initial, true), (&st.get_ref().terminal, false)] {
+            let Some(cond) = cond else { continue };
+            if matches!(cond.get_ref(), Formula::Text(s) if s.trim() == "free") {
+                continue;
+            }
+            let (item, what) = if initial {
+                (Item::InitialValue(i), format!("the initial value of `{name}`"))
+            } else {
+                (Item::FinalValue(i), format!("the final value of `{name}`"))
+            };
+            if let Some(v) = r.formula(cond, &item, &what) {
+                if initial {
+                    b.initial(&x, v);
+                } else {
+                    b.terminal(&x, v);
+                }
+            }
+        }
+        states.push(key.get_ref().clone());
+    }
+    for (i, (key, c)) in raw.controls.0.iter().enumerate() {
+        r.locate(Item::Control(i), key.span());
+        r.locate(Item::ControlBounds(i), c.span());
+        let u = b.control(key.get_ref());
+        bounds(r, &mut b, &u, &c.get_ref().lower, &c.get_ref().upper, Item::ControlBounds(i), &format!("control `{}`", key.get_ref()));
+    }
+    let mut parameters = Vec::new();
+    for (i, (key, p)) in raw.parameters.0.iter().enumerate() {
+        r.locate(Item::Parameter(i), key.span());
+        r.locate(Item::ParameterBounds(i), p.span());
+        let pr = p.get_ref();
+        let guess = match &pr.guess {
+            Some(g) => {
+                r.locate(Item::ParameterGuess(i), g.span());
+                r.number(g, &format!("the guess of parameter `{}`", key.get_ref())).unwrap_or(0.0)
+            }
+            None => 0.0,
+        };
+        let v = b.parameter(key.get_ref(), guess);
+        bounds(r, &mut b, &v, &pr.lower, &pr.upper, Item::ParameterBounds(i), &format!("parameter `{}`", key.get_ref()));
+        parameters.push(key.get_ref().clone());
+    }
+
+    // equations
+    for (key, f) in &raw.dynamics.get_ref().0 {
+        let item = Item::Dynamics(key.get_ref().clone());
+        r.locate(item.clone(), key.span());
+        if let Some(e) = r.formula(f, &item, &format!("the dynamics of `{}`", key.get_ref())) {
+            b.dynamics(&Expr::symbol(key.get_ref()), e);
+        }
+    }
+    if let Some(l) = &raw.cost.running {
+        if let Some(e) = r.formula(l, &Item::RunningCost, "the running cost") {
+            b.running_cost(e);
+        }
+    }
+    if let Some(p) = &raw.cost.terminal {
+        if let Some(e) = r.formula(p, &Item::TerminalCost, "the terminal cost") {
+            b.terminal_cost(e);
+        }
+    }
+    let mut k = 0;
+    for (i, m) in raw.mixed_constraint.iter().enumerate() {
+        let m = m.get_ref();
+        let name = name_or(&m.name, format!("mixed{}", i + 1));
+        let what = format!("the mixed constraint `{name}`");
+        let item = Item::MixedConstraint(k);
+        if let Some(gs) = r.inequality(&m.constraint, &item, &what) {
+            for (j, g) in gs.iter().enumerate() {
+                let item_j = Item::MixedConstraint(k + j);
+                if j > 0 {
+                    copy_location(r, &item, &item_j);
+                }
+                b.mixed_constraint(&side_name(&name, j, gs.len()), Inequality { g: g.clone() });
+            }
+            k += gs.len();
+        }
+    }
+    let mut k = 0;
+    for (i, s) in raw.state_constraint.iter().enumerate() {
+        let sc = s.get_ref();
+        let name = name_or(&sc.name, format!("state{}", i + 1));
+        let what = format!("the state constraint `{name}`");
+        let item = Item::StateConstraint(k);
+        let gs = r.inequality(&sc.constraint, &item, &what);
+        let method = method(r, sc, &Item::StateConstraintMethod(k), &what);
+        if let (Some(gs), Some(method)) = (gs, method) {
+            for (j, g) in gs.iter().enumerate() {
+                if j > 0 {
+                    copy_location(r, &item, &Item::StateConstraint(k + j));
+                    copy_location(r, &Item::StateConstraintMethod(k), &Item::StateConstraintMethod(k + j));
+                }
+                b.state_constraint(&side_name(&name, j, gs.len()), Inequality { g: g.clone() }, method.clone());
+            }
+            k += gs.len();
+        }
+    }
+    for (i, ic) in raw.integral_constraint.iter().enumerate() {
+        let ic = ic.get_ref();
+        let name = name_or(&ic.name, format!("integral{}", i + 1));
+        let what = format!("the integral constraint `{name}`");
+        let k_e = r.formula(&ic.integrand, &Item::IntegralConstraint(i), &what);
+        let v = r.formula(&ic.value, &Item::IntegralValue(i), &format!("the value of {what}"));
+        if let (Some(k_e), Some(v)) = (k_e, v) {
+            b.integral_constraint(&name, k_e, v);
+        }
+    }
+    let mut bc_names = Vec::new();
+    for (i, bc) in raw.boundary_condition.iter().enumerate() {
+        let bc = bc.get_ref();
+        let name = name_or(&bc.name, format!("bc{}", i + 1));
+        if let Some(psi) = r.equation(&bc.equation, &Item::BoundaryEquation(i), &format!("the boundary condition `{name}`")) {
+            b.boundary_equation(&name, psi);
+        }
+        bc_names.push(name);
+    }
+
+    if let Some(h) = &raw.homotopy {
+        homotopy(r, &mut b, h, &bc_names);
+    }
+
+    if !r.diags.is_empty() {
+        return None;
+    }
+    match b.build() {
+        Ok(ocp) => Some(ocp),
+        Err(errs) => {
+            for e in &errs.0 {
+                let d = r.model_diagnostic(e);
+                r.error(d);
+            }
+            None
+        }
+    }
+}
+
+/// `name`, or `name_lower`/`name_upper` for the two halves of a two-sided constraint.
+fn side_name(name: &str, j: usize, count: usize) -> String {
+    match (count, j) {
+        (1, _) => name.to_string(),
+        (_, 0) => format!("{name}_lower"),
+        _ => format!("{name}_upper"),
+    }
+}
+
+fn copy_location(r: &mut Reader<'_>, from: &Item, to: &Item) {
+    if let Some(s) = r.spans.get(from).cloned() {
+        r.spans.insert(to.clone(), s);
+    }
+    if let Some(f) = r.formulas.get(from).cloned() {
+        r.formulas.insert(to.clone(), f);
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn bounds(
+    r: &mut Reader<'_>,
+    b: &mut OcpBuilder,
+    var: &Expr,
+    lower: &Option<Spanned<Formula>>,
+    upper: &Option<Spanned<Formula>>,
+    item: Item,
+    what: &str,
+) {
+    if let Some(lo) = lower {
+        if let Some(e) = r.formula(lo, &item, &format!("the lower bound of {what}")) {
+            b.lower_bound(var, e);
+        }
+    }
+    if let Some(hi) = upper {
+        if let Some(e) = r.formula(hi, &item, &format!("the upper bound of {what}")) {
+            b.upper_bound(var, e);
+        }
+    }
+}
+
+/// The method of a state constraint and its parameters; checks which fields apply.
+fn method(r: &mut Reader<'_>, sc: &RawStateConstraint, item: &Item, what: &str) -> Option<StateConstraintMethod> {
+    r.locate(item.clone(), sc.method.span());
+    let kw = sc.method.get_ref().as_str();
+    if !METHODS.contains(&kw) {
+        let mut d = Diagnostic::new(format!("unknown method `{kw}` for {what}"))
+            .at(sc.method.span(), "unknown method")
+            .note("methods: \"fda\" (finite difference approximation), \"taylor\", \"penalty\", \"scop\"");
+        if let Some(s) = suggest(kw, METHODS) {
+            d = d.help(format!("did you mean `{s}`?"));
+        }
+        r.error(d);
+        return None;
+    }
+    // which fields each method takes
+    let takes = |field: &str| match field {
+        "dt" | "kappa" => matches!(kw, "fda" | "taylor"),
+        "order" => kw == "taylor",
+        "eps" => kw == "penalty",
+        _ => false,
+    };
+    let given: [(&str, Option<std::ops::Range<usize>>); 4] = [
+        ("dt", sc.dt.as_ref().map(Spanned::span)),
+        ("order", sc.order.as_ref().map(Spanned::span)),
+        ("kappa", sc.kappa.as_ref().map(Spanned::span)),
+        ("eps", sc.eps.as_ref().map(Spanned::span)),
+    ];
+    let mut ok = true;
+    for (field, span) in &given {
+        if let Some(span) = span {
+            if !takes(field) {
+                r.error(
+                    Diagnostic::new(format!("`{field}` does not apply to method \"{kw}\" in {what}"))
+                        .at(span.clone(), "not used by this method")
+                        .note("fda takes dt and kappa; taylor takes dt, order and kappa; penalty takes eps; scop takes none"),
+                );
+                ok = false;
+            }
+        }
+    }
+    let mut required = |r: &mut Reader<'_>, f: &Option<Spanned<Formula>>, field: &str| -> Option<Expr> {
+        match f {
+            Some(f) => r.formula(f, item, &format!("`{field}` of {what}")),
+            None => {
+                r.error(
+                    Diagnostic::new(format!("method \"{kw}\" needs `{field}` in {what}"))
+                        .at(sc.method.span(), format!("add `{field} = ...`")),
+                );
+                ok = false;
+                None
+            }
+        }
+    };
+    let method = match kw {
+        "fda" | "taylor" => {
+            let dt = required(r, &sc.dt, "dt");
+            let kappa = match &sc.kappa {
+                Some(k) => r.formula(k, item, &format!("`kappa` of {what}")),
+                None => Some(Expr::constant(0.0)),
+            };
+            if kw == "fda" {
+                StateConstraintMethod::Fda { dt: dt?, kappa: kappa? }
+            } else {
+                let order = match &sc.order {
+                    Some(o) if *o.get_ref() >= 1 && *o.get_ref() <= i64::from(u32::MAX) => *o.get_ref() as u32,
+                    Some(o) => {
+                        r.error(Diagnostic::new(format!("the Taylor order must be a positive integer, found {}", o.get_ref())).at(o.span(), "must be >= 1"));
+                        return None;
+                    }
+                    None => {
+                        r.error(Diagnostic::new(format!("method \"taylor\" needs `order` in {what}")).at(sc.method.span(), "add `order = ...`"));
+                        return None;
+                    }
+                };
+                StateConstraintMethod::Taylor { dt: dt?, order, kappa: kappa? }
+            }
+        }
+        "penalty" => StateConstraintMethod::Penalty { eps: required(r, &sc.eps, "eps")? },
+        _ => StateConstraintMethod::Scop,
+    };
+    ok.then_some(method)
+}
+
+fn homotopy(r: &mut Reader<'_>, b: &mut OcpBuilder, h: &RawHomotopy, bc_names: &[String]) {
+    if let Some(s) = &h.multiplier_scale {
+        if let Some(e) = r.formula(s, &Item::MultiplierScale, "the multiplier scale") {
+            b.multiplier_scale(e);
+        }
+    }
+    if let Some(p) = &h.powers {
+        r.locate(Item::HomotopyPowers, p.span());
+        let p = p.get_ref();
+        let d = HomotopyPowers::default();
+        let get = |v: &Option<Spanned<f64>>, default: f64| v.as_ref().map_or(default, |v| *v.get_ref());
+        b.homotopy_powers(HomotopyPowers {
+            system: get(&p.system, d.system),
+            cost: get(&p.cost, d.cost),
+            boundary: get(&p.boundary, d.boundary),
+            parameters: get(&p.parameters, d.parameters),
+        });
+    }
+    let aux = &h.aux;
+    for (key, f) in &aux.dynamics.0 {
+        let item = Item::AuxDynamics(key.get_ref().clone());
+        r.locate(item.clone(), key.span());
+        if let Some(e) = r.formula(f, &item, &format!("the auxiliary dynamics of `{}`", key.get_ref())) {
+            b.aux_dynamics(&Expr::symbol(key.get_ref()), e);
+        }
+    }
+    if let Some(l) = &aux.running_cost {
+        if let Some(e) = r.formula(l, &Item::AuxRunningCost, "the auxiliary running cost") {
+            b.aux_running_cost(e);
+        }
+    }
+    if let Some(p) = &aux.terminal_cost {
+        if let Some(e) = r.formula(p, &Item::AuxTerminalCost, "the auxiliary terminal cost") {
+            b.aux_terminal_cost(e);
+        }
+    }
+    for (key, f) in &aux.initial.0 {
+        let item = Item::AuxInitialValue(key.get_ref().clone());
+        r.locate(item.clone(), key.span());
+        if let Some(e) = r.formula(f, &item, &format!("the auxiliary initial value of `{}`", key.get_ref())) {
+            b.aux_initial(&Expr::symbol(key.get_ref()), e);
+        }
+    }
+    for (key, f) in &aux.terminal.0 {
+        let item = Item::AuxFinalValue(key.get_ref().clone());
+        r.locate(item.clone(), key.span());
+        if let Some(e) = r.formula(f, &item, &format!("the auxiliary final value of `{}`", key.get_ref())) {
+            b.aux_terminal(&Expr::symbol(key.get_ref()), e);
+        }
+    }
+    for (key, f) in &aux.boundary_condition.0 {
+        let Some(index) = bc_names.iter().position(|n| n == key.get_ref()) else {
+            let mut d = Diagnostic::new(format!("auxiliary boundary condition `{}` has no [[boundary_condition]] of that name", key.get_ref()))
+                .at(key.span(), "unknown boundary condition");
+            if let Some(s) = suggest(key.get_ref(), bc_names.iter().map(String::as_str)) {
+                d = d.help(format!("did you mean `{s}`?"));
+            }
+            r.error(d);
+            continue;
+        };
+        let item = Item::AuxBoundaryEquation(index);
+        if let Some(e) = r.equation(f, &item, &format!("the auxiliary boundary condition `{}`", key.get_ref())) {
+            b.aux_boundary_equation(index, e);
+        }
+    }
+    for (key, v) in &aux.parameters.0 {
+        r.locate(Item::AuxParameterStart(key.get_ref().clone()), key.span());
+        b.parameter_start(&Expr::symbol(key.get_ref()), *v.get_ref());
+    }
+    for (k, (key, stages)) in h.schedules.0.iter().enumerate() {
+        r.locate(Item::Schedule(k), key.span());
+        let mut out = Vec::new();
+        for (j, st) in stages.get_ref().iter().enumerate() {
+            r.locate(Item::Stage { schedule: k, stage: j }, st.span());
+            if let Some(s) = stage(r, st) {
+                out.push(s);
+            }
+        }
+        b.schedule(Schedule {
+            name: key.get_ref().clone(),
+            stages: out,
+        });
+    }
+}
+
+fn stage(r: &mut Reader<'_>, st: &Spanned<RawStage>) -> Option<Stage> {
+    let s = st.get_ref();
+    let name = s.parameter.get_ref();
+    let parameter = if name == HOMOTOPY {
+        ContinuationParameter::Homotopy
+    } else {
+        ContinuationParameter::Constant(name.clone())
+    };
+    let scale = match s.scale.as_ref().map(|v| (v.get_ref().as_str(), v.span())) {
+        None | Some(("linear", _)) => StepScale::Linear,
+        Some(("log", _)) => StepScale::Logarithmic,
+        Some((other, span)) => {
+            r.error(
+                Diagnostic::new(format!("unknown stage scale `{other}`"))
+                    .at(span, "expected \"linear\" or \"log\""),
+            );
+            return None;
+        }
+    };
+    let path = match (&s.from, &s.to, &s.values) {
+        (Some(from), Some(to), None) => StagePath::Automatic {
+            from: *from.get_ref(),
+            to: *to.get_ref(),
+            scale,
+        },
+        (None, None, Some(values)) => {
+            if let Some(sc) = &s.scale {
+                r.error(Diagnostic::new("`scale` applies only to automatic stages (`from`/`to`)").at(sc.span(), "not used with `values`"));
+                return None;
+            }
+            StagePath::Values(values.get_ref().clone())
+        }
+        _ => {
+            r.error(
+                Diagnostic::new(format!("stage for `{name}` needs either `from` and `to` (automatic steps) or `values` (a fixed list)"))
+                    .at(st.span(), "incomplete stage"),
+            );
+            return None;
+        }
+    };
+    Some(Stage { parameter, path })
+}

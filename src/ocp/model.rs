@@ -1,0 +1,531 @@
+//! The optimal-control model (DESIGN.md section 3.1, the paper's eqs 1-7):
+//!
+//! ```text
+//! minimize   J = phi(x(tf), b, tf) + int_{t0}^{tf} L(x, u, b, t) dt
+//! subject to x' = f(x, u, b, t)                    (dynamics)
+//!            u_lo <= u <= u_hi                      (control bounds, CVIC)
+//!            h(x, u, b, t) <= 0                     (mixed constraints, SCIC)
+//!            g(x, b, t) <= 0                        (state constraints, SVIC, with a method)
+//!            int k(x, u, b, t) dt = k_f             (integral constraints, IVEC)
+//!            b_lo <= b <= b_hi                      (parameter bounds, PIC)
+//!            x_i(t0), x_i(tf) fixed or free; psi(x(t0), x(tf), b, tf) = 0
+//! ```
+//!
+//! Every expression may use the homotopy parameter `c` (DESIGN 3.6). Named constants stay
+//! symbols in the expressions (their values are in [`Ocp::constants`]) so that a
+//! continuation can vary any of them (e.g. the FDA `dt`).
+//!
+//! Which numbers are expressions and which are plain `f64`: everything that is part of the
+//! problem's equations is an [`Expr`] that may use constants and `c` (bounds, fixed boundary
+//! values, integral targets, method parameters such as `dt`); numbers that only start a
+//! solve or set the time grid are `f64` (guesses, `t0`, `tf`, stage values).
+
+use crate::expr::Expr;
+
+/// Name of the independent variable (time).
+pub const TIME: &str = "t";
+/// Name of the homotopy parameter, `c` in [0, 1]: 0 the auxiliary problem, 1 the real one.
+pub const HOMOTOPY: &str = "c";
+/// Name of the initial time `t0` as a symbol in expressions.
+pub const INITIAL_TIME: &str = "t0";
+/// Name of the final time `tf` as a symbol in expressions (a parameter when it is free).
+pub const FINAL_TIME: &str = "tf";
+/// Suffix naming a state's value at `t0` in boundary equations: `x1_0` is `x1(t0)`.
+pub const INITIAL_SUFFIX: &str = "_0";
+/// Suffix naming a state's value at `tf` in boundary equations: `x1_f` is `x1(tf)`.
+pub const FINAL_SUFFIX: &str = "_f";
+
+/// The symbol `t`.
+#[must_use]
+pub fn time() -> Expr {
+    Expr::symbol(TIME)
+}
+/// The symbol `c` (homotopy parameter).
+#[must_use]
+pub fn homotopy_parameter() -> Expr {
+    Expr::symbol(HOMOTOPY)
+}
+/// The symbol `tf`.
+#[must_use]
+pub fn final_time() -> Expr {
+    Expr::symbol(FINAL_TIME)
+}
+/// The symbol `t0`.
+#[must_use]
+pub fn initial_time() -> Expr {
+    Expr::symbol(INITIAL_TIME)
+}
+/// Name of the symbol for `state(t0)`: `"{state}_0"`.
+#[must_use]
+pub fn initial_symbol_name(state: &str) -> String {
+    format!("{state}{INITIAL_SUFFIX}")
+}
+/// Name of the symbol for `state(tf)`: `"{state}_f"`.
+#[must_use]
+pub fn final_symbol_name(state: &str) -> String {
+    format!("{state}{FINAL_SUFFIX}")
+}
+
+/// A named constant: a symbol with a value. It stays a symbol in every expression.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Constant {
+    pub name: String,
+    pub value: f64,
+}
+
+/// The condition on one state at one end of the horizon.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum EndCondition {
+    /// No condition (transversality gives the costate there).
+    #[default]
+    Free,
+    /// `x_i = value`; the value may use constants and `c`.
+    Fixed(Expr),
+}
+
+impl EndCondition {
+    /// The fixed value, if any.
+    #[must_use]
+    pub fn value(&self) -> Option<&Expr> {
+        match self {
+            EndCondition::Free => None,
+            EndCondition::Fixed(v) => Some(v),
+        }
+    }
+}
+
+/// A state variable `x_i` with its boundary conditions.
+#[derive(Debug, Clone, PartialEq)]
+pub struct State {
+    pub name: String,
+    /// Condition on `x_i(t0)`.
+    pub initial: EndCondition,
+    /// Condition on `x_i(tf)`.
+    pub terminal: EndCondition,
+}
+
+/// A control `u_j` with optional bounds `lower <= u_j <= upper` (expressions of constants
+/// and `c`; `None` = unbounded on that side).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Control {
+    pub name: String,
+    pub lower: Option<Expr>,
+    pub upper: Option<Expr>,
+}
+
+/// An unknown constant parameter `b_k` with a guess and optional bounds (PIC, eq 6).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Parameter {
+    pub name: String,
+    pub guess: f64,
+    pub lower: Option<Expr>,
+    pub upper: Option<Expr>,
+}
+
+/// The final time.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FinalTime {
+    /// `tf` is given.
+    Fixed(f64),
+    /// `tf` is an unknown (the indirect chain scales time, eqs 51-52), with a guess and
+    /// optional bounds.
+    Free {
+        guess: f64,
+        lower: Option<f64>,
+        upper: Option<f64>,
+    },
+}
+
+impl FinalTime {
+    /// The fixed value or the guess.
+    #[must_use]
+    pub fn value_or_guess(&self) -> f64 {
+        match self {
+            FinalTime::Fixed(v) | FinalTime::Free { guess: v, .. } => *v,
+        }
+    }
+    /// Whether `tf` is free.
+    #[must_use]
+    pub fn is_free(&self) -> bool {
+        matches!(self, FinalTime::Free { .. })
+    }
+}
+
+/// The time interval `[t0, tf]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Horizon {
+    pub t0: f64,
+    pub tf: FinalTime,
+}
+
+/// An inequality normalized to `g <= 0`. Build it with [`Compare::at_most`] /
+/// [`Compare::at_least`] or directly.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Inequality {
+    /// The constraint function; the constraint is `g <= 0`.
+    pub g: Expr,
+}
+
+/// Comparisons that build an [`Inequality`] from expressions:
+/// `a.at_most(b)` is `a - b <= 0`, `a.at_least(b)` is `b - a <= 0`.
+pub trait Compare {
+    /// `self <= rhs`, normalized to `self - rhs <= 0`.
+    fn at_most(&self, rhs: impl Into<Expr>) -> Inequality;
+    /// `self >= rhs`, normalized to `rhs - self <= 0`.
+    fn at_least(&self, rhs: impl Into<Expr>) -> Inequality;
+}
+
+impl Compare for Expr {
+    fn at_most(&self, rhs: impl Into<Expr>) -> Inequality {
+        Inequality {
+            g: self - rhs.into(),
+        }
+    }
+    fn at_least(&self, rhs: impl Into<Expr>) -> Inequality {
+        Inequality {
+            g: rhs.into() - self,
+        }
+    }
+}
+
+/// How a state constraint `g(x, b, t) <= 0` is handled by the indirect method. Only the
+/// model stores this; the transformation chain implements each method.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StateConstraintMethod {
+    /// Finite difference approximation (the paper's eq 25): the state constraint becomes the
+    /// mixed constraint `g(x + f(x, u) dt, t + dt) + kappa <= 0`. `dt` is physical time;
+    /// `kappa >= 0` is a homotopic offset that should reach 0 at the end (eq 67).
+    Fda { dt: Expr, kappa: Expr },
+    /// k-th order Taylor form `sum_{j=0..order} g^(j) dt^j / j! + kappa <= 0` with `g^(j)`
+    /// the Lie derivatives along `f` (beyond the paper, for higher-order constraints).
+    Taylor { dt: Expr, order: u32, kappa: Expr },
+    /// Exponential penalty `exp(g / (1 - c + eps))` added to the running cost (eq 33).
+    Penalty { eps: Expr },
+    /// Sequential constraint-free OCPs: interior boundary conditions at the farthest
+    /// violation points, re-solved until feasible (the paper's SCOP baseline).
+    Scop,
+}
+
+impl StateConstraintMethod {
+    /// FDA with step `dt` (a number, or a constant's symbol) and no offset.
+    #[must_use]
+    pub fn fda(dt: impl Into<Expr>) -> Self {
+        StateConstraintMethod::Fda {
+            dt: dt.into(),
+            kappa: Expr::constant(0.0),
+        }
+    }
+    /// Taylor form of the given order with step `dt` and no offset.
+    #[must_use]
+    pub fn taylor(dt: impl Into<Expr>, order: u32) -> Self {
+        StateConstraintMethod::Taylor {
+            dt: dt.into(),
+            order,
+            kappa: Expr::constant(0.0),
+        }
+    }
+    /// Exponential penalty with `eps`.
+    #[must_use]
+    pub fn penalty(eps: impl Into<Expr>) -> Self {
+        StateConstraintMethod::Penalty { eps: eps.into() }
+    }
+    /// The same method with offset `kappa` (FDA and Taylor only; others are returned as is).
+    #[must_use]
+    pub fn with_kappa(self, kappa: impl Into<Expr>) -> Self {
+        match self {
+            StateConstraintMethod::Fda { dt, .. } => StateConstraintMethod::Fda {
+                dt,
+                kappa: kappa.into(),
+            },
+            StateConstraintMethod::Taylor { dt, order, .. } => StateConstraintMethod::Taylor {
+                dt,
+                order,
+                kappa: kappa.into(),
+            },
+            other => other,
+        }
+    }
+    /// Short lowercase name as used in problem files (`fda`, `taylor`, `penalty`, `scop`).
+    #[must_use]
+    pub fn keyword(&self) -> &'static str {
+        match self {
+            StateConstraintMethod::Fda { .. } => "fda",
+            StateConstraintMethod::Taylor { .. } => "taylor",
+            StateConstraintMethod::Penalty { .. } => "penalty",
+            StateConstraintMethod::Scop => "scop",
+        }
+    }
+}
+
+/// A mixed state-control constraint `h(x, u, b, t) <= 0`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct MixedConstraint {
+    pub name: String,
+    pub h: Expr,
+}
+
+/// A pure state constraint `g(x, b, t) <= 0` with its handling method.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StateConstraint {
+    pub name: String,
+    pub g: Expr,
+    pub method: StateConstraintMethod,
+}
+
+/// An integral constraint `int_{t0}^{tf} k(x, u, b, t) dt = value` (eq 5).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct IntegralConstraint {
+    pub name: String,
+    pub integrand: Expr,
+    /// `k_f`, an expression of constants and `c`.
+    pub value: Expr,
+}
+
+/// A general boundary condition `psi = 0`, where `psi` uses `x_0`/`x_f` symbols (see
+/// [`initial_symbol_name`]), parameters, constants, `c`, `t0` and `tf`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BoundaryEquation {
+    pub name: String,
+    pub psi: Expr,
+}
+
+/// The powers of the convex homotopy `X = c^n X1 + (1 - c^n) X0` (eq 15) for each part.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HomotopyPowers {
+    /// `n_s`, the system (eq 16).
+    pub system: f64,
+    /// `n_p`, the performance index (eq 17).
+    pub cost: f64,
+    /// `n_B`, the boundary conditions (eq 18).
+    pub boundary: f64,
+    /// `n_b`, the parameters (eq 19).
+    pub parameters: f64,
+}
+
+impl Default for HomotopyPowers {
+    /// All powers 1 (a linear blend).
+    fn default() -> Self {
+        HomotopyPowers {
+            system: 1.0,
+            cost: 1.0,
+            boundary: 1.0,
+            parameters: 1.0,
+        }
+    }
+}
+
+/// The auxiliary (c = 0) parts of the homotopy, eqs 16-19. `None` means "the same as the
+/// real problem" for that part. Vectors are indexed like the model's states, boundary
+/// equations and parameters.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct AuxProblem {
+    /// `f_hat_i` per state (eq 16).
+    pub dynamics: Vec<Option<Expr>>,
+    /// `L_hat` (eq 17).
+    pub running_cost: Option<Expr>,
+    /// `phi_hat` (eq 17).
+    pub terminal_cost: Option<Expr>,
+    /// Auxiliary fixed initial values per state (eq 18); only for states fixed at `t0`.
+    pub initial: Vec<Option<Expr>>,
+    /// Auxiliary fixed final values per state (eq 18); only for states fixed at `tf`.
+    pub terminal: Vec<Option<Expr>>,
+    /// `B_hat` per general boundary equation (eq 18).
+    pub boundary_equations: Vec<Option<Expr>>,
+    /// `b0` per parameter (eq 19): the term `(1 - c^n_b) int |b - b0|^2 dt` pulls the
+    /// parameters from `b0` at c = 0.
+    pub parameter_start: Vec<Option<f64>>,
+}
+
+impl AuxProblem {
+    /// Whether no auxiliary part is declared at all.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.dynamics.iter().all(Option::is_none)
+            && self.running_cost.is_none()
+            && self.terminal_cost.is_none()
+            && self.initial.iter().all(Option::is_none)
+            && self.terminal.iter().all(Option::is_none)
+            && self.boundary_equations.iter().all(Option::is_none)
+            && self.parameter_start.iter().all(Option::is_none)
+    }
+}
+
+/// The scalar a continuation stage moves.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub enum ContinuationParameter {
+    /// The homotopy parameter `c`.
+    Homotopy,
+    /// A named constant of the model (e.g. the FDA `dt`).
+    Constant(String),
+}
+
+impl ContinuationParameter {
+    /// The symbol name (`c` or the constant's name).
+    #[must_use]
+    pub fn name(&self) -> &str {
+        match self {
+            ContinuationParameter::Homotopy => HOMOTOPY,
+            ContinuationParameter::Constant(n) => n,
+        }
+    }
+}
+
+/// How the step is spaced in an automatic stage.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum StepScale {
+    /// Steps in the value itself.
+    #[default]
+    Linear,
+    /// Steps in `ln(value)` (for scalars such as `dt` over decades; both ends > 0).
+    Logarithmic,
+}
+
+/// The path of one stage.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StagePath {
+    /// From `from` to `to` with automatic step control.
+    Automatic { from: f64, to: f64, scale: StepScale },
+    /// Exactly these values in order (reproduces a hand-picked "zero path").
+    Values(Vec<f64>),
+}
+
+impl StagePath {
+    /// First value of the stage.
+    #[must_use]
+    pub fn start(&self) -> f64 {
+        match self {
+            StagePath::Automatic { from, .. } => *from,
+            StagePath::Values(v) => v.first().copied().unwrap_or(f64::NAN),
+        }
+    }
+    /// Last value of the stage.
+    #[must_use]
+    pub fn end(&self) -> f64 {
+        match self {
+            StagePath::Automatic { to, .. } => *to,
+            StagePath::Values(v) => v.last().copied().unwrap_or(f64::NAN),
+        }
+    }
+}
+
+/// One continuation stage: one scalar moved along a path while everything else is held.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stage {
+    pub parameter: ContinuationParameter,
+    pub path: StagePath,
+}
+
+/// A named sequence of stages. Semantics: before the first stage, every continued scalar
+/// holds the start value of its first stage; after its last stage it holds that stage's end
+/// value, which must equal its declared value (1 for `c`), so the last problem solved is the
+/// real one. Scalars no stage moves keep their declared values (c = 1).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Schedule {
+    pub name: String,
+    pub stages: Vec<Stage>,
+}
+
+impl Schedule {
+    /// The value scalar `param` holds before any stage runs (`None` if no stage moves it).
+    #[must_use]
+    pub fn start_value(&self, param: &ContinuationParameter) -> Option<f64> {
+        self.stages
+            .iter()
+            .find(|s| &s.parameter == param)
+            .map(|s| s.path.start())
+    }
+}
+
+/// Everything the continuation engine reads from the problem (issue 5).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct HomotopySpec {
+    /// Auxiliary parts for c = 0 (eqs 16-19).
+    pub aux: AuxProblem,
+    /// Powers n_s, n_p, n_B, n_b.
+    pub powers: HomotopyPowers,
+    /// Factor on the constraint multipliers in the Lagrangian, `Lag = H + s mu^T h` (the
+    /// paper's `c mu` in eq 38); `None` means 1.
+    pub multiplier_scale: Option<Expr>,
+    /// Schedules; the first is the default. Empty: the engine chooses.
+    pub schedules: Vec<Schedule>,
+}
+
+impl HomotopySpec {
+    /// The default (first) schedule.
+    #[must_use]
+    pub fn default_schedule(&self) -> Option<&Schedule> {
+        self.schedules.first()
+    }
+    /// The schedule with this name.
+    #[must_use]
+    pub fn schedule(&self, name: &str) -> Option<&Schedule> {
+        self.schedules.iter().find(|s| s.name == name)
+    }
+}
+
+/// An optimal control problem. Build it with [`Ocp::builder`] (validated) or read it from
+/// a problem file ([`crate::ocp::read_problem_file`]); fields are public for the
+/// transformation chain, and [`Ocp::validate`] rechecks a hand-made value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ocp {
+    pub name: String,
+    pub description: String,
+    pub constants: Vec<Constant>,
+    pub states: Vec<State>,
+    pub controls: Vec<Control>,
+    pub parameters: Vec<Parameter>,
+    pub horizon: Horizon,
+    /// `f_i`, indexed like `states`.
+    pub dynamics: Vec<Expr>,
+    /// `L` (0 if none).
+    pub running_cost: Expr,
+    /// `phi`, in terms of the state symbols (meaning their values at `tf`), parameters,
+    /// constants, `c` and `tf` (0 if none).
+    pub terminal_cost: Expr,
+    pub mixed_constraints: Vec<MixedConstraint>,
+    pub state_constraints: Vec<StateConstraint>,
+    pub integral_constraints: Vec<IntegralConstraint>,
+    pub boundary_equations: Vec<BoundaryEquation>,
+    pub homotopy: HomotopySpec,
+}
+
+impl Ocp {
+    /// Starts building a problem called `name`.
+    #[must_use]
+    pub fn builder(name: &str) -> crate::ocp::OcpBuilder {
+        crate::ocp::OcpBuilder::new(name)
+    }
+
+    /// State symbols in order.
+    #[must_use]
+    pub fn state_symbols(&self) -> Vec<Expr> {
+        self.states.iter().map(|s| Expr::symbol(&s.name)).collect()
+    }
+    /// Control symbols in order.
+    #[must_use]
+    pub fn control_symbols(&self) -> Vec<Expr> {
+        self.controls.iter().map(|s| Expr::symbol(&s.name)).collect()
+    }
+    /// Parameter symbols in order.
+    #[must_use]
+    pub fn parameter_symbols(&self) -> Vec<Expr> {
+        self.parameters.iter().map(|s| Expr::symbol(&s.name)).collect()
+    }
+    /// The value of a named constant.
+    #[must_use]
+    pub fn constant_value(&self, name: &str) -> Option<f64> {
+        self.constants.iter().find(|k| k.name == name).map(|k| k.value)
+    }
+
+    /// Evaluates an expression of constants and `c` (a bound, a fixed boundary value, a
+    /// method parameter) with the declared constant values and the given `c`.
+    pub fn eval_value(&self, e: &Expr, c: f64) -> Result<f64, crate::expr::EvalError> {
+        e.eval(&|name: &str| {
+            if name == HOMOTOPY {
+                Some(c)
+            } else {
+                self.constant_value(name)
+            }
+        })
+    }
+}

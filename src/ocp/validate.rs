@@ -1,0 +1,647 @@
+//! [`Ocp::validate`]: every check that does not need a file position. The file reader
+//! attaches positions through [`Item`].
+
+use std::collections::HashMap;
+
+use super::error::{Item, ModelError, ModelErrorKind, ModelErrors, Place, SymbolKind};
+use super::model::*;
+use super::suggest::suggest;
+use crate::expr::Expr;
+
+/// Function names of the expression language; reserved as variable names.
+pub const FUNCTION_NAMES: &[&str] = &[
+    "sqrt", "exp", "ln", "log", "sin", "cos", "tan", "atan", "atan2", "sinh", "cosh", "tanh",
+    "abs", "min", "max", "sat", "smooth_step", "sign", "asin", "acos", "pow",
+];
+
+/// Names with a fixed meaning, and that meaning.
+pub fn reserved_meaning(name: &str) -> Option<&'static str> {
+    match name {
+        TIME => Some("time"),
+        HOMOTOPY => Some("the homotopy parameter"),
+        INITIAL_TIME => Some("the initial time"),
+        FINAL_TIME => Some("the final time"),
+        "pi" => Some("the number pi"),
+        _ if FUNCTION_NAMES.contains(&name) => Some("a function name"),
+        _ => None,
+    }
+}
+
+/// Whether `name` is an identifier of the expression language: `[A-Za-z_][A-Za-z0-9_]*`.
+#[must_use]
+pub fn is_identifier(name: &str) -> bool {
+    let mut chars = name.chars();
+    matches!(chars.next(), Some(ch) if ch.is_ascii_alphabetic() || ch == '_')
+        && chars.all(|ch| ch.is_ascii_alphanumeric() || ch == '_')
+}
+
+/// The declared symbols of a model with their kinds (first declaration wins).
+pub(crate) struct SymbolTable {
+    pub kinds: HashMap<String, SymbolKind>,
+    /// For `x_0`/`x_f`: the state it belongs to.
+    pub boundary_of: HashMap<String, String>,
+}
+
+impl SymbolTable {
+    pub(crate) fn of(ocp: &Ocp) -> Self {
+        let mut kinds = HashMap::new();
+        for (name, kind) in [
+            (TIME, SymbolKind::Time),
+            (HOMOTOPY, SymbolKind::Homotopy),
+            (INITIAL_TIME, SymbolKind::InitialTime),
+            (FINAL_TIME, SymbolKind::FinalTime),
+        ] {
+            kinds.insert(name.to_string(), kind);
+        }
+        let mut boundary_of = HashMap::new();
+        for (name, kind) in declarations(ocp) {
+            kinds.entry(name.to_string()).or_insert(kind);
+        }
+        for s in &ocp.states {
+            for (n, kind) in [
+                (initial_symbol_name(&s.name), SymbolKind::InitialValue),
+                (final_symbol_name(&s.name), SymbolKind::FinalValue),
+            ] {
+                kinds.entry(n.clone()).or_insert(kind);
+                boundary_of.insert(n, s.name.clone());
+            }
+        }
+        SymbolTable { kinds, boundary_of }
+    }
+
+    /// Names a user could have meant (declared names and the built-in symbols).
+    fn candidates(&self) -> impl Iterator<Item = &str> {
+        self.kinds.keys().map(String::as_str)
+    }
+}
+
+/// Every declaration in order: (name, kind).
+fn declarations(ocp: &Ocp) -> Vec<(&str, SymbolKind)> {
+    let mut out = Vec::new();
+    out.extend(ocp.constants.iter().map(|k| (k.name.as_str(), SymbolKind::Constant)));
+    out.extend(ocp.states.iter().map(|k| (k.name.as_str(), SymbolKind::State)));
+    out.extend(ocp.controls.iter().map(|k| (k.name.as_str(), SymbolKind::Control)));
+    out.extend(ocp.parameters.iter().map(|k| (k.name.as_str(), SymbolKind::Parameter)));
+    out
+}
+
+fn decl_item(kind: SymbolKind, index: usize) -> Item {
+    match kind {
+        SymbolKind::Constant => Item::Constant(index),
+        SymbolKind::State => Item::State(index),
+        SymbolKind::Control => Item::Control(index),
+        _ => Item::Parameter(index),
+    }
+}
+
+/// Collects errors while checking.
+pub(crate) struct Checker<'a> {
+    pub ocp: &'a Ocp,
+    pub table: SymbolTable,
+    pub errors: Vec<ModelError>,
+}
+
+impl<'a> Checker<'a> {
+    pub(crate) fn new(ocp: &'a Ocp) -> Self {
+        Checker {
+            ocp,
+            table: SymbolTable::of(ocp),
+            errors: Vec::new(),
+        }
+    }
+
+    pub(crate) fn push(&mut self, kind: ModelErrorKind, item: Item, context: impl Into<String>) {
+        self.errors.push(ModelError {
+            kind,
+            item,
+            context: context.into(),
+        });
+    }
+
+    /// Checks that `e` uses only symbols allowed at `place`.
+    pub(crate) fn symbols(&mut self, e: &Expr, place: Place, item: &Item, context: &str) {
+        for name in e.free_symbols() {
+            match self.table.kinds.get(&name) {
+                None => {
+                    let suggestion = suggest(&name, self.table.candidates());
+                    self.push(
+                        ModelErrorKind::UnknownSymbol { name, suggestion },
+                        item.clone(),
+                        context,
+                    );
+                }
+                Some(&kind) if !place.allows(kind) => self.push(
+                    ModelErrorKind::SymbolNotAllowed { name, kind, place },
+                    item.clone(),
+                    context,
+                ),
+                Some(_) => {}
+            }
+        }
+    }
+
+    /// Checks a value expression (constants and `c`) and returns its value at c = 0 and
+    /// c = 1 when it can be evaluated.
+    pub(crate) fn value(&mut self, e: &Expr, item: &Item, context: &str) -> Option<[f64; 2]> {
+        let before = self.errors.len();
+        self.symbols(e, Place::Value, item, context);
+        if self.errors.len() > before {
+            return None;
+        }
+        let mut out = [0.0; 2];
+        for (k, c) in [0.0, 1.0].into_iter().enumerate() {
+            match self.ocp.eval_value(e, c) {
+                Ok(v) if v.is_finite() => out[k] = v,
+                Ok(v) => {
+                    self.push(
+                        ModelErrorKind::NotFinite {
+                            what: format!("the value `{e}`"),
+                            value: v,
+                        },
+                        item.clone(),
+                        context,
+                    );
+                    return None;
+                }
+                Err(err) => {
+                    self.push(
+                        ModelErrorKind::EvalFailed {
+                            what: format!("`{e}`"),
+                            message: err.to_string(),
+                        },
+                        item.clone(),
+                        context,
+                    );
+                    return None;
+                }
+            }
+        }
+        Some(out)
+    }
+
+    fn bounds(&mut self, lower: Option<&Expr>, upper: Option<&Expr>, item: Item, context: &str) {
+        let lo = lower.and_then(|e| self.value(e, &item, context));
+        let hi = upper.and_then(|e| self.value(e, &item, context));
+        if let (Some(lo), Some(hi)) = (lo, hi) {
+            for k in 0..2 {
+                if lo[k] > hi[k] {
+                    self.push(
+                        ModelErrorKind::BoundsReversed {
+                            lower: lo[k],
+                            upper: hi[k],
+                        },
+                        item,
+                        context,
+                    );
+                    return;
+                }
+            }
+        }
+    }
+
+    fn positive(&mut self, e: &Expr, what: &str, item: &Item, context: &str) {
+        if let Some(v) = self.value(e, item, context) {
+            if v[1] <= 0.0 {
+                self.push(
+                    ModelErrorKind::InvalidValue {
+                        what: what.to_string(),
+                        value: v[1],
+                        requirement: "must be > 0".into(),
+                    },
+                    item.clone(),
+                    context,
+                );
+            }
+        }
+    }
+
+    fn finite(&mut self, v: f64, what: &str, item: Item, context: &str) {
+        if !v.is_finite() {
+            self.push(
+                ModelErrorKind::NotFinite {
+                    what: what.to_string(),
+                    value: v,
+                },
+                item,
+                context,
+            );
+        }
+    }
+
+    fn names(&mut self) {
+        let ocp = self.ocp;
+        let decls = declarations(ocp);
+        let mut first: HashMap<&str, SymbolKind> = HashMap::new();
+        let mut counters: HashMap<SymbolKind, usize> = HashMap::new();
+        for (name, kind) in decls {
+            let idx = counters.entry(kind).or_insert(0);
+            let item = decl_item(kind, *idx);
+            *idx += 1;
+            let context = format!("{kind} `{name}`");
+            if !is_identifier(name) {
+                self.push(ModelErrorKind::InvalidName { name: name.into() }, item, "");
+                continue;
+            }
+            if let Some(meaning) = reserved_meaning(name) {
+                self.push(
+                    ModelErrorKind::ReservedName {
+                        name: name.into(),
+                        meaning,
+                    },
+                    item,
+                    "",
+                );
+                continue;
+            }
+            if let Some(&prev) = first.get(name) {
+                self.push(
+                    ModelErrorKind::DuplicateName {
+                        name: name.into(),
+                        first: prev,
+                        second: kind,
+                    },
+                    item,
+                    "",
+                );
+                continue;
+            }
+            first.insert(name, kind);
+            if let Some(state) = self.table.boundary_of.get(name) {
+                let end = if name.ends_with(INITIAL_SUFFIX) { "t0" } else { "tf" };
+                self.push(
+                    ModelErrorKind::BoundarySymbolClash {
+                        name: name.into(),
+                        state: state.clone(),
+                        end,
+                    },
+                    item,
+                    context,
+                );
+            }
+        }
+        for (i, k) in ocp.constants.iter().enumerate() {
+            self.finite(k.value, "the value", Item::Constant(i), &format!("constant `{}`", k.name));
+        }
+    }
+
+    fn sizes(&mut self) {
+        let ocp = self.ocp;
+        let n = ocp.states.len();
+        let checks = [
+            ("dynamics", ocp.dynamics.len(), n),
+            ("auxiliary dynamics", ocp.homotopy.aux.dynamics.len(), n),
+            ("auxiliary initial values", ocp.homotopy.aux.initial.len(), n),
+            ("auxiliary final values", ocp.homotopy.aux.terminal.len(), n),
+            (
+                "auxiliary boundary equations",
+                ocp.homotopy.aux.boundary_equations.len(),
+                ocp.boundary_equations.len(),
+            ),
+            (
+                "parameter start values",
+                ocp.homotopy.aux.parameter_start.len(),
+                ocp.parameters.len(),
+            ),
+        ];
+        for (what, found, expected) in checks {
+            // empty auxiliary vectors mean "nothing declared"
+            if found != expected && !(found == 0 && what != "dynamics") {
+                self.push(
+                    ModelErrorKind::SizeMismatch {
+                        what: what.into(),
+                        expected,
+                        found,
+                    },
+                    Item::Model,
+                    "",
+                );
+            }
+        }
+    }
+
+    fn horizon(&mut self) {
+        let ocp = self.ocp;
+        let t0 = ocp.horizon.t0;
+        self.finite(t0, "t0", Item::Horizon, "");
+        match ocp.horizon.tf {
+            FinalTime::Fixed(tf) => {
+                self.finite(tf, "tf", Item::Horizon, "");
+                if tf.is_finite() && t0.is_finite() && tf <= t0 {
+                    self.push(
+                        ModelErrorKind::InvalidValue {
+                            what: "tf".into(),
+                            value: tf,
+                            requirement: format!("must be greater than t0 = {t0}"),
+                        },
+                        Item::Horizon,
+                        "",
+                    );
+                }
+            }
+            FinalTime::Free { guess, lower, upper } => {
+                self.finite(guess, "the guess of tf", Item::Horizon, "");
+                let lo = lower.unwrap_or(f64::NEG_INFINITY);
+                let hi = upper.unwrap_or(f64::INFINITY);
+                if lo > hi {
+                    self.push(
+                        ModelErrorKind::BoundsReversed { lower: lo, upper: hi },
+                        Item::Horizon,
+                        "the final time",
+                    );
+                } else if !(lo <= guess && guess <= hi) || guess <= t0 {
+                    self.push(
+                        ModelErrorKind::InvalidValue {
+                            what: "the guess of tf".into(),
+                            value: guess,
+                            requirement: format!(
+                                "must be greater than t0 = {t0} and within its bounds"
+                            ),
+                        },
+                        Item::Horizon,
+                        "",
+                    );
+                }
+            }
+        }
+    }
+
+    fn variables(&mut self) {
+        let ocp = self.ocp;
+        for (i, u) in ocp.controls.iter().enumerate() {
+            let ctx = format!("the bounds of control `{}`", u.name);
+            self.bounds(u.lower.as_ref(), u.upper.as_ref(), Item::ControlBounds(i), &ctx);
+        }
+        for (i, b) in ocp.parameters.iter().enumerate() {
+            let ctx = format!("the bounds of parameter `{}`", b.name);
+            self.bounds(b.lower.as_ref(), b.upper.as_ref(), Item::ParameterBounds(i), &ctx);
+            self.finite(b.guess, "the guess", Item::ParameterGuess(i), &format!("parameter `{}`", b.name));
+        }
+        for (i, s) in ocp.states.iter().enumerate() {
+            if let Some(v) = s.initial.value() {
+                self.value(v, &Item::InitialValue(i), &format!("the initial value of `{}`", s.name));
+            }
+            if let Some(v) = s.terminal.value() {
+                self.value(v, &Item::FinalValue(i), &format!("the final value of `{}`", s.name));
+            }
+        }
+    }
+
+    fn equations(&mut self) {
+        let ocp = self.ocp;
+        for (s, f) in ocp.states.iter().zip(&ocp.dynamics) {
+            self.symbols(f, Place::Path, &Item::Dynamics(s.name.clone()), &format!("the dynamics of `{}`", s.name));
+        }
+        self.symbols(&ocp.running_cost, Place::Path, &Item::RunningCost, "the running cost");
+        self.symbols(&ocp.terminal_cost, Place::Terminal, &Item::TerminalCost, "the terminal cost");
+        let controls = ocp.control_symbols();
+        for (i, m) in ocp.mixed_constraints.iter().enumerate() {
+            let ctx = format!("the mixed constraint `{}`", m.name);
+            let before = self.errors.len();
+            self.symbols(&m.h, Place::Path, &Item::MixedConstraint(i), &ctx);
+            if self.errors.len() == before && !controls.iter().any(|u| m.h.depends_on(u)) {
+                self.push(ModelErrorKind::MixedWithoutControl, Item::MixedConstraint(i), ctx);
+            }
+        }
+        for (i, s) in ocp.state_constraints.iter().enumerate() {
+            let ctx = format!("the state constraint `{}`", s.name);
+            self.symbols(&s.g, Place::StateConstraint, &Item::StateConstraint(i), &ctx);
+            let item = Item::StateConstraintMethod(i);
+            match &s.method {
+                StateConstraintMethod::Fda { dt, kappa } => {
+                    self.positive(dt, "the FDA step dt", &item, &ctx);
+                    self.value(kappa, &item, &ctx);
+                }
+                StateConstraintMethod::Taylor { dt, order, kappa } => {
+                    self.positive(dt, "the Taylor step dt", &item, &ctx);
+                    self.value(kappa, &item, &ctx);
+                    if *order == 0 {
+                        self.push(
+                            ModelErrorKind::InvalidValue {
+                                what: "the Taylor order".into(),
+                                value: 0.0,
+                                requirement: "must be >= 1".into(),
+                            },
+                            item,
+                            ctx,
+                        );
+                    }
+                }
+                StateConstraintMethod::Penalty { eps } => {
+                    self.positive(eps, "the penalty eps", &item, &ctx);
+                }
+                StateConstraintMethod::Scop => {}
+            }
+        }
+        for (i, k) in ocp.integral_constraints.iter().enumerate() {
+            let ctx = format!("the integral constraint `{}`", k.name);
+            self.symbols(&k.integrand, Place::Path, &Item::IntegralConstraint(i), &ctx);
+            self.value(&k.value, &Item::IntegralValue(i), &ctx);
+        }
+        for (i, b) in ocp.boundary_equations.iter().enumerate() {
+            let ctx = format!("the boundary equation `{}`", b.name);
+            self.symbols(&b.psi, Place::Boundary, &Item::BoundaryEquation(i), &ctx);
+        }
+    }
+
+    fn homotopy(&mut self) {
+        let ocp = self.ocp;
+        let h = &ocp.homotopy;
+        for (i, f) in h.aux.dynamics.iter().enumerate() {
+            if let (Some(f), Some(s)) = (f, ocp.states.get(i)) {
+                self.symbols(f, Place::Path, &Item::AuxDynamics(s.name.clone()), &format!("the auxiliary dynamics of `{}`", s.name));
+            }
+        }
+        if let Some(l) = &h.aux.running_cost {
+            self.symbols(l, Place::Path, &Item::AuxRunningCost, "the auxiliary running cost");
+        }
+        if let Some(p) = &h.aux.terminal_cost {
+            self.symbols(p, Place::Terminal, &Item::AuxTerminalCost, "the auxiliary terminal cost");
+        }
+        for (end, values) in [("initial", &h.aux.initial), ("final", &h.aux.terminal)] {
+            for (i, v) in values.iter().enumerate() {
+                let (Some(v), Some(s)) = (v, ocp.states.get(i)) else { continue };
+                let item = if end == "initial" {
+                    Item::AuxInitialValue(s.name.clone())
+                } else {
+                    Item::AuxFinalValue(s.name.clone())
+                };
+                let fixed = if end == "initial" { &s.initial } else { &s.terminal };
+                if fixed.value().is_none() {
+                    self.push(
+                        ModelErrorKind::AuxForFreeEnd {
+                            state: s.name.clone(),
+                            end,
+                        },
+                        item.clone(),
+                        "",
+                    );
+                }
+                self.value(v, &item, &format!("the auxiliary {end} value of `{}`", s.name));
+            }
+        }
+        for (i, e) in h.aux.boundary_equations.iter().enumerate() {
+            if let Some(e) = e {
+                self.symbols(e, Place::Boundary, &Item::AuxBoundaryEquation(i), "an auxiliary boundary equation");
+            }
+        }
+        for (i, b0) in h.aux.parameter_start.iter().enumerate() {
+            if let (Some(b0), Some(p)) = (b0, ocp.parameters.get(i)) {
+                self.finite(*b0, "the start value", Item::AuxParameterStart(p.name.clone()), &format!("parameter `{}`", p.name));
+            }
+        }
+        let p = h.powers;
+        for (what, v) in [
+            ("the system power n_s", p.system),
+            ("the cost power n_p", p.cost),
+            ("the boundary power n_B", p.boundary),
+            ("the parameter power n_b", p.parameters),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                self.push(
+                    ModelErrorKind::InvalidValue {
+                        what: what.into(),
+                        value: v,
+                        requirement: "must be finite and > 0".into(),
+                    },
+                    Item::HomotopyPowers,
+                    "",
+                );
+            }
+        }
+        if let Some(s) = &h.multiplier_scale {
+            self.value(s, &Item::MultiplierScale, "the multiplier scale");
+        }
+        for (k, sched) in h.schedules.iter().enumerate() {
+            if h.schedules[..k].iter().any(|s| s.name == sched.name) {
+                self.push(
+                    ModelErrorKind::DuplicateSchedule {
+                        name: sched.name.clone(),
+                    },
+                    Item::Schedule(k),
+                    "",
+                );
+            }
+            self.schedule(k, sched);
+        }
+    }
+
+    fn schedule(&mut self, k: usize, sched: &Schedule) {
+        let ocp = self.ocp;
+        let ctx = format!("schedule `{}`", sched.name);
+        let mut last_end: HashMap<&ContinuationParameter, (usize, f64)> = HashMap::new();
+        for (j, stage) in sched.stages.iter().enumerate() {
+            let item = Item::Stage { schedule: k, stage: j };
+            let ctx = format!("stage {} of {ctx}", j + 1);
+            if let ContinuationParameter::Constant(name) = &stage.parameter {
+                if ocp.constant_value(name).is_none() {
+                    let suggestion = suggest(
+                        name,
+                        ocp.constants.iter().map(|c| c.name.as_str()).chain([HOMOTOPY]),
+                    );
+                    self.push(
+                        ModelErrorKind::UnknownStageParameter {
+                            name: name.clone(),
+                            suggestion,
+                        },
+                        item,
+                        ctx,
+                    );
+                    continue;
+                }
+            }
+            let values: Vec<f64> = match &stage.path {
+                StagePath::Automatic { from, to, scale } => {
+                    if from == to {
+                        self.push(
+                            ModelErrorKind::InvalidStage {
+                                reason: format!("the stage starts and ends at {from}"),
+                            },
+                            item.clone(),
+                            ctx.clone(),
+                        );
+                    }
+                    if *scale == StepScale::Logarithmic && !(*from > 0.0 && *to > 0.0) {
+                        self.push(
+                            ModelErrorKind::InvalidStage {
+                                reason: format!(
+                                    "a logarithmic stage needs both ends > 0 (from = {from}, to = {to})"
+                                ),
+                            },
+                            item.clone(),
+                            ctx.clone(),
+                        );
+                    }
+                    vec![*from, *to]
+                }
+                StagePath::Values(v) => {
+                    if v.is_empty() {
+                        self.push(
+                            ModelErrorKind::InvalidStage {
+                                reason: "the list of values is empty".into(),
+                            },
+                            item.clone(),
+                            ctx.clone(),
+                        );
+                    }
+                    v.clone()
+                }
+            };
+            if let Some(bad) = values.iter().find(|v| !v.is_finite()) {
+                self.push(
+                    ModelErrorKind::NotFinite {
+                        what: "a stage value".into(),
+                        value: *bad,
+                    },
+                    item.clone(),
+                    ctx.clone(),
+                );
+            }
+            if !values.is_empty() {
+                last_end.insert(&stage.parameter, (j, stage.path.end()));
+            }
+        }
+        for (param, (j, end)) in last_end {
+            let declared = match param {
+                ContinuationParameter::Homotopy => 1.0,
+                ContinuationParameter::Constant(n) => ocp.constant_value(n).unwrap_or(end),
+            };
+            if end != declared {
+                self.push(
+                    ModelErrorKind::StageEndMismatch {
+                        name: param.name().to_string(),
+                        end,
+                        declared,
+                    },
+                    Item::Stage { schedule: k, stage: j },
+                    format!("stage {} of schedule `{}`", j + 1, sched.name),
+                );
+            }
+        }
+    }
+}
+
+impl Ocp {
+    /// Checks the whole model: names (valid, not reserved, no duplicates, no clash with the
+    /// `x_0`/`x_f` boundary symbols), sizes, the horizon, bounds `lower <= upper` (at c = 0
+    /// and c = 1), that every expression uses only declared symbols allowed at its place
+    /// (see [`Place`]), method parameters, the homotopy declarations (auxiliary parts only
+    /// where the real problem has them; stages move `c` or a declared constant and end at
+    /// its declared value). Returns every error found.
+    pub fn validate(&self) -> Result<(), ModelErrors> {
+        let mut ch = Checker::new(self);
+        ch.names();
+        ch.sizes();
+        if !ch.errors.is_empty() {
+            return Err(ModelErrors(ch.errors));
+        }
+        ch.horizon();
+        ch.variables();
+        ch.equations();
+        ch.homotopy();
+        if ch.errors.is_empty() {
+            Ok(())
+        } else {
+            Err(ModelErrors(ch.errors))
+        }
+    }
+}
