@@ -12,3 +12,4 @@ pub mod expr;
 pub mod homotopy;
 pub mod indirect;
 pub mod ocp;
+pub mod report;
