@@ -5,14 +5,18 @@
 //! Layers inside this module:
 //! - [`nlp`]: the solver-independent NLP interface ([`Nlp`], [`NlpSettings`],
 //!   [`NlpSolution`], [`NlpStatus`]) and the entry point [`solve_nlp`];
+//! - [`transcription`]: Hermite–Simpson and trapezoidal collocation of an [`crate::ocp::Ocp`]
+//!   with exact sparse derivatives from compiled `expr` blocks, costate estimates;
 //! - `ipopt` (private, only with the cargo feature `ipopt`): a small hand-written FFI to
 //!   IPOPT's C interface `IpStdCInterface.h` (Debian package `coinor-libipopt-dev`, 3.11).
 //!
 //! Without the feature the crate builds and links without IPOPT, and [`solve_nlp`] returns
 //! [`DirectError::IpoptNotBuilt`].
 
+mod blocks;
 pub mod nlp;
 pub mod test_models;
+pub mod transcription;
 
 #[cfg(feature = "ipopt")]
 mod ipopt;
@@ -21,6 +25,7 @@ pub use nlp::{
     check_derivatives, solve_nlp, solve_nlp_observed, DerivativeCheck, AlgorithmMode, HessianMode, IterationInfo, MuStrategy, Nlp, NlpObserver,
     NlpSettings, NlpSolution, NlpStats, NlpStatus, ObserverAction, WarmStart,
 };
+pub use transcription::{solve_direct, DirectSettings, DirectSolution, Scheme, Transcription};
 
 /// Errors of the direct method that prevent a run from starting (setup errors). A run that
 /// started and ended badly is reported through [`NlpStatus`] instead.
@@ -108,6 +113,13 @@ pub enum DirectError {
         n: usize,
         /// Number of constraints.
         m: usize,
+    },
+    /// The OCP cannot be transcribed (a value that does not evaluate, a bad mesh, an
+    /// expression using an unknown symbol); the message names the place.
+    #[error("direct transcription: {what}")]
+    Transcription {
+        /// What went wrong, and where.
+        what: String,
     },
     /// A dimension does not fit IPOPT's `Index` (C int).
     #[error("NLP {what} = {value} exceeds IPOPT's index range (C int)")]
