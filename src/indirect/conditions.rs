@@ -18,11 +18,12 @@ use crate::expr::{hessian, jacobian, Expr};
 /// Whether the multiplier terms of the costate equations carry the homotopy factor `c`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum MultiplierHomotopy {
-    /// `lambda' = -(H_x + mu^T h_x)`: the true conditions.
+    /// `lambda' = -(H_x + s mu^T h_x)` with the problem's own `multiplier_scale` `s`
+    /// (1 unless the problem declares one).
     #[default]
     None,
-    /// `lambda' = -(H_x + c mu^T h_x)` (paper eqs 38-40): at `c = 0` the constraints act on
-    /// the control only, an easier auxiliary problem.
+    /// `lambda' = -(H_x + c mu^T h_x)` (paper eqs 38-40), overriding the problem's scale: at
+    /// `c = 0` the constraints act on the control only, an easier auxiliary problem.
     FactorC,
 }
 
@@ -227,7 +228,7 @@ pub fn derive_conditions(ocp: &NormalOcp, homotopy: MultiplierHomotopy) -> Condi
     let mu_h = dot(&mu, &h);
     let lagrangian = &hamiltonian + &mu_h;
     let w = match homotopy {
-        MultiplierHomotopy::None => Expr::one(),
+        MultiplierHomotopy::None => ocp.multiplier_scale.clone(),
         MultiplierHomotopy::FactorC => ocp.homotopy.clone(),
     };
     let lag_costate = &hamiltonian + &w * &mu_h;

@@ -168,8 +168,8 @@ pub fn derive_report_normal(
 ///
 /// # Errors
 /// From the conversion and the chain.
-pub fn derive_report(ocp: &NormalOcp) -> Result<DerivedReport, IndirectError> {
-    derive_report_normal(ocp, ChainOptions::default(), MultiplierHomotopy::None)
+pub fn derive_report(ocp: &crate::ocp::Ocp) -> Result<DerivedReport, IndirectError> {
+    derive_report_normal(&NormalOcp::from_ocp(ocp)?, ChainOptions::default(), MultiplierHomotopy::None)
 }
 
 impl fmt::Display for DerivedReport {

@@ -33,7 +33,10 @@
 pub mod conditions;
 pub mod derive;
 mod error;
+mod from_ocp;
 pub mod linalg;
+#[doc(hidden)]
+pub mod models;
 pub mod normal;
 pub mod problem;
 pub mod solution;
@@ -126,6 +129,26 @@ impl Indirect {
         let bvp = IndirectBvp::new(conditions, values, settings.law)?;
         let outputs = solution::OutputTapes::new(&chain, &bvp.conditions)?;
         Ok(Indirect { chain, bvp, settings: settings.clone(), outputs })
+    }
+
+    /// [`Indirect::new`] for an [`crate::ocp::Ocp`] (through [`NormalOcp::from_ocp`]).
+    ///
+    /// # Errors
+    /// Any [`IndirectError`] of the conversion or the steps.
+    pub fn from_ocp(ocp: &crate::ocp::Ocp, settings: &IndirectSettings) -> Result<Self, IndirectError> {
+        Self::new(&NormalOcp::from_ocp(ocp)?, settings)
+    }
+
+    /// Sets the value of the named constant `name` (e.g. the FDA `dt` in a continuation);
+    /// returns false if there is no such constant.
+    pub fn set_constant(&mut self, name: &str, value: f64) -> bool {
+        match self.chain.transformed.constants.iter().position(|(s, _)| s.as_symbol() == Some(name)) {
+            Some(i) => {
+                self.bvp.set_constant(i, value);
+                true
+            }
+            None => false,
+        }
     }
 
     /// Sets the homotopy parameter `c`.

@@ -85,15 +85,17 @@ pub enum SvicMethod {
     /// First-order finite difference approximation (eq 25):
     /// `h = g(x + f(x, u) dt, t + dt) + kappa`; `dt` is physical time.
     Fda {
-        /// The look-ahead step (physical time).
-        dt: f64,
+        /// The look-ahead step (physical time; may be a named constant, for a continuation in dt).
+        dt: Expr,
     },
     /// k-th order Taylor form `h = sum_{j=0..k} g^(j) dt^j / j! + kappa` with `g^(j)` the
     /// total time derivatives (Lie derivatives along f), `k` the order at which `u` first
     /// appears. Handles constraints of higher order, where the FDA form has no `u`.
     Taylor {
         /// The look-ahead step (physical time).
-        dt: f64,
+        dt: Expr,
+        /// Order `k`; 0 = the lowest order at which a control appears.
+        order: usize,
     },
 }
 
@@ -122,7 +124,7 @@ pub enum ConstraintOrigin {
         /// Order of the Taylor form (1 for the FDA).
         order: usize,
         /// Look-ahead step (physical time).
-        dt: f64,
+        dt: Expr,
     },
 }
 
@@ -214,6 +216,9 @@ pub struct NormalOcp {
     pub horizon: Horizon,
     /// Set once time has been scaled.
     pub time_scale: Option<TimeScale>,
+    /// Factor `s` on the multiplier terms of the costate equations,
+    /// `lambda' = -(H_x + s mu^T h_x)` (1 = the true conditions; `c` = the paper's eq 38).
+    pub multiplier_scale: Expr,
 }
 
 impl NormalOcp {
@@ -237,6 +242,7 @@ impl NormalOcp {
             boundary_equations: Vec::new(),
             horizon: Horizon::Fixed { t0: 0.0, tf: 1.0 },
             time_scale: None,
+            multiplier_scale: Expr::one(),
         }
     }
 
@@ -390,6 +396,7 @@ impl NormalOcp {
         if let Some(ts) = &mut self.time_scale {
             ts.duration = s(&ts.duration);
         }
+        self.multiplier_scale = s(&self.multiplier_scale);
     }
 }
 

@@ -236,7 +236,7 @@ fn control_order(ocp: &NormalOcp, g: &Expr) -> usize {
 
 /// FDA form (eq 25): `h = g(x + f_phys dt, t + dt) + kappa`. Under time scaling
 /// `f_phys = f / T` and the time shift is `dt / T` in `tau`.
-fn fda_form(ocp: &NormalOcp, g: &Expr, kappa: &Expr, dt: f64) -> Expr {
+fn fda_form(ocp: &NormalOcp, g: &Expr, kappa: &Expr, dt: &Expr) -> Expr {
     let rate = ocp.time_scale.as_ref().map(|ts| 1.0 / &ts.duration);
     let scaled = |e: Expr| match &rate {
         Some(r) => e * r,
@@ -248,19 +248,19 @@ fn fda_form(ocp: &NormalOcp, g: &Expr, kappa: &Expr, dt: f64) -> Expr {
         .zip(&ocp.dynamics)
         .map(|(s, f)| (s.symbol.clone(), &s.symbol + scaled(f * dt)))
         .collect();
-    pairs.push((ocp.time.clone(), &ocp.time + scaled(Expr::constant(dt))));
+    pairs.push((ocp.time.clone(), &ocp.time + scaled(dt.clone())));
     g.substitute(&pairs) + kappa
 }
 
 /// Taylor form of order `k`: `h = sum_{j=0..k} g^(j) dt^j / j! + kappa`.
-fn taylor_form(ocp: &NormalOcp, g: &Expr, kappa: &Expr, dt: f64, k: usize) -> Expr {
+fn taylor_form(ocp: &NormalOcp, g: &Expr, kappa: &Expr, dt: &Expr, k: usize) -> Expr {
     let mut sum = g.clone();
     let mut d = g.clone();
-    let mut coef = 1.0;
+    let mut coef = Expr::one();
     for j in 1..=k {
         d = lie_derivative(ocp, &d);
-        coef *= dt / j as f64;
-        sum = sum + coef * &d;
+        coef = coef * dt / j as f64;
+        sum = sum + &coef * &d;
     }
     sum + kappa
 }
@@ -276,7 +276,7 @@ pub fn convert_state_constraints(ocp: &NormalOcp) -> Result<(NormalOcp, Vec<Step
     let constraints = std::mem::take(&mut out.state_constraints);
     let mut records = Vec::new();
     for (svic, sc) in constraints.iter().enumerate() {
-        let (h, order, dt) = match sc.method {
+        let (h, order, dt) = match &sc.method {
             SvicMethod::Fda { dt } => {
                 let h = fda_form(ocp, &sc.g, &sc.kappa, dt);
                 if !has_control(ocp, &h) {
@@ -285,9 +285,9 @@ pub fn convert_state_constraints(ocp: &NormalOcp) -> Result<(NormalOcp, Vec<Step
                         order_hint: control_order(ocp, &sc.g),
                     });
                 }
-                (h, 1, dt)
+                (h, 1, dt.clone())
             }
-            SvicMethod::Taylor { dt } => {
+            SvicMethod::Taylor { dt, order } => {
                 let k = control_order(ocp, &sc.g);
                 if k == 0 {
                     return Err(IndirectError::UncontrollableConstraint {
@@ -295,7 +295,11 @@ pub fn convert_state_constraints(ocp: &NormalOcp) -> Result<(NormalOcp, Vec<Step
                         max_order: ocp.states.len(),
                     });
                 }
-                (taylor_form(ocp, &sc.g, &sc.kappa, dt, k), k, dt)
+                if *order != 0 && *order < k {
+                    return Err(IndirectError::HigherOrderConstraint { name: sc.name.clone(), order_hint: k });
+                }
+                let k = k.max(*order);
+                (taylor_form(ocp, &sc.g, &sc.kappa, dt, k), k, dt.clone())
             }
         };
         out.mixed.push(MixedConstraint {

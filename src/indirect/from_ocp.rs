@@ -1,0 +1,204 @@
+//! From the user's [`Ocp`] to the normal form: evaluates bounds, puts boundary equations
+//! on their end, and applies the declared homotopy blends of eqs 15-19
+//! (`X = c^n X1 + (1 - c^n) X0` for the system, cost, boundary values, boundary equations;
+//! the parameter pull `(1 - c^n_b) |b - b0|^2` added to `L`).
+
+use super::error::IndirectError;
+use super::normal::{BoundaryValue, End, Horizon, NormalOcp, ParamBound, SvicMethod};
+use crate::expr::{exp, Expr};
+use crate::ocp::{self, EndCondition, FinalTime, Ocp, StateConstraintMethod};
+
+/// `c^n` (as `c` for `n = 1`).
+fn c_pow(c: &Expr, n: f64) -> Expr {
+    if n == 1.0 {
+        c.clone()
+    } else if n.fract() == 0.0 && n.abs() < 64.0 {
+        c.powi(n as i32)
+    } else {
+        c.powf(n)
+    }
+}
+
+/// `c^n x1 + (1 - c^n) x0` (eq 15).
+fn blend(c: &Expr, n: f64, x1: &Expr, x0: &Expr) -> Expr {
+    let w = c_pow(c, n);
+    &w * x1 + (1.0 - &w) * x0
+}
+
+fn eval_const(ocp: &Ocp, what: &str, name: &str, e: &Expr) -> Result<f64, IndirectError> {
+    if e.depends_on(&ocp::homotopy_parameter()) {
+        return Err(IndirectError::Invalid {
+            what: "bound",
+            name: format!("{what} of `{name}`"),
+            reason: "bounds that depend on c are not supported by the indirect chain yet".into(),
+        });
+    }
+    ocp.eval_value(e, 1.0).map_err(|err| IndirectError::Eval { what: format!("{what} of `{name}`"), reason: err.to_string() })
+}
+
+impl NormalOcp {
+    /// The normal form of a validated [`Ocp`].
+    ///
+    /// # Errors
+    /// [`IndirectError::Invalid`] for what the chain does not support (bounds depending on
+    /// `c`, a boundary equation using both ends, `tf` inside the equations when it is free),
+    /// [`IndirectError::UnsupportedMethod`] for SCOP state constraints.
+    pub fn from_ocp(o: &Ocp) -> Result<NormalOcp, IndirectError> {
+        let mut p = NormalOcp::new(&o.name);
+        let c = p.homotopy.clone();
+        let hs = &o.homotopy;
+        let pw = hs.powers;
+        for k in &o.constants {
+            p.constant(&k.name, k.value);
+        }
+        let t0 = o.horizon.t0;
+        // t0 always, tf when fixed, become numbers.
+        let mut time_pairs = vec![(ocp::initial_time(), Expr::constant(t0))];
+        let tf_free = o.horizon.tf.is_free();
+        if let FinalTime::Fixed(tf) = o.horizon.tf {
+            time_pairs.push((ocp::final_time(), Expr::constant(tf)));
+        }
+        let fix = |e: &Expr, place: &str| -> Result<Expr, IndirectError> {
+            let e = e.substitute(&time_pairs);
+            if tf_free && e.depends_on(&ocp::final_time()) {
+                return Err(IndirectError::Invalid {
+                    what: "use of tf",
+                    name: place.to_owned(),
+                    reason: "tf is free; it may appear only in the terminal cost and terminal boundary equations".into(),
+                });
+            }
+            Ok(e)
+        };
+        let bv = |e: &EndCondition, aux: Option<&Option<Expr>>| -> BoundaryValue {
+            match e {
+                EndCondition::Free => BoundaryValue::Free,
+                EndCondition::Fixed(v) => match aux.and_then(Option::as_ref) {
+                    Some(v0) => BoundaryValue::Fixed(blend(&c, pw.boundary, v, v0)),
+                    None => BoundaryValue::Fixed(v.clone()),
+                },
+            }
+        };
+        for (i, s) in o.states.iter().enumerate() {
+            let initial = bv(&s.initial, hs.aux.initial.get(i));
+            let terminal = bv(&s.terminal, hs.aux.terminal.get(i));
+            p.state(&s.name, initial, terminal);
+        }
+        for (i, f) in o.dynamics.iter().enumerate() {
+            let f = fix(f, &format!("dynamics of `{}`", o.states[i].name))?;
+            p.dynamics[i] = match hs.aux.dynamics.get(i).and_then(Option::as_ref) {
+                Some(fh) => blend(&c, pw.system, &f, &fix(fh, "auxiliary dynamics")?),
+                None => f,
+            };
+        }
+        for u in &o.controls {
+            let lo = u.lower.as_ref().map_or(Ok(f64::NEG_INFINITY), |e| eval_const(o, "lower bound", &u.name, e))?;
+            let hi = u.upper.as_ref().map_or(Ok(f64::INFINITY), |e| eval_const(o, "upper bound", &u.name, e))?;
+            p.control(&u.name, lo, hi);
+        }
+        for b in &o.parameters {
+            let lo = b.lower.as_ref().map(|e| eval_const(o, "lower bound", &b.name, e)).transpose()?;
+            let hi = b.upper.as_ref().map(|e| eval_const(o, "upper bound", &b.name, e)).transpose()?;
+            let bound = match (lo, hi) {
+                (Some(lo), Some(hi)) => ParamBound::Interval { lo, hi },
+                (Some(lo), None) => ParamBound::Lower(lo),
+                (None, Some(hi)) => ParamBound::Upper(hi),
+                (None, None) => ParamBound::None,
+            };
+            p.parameter(&b.name, b.guess, bound);
+        }
+        p.horizon = match o.horizon.tf {
+            FinalTime::Fixed(tf) => Horizon::Fixed { t0, tf },
+            FinalTime::Free { guess, .. } => Horizon::FreeFinal { t0, tf_guess: guess },
+        };
+        // Costs (eq 17) and the parameter pull (eq 19).
+        let mut l = fix(&o.running_cost, "the running cost")?;
+        if let Some(lh) = &hs.aux.running_cost {
+            l = blend(&c, pw.cost, &l, &fix(lh, "the auxiliary running cost")?);
+        }
+        for (k, b0) in hs.aux.parameter_start.iter().enumerate() {
+            if let Some(b0) = b0 {
+                let b = Expr::symbol(&o.parameters[k].name);
+                l = l + (1.0 - c_pow(&c, pw.parameters)) * (b - *b0).powi(2);
+            }
+        }
+        // phi: tf -> the time symbol (which means tf in the terminal cost).
+        let to_t = [(ocp::final_time(), p.time.clone()), (ocp::initial_time(), Expr::constant(t0))];
+        let mut phi = o.terminal_cost.substitute(&to_t);
+        if let Some(ph) = &hs.aux.terminal_cost {
+            phi = blend(&c, pw.cost, &phi, &ph.substitute(&to_t));
+        }
+        p.terminal_cost = phi;
+        for m in &o.mixed_constraints {
+            p.mixed_constraint(&m.name, fix(&m.h, &format!("mixed constraint `{}`", m.name))?);
+        }
+        for s in &o.state_constraints {
+            let g = fix(&s.g, &format!("state constraint `{}`", s.name))?;
+            let (method, kappa) = match &s.method {
+                StateConstraintMethod::Fda { dt, kappa } => (SvicMethod::Fda { dt: dt.clone() }, kappa.clone()),
+                StateConstraintMethod::Taylor { dt, order, kappa } => {
+                    (SvicMethod::Taylor { dt: dt.clone(), order: *order as usize }, kappa.clone())
+                }
+                StateConstraintMethod::Penalty { eps } => {
+                    // Eq 33: exp(g / (1 - c + eps)) added to L.
+                    l = l + exp(&g / (1.0 - &c + eps));
+                    continue;
+                }
+                StateConstraintMethod::Scop => {
+                    return Err(IndirectError::UnsupportedMethod { name: s.name.clone(), method: "scop".into() })
+                }
+            };
+            p.state_constraint(&s.name, g, method);
+            if let Some(last) = p.state_constraints.last_mut() {
+                last.kappa = kappa;
+            }
+        }
+        p.running_cost = l;
+        for k in &o.integral_constraints {
+            p.integral_constraint(&k.name, fix(&k.integrand, &format!("integral constraint `{}`", k.name))?, k.value.clone());
+        }
+        // Boundary equations: on the end whose symbols they use.
+        let init: Vec<(Expr, Expr)> = o
+            .states
+            .iter()
+            .map(|s| (Expr::symbol(&ocp::initial_symbol_name(&s.name)), Expr::symbol(&s.name)))
+            .collect();
+        let fin: Vec<(Expr, Expr)> = o
+            .states
+            .iter()
+            .map(|s| (Expr::symbol(&ocp::final_symbol_name(&s.name)), Expr::symbol(&s.name)))
+            .collect();
+        for (k, e) in o.boundary_equations.iter().enumerate() {
+            let mut psi = e.psi.clone();
+            if let Some(Some(bh)) = hs.aux.boundary_equations.get(k) {
+                psi = blend(&c, pw.boundary, &psi, bh);
+            }
+            let uses = |pairs: &[(Expr, Expr)]| pairs.iter().any(|(s, _)| psi.depends_on(s));
+            let (at, pairs) = match (uses(&init), uses(&fin)) {
+                (true, true) => {
+                    return Err(IndirectError::Invalid {
+                        what: "boundary equation",
+                        name: e.name.clone(),
+                        reason: "it uses states at both ends; only one-end equations are supported".into(),
+                    })
+                }
+                (true, false) => (End::Initial, &init),
+                _ => (End::Terminal, &fin),
+            };
+            let mut sub: Vec<(Expr, Expr)> = pairs.clone();
+            sub.push((ocp::initial_time(), Expr::constant(t0)));
+            match at {
+                End::Terminal => sub.push((ocp::final_time(), p.time.clone())),
+                End::Initial => {
+                    if let FinalTime::Fixed(tf) = o.horizon.tf {
+                        sub.push((ocp::final_time(), Expr::constant(tf)));
+                    }
+                }
+            }
+            p.boundary_equation(&e.name, at, psi.substitute(&sub));
+        }
+        if let Some(s) = &hs.multiplier_scale {
+            p.multiplier_scale = s.clone();
+        }
+        Ok(p)
+    }
+}
