@@ -274,7 +274,9 @@ impl Drop for Inner {
 ///
 /// The constructors simplify the trivial cases: constant folding of every operation on
 /// constants, `x + 0`, `0 + x`, `x - 0`, `0 - x = -x`, `x - x = 0`, `0 * x = 0`, `1 * x`,
-/// `-1 * x = -x`, `x / 1`, `x / -1 = -x`, `0 / x = 0`, `--x = x`, `x^0 = 1`, `x^1 = x`,
+/// `-1 * x = -x`, `x / 1`, `x / -1 = -x`, `0 / x = 0`, `--x = x`, `a + (-b) = a - b`,
+/// `(-a) + b = b - a`, `a - (-b) = a + b`, `(-a)(-b) = ab`, `c1 (c2 x) = (c1 c2) x` for
+/// constants `c1, c2`, `x^0 = 1`, `x^1 = x`,
 /// `(x^m)^n = x^(mn)`, integer-valued real exponents become integer powers,
 /// `min(x, x) = x`, `select(c, t, t) = t`. (`0 * x = 0` and `x - x = 0` are the usual
 /// symbolic conventions and ignore that `x` might be infinite or NaN.)
@@ -403,7 +405,11 @@ impl Expr {
             (Some(x), Some(y)) => Expr::constant(x + y),
             (Some(x), _) if x == 0.0 => b.clone(),
             (_, Some(y)) if y == 0.0 => a.clone(),
-            _ => intern(Node::Add(a.clone(), b.clone())),
+            _ => match (a.node(), b.node()) {
+                (_, Node::Neg(nb)) => Expr::sub_(a, nb),
+                (Node::Neg(na), _) => Expr::sub_(b, na),
+                _ => intern(Node::Add(a.clone(), b.clone())),
+            },
         }
     }
 
@@ -415,7 +421,10 @@ impl Expr {
             (Some(x), _) if x == 0.0 => Expr::neg_(b),
             (_, Some(y)) if y == 0.0 => a.clone(),
             _ if a == b => Expr::zero(),
-            _ => intern(Node::Sub(a.clone(), b.clone())),
+            _ => match b.node() {
+                Node::Neg(nb) => Expr::add_(a, nb),
+                _ => intern(Node::Sub(a.clone(), b.clone())),
+            },
         }
     }
 
@@ -430,7 +439,15 @@ impl Expr {
             (_, Some(y)) if y == 1.0 => a.clone(),
             (Some(x), _) if x == -1.0 => Expr::neg_(b),
             (_, Some(y)) if y == -1.0 => Expr::neg_(a),
-            _ => intern(Node::Mul(a.clone(), b.clone())),
+            _ => match (a.node(), b.node()) {
+                (Node::Neg(na), Node::Neg(nb)) => Expr::mul_(na, nb),
+                // c1 * (c2 * x) = (c1 c2) * x
+                (Node::Const(c1), Node::Mul(k, x)) => match k.as_constant() {
+                    Some(c2) => Expr::mul_(&Expr::constant(c1 * c2), x),
+                    None => intern(Node::Mul(a.clone(), b.clone())),
+                },
+                _ => intern(Node::Mul(a.clone(), b.clone())),
+            },
         }
     }
 

@@ -139,7 +139,9 @@ impl Tape {
             instrs.push(instruction(e, &reg));
             reg.insert(e.clone(), (first_tmp + instrs.len() - 1) as Reg);
         }
-        let outputs = outputs.iter().map(|o| reg[o]).collect();
+        let outputs: Vec<Reg> = outputs.iter().map(|o| reg[o]).collect();
+        // Checked always (not only in debug builds): `run` relies on it for memory safety.
+        assert!(operands_precede(first_tmp, &instrs, &outputs), "Tape::compile: operand order violated");
         let id = NEXT_TAPE_ID.fetch_add(1, Ordering::Relaxed);
         Ok(Tape { id, n_inputs: inputs.len(), constants, instrs, outputs })
     }
@@ -167,6 +169,23 @@ impl Tape {
     #[must_use]
     pub fn n_constants(&self) -> usize {
         self.constants.len()
+    }
+
+    /// A readable listing of the tape, one line per instruction (`r7 = Mul(r0, r3)`), then
+    /// the constant pool and the output registers; for debugging and documentation.
+    #[must_use]
+    pub fn listing(&self) -> String {
+        use std::fmt::Write;
+        let mut s = String::new();
+        let base = self.first_tmp();
+        for (k, v) in self.constants.iter().enumerate() {
+            let _ = writeln!(s, "r{} = {v:e}", self.n_inputs + k);
+        }
+        for (k, ins) in self.instrs.iter().enumerate() {
+            let _ = writeln!(s, "r{} = {ins:?}", base + k);
+        }
+        let _ = writeln!(s, "outputs: {:?}", self.outputs);
+        s
     }
 
     fn first_tmp(&self) -> usize {
@@ -215,10 +234,19 @@ impl Tape {
     }
 
     /// Run the instructions over the register file.
+    ///
+    /// The register accesses are unchecked: [`Tape::compile`] verified (see
+    /// [`operands_precede`]) that every operand of instruction `k` is a register below
+    /// `first_tmp + k`, and the caller checked that `r` is this tape's scratch, whose length
+    /// is `first_tmp + n_instructions`. (Bounds checks cost about a third of the run time
+    /// on the two-link benchmark.)
     fn run(&self, r: &mut [f64]) {
         let base = self.first_tmp();
+        assert_eq!(r.len(), base + self.instrs.len(), "Tape: scratch of the wrong size");
+        let p = r.as_mut_ptr();
         for (k, ins) in self.instrs.iter().enumerate() {
-            let g = |i: Reg| r[i as usize];
+            // SAFETY: operand registers are < base + k <= r.len() (see above).
+            let g = |i: Reg| unsafe { *p.add(i as usize) };
             let v = match *ins {
                 Instr::Add(a, b) => g(a) + g(b),
                 Instr::Sub(a, b) => g(a) - g(b),
@@ -246,9 +274,50 @@ impl Tape {
                 Instr::Max(a, b) => g(a).max(g(b)),
                 Instr::Select(c, t, f) => select(g(c), g(t), g(f)),
             };
-            r[base + k] = v;
+            // SAFETY: base + k < base + instrs.len() == r.len().
+            unsafe { *p.add(base + k) = v };
         }
     }
+}
+
+/// The operand registers of an instruction.
+fn operands(ins: &Instr) -> Vec<Reg> {
+    match *ins {
+        Instr::Neg(a)
+        | Instr::Square(a)
+        | Instr::Recip(a)
+        | Instr::Powi(a, _)
+        | Instr::Sqrt(a)
+        | Instr::Exp(a)
+        | Instr::Ln(a)
+        | Instr::Sin(a)
+        | Instr::Cos(a)
+        | Instr::Tan(a)
+        | Instr::Atan(a)
+        | Instr::Sinh(a)
+        | Instr::Cosh(a)
+        | Instr::Tanh(a)
+        | Instr::Abs(a)
+        | Instr::Sign(a) => vec![a],
+        Instr::Add(a, b)
+        | Instr::Sub(a, b)
+        | Instr::Mul(a, b)
+        | Instr::Div(a, b)
+        | Instr::Pow(a, b)
+        | Instr::Atan2(a, b)
+        | Instr::Min(a, b)
+        | Instr::Max(a, b) => vec![a, b],
+        Instr::Select(c, t, f) => vec![c, t, f],
+    }
+}
+
+/// The invariant [`Tape::run`] relies on: every operand of instruction `k` is a register
+/// below `first_tmp + k` (inputs, constants or earlier results), and every output register
+/// exists.
+fn operands_precede(first_tmp: usize, instrs: &[Instr], outputs: &[Reg]) -> bool {
+    let n_regs = first_tmp + instrs.len();
+    instrs.iter().enumerate().all(|(k, ins)| operands(ins).iter().all(|&a| (a as usize) < first_tmp + k))
+        && outputs.iter().all(|&o| (o as usize) < n_regs)
 }
 
 /// The instruction computing the operation node `e` whose children have registers.

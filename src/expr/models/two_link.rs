@@ -52,30 +52,22 @@ pub fn symbols() -> (Vec<Expr>, Vec<Expr>) {
     (x, u)
 }
 
-/// f(x, u) built symbolically as a user would write it, from the physical parameters
-/// (the constants fold).
+/// f(x, u) built symbolically in the form of the module doc (the form the hand-written
+/// functions use).
 #[must_use]
 pub fn dynamics() -> Vec<Expr> {
     let (x, u) = symbols();
     let (q2, w1, w2) = (&x[1], &x[2], &x[3]);
-    let (r1, r2) = (L1 / 2.0, L2 / 2.0);
+    let (a, b, d) = coefficients();
     let c = cos(q2);
-    let s = sin(q2);
-    let m11 = M1 * r1 * r1
-        + M2 * (L1 * L1 + 2.0 * L1 * r2 * &c + r2 * r2)
-        + MP * (L1 * L1 + 2.0 * L1 * L2 * &c + L2 * L2)
-        + I1
-        + I2;
-    let m12 = M2 * (r2 * r2 + L1 * r2 * &c) + MP * (L2 * L2 + L1 * L2 * &c) + I2;
-    let m22 = Expr::constant(M2 * r2 * r2 + MP * L2 * L2 + I2);
-    let h = (M2 * L1 * r2 + MP * L1 * L2) * &s;
-    let c1 = -(&h * (2.0 * w1 * w2 + w2.powi(2)));
-    let c2 = &h * w1.powi(2);
-    let rhs1 = &u[0] - c1;
-    let rhs2 = &u[1] - c2;
-    let det = &m11 * &m22 - m12.powi(2);
-    let qdd1 = (&m22 * &rhs1 - &m12 * &rhs2) / &det;
-    let qdd2 = (&m11 * &rhs2 - &m12 * &rhs1) / &det;
+    let m11 = a + 2.0 * b * &c;
+    let m12 = d + b * &c;
+    let h = b * sin(q2);
+    let r1 = &u[0] + &h * (2.0 * w1 * w2 + w2.powi(2));
+    let r2 = &u[1] - &h * w1.powi(2);
+    let det = &m11 * d - m12.powi(2);
+    let qdd1 = (d * &r1 - &m12 * &r2) / &det;
+    let qdd2 = (&m11 * &r2 - &m12 * &r1) / &det;
     vec![w1.clone(), w2.clone(), qdd1, qdd2]
 }
 
