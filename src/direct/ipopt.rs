@@ -373,6 +373,7 @@ fn set_options(problem: IpoptProblem, s: &NlpSettings) -> Result<(), DirectError
     set_option(problem, "tol", Num(s.tol))?;
     set_option(problem, "acceptable_tol", Num(s.acceptable_tol))?;
     set_option(problem, "constr_viol_tol", Num(s.constr_viol_tol))?;
+    set_option(problem, "bound_relax_factor", Num(s.bound_relax_factor))?;
     set_option(problem, "max_iter", Int(s.max_iter as i32))?; // validated to fit
     set_option(problem, "max_cpu_time", Num(s.max_cpu_time_s))?;
     set_option(problem, "mu_strategy", Str(s.mu_strategy.ipopt_value()))?;

@@ -164,6 +164,9 @@ pub struct NlpSettings {
     pub acceptable_tol: f64,
     /// Absolute tolerance on the constraint violation (IPOPT `constr_viol_tol`, default 1e-4).
     pub constr_viol_tol: f64,
+    /// Relative relaxation of all bounds (IPOPT `bound_relax_factor`, default 1e-8); 0
+    /// keeps bounds exact (moves a state-constrained cost at the 1e-8 level otherwise).
+    pub bound_relax_factor: f64,
     /// Maximum number of iterations (IPOPT `max_iter`, default 3000).
     pub max_iter: usize,
     /// Maximum CPU time in seconds (IPOPT `max_cpu_time`, default 1e6).
@@ -186,6 +189,7 @@ impl Default for NlpSettings {
             tol: 1e-8,
             acceptable_tol: 1e-6,
             constr_viol_tol: 1e-4,
+            bound_relax_factor: 1e-8,
             max_iter: 3000,
             max_cpu_time_s: 1e6,
             print_level: 0,
@@ -217,6 +221,13 @@ impl NlpSettings {
         positive("acceptable_tol", self.acceptable_tol)?;
         positive("constr_viol_tol", self.constr_viol_tol)?;
         positive("max_cpu_time_s", self.max_cpu_time_s)?;
+        if !(self.bound_relax_factor.is_finite() && self.bound_relax_factor >= 0.0) {
+            return Err(DirectError::InvalidSetting {
+                name: "bound_relax_factor",
+                value: self.bound_relax_factor.to_string(),
+                reason: "must be finite and >= 0",
+            });
+        }
         if self.max_iter > i32::MAX as usize {
             return Err(DirectError::InvalidSetting {
                 name: "max_iter",
