@@ -77,7 +77,7 @@ fn shock_layer_matches_erf() {
         // the csv's derivative column is F(t, y): y' = yp
         assert!((r[3] - r[2]).abs() <= 1e-12 * (1.0 + r[2].abs()));
     }
-    assert!(max_err < 1e-5, "max |y - erf solution| = {max_err:e} on {nodes} nodes");
+    assert!(max_err < 1e-8, "max |y - erf solution| = {max_err:e} on {nodes} nodes");
     let _ = std::fs::remove_dir_all(out);
 }
 

@@ -94,7 +94,13 @@ impl fmt::Display for Ocp {
                 writeln!(o, "  {} {} (guess {})", b.name, bound_text(b.lower.as_ref(), b.upper.as_ref()), b.guess)?;
             }
         }
-        writeln!(o, "cost: J = {} + int {} dt", self.terminal_cost, self.running_cost)?;
+        let zero = |e: &Expr| e.as_constant() == Some(0.0);
+        match (zero(&self.terminal_cost), zero(&self.running_cost)) {
+            (true, true) => writeln!(o, "cost: J = 0")?,
+            (true, false) => writeln!(o, "cost: J = int {} dt", self.running_cost)?,
+            (false, true) => writeln!(o, "cost: J = {} (at tf)", self.terminal_cost)?,
+            (false, false) => writeln!(o, "cost: J = {} (at tf) + int {} dt", self.terminal_cost, self.running_cost)?,
+        }
         if !self.mixed_constraints.is_empty() {
             writeln!(o, "mixed constraints (h <= 0):")?;
             for m in &self.mixed_constraints {

@@ -131,9 +131,10 @@ pub enum ModelErrorKind {
         first: SymbolKind,
         second: SymbolKind,
     },
-    #[error("`{name}` clashes with `{name}` = {state}({end}) in boundary equations")]
+    #[error("{kind} `{name}` has the name of the boundary symbol `{name}` = {state}({end})")]
     BoundarySymbolClash {
         name: String,
+        kind: SymbolKind,
         state: String,
         end: &'static str,
     },
@@ -181,7 +182,7 @@ pub enum ModelErrorKind {
         expected: usize,
         found: usize,
     },
-    #[error("the mixed constraint does not depend on any control")]
+    #[error("no control appears")]
     MixedWithoutControl,
     #[error("`{name}` is neither `c` nor a declared constant")]
     UnknownStageParameter {
@@ -220,14 +221,22 @@ impl ModelErrorKind {
                     .into(),
             ),
             E::ReservedName { .. } => Some("choose another name".into()),
-            E::BoundarySymbolClash { .. } => Some("rename one of them".into()),
+            E::BoundarySymbolClash { .. } => Some(
+                "in boundary equations `x_0` and `x_f` name a state's values at t0 and tf; rename this one".into(),
+            ),
             E::MissingDynamics { state } => Some(format!(
                 "add `{state} = \"...\"` (the formula for d{state}/dt) to [dynamics]"
             )),
+            E::UnknownStageParameter { suggestion: None, .. } => Some(
+                "a stage moves `c` or a constant declared in [constants]".into(),
+            ),
             E::NotAState { suggestion: Some(s), .. }
             | E::UnknownSymbol { suggestion: Some(s), .. }
             | E::UnknownStageParameter { suggestion: Some(s), .. }
             | E::NotAParameter { suggestion: Some(s), .. } => Some(format!("did you mean `{s}`?")),
+            E::NotAState { name, actual: None, suggestion: None } => Some(format!(
+                "declare `{name}` in [states], or remove this entry"
+            )),
             E::UnknownSymbol { name, suggestion: None } => Some(format!(
                 "declare `{name}` as a state, control, parameter or constant"
             )),

@@ -20,14 +20,16 @@ pub fn edit_distance(a: &str, b: &str) -> usize {
 }
 
 /// The candidate closest to `name`, if it is close enough to be a plausible typo: distance
-/// at most `max(1, len/3)` (the rule of thumb rustc uses for its suggestions). Ties go to the
-/// first candidate in order.
+/// at most `max(1, len/3)` (the rule of thumb rustc uses for its suggestions), 0 for a
+/// one-letter name; a difference in case only always counts. Ties go to the first candidate.
 #[must_use]
 pub fn suggest<'a, I>(name: &str, candidates: I) -> Option<String>
 where
     I: IntoIterator<Item = &'a str>,
 {
-    let limit = (name.chars().count() / 3).max(1);
+    let len = name.chars().count();
+    // one-letter names are all one edit apart: only a case difference is a plausible typo
+    let limit = if len <= 1 { 0 } else { (len / 3).max(1) };
     let mut best: Option<(usize, &str)> = None;
     for cand in candidates {
         if cand == name {

@@ -237,7 +237,6 @@ impl<'a> Checker<'a> {
             let idx = counters.entry(kind).or_insert(0);
             let item = decl_item(kind, *idx);
             *idx += 1;
-            let context = format!("{kind} `{name}`");
             if !is_identifier(name) {
                 self.push(ModelErrorKind::InvalidName { name: name.into() }, item, "");
                 continue;
@@ -271,11 +270,12 @@ impl<'a> Checker<'a> {
                 self.push(
                     ModelErrorKind::BoundarySymbolClash {
                         name: name.into(),
+                        kind,
                         state: state.clone(),
                         end,
                     },
                     item,
-                    context,
+                    "",
                 );
             }
         }

@@ -116,7 +116,9 @@ impl<'a> Reader<'a> {
             Ok(e) => Some(substitute_pi(&e)),
             Err(err) => {
                 let span = fs.file_span(err.span.start + range.start..err.span.end + range.start);
-                let mut d = Diagnostic::new(format!("invalid formula in {what}: {}", err.message)).at(span, label_of(&err.kind));
+                // the suggestion goes to the help line
+                let message = err.message.split("; did you mean").next().unwrap_or_default();
+                let mut d = Diagnostic::new(format!("invalid formula in {what}: {message}")).at(span, label_of(&err.kind));
                 match &err.kind {
                     ParseErrorKind::UnknownFunction { suggestion: Some(s), .. } => {
                         d = d.help(format!("did you mean `{s}`?"));
@@ -303,12 +305,18 @@ impl<'a> Reader<'a> {
             ModelErrorKind::UnknownSymbol { name, .. } | ModelErrorKind::SymbolNotAllowed { name, .. } => Some(name.as_str()),
             _ => None,
         };
+        let value_error = matches!(
+            e.kind,
+            ModelErrorKind::InvalidValue { .. } | ModelErrorKind::NotFinite { .. } | ModelErrorKind::EvalFailed { .. }
+        );
+        let first_formula = || self.formulas.get(&e.item).and_then(|fs| fs.first()).map(|f| f.token.clone());
         let span = symbol
             .and_then(|n| {
                 self.formulas
                     .get(&e.item)
                     .and_then(|fs| fs.iter().find_map(|f| f.find_identifier(n)))
             })
+            .or_else(|| if value_error { first_formula() } else { None })
             .or_else(|| self.spans.get(&e.item).cloned());
         let label = match &e.kind {
             ModelErrorKind::UnknownSymbol { .. } => "not declared".to_string(),
@@ -321,6 +329,8 @@ impl<'a> Reader<'a> {
             ModelErrorKind::InvalidName { .. } => "invalid name".to_string(),
             ModelErrorKind::MixedWithoutControl => "no control in here".to_string(),
             ModelErrorKind::StageEndMismatch { .. } => "last stage".to_string(),
+            ModelErrorKind::AuxForFreeEnd { .. } => "no fixed value to replace".to_string(),
+            ModelErrorKind::UnknownStageParameter { .. } => "unknown parameter".to_string(),
             _ => String::new(),
         };
         let mut d = Diagnostic::new(e.headline());
@@ -368,10 +378,15 @@ pub(crate) fn toml_diagnostic(err: &toml::de::Error) -> Diagnostic {
     let mut d = Diagnostic::new(if msg.starts_with("unknown field") || msg.starts_with("missing field") || msg.starts_with("invalid type") || msg.starts_with("duplicate key") {
         msg.clone()
     } else {
-        format!("TOML syntax: {msg}")
+        format!("TOML syntax error: {msg}")
     });
     if let Some(span) = err.span() {
         d = d.at(span, "");
+    }
+    if let Some(rest) = msg.strip_prefix("missing field `") {
+        if let Some((name, _)) = rest.split_once('`') {
+            d = d.help(format!("add `{name} = ...` to this table (see docs/problem-format.md)"));
+        }
     }
     if let Some(rest) = msg.strip_prefix("unknown field `") {
         if let Some((name, expected)) = rest.split_once('`') {

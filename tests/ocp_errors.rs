@@ -1,0 +1,291 @@
+//! Every kind of bad input gets an error naming file:line:column and the offending text.
+//! The rendered messages are insta snapshots (tests/snapshots/); they are a public
+//! interface, review changes to them like changes to an API.
+
+use pontryagin::ocp::parse_problem;
+
+/// A valid one-state OCP to which each test applies one defect.
+const BASE: &str = r#"[ocp]
+name = "base"
+tf = 1.0
+
+[constants]
+k = 2.0
+
+[states]
+x = { initial = 0.0, final = 1.0 }
+v = { initial = 0.0, final = 0.0 }
+
+[controls]
+u = { lower = -1.0, upper = 1.0 }
+
+[dynamics]
+x = "v"
+v = "-k*x + u"
+
+[cost]
+running = "u^2"
+"#;
+
+fn error_of(text: &str) -> String {
+    match parse_problem("problem.toml", text) {
+        Ok(p) => panic!("expected an error, got {p:?}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn with(from: &str, to: &str) -> String {
+    assert!(BASE.contains(from), "`{from}` not in BASE");
+    BASE.replacen(from, to, 1)
+}
+
+#[test]
+fn base_is_valid() {
+    parse_problem("problem.toml", BASE).unwrap();
+}
+
+#[test]
+fn toml_syntax_error() {
+    insta::assert_snapshot!(error_of(&with("running = \"u^2\"", "running = \"u^2")));
+}
+
+#[test]
+fn formula_syntax_error() {
+    insta::assert_snapshot!(error_of(&with("v = \"-k*x + u\"", "v = \"-k*x + * u\"")));
+}
+
+#[test]
+fn formula_error_after_escape() {
+    // `\u0078` is `x`: the caret must still land on the `)` in the file
+    insta::assert_snapshot!(error_of(&with("v = \"-k*x + u\"", "v = \"-k*\\u0078 + u)\"")));
+}
+
+#[test]
+fn formula_error_in_multiline_string() {
+    insta::assert_snapshot!(error_of(&with("v = \"-k*x + u\"", "v = \"\"\"\n  -k*x\n  + u +\"\"\"")));
+}
+
+#[test]
+fn unknown_symbol_with_suggestion() {
+    insta::assert_snapshot!(error_of(&with("v = \"-k*x + u\"", "v = \"-kk*x + u\"")));
+}
+
+#[test]
+fn unknown_symbol_without_suggestion() {
+    insta::assert_snapshot!(error_of(&with("running = \"u^2\"", "running = \"u^2 + weight*x^2\"")));
+}
+
+#[test]
+fn unknown_function() {
+    insta::assert_snapshot!(error_of(&with("v = \"-k*x + u\"", "v = \"-k*sinn(x) + u\"")));
+}
+
+#[test]
+fn wrong_arity() {
+    insta::assert_snapshot!(error_of(&with("v = \"-k*x + u\"", "v = \"-k*atan2(x) + u\"")));
+}
+
+#[test]
+fn duplicate_name() {
+    insta::assert_snapshot!(error_of(&with("u = { lower", "x = { lower")));
+}
+
+#[test]
+fn duplicate_key_in_table() {
+    insta::assert_snapshot!(error_of(&with("x = \"v\"", "x = \"v\"\nx = \"u\"")));
+}
+
+#[test]
+fn state_without_dynamics() {
+    insta::assert_snapshot!(error_of(&with("v = \"-k*x + u\"\n", "")));
+}
+
+#[test]
+fn dynamics_for_undeclared_state() {
+    insta::assert_snapshot!(error_of(&with("v = \"-k*x + u\"", "v = \"-k*x + u\"\nw = \"x\"")));
+}
+
+#[test]
+fn dynamics_for_a_control() {
+    insta::assert_snapshot!(error_of(&with("v = \"-k*x + u\"", "v = \"-k*x + u\"\nu = \"x\"")));
+}
+
+#[test]
+fn bounds_reversed() {
+    insta::assert_snapshot!(error_of(&with("u = { lower = -1.0, upper = 1.0 }", "u = { lower = 1.0, upper = -1.0 }")));
+}
+
+#[test]
+fn non_numeric_constant() {
+    insta::assert_snapshot!(error_of(&with("k = 2.0", "k = \"2*pi\"")));
+}
+
+#[test]
+fn control_in_state_constraint() {
+    let text = format!("{BASE}\n[[state_constraint]]\nname = \"limit\"\nconstraint = \"v + u <= 1\"\nmethod = \"fda\"\ndt = 0.01\n");
+    insta::assert_snapshot!(error_of(&text));
+}
+
+#[test]
+fn state_in_a_bound() {
+    insta::assert_snapshot!(error_of(&with("upper = 1.0 }", "upper = \"1 + x\" }")));
+}
+
+#[test]
+fn state_in_boundary_equation() {
+    let text = format!("{BASE}\n[[boundary_condition]]\nname = \"link\"\nequation = \"x = v_f\"\n");
+    insta::assert_snapshot!(error_of(&text));
+}
+
+#[test]
+fn unknown_method() {
+    let text = format!("{BASE}\n[[state_constraint]]\nconstraint = \"v <= 1\"\nmethod = \"fdx\"\ndt = 0.01\n");
+    insta::assert_snapshot!(error_of(&text));
+}
+
+#[test]
+fn method_field_that_does_not_apply() {
+    let text = format!("{BASE}\n[[state_constraint]]\nconstraint = \"v <= 1\"\nmethod = \"penalty\"\neps = 0.01\ndt = 0.01\n");
+    insta::assert_snapshot!(error_of(&text));
+}
+
+#[test]
+fn constraint_not_an_inequality() {
+    let text = format!("{BASE}\n[[state_constraint]]\nconstraint = \"v = 1\"\nmethod = \"fda\"\ndt = 0.01\n");
+    insta::assert_snapshot!(error_of(&text));
+}
+
+#[test]
+fn nonpositive_fda_step() {
+    let text = format!("{BASE}\n[[state_constraint]]\nconstraint = \"v <= 1\"\nmethod = \"fda\"\ndt = -0.01\n");
+    insta::assert_snapshot!(error_of(&text));
+}
+
+#[test]
+fn unknown_field_with_suggestion() {
+    insta::assert_snapshot!(error_of(&with("u = { lower = -1.0, upper", "u = { lowr = -1.0, upper")));
+}
+
+#[test]
+fn unknown_table() {
+    insta::assert_snapshot!(error_of(&with("[cost]", "[costs]")));
+}
+
+#[test]
+fn missing_final_time() {
+    insta::assert_snapshot!(error_of(&with("tf = 1.0\n", "")));
+}
+
+#[test]
+fn wrong_type() {
+    insta::assert_snapshot!(error_of(&with("tf = 1.0", "tf = true")));
+}
+
+#[test]
+fn reserved_name() {
+    insta::assert_snapshot!(error_of(&with("k = 2.0", "c = 2.0")));
+}
+
+#[test]
+fn boundary_symbol_clash() {
+    insta::assert_snapshot!(error_of(&with("k = 2.0", "k = 2.0\nx_0 = 1.0")));
+}
+
+#[test]
+fn mixed_constraint_without_control() {
+    let text = format!("{BASE}\n[[mixed_constraint]]\nname = \"m\"\nconstraint = \"x <= 2\"\n");
+    insta::assert_snapshot!(error_of(&text));
+}
+
+#[test]
+fn stage_ends_off_the_declared_value() {
+    let text = format!(
+        "{}\n[homotopy.schedules]\nauto = [ {{ parameter = \"k\", from = 1.0, to = 3.0 }} ]\n",
+        BASE
+    );
+    insta::assert_snapshot!(error_of(&text));
+}
+
+#[test]
+fn stage_for_unknown_parameter() {
+    let text = format!("{BASE}\n[homotopy.schedules]\nauto = [ {{ parameter = \"dtt\", from = 1.0, to = 2.0 }} ]\n");
+    insta::assert_snapshot!(error_of(&text));
+}
+
+#[test]
+fn aux_value_for_free_end() {
+    let text = with("v = { initial = 0.0, final = 0.0 }", "v = { initial = 0.0 }") + "\n[homotopy.aux.final]\nv = 0.5\n";
+    insta::assert_snapshot!(error_of(&text));
+}
+
+#[test]
+fn several_errors_at_once() {
+    let text = with("v = \"-k*x + u\"", "v = \"-k*y + w\"");
+    insta::assert_snapshot!(error_of(&text));
+}
+
+#[test]
+fn not_a_problem_file() {
+    insta::assert_snapshot!(error_of("[package]\nname = \"x\"\n"));
+}
+
+// ---- plain BVP files ----
+
+const BVP: &str = r#"[bvp]
+interval = [0.0, 1.0]
+
+[variables]
+y = { guess = 0.0 }
+yp = { guess = 0.0 }
+
+[ode]
+y = "yp"
+yp = "-exp(y)"
+
+[[boundary_condition]]
+equation = "y_a = 0"
+
+[[boundary_condition]]
+equation = "y_b = 0"
+"#;
+
+fn bvp_with(from: &str, to: &str) -> String {
+    assert!(BVP.contains(from), "`{from}` not in BVP");
+    BVP.replacen(from, to, 1)
+}
+
+#[test]
+fn bvp_base_is_valid() {
+    parse_problem("problem.toml", BVP).unwrap();
+}
+
+#[test]
+fn bvp_wrong_number_of_conditions() {
+    insta::assert_snapshot!(error_of(&bvp_with("[[boundary_condition]]\nequation = \"y_b = 0\"\n", "")));
+}
+
+#[test]
+fn bvp_interval_size() {
+    insta::assert_snapshot!(error_of(&bvp_with("interval = [0.0, 1.0]", "interval = [0.0, 0.5, 1.0]")));
+}
+
+#[test]
+fn bvp_guess_table_size_mismatch() {
+    let text = format!("{BVP}\n[guess_table]\nt = [0.0, 0.5, 1.0]\ny = [0.0, 0.1]\n");
+    insta::assert_snapshot!(error_of(&text));
+}
+
+#[test]
+fn bvp_ode_for_undeclared_variable() {
+    insta::assert_snapshot!(error_of(&bvp_with("yp = \"-exp(y)\"", "yp = \"-exp(y)\"\nz = \"y\"")));
+}
+
+#[test]
+fn bvp_variable_in_boundary_condition() {
+    insta::assert_snapshot!(error_of(&bvp_with("equation = \"y_b = 0\"", "equation = \"y = 0\"")));
+}
+
+#[test]
+fn bvp_unknown_symbol() {
+    insta::assert_snapshot!(error_of(&bvp_with("yp = \"-exp(y)\"", "yp = \"-lamda*exp(y)\"")));
+}
