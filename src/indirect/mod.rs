@@ -52,7 +52,13 @@ pub use steps::{run_chain, Chain, ChainOptions, StepRecord};
 
 use crate::bvp::{solve as bvp_solve, BvpGuess, BvpObserver, BvpSettings, BvpSetupError, BvpSolution};
 
-/// Settings of the whole pipeline (the problem is separate).
+/// Newton iterations per mesh in the default BVP settings. The control law is only
+/// piecewise smooth (active-set switches), so Newton is damped more than on smooth BVPs:
+/// examples/one_link.toml at c = 0 from a zero guess needs 20 (10, the BVP default, fails).
+pub const DEFAULT_MAX_NEWTON_ITERATIONS: usize = 20;
+
+/// Settings of the whole pipeline (the problem is separate). Defaults: BVP `tol = 1e-6`,
+/// `max_nodes = 100000`, `max_newton_iterations = DEFAULT_MAX_NEWTON_ITERATIONS`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct IndirectSettings {
     /// Steps 1-4.
@@ -77,7 +83,10 @@ impl Default for IndirectSettings {
             chain: ChainOptions::default(),
             multiplier_homotopy: MultiplierHomotopy::None,
             law: LawSettings::default(),
-            bvp: BvpSettings::default().with_tol(1e-6).with_max_nodes(100_000),
+            bvp: BvpSettings::default()
+                .with_tol(1e-6)
+                .with_max_nodes(100_000)
+                .with_max_newton_iterations(DEFAULT_MAX_NEWTON_ITERATIONS),
             fine_grid_per_interval: 8,
             active_tol: 1e-6,
         }
@@ -170,12 +179,21 @@ impl Indirect {
         p
     }
 
-    /// The zero guess `y = 0` on `nodes` equally spaced nodes, parameters from their guesses.
+    /// The zero guess `y = 0` on `nodes` equally spaced nodes, parameters from their guesses;
+    /// only the costate of a cost state (eqs 27-28) is 1, its exact value (`lambda_J' = 0`,
+    /// `lambda_J(tf) = 1`), since `H_uu` is proportional to it.
     #[must_use]
     pub fn zero_guess(&self, nodes: usize) -> BvpGuess {
         let (a, b) = self.interval();
         let ny = self.bvp.dims().0;
-        BvpGuess::constant(&self.bvp, a, b, nodes, &vec![0.0; ny], &self.param_guess())
+        let n = self.bvp.conditions.layout.n();
+        let mut y0 = vec![0.0; ny];
+        for r in &self.chain.records {
+            if let StepRecord::CostState { index } = r {
+                y0[n + index] = 1.0;
+            }
+        }
+        BvpGuess::constant(&self.bvp, a, b, nodes, &y0, &self.param_guess())
     }
 
     /// Solves the BVP from `guess` at the current `c`.
