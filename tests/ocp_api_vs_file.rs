@@ -186,3 +186,113 @@ equation = "x_f = 2*v_f"
     assert_eq!(ocp.boundary_equations[0].psi, Expr::symbol("x_f") - 2.0 * Expr::symbol("v_f"));
     assert_eq!(ocp.state_constraints[0].method, StateConstraintMethod::penalty(1e-3));
 }
+
+/// Every section of the format at once (the homotopy block of docs/problem-format.md).
+#[test]
+fn full_featured_file() {
+    let text = r#"
+[ocp]
+name = "full"
+t0 = 0.0
+tf = { guess = 1.5, lower = 0.5, upper = 4.0 }
+
+[constants]
+g = 9.8
+l = 1.0
+m = 2.0
+v = 6.0
+dt = 0.001
+w = 0.5
+
+[states]
+x1 = { initial = 0.0, final = 0.1 }
+x2 = { initial = "w/2", final = "free" }
+
+[controls]
+u = { upper = "10*(2 - c)" }
+
+[parameters]
+b = { guess = 1.0, lower = 0.0, upper = 2.0 }
+
+[dynamics]
+x1 = "x2"
+x2 = """
+  -g/l*sin(x1) - v/(m*l^2)*x2
+  + b*u/(m*l^2)"""
+
+[cost]
+running = "u^2"
+terminal = "tf + (x2 - 1)^2"
+
+[[state_constraint]]
+constraint = "x2 <= 0.4"
+method = "taylor"
+dt = "dt"
+order = 2
+kappa = "0.05*(1 - c)"
+
+[[state_constraint]]
+constraint = "x1 >= -1"
+method = "scop"
+
+[[integral_constraint]]
+name = "energy"
+integrand = "u^2"
+value = 10.0
+
+[[boundary_condition]]
+name = "periodic"
+equation = "x1_f = x1_0 + b*0"
+
+[homotopy]
+multiplier_scale = "c"
+powers = { system = 2, cost = 1, boundary = 3, parameters = 1 }
+
+[homotopy.aux]
+running_cost = "u^2 + x1^2"
+terminal_cost = "0"
+
+[homotopy.aux.dynamics]
+x2 = "-g/l*x1 - v/(m*l^2)*x2 + u/(m*l^2)"
+
+[homotopy.aux.initial]
+x1 = 0.0
+[homotopy.aux.final]
+x1 = 0.2
+
+[homotopy.aux.boundary_condition]
+periodic = "x1_f = 0"
+
+[homotopy.aux.parameters]
+b = 1.0
+
+[homotopy.schedules]
+auto  = [ { parameter = "c", from = 0.0, to = 1.0 },
+          { parameter = "dt", from = 0.1, to = 0.001, scale = "log" } ]
+paper = [ { parameter = "c", values = [0, 0.0415, 0.071, 0.12, 0.194, 0.3999, 1] } ]
+"#;
+    let Problem::Ocp(ocp) = parse_problem("full.toml", text).unwrap_or_else(|e| panic!("{e}")) else { panic!() };
+    assert_eq!(ocp.horizon.tf, FinalTime::Free { guess: 1.5, lower: Some(0.5), upper: Some(4.0) });
+    assert_eq!(ocp.states[1].terminal, EndCondition::Free);
+    assert_eq!(ocp.eval_value(ocp.states[1].initial.value().unwrap(), 1.0).unwrap(), 0.25);
+    assert_eq!(ocp.controls[0].lower, None);
+    assert_eq!(ocp.eval_value(ocp.controls[0].upper.as_ref().unwrap(), 0.0).unwrap(), 20.0);
+    assert!(ocp.dynamics[1].depends_on(&Expr::symbol("b")));
+    assert!(ocp.terminal_cost.depends_on(&final_time()));
+    assert!(matches!(ocp.state_constraints[0].method, StateConstraintMethod::Taylor { order: 2, .. }));
+    assert_eq!(ocp.state_constraints[1].method, StateConstraintMethod::Scop);
+    assert_eq!(ocp.integral_constraints[0].name, "energy");
+    let h = &ocp.homotopy;
+    assert_eq!(h.powers, HomotopyPowers { system: 2.0, cost: 1.0, boundary: 3.0, parameters: 1.0 });
+    assert_eq!(h.aux.dynamics[0], None);
+    assert!(h.aux.dynamics[1].is_some());
+    assert_eq!(h.aux.initial[0], Some(Expr::constant(0.0)));
+    assert_eq!(h.aux.terminal[0], Some(Expr::constant(0.2)));
+    assert_eq!(h.aux.boundary_equations[0], Some(Expr::symbol("x1_f") - 0.0));
+    assert_eq!(h.aux.parameter_start, vec![Some(1.0)]);
+    assert_eq!(h.schedules.len(), 2);
+    assert_eq!(
+        h.schedules[0].stages[1].path,
+        StagePath::Automatic { from: 0.1, to: 0.001, scale: StepScale::Logarithmic }
+    );
+}
