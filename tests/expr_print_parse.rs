@@ -104,7 +104,7 @@ fn precedence_and_associativity() {
 fn printing_is_readable() {
     let (a, b, x) = (s("a"), s("b"), s("x"));
     assert_eq!((&a - (&b - 1.0)).to_string(), "a - (b - 1)");
-    assert_eq!((&a * -&b).to_string(), "a * (-b)");
+    assert_eq!((&a * -&b).to_string(), "-(a * b)"); // negation pulled out of products
     assert_eq!((-(&a * &b)).to_string(), "-(a * b)");
     assert_eq!((&a * -2.0).to_string(), "a * (-2)");
     assert_eq!(Expr::constant(-2.0).pow(&x).to_string(), "(-2)^x");
@@ -112,7 +112,7 @@ fn printing_is_readable() {
     assert_eq!((-x.powi(2)).to_string(), "-x^2");
     assert_eq!(sin(&x).diff(&x).to_string(), "cos(x)");
     assert_eq!((&x / &a).diff(&x).to_string(), "1 / a");
-    assert_eq!((&a / &x).diff(&x).to_string(), "-(a / x) / x");
+    assert_eq!((&a / &x).diff(&x).to_string(), "-(a / x / x)");
 }
 
 #[test]

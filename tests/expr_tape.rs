@@ -27,13 +27,14 @@ fn same(a: f64, b: f64) -> bool {
 
 /// The tape computes exactly (bit for bit, NaN for NaN) what the reference evaluator
 /// computes, for random expressions (raw domains: NaN and infinities occur) and points;
-/// several outputs in one tape, evaluated singly and in a batch.
+/// several outputs in one tape, evaluated singly and in a batch (blocks of `LANES` points
+/// and the remainder).
 #[test]
 fn tape_matches_reference_evaluator() {
     for constants in [nice_constant(), any_constant(true)] {
         let strategy = (
             prop::collection::vec(arb_expr(constants, false), 1..4),
-            prop::collection::vec(prop::array::uniform3(-3.0f64..3.0), 1..5),
+            prop::collection::vec(prop::array::uniform3(-3.0f64..3.0), 1..20), // > LANES: block path too
         );
         TestRunner::new(config(500))
             .run(&strategy, |(es, points)| {

@@ -32,4 +32,4 @@ pub use node::{
     smooth_step, sqrt, tan, tanh, Expr, Func1, Func2, Node,
 };
 pub use parse::{parse, ParseError, ParseErrorKind};
-pub use tape::{CompileError, Tape, TapeScratch};
+pub use tape::{CompileError, Tape, TapeScratch, LANES};

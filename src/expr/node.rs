@@ -275,8 +275,10 @@ impl Drop for Inner {
 /// The constructors simplify the trivial cases: constant folding of every operation on
 /// constants, `x + 0`, `0 + x`, `x - 0`, `0 - x = -x`, `x - x = 0`, `0 * x = 0`, `1 * x`,
 /// `-1 * x = -x`, `x / 1`, `x / -1 = -x`, `0 / x = 0`, `--x = x`, `a + (-b) = a - b`,
-/// `(-a) + b = b - a`, `a - (-b) = a + b`, `(-a)(-b) = ab`, `c1 (c2 x) = (c1 c2) x` for
-/// constants `c1, c2`, `x^0 = 1`, `x^1 = x`,
+/// `(-a) + b = b - a`, `a - (-b) = a + b`, negations pulled out of products and quotients
+/// (`a (-b) = -(ab)`, `(-a) / b = -(a / b)`, `(-a)(-b) = ab`) and into constant
+/// coefficients (`-(c x) = (-c) x`), `c1 (c2 x) = (c1 c2) x` for constants `c1, c2`,
+/// `x^0 = 1`, `x^1 = x`,
 /// `(x^m)^n = x^(mn)`, integer-valued real exponents become integer powers,
 /// `min(x, x) = x`, `select(c, t, t) = t`. (`0 * x = 0` and `x - x = 0` are the usual
 /// symbolic conventions and ignore that `x` might be infinite or NaN.)
@@ -394,6 +396,8 @@ impl Expr {
         match a.node() {
             Node::Const(v) => Expr::constant(-v),
             Node::Neg(x) => x.clone(),
+            // -(c x) = (-c) x
+            Node::Mul(k, x) if k.as_constant().is_some() => Expr::mul_(&Expr::neg_(k), x),
             _ => intern(Node::Neg(a.clone())),
         }
     }
@@ -441,6 +445,8 @@ impl Expr {
             (_, Some(y)) if y == -1.0 => Expr::neg_(a),
             _ => match (a.node(), b.node()) {
                 (Node::Neg(na), Node::Neg(nb)) => Expr::mul_(na, nb),
+                (Node::Neg(na), _) => Expr::neg_(&Expr::mul_(na, b)),
+                (_, Node::Neg(nb)) => Expr::neg_(&Expr::mul_(a, nb)),
                 // c1 * (c2 * x) = (c1 c2) * x
                 (Node::Const(c1), Node::Mul(k, x)) => match k.as_constant() {
                     Some(c2) => Expr::mul_(&Expr::constant(c1 * c2), x),
@@ -459,7 +465,12 @@ impl Expr {
             (_, Some(y)) if y == 1.0 => a.clone(),
             (_, Some(y)) if y == -1.0 => Expr::neg_(a),
             (Some(x), _) if x == 0.0 => Expr::zero(),
-            _ => intern(Node::Div(a.clone(), b.clone())),
+            _ => match (a.node(), b.node()) {
+                (Node::Neg(na), Node::Neg(nb)) => Expr::div_(na, nb),
+                (Node::Neg(na), _) => Expr::neg_(&Expr::div_(na, b)),
+                (_, Node::Neg(nb)) => Expr::neg_(&Expr::div_(a, nb)),
+                _ => intern(Node::Div(a.clone(), b.clone())),
+            },
         }
     }
 

@@ -91,11 +91,20 @@ pub struct Tape {
     outputs: Vec<Reg>,
 }
 
-/// Registers for [`Tape::eval`]; create with [`Tape::scratch`] (holds the constants).
+/// Points evaluated together by [`Tape::eval_batch`]: each instruction runs over a block
+/// of `LANES` points (registers hold one value per lane), which amortizes the instruction
+/// dispatch and lets the compiler vectorize the arithmetic. 8 f64 = one AVX-512 register or
+/// two AVX2 registers; measured on the two-link Jacobian (bench/README.md).
+pub const LANES: usize = 8;
+
+/// Registers for [`Tape::eval`] and [`Tape::eval_batch`]; create with [`Tape::scratch`]
+/// (holds the constants).
 #[derive(Debug, Clone)]
 pub struct TapeScratch {
     tape_id: u64,
     regs: Vec<f64>,
+    /// Register file of the batch path: one `[f64; LANES]` per register.
+    lanes: Vec<[f64; LANES]>,
 }
 
 impl Tape {
@@ -197,7 +206,8 @@ impl Tape {
     pub fn scratch(&self) -> TapeScratch {
         let mut regs = vec![0.0; self.first_tmp() + self.instrs.len()];
         regs[self.n_inputs..self.first_tmp()].copy_from_slice(&self.constants);
-        TapeScratch { tape_id: self.id, regs }
+        let lanes = regs.iter().map(|&v| [v; LANES]).collect();
+        TapeScratch { tape_id: self.id, regs, lanes }
     }
 
     /// Evaluate at one point: `outputs = f(inputs)`. Does not allocate. IEEE semantics; never
@@ -219,7 +229,9 @@ impl Tape {
     }
 
     /// Evaluate at `n` points: `inputs` is `n × n_inputs` row-major, `outputs` is
-    /// `n × n_outputs` row-major. Does not allocate.
+    /// `n × n_outputs` row-major. Does not allocate. Blocks of [`LANES`] points run
+/// instruction by instruction over all lanes; the remainder point by point (same results
+/// bit for bit).
     ///
     /// # Panics
     /// If the lengths are not multiples of the same `n`, or `scratch` is not this tape's.
@@ -228,8 +240,84 @@ impl Tape {
         let n = if ni > 0 { inputs.len() / ni } else if no > 0 { outputs.len() / no } else { 0 };
         assert_eq!(inputs.len(), n * ni, "Tape::eval_batch: inputs not a multiple of n_inputs");
         assert_eq!(outputs.len(), n * no, "Tape::eval_batch: outputs do not match the inputs");
-        for p in 0..n {
+        assert_eq!(scratch.tape_id, self.id, "Tape::eval_batch: scratch belongs to another tape");
+        let full = n - n % LANES;
+        for block in (0..full).step_by(LANES) {
+            let lanes = &mut scratch.lanes;
+            for i in 0..ni {
+                for l in 0..LANES {
+                    lanes[i][l] = inputs[(block + l) * ni + i];
+                }
+            }
+            self.run_lanes(lanes);
+            for (j, &k) in self.outputs.iter().enumerate() {
+                for l in 0..LANES {
+                    outputs[(block + l) * no + j] = lanes[k as usize][l];
+                }
+            }
+        }
+        for p in full..n {
             self.eval(&inputs[p * ni..(p + 1) * ni], &mut outputs[p * no..(p + 1) * no], scratch);
+        }
+    }
+
+    /// [`Tape::run`] over blocks of `LANES` points (same safety argument).
+    fn run_lanes(&self, r: &mut [[f64; LANES]]) {
+        let base = self.first_tmp();
+        assert_eq!(r.len(), base + self.instrs.len(), "Tape: scratch of the wrong size");
+        let p = r.as_mut_ptr();
+        macro_rules! map {
+            (|$x:ident| $body:expr, $a:expr) => {{
+                // SAFETY: operand registers are < base + k <= r.len().
+                let xa = unsafe { *p.add($a as usize) };
+                std::array::from_fn(|l| {
+                    let $x = xa[l];
+                    $body
+                })
+            }};
+            (|$x:ident, $y:ident| $body:expr, $a:expr, $b:expr) => {{
+                // SAFETY: as above.
+                let (xa, xb) = unsafe { (*p.add($a as usize), *p.add($b as usize)) };
+                std::array::from_fn(|l| {
+                    let ($x, $y) = (xa[l], xb[l]);
+                    $body
+                })
+            }};
+        }
+        for (k, ins) in self.instrs.iter().enumerate() {
+            let v: [f64; LANES] = match *ins {
+                Instr::Add(a, b) => map!(|x, y| x + y, a, b),
+                Instr::Sub(a, b) => map!(|x, y| x - y, a, b),
+                Instr::Mul(a, b) => map!(|x, y| x * y, a, b),
+                Instr::Div(a, b) => map!(|x, y| x / y, a, b),
+                Instr::Neg(a) => map!(|x| -x, a),
+                Instr::Square(a) => map!(|x| x * x, a),
+                Instr::Recip(a) => map!(|x| 1.0 / x, a),
+                Instr::Powi(a, n) => map!(|x| x.powi(n), a),
+                Instr::Pow(a, b) => map!(|x, y| x.powf(y), a, b),
+                Instr::Sqrt(a) => map!(|x| x.sqrt(), a),
+                Instr::Exp(a) => map!(|x| x.exp(), a),
+                Instr::Ln(a) => map!(|x| x.ln(), a),
+                Instr::Sin(a) => map!(|x| x.sin(), a),
+                Instr::Cos(a) => map!(|x| x.cos(), a),
+                Instr::Tan(a) => map!(|x| x.tan(), a),
+                Instr::Atan(a) => map!(|x| x.atan(), a),
+                Instr::Sinh(a) => map!(|x| x.sinh(), a),
+                Instr::Cosh(a) => map!(|x| x.cosh(), a),
+                Instr::Tanh(a) => map!(|x| x.tanh(), a),
+                Instr::Abs(a) => map!(|x| x.abs(), a),
+                Instr::Sign(a) => map!(|x| sign(x), a),
+                Instr::Atan2(a, b) => map!(|x, y| x.atan2(y), a, b),
+                Instr::Min(a, b) => map!(|x, y| x.min(y), a, b),
+                Instr::Max(a, b) => map!(|x, y| x.max(y), a, b),
+                Instr::Select(c, t, f) => {
+                    // SAFETY: as above.
+                    let (xc, xt, xf) = unsafe { (*p.add(c as usize), *p.add(t as usize), *p.add(f as usize)) };
+                    std::array::from_fn(|l| select(xc[l], xt[l], xf[l]))
+                }
+            };
+            // SAFETY: base + k < base + instrs.len() == r.len().
+            unsafe { *p.add(base + k) = v };
         }
     }
 
