@@ -124,12 +124,14 @@ pub trait ContinuationObserver {
     fn on_step(&mut self, _c: f64, _solution: &BvpSolution) {}
 }
 
-/// Runs the continuation: for each `c` of `schedule`, set it, solve warm-started from the
-/// previous converged solution (the first from `guess`), keep it if converged.
-/// After a failure the family is left at the last converged `c`.
+/// Runs the continuation: for each `c` the schedule proposes, set it, solve warm-started
+/// from the last converged solution (the first from `guess`), keep it if converged. After
+/// a failed step the schedule is asked again (a fixed schedule stops; a step-control
+/// schedule may propose a smaller step). At the end the family is left at the last
+/// converged `c`, and the status is `Completed` if the last attempted step converged.
 ///
 /// # Errors
-/// A [`BvpSetupError`] of the first solve (bad guess or settings).
+/// A [`BvpSetupError`] (bad guess or settings).
 pub fn run(
     family: &mut dyn Family,
     schedule: &mut dyn Schedule,
@@ -140,6 +142,7 @@ pub fn run(
 ) -> Result<Continuation, BvpSetupError> {
     let mut steps: Vec<ContinuationStep> = Vec::new();
     let mut last: Option<(f64, bool)> = None;
+    let mut failure: Option<ContinuationStatus> = None;
     while let Some(c) = schedule.next(last) {
         family.set_c(c);
         family.before_solve();
@@ -152,13 +155,13 @@ pub fn run(
         last = Some((c, ok));
         if ok {
             steps.push(ContinuationStep { c, solution: sol });
+            failure = None;
         } else {
-            let diagnostic = family.diagnostic();
-            if let Some(s) = steps.last() {
-                family.set_c(s.c);
-            }
-            return Ok(Continuation { steps, status: ContinuationStatus::Failed { c, status: sol.status, diagnostic } });
+            failure = Some(ContinuationStatus::Failed { c, status: sol.status, diagnostic: family.diagnostic() });
         }
     }
-    Ok(Continuation { steps, status: ContinuationStatus::Completed })
+    if let Some(s) = steps.last() {
+        family.set_c(s.c);
+    }
+    Ok(Continuation { steps, status: failure.unwrap_or(ContinuationStatus::Completed) })
 }

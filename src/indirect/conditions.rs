@@ -13,7 +13,7 @@
 //! `m(tf) = phi_b + sum_k nu_k psi_k,b`; and `psi_k = 0`.
 
 use super::normal::{sym_name, BoundaryValue, End, NormalOcp};
-use crate::expr::{hessian, jacobian, Expr};
+use crate::expr::{hessian, Expr};
 
 /// Whether the multiplier terms of the costate equations carry the homotopy factor `c`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -329,7 +329,7 @@ fn boundary_conditions(
             }
         });
     }
-    let all_psi_b = (&psi_a).substitute(&at_a) + (&g_b).substitute(&at_b);
+    let all_psi_b = psi_a.substitute(&at_a) + g_b.substitute(&at_b);
     for k in 0..nb {
         let name = sym_name(&l.b[k]);
         bcs.push(BoundaryCondition { label: format!("m_{name}(t0) = 0"), residual: ya[2 * n + k].clone() });
@@ -348,12 +348,4 @@ fn boundary_conditions(
         bcs.push(BoundaryCondition { label: format!("{}: {} = 0", e.name, r), residual: r });
     }
     (ya, yb, bcs)
-}
-
-/// `d F / d (z, u, mu)` and the implicit-function pieces, symbolic (for tests and tapes).
-#[must_use]
-pub fn jacobian_pieces(c: &Conditions) -> (Vec<Vec<Expr>>, Vec<Vec<Expr>>, Vec<Vec<Expr>>) {
-    let l = &c.layout;
-    let z = l.z();
-    (jacobian(&c.rhs, &z), jacobian(&c.rhs, &l.u), jacobian(&c.rhs, &l.mu))
 }

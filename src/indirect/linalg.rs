@@ -48,8 +48,8 @@ pub fn lu_factor(a: &mut [f64], d: usize, piv: &mut [usize]) -> bool {
 
 /// Solves `A x = b` in place (`b` becomes `x`) with the factors of [`lu_factor`].
 pub fn lu_solve(a: &[f64], d: usize, piv: &[usize], b: &mut [f64]) {
-    for k in 0..d {
-        b.swap(k, piv[k]);
+    for (k, &p) in piv.iter().enumerate().take(d) {
+        b.swap(k, p);
     }
     for i in 0..d {
         let mut s = b[i];
@@ -81,7 +81,7 @@ pub fn positive_definite(a: &[f64], d: usize, work: &mut [f64]) -> Result<(), f6
         for k in 0..j {
             s -= work[j * d + k] * work[j * d + k];
         }
-        if !(s > PD_REL * dmax) || dmax == 0.0 {
+        if dmax == 0.0 || s.is_nan() || s <= PD_REL * dmax {
             return Err(s);
         }
         let l = s.sqrt();

@@ -434,10 +434,10 @@ impl IndirectBvp {
             lu_solve(kkt, d, piv, &mut rhs[..d]);
             let mut step = 0.0_f64;
             let mut size = 0.0_f64;
-            for i in 0..r {
-                u[i] += w.rhs[i];
-                step = step.max(w.rhs[i].abs());
-                size = size.max(u[i].abs());
+            for (ui, di) in u.iter_mut().zip(&w.rhs[..r]) {
+                *ui += di;
+                step = step.max(di.abs());
+                size = size.max(ui.abs());
             }
             for q in 0..w.active.len() {
                 let j = w.active[q];
@@ -480,10 +480,8 @@ impl IndirectBvp {
                 match w.last_added {
                     None => {
                         // The warm-started set was bad: start from the empty set.
-                        let act = std::mem::take(&mut w.active);
-                        for j in act {
-                            w.mu_rows[j] = 0.0;
-                        }
+                        w.active.clear();
+                        w.mu_rows.fill(0.0);
                         w.last_added = Some(usize::MAX);
                         continue;
                     }

@@ -245,7 +245,7 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
         hamiltonian.push(pe.out[4]);
     }
     // Fine grid: every mesh interval split into `sub` parts (Simpson).
-    let sub = (ind.settings.fine_grid_per_interval.max(2) + 1) / 2 * 2;
+    let sub = ind.settings.fine_grid_per_interval.max(2).div_ceil(2) * 2;
     let mut ft = Vec::new();
     let mut fine: Vec<PointEval> = Vec::new();
     let mut weights = Vec::new();

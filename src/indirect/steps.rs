@@ -71,7 +71,7 @@ pub fn validate(ocp: &NormalOcp) -> Result<(), IndirectError> {
     }
     for p in &ocp.params {
         if let ParamBound::Interval { lo, hi } = p.bound {
-            if !(lo < hi) {
+            if lo.is_nan() || hi.is_nan() || lo >= hi {
                 return Err(IndirectError::Invalid {
                     what: "parameter bounds",
                     name: sym_name(&p.symbol),
