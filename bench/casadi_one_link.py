@@ -4,8 +4,13 @@
 Hermite-Simpson on a uniform mesh (the transcription of bench/reference/direct_reference.py,
 whose build_and_solve this reuses), from a naive guess (straight line, u = 0), IPOPT tol
 1e-12. The mesh is the coarsest one whose cost is within 1e-5 of the reference optimum of
-bench/reference/direct_reference.json (the uniform convergence table of part 1 puts that
-between 100 and 250 intervals for the state-constrained problem; `--scan` recomputes it).
+bench/reference/direct_reference.json. Uniform-mesh errors are not monotone in N (the
+junctions fall at different places inside intervals); measured 2026-12-12, J_N - J*:
+  N         50       75       100      125      150      175      200      250
+  one_link  1.1e-4   1.1e-5   2.0e-5   4.7e-6   4.0e-6   2.5e-6   1.5e-6   4.1e-7
+  ..._fda   1.1e-4   8.5e-6   (n/a)    (n/a)    2.6e-6  -2.2e-6   3.6e-7  -1.3e-6
+so N = 150 is the coarsest round mesh with every finer tested mesh inside 1e-5 (`--scan`
+finds the first N within 1e-5, which can be a lucky one).
 Timing: the whole Opti build + IPOPT solve, best of --repeats.
 
 Usage: bench/.venv/bin/python bench/casadi_one_link.py [--problem one_link|one_link_fda] [--n N] [--scan]

@@ -60,6 +60,8 @@ ACTIVE_TOL = 1e-9
 # Arcs shorter than this are chattering of the activity flags, not arcs (the problems'
 # true arcs are all longer than 0.03).
 MIN_ARC = 1e-3
+# Smallest error claimed: the IPOPT tolerance (the cost is an NLP optimum to ~tol).
+ERROR_FLOOR = 1e-12
 # FDA layer spacing = base spacing / LAYER_REFINE.
 LAYER_REFINE = 20
 # Graded meshes: smallest interval at an estimated junction, and growth ratio away from it.
@@ -273,16 +275,28 @@ def build_and_solve(prob, mesh, guess):
             k0 += c
         return list(np.nonzero(node_ok)[0]), list(np.nonzero(mid_ok)[0])
 
+    # duals of the inequalities, kept to read the arc structure (dual > slack = active)
+    duals = []  # (kind, k, node indices, mid indices, node constraint, mid constraint)
     ni, mi = free_points(("uhi", "ulo"))
-    for idx, V in ((ni, U), (mi, Um)):
-        if idx:
-            opti.subject_to(opti.bounded(prob["ulo"], ca.vec(V[:, idx]), prob["uhi"]))
+    for kind, sign, bound in (("uhi", 1.0, prob["uhi"]), ("ulo", -1.0, prob["ulo"])):
+        cn = cm = None
+        if ni:
+            cn = sign * (ca.vec(U[:, ni]) - bound) <= 0
+            opti.subject_to(cn)
+        if mi:
+            cm = sign * (ca.vec(Um[:, mi]) - bound) <= 0
+            opti.subject_to(cm)
+        duals.append((kind, 0, ni, mi, cn, cm))
     for k, g in enumerate(gs):
         ni, mi = free_points(("g%d" % k,))
+        cn = cm = None
         if ni:
-            opti.subject_to(ca.vec(g.map(len(ni))(X[:, ni], U[:, ni])) <= 0)
+            cn = ca.vec(g.map(len(ni))(X[:, ni], U[:, ni])) <= 0
+            opti.subject_to(cn)
         if mi:
-            opti.subject_to(ca.vec(g.map(len(mi))(Xm[:, mi], Um[:, mi])) <= 0)
+            cm = ca.vec(g.map(len(mi))(Xm[:, mi], Um[:, mi])) <= 0
+            opti.subject_to(cm)
+        duals.append(("g", k, ni, mi, cn, cm))
     # arc structure: equality of the phase's active constraint at its nodes and midpoints
     k0 = 0
     for label, c in zip(mesh.labels, mesh.counts):
@@ -346,6 +360,14 @@ def build_and_solve(prob, mesh, guess):
                ok=ok, status=stats["return_status"], iters=int(stats["iter_count"]),
                wall=wall, J=float(sol.value(J)), tau=tauv, t=tn, tm=0.5 * (tn[:-1] + tn[1:]),
                X=Xv, Xm=Xmv, U=Uv, Um=Umv)
+    # duals at all nodes / midpoints (zero where the inequality was not imposed)
+    for kind, k, ni, mi, cn, cm in duals:
+        dn, dm = np.zeros(N + 1), np.zeros(N)
+        if cn is not None:
+            dn[ni] = np.array(sol.value(opti.dual(cn))).ravel()
+        if cm is not None:
+            dm[mi] = np.array(sol.value(opti.dual(cm))).ravel()
+        res["dual_%s%d" % (kind, k)] = (dn, dm)
     res["violation"] = violations(prob, res)
     return res
 
@@ -423,12 +445,15 @@ def arc_structure(prob, r):
     t = t[order]
     Xa = np.hstack([r["X"], r["Xm"]])[:, order]
     Ua = np.hstack([r["U"], r["Um"]])[:, order]
+    # a point is on a constraint when its IPOPT dual exceeds its slack (interior-point
+    # complementarity s z ~ mu makes this scale-free, unlike a threshold on the slack)
+    dual = lambda key: np.concatenate(r[key])[order]
     labels = np.array(["free"] * len(t), dtype=object)
     for k, g in enumerate(gs):
         gv = np.array(g.map(len(t))(Xa, Ua)).ravel()
-        labels[gv > -ACTIVE_TOL] = "g%d" % k
-    labels[Ua[0] > prob["uhi"] - ACTIVE_TOL] = "uhi"
-    labels[Ua[0] < prob["ulo"] + ACTIVE_TOL] = "ulo"
+        labels[np.abs(dual("dual_g%d" % k)) > -gv] = "g%d" % k
+    labels[np.abs(dual("dual_uhi0")) > prob["uhi"] - Ua[0]] = "uhi"
+    labels[np.abs(dual("dual_ulo0")) > Ua[0] - prob["ulo"]] = "ulo"
     arcs = []
     start = 0
     for i in range(1, len(t) + 1):
@@ -619,7 +644,7 @@ def summarize(record):
             other = "graded" if fam == "junction" else "junction"
             if other in ests:
                 bound = max(bound, abs(rich["estimate"] - ests[other]["estimate"]))
-            record["error_estimate"] = max(bound, 1e-13)
+            record["error_estimate"] = max(bound, ERROR_FLOOR)
             record["best_method"] = ("Richardson extrapolation (observed order %.3f) of the two finest "
                                      "%s meshes" % (rich["order"], fam)
                                      + ("; bound includes the spread to the %s family" % other
@@ -640,6 +665,32 @@ def summarize(record):
     return record
 
 
+SIBLING = {"one_link_fda": "one_link", "van_der_pol_fda": "van_der_pol"}
+
+
+def finalize(out):
+    """Calibrate the graded family, the only one for the FDA problems: on the sibling
+    state-constrained problem, where the junction family is exact in structure, the
+    finest graded cost differs from the best estimate by the junction-placement error of
+    the graded meshes; the FDA error estimate is at least that spread (times 2)."""
+    for name, rec in out.items():
+        if name.startswith("_") or "best_cost" not in rec:
+            continue
+        rec["error_estimate"] = max(rec["error_estimate"], ERROR_FLOOR)
+        rec["best_family_finest_intervals"] = rec[rec["best_family"]][-1]["intervals"]
+        if rec["graded"]:
+            rec["graded_finest_minus_best"] = rec["graded"][-1]["cost"] - rec["best_cost"]
+    for fda, sib in SIBLING.items():
+        if fda in out and sib in out and "graded_finest_minus_best" in out[sib]:
+            cal = 2.0 * abs(out[sib]["graded_finest_minus_best"])
+            rec = out[fda]
+            rec["graded_calibration_from"] = sib
+            rec["graded_calibration"] = cal
+            rec["error_estimate_own"] = rec.get("error_estimate_own", rec["error_estimate"])
+            rec["error_estimate"] = max(rec["error_estimate_own"], cal, ERROR_FLOOR)
+    return out
+
+
 def write_csv(path, r):
     t = np.concatenate([r["t"], r["tm"]])
     order = np.argsort(t)
@@ -656,10 +707,31 @@ def main():
     ap.add_argument("problems", nargs="*", default=list(PROBLEMS))
     ap.add_argument("--quick", action="store_true", help="small meshes, for a smoke test")
     ap.add_argument("--out", default=os.path.join(HERE, "direct_reference.json"))
+    ap.add_argument("--junction-ns", type=int, nargs="+", help="override the junction meshes")
+    ap.add_argument("--merge", nargs="+", help="combine the records of these JSON files "
+                    "(runs of disjoint problem sets) into --out, and finalize")
     args = ap.parse_args()
+    if args.merge:
+        out = {}
+        for path in args.merge:
+            with open(path) as fh:
+                part = json.load(fh)
+            meta = part.pop("_meta")
+            out.update(part)
+            cmds = out.setdefault("_commands", [])
+            cmds.append(meta["command"])
+        meta["command"] = " ; ".join(cmds)
+        meta["ipopt"] = ipopt_version()
+        del out["_commands"]
+        out = {"_meta": meta, **finalize(out)}
+        with open(args.out, "w") as fh:
+            json.dump(out, fh, indent=1)
+        return
     uniform_ns = [100, 200, 400] if args.quick else [250, 500, 1000, 2000, 4000]
     graded_ns = [100, 200, 400] if args.quick else [200, 400, 800, 1600]
     junction_ns = [100, 200, 400, 800] if args.quick else [200, 400, 800, 1600, 3200]
+    if args.junction_ns:
+        junction_ns = args.junction_ns
     log = lambda s: (print(s), sys.stdout.flush())
 
     out = {}
@@ -673,7 +745,7 @@ def main():
                          "Simpson cost; all constraints at nodes and midpoints",
         "ipopt_options": IPOPT_OPTIONS,
         "casadi": ca.__version__,
-        "ipopt": ca.Importer and ipopt_version(),
+        "ipopt": ipopt_version(),
         "python": platform.python_version(),
         "numpy": np.__version__,
         "date": datetime.date.today().isoformat(),
@@ -689,17 +761,23 @@ def main():
             write_csv(csv, best)
             record["trajectory_csv"] = "bench/reference/" + os.path.basename(csv)
         with open(args.out, "w") as fh:
-            json.dump(out, fh, indent=1)
+            json.dump(finalize(out), fh, indent=1)
 
 
 def ipopt_version():
-    """IPOPT version as reported by the bundled plugin (banner), if obtainable."""
+    """IPOPT and linear-solver versions from the banner of the bundled plugin."""
+    import subprocess
+    code = ("import casadi as ca; x = ca.SX.sym('x'); "
+            "ca.nlpsol('s', 'ipopt', {'x': x, 'f': x**2}, {'ipopt': {'print_level': 5}})(x0=1)")
     try:
-        x = ca.SX.sym("x")
-        s = ca.nlpsol("s", "ipopt", {"x": x, "f": x ** 2}, {"print_time": False, "ipopt": {"print_level": 0, "sb": "yes"}})
-        return s.stats().get("version", "bundled with casadi %s" % ca.__version__)
-    except Exception:  # noqa: BLE001 - only informational
-        return "bundled with casadi %s" % ca.__version__
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                             timeout=60).stdout
+        for line in out.splitlines():
+            if "Ipopt version" in line:
+                return line.strip()
+    except (OSError, subprocess.SubprocessError):
+        pass
+    return "bundled with casadi %s" % ca.__version__
 
 
 if __name__ == "__main__":
