@@ -486,20 +486,19 @@ impl IndirectBvp {
                         continue;
                     }
                     Some(j) => {
-                        let boxes: Vec<usize> = w
-                            .active
-                            .iter()
-                            .copied()
-                            .filter(|&k| !matches!(self.rows[k], Row::Mixed { .. }))
-                            .collect();
-                        let is_box = j != usize::MAX && !matches!(self.rows[j], Row::Mixed { .. });
-                        let has_mixed = w.active.iter().any(|&k| matches!(self.rows[k], Row::Mixed { .. }));
-                        if s.infeasible == InfeasiblePolicy::MixedOverBoxes && has_mixed && !boxes.is_empty() {
-                            let drop: Vec<usize> = if is_box { vec![j] } else { boxes };
-                            for k in drop {
-                                w.active.retain(|&a| a != k);
-                                w.ignored[k] = true;
-                                w.mu_rows[k] = 0.0;
+                        let is_mixed = |k: usize| matches!(self.rows[k], Row::Mixed { .. });
+                        let is_box = j != usize::MAX && !is_mixed(j);
+                        let has_mixed = w.active.iter().any(|&k| is_mixed(k));
+                        let has_box = w.active.iter().any(|&k| !is_mixed(k));
+                        if s.infeasible == InfeasiblePolicy::MixedOverBoxes && has_mixed && has_box {
+                            // The box rows yield: the one just added, or all active ones.
+                            for k in 0..self.rows.len() {
+                                let drop = if is_box { k == j } else { !is_mixed(k) && w.active.contains(&k) };
+                                if drop {
+                                    w.active.retain(|&a| a != k);
+                                    w.ignored[k] = true;
+                                    w.mu_rows[k] = 0.0;
+                                }
                             }
                             yielded = true;
                             u.copy_from_slice(&w.u_prev);
