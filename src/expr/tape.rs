@@ -133,20 +133,18 @@ impl Tape {
             }
         }
         let first_tmp = inputs.len() + constants.len();
-        let mut instrs = Vec::new();
         for e in &order {
             if let Node::Sym(name) = e.node() {
                 if !reg.contains_key(e) {
                     let output = outputs.iter().position(|o| o.depends_on(e)).unwrap_or(0);
                     return Err(CompileError::UnboundSymbol { name: name.to_string(), output });
                 }
-                continue;
             }
-            if e.as_constant().is_some() {
-                continue;
-            }
-            instrs.push(instruction(e, &reg));
-            reg.insert(e.clone(), (first_tmp + instrs.len() - 1) as Reg);
+        }
+        let mut instrs = Vec::new();
+        for e in schedule(&order) {
+            instrs.push(instruction(&e, &reg));
+            reg.insert(e, (first_tmp + instrs.len() - 1) as Reg);
         }
         let outputs: Vec<Reg> = outputs.iter().map(|o| reg[o]).collect();
         // Checked always (not only in debug builds): `run` relies on it for memory safety.
@@ -406,6 +404,25 @@ fn operands_precede(first_tmp: usize, instrs: &[Instr], outputs: &[Reg]) -> bool
     let n_regs = first_tmp + instrs.len();
     instrs.iter().enumerate().all(|(k, ins)| operands(ins).iter().all(|&a| (a as usize) < first_tmp + k))
         && outputs.iter().all(|&o| (o as usize) < n_regs)
+}
+
+/// The operation nodes of `order` (a post-order) sorted by height (longest path down to a
+/// leaf; leaves have height 0), stably. Children have smaller heights, so this is still a
+/// topological order, and consecutive instructions are mostly independent, which lets the
+/// CPU overlap them (list scheduling by levels; the depth-first order chains each
+/// instruction to the previous one). Measured on the two-link Jacobian: see bench/README.md.
+fn schedule(order: &[Expr]) -> Vec<Expr> {
+    let mut height: HashMap<&Expr, usize> = HashMap::new();
+    let mut ops = Vec::new();
+    for e in order {
+        let h = e.node().children().into_iter().map(|c| height[c] + 1).max().unwrap_or(0);
+        height.insert(e, h);
+        if h > 0 {
+            ops.push((h, e.clone()));
+        }
+    }
+    ops.sort_by_key(|(h, _)| *h);
+    ops.into_iter().map(|(_, e)| e).collect()
 }
 
 /// The instruction computing the operation node `e` whose children have registers.
