@@ -672,7 +672,8 @@ def finalize(out):
     """Calibrate the graded family, the only one for the FDA problems: on the sibling
     state-constrained problem, where the junction family is exact in structure, the
     finest graded cost differs from the best estimate by the junction-placement error of
-    the graded meshes; the FDA error estimate is at least that spread (times 2)."""
+    the graded meshes; the FDA error estimate is at least that spread (times 2), and at
+    least the distance of the finest uniform mesh."""
     for name, rec in out.items():
         if name.startswith("_") or "best_cost" not in rec:
             continue
@@ -687,7 +688,12 @@ def finalize(out):
             rec["graded_calibration_from"] = sib
             rec["graded_calibration"] = cal
             rec["error_estimate_own"] = rec.get("error_estimate_own", rec["error_estimate"])
-            rec["error_estimate"] = max(rec["error_estimate_own"], cal, ERROR_FLOOR)
+            # and at least the distance to the finest uniform mesh (an estimate that does
+            # not depend on the junction estimates at all)
+            uni = [e for e in rec["uniform"] if e["ipopt_status"] == "Solve_Succeeded"]
+            spread = abs(uni[-1]["cost"] - rec["best_cost"]) if uni else 0.0
+            rec["finest_uniform_minus_best"] = uni[-1]["cost"] - rec["best_cost"] if uni else None
+            rec["error_estimate"] = max(rec["error_estimate_own"], cal, spread, ERROR_FLOOR)
     return out
 
 
