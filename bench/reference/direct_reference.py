@@ -7,18 +7,22 @@ Nonlinear Programming", 2nd ed., sec. 4.6.6), cost by Simpson's rule on the same
 Control bounds, state constraints and FDA mixed constraints are imposed at every node and
 every midpoint.
 
-Two mesh families per problem:
+Three mesh families per problem (README.md in this folder explains each number):
   * "uniform": N equal intervals, N doubled. Constraint junctions and control saturation
     kinks fall inside intervals, so the observed order is below 4.
-  * "junction": the arc structure (control saturated / constraint active / free) is read
-    off the finest uniform solution; each arc is one phase of the mesh with uniform
-    intervals inside, and the junction times are NLP decision variables, so every kink
-    is a mesh node and Hermite-Simpson keeps its 4th order. For the FDA problems the
-    boundary layer of width ~dt behind the entry of a constrained arc gets its own dense
-    sub-phase of fixed width (LAYER_WIDTH_IN_DT * dt). N is doubled; the best estimate is
-    the Richardson extrapolation of the two finest meshes with the observed order.
+  * "junction" (problems without FDA constraints): the arc structure (control saturated /
+    constraint active / free) is read off the finest uniform solution; each arc is one
+    phase of the mesh with uniform intervals inside, the junction times are NLP decision
+    variables and each constrained phase imposes its constraint as an equality, so every
+    kink is a mesh node and Hermite-Simpson keeps its 4th order. N is doubled exactly; the
+    best estimate is the Richardson extrapolation of the two finest meshes.
+  * "graded": fixed meshes refined geometrically to GRADE_DELTA at the junctions estimated
+    from the previous solve, plus a dense FDA boundary layer of width LAYER_WIDTH_IN_DT*dt
+    behind the entry of a constrained arc (x - bound ~ exp(-s/dt) there). The only accurate
+    family for the FDA problems, where free junction times are ill-posed.
 
 Usage:  bench/.venv/bin/python bench/reference/direct_reference.py [--quick] [problem ...]
+        [--junction-ns 200 400 800 1600] [--out FILE]; --merge A.json B.json ... combines runs
 Writes: bench/reference/direct_reference.json, bench/reference/one_link*_direct.csv
 """
 
@@ -678,6 +682,9 @@ def finalize(out):
         if name.startswith("_") or "best_cost" not in rec:
             continue
         rec["error_estimate"] = max(rec["error_estimate"], ERROR_FLOOR)
+        rec["script"] = "bench/reference/direct_reference.py"
+        rec["transcription"] = ("Hermite-Simpson (separated), %s mesh family; versions, "
+                                "IPOPT options and date in _meta" % rec["best_family"])
         rec["best_family_finest_intervals"] = rec[rec["best_family"]][-1]["intervals"]
         if rec["graded"]:
             rec["graded_finest_minus_best"] = rec["graded"][-1]["cost"] - rec["best_cost"]
