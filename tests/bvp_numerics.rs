@@ -5,7 +5,7 @@
 use faer::prelude::*;
 use faer::sparse::{SparseColMat, Triplet};
 use pontryagin::bvp::abd::{AbdFactor, AbdMatrix};
-use pontryagin::bvp::collocation::{assemble_jacobian, Collocation, Counters};
+use pontryagin::bvp::collocation::{assemble_jacobian, Collocation, Counters, JacobianWork};
 use pontryagin::bvp::mesh::Mesh;
 use pontryagin::bvp::models::{max_node_error, Bratu, ClosedForm, Exponential, ShockLayer, SturmLiouville, TwoRegion};
 use pontryagin::bvp::{solve, BvpGuess, BvpProblem, BvpSettings, BvpStatus, MeshControl};
@@ -70,9 +70,9 @@ fn jacobian(problem: &dyn BvpProblem, mesh: &Mesh, fd: bool) -> AbdMatrix {
         fn bc(&self, ya: &[f64], yb: &[f64], p: &[f64], res: &mut [f64]) { self.0.bc(ya, yb, p, res) }
     }
     if fd {
-        assemble_jacobian(&NoJac(problem), mesh, &x, &col, f64::EPSILON.sqrt(), &mut mat, &mut cnt).unwrap();
+        assemble_jacobian(&NoJac(problem), mesh, &x, &col, f64::EPSILON.sqrt(), &mut mat, &mut JacobianWork::default(), &mut cnt).unwrap();
     } else {
-        assemble_jacobian(problem, mesh, &x, &col, f64::EPSILON.sqrt(), &mut mat, &mut cnt).unwrap();
+        assemble_jacobian(problem, mesh, &x, &col, f64::EPSILON.sqrt(), &mut mat, &mut JacobianWork::default(), &mut cnt).unwrap();
     }
     mat
 }
@@ -188,8 +188,27 @@ fn abd_solve_matches_faer_sparse_lu_and_dense_lu() {
         (3, 1, vec![0, 5, 9, 20]),
         (5, 3, vec![0, 2, 4]),
     ];
-    for (ci, (n, np, rs)) in cases.into_iter().enumerate() {
-        let m = random_abd(n, np, &rs, 1000 + ci as u64);
+    // Every case twice: dense (non-separated) bc rows, and separated ones (the first rows
+    // touch only the left ends, the others only the right ends, the last one only p), which
+    // enter the elimination late.
+    let cases: Vec<(usize, usize, Vec<usize>, bool)> =
+        cases.into_iter().flat_map(|(n, np, rs)| [(n, np, rs.clone(), false), (n, np, rs, true)]).collect();
+    for (ci, (n, np, rs, separated)) in cases.into_iter().enumerate() {
+        let mut m = random_abd(n, np, &rs, 1000 + ci as u64);
+        if separated {
+            let (nb, w) = (m.n_bc(), m.bc_ya.len() / m.n_bc());
+            for row in 0..nb {
+                let (left, p_only) = (row < nb / 2, np > 0 && row == nb - 1);
+                for c in 0..w {
+                    if !left || p_only {
+                        m.bc_ya[row * w + c] = 0.0;
+                    }
+                    if left || p_only {
+                        m.bc_yb[row * w + c] = 0.0;
+                    }
+                }
+            }
+        }
         let d = m.dim();
         let mut s = 77 + ci as u64;
         let b: Vec<f64> = (0..d).map(|_| rng(&mut s)).collect();

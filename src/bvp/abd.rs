@@ -27,6 +27,8 @@
 //! (cf. Ascher, Mattheij and Russell, "Numerical Solution of BVPs for ODEs", sec. 7.3); the
 //! code is ours.
 
+use super::kernels::{axpy, dot, have_fma};
+
 /// The block Newton matrix (see the module documentation for the layout).
 #[derive(Debug, Clone, PartialEq)]
 pub struct AbdMatrix {
@@ -81,6 +83,25 @@ impl AbdMatrix {
             bc_ya: vec![0.0; n_bc * r * n],
             bc_yb: vec![0.0; n_bc * r * n],
             bc_p: vec![0.0; n_bc * n_p],
+        }
+    }
+
+    /// Reshapes `self` for a new structure, reusing its storage. The blocks `A_i`, `B_i`,
+    /// `C_i` keep stale values (the assembly overwrites all of them); the bc blocks are zeroed.
+    pub fn reshape(&mut self, n: usize, n_p: usize, region_start: &[usize]) {
+        let r = region_start.len() - 1;
+        let n_int = region_start[r] - r;
+        let n_bc = n * r + n_p;
+        self.n = n;
+        self.n_p = n_p;
+        self.region_start.clear();
+        self.region_start.extend_from_slice(region_start);
+        self.a.resize(n_int * n * n, 0.0);
+        self.b.resize(n_int * n * n, 0.0);
+        self.c.resize(n_int * n * n_p, 0.0);
+        for (v, len) in [(&mut self.bc_ya, n_bc * r * n), (&mut self.bc_yb, n_bc * r * n), (&mut self.bc_p, n_bc * n_p)] {
+            v.clear();
+            v.resize(len, 0.0);
         }
     }
 
@@ -203,22 +224,27 @@ impl Layout {
     }
 }
 
-/// Data of one elimination step (column block `k`, or the final `p` block).
-#[derive(Debug, Clone)]
+/// Data of one elimination step (column block `k`). Its arrays live in [`AbdFactor`]'s
+/// flat buffers at the given offsets.
+#[derive(Debug, Clone, Copy)]
 struct Step {
     /// Number of candidate rows.
     m: usize,
-    /// Row interchanges: at column `j`, row `j` was swapped with row `ipiv[j] >= j`.
-    ipiv: Vec<usize>,
-    /// Panel `m x nc` after elimination: `U` on and above the diagonal of the first `nc`
-    /// rows, multipliers `L` below it (LAPACK `getrf` storage), row-major.
-    panel: Vec<f64>,
-    /// Trailing part of the `nc` pivot rows, `nc x w`, in the order `[next | live slots | p]`.
-    upper: Vec<f64>,
-    /// Width of `upper`.
+    /// Offset of the `n` row interchanges: at column `j`, row `j` was swapped with row
+    /// `ipiv[j] >= j`.
+    ipiv: usize,
+    /// Offset of the panel, `m x n` row-major after elimination: `U` on and above the
+    /// diagonal of the first `n` rows, the multipliers `L` below it (LAPACK `getrf` storage).
+    panel: usize,
+    /// Offset of the trailing part of the `n` pivot rows, `n x w`, `[next | live slots | p]`
+    /// (only `[next]` when the pivot rows are zero beyond `next`).
+    upper: usize,
+    /// Width of the stored trailing part.
     w: usize,
     /// First live slot at this step.
     live: usize,
+    /// Whether the slots and `p` part is stored.
+    has_tail: bool,
 }
 
 /// LU factors of an [`AbdMatrix`], for any number of right-hand sides.
@@ -227,8 +253,19 @@ pub struct AbdFactor {
     layout: Layout,
     region_start: Vec<usize>,
     steps: Vec<Step>,
-    /// The `n_p x n_p` final block (as a `Step` with no trailing part).
-    last: Step,
+    ipivs: Vec<usize>,
+    panels: Vec<f64>,
+    uppers: Vec<f64>,
+    /// bc rows in the order in which they enter the elimination.
+    bc_order: Vec<usize>,
+    /// `bc_enter[k]..bc_enter[k + 1]` indexes the rows of `bc_order` entering at step `k`
+    /// (`k = M` is the final parameter step).
+    bc_enter: Vec<usize>,
+    /// The `n_p x n_p` final block: interchanges and LU (row-major).
+    last_ipiv: Vec<usize>,
+    last_lu: Vec<f64>,
+    /// Working rows of the elimination (kept for reuse).
+    work: Vec<f64>,
 }
 
 /// Region of node `k`.
@@ -238,7 +275,37 @@ fn region_of(region_start: &[usize], k: usize) -> usize {
 
 impl AbdFactor {
     /// Factors `mat`; `Err` if a pivot is zero to working precision ([`PIVOT_RTOL`]).
+    ///
+    /// A bc row enters the elimination at the first node it touches (a row of separated
+    /// conditions at `b` only enters at the last step), which keeps the candidate set at
+    /// `n + (rows touching earlier nodes)` and the work at `O(M n^3)` with a small constant.
     pub fn new(mat: &AbdMatrix) -> Result<Self, SingularMatrix> {
+        let mut f = AbdFactor::empty();
+        f.refactor(mat)?;
+        Ok(f)
+    }
+
+    /// A factorization of nothing, to be filled by [`AbdFactor::refactor`].
+    #[must_use]
+    pub fn empty() -> Self {
+        AbdFactor {
+            layout: Layout { n: 0, n_p: 0, slot_node: Vec::new() },
+            region_start: Vec::new(),
+            steps: Vec::new(),
+            ipivs: Vec::new(),
+            panels: Vec::new(),
+            uppers: Vec::new(),
+            bc_order: Vec::new(),
+            bc_enter: Vec::new(),
+            last_ipiv: Vec::new(),
+            last_lu: Vec::new(),
+            work: Vec::new(),
+        }
+    }
+
+    /// Factors `mat` into `self`, reusing the storage of a previous factorization (Newton
+    /// iterations on one mesh allocate nothing). On `Err` the contents are unusable.
+    pub fn refactor(&mut self, mat: &AbdMatrix) -> Result<(), SingularMatrix> {
         let (n, np) = (mat.n, mat.n_p);
         let rr = mat.n_regions();
         let mm = mat.n_nodes();
@@ -255,26 +322,81 @@ impl AbdFactor {
             .fold(0.0_f64, |m, &x| m.max(x.abs()));
         let tiny = PIVOT_RTOL * amax;
 
-        // Working rows: start with the bc rows.
+        // Entry step of every bc row: its first node with a nonzero coefficient.
         let n_bc = mat.n_bc();
-        let mut work = vec![0.0; (n_bc + n) * stride];
-        for m in 0..n_bc {
-            let row = &mut work[m * stride..(m + 1) * stride];
-            for r in 0..rr {
-                for (slot, src) in [(2 * r, &mat.bc_ya), (2 * r + 1, &mat.bc_yb)] {
-                    let c0 = layout.slot_col(slot);
-                    row[c0..c0 + n].copy_from_slice(&src[m * rr * n + r * n..m * rr * n + (r + 1) * n]);
+        let bc_coeffs = |m: usize, slot: usize| -> &[f64] {
+            let (r, src) = (slot / 2, if slot % 2 == 0 { &mat.bc_ya } else { &mat.bc_yb });
+            &src[m * rr * n + r * n..m * rr * n + (r + 1) * n]
+        };
+        let entry: Vec<usize> = (0..n_bc)
+            .map(|m| {
+                (0..2 * rr)
+                    .filter(|&s| bc_coeffs(m, s).iter().any(|&v| v != 0.0))
+                    .map(|s| layout.slot_node[s])
+                    .min()
+                    .unwrap_or(mm)
+            })
+            .collect();
+        let mut bc_order = std::mem::take(&mut self.bc_order);
+        bc_order.clear();
+        bc_order.extend(0..n_bc);
+        bc_order.sort_by_key(|&m| (entry[m], m));
+        let mut bc_enter = std::mem::take(&mut self.bc_enter);
+        bc_enter.clear();
+        bc_enter.resize(mm + 2, 0);
+        for &e in &entry {
+            bc_enter[e + 1] += 1;
+        }
+        for k in 0..=mm {
+            bc_enter[k + 1] += bc_enter[k];
+        }
+
+        let mut work = std::mem::take(&mut self.work);
+        work.resize((n_bc + n) * stride, 0.0);
+        let mut m_rows = 0;
+        let mut steps = std::mem::take(&mut self.steps);
+        let mut ipivs = std::mem::take(&mut self.ipivs);
+        let mut panels = std::mem::take(&mut self.panels);
+        let mut uppers = std::mem::take(&mut self.uppers);
+        steps.clear();
+        ipivs.clear();
+        panels.clear();
+        uppers.clear();
+        // Upper bounds (at most n_bc + n candidate rows per step): no regrowth while filling.
+        panels.reserve(mm * (n_bc + n) * n);
+        uppers.reserve(mm * n * stride);
+        ipivs.reserve(mm * n);
+        steps.reserve(mm);
+        // Appends bc row `m` as seen at step `k` (coefficients of nodes k, k+1 in cur/next).
+        let push_bc = |work: &mut Vec<f64>, m_rows: &mut usize, m: usize, k: usize| {
+            if work.len() < (*m_rows + 1) * stride {
+                work.resize((*m_rows + 1) * stride, 0.0);
+            }
+            let row = &mut work[*m_rows * stride..(*m_rows + 1) * stride];
+            row.fill(0.0);
+            for s in 0..2 * rr {
+                let node = layout.slot_node[s];
+                let c0 = if node == k {
+                    0
+                } else if node == k + 1 {
+                    n
+                } else if node > k + 1 {
+                    layout.slot_col(s)
+                } else {
+                    continue; // zero by the choice of the entry step
+                };
+                for (dst, src) in row[c0..c0 + n].iter_mut().zip(bc_coeffs(m, s)) {
+                    *dst += src;
                 }
             }
             let pc = layout.p_col();
             row[pc..pc + np].copy_from_slice(&mat.bc_p[m * np..(m + 1) * np]);
-        }
-        let mut m_rows = n_bc;
-        // Move the slots of nodes 0 and 1 into cur / next.
-        shift_slots_into(&layout, &mut work[..m_rows * stride], usize::MAX, 0);
-
-        let mut steps = Vec::with_capacity(mm);
+            *m_rows += 1;
+        };
         for k in 0..mm {
+            for &m in &bc_order[bc_enter[k]..bc_enter[k + 1]] {
+                push_bc(&mut work, &mut m_rows, m, k);
+            }
             let r = region_of(&mat.region_start, k);
             // Block row of interval (k, k+1) if inside region r.
             if k + 1 < mat.region_start[r + 1] {
@@ -296,28 +418,41 @@ impl AbdFactor {
                 return Err(SingularMatrix { column: k * n + m_rows });
             }
             let live = layout.first_live_slot(k);
-            let step = eliminate(&layout, &mut work[..m_rows * stride], m_rows, live, tiny)
+            let step = eliminate(&layout, &mut work[..m_rows * stride], m_rows, live, tiny, &mut ipivs, &mut panels, &mut uppers)
                 .map_err(|j| SingularMatrix { column: k * n + j })?;
             steps.push(step);
             // Leftover rows: move rows n..m_rows to the front, shift next -> cur, etc.
             work.copy_within(n * stride..m_rows * stride, 0);
             m_rows -= n;
-            shift_slots_into(&layout, &mut work[..m_rows * stride], k, k + 1);
+            shift_slots_into(&layout, &mut work[..m_rows * stride], k);
         }
-        // Final block: the p columns of the n_p leftover rows.
-        debug_assert_eq!(m_rows, np);
+        for &m in &bc_order[bc_enter[mm]..bc_enter[mm + 1]] {
+            push_bc(&mut work, &mut m_rows, m, mm);
+        }
+        // Final block: the p columns of the n_p remaining rows.
+        if m_rows != np {
+            return Err(SingularMatrix { column: mm * n });
+        }
         let pc = layout.p_col();
         let mut pblock = vec![0.0; np * np];
         for i in 0..np {
             pblock[i * np..(i + 1) * np].copy_from_slice(&work[i * stride + pc..i * stride + pc + np]);
         }
-        let last = factor_dense(pblock, np, tiny).map_err(|j| SingularMatrix { column: mm * n + j })?;
-        Ok(AbdFactor {
+        let last_ipiv = factor_dense(&mut pblock, np, tiny).map_err(|j| SingularMatrix { column: mm * n + j })?;
+        *self = AbdFactor {
             layout,
             region_start: mat.region_start.clone(),
             steps,
-            last,
-        })
+            ipivs,
+            panels,
+            uppers,
+            bc_order,
+            bc_enter,
+            last_ipiv,
+            last_lu: pblock,
+            work,
+        };
+        Ok(())
     }
 
     /// Solves `J x = rhs` in place. `rhs` is in the global row order (collocation rows
@@ -329,51 +464,61 @@ impl AbdFactor {
         let rr = self.region_start.len() - 1;
         let mm = self.region_start[rr];
         let n_int = mm - rr;
-        let n_bc = n * rr + np;
-        // Forward: replay the row operations on the right-hand side.
-        let mut act: Vec<f64> = Vec::with_capacity(n_bc + n);
-        act.extend_from_slice(&rhs[n_int * n..n_int * n + n_bc]);
+        let bc0 = n_int * n;
+        // Forward: replay the row operations on the right-hand side. `act` holds the active
+        // rows from `lo` on; the eliminated pivot values go to `z`.
+        let mut act: Vec<f64> = Vec::with_capacity(self.bc_order.len() + 2 * n);
         let mut z = vec![0.0; mm * n];
         for (k, st) in self.steps.iter().enumerate() {
+            for &m in &self.bc_order[self.bc_enter[k]..self.bc_enter[k + 1]] {
+                act.push(rhs[bc0 + m]);
+            }
             let r = region_of(&self.region_start, k);
             if k + 1 < self.region_start[r + 1] {
                 let i = k - r;
                 act.extend_from_slice(&rhs[i * n..(i + 1) * n]);
             }
-            forward(st, n, &mut act);
+            let ipiv = &self.ipivs[st.ipiv..st.ipiv + n];
+            forward(ipiv, &self.panels[st.panel..st.panel + st.m * n], n, &mut act);
             z[k * n..(k + 1) * n].copy_from_slice(&act[..n]);
             act.drain(..n);
         }
-        forward(&self.last, np, &mut act);
+        for &m in &self.bc_order[self.bc_enter[mm]..self.bc_enter[mm + 1]] {
+            act.push(rhs[bc0 + m]);
+        }
+        forward(&self.last_ipiv, &self.last_lu, np, &mut act);
         // Backward.
         let x = rhs;
         let pstart = mm * n;
-        backward_dense(&self.last, np, &mut act);
+        backward_dense(&self.last_lu, np, &mut act);
         x[pstart..pstart + np].copy_from_slice(&act[..np]);
+        let mut v = vec![0.0; n];
         for k in (0..mm).rev() {
             let st = &self.steps[k];
-            let mut v = z[k * n..(k + 1) * n].to_vec();
+            v.copy_from_slice(&z[k * n..(k + 1) * n]);
+            let upper = &self.uppers[st.upper..st.upper + n * st.w];
             // Subtract U_trailing * [x_{k+1} | live slot nodes | p].
-            for row in 0..n {
-                let u = &st.upper[row * st.w..(row + 1) * st.w];
+            for (row, vr) in v.iter_mut().enumerate() {
+                let u = &upper[row * st.w..(row + 1) * st.w];
                 let mut s = 0.0;
-                let mut c = 0;
                 if k + 1 < mm {
-                    let xn = &x[(k + 1) * n..(k + 2) * n];
-                    s += dot(&u[..n], xn);
+                    s += dot(&u[..n], &x[(k + 1) * n..(k + 2) * n]);
                 }
-                c += n;
-                for slot in st.live..lay.slot_node.len() {
-                    let node = lay.slot_node[slot];
-                    s += dot(&u[c..c + n], &x[node * n..(node + 1) * n]);
-                    c += n;
+                if st.has_tail {
+                    let mut c = n;
+                    for slot in st.live..lay.slot_node.len() {
+                        let node = lay.slot_node[slot];
+                        s += dot(&u[c..c + n], &x[node * n..(node + 1) * n]);
+                        c += n;
+                    }
+                    s += dot(&u[c..c + np], &x[pstart..pstart + np]);
                 }
-                s += dot(&u[c..c + np], &x[pstart..pstart + np]);
-                v[row] -= s;
+                *vr -= s;
             }
             // Solve U_kk x_k = v (upper triangle of the panel's first n rows).
+            let panel = &self.panels[st.panel..st.panel + n * n];
             for row in (0..n).rev() {
-                let prow = &st.panel[row * n..(row + 1) * n];
+                let prow = &panel[row * n..(row + 1) * n];
                 let s = dot(&prow[row + 1..], &v[row + 1..]);
                 v[row] = (v[row] - s) / prow[row];
             }
@@ -382,54 +527,65 @@ impl AbdFactor {
     }
 }
 
-#[inline]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
-/// Moves coefficients between columns when the step advances from `k_old` to `k_new`:
-/// the old `next` block becomes `cur`, and the slot of node `k_new + 1`, if any and live,
-/// becomes the new `next`. For the initial call (`k_old = usize::MAX`, `k_new = 0`) the slots
-/// of nodes 0 and 1 are moved into `cur` and `next`.
-fn shift_slots_into(lay: &Layout, rows: &mut [f64], k_old: usize, k_new: usize) {
+/// Moves coefficients between columns when the step advances from `k` to `k + 1`: the old
+/// `next` block becomes `cur`, and the slot of node `k + 2`, if any, becomes the new `next`.
+fn shift_slots_into(lay: &Layout, rows: &mut [f64], k: usize) {
     let (n, stride) = (lay.n, lay.stride());
-    let m = rows.len() / stride;
-    for i in 0..m {
-        let row = &mut rows[i * stride..(i + 1) * stride];
-        if k_old == usize::MAX {
-            row[..2 * n].fill(0.0);
-            for (s, &node) in lay.slot_node.iter().enumerate() {
-                if node <= 1 {
-                    let c0 = lay.slot_col(s);
-                    for j in 0..n {
-                        row[node * n + j] += row[c0 + j];
-                        row[c0 + j] = 0.0;
-                    }
-                }
-            }
-        } else {
-            row.copy_within(n..2 * n, 0);
-            row[n..2 * n].fill(0.0);
-            for (s, &node) in lay.slot_node.iter().enumerate() {
-                if node == k_new + 1 {
-                    let c0 = lay.slot_col(s);
-                    for j in 0..n {
-                        row[n + j] += row[c0 + j];
-                        row[c0 + j] = 0.0;
-                    }
-                }
+    let incoming: Vec<usize> = (0..lay.slot_node.len()).filter(|&s| lay.slot_node[s] == k + 2).collect();
+    for row in rows.chunks_exact_mut(stride) {
+        row.copy_within(n..2 * n, 0);
+        row[n..2 * n].fill(0.0);
+        for &s in &incoming {
+            let c0 = lay.slot_col(s);
+            for j in 0..n {
+                row[n + j] += row[c0 + j];
+                row[c0 + j] = 0.0;
             }
         }
     }
 }
 
+/// Output buffers of [`eliminate`]: interchanges, panels, trailing rows.
+type StepBuffers<'a> = (&'a mut Vec<usize>, &'a mut Vec<f64>, &'a mut Vec<f64>);
+
 /// Partial LU with row pivoting of the first `n` columns of the `m` working rows, updating
-/// the live trailing columns `[next | live slots | p]`. Returns the step record, or the
-/// local column of a zero pivot.
-fn eliminate(lay: &Layout, rows: &mut [f64], m: usize, live: usize, tiny: f64) -> Result<Step, usize> {
+/// the live trailing columns `[next | live slots | p]` (the slots and `p` only when the pivot
+/// row has a nonzero there). Appends the factors to the buffers and returns the step record,
+/// or the local column of a zero pivot. Dispatches at run time to an AVX2+FMA build.
+#[allow(clippy::too_many_arguments)]
+fn eliminate(
+    lay: &Layout,
+    rows: &mut [f64],
+    m: usize,
+    live: usize,
+    tiny: f64,
+    ipivs: &mut Vec<usize>,
+    panels: &mut Vec<f64>,
+    uppers: &mut Vec<f64>,
+) -> Result<Step, usize> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if have_fma() {
+            // SAFETY: the features enabled on `eliminate_avx2` were detected at run time.
+            return unsafe { eliminate_avx2(lay, rows, m, live, tiny, (ipivs, panels, uppers)) };
+        }
+    }
+    eliminate_impl::<false>(lay, rows, m, live, tiny, (ipivs, panels, uppers))
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn eliminate_avx2(lay: &Layout, rows: &mut [f64], m: usize, live: usize, tiny: f64, out: StepBuffers<'_>) -> Result<Step, usize> {
+    eliminate_impl::<true>(lay, rows, m, live, tiny, out)
+}
+
+#[inline(always)]
+fn eliminate_impl<const FMA: bool>(lay: &Layout, rows: &mut [f64], m: usize, live: usize, tiny: f64, out: StepBuffers<'_>) -> Result<Step, usize> {
+    let (ipivs, panels, uppers) = out;
     let (n, stride) = (lay.n, lay.stride());
     let tail0 = lay.slot_col(live); // live slots and p are contiguous from here
-    let mut ipiv = Vec::with_capacity(n);
+    let ipiv0 = ipivs.len();
+    let mut any_tail = false;
     for j in 0..n {
         // Pivot search in column j.
         let mut piv = j;
@@ -442,9 +598,10 @@ fn eliminate(lay: &Layout, rows: &mut [f64], m: usize, live: usize, tiny: f64) -
             }
         }
         if !(best > tiny) {
+            ipivs.truncate(ipiv0);
             return Err(j);
         }
-        ipiv.push(piv);
+        ipivs.push(piv);
         if piv != j {
             let (lo, hi) = rows.split_at_mut(piv * stride);
             lo[j * stride..(j + 1) * stride].swap_with_slice(&mut hi[..stride]);
@@ -452,36 +609,39 @@ fn eliminate(lay: &Layout, rows: &mut [f64], m: usize, live: usize, tiny: f64) -
         let (top, bottom) = rows.split_at_mut((j + 1) * stride);
         let prow = &top[j * stride..(j + 1) * stride];
         let d = prow[j];
-        for i in 0..m - j - 1 {
-            let row = &mut bottom[i * stride..(i + 1) * stride];
+        let tail_nz = prow[tail0..].iter().any(|&v| v != 0.0);
+        any_tail |= tail_nz;
+        for row in bottom[..(m - j - 1) * stride].chunks_exact_mut(stride) {
             let l = row[j] / d;
             row[j] = l;
             if l == 0.0 {
                 continue;
             }
-            for c in j + 1..2 * n {
-                row[c] -= l * prow[c];
-            }
-            for c in tail0..stride {
-                row[c] -= l * prow[c];
+            axpy::<FMA>(&mut row[j + 1..2 * n], &prow[j + 1..2 * n], -l);
+            if tail_nz {
+                axpy::<FMA>(&mut row[tail0..], &prow[tail0..], -l);
             }
         }
     }
-    let mut panel = vec![0.0; m * n];
-    for i in 0..m {
-        panel[i * n..(i + 1) * n].copy_from_slice(&rows[i * stride..i * stride + n]);
+    // Pivot rows after row j's elimination never change, so `any_tail` covers them all.
+    let panel = panels.len();
+    for row in rows[..m * stride].chunks_exact(stride) {
+        panels.extend_from_slice(&row[..n]);
     }
-    let w = n + (stride - tail0);
-    let mut upper = Vec::with_capacity(n * w);
-    for i in 0..n {
-        upper.extend_from_slice(&rows[i * stride + n..i * stride + 2 * n]);
-        upper.extend_from_slice(&rows[i * stride + tail0..(i + 1) * stride]);
+    let upper = uppers.len();
+    let w = if any_tail { n + (stride - tail0) } else { n };
+    for row in rows[..n * stride].chunks_exact(stride) {
+        uppers.extend_from_slice(&row[n..2 * n]);
+        if any_tail {
+            uppers.extend_from_slice(&row[tail0..]);
+        }
     }
-    Ok(Step { m, ipiv, panel, upper, w, live })
+    Ok(Step { m, ipiv: ipiv0, panel, upper, w, live, has_tail: any_tail })
 }
 
-/// Dense LU with partial pivoting of an `np x np` row-major block.
-fn factor_dense(mut a: Vec<f64>, np: usize, tiny: f64) -> Result<Step, usize> {
+/// Dense LU with partial pivoting of an `np x np` row-major block, in place; returns the
+/// interchanges or the column of a zero pivot.
+fn factor_dense(a: &mut [f64], np: usize, tiny: f64) -> Result<Vec<usize>, usize> {
     let mut ipiv = Vec::with_capacity(np);
     for j in 0..np {
         let mut piv = j;
@@ -507,32 +667,29 @@ fn factor_dense(mut a: Vec<f64>, np: usize, tiny: f64) -> Result<Step, usize> {
             }
         }
     }
-    Ok(Step { m: np, ipiv, panel: a, upper: Vec::new(), w: 0, live: 0 })
+    Ok(ipiv)
 }
 
-/// Applies the interchanges and the unit lower multipliers of `st` (panel width `nc`) to
-/// the active right-hand side `act` (length `st.m`).
-fn forward(st: &Step, nc: usize, act: &mut [f64]) {
-    debug_assert_eq!(act.len(), st.m);
+/// Applies the interchanges `ipiv` and the unit lower multipliers of `panel` (`m x nc`,
+/// `m = act.len()`) to the active right-hand side: `act <- L^-1 P act`, row by row
+/// (`act_i -= sum_{j < min(i, nc)} l_ij act_j`, contiguous in the row-major panel).
+fn forward(ipiv: &[usize], panel: &[f64], nc: usize, act: &mut [f64]) {
     // P b first (the multipliers are stored in final row positions, as LAPACK does), then L.
-    for j in 0..nc {
-        act.swap(j, st.ipiv[j]);
+    for (j, &p) in ipiv.iter().enumerate() {
+        act.swap(j, p);
     }
-    for j in 0..nc {
-        let v = act[j];
-        if v != 0.0 {
-            for i in j + 1..st.m {
-                act[i] -= st.panel[i * nc + j] * v;
-            }
-        }
+    for i in 1..act.len() {
+        let c = i.min(nc);
+        let s = dot(&panel[i * nc..i * nc + c], &act[..c]);
+        act[i] -= s;
     }
 }
 
-/// Back substitution with the `nc x nc` upper triangle of a dense step.
-fn backward_dense(st: &Step, nc: usize, v: &mut [f64]) {
+/// Back substitution with the `nc x nc` upper triangle of a dense LU.
+fn backward_dense(lu: &[f64], nc: usize, v: &mut [f64]) {
     for row in (0..nc).rev() {
-        let s = dot(&st.panel[row * nc + row + 1..(row + 1) * nc], &v[row + 1..nc]);
-        v[row] = (v[row] - s) / st.panel[row * nc + row];
+        let s = dot(&lu[row * nc + row + 1..(row + 1) * nc], &v[row + 1..nc]);
+        v[row] = (v[row] - s) / lu[row * nc + row];
     }
 }
 

@@ -20,6 +20,7 @@
 //! These are the blocks `A_i`, `B_i`, `C_i` of [`crate::bvp::abd::AbdMatrix`].
 
 use super::abd::AbdMatrix;
+use super::kernels::matmul;
 use super::mesh::Mesh;
 use super::{BvpProblem, EvalSource};
 
@@ -243,24 +244,17 @@ pub fn bc_jacobian(
     Ok(())
 }
 
-/// `out = a * b` for row-major `n x n` `a` and `n x m` `b`.
-fn matmul(a: &[f64], b: &[f64], n: usize, m: usize, out: &mut [f64]) {
-    out[..n * m].fill(0.0);
-    for i in 0..n {
-        for l in 0..n {
-            let ail = a[i * n + l];
-            if ail != 0.0 {
-                let (orow, brow) = (&mut out[i * m..(i + 1) * m], &b[l * m..(l + 1) * m]);
-                for j in 0..m {
-                    orow[j] += ail * brow[j];
-                }
-            }
-        }
-    }
+/// Reusable storage of [`assemble_jacobian`] (node Jacobians, finite-difference scratch).
+#[derive(Debug, Clone, Default)]
+pub struct JacobianWork {
+    jn: Vec<f64>,
+    kn: Vec<f64>,
+    scratch: Vec<f64>,
 }
 
 /// Assembles the Newton matrix at the iterate `x` whose model values `col` were computed by
 /// [`Collocation::evaluate`] (formulas in the module documentation).
+#[allow(clippy::too_many_arguments)]
 pub fn assemble_jacobian(
     problem: &dyn BvpProblem,
     mesh: &Mesh,
@@ -268,6 +262,7 @@ pub fn assemble_jacobian(
     col: &Collocation,
     fd_step: f64,
     mat: &mut AbdMatrix,
+    work: &mut JacobianWork,
     cnt: &mut Counters,
 ) -> Result<(), NonFiniteAt> {
     let n = problem.n_states();
@@ -276,9 +271,9 @@ pub fn assemble_jacobian(
     let p = &x[mm * n..];
     let (nn, nnp) = (n * n, n * np);
     // Node Jacobians J_k, K_k.
-    let mut jn = vec![0.0; mm * nn];
-    let mut kn = vec![0.0; mm * nnp];
-    let mut scratch = Vec::new();
+    let JacobianWork { jn, kn, scratch } = work;
+    jn.resize(mm * nn, 0.0);
+    kn.resize(mm * nnp, 0.0);
     for r in 0..mesh.n_regions() {
         for k in mesh.region_start[r]..mesh.region_start[r + 1] {
             rhs_jacobian(
@@ -291,7 +286,7 @@ pub fn assemble_jacobian(
                 fd_step,
                 &mut jn[k * nn..(k + 1) * nn],
                 &mut kn[k * nnp..(k + 1) * nnp],
-                &mut scratch,
+                scratch,
                 cnt,
             )?;
         }
@@ -313,7 +308,7 @@ pub fn assemble_jacobian(
             fd_step,
             &mut jm,
             &mut km,
-            &mut scratch,
+            scratch,
             cnt,
         )?;
         let (j0, j1) = (&jn[k * nn..(k + 1) * nn], &jn[(k + 1) * nn..(k + 2) * nn]);

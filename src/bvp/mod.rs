@@ -36,6 +36,7 @@ pub mod abd;
 pub mod collocation;
 mod error;
 mod guess;
+mod kernels;
 pub mod mesh;
 pub mod models;
 pub mod newton;

@@ -122,17 +122,6 @@ impl LinearChain {
     fn q(&self, j: usize, t: f64) -> f64 {
         (self.w(j) * t + j as f64).sin()
     }
-    /// `(K q)_j` for the exact `q`.
-    fn kq(&self, j: usize, t: f64) -> f64 {
-        let mut s = 3.0 * self.q(j, t);
-        if j > 0 {
-            s -= self.q(j - 1, t);
-        }
-        if j + 1 < self.m {
-            s -= self.q(j + 1, t);
-        }
-        s
-    }
 }
 
 impl BvpProblem for LinearChain {
@@ -141,19 +130,22 @@ impl BvpProblem for LinearChain {
     }
     fn rhs(&self, t: f64, _r: usize, y: &[f64], _p: &[f64], dy: &mut [f64]) {
         let m = self.m;
+        // dy = [v, K q + g] with g = q*'' - K q* at the exact q*: K (q - q*) - w^2 q*.
+        // `dy[..m]` holds q* temporarily (one sine per component).
         for j in 0..m {
-            dy[j] = y[m + j];
-            let mut kq = 3.0 * y[j];
+            dy[j] = self.q(j, t);
+        }
+        for j in 0..m {
+            let mut kd = 3.0 * (y[j] - dy[j]);
             if j > 0 {
-                kq -= y[j - 1];
+                kd -= y[j - 1] - dy[j - 1];
             }
             if j + 1 < m {
-                kq -= y[j + 1];
+                kd -= y[j + 1] - dy[j + 1];
             }
-            // g = q'' - K q at the exact solution.
-            let g = -self.w(j).powi(2) * self.q(j, t) - self.kq(j, t);
-            dy[m + j] = kq + g;
+            dy[m + j] = kd - self.w(j).powi(2) * dy[j];
         }
+        dy[..m].copy_from_slice(&y[m..]);
     }
     fn bc(&self, ya: &[f64], yb: &[f64], _p: &[f64], res: &mut [f64]) {
         let m = self.m;

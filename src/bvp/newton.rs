@@ -3,7 +3,7 @@
 //! 2004, sec. 3.3 and 8.3; scipy's `solve_bvp` uses the same test with `sigma = 0.2`).
 
 use super::abd::{AbdFactor, AbdMatrix};
-use super::collocation::{assemble_jacobian, Collocation, Counters, NonFiniteAt};
+use super::collocation::{assemble_jacobian, Collocation, Counters, JacobianWork, NonFiniteAt};
 use super::mesh::Mesh;
 use super::{BvpObserver, BvpProblem, BvpSettings, NewtonInfo};
 
@@ -40,6 +40,25 @@ fn scaled_norm(d: &[f64], x: &[f64]) -> f64 {
     (s / d.len().max(1) as f64).sqrt()
 }
 
+/// Storage reused across Newton iterations and meshes.
+pub struct NewtonWork {
+    mat: AbdMatrix,
+    factor: AbdFactor,
+    jac: JacobianWork,
+    trial: Collocation,
+}
+
+impl Default for NewtonWork {
+    fn default() -> Self {
+        NewtonWork {
+            mat: AbdMatrix::zeros(1, 0, &[0, 2]),
+            factor: AbdFactor::empty(),
+            jac: JacobianWork::default(),
+            trial: Collocation::default(),
+        }
+    }
+}
+
 /// Newton state shared with the caller.
 pub struct NewtonRun<'a, 'o> {
     pub problem: &'a dyn BvpProblem,
@@ -50,6 +69,7 @@ pub struct NewtonRun<'a, 'o> {
     pub iterations: &'a mut usize,
     pub factorizations: &'a mut usize,
     pub observer: Option<&'a mut (dyn BvpObserver + 'o)>,
+    pub work: &'a mut NewtonWork,
 }
 
 impl NewtonRun<'_, '_> {
@@ -61,11 +81,10 @@ impl NewtonRun<'_, '_> {
         if let Err(e) = col.evaluate(self.problem, self.mesh, x, self.counters) {
             return NewtonEnd::NonFinite(e);
         }
-        let mut mat = AbdMatrix::zeros(n, self.problem.n_params(), &self.mesh.region_start);
-        let mut factor: Option<AbdFactor> = None;
+        let NewtonWork { mat, factor, jac: jwork, trial } = &mut *self.work;
+        mat.reshape(n, self.problem.n_params(), &self.mesh.region_start);
         // A simplified-Newton correction computed with a kept factorization.
         let mut reuse_step: Option<Vec<f64>> = None;
-        let mut trial = Collocation::default();
         let mut it = 0;
         while it < s.max_newton_iterations {
             let (c_ok, b_ok) = converged(col, &h, n, s);
@@ -78,21 +97,20 @@ impl NewtonRun<'_, '_> {
             let dx = match reuse_step.take() {
                 Some(d) => d,
                 None => {
-                    if let Err(e) = assemble_jacobian(self.problem, self.mesh, x, col, s.fd_step, &mut mat, self.counters) {
+                    if let Err(e) = assemble_jacobian(self.problem, self.mesh, x, col, s.fd_step, mat, jwork, self.counters) {
                         return NewtonEnd::NonFinite(e);
                     }
                     *self.factorizations += 1;
-                    match AbdFactor::new(&mat) {
-                        Ok(f) => factor = Some(f),
-                        Err(_) => return NewtonEnd::Singular,
+                    if factor.refactor(mat).is_err() {
+                        return NewtonEnd::Singular;
                     }
                     let mut d = col.res.clone();
-                    factor.as_ref().expect("just set").solve_in_place(&mut d);
+                    factor.solve_in_place(&mut d);
                     d.iter_mut().for_each(|v| *v = -*v);
                     d
                 }
             };
-            let fac = factor.as_ref().expect("factor exists when a step exists");
+            let fac = &*factor;
             let norm0 = scaled_norm(&dx, x);
             if !norm0.is_finite() {
                 return NewtonEnd::Singular;
@@ -138,7 +156,7 @@ impl NewtonRun<'_, '_> {
                 return NewtonEnd::NonFinite(last_err.expect("a trial failed"));
             };
             *x = xt;
-            std::mem::swap(col, &mut trial);
+            std::mem::swap(col, trial);
             let full = alpha == 1.0;
             if full && s.jacobian_reuse_contraction > 0.0 && normt <= s.jacobian_reuse_contraction * norm0 {
                 reuse_step = Some(dt);

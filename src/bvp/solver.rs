@@ -4,7 +4,7 @@ use std::time::Instant;
 
 use super::collocation::{Collocation, Counters};
 use super::mesh::{interpolate, refine, rms_residuals, Mesh};
-use super::newton::{converged, NewtonEnd, NewtonRun};
+use super::newton::{converged, NewtonEnd, NewtonRun, NewtonWork};
 use super::{
     BvpGuess, BvpObserver, BvpProblem, BvpSettings, BvpSetupError, BvpSolution, BvpStats, BvpStatus, MeshControl, MeshInfo,
 };
@@ -38,6 +38,7 @@ pub fn solve(
     let mut rho: Vec<f64> = Vec::new();
     let mut failures = 0;
     let mut mesh_index = 0;
+    let mut work = NewtonWork::default();
     let status = loop {
         let end = NewtonRun {
             problem,
@@ -48,6 +49,7 @@ pub fn solve(
             iterations: &mut stats.newton_iterations,
             factorizations: &mut stats.jacobian_factorizations,
             observer: observer.as_deref_mut(),
+            work: &mut work,
         }
         .run(&mut x, &mut col);
         match end {

@@ -1,0 +1,112 @@
+//! Benchmark driver for `bench/bvp_vs_scipy.py`: solves one named problem repeatedly and
+//! prints one JSON line (median CPU time per solve, nodes, max nodal error vs closed form).
+//!
+//! Usage: `cargo run --release --example bvp_bench -- <problem> [tol] [min_seconds]`
+//! with `<problem>` one of `shock`, `bratu_lower`, `bratu_upper`, `chain20`, `sturm`,
+//! `periodic`. The problems, meshes and guesses are the ones of the Python script.
+
+use std::time::Instant;
+
+use pontryagin::bvp::models::{max_node_error, Bratu, ClosedForm, LinearChain, Periodic, ShockLayer, SturmLiouville};
+use pontryagin::bvp::{solve, BvpGuess, BvpSettings, BvpSolution};
+
+fn run<M: ClosedForm>(name: &str, m: &M, guess: &BvpGuess, tol: f64, min_seconds: f64) {
+    let settings = BvpSettings::default().with_tol(tol).with_max_nodes(100_000);
+    let solve_once = || -> BvpSolution {
+        match solve(m, guess, &settings, None) {
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!("setup error: {e}");
+                std::process::exit(2);
+            }
+        }
+    };
+    let sol = solve_once(); // warm-up
+    // Batches of `batch` solves lasting about 0.1 s each; per-solve CPU time of each batch.
+    let t0 = Instant::now();
+    std::hint::black_box(solve_once());
+    let one = t0.elapsed().as_secs_f64().max(1e-7);
+    let batch = ((0.1 / one).ceil() as usize).max(1);
+    let mut times = Vec::new();
+    let start = Instant::now();
+    while times.len() < 5 || start.elapsed().as_secs_f64() < min_seconds {
+        let c0 = cpu_seconds();
+        for _ in 0..batch {
+            std::hint::black_box(solve_once());
+        }
+        times.push((cpu_seconds() - c0) / batch as f64);
+    }
+    times.sort_by(f64::total_cmp);
+    let median = times[times.len() / 2];
+    println!(
+        "{{\"problem\": \"{name}\", \"tol\": {tol:e}, \"status\": \"{:?}\", \"time\": {median:e}, \"min_time\": {:e}, \"repeats\": {}, \"nodes\": {}, \"max_error\": {:e}, \"newton_iterations\": {}, \"factorizations\": {}, \"p\": {:?}}}",
+        sol.status,
+        times[0],
+        times.len() * batch,
+        sol.n_nodes(),
+        max_node_error(m, &sol),
+        sol.stats.newton_iterations,
+        sol.stats.jacobian_factorizations,
+        sol.p,
+    );
+}
+
+/// CPU time of this thread in seconds (the machine is shared, so wall time is noisy):
+/// the first field of `/proc/thread-self/schedstat` (nanoseconds on CPU); wall time where
+/// that file does not exist.
+fn cpu_seconds() -> f64 {
+    static START: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next().and_then(|v| v.parse::<f64>().ok()))
+        .map_or_else(|| START.get_or_init(Instant::now).elapsed().as_secs_f64(), |ns| ns * 1e-9)
+}
+
+/// `n` equally spaced nodes on `[a, b]`.
+fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
+    (0..n).map(|k| if k + 1 == n { b } else { a + (b - a) * k as f64 / (n - 1) as f64 }).collect()
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let name = args.get(1).map_or("shock", String::as_str);
+    let tol: f64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(1e-3);
+    let min_seconds: f64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1.0);
+    match name {
+        "shock" => {
+            let m = ShockLayer { eps: 1e-4, analytic: true };
+            let x = linspace(-1.0, 1.0, 21);
+            let y = x.iter().flat_map(|&t| [t, 1.0]).collect();
+            run(name, &m, &BvpGuess::new(x, y, vec![]), tol, min_seconds);
+        }
+        "bratu_lower" | "bratu_upper" => {
+            let upper = name == "bratu_upper";
+            let amp = if upper { 3.0 } else { 0.1 };
+            let m = Bratu { lambda: 1.0, upper, analytic: true };
+            let x = linspace(0.0, 1.0, 10);
+            let y = x.iter().flat_map(|&t| [amp * 4.0 * t * (1.0 - t), amp * 4.0 * (1.0 - 2.0 * t)]).collect();
+            run(name, &m, &BvpGuess::new(x, y, vec![]), tol, min_seconds);
+        }
+        "chain20" => {
+            let m = LinearChain { m: 10, omega: 3.0, t_end: 10.0, analytic: true };
+            let x = linspace(0.0, 10.0, 11);
+            let y = vec![0.0; 11 * 20];
+            run(name, &m, &BvpGuess::new(x, y, vec![]), tol, min_seconds);
+        }
+        "sturm" => {
+            let m = SturmLiouville { k: 2, analytic: true };
+            let x = linspace(0.0, std::f64::consts::PI, 20);
+            let y = x.iter().flat_map(|&t| [1.1 * (2.0 * t).sin() / 2.0, (2.0 * t).cos()]).collect();
+            run(name, &m, &BvpGuess::new(x, y, vec![3.2]), tol, min_seconds);
+        }
+        "periodic" => {
+            let m = Periodic { analytic: true };
+            let x = linspace(0.0, 2.0 * std::f64::consts::PI, 10);
+            run(name, &m, &BvpGuess::new(x, vec![0.0; 20], vec![]), tol, min_seconds);
+        }
+        other => {
+            eprintln!("unknown problem `{other}`");
+            std::process::exit(2);
+        }
+    }
+}
