@@ -9,16 +9,16 @@ use pontryagin::indirect::models::{one_link, van_der_pol};
 use pontryagin::indirect::normal::SvicMethod;
 use pontryagin::indirect::{Indirect, IndirectSettings, MultiplierHomotopy, OcpSolution};
 
-/// direct_reference.json "one_link_fda".best_cost (error estimate 3.3e-11): the direct
+/// direct_reference.json "one_link_fda".best_cost (error estimate 4.5e-10): the direct
 /// optimum of the FDA problem (mixed constraint x2 + f2 dt <= 0.4, dt = 0.001).
-const ONE_LINK_FDA_DIRECT: f64 = 2.1212368823908827;
-/// direct_reference.json "one_link".best_cost (error estimate 2e-13): the true optimum with
+const ONE_LINK_FDA_DIRECT: f64 = 2.1212368823307584;
+/// direct_reference.json "one_link".best_cost (error estimate 1e-12): the true optimum with
 /// the state constraint x2 <= 0.4.
-const ONE_LINK_TRUE: f64 = 2.1212365605905354;
-/// direct_reference.json "one_link_unconstrained".best_cost (error estimate 1e-13).
+const ONE_LINK_TRUE: f64 = 2.1212365605905363;
+/// direct_reference.json "one_link_unconstrained".best_cost (error estimate 1e-12).
 const ONE_LINK_UNCONSTRAINED: f64 = 0.06878271129987919;
-/// direct_reference.json "van_der_pol_unconstrained".best_cost (error estimate 4.7e-9).
-const VAN_DER_POL_UNCONSTRAINED: f64 = 2.867261045416835;
+/// direct_reference.json "van_der_pol_unconstrained".best_cost (error estimate 1e-12).
+const VAN_DER_POL_UNCONSTRAINED: f64 = 2.867261045221875;
 
 fn continue_paper(ind: &mut Indirect, nodes: usize) -> Continuation {
     let guess = ind.zero_guess(nodes);

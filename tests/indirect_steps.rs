@@ -185,7 +185,7 @@ fn one_link_problem_file_with_paper_schedule() {
     assert_eq!(cont.status, ContinuationStatus::Completed, "{:?}", cont.status);
     let sol = ind.solution(cont.last().unwrap());
     // direct_reference.json "one_link_fda".best_cost.
-    assert!((sol.cost - 2.1212368823908827).abs() < 1e-5, "J = {}", sol.cost);
+    assert!((sol.cost - 2.1212368823307584).abs() < 1e-5, "J = {}", sol.cost);
     assert!(sol.constraint("speed").unwrap().max_value <= 1e-6);
 }
 

@@ -77,6 +77,114 @@ impl Schedule for FixedSchedule {
     }
 }
 
+/// Spacing of a [`StepControl`] schedule.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Spacing {
+    /// Steps in the value.
+    #[default]
+    Linear,
+    /// Steps in `ln(value)` (both ends > 0), e.g. an FDA `dt` over decades.
+    Logarithmic,
+}
+
+/// A minimal step control from `from` to `to` (the full predictor-corrector step control is
+/// a later issue): first step `initial_fraction` of the way, after a converged step the step
+/// grows by `grow` (at most `max_fraction` of the way), after a failure it is multiplied by
+/// `shrink` and retried from the last converged value, giving up below `min_fraction`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepControl {
+    from: f64,
+    to: f64,
+    spacing: Spacing,
+    /// First step as a fraction of the (scaled) distance. Default 0.1.
+    pub initial_fraction: f64,
+    /// Smallest step fraction before giving up. Default 1e-4.
+    pub min_fraction: f64,
+    /// Largest step fraction. Default 0.5.
+    pub max_fraction: f64,
+    /// Growth after a converged step. Default 1.5.
+    pub grow: f64,
+    /// Reduction after a failed step. Default 0.5 (halving).
+    pub shrink: f64,
+    step: f64,
+    last_ok: Option<f64>,
+}
+
+impl StepControl {
+    /// From `from` to `to` with the default tuning.
+    #[must_use]
+    pub fn new(from: f64, to: f64, spacing: Spacing) -> Self {
+        StepControl {
+            from,
+            to,
+            spacing,
+            initial_fraction: 0.1,
+            min_fraction: 1e-4,
+            max_fraction: 0.5,
+            grow: 1.5,
+            shrink: 0.5,
+            step: 0.0,
+            last_ok: None,
+        }
+    }
+
+    fn fwd(&self, v: f64) -> f64 {
+        match self.spacing {
+            Spacing::Linear => v,
+            Spacing::Logarithmic => v.ln(),
+        }
+    }
+
+    fn back(&self, s: f64) -> f64 {
+        match self.spacing {
+            Spacing::Linear => s,
+            Spacing::Logarithmic => s.exp(),
+        }
+    }
+
+    /// The value `step` (scaled) beyond `base` toward `to`, landing exactly on `to`.
+    fn advance(&self, base: f64) -> f64 {
+        let (b, e) = (self.fwd(base), self.fwd(self.to));
+        let dist = e - b;
+        if dist.abs() <= self.step.abs() {
+            self.to
+        } else {
+            self.back(b + self.step * dist.signum())
+        }
+    }
+}
+
+impl Schedule for StepControl {
+    fn next(&mut self, last: Option<(f64, bool)>) -> Option<f64> {
+        let span = (self.fwd(self.to) - self.fwd(self.from)).abs();
+        match last {
+            None => {
+                self.step = self.initial_fraction * span;
+                Some(self.from)
+            }
+            Some((c, true)) => {
+                let first = self.last_ok.is_none();
+                self.last_ok = Some(c);
+                if c == self.to {
+                    return None;
+                }
+                if !first {
+                    self.step = (self.step * self.grow).min(self.max_fraction * span);
+                }
+                Some(self.advance(c))
+            }
+            Some((_, false)) => {
+                let base = self.last_ok?;
+                self.step *= self.shrink;
+                if self.step < self.min_fraction * span {
+                    return None;
+                }
+                Some(self.advance(base))
+            }
+        }
+    }
+}
+
 /// One converged step.
 #[derive(Debug, Clone)]
 pub struct ContinuationStep {

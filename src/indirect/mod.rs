@@ -38,6 +38,7 @@ pub mod linalg;
 #[doc(hidden)]
 pub mod models;
 pub mod normal;
+pub mod pipeline;
 pub mod problem;
 pub mod solution;
 pub mod steps;
@@ -46,6 +47,7 @@ pub use conditions::{derive_conditions, Conditions, Layout, MultiplierHomotopy};
 pub use derive::{derive_report, derive_report_normal, DerivedReport};
 pub use error::{IndirectError, PointDiagnostic};
 pub use normal::NormalOcp;
+pub use pipeline::{solve_ocp, HomotopyStep, OcpRun, RunStatus, SolveObserver, SolveOcpError};
 pub use problem::{IndirectBvp, InfeasiblePolicy, JacobianMode, LawSettings, PointSolution, Row};
 pub use solution::{ConstraintKind, ConstraintReport, OcpSolution};
 pub use steps::{run_chain, Chain, ChainOptions, StepRecord};
@@ -158,6 +160,12 @@ impl Indirect {
             }
             None => false,
         }
+    }
+
+    /// Clears the control law's diagnostic and warm start (before each solve).
+    pub fn before_solve(&self) {
+        self.bvp.clear_diagnostic();
+        self.bvp.reset_warm_start();
     }
 
     /// Sets the homotopy parameter `c`.

@@ -1,0 +1,214 @@
+//! The whole indirect solve of an [`Ocp`]: normal form, chain, BVP, the problem's
+//! continuation schedule (stages in `c` or in a named constant), mapping back.
+
+use super::{Indirect, IndirectError, IndirectSettings, OcpSolution};
+use crate::bvp::{BvpGuess, BvpProblem, BvpSetupError, BvpSolution, BvpStatus};
+use crate::homotopy::{self, ContinuationObserver, Family, FixedSchedule, Schedule, Spacing, StepControl};
+use crate::ocp::{ContinuationParameter, Ocp, StagePath, StepScale};
+
+/// Nodes of the zero guess (the paper's appendix uses 15).
+pub const ZERO_GUESS_NODES: usize = 15;
+
+/// One converged continuation step in the user's variables.
+#[derive(Debug, Clone)]
+pub struct HomotopyStep {
+    /// Index of the stage.
+    pub stage: usize,
+    /// The continued scalar (`c` or a constant's name) and its value.
+    pub parameter: String,
+    pub value: f64,
+    /// The solution at that step.
+    pub solution: OcpSolution,
+}
+
+/// How the run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunStatus {
+    /// Every stage reached its end: the final solution solves the real problem.
+    Solved,
+    /// A stage stopped: the solution is the last converged one, at `value` of `parameter`.
+    Stopped {
+        stage: usize,
+        parameter: String,
+        /// The value that failed.
+        failed_at: f64,
+        /// The last converged value of this stage, if any.
+        reached: Option<f64>,
+        status: BvpStatus,
+        /// The control law's diagnostic, if any.
+        diagnostic: Option<String>,
+    },
+}
+
+/// The result of [`solve_ocp`].
+#[derive(Debug, Clone)]
+#[must_use]
+pub struct OcpRun {
+    /// How it ended.
+    pub status: RunStatus,
+    /// The final (or last converged) solution; `None` if not even the first step converged.
+    pub solution: Option<OcpSolution>,
+    /// Every converged step, in order (the grey lines of the paper's figures).
+    pub steps: Vec<HomotopyStep>,
+    /// The schedule used (`None`: a single solve at c = 1).
+    pub schedule: Option<String>,
+}
+
+/// Errors of [`solve_ocp`].
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SolveOcpError {
+    /// The problem cannot be transformed.
+    #[error(transparent)]
+    Setup(#[from] IndirectError),
+    /// The BVP solver refused its inputs.
+    #[error(transparent)]
+    Bvp(#[from] BvpSetupError),
+    /// No schedule of that name.
+    #[error("the problem has no homotopy schedule named `{0}`")]
+    UnknownSchedule(String),
+}
+
+/// Continuation in a named constant: the family's "c" is the constant.
+struct ConstantFamily<'a> {
+    ind: &'a mut Indirect,
+    name: String,
+}
+
+impl Family for ConstantFamily<'_> {
+    fn set_c(&mut self, v: f64) {
+        self.ind.set_constant(&self.name, v);
+    }
+    fn problem(&self) -> &dyn BvpProblem {
+        &self.ind.bvp
+    }
+    fn before_solve(&self) {
+        self.ind.before_solve();
+    }
+    fn diagnostic(&self) -> Option<String> {
+        self.ind.bvp.last_diagnostic().map(|d| d.to_string())
+    }
+}
+
+/// Progress of [`solve_ocp`] (the library prints nothing).
+pub trait SolveObserver {
+    /// After each attempted continuation step.
+    fn on_step(&mut self, _stage: usize, _parameter: &str, _value: f64, _bvp: &BvpSolution) {}
+}
+
+struct StageObserver<'a, 'b> {
+    inner: Option<&'a mut (dyn SolveObserver + 'b)>,
+    stage: usize,
+    parameter: String,
+}
+
+impl ContinuationObserver for StageObserver<'_, '_> {
+    fn on_step(&mut self, c: f64, solution: &BvpSolution) {
+        if let Some(o) = self.inner.as_deref_mut() {
+            o.on_step(self.stage, &self.parameter, c, solution);
+        }
+    }
+}
+
+/// Solves `ocp` by the indirect method: the schedule `schedule` (or the problem's default
+/// one; none declared: one solve at `c = 1`), each stage continued from the previous one's
+/// last solution, the first from the zero guess on [`ZERO_GUESS_NODES`] nodes. Before the
+/// first stage every continued scalar holds its first stage's start value; `c` is 1 when no
+/// stage moves it. `Values` stages run exactly those values ([`FixedSchedule`]);
+/// `Automatic` stages use the minimal [`StepControl`].
+///
+/// # Errors
+/// [`SolveOcpError`] when the problem or the inputs can never run.
+pub fn solve_ocp(
+    ocp: &Ocp,
+    settings: &IndirectSettings,
+    schedule: Option<&str>,
+    mut observer: Option<&mut dyn SolveObserver>,
+) -> Result<OcpRun, SolveOcpError> {
+    let mut ind = Indirect::from_ocp(ocp, settings)?;
+    let sched = match schedule {
+        Some(name) => Some(ocp.homotopy.schedule(name).ok_or_else(|| SolveOcpError::UnknownSchedule(name.into()))?),
+        None => ocp.homotopy.default_schedule(),
+    };
+    let bvp_settings = settings.bvp.clone();
+    let guess0 = ind.zero_guess(ZERO_GUESS_NODES);
+    let Some(sched) = sched else {
+        ind.set_c(1.0);
+        let run = ind.solve(&guess0, None).map_err(|super::SolveError::Bvp(e)| SolveOcpError::Bvp(e))?;
+        let ok = run.bvp.status.is_converged();
+        let solution = ind.solution(&run.bvp);
+        let status = if ok {
+            RunStatus::Solved
+        } else {
+            RunStatus::Stopped {
+                stage: 0,
+                parameter: "c".into(),
+                failed_at: 1.0,
+                reached: None,
+                status: run.bvp.status,
+                diagnostic: run.diagnostic.map(|d| d.to_string()),
+            }
+        };
+        return Ok(OcpRun { status, solution: Some(solution), steps: Vec::new(), schedule: None });
+    };
+    // Start values.
+    ind.set_c(sched.start_value(&ContinuationParameter::Homotopy).unwrap_or(1.0));
+    for st in &sched.stages {
+        if let ContinuationParameter::Constant(name) = &st.parameter {
+            if let Some(v) = sched.start_value(&st.parameter) {
+                ind.set_constant(name, v);
+            }
+        }
+    }
+    let mut steps = Vec::new();
+    let mut last: Option<BvpSolution> = None;
+    for (k, st) in sched.stages.iter().enumerate() {
+        let mut schedule: Box<dyn Schedule> = match &st.path {
+            StagePath::Values(v) => Box::new(FixedSchedule::new(v)),
+            StagePath::Automatic { from, to, scale } => Box::new(StepControl::new(
+                *from,
+                *to,
+                match scale {
+                    StepScale::Linear => Spacing::Linear,
+                    StepScale::Logarithmic => Spacing::Logarithmic,
+                },
+            )),
+        };
+        let guess = last.as_ref().map_or_else(|| guess0.clone(), BvpGuess::from_solution);
+        let pname = st.parameter.name().to_owned();
+        let mut so = StageObserver { inner: observer.as_deref_mut(), stage: k, parameter: pname.clone() };
+        let cont = match &st.parameter {
+            ContinuationParameter::Homotopy => {
+                homotopy::run(&mut ind, schedule.as_mut(), &guess, &bvp_settings, Some(&mut so), None)?
+            }
+            ContinuationParameter::Constant(name) => {
+                let mut fam = ConstantFamily { ind: &mut ind, name: name.clone() };
+                homotopy::run(&mut fam, schedule.as_mut(), &guess, &bvp_settings, Some(&mut so), None)?
+            }
+        };
+        // Map every converged step back (with the scalar at its value).
+        for s in &cont.steps {
+            set_scalar(&mut ind, &st.parameter, s.c);
+            steps.push(HomotopyStep { stage: k, parameter: pname.clone(), value: s.c, solution: ind.solution(&s.solution) });
+        }
+        if let Some(s) = cont.steps.last() {
+            set_scalar(&mut ind, &st.parameter, s.c);
+            last = Some(s.solution.clone());
+        }
+        if let homotopy::ContinuationStatus::Failed { c, status, diagnostic } = cont.status {
+            let solution = last.as_ref().map(|s| ind.solution(s));
+            let status = RunStatus::Stopped { stage: k, parameter: pname, failed_at: c, reached: cont.steps.last().map(|s| s.c), status, diagnostic };
+            return Ok(OcpRun { status, solution, steps, schedule: Some(sched.name.clone()) });
+        }
+    }
+    let solution = last.as_ref().map(|s| ind.solution(s));
+    Ok(OcpRun { status: RunStatus::Solved, solution, steps, schedule: Some(sched.name.clone()) })
+}
+
+fn set_scalar(ind: &mut Indirect, p: &ContinuationParameter, v: f64) {
+    match p {
+        ContinuationParameter::Homotopy => ind.set_c(v),
+        ContinuationParameter::Constant(name) => {
+            ind.set_constant(name, v);
+        }
+    }
+}
