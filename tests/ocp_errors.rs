@@ -289,3 +289,21 @@ fn bvp_variable_in_boundary_condition() {
 fn bvp_unknown_symbol() {
     insta::assert_snapshot!(error_of(&bvp_with("yp = \"-exp(y)\"", "yp = \"-lamda*exp(y)\"")));
 }
+
+#[test]
+fn duplicate_constraint_name() {
+    let text = format!("{BASE}\n[[mixed_constraint]]\nname = \"lim\"\nconstraint = \"u + x <= 2\"\n[[state_constraint]]\nname = \"lim\"\nconstraint = \"v <= 1\"\nmethod = \"scop\"\n");
+    insta::assert_snapshot!(error_of(&text));
+}
+
+#[test]
+fn no_states() {
+    insta::assert_snapshot!(error_of("[ocp]\ntf = 1.0\n[states]\n[dynamics]\n"));
+}
+
+#[test]
+fn unreadable_file() {
+    let err = pontryagin::ocp::read_problem_file("/nonexistent/problem.toml").unwrap_err().to_string();
+    assert!(err.starts_with("error: cannot read the file:"), "{err}");
+    assert!(err.contains("--> /nonexistent/problem.toml"), "{err}");
+}

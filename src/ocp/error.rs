@@ -206,6 +206,10 @@ pub enum ModelErrorKind {
         name: String,
         suggestion: Option<String>,
     },
+    #[error("the problem has no states")]
+    NoStates,
+    #[error("two constraints are named `{name}`")]
+    DuplicateConstraintName { name: String },
     #[error("two schedules are named `{name}`")]
     DuplicateSchedule { name: String },
 }
@@ -221,6 +225,9 @@ impl ModelErrorKind {
                     .into(),
             ),
             E::ReservedName { .. } => Some("choose another name".into()),
+            E::DuplicateConstraintName { .. } => {
+                Some("constraint names must be unique (they label the columns of reports)".into())
+            }
             E::BoundarySymbolClash { .. } => Some(
                 "in boundary equations `x_0` and `x_f` name a state's values at t0 and tf; rename this one".into(),
             ),

@@ -316,7 +316,7 @@ impl Default for HomotopyPowers {
 
 /// The auxiliary (c = 0) parts of the homotopy, eqs 16-19. `None` means "the same as the
 /// real problem" for that part. Vectors are indexed like the model's states, boundary
-/// equations and parameters.
+/// equations and parameters, and are empty when nothing of that part is declared.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct AuxProblem {
     /// `f_hat_i` per state (eq 16).

@@ -11,7 +11,7 @@ use crate::expr::Expr;
 /// Function names of the expression language; reserved as variable names.
 pub const FUNCTION_NAMES: &[&str] = &[
     "sqrt", "exp", "ln", "log", "sin", "cos", "tan", "atan", "atan2", "sinh", "cosh", "tanh",
-    "abs", "min", "max", "sat", "smooth_step", "sign", "asin", "acos", "pow",
+    "abs", "min", "max", "sat", "smooth_step", "sign", "select", "asin", "acos", "pow",
 ];
 
 /// Names with a fixed meaning, and that meaning.
@@ -22,6 +22,7 @@ pub fn reserved_meaning(name: &str) -> Option<&'static str> {
         INITIAL_TIME => Some("the initial time"),
         FINAL_TIME => Some("the final time"),
         "pi" => Some("the number pi"),
+        "inf" | "nan" => Some("a number in formulas"),
         _ if FUNCTION_NAMES.contains(&name) => Some("a function name"),
         _ => None,
     }
@@ -287,6 +288,9 @@ impl<'a> Checker<'a> {
     fn sizes(&mut self) {
         let ocp = self.ocp;
         let n = ocp.states.len();
+        if n == 0 {
+            self.push(ModelErrorKind::NoStates, Item::Model, "");
+        }
         let checks = [
             ("dynamics", ocp.dynamics.len(), n),
             ("auxiliary dynamics", ocp.homotopy.aux.dynamics.len(), n),
@@ -440,6 +444,21 @@ impl<'a> Checker<'a> {
         for (i, b) in ocp.boundary_equations.iter().enumerate() {
             let ctx = format!("the boundary equation `{}`", b.name);
             self.symbols(&b.psi, Place::Boundary, &Item::BoundaryEquation(i), &ctx);
+        }
+        // constraint names label report columns: they must be unique
+        let named: Vec<(&str, Item)> = ocp
+            .mixed_constraints
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (c.name.as_str(), Item::MixedConstraint(i)))
+            .chain(ocp.state_constraints.iter().enumerate().map(|(i, c)| (c.name.as_str(), Item::StateConstraint(i))))
+            .chain(ocp.integral_constraints.iter().enumerate().map(|(i, c)| (c.name.as_str(), Item::IntegralConstraint(i))))
+            .chain(ocp.boundary_equations.iter().enumerate().map(|(i, c)| (c.name.as_str(), Item::BoundaryEquation(i))))
+            .collect();
+        for (k, (name, item)) in named.iter().enumerate() {
+            if named[..k].iter().any(|(n, _)| n == name) {
+                self.push(ModelErrorKind::DuplicateConstraintName { name: name.to_string() }, item.clone(), "");
+            }
         }
     }
 
