@@ -71,7 +71,7 @@ fn tape_shares_common_subexpressions_and_handles_leaf_outputs() {
     tape.eval(&[0.5, 3.0], &mut out, &mut tape.scratch());
     assert_eq!(out, [1.5f64.sin() + 1.0, 2.0 * 1.5f64.sin(), 0.5, 7.5]);
     // An input the outputs do not use is fine.
-    let t = Tape::compile(&[x.clone()], &[y.clone(), x.clone()]).unwrap();
+    let t = Tape::compile(std::slice::from_ref(&x), &[y.clone(), x.clone()]).unwrap();
     let mut o = [0.0];
     t.eval(&[1.0, 2.0], &mut o, &mut t.scratch());
     assert_eq!(o, [2.0]);
@@ -80,12 +80,12 @@ fn tape_shares_common_subexpressions_and_handles_leaf_outputs() {
 #[test]
 fn compile_errors_name_the_symbol() {
     let (x, y) = (Expr::symbol("x"), Expr::symbol("y"));
-    let err = Tape::compile(&[x.clone(), &x + &y], &[x.clone()]).unwrap_err();
+    let err = Tape::compile(&[x.clone(), &x + &y], std::slice::from_ref(&x)).unwrap_err();
     assert_eq!(err, CompileError::UnboundSymbol { name: "y".into(), output: 1 });
     assert_eq!(err.to_string(), "symbol `y` is used by output 1 but is not an input");
-    let err = Tape::compile(&[x.clone()], &[x.clone(), &x + 1.0]).unwrap_err();
+    let err = Tape::compile(std::slice::from_ref(&x), &[x.clone(), &x + 1.0]).unwrap_err();
     assert_eq!(err, CompileError::InputNotSymbol { index: 1, text: "x + 1".into() });
-    let err = Tape::compile(&[x.clone()], &[x.clone(), x.clone()]).unwrap_err();
+    let err = Tape::compile(std::slice::from_ref(&x), &[x.clone(), x.clone()]).unwrap_err();
     assert_eq!(err, CompileError::DuplicateInput { name: "x".into() });
 }
 
@@ -93,8 +93,8 @@ fn compile_errors_name_the_symbol() {
 #[should_panic(expected = "scratch belongs to another tape")]
 fn scratch_of_another_tape_is_rejected() {
     let x = Expr::symbol("x");
-    let a = Tape::compile(&[&x + 1.0], &[x.clone()]).unwrap();
-    let b = Tape::compile(&[&x + 2.0], &[x.clone()]).unwrap();
+    let a = Tape::compile(&[&x + 1.0], std::slice::from_ref(&x)).unwrap();
+    let b = Tape::compile(&[&x + 2.0], std::slice::from_ref(&x)).unwrap();
     let mut out = [0.0];
     a.eval(&[1.0], &mut out, &mut b.scratch());
 }

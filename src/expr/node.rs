@@ -407,8 +407,8 @@ impl Expr {
     pub fn add_(a: &Expr, b: &Expr) -> Expr {
         match (a.as_constant(), b.as_constant()) {
             (Some(x), Some(y)) => Expr::constant(x + y),
-            (Some(x), _) if x == 0.0 => b.clone(),
-            (_, Some(y)) if y == 0.0 => a.clone(),
+            (Some(0.0), _) => b.clone(),
+            (_, Some(0.0)) => a.clone(),
             _ => match (a.node(), b.node()) {
                 (_, Node::Neg(nb)) => Expr::sub_(a, nb),
                 (Node::Neg(na), _) => Expr::sub_(b, na),
@@ -422,8 +422,8 @@ impl Expr {
     pub fn sub_(a: &Expr, b: &Expr) -> Expr {
         match (a.as_constant(), b.as_constant()) {
             (Some(x), Some(y)) => Expr::constant(x - y),
-            (Some(x), _) if x == 0.0 => Expr::neg_(b),
-            (_, Some(y)) if y == 0.0 => a.clone(),
+            (Some(0.0), _) => Expr::neg_(b),
+            (_, Some(0.0)) => a.clone(),
             _ if a == b => Expr::zero(),
             _ => match b.node() {
                 Node::Neg(nb) => Expr::add_(a, nb),
@@ -437,12 +437,12 @@ impl Expr {
     pub fn mul_(a: &Expr, b: &Expr) -> Expr {
         match (a.as_constant(), b.as_constant()) {
             (Some(x), Some(y)) => Expr::constant(x * y),
-            (Some(x), _) if x == 0.0 => Expr::zero(),
-            (_, Some(y)) if y == 0.0 => Expr::zero(),
-            (Some(x), _) if x == 1.0 => b.clone(),
-            (_, Some(y)) if y == 1.0 => a.clone(),
-            (Some(x), _) if x == -1.0 => Expr::neg_(b),
-            (_, Some(y)) if y == -1.0 => Expr::neg_(a),
+            (Some(0.0), _) => Expr::zero(),
+            (_, Some(0.0)) => Expr::zero(),
+            (Some(1.0), _) => b.clone(),
+            (_, Some(1.0)) => a.clone(),
+            (Some(-1.0), _) => Expr::neg_(b),
+            (_, Some(-1.0)) => Expr::neg_(a),
             _ => match (a.node(), b.node()) {
                 (Node::Neg(na), Node::Neg(nb)) => Expr::mul_(na, nb),
                 (Node::Neg(na), _) => Expr::neg_(&Expr::mul_(na, b)),
@@ -462,9 +462,9 @@ impl Expr {
     pub fn div_(a: &Expr, b: &Expr) -> Expr {
         match (a.as_constant(), b.as_constant()) {
             (Some(x), Some(y)) => Expr::constant(x / y),
-            (_, Some(y)) if y == 1.0 => a.clone(),
-            (_, Some(y)) if y == -1.0 => Expr::neg_(a),
-            (Some(x), _) if x == 0.0 => Expr::zero(),
+            (_, Some(1.0)) => a.clone(),
+            (_, Some(-1.0)) => Expr::neg_(a),
+            (Some(0.0), _) => Expr::zero(),
             _ => match (a.node(), b.node()) {
                 (Node::Neg(na), Node::Neg(nb)) => Expr::div_(na, nb),
                 (Node::Neg(na), _) => Expr::neg_(&Expr::div_(na, b)),

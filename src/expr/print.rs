@@ -277,8 +277,8 @@ fn latex_number(v: f64) -> String {
     }
     let t = number_text(v);
     match t.split_once('e') {
-        Some((m, x)) if m == "1" => format!("10^{{{x}}}"),
-        Some((m, x)) if m == "-1" => format!("-10^{{{x}}}"),
+        Some(("1", x)) => format!("10^{{{x}}}"),
+        Some(("-1", x)) => format!("-10^{{{x}}}"),
         Some((m, x)) => format!("{m} \\cdot 10^{{{x}}}"),
         None => t,
     }

@@ -235,7 +235,7 @@ impl Tape {
     /// If the lengths are not multiples of the same `n`, or `scratch` is not this tape's.
     pub fn eval_batch(&self, inputs: &[f64], outputs: &mut [f64], scratch: &mut TapeScratch) {
         let (ni, no) = (self.n_inputs, self.outputs.len());
-        let n = if ni > 0 { inputs.len() / ni } else if no > 0 { outputs.len() / no } else { 0 };
+        let n = inputs.len().checked_div(ni).or_else(|| outputs.len().checked_div(no)).unwrap_or(0);
         assert_eq!(inputs.len(), n * ni, "Tape::eval_batch: inputs not a multiple of n_inputs");
         assert_eq!(outputs.len(), n * no, "Tape::eval_batch: outputs do not match the inputs");
         assert_eq!(scratch.tape_id, self.id, "Tape::eval_batch: scratch belongs to another tape");
