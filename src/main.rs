@@ -12,7 +12,7 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 
 use pontryagin::bvp;
-use pontryagin::ocp::{read_problem_file, BvpFile, Problem};
+use pontryagin::ocp::{read_problem_file, BvpFile, GuessSpec, Problem};
 use pontryagin::report::{BvpSummary, Table};
 
 /// Constrained optimal control by the indirect method (Pontryagin's conditions, homotopy
@@ -75,7 +75,17 @@ fn check(file: &Path) -> Result<ExitCode> {
     let Some(problem) = read(file)? else { return Ok(ExitCode::FAILURE) };
     match problem {
         Problem::Ocp(ocp) => println!("{ocp}"),
-        Problem::Bvp(b) => println!("{}", b.model),
+        Problem::Bvp(b) => {
+            println!("{}", b.model);
+            let guess = match &b.model.guess {
+                GuessSpec::Formulas { nodes, .. } => format!("formulas on {nodes} nodes per region"),
+                GuessSpec::Table { t, .. } => format!("table on {} nodes", t.len()),
+            };
+            println!(
+                "solver: tolerance {}, max_nodes {}, initial guess: {guess}",
+                b.settings.tol, b.settings.max_nodes
+            );
+        }
     }
     println!("ok: {} is valid", file.display());
     Ok(ExitCode::SUCCESS)
