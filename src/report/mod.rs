@@ -1,7 +1,9 @@
-//! Output files: CSV tables and JSON summaries (SVG plots come later).
+//! Output files: CSV tables, JSON summaries and SVG plots.
 
 pub mod csv;
 pub mod json;
+pub mod plot;
 
 pub use csv::Table;
 pub use json::{bvp_status_name, write_json, BvpSummary};
+pub use plot::{write_panels, Curve, CurveRole, Panel, PlotError};
