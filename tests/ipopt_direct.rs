@@ -104,6 +104,32 @@ fn lq_cost_order_and_riccati_costate_hermite_simpson() {
     assert!(lam_order > 1.8 && lam_order < 2.5, "costate order {lam_order}, {lam_errs:?}");
 }
 
+/// The interpolant reproduces the point values and the squared trajectory error against
+/// the analytic x(t) = cosh(1 - t)/cosh 1 shrinks with the mesh (O(h^6) for an O(h^3)
+/// interpolant; measured 1.5e-9, 2.2e-11 for N = 4, 8: ratio 67 ~ 2^6).
+#[test]
+fn interpolation_and_trajectory_error() {
+    let exact = |t: f64| vec![(1.0 - t).cosh() / 1f64.cosh()];
+    let errs: Vec<f64> = [4, 8]
+        .iter()
+        .map(|&n| {
+            let s = solve(&lq(), n, Scheme::HermiteSimpson);
+            for (t, x) in s.t.iter().zip(&s.states) {
+                assert_relative_eq!(s.state_at(*t)[0], x[0], epsilon = 1e-14);
+            }
+            assert_relative_eq!(s.control_at(0.3)[0], -lq_costate(0.3), epsilon = 1e-3);
+            assert_relative_eq!(s.costate_at(0.3)[0], lq_costate(0.3), epsilon = 1e-3);
+            s.trajectory_sq_error(&exact)
+        })
+        .collect();
+    eprintln!("squared trajectory errors {errs:?}");
+    assert!(errs[0] < 3e-9 && errs[1] < errs[0] / 32.0, "{errs:?}");
+    // A known offset: int_0^1 (0.1)^2 dt = 0.01.
+    let s = solve(&lq(), 4, Scheme::HermiteSimpson);
+    let shifted = s.trajectory_sq_error(&|t| vec![exact(t)[0] + 0.1]);
+    assert_relative_eq!(shifted, 0.01, epsilon = 1e-5);
+}
+
 #[test]
 fn lq_trapezoidal_is_second_order() {
     let ocp = lq();

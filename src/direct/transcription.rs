@@ -783,3 +783,92 @@ pub fn solve_direct(ocp: &Ocp, settings: &DirectSettings) -> Result<DirectSoluti
     let tr = Transcription::uniform(ocp, settings.intervals, settings.scheme, settings.homotopy)?;
     tr.solve(&settings.nlp)
 }
+
+/// Sub-panels per mesh interval of the composite Simpson rule in
+/// [`DirectSolution::trajectory_sq_error`] (4 panels: the interpolant is sampled at
+/// eighths of each interval).
+const SQ_ERROR_PANELS: usize = 4;
+
+impl DirectSolution {
+    /// Index of the mesh interval containing `t` (clamped to the horizon) and its first point.
+    fn interval_of(&self, t: f64) -> usize {
+        let stride = match self.scheme {
+            Scheme::HermiteSimpson => 2,
+            Scheme::Trapezoidal => 1,
+        };
+        let intervals = (self.t.len() - 1) / stride;
+        let nodes = |k: usize| self.t[k * stride];
+        // First interval whose right node is >= t (binary search on the nodes).
+        let (mut lo, mut hi) = (0, intervals - 1);
+        while lo < hi {
+            let mid = (lo + hi) / 2;
+            if nodes(mid + 1) < t {
+                lo = mid + 1;
+            } else {
+                hi = mid;
+            }
+        }
+        lo * stride
+    }
+
+    /// Interpolates point values `v[p][i]` at `t`: Hermite–Simpson uses the quadratic
+    /// through the node, midpoint and node values of the interval (third-order accurate;
+    /// the control of the separated form is this quadratic, Betts 2010 sec. 4.6.6),
+    /// trapezoidal the straight line between the nodes. `t` is clamped to the horizon.
+    fn interpolate(&self, v: &[Vec<f64>], t: f64) -> Vec<f64> {
+        let p = self.interval_of(t);
+        match self.scheme {
+            Scheme::HermiteSimpson => {
+                let (ta, tb) = (self.t[p], self.t[p + 2]);
+                let s = ((t - ta) / (tb - ta)).clamp(0.0, 1.0);
+                // Lagrange basis on s = 0, 1/2, 1.
+                let (wa, wm, wb) = ((2.0 * s - 1.0) * (s - 1.0), 4.0 * s * (1.0 - s), s * (2.0 * s - 1.0));
+                (0..v[p].len()).map(|i| wa * v[p][i] + wm * v[p + 1][i] + wb * v[p + 2][i]).collect()
+            }
+            Scheme::Trapezoidal => {
+                let (ta, tb) = (self.t[p], self.t[p + 1]);
+                let s = ((t - ta) / (tb - ta)).clamp(0.0, 1.0);
+                (0..v[p].len()).map(|i| (1.0 - s) * v[p][i] + s * v[p + 1][i]).collect()
+            }
+        }
+    }
+
+    /// The states at time `t` (see `interpolate` for the interpolant).
+    #[must_use]
+    pub fn state_at(&self, t: f64) -> Vec<f64> {
+        self.interpolate(&self.states, t)
+    }
+
+    /// The controls at time `t`.
+    #[must_use]
+    pub fn control_at(&self, t: f64) -> Vec<f64> {
+        self.interpolate(&self.controls, t)
+    }
+
+    /// The costate estimates at time `t`.
+    #[must_use]
+    pub fn costate_at(&self, t: f64) -> Vec<f64> {
+        self.interpolate(&self.costates, t)
+    }
+
+    /// `int_{t0}^{tf} |x(t) - other(t)|^2 dt` (the paper's Fig. 7 measure), with `x` the
+    /// interpolated direct states, by the composite Simpson rule on
+    /// [`SQ_ERROR_PANELS`] panels per mesh interval.
+    #[must_use]
+    pub fn trajectory_sq_error(&self, other: &dyn Fn(f64) -> Vec<f64>) -> f64 {
+        let sq = |t: f64| -> f64 {
+            let (a, b) = (self.state_at(t), other(t));
+            a.iter().zip(&b).map(|(x, y)| (x - y) * (x - y)).sum()
+        };
+        let nodes: Vec<f64> = self.t.iter().zip(&self.is_node).filter(|(_, &n)| n).map(|(&t, _)| t).collect();
+        let mut total = 0.0;
+        for w in nodes.windows(2) {
+            let h = (w[1] - w[0]) / SQ_ERROR_PANELS as f64;
+            for j in 0..SQ_ERROR_PANELS {
+                let a = w[0] + j as f64 * h;
+                total += h / 6.0 * (sq(a) + 4.0 * sq(a + 0.5 * h) + sq(a + h));
+            }
+        }
+        total
+    }
+}

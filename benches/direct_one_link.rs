@@ -1,0 +1,88 @@
+//! Benchmark: our direct solve (transcription + IPOPT through the FFI) of the paper's
+//! one-link problem, against CasADi + IPOPT on the same transcription and mesh
+//! (bench/casadi_one_link.py; run both with bench/direct_vs_casadi.sh).
+//!
+//! Timing: the whole transcription build (symbolic derivatives, tape compilation) plus
+//! the IPOPT solve, best of `REPEATS`, from the same naive guess as the CasADi script
+//! (straight line between the boundary values, u = 0) and the same IPOPT options.
+//!
+//! This target has no `[[bench]]` entry in Cargo.toml (not ours to edit), so it uses the
+//! default libtest harness, whose bench mode skips `#[test]`s: the measurement is a
+//! `#[test]` run once in release mode that prints one line per problem and asserts nothing
+//! about speed. Run:
+//! `cargo test --release --features ipopt --bench direct_one_link -- --nocapture`.
+#![cfg(feature = "ipopt")]
+
+use std::time::Instant;
+
+use pontryagin::direct::{NlpSettings, Scheme, Transcription};
+use pontryagin::expr::sin;
+use pontryagin::ocp::{Compare, Ocp, StateConstraintMethod};
+
+/// Repetitions; the best time is reported (as in bench/casadi_one_link.py).
+const REPEATS: usize = 5;
+/// Mesh of bench/casadi_one_link.py (`DEFAULT_N`): the coarsest uniform N within 1e-5 of
+/// the reference optimum.
+const INTERVALS: usize = 150;
+
+/// The IPOPT options of bench/reference/direct_reference.py.
+fn settings() -> NlpSettings {
+    NlpSettings {
+        tol: 1e-12,
+        acceptable_tol: 1e-12,
+        constr_viol_tol: 1e-12,
+        bound_relax_factor: 0.0,
+        ..NlpSettings::default()
+    }
+}
+
+fn one_link(constrained: bool) -> Ocp {
+    let mut b = Ocp::builder("one-link");
+    let x1 = b.state("x1");
+    let x2 = b.state("x2");
+    let u = b.control("u");
+    b.bounds(&u, -10.0, 10.0);
+    b.dynamics(&x1, x2.clone());
+    b.dynamics(&x2, -9.8 * sin(&x1) - 3.0 * &x2 + 0.5 * &u);
+    b.running_cost(0.5 * ((&x1 - 0.4).powi(2) + (&u - 7.63).powi(2)));
+    b.horizon(0.0, 2.0).initial_state([0.0, 0.0]).final_state([0.4, 0.0]);
+    if constrained {
+        b.state_constraint("x2_max", x2.at_most(0.4), StateConstraintMethod::fda(1e-3));
+    }
+    b.build().unwrap()
+}
+
+#[test]
+fn direct_one_link_vs_casadi() {
+    for (name, constrained) in [("one_link_unconstrained", false), ("one_link", true)] {
+        let ocp = one_link(constrained);
+        let (mut best_total, mut best_build, mut best_solve) = (f64::MAX, f64::MAX, f64::MAX);
+        let mut last = None;
+        for _ in 0..REPEATS {
+            let start = Instant::now();
+            let tr = Transcription::uniform(&ocp, INTERVALS, Scheme::HermiteSimpson, 1.0).unwrap();
+            let built = start.elapsed().as_secs_f64();
+            let sol = tr.solve(&settings()).unwrap();
+            let total = start.elapsed().as_secs_f64();
+            best_total = best_total.min(total);
+            best_build = best_build.min(built);
+            best_solve = best_solve.min(sol.nlp.stats.wall_time_s);
+            last = Some(sol);
+        }
+        let s = last.unwrap();
+        println!(
+            "pontryagin {name} N={INTERVALS} cost={:.10} ipopt_iter={} status={:?} \
+             best total {:.3} s (build {:.3} s, IpoptSolve {:.3} s) of {REPEATS}; evals f/g/jac/h {}/{}/{}/{}",
+            s.cost,
+            s.nlp.stats.iterations,
+            s.status,
+            best_total,
+            best_build,
+            best_solve,
+            s.nlp.stats.n_eval_f,
+            s.nlp.stats.n_eval_g,
+            s.nlp.stats.n_eval_jac_g,
+            s.nlp.stats.n_eval_h,
+        );
+    }
+}
