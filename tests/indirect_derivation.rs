@@ -208,7 +208,7 @@ fn fd_jacobian_fallback_gives_the_same_solution() {
     let ra = analytic.solve(&analytic.zero_guess(15), None).unwrap();
     let rf = fd.solve(&fd.zero_guess(15), None).unwrap();
     assert!(ra.bvp.status.is_converged() && rf.bvp.status.is_converged());
-    assert_eq!(ra.bvp.stats.rhs_jacobian_evaluations > 0, true);
+    assert!(ra.bvp.stats.rhs_jacobian_evaluations > 0);
     assert_eq!(rf.bvp.stats.rhs_jacobian_evaluations, 0);
     let (ja, jf) = (analytic.solution(&ra.bvp).cost, fd.solution(&rf.bvp).cost);
     assert!((ja - jf).abs() < 1e-8, "{ja} vs {jf}");
