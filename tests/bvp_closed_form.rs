@@ -94,8 +94,8 @@ fn shock_layer_erf() {
             let sol = solve(&m, &g, &s, None).unwrap();
             check_converged(&sol, &s);
             let err = max_node_error(&m, &sol);
-            // The derivative peaks at 1/sqrt(pi eps) (56 for eps = 1e-4); relative accuracy
-            // of the values at the nodes:
+            // The derivative peaks at sqrt(2/(pi eps)) (80 for eps = 1e-4); a residual of 1e-3
+            // gives values at the nodes to about 1e-3:
             assert!(err < 5e-3, "eps={eps} analytic={analytic}: err {err}, nodes {}", sol.n_nodes());
         }
     }

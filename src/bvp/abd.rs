@@ -268,9 +268,22 @@ pub struct AbdFactor {
     work: Vec<f64>,
 }
 
-/// Region of node `k`.
-fn region_of(region_start: &[usize], k: usize) -> usize {
-    region_start.partition_point(|&s| s <= k) - 1
+/// `max_i |v_i|` (0 for an empty slice), in a form that vectorizes.
+fn max_abs(v: &[f64]) -> f64 {
+    let mut acc = [0.0_f64; 4];
+    let chunks = v.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for q in 0..4 {
+            let a = c[q].abs();
+            acc[q] = if a > acc[q] { a } else { acc[q] };
+        }
+    }
+    let mut m = acc[0].max(acc[1]).max(acc[2].max(acc[3]));
+    for x in rest {
+        m = m.max(x.abs());
+    }
+    m
 }
 
 impl AbdFactor {
@@ -318,8 +331,8 @@ impl AbdFactor {
         let stride = layout.stride();
         let amax = [&mat.a, &mat.b, &mat.c, &mat.bc_ya, &mat.bc_yb, &mat.bc_p]
             .iter()
-            .flat_map(|v| v.iter())
-            .fold(0.0_f64, |m, &x| m.max(x.abs()));
+            .map(|v| max_abs(v))
+            .fold(0.0_f64, f64::max);
         let tiny = PIVOT_RTOL * amax;
 
         // Entry step of every bc row: its first node with a nonzero coefficient.
@@ -393,11 +406,14 @@ impl AbdFactor {
             row[pc..pc + np].copy_from_slice(&mat.bc_p[m * np..(m + 1) * np]);
             *m_rows += 1;
         };
+        let mut r = 0;
         for k in 0..mm {
             for &m in &bc_order[bc_enter[k]..bc_enter[k + 1]] {
                 push_bc(&mut work, &mut m_rows, m, k);
             }
-            let r = region_of(&mat.region_start, k);
+            while k >= mat.region_start[r + 1] {
+                r += 1;
+            }
             // Block row of interval (k, k+1) if inside region r.
             if k + 1 < mat.region_start[r + 1] {
                 let i = k - r;
@@ -469,11 +485,14 @@ impl AbdFactor {
         // rows from `lo` on; the eliminated pivot values go to `z`.
         let mut act: Vec<f64> = Vec::with_capacity(self.bc_order.len() + 2 * n);
         let mut z = vec![0.0; mm * n];
+        let mut r = 0;
         for (k, st) in self.steps.iter().enumerate() {
             for &m in &self.bc_order[self.bc_enter[k]..self.bc_enter[k + 1]] {
                 act.push(rhs[bc0 + m]);
             }
-            let r = region_of(&self.region_start, k);
+            while k >= self.region_start[r + 1] {
+                r += 1;
+            }
             if k + 1 < self.region_start[r + 1] {
                 let i = k - r;
                 act.extend_from_slice(&rhs[i * n..(i + 1) * n]);
@@ -531,11 +550,19 @@ impl AbdFactor {
 /// `next` block becomes `cur`, and the slot of node `k + 2`, if any, becomes the new `next`.
 fn shift_slots_into(lay: &Layout, rows: &mut [f64], k: usize) {
     let (n, stride) = (lay.n, lay.stride());
-    let incoming: Vec<usize> = (0..lay.slot_node.len()).filter(|&s| lay.slot_node[s] == k + 2).collect();
+    // At most two slots (the end of one region, the start of the next) hold node k + 2.
+    let mut incoming = [usize::MAX; 2];
+    let mut n_in = 0;
+    for (s, &node) in lay.slot_node.iter().enumerate() {
+        if node == k + 2 && n_in < 2 {
+            incoming[n_in] = s;
+            n_in += 1;
+        }
+    }
     for row in rows.chunks_exact_mut(stride) {
         row.copy_within(n..2 * n, 0);
         row[n..2 * n].fill(0.0);
-        for &s in &incoming {
+        for &s in &incoming[..n_in] {
             let c0 = lay.slot_col(s);
             for j in 0..n {
                 row[n + j] += row[c0 + j];
@@ -597,7 +624,7 @@ fn eliminate_impl<const FMA: bool>(lay: &Layout, rows: &mut [f64], m: usize, liv
                 piv = i;
             }
         }
-        if !(best > tiny) {
+        if best.is_nan() || best <= tiny {
             ipivs.truncate(ipiv0);
             return Err(j);
         }
@@ -650,7 +677,8 @@ fn factor_dense(a: &mut [f64], np: usize, tiny: f64) -> Result<Vec<usize>, usize
                 piv = i;
             }
         }
-        if !(a[piv * np + j].abs() > tiny) {
+        let pv = a[piv * np + j].abs();
+        if pv.is_nan() || pv <= tiny {
             return Err(j);
         }
         ipiv.push(piv);

@@ -20,8 +20,8 @@ pub fn max_node_error<M: ClosedForm>(model: &M, sol: &BvpSolution) -> f64 {
     for r in 0..sol.n_regions() {
         for k in sol.region_start[r]..sol.region_start[r + 1] {
             model.exact(sol.mesh[k], r, &mut e);
-            for j in 0..n {
-                err = err.max((sol.y[k * n + j] - e[j]).abs());
+            for (yj, ej) in sol.y_at(k).iter().zip(&e) {
+                err = err.max((yj - ej).abs());
             }
         }
     }
@@ -132,8 +132,8 @@ impl BvpProblem for LinearChain {
         let m = self.m;
         // dy = [v, K q + g] with g = q*'' - K q* at the exact q*: K (q - q*) - w^2 q*.
         // `dy[..m]` holds q* temporarily (one sine per component).
-        for j in 0..m {
-            dy[j] = self.q(j, t);
+        for (j, d) in dy[..m].iter_mut().enumerate() {
+            *d = self.q(j, t);
         }
         for j in 0..m {
             let mut kd = 3.0 * (y[j] - dy[j]);
