@@ -257,3 +257,43 @@ fn warm_start_from_solution() {
     assert!(sol2.status.is_converged());
     assert!(max_node_error(&m2, &sol2) < 1e-6);
 }
+
+/// Bratu (upper branch) whose model is undefined (NaN) above `cap`, counting the NaNs.
+struct Capped {
+    inner: Bratu,
+    cap: f64,
+    nans: std::cell::Cell<usize>,
+}
+impl BvpProblem for Capped {
+    fn n_states(&self) -> usize {
+        2
+    }
+    fn rhs(&self, t: f64, r: usize, y: &[f64], p: &[f64], dy: &mut [f64]) {
+        if y[0] > self.cap {
+            self.nans.set(self.nans.get() + 1);
+            dy.fill(f64::NAN);
+        } else {
+            self.inner.rhs(t, r, y, p, dy);
+        }
+    }
+    fn bc(&self, ya: &[f64], yb: &[f64], p: &[f64], res: &mut [f64]) {
+        self.inner.bc(ya, yb, p, res);
+    }
+    fn rhs_jac(&self, t: f64, r: usize, y: &[f64], p: &[f64], a: &mut [f64], b: &mut [f64]) -> bool {
+        self.inner.rhs_jac(t, r, y, p, a, b)
+    }
+}
+
+#[test]
+fn non_finite_trial_point_only_shortens_the_step() {
+    // The upper solution peaks at 4.04; from this guess a full Newton step overshoots the cap.
+    let m = Capped { inner: Bratu { lambda: 1.0, upper: true, analytic: true }, cap: 4.2, nans: std::cell::Cell::new(0) };
+    let g = BvpGuess::from_fn(&m, 0.0, 1.0, 10, &[], |t, _, y| {
+        y[0] = 12.0 * t * (1.0 - t);
+        y[1] = 12.0 * (1.0 - 2.0 * t);
+    });
+    let sol = solve(&m, &g, &BvpSettings::default().with_tol(1e-6), None).unwrap();
+    assert!(m.nans.get() > 0, "the test must hit the undefined region");
+    assert_eq!(sol.status, BvpStatus::Converged);
+    assert!(max_node_error(&m.inner, &sol) < 1e-6);
+}
