@@ -253,3 +253,22 @@ fn abd_factorization_reused_for_several_right_hand_sides() {
         }
     }
 }
+
+#[test]
+fn coarsening_removes_nodes_without_losing_accuracy() {
+    let m = ShockLayer { eps: 1e-4, analytic: true };
+    let g = BvpGuess::from_fn(&m, -1.0, 1.0, 21, &[], |t, _, y| {
+        y[0] = t;
+        y[1] = 1.0;
+    });
+    let s = BvpSettings::default();
+    let with = solve(&m, &g, &s, None).unwrap();
+    let without = solve(&m, &g, &s.clone().with_coarsen(false), None).unwrap();
+    assert!(with.status.is_converged() && without.status.is_converged());
+    // Without coarsening the mesh sequence is the one of scipy's solve_bvp (1.17.1 also ends
+    // with 251 nodes on this problem, same initial mesh and tolerance: bench/bvp_vs_scipy.py).
+    assert_eq!(without.n_nodes(), 251);
+    assert!(with.n_nodes() < 120, "coarsened mesh has {} nodes", with.n_nodes());
+    let (ew, eo) = (max_node_error(&m, &with), max_node_error(&m, &without));
+    assert!(ew < 1.5 * eo && ew < 2e-3, "errors {ew} vs {eo}");
+}
