@@ -80,6 +80,40 @@ fn transcription_derivatives_match_finite_differences() {
     }
 }
 
+/// Every derivative path at once: free tf (time scaling), a parameter, explicit time in
+/// the running cost, a mixed constraint, an integral constraint, a terminal cost and a
+/// boundary equation.
+#[test]
+fn transcription_derivatives_with_free_time_parameter_and_integrals() {
+    let mut b = Ocp::builder("all-parts");
+    let x1 = b.state("x1");
+    let x2 = b.state("x2");
+    let u = b.control("u");
+    let p = b.parameter("p", 0.5);
+    b.bounds(&u, -2.0, 2.0);
+    b.dynamics(&x1, &x2 * &p);
+    b.dynamics(&x2, &u - sin(&x1) * Expr::symbol("t"));
+    b.running_cost(u.powi(2) * (1.0 + Expr::symbol("t")) + &p * x1.powi(2));
+    b.terminal_cost(Expr::symbol("tf") * x2.powi(2) + x1.powi(3));
+    b.free_final_time(0.0, 1.5, Some(0.5), Some(3.0));
+    b.initial_state([0.0, 0.0]);
+    b.mixed_constraint("mix", (&u * &x1 + x2.powi(2)).at_most(1.0));
+    b.integral_constraint("energy", u.powi(2) * &x2, 0.3);
+    let (x1f, x2f) = (b.at_end(&x1), b.at_end(&x2));
+    b.boundary_equation("end", x1f * x2f - &p);
+    let ocp = b.build().unwrap();
+    for scheme in [Scheme::HermiteSimpson, Scheme::Trapezoidal] {
+        let tr = Transcription::uniform(&ocp, 3, scheme, 1.0).unwrap();
+        let nlp = tr.nlp();
+        let (n, m) = (nlp.n_vars(), nlp.n_cons());
+        let x: Vec<f64> = (0..n).map(|k| 0.4 * ((k as f64) * 0.9).cos() + 0.2).collect();
+        let lambda: Vec<f64> = (0..m).map(|k| ((k as f64) * 0.6).sin()).collect();
+        let c = check_derivatives(nlp, &x, 1.3, &lambda, 1e-6);
+        assert!(c.gradient < 1e-7 && c.jacobian < 1e-7, "{scheme:?} {c:?}");
+        assert!(c.hessian.unwrap() < 1e-6, "{scheme:?} {c:?}");
+    }
+}
+
 #[test]
 fn lq_cost_order_and_riccati_costate_hermite_simpson() {
     let ocp = lq();
