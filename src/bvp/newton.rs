@@ -123,6 +123,12 @@ impl NewtonRun<'_, '_> {
                 let xt: Vec<f64> = x.iter().zip(&dx).map(|(xi, di)| xi + alpha * di).collect();
                 match trial.evaluate(self.problem, self.mesh, &xt, self.counters) {
                     Ok(()) => {
+                        if converged(trial, &h, n, s) == (true, true) {
+                            // The trial point passes the stopping test: accept it without the
+                            // simplified-Newton solve of the Armijo test.
+                            accepted = Some((xt, vec![0.0; dx.len()], 0.0));
+                            break;
+                        }
                         let mut dt = trial.res.clone();
                         fac.solve_in_place(&mut dt);
                         dt.iter_mut().for_each(|v| *v = -*v);
