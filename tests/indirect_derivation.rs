@@ -213,3 +213,32 @@ fn fd_jacobian_fallback_gives_the_same_solution() {
     let (ja, jf) = (analytic.solution(&ra.bvp).cost, fd.solution(&rf.bvp).cost);
     assert!((ja - jf).abs() < 1e-8, "{ja} vs {jf}");
 }
+
+/// The closed form (H quadratic in u, boxes only: solve H_u = 0 and saturate, eqs 21-22) and
+/// the general active-set method give the same solution; the closed form is chosen only
+/// where it is exact.
+#[test]
+fn closed_form_and_active_set_agree() {
+    let closed = Indirect::new(&van_der_pol(None), &IndirectSettings::default()).unwrap();
+    assert!(closed.bvp.uses_closed_form());
+    let s = IndirectSettings { law: LawSettings { closed_form: false, ..Default::default() }, ..Default::default() };
+    let general = Indirect::new(&van_der_pol(None), &s).unwrap();
+    assert!(!general.bvp.uses_closed_form());
+    let fda = Indirect::new(&one_link(Some(SvicMethod::Fda { dt: 1e-3.into() })), &IndirectSettings::default()).unwrap();
+    assert!(!fda.bvp.uses_closed_form());
+    let (rc, rg) = (closed.solve(&closed.zero_guess(15), None).unwrap(), general.solve(&general.zero_guess(15), None).unwrap());
+    assert!(rc.bvp.status.is_converged() && rg.bvp.status.is_converged());
+    let (sc, sg) = (closed.solution(&rc.bvp), general.solution(&rg.bvp));
+    assert!((sc.cost - sg.cost).abs() < 1e-10, "{} vs {}", sc.cost, sg.cost);
+    // Pointwise: the same u*, multipliers and active set at points on and off the bounds.
+    let mut y = vec![0.0; 4];
+    for t in [0.02, 0.5, 1.2, 3.0] {
+        rc.bvp.eval_in_region(t, 0, &mut y, false);
+        let (a, b) = (closed.bvp.point(t, &y, &[]).unwrap(), general.bvp.point(t, &y, &[]).unwrap());
+        assert!((a.u[0] - b.u[0]).abs() < 1e-12, "t = {t}");
+        assert_eq!(a.active, b.active, "t = {t}");
+        for (m1, m2) in a.mu_rows.iter().zip(&b.mu_rows) {
+            assert!((m1 - m2).abs() < 1e-10, "t = {t}: {m1} vs {m2}");
+        }
+    }
+}

@@ -65,6 +65,10 @@ pub struct LawSettings {
     /// A multiplier counts as negative when `mu_j ||grad c_j|| < -multiplier_tol (1 + ||Lag_u||)`.
     /// Default 1e-11.
     pub multiplier_tol: f64,
+    /// Use the closed form (solve `H_u = 0`, saturate; eqs 21-22) when it is exact: only box
+    /// constraints and `Lag_uu` diagonal and independent of `u`. Default true; false forces
+    /// the active-set method everywhere (a test of both).
+    pub closed_form: bool,
 }
 
 impl Default for LawSettings {
@@ -77,6 +81,7 @@ impl Default for LawSettings {
             newton_tol: 1e-13,
             feasibility_tol: 1e-11,
             multiplier_tol: 1e-11,
+            closed_form: true,
         }
     }
 }
@@ -140,6 +145,7 @@ pub struct IndirectBvp {
     /// Values of the named constants.
     pub constant_values: Vec<f64>,
     settings: LawSettings,
+    closed_form: bool,
     c: f64,
     n: usize,
     r: usize,
@@ -215,6 +221,14 @@ impl IndirectBvp {
         rows.extend((0..nh).map(|index| Row::Mixed { index }));
         let nr = rows.len();
         let d = r + nr;
+        // H quadratic in u with a diagonal Hessian and boxes only: the closed form is exact.
+        let closed_form = settings.closed_form
+            && nh == 0
+            && conditions.lag_uu.iter().enumerate().all(|(i, row)| {
+                row.iter().enumerate().all(|(k, e)| {
+                    (i == k || e.is_const(0.0)) && !l.u.iter().any(|u| e.depends_on(u))
+                })
+            });
         let mut v = vec![0.0; l.len()];
         let oc = l.off_const();
         v[oc..oc + constant_values.len()].copy_from_slice(&constant_values);
@@ -247,6 +261,7 @@ impl IndirectBvp {
             rows,
             constant_values,
             settings,
+            closed_form,
             c: 0.0,
             n,
             r,
@@ -278,6 +293,48 @@ impl IndirectBvp {
     /// Sets the value of constant `index` (order of the layout).
     pub fn set_constant(&mut self, index: usize, value: f64) {
         self.constant_values[index] = value;
+    }
+
+    /// Whether the control law uses the closed form (see [`LawSettings::closed_form`]).
+    #[must_use]
+    pub fn uses_closed_form(&self) -> bool {
+        self.closed_form
+    }
+
+    /// The closed-form control law (eqs 21-22): with `H_u(u) = g0 + B u`, `B` diagonal,
+    /// `u_i = sat(-g0_i / B_ii, lo_i, hi_i)`; the bound multipliers from `H_u - mu_lo + mu_hi = 0`:
+    /// `mu_lo = H_u,i(lo_i)`, `mu_hi = -H_u,i(hi_i)`.
+    fn closed_form_law(&self, w: &mut Work, u: &mut [f64], t: f64) -> Result<(), PointDiagnostic> {
+        let r = self.r;
+        u.fill(0.0);
+        w.mu_rows.fill(0.0);
+        self.eval_law(w, u);
+        let dmax = (0..r).fold(0.0_f64, |m, i| m.max(w.law_out[r + i * r + i].abs()));
+        for (i, ui) in u.iter_mut().enumerate() {
+            let b = w.law_out[r + i * r + i];
+            if dmax == 0.0 || b.is_nan() || b <= super::linalg::PD_REL * dmax {
+                return Err(PointDiagnostic::NonConvex { t, pivot: b });
+            }
+            let (lo, hi) = self.conditions.boxes[i];
+            *ui = (-w.law_out[i] / b).clamp(lo, hi);
+        }
+        w.active.clear();
+        for (j, row) in self.rows.iter().enumerate() {
+            let (i, bound, sign) = match *row {
+                Row::Lower { control, bound } => (control, bound, 1.0),
+                Row::Upper { control, bound } => (control, bound, -1.0),
+                Row::Mixed { .. } => continue,
+            };
+            if u[i] == bound {
+                let b = w.law_out[r + i * r + i];
+                w.mu_rows[j] = sign * (w.law_out[i] + b * bound);
+                w.scale[j] = 1.0;
+                w.active.push(j);
+            }
+        }
+        self.eval_law(w, u);
+        w.u_prev.copy_from_slice(u);
+        Ok(())
     }
 
     /// The settings.
@@ -464,6 +521,9 @@ impl IndirectBvp {
         let mut u = [0.0_f64; 32];
         assert!(r <= u.len(), "more than 32 controls");
         let u = &mut u[..r];
+        if self.closed_form {
+            return self.closed_form_law(w, u, t);
+        }
         u.copy_from_slice(&w.u_prev);
         for v in w.mu_rows.iter_mut() {
             *v = 0.0;
