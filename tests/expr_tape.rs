@@ -183,9 +183,9 @@ fn two_link_tapes_are_far_smaller_than_the_trees() {
     }
     let report = report.join("; ");
     eprintln!("two-link CSE: {report}");
-    // Measured tree / instructions: f 4.0, J 7.4, f+J 8.8, Hessian 15.1 (109/27, 574/78,
-    // 683/78, 2981/198 at the time of writing).
-    for (ratio, min) in ratios.iter().zip([3.0, 5.0, 5.0, 10.0]) {
+    // Measured (tree nodes / tape instructions): f 109/17, J 564/53, f+J 673/53,
+    // Hessian 2856/122, i.e. ratios 6.4, 10.6, 12.7, 23.4 at the time of writing.
+    for (ratio, min) in ratios.iter().zip([4.0, 8.0, 8.0, 15.0]) {
         assert!(*ratio > min, "tree/tape ratio {ratio:.1} below {min}: {report}");
     }
 }
