@@ -88,9 +88,13 @@ def bratu(upper, lam=1.0):
     return fun, bc, fun_jac, bc_jac, x0, y0, None, exact
 
 
-def chain(m=10, omega=3.0, t_end=10.0):
+def chain(m=10, omega=3.0, t_end=10.0, dense=False):
     n = 2 * m
-    K = 3.0 * np.eye(m) - np.eye(m, k=1) - np.eye(m, k=-1)
+    if dense:
+        d = np.abs(np.subtract.outer(np.arange(m), np.arange(m)))
+        K = np.where(d == 0, 3.0, 0.5 / (1.0 + d))
+    else:
+        K = 3.0 * np.eye(m) - np.eye(m, k=1) - np.eye(m, k=-1)
     w = omega * (1.0 + np.arange(m) / m)
     ph = np.arange(m, dtype=float)
 
@@ -183,7 +187,8 @@ PROBLEMS = {
     "shock": ("shock layer eps=1e-4 (n=2)", shock),
     "bratu_lower": ("Bratu lambda=1, lower (n=2)", lambda: bratu(False)),
     "bratu_upper": ("Bratu lambda=1, upper (n=2)", lambda: bratu(True)),
-    "chain20": ("linear chain (n=20)", chain),
+    "chain20": ("linear chain, tridiagonal K (n=20)", chain),
+    "dense20": ("linear system, dense K (n=20)", lambda: chain(dense=True)),
     "sturm": ("Sturm-Liouville, lambda=4 as parameter", sturm),
     "periodic": ("periodic BCs (n=2)", periodic),
 }

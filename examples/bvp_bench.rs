@@ -2,7 +2,7 @@
 //! prints one JSON line (median CPU time per solve, nodes, max nodal error vs closed form).
 //!
 //! Usage: `cargo run --release --example bvp_bench -- <problem> [tol] [min_seconds]`
-//! with `<problem>` one of `shock`, `bratu_lower`, `bratu_upper`, `chain20`, `sturm`,
+//! with `<problem>` one of `shock`, `bratu_lower`, `bratu_upper`, `chain20`, `dense20`, `sturm`,
 //! `periodic`. The problems, meshes and guesses are the ones of the Python script.
 
 use std::time::Instant;
@@ -87,8 +87,8 @@ fn main() {
             let y = x.iter().flat_map(|&t| [amp * 4.0 * t * (1.0 - t), amp * 4.0 * (1.0 - 2.0 * t)]).collect();
             run(name, &m, &BvpGuess::new(x, y, vec![]), tol, min_seconds);
         }
-        "chain20" => {
-            let m = LinearChain { m: 10, omega: 3.0, t_end: 10.0, analytic: true };
+        "chain20" | "dense20" => {
+            let m = LinearChain { m: 10, omega: 3.0, t_end: 10.0, dense: name == "dense20", analytic: true };
             let x = linspace(0.0, 10.0, 11);
             let y = vec![0.0; 11 * 20];
             run(name, &m, &BvpGuess::new(x, y, vec![]), tol, min_seconds);

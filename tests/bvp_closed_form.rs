@@ -51,8 +51,8 @@ fn exponential_both_jacobians() {
 #[test]
 fn linear_chain_n20() {
     let s = BvpSettings::default().with_tol(1e-4);
-    for analytic in [true, false] {
-        let m = LinearChain { m: 10, omega: 3.0, t_end: 4.0, analytic };
+    for (analytic, dense) in [(true, false), (false, false), (true, true), (false, true)] {
+        let m = LinearChain { m: 10, omega: 3.0, t_end: 4.0, dense, analytic };
         let g = BvpGuess::constant(&m, 0.0, 4.0, 11, &[0.0; 20], &[]);
         let sol = solve(&m, &g, &s, None).unwrap();
         check_converged(&sol, &s);

@@ -78,10 +78,11 @@ impl Collocation {
         let rr = mesh.n_regions();
         let n_int = mm - rr;
         let p = &x[mm * n..];
-        self.f.resize(mm * n, 0.0);
-        self.y_mid.resize(n_int * n, 0.0);
-        self.f_mid.resize(n_int * n, 0.0);
-        self.res.resize(n_int * n + n * rr + p.len(), 0.0);
+        // NaN-filled, so that a failed evaluation leaves no values of an earlier iterate.
+        for (v, len) in [(&mut self.f, mm * n), (&mut self.y_mid, n_int * n), (&mut self.f_mid, n_int * n), (&mut self.res, n_int * n + n * rr + p.len())] {
+            v.clear();
+            v.resize(len, f64::NAN);
+        }
         for r in 0..rr {
             for k in mesh.region_start[r]..mesh.region_start[r + 1] {
                 let fk = &mut self.f[k * n..(k + 1) * n];

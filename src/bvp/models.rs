@@ -104,14 +104,17 @@ impl ClosedForm for Exponential {
 
 // ---------------------------------------------------------------------------------------
 
-/// A chain of `m` coupled masses, `n = 2m`: `q' = v`, `v' = K q + g(t)` on `[0, T]` with
-/// `K = tridiag(-1, 3, -1)` (eigenvalues in (1, 5): growing and decaying modes), forced so
-/// that `q_j = sin(w_j t + j)`, `w_j = omega * (1 + j/m)`; Dirichlet conditions `q(0)`, `q(T)`.
+/// `m` coupled masses, `n = 2m`: `q' = v`, `v' = K q + g(t)` on `[0, T]`, with
+/// `K = tridiag(-1, 3, -1)` (a chain; eigenvalues in (1, 5): growing and decaying modes) or,
+/// if `dense`, `K_ij = 3 delta_ij + (1 - delta_ij) / (2 (1 + |i - j|))` (all masses coupled;
+/// symmetric, eigenvalues in (1, 5) by Gershgorin for `m <= 10`), forced so that
+/// `q_j = sin(w_j t + j)`, `w_j = omega (1 + j/m)`; Dirichlet conditions `q(0)`, `q(T)`.
 #[derive(Debug, Clone)]
 pub struct LinearChain {
     pub m: usize,
     pub omega: f64,
     pub t_end: f64,
+    pub dense: bool,
     pub analytic: bool,
 }
 
@@ -121,6 +124,17 @@ impl LinearChain {
     }
     fn q(&self, j: usize, t: f64) -> f64 {
         (self.w(j) * t + j as f64).sin()
+    }
+    /// `K_ij`.
+    #[must_use]
+    pub fn k(&self, i: usize, j: usize) -> f64 {
+        let d = i.abs_diff(j);
+        match (d, self.dense) {
+            (0, _) => 3.0,
+            (1, false) => -1.0,
+            (_, false) => 0.0,
+            (_, true) => 0.5 / (1.0 + d as f64),
+        }
     }
 }
 
@@ -136,13 +150,8 @@ impl BvpProblem for LinearChain {
             *d = self.q(j, t);
         }
         for j in 0..m {
-            let mut kd = 3.0 * (y[j] - dy[j]);
-            if j > 0 {
-                kd -= y[j - 1] - dy[j - 1];
-            }
-            if j + 1 < m {
-                kd -= y[j + 1] - dy[j + 1];
-            }
+            let (lo, hi) = if self.dense { (0, m) } else { (j.saturating_sub(1), (j + 2).min(m)) };
+            let kd: f64 = (lo..hi).map(|l| self.k(j, l) * (y[l] - dy[l])).sum();
             dy[m + j] = kd - self.w(j).powi(2) * dy[j];
         }
         dy[..m].copy_from_slice(&y[m..]);
@@ -159,12 +168,8 @@ impl BvpProblem for LinearChain {
         dfdy.fill(0.0);
         for j in 0..m {
             dfdy[j * n + m + j] = 1.0;
-            dfdy[(m + j) * n + j] = 3.0;
-            if j > 0 {
-                dfdy[(m + j) * n + j - 1] = -1.0;
-            }
-            if j + 1 < m {
-                dfdy[(m + j) * n + j + 1] = -1.0;
+            for l in 0..m {
+                dfdy[(m + j) * n + l] = self.k(j, l);
             }
         }
         self.analytic

@@ -1,5 +1,6 @@
 //! The outer loop: validate, Newton on the mesh, residual control, refine, repeat.
 
+use std::cell::Cell;
 use std::time::Instant;
 
 use super::collocation::{Collocation, Counters};
@@ -34,11 +35,11 @@ pub fn solve(
     let mut x: Vec<f64> = guess.y.iter().chain(&guess.p).copied().collect();
     let mut cnt = Counters::default();
     let mut stats = BvpStats::default();
-    let mut col = Collocation::default();
+    // Storage from the previous `solve` on this thread, if any (see `Cache`).
+    let Cache { mut col, mut work } = CACHE.with(Cell::take).map_or_else(Cache::default, |b| *b);
     let mut rho: Vec<f64> = Vec::new();
     let mut failures = 0;
     let mut mesh_index = 0;
-    let mut work = NewtonWork::default();
     let status = loop {
         let end = NewtonRun {
             problem,
@@ -134,7 +135,22 @@ pub fn solve(
     if let Some(obs) = observer {
         obs.on_finish(&sol);
     }
+    CACHE.with(|c| c.set(Some(Box::new(Cache { col, work }))));
     Ok(sol)
+}
+
+/// Work storage kept between calls of [`solve`] on one thread, so that repeated solves
+/// (continuation, benchmarks) do not allocate and page-fault their megabytes of factors
+/// again. Taken at the start of `solve` and put back at the end: a nested `solve` (from
+/// inside a model) finds it empty and allocates its own. Results do not depend on it.
+#[derive(Default)]
+struct Cache {
+    col: Collocation,
+    work: NewtonWork,
+}
+
+thread_local! {
+    static CACHE: Cell<Option<Box<Cache>>> = const { Cell::new(None) };
 }
 
 /// Checks sizes, finiteness, the mesh order and the interfaces; returns the region split.
