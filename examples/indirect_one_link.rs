@@ -13,7 +13,9 @@ const DIRECT_FDA: f64 = 2.1212368823307584;
 const TRUE_CONSTRAINED: f64 = 2.1212365605905363;
 
 fn main() {
-    let schedule = std::env::args().nth(1).unwrap_or_else(|| "paper".to_owned());
+    let schedule = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "paper".to_owned());
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/one_link.toml");
     let ocp = match pontryagin::ocp::read_ocp_file(path) {
         Ok(o) => o,
@@ -33,19 +35,35 @@ fn main() {
     let wall = start.elapsed();
     println!("{:>8} {:>16} {:>7} {:>7}", "c", "J", "nodes", "newton");
     for s in &run.steps {
-        println!("{:>8} {:>16.10} {:>7} {:>7}", s.value, s.solution.cost, s.solution.nodes, s.solution.stats.newton_iterations);
+        println!(
+            "{:>8} {:>16.10} {:>7} {:>7}",
+            s.value, s.solution.cost, s.solution.nodes, s.solution.stats.newton_iterations
+        );
     }
     let Some(sol) = run.solution else {
         println!("no converged step: {:?}", run.status);
         std::process::exit(1);
     };
     println!("status: {:?}", run.status);
-    println!("J = {:.12}  (direct FDA optimum {DIRECT_FDA:.12}, diff {:.2e})", sol.cost, sol.cost - DIRECT_FDA);
-    println!("true constrained optimum {TRUE_CONSTRAINED:.12}: FDA - true = {:.2e}", sol.cost - TRUE_CONSTRAINED);
+    println!(
+        "J = {:.12}  (direct FDA optimum {DIRECT_FDA:.12}, diff {:.2e})",
+        sol.cost,
+        sol.cost - DIRECT_FDA
+    );
+    println!(
+        "true constrained optimum {TRUE_CONSTRAINED:.12}: FDA - true = {:.2e}",
+        sol.cost - TRUE_CONSTRAINED
+    );
     for c in &sol.constraints {
-        println!("{:>12}: max value {:+.3e}, active {:?}", c.name, c.max_value, c.active_arcs);
+        println!(
+            "{:>12}: max value {:+.3e}, active {:?}",
+            c.name, c.max_value, c.active_arcs
+        );
     }
-    println!("wall time (solve_ocp, all steps and mapping): {:.3} s", wall.as_secs_f64());
+    println!(
+        "wall time (solve_ocp, all steps and mapping): {:.3} s",
+        wall.as_secs_f64()
+    );
     if run.status != RunStatus::Solved {
         std::process::exit(1);
     }

@@ -27,14 +27,23 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn callbacks_do_not_allocate() {
-    let ind = Indirect::new(&one_link(Some(SvicMethod::Fda { dt: 1e-3.into() })), &IndirectSettings::default()).unwrap();
+    let ind = Indirect::new(
+        &one_link(Some(SvicMethod::Fda { dt: 1e-3.into() })),
+        &IndirectSettings::default(),
+    )
+    .unwrap();
     let prob = &ind.bvp;
     let mut dy = [0.0; 4];
     let (mut jy, mut jp) = ([0.0; 16], [0.0; 0]);
     let (mut res, mut da, mut db) = ([0.0; 4], [0.0; 16], [0.0; 16]);
     // Points off and on the FDA bound (x2 near 0.4 with a large unconstrained u), and where
     // the FDA bound conflicts with u >= -10 (box yields).
-    let points = [[0.1, 0.0, 0.0, 0.0], [0.3, 0.3999, 0.0, -4.0], [0.0, 0.5, 0.0, 0.0], [0.2, 0.1, 1.0, 30.0]];
+    let points = [
+        [0.1, 0.0, 0.0, 0.0],
+        [0.3, 0.3999, 0.0, -4.0],
+        [0.0, 0.5, 0.0, 0.0],
+        [0.2, 0.1, 1.0, 30.0],
+    ];
     prob.rhs(0.0, 0, &points[0], &[], &mut dy); // warm up
     let before = ALLOCATIONS.load(Ordering::Relaxed);
     for (k, y) in points.iter().cycle().take(400).enumerate() {
@@ -46,5 +55,9 @@ fn callbacks_do_not_allocate() {
         assert!(dy.iter().all(|v| v.is_finite()));
     }
     let after = ALLOCATIONS.load(Ordering::Relaxed);
-    assert_eq!(after - before, 0, "allocations during 400 points of rhs + rhs_jac + bc + bc_jac");
+    assert_eq!(
+        after - before,
+        0,
+        "allocations during 400 points of rhs + rhs_jac + bc + bc_jac"
+    );
 }

@@ -8,13 +8,15 @@ use pontryagin::homotopy::{run, FixedSchedule};
 use pontryagin::indirect::models::{one_link, van_der_pol};
 use pontryagin::indirect::normal::{BoundaryValue, Horizon, NormalOcp, SvicMethod};
 use pontryagin::indirect::{
-    derive_conditions, run_chain, ChainOptions, Indirect, IndirectSettings, JacobianMode, LawSettings,
-    MultiplierHomotopy,
+    derive_conditions, run_chain, ChainOptions, Indirect, IndirectSettings, JacobianMode,
+    LawSettings, MultiplierHomotopy,
 };
 
 /// Deterministic pseudo-random numbers in [-1, 1] (a linear congruential generator).
 fn lcg(state: &mut u64) -> f64 {
-    *state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    *state = state
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     ((*state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
 }
 
@@ -35,8 +37,12 @@ fn costate_rhs_matches_finite_differences_of_the_lagrangian() {
     let mut seed = 7u64;
     for _ in 0..20 {
         let vals: Vec<f64> = inputs.iter().map(|_| lcg(&mut seed)).collect();
-        let consts: Vec<(String, f64)> =
-            chain.transformed.constants.iter().map(|(s, v)| (s.as_symbol().unwrap().to_owned(), *v)).collect();
+        let consts: Vec<(String, f64)> = chain
+            .transformed
+            .constants
+            .iter()
+            .map(|(s, v)| (s.as_symbol().unwrap().to_owned(), *v))
+            .collect();
         let at = |shift: Option<(usize, f64)>| {
             let vals = vals.clone();
             let consts = consts.clone();
@@ -60,13 +66,22 @@ fn costate_rhs_matches_finite_differences_of_the_lagrangian() {
             let minus = lag.eval(&at(Some((var, -h)))).unwrap();
             let fd = -(plus - minus) / (2.0 * h);
             let an = c.rhs[row].eval(&at(None)).unwrap();
-            assert!((fd - an).abs() <= 1e-6 * (1.0 + an.abs()), "row {row}: fd {fd} vs {an}");
+            assert!(
+                (fd - an).abs() <= 1e-6 * (1.0 + an.abs()),
+                "row {row}: fd {fd} vs {an}"
+            );
         }
     }
 }
 
 /// Central-difference Jacobian of `rhs` at (t, y, p) with step `delta`.
-fn fd_rhs_jac(prob: &dyn BvpProblem, t: f64, y: &[f64], p: &[f64], delta: f64) -> (Vec<f64>, Vec<f64>) {
+fn fd_rhs_jac(
+    prob: &dyn BvpProblem,
+    t: f64,
+    y: &[f64],
+    p: &[f64],
+    delta: f64,
+) -> (Vec<f64>, Vec<f64>) {
     let (n, np) = (prob.n_states(), prob.n_params());
     let mut dfdy = vec![0.0; n * n];
     let mut dfdp = vec![0.0; n * np];
@@ -106,9 +121,15 @@ fn check_jacobians(ind: &Indirect, sol: &BvpSolution, times: &[f64]) {
         let mut dfdp = vec![0.0; n * np];
         assert!(prob.rhs_jac(t, 0, &y, &sol.p, &mut dfdy, &mut dfdp));
         let (fy, fp) = fd_rhs_jac(prob, t, &y, &sol.p, 1e-7);
-        let scale = dfdy.iter().chain(&dfdp).fold(1.0_f64, |m, v| m.max(v.abs()));
+        let scale = dfdy
+            .iter()
+            .chain(&dfdp)
+            .fold(1.0_f64, |m, v| m.max(v.abs()));
         for (k, (a, f)) in dfdy.iter().zip(&fy).chain(dfdp.iter().zip(&fp)).enumerate() {
-            assert!((a - f).abs() <= 1e-5 * scale, "t = {t}: entry {k}: analytic {a} vs fd {f}");
+            assert!(
+                (a - f).abs() <= 1e-5 * scale,
+                "t = {t}: entry {k}: analytic {a} vs fd {f}"
+            );
         }
     }
     // Boundary conditions.
@@ -119,8 +140,14 @@ fn check_jacobians(ind: &Indirect, sol: &BvpSolution, times: &[f64]) {
     let (mut rp, mut rm) = (vec![0.0; nbc], vec![0.0; nbc]);
     for j in 0..2 * n + np {
         let d = 1e-6;
-        let (mut a1, mut a2, mut b1, mut b2, mut p1, mut p2) =
-            (ya.clone(), ya.clone(), yb.clone(), yb.clone(), sol.p.clone(), sol.p.clone());
+        let (mut a1, mut a2, mut b1, mut b2, mut p1, mut p2) = (
+            ya.clone(),
+            ya.clone(),
+            yb.clone(),
+            yb.clone(),
+            sol.p.clone(),
+            sol.p.clone(),
+        );
         if j < n {
             a1[j] += d;
             a2[j] -= d;
@@ -142,7 +169,10 @@ fn check_jacobians(ind: &Indirect, sol: &BvpSolution, times: &[f64]) {
             } else {
                 dp[m * np + j - 2 * n]
             };
-            assert!((fd - an).abs() < 1e-6 * (1.0 + an.abs()), "bc {m} / var {j}: {an} vs {fd}");
+            assert!(
+                (fd - an).abs() < 1e-6 * (1.0 + an.abs()),
+                "bc {m} / var {j}: {an} vs {fd}"
+            );
         }
     }
 }
@@ -152,11 +182,22 @@ fn check_jacobians(ind: &Indirect, sol: &BvpSolution, times: &[f64]) {
 #[test]
 fn analytic_jacobian_matches_fd_one_link_fda() {
     let p = one_link(Some(SvicMethod::Fda { dt: 1e-3.into() }));
-    let settings = IndirectSettings { multiplier_homotopy: MultiplierHomotopy::FactorC, ..Default::default() };
+    let settings = IndirectSettings {
+        multiplier_homotopy: MultiplierHomotopy::FactorC,
+        ..Default::default()
+    };
     let mut ind = Indirect::new(&p, &settings).unwrap();
     let guess = ind.zero_guess(15);
     let bs = ind.settings.bvp.clone();
-    let cont = run(&mut ind, &mut FixedSchedule::paper_one_link(), &guess, &bs, None, None).unwrap();
+    let cont = run(
+        &mut ind,
+        &mut FixedSchedule::paper_one_link(),
+        &guess,
+        &bs,
+        None,
+        None,
+    )
+    .unwrap();
     let sol = cont.last().unwrap().clone();
     // On the arc the constraint row is active:
     let mut y = vec![0.0; 4];
@@ -180,14 +221,21 @@ fn analytic_jacobian_matches_fd_van_der_pol() {
 #[test]
 fn analytic_jacobian_matches_fd_free_time_with_nonlinear_control() {
     let mut p = NormalOcp::new("zermelo-like");
-    let x = p.state("x", BoundaryValue::Fixed(0.0.into()), BoundaryValue::Fixed(1.0.into()));
+    let x = p.state(
+        "x",
+        BoundaryValue::Fixed(0.0.into()),
+        BoundaryValue::Fixed(1.0.into()),
+    );
     let y = p.state("y", BoundaryValue::Fixed(0.0.into()), BoundaryValue::Free);
     let th = p.control("theta", -1.0, 1.0);
     // H is not quadratic in theta: Newton iterations inside the control law.
     p.set_dynamics(&x, sin(&th) + 0.5 * &y);
     p.set_dynamics(&y, th.clone() + 0.2 * th.powi(3));
     p.running_cost = 1.0 + th.powi(2) + 0.1 * th.powi(4);
-    p.horizon = Horizon::FreeFinal { t0: 0.0, tf_guess: 1.0 };
+    p.horizon = Horizon::FreeFinal {
+        t0: 0.0,
+        tf_guess: 1.0,
+    };
     let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
     let guess = BvpGuess::from_fn(&ind.bvp, 0.0, 1.0, 11, &ind.param_guess(), |t, _, y| {
         y.fill(0.0);
@@ -203,7 +251,13 @@ fn analytic_jacobian_matches_fd_free_time_with_nonlinear_control() {
 #[test]
 fn fd_jacobian_fallback_gives_the_same_solution() {
     let analytic = Indirect::new(&van_der_pol(None), &IndirectSettings::default()).unwrap();
-    let s = IndirectSettings { law: LawSettings { jacobian: JacobianMode::FiniteDifference, ..Default::default() }, ..Default::default() };
+    let s = IndirectSettings {
+        law: LawSettings {
+            jacobian: JacobianMode::FiniteDifference,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
     let fd = Indirect::new(&van_der_pol(None), &s).unwrap();
     let ra = analytic.solve(&analytic.zero_guess(15), None).unwrap();
     let rf = fd.solve(&fd.zero_guess(15), None).unwrap();
@@ -221,20 +275,41 @@ fn fd_jacobian_fallback_gives_the_same_solution() {
 fn closed_form_and_active_set_agree() {
     let closed = Indirect::new(&van_der_pol(None), &IndirectSettings::default()).unwrap();
     assert!(closed.bvp.uses_closed_form());
-    let s = IndirectSettings { law: LawSettings { closed_form: false, ..Default::default() }, ..Default::default() };
+    let s = IndirectSettings {
+        law: LawSettings {
+            closed_form: false,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
     let general = Indirect::new(&van_der_pol(None), &s).unwrap();
     assert!(!general.bvp.uses_closed_form());
-    let fda = Indirect::new(&one_link(Some(SvicMethod::Fda { dt: 1e-3.into() })), &IndirectSettings::default()).unwrap();
+    let fda = Indirect::new(
+        &one_link(Some(SvicMethod::Fda { dt: 1e-3.into() })),
+        &IndirectSettings::default(),
+    )
+    .unwrap();
     assert!(!fda.bvp.uses_closed_form());
-    let (rc, rg) = (closed.solve(&closed.zero_guess(15), None).unwrap(), general.solve(&general.zero_guess(15), None).unwrap());
+    let (rc, rg) = (
+        closed.solve(&closed.zero_guess(15), None).unwrap(),
+        general.solve(&general.zero_guess(15), None).unwrap(),
+    );
     assert!(rc.bvp.status.is_converged() && rg.bvp.status.is_converged());
     let (sc, sg) = (closed.solution(&rc.bvp), general.solution(&rg.bvp));
-    assert!((sc.cost - sg.cost).abs() < 1e-10, "{} vs {}", sc.cost, sg.cost);
+    assert!(
+        (sc.cost - sg.cost).abs() < 1e-10,
+        "{} vs {}",
+        sc.cost,
+        sg.cost
+    );
     // Pointwise: the same u*, multipliers and active set at points on and off the bounds.
     let mut y = vec![0.0; 4];
     for t in [0.02, 0.5, 1.2, 3.0] {
         rc.bvp.eval_in_region(t, 0, &mut y, false);
-        let (a, b) = (closed.bvp.point(t, &y, &[]).unwrap(), general.bvp.point(t, &y, &[]).unwrap());
+        let (a, b) = (
+            closed.bvp.point(t, &y, &[]).unwrap(),
+            general.bvp.point(t, &y, &[]).unwrap(),
+        );
         assert!((a.u[0] - b.u[0]).abs() < 1e-12, "t = {t}");
         assert_eq!(a.active, b.active, "t = {t}");
         for (m1, m2) in a.mu_rows.iter().zip(&b.mu_rows) {

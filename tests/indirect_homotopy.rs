@@ -41,11 +41,23 @@ fn fixed_schedule_keeps_steps_and_stops_at_the_first_failure() {
     let mut toy = Toy { c: 0.0 };
     let guess = BvpGuess::constant(&toy, 0.0, 1.0, 5, &[0.0, 0.0], &[]);
     let mut sched = FixedSchedule::new(&[0.0, 0.3, 0.6, 0.9, 1.0]);
-    let cont = run(&mut toy, &mut sched, &guess, &BvpSettings::default().with_tol(1e-8), None, None).unwrap();
+    let cont = run(
+        &mut toy,
+        &mut sched,
+        &guess,
+        &BvpSettings::default().with_tol(1e-8),
+        None,
+        None,
+    )
+    .unwrap();
     assert_eq!(cont.steps.len(), 3);
     assert_eq!(cont.c_reached(), Some(0.6));
     match &cont.status {
-        ContinuationStatus::Failed { c, status, diagnostic } => {
+        ContinuationStatus::Failed {
+            c,
+            status,
+            diagnostic,
+        } => {
             assert_eq!(*c, 0.9);
             assert!(matches!(status, BvpStatus::NonFinite { .. }), "{status:?}");
             assert_eq!(diagnostic.as_deref(), Some("toy fails at c = 0.9"));

@@ -2,7 +2,7 @@
 
 use pontryagin::bvp::BvpGuess;
 use pontryagin::expr::Expr;
-use pontryagin::indirect::normal::{BoundaryValue::*, Horizon, NormalOcp};
+use pontryagin::indirect::normal::{BoundaryValue::*, Horizon, NormalOcp, ParamBound};
 use pontryagin::indirect::{Indirect, IndirectSettings};
 
 const INF: f64 = f64::INFINITY;
@@ -90,11 +90,20 @@ fn scalar_lq_matches_riccati() {
         let xr = xi + (t - ti) * (a - b * b * pi / r) * xi;
         let pr = pi + (t - ti) * dp(pi);
         assert!((xd - xr).abs() < 1e-6, "x({t}) = {xd} vs {xr}");
-        assert!((lam - pr * xr).abs() < 1e-6, "lambda({t}) = {lam} vs {}", pr * xr);
+        assert!(
+            (lam - pr * xr).abs() < 1e-6,
+            "lambda({t}) = {lam} vs {}",
+            pr * xr
+        );
         assert!((uu + b / r * pr * xr).abs() < 1e-6, "u({t})");
     }
     // Optimal cost of LQ: J = 1/2 P(0) x0^2.
-    assert!((sol.cost - 0.5 * pv[0] * x0 * x0).abs() < 1e-7, "J = {} vs {}", sol.cost, 0.5 * pv[0]);
+    assert!(
+        (sol.cost - 0.5 * pv[0] * x0 * x0).abs() < 1e-7,
+        "J = {} vs {}",
+        sol.cost,
+        0.5 * pv[0]
+    );
 }
 
 /// Free final time: x'' = u, rest to rest over distance 1, J = int (1 + u^2 / 2) dt.
@@ -102,31 +111,46 @@ fn scalar_lq_matches_riccati() {
 /// with J = 4 tf / 3; H = 0 along the optimum (autonomous, free tf).
 #[test]
 fn free_final_time_double_integrator() {
-    let mut p = NormalOcp::new("min time + energy");
-    let x = p.state("x", fixed(0.0), fixed(1.0));
-    let v = p.state("v", fixed(0.0), fixed(0.0));
-    let u = p.control("u", -INF, INF);
-    p.set_dynamics(&x, v.clone());
-    p.set_dynamics(&v, u.clone());
-    p.running_cost = 1.0 + 0.5 * u.powi(2);
-    p.horizon = Horizon::FreeFinal { t0: 0.0, tf_guess: 1.0 };
-    let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
-    // The zero guess is structurally singular here: with x = v = lambda = 0 every partial
-    // derivative of F with respect to T vanishes. A guess with v = 1 is enough.
-    let guess = BvpGuess::from_fn(&ind.bvp, 0.0, 1.0, 11, &ind.param_guess(), |t, _, y| {
-        y.fill(0.0);
-        y[0] = t;
-        y[1] = 1.0;
-    });
-    let run = ind.solve(&guess, None).unwrap();
-    assert!(run.bvp.status.is_converged(), "{:?}", run.bvp.status);
-    let s = ind.solution(&run.bvp);
-    let tf = 18f64.powf(0.25);
-    assert!((s.final_time - tf).abs() < 1e-7, "tf = {} vs {tf}", s.final_time);
-    assert!((s.cost - 4.0 * tf / 3.0).abs() < 1e-7, "J = {}", s.cost);
-    for (k, hk) in s.hamiltonian.iter().enumerate() {
-        assert!(hk.abs() < 1e-6, "H({}) = {hk}", s.t[k]);
-        let t = s.t[k];
-        assert!((s.controls[k][0] - (6.0 / tf.powi(2) - 12.0 * t / tf.powi(3))).abs() < 1e-6);
+    // Also with bounds on tf (eq 29 applied to T = tf - t0 after the time scaling).
+    for bound in [
+        ParamBound::None,
+        ParamBound::Interval { lo: 1.0, hi: 4.0 },
+        ParamBound::Lower(0.5),
+    ] {
+        let mut p = NormalOcp::new("min time + energy");
+        let x = p.state("x", fixed(0.0), fixed(1.0));
+        let v = p.state("v", fixed(0.0), fixed(0.0));
+        let u = p.control("u", -INF, INF);
+        p.set_dynamics(&x, v.clone());
+        p.set_dynamics(&v, u.clone());
+        p.running_cost = 1.0 + 0.5 * u.powi(2);
+        p.horizon = Horizon::FreeFinal {
+            t0: 0.0,
+            tf_guess: 1.5,
+        };
+        p.final_time_bound = bound;
+        let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
+        // The zero guess is structurally singular here: with x = v = lambda = 0 every partial
+        // derivative of F with respect to T vanishes. A guess with v = 1 is enough.
+        let guess = BvpGuess::from_fn(&ind.bvp, 0.0, 1.0, 11, &ind.param_guess(), |t, _, y| {
+            y.fill(0.0);
+            y[0] = t;
+            y[1] = 1.0;
+        });
+        let run = ind.solve(&guess, None).unwrap();
+        assert!(run.bvp.status.is_converged(), "{:?}", run.bvp.status);
+        let s = ind.solution(&run.bvp);
+        let tf = 18f64.powf(0.25);
+        assert!(
+            (s.final_time - tf).abs() < 1e-7,
+            "{bound:?}: tf = {} vs {tf}",
+            s.final_time
+        );
+        assert!((s.cost - 4.0 * tf / 3.0).abs() < 1e-7, "J = {}", s.cost);
+        for (k, hk) in s.hamiltonian.iter().enumerate() {
+            assert!(hk.abs() < 1e-6, "H({}) = {hk}", s.t[k]);
+            let t = s.t[k];
+            assert!((s.controls[k][0] - (6.0 / tf.powi(2) - 12.0 * t / tf.powi(3))).abs() < 1e-6);
+        }
     }
 }

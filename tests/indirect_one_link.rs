@@ -23,13 +23,27 @@ const VAN_DER_POL_UNCONSTRAINED: f64 = 2.867261045221875;
 fn continue_paper(ind: &mut Indirect, nodes: usize) -> Continuation {
     let guess = ind.zero_guess(nodes);
     let bvp_settings = ind.settings.bvp.clone();
-    run(ind, &mut FixedSchedule::paper_one_link(), &guess, &bvp_settings, None, None).unwrap()
+    run(
+        ind,
+        &mut FixedSchedule::paper_one_link(),
+        &guess,
+        &bvp_settings,
+        None,
+        None,
+    )
+    .unwrap()
 }
 
 fn report(sol: &OcpSolution, last: &BvpSolution) {
-    eprintln!("J = {:.12}, nodes {}, newton {}", sol.cost, sol.nodes, last.stats.newton_iterations);
+    eprintln!(
+        "J = {:.12}, nodes {}, newton {}",
+        sol.cost, sol.nodes, last.stats.newton_iterations
+    );
     for c in &sol.constraints {
-        eprintln!("  {}: max value {:e}, active arcs {:?}", c.name, c.max_value, c.active_arcs);
+        eprintln!(
+            "  {}: max value {:e}, active arcs {:?}",
+            c.name, c.max_value, c.active_arcs
+        );
     }
 }
 
@@ -39,13 +53,26 @@ fn report(sol: &OcpSolution, last: &BvpSolution) {
 #[test]
 fn one_link_fda_paper_schedule_from_zero() {
     let p = one_link(Some(SvicMethod::Fda { dt: 1e-3.into() }));
-    let settings = IndirectSettings { multiplier_homotopy: MultiplierHomotopy::FactorC, ..Default::default() };
+    let settings = IndirectSettings {
+        multiplier_homotopy: MultiplierHomotopy::FactorC,
+        ..Default::default()
+    };
     let mut ind = Indirect::new(&p, &settings).unwrap();
     let cont = continue_paper(&mut ind, 15);
     for s in &cont.steps {
-        eprintln!("c = {}: nodes {}, newton {}", s.c, s.solution.n_nodes(), s.solution.stats.newton_iterations);
+        eprintln!(
+            "c = {}: nodes {}, newton {}",
+            s.c,
+            s.solution.n_nodes(),
+            s.solution.stats.newton_iterations
+        );
     }
-    assert_eq!(cont.status, ContinuationStatus::Completed, "{:?}", cont.status);
+    assert_eq!(
+        cont.status,
+        ContinuationStatus::Completed,
+        "{:?}",
+        cont.status
+    );
     assert_eq!(cont.steps.len(), 7);
     let last = cont.last().unwrap();
     let sol = ind.solution(last);
@@ -61,7 +88,10 @@ fn one_link_fda_paper_schedule_from_zero() {
     // One boundary arc, where the direct reference has it: [0.2133, 0.7335] (FDA problem).
     assert_eq!(x2.active_arcs.len(), 1, "{:?}", x2.active_arcs);
     let (a, b) = x2.active_arcs[0];
-    assert!((a - 0.2133).abs() < 2e-3 && (b - 0.7335).abs() < 2e-3, "arc [{a}, {b}]");
+    assert!(
+        (a - 0.2133).abs() < 2e-3 && (b - 0.7335).abs() < 2e-3,
+        "arc [{a}, {b}]"
+    );
     assert_eq!(sol.failed_points, 0);
     assert!(sol.max_violation() <= 1e-6);
 }
@@ -74,7 +104,11 @@ fn one_link_unconstrained_matches_direct() {
     assert!(run.bvp.status.is_converged(), "{:?}", run.bvp.status);
     let sol = ind.solution(&run.bvp);
     report(&sol, &run.bvp);
-    assert!((sol.cost - ONE_LINK_UNCONSTRAINED).abs() < 1e-8, "J = {}", sol.cost);
+    assert!(
+        (sol.cost - ONE_LINK_UNCONSTRAINED).abs() < 1e-8,
+        "J = {}",
+        sol.cost
+    );
     assert!(sol.max_violation() <= 1e-9);
 }
 
@@ -86,7 +120,11 @@ fn van_der_pol_unconstrained_matches_direct() {
     assert!(run.bvp.status.is_converged(), "{:?}", run.bvp.status);
     let sol = ind.solution(&run.bvp);
     report(&sol, &run.bvp);
-    assert!((sol.cost - VAN_DER_POL_UNCONSTRAINED).abs() < 1e-7, "J = {}", sol.cost);
+    assert!(
+        (sol.cost - VAN_DER_POL_UNCONSTRAINED).abs() < 1e-7,
+        "J = {}",
+        sol.cost
+    );
     assert!(sol.max_violation() <= 1e-9);
     // Transversality: lambda(5) = 0 for the free final states.
     let k = sol.t.len() - 1;

@@ -13,7 +13,12 @@ fn example(name: &str) -> pontryagin::ocp::Ocp {
 struct Log(Vec<(usize, String, f64, bool)>);
 impl SolveObserver for Log {
     fn on_step(&mut self, stage: usize, parameter: &str, value: f64, bvp: &BvpSolution) {
-        self.0.push((stage, parameter.to_owned(), value, bvp.status.is_converged()));
+        self.0.push((
+            stage,
+            parameter.to_owned(),
+            value,
+            bvp.status.is_converged(),
+        ));
     }
 }
 
@@ -22,11 +27,21 @@ fn one_link_file_paper_and_auto_schedules() {
     let ocp = example("one_link.toml");
     for schedule in ["paper", "auto"] {
         let mut log = Log(Vec::new());
-        let run = solve_ocp(&ocp, &IndirectSettings::default(), Some(schedule), Some(&mut log)).unwrap();
+        let run = solve_ocp(
+            &ocp,
+            &IndirectSettings::default(),
+            Some(schedule),
+            Some(&mut log),
+        )
+        .unwrap();
         eprintln!("{schedule}: {:?}", log.0);
         assert_eq!(run.status, RunStatus::Solved, "{schedule}");
         let sol = run.solution.unwrap();
-        assert!((sol.cost - 2.1212368823307584).abs() < 1e-5, "{schedule}: J = {}", sol.cost);
+        assert!(
+            (sol.cost - 2.1212368823307584).abs() < 1e-5,
+            "{schedule}: J = {}",
+            sol.cost
+        );
         assert!(sol.constraint("speed").unwrap().max_value <= 1e-6);
         assert_eq!(run.steps.last().unwrap().value, 1.0);
         if schedule == "paper" {
@@ -39,13 +54,18 @@ fn one_link_file_paper_and_auto_schedules() {
 
 #[test]
 fn unconstrained_files_without_state_constraints() {
-    for (file, reference) in
-        [("one_link_unconstrained.toml", 0.06878271129987919), ("van_der_pol_unconstrained.toml", 2.867261045221875)]
-    {
+    for (file, reference) in [
+        ("one_link_unconstrained.toml", 0.06878271129987919),
+        ("van_der_pol_unconstrained.toml", 2.867261045221875),
+    ] {
         let run = solve_ocp(&example(file), &IndirectSettings::default(), None, None).unwrap();
         assert_eq!(run.status, RunStatus::Solved, "{file}");
         let sol = run.solution.unwrap();
-        assert!((sol.cost - reference).abs() < 1e-7, "{file}: J = {}", sol.cost);
+        assert!(
+            (sol.cost - reference).abs() < 1e-7,
+            "{file}: J = {}",
+            sol.cost
+        );
     }
 }
 
@@ -55,12 +75,29 @@ fn unconstrained_files_without_state_constraints() {
 #[test]
 fn van_der_pol_file_c_then_dt_continuation() {
     let mut log = Log(Vec::new());
-    let run = solve_ocp(&example("van_der_pol.toml"), &IndirectSettings::default(), None, Some(&mut log)).unwrap();
+    let run = solve_ocp(
+        &example("van_der_pol.toml"),
+        &IndirectSettings::default(),
+        None,
+        Some(&mut log),
+    )
+    .unwrap();
     assert_eq!(run.status, RunStatus::Solved, "{:?}", log.0);
-    assert!(log.0.iter().any(|(stage, p, _, _)| *stage == 1 && p == "dt"));
+    assert!(log
+        .0
+        .iter()
+        .any(|(stage, p, _, _)| *stage == 1 && p == "dt"));
     let sol = run.solution.unwrap();
-    assert!((sol.cost - 2.9538783579199954).abs() < 1e-6, "J = {}", sol.cost);
+    assert!(
+        (sol.cost - 2.9538783579199954).abs() < 1e-6,
+        "J = {}",
+        sol.cost
+    );
     let floor = sol.constraint("floor").unwrap();
-    assert!(floor.max_value <= 1e-6, "max(-0.4 - x1) = {}", floor.max_value);
+    assert!(
+        floor.max_value <= 1e-6,
+        "max(-0.4 - x1) = {}",
+        floor.max_value
+    );
     assert_eq!(floor.active_arcs.len(), 1, "{:?}", floor.active_arcs);
 }

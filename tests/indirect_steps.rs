@@ -7,8 +7,8 @@ use pontryagin::homotopy::{run, ContinuationStatus, FixedSchedule};
 use pontryagin::indirect::models::one_link;
 use pontryagin::indirect::normal::{BoundaryValue::*, Horizon, NormalOcp, ParamBound, SvicMethod};
 use pontryagin::indirect::{
-    derive_report, run_chain, steps, ChainOptions, Indirect, IndirectError, IndirectSettings, InfeasiblePolicy,
-    LawSettings, PointDiagnostic,
+    derive_report, run_chain, steps, ChainOptions, Indirect, IndirectError, IndirectSettings,
+    InfeasiblePolicy, LawSettings, PointDiagnostic,
 };
 
 const INF: f64 = f64::INFINITY;
@@ -28,9 +28,15 @@ fn integral_constraint_becomes_a_state() {
         p.set_dynamics(&x, u.clone());
         p.running_cost = 0.5 * u.powi(2);
         p.integral_constraint("area", x.clone(), Expr::constant(1.0));
-        let s = IndirectSettings { chain: ChainOptions { cost_state }, ..Default::default() };
+        let s = IndirectSettings {
+            chain: ChainOptions { cost_state },
+            ..Default::default()
+        };
         let ind = Indirect::new(&p, &s).unwrap();
-        assert_eq!(ind.chain.transformed.states.len(), if cost_state { 3 } else { 2 });
+        assert_eq!(
+            ind.chain.transformed.states.len(),
+            if cost_state { 3 } else { 2 }
+        );
         let run = ind.solve(&ind.zero_guess(11), None).unwrap();
         assert!(run.bvp.status.is_converged(), "{:?}", run.bvp.status);
         let sol = ind.solution(&run.bvp);
@@ -54,7 +60,11 @@ fn integral_constraint_becomes_a_state() {
 /// b >= -1 (square substitution) the same interior optimum is recovered.
 #[test]
 fn parameter_with_bounds_by_substitution() {
-    for bound in [ParamBound::None, ParamBound::Interval { lo: 0.0, hi: 1.0 }, ParamBound::Lower(-1.0)] {
+    for bound in [
+        ParamBound::None,
+        ParamBound::Interval { lo: 0.0, hi: 1.0 },
+        ParamBound::Lower(-1.0),
+    ] {
         let mut p = NormalOcp::new("parameter");
         let x = p.state("x", fixed(0.0), fixed(1.0));
         let u = p.control("u", -INF, INF);
@@ -64,10 +74,22 @@ fn parameter_with_bounds_by_substitution() {
         p.terminal_cost = 0.5 * b.powi(2);
         let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
         let run = ind.solve(&ind.zero_guess(11), None).unwrap();
-        assert!(run.bvp.status.is_converged(), "{bound:?}: {:?}", run.bvp.status);
+        assert!(
+            run.bvp.status.is_converged(),
+            "{bound:?}: {:?}",
+            run.bvp.status
+        );
         let sol = ind.solution(&run.bvp);
-        assert!((sol.parameters[0] - 0.5).abs() < 1e-6, "{bound:?}: b = {}", sol.parameters[0]);
-        assert!((sol.cost - 0.25).abs() < 1e-7, "{bound:?}: J = {}", sol.cost);
+        assert!(
+            (sol.parameters[0] - 0.5).abs() < 1e-6,
+            "{bound:?}: b = {}",
+            sol.parameters[0]
+        );
+        assert!(
+            (sol.cost - 0.25).abs() < 1e-7,
+            "{bound:?}: J = {}",
+            sol.cost
+        );
     }
 }
 
@@ -76,13 +98,33 @@ fn parameter_with_bounds_by_substitution() {
 #[test]
 fn higher_order_constraint_error_and_taylor_form() {
     let mut p = one_link(None);
-    p.state_constraint("x1 <= 0.5", Expr::symbol("x1") - 0.5, SvicMethod::Fda { dt: 0.01.into() });
+    p.state_constraint(
+        "x1 <= 0.5",
+        Expr::symbol("x1") - 0.5,
+        SvicMethod::Fda { dt: 0.01.into() },
+    );
     let err = run_chain(&p, ChainOptions::default()).unwrap_err();
-    assert_eq!(err, IndirectError::HigherOrderConstraint { name: "x1 <= 0.5".into(), order_hint: 2 });
+    assert_eq!(
+        err,
+        IndirectError::HigherOrderConstraint {
+            name: "x1 <= 0.5".into(),
+            order_hint: 2
+        }
+    );
     let msg = err.to_string();
-    assert!(msg.contains("higher order") && msg.contains("Taylor"), "{msg}");
+    assert!(
+        msg.contains("higher order") && msg.contains("Taylor"),
+        "{msg}"
+    );
     let mut p = one_link(None);
-    p.state_constraint("x1 <= 0.5", Expr::symbol("x1") - 0.5, SvicMethod::Taylor { dt: 0.01.into(), order: 0 });
+    p.state_constraint(
+        "x1 <= 0.5",
+        Expr::symbol("x1") - 0.5,
+        SvicMethod::Taylor {
+            dt: 0.01.into(),
+            order: 0,
+        },
+    );
     let ch = run_chain(&p, ChainOptions::default()).unwrap();
     let h = &ch.transformed.mixed[0].h;
     let (x1, x2, u, dt) = (0.3, -0.2, 4.0, 0.01);
@@ -106,7 +148,10 @@ fn higher_order_constraint_error_and_taylor_form() {
 #[test]
 fn fda_under_time_scaling_uses_physical_time() {
     let mut p = one_link(Some(SvicMethod::Fda { dt: 0.001.into() }));
-    p.horizon = Horizon::FreeFinal { t0: 0.0, tf_guess: 2.0 };
+    p.horizon = Horizon::FreeFinal {
+        t0: 0.0,
+        tf_guess: 2.0,
+    };
     let ch = run_chain(&p, ChainOptions::default()).unwrap();
     let h = &ch.transformed.mixed[0].h;
     let (x1, x2, u) = (0.3, 0.1, 4.0);
@@ -139,11 +184,18 @@ fn non_convex_hamiltonian_is_diagnosed() {
     p.running_cost = x.powi(2);
     let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
     let run = ind.solve(&ind.zero_guess(11), None).unwrap();
-    assert!(matches!(run.bvp.status, BvpStatus::NonFinite { .. }), "{:?}", run.bvp.status);
+    assert!(
+        matches!(run.bvp.status, BvpStatus::NonFinite { .. }),
+        "{:?}",
+        run.bvp.status
+    );
     let d = run.diagnostic.expect("a diagnostic");
     assert!(matches!(d, PointDiagnostic::NonConvex { .. }));
     let msg = d.to_string();
-    assert!(msg.contains("at t = ") && msg.contains("eq 56") && msg.contains("eps"), "{msg}");
+    assert!(
+        msg.contains("at t = ") && msg.contains("eq 56") && msg.contains("eps"),
+        "{msg}"
+    );
 }
 
 /// One-link FDA at x2 = 0.5 > 0.4: the FDA bound u <= 2((0.4 - x2)/dt + 9.8 sin x1 + 3 x2)
@@ -153,13 +205,25 @@ fn non_convex_hamiltonian_is_diagnosed() {
 fn infeasible_point_is_diagnosed_or_resolved_by_policy() {
     let p = one_link(Some(SvicMethod::Fda { dt: 1e-3.into() }));
     let y = [0.0, 0.5, 0.0, 0.0];
-    let s = IndirectSettings { law: LawSettings { infeasible: InfeasiblePolicy::Fail, ..Default::default() }, ..Default::default() };
+    let s = IndirectSettings {
+        law: LawSettings {
+            infeasible: InfeasiblePolicy::Fail,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
     let ind = Indirect::new(&p, &s).unwrap();
     match ind.bvp.point(0.25, &y, &[]) {
         Err(PointDiagnostic::Infeasible { t, constraints }) => {
             assert_eq!(t, 0.25);
-            assert!(constraints.iter().any(|c| c.contains("u >= -10")), "{constraints:?}");
-            assert!(constraints.iter().any(|c| c.contains("x2 <= 0.4")), "{constraints:?}");
+            assert!(
+                constraints.iter().any(|c| c.contains("u >= -10")),
+                "{constraints:?}"
+            );
+            assert!(
+                constraints.iter().any(|c| c.contains("x2 <= 0.4")),
+                "{constraints:?}"
+            );
         }
         other => panic!("expected Infeasible, got {other:?}"),
     }
@@ -169,7 +233,10 @@ fn infeasible_point_is_diagnosed_or_resolved_by_policy() {
     assert!((pt.u[0] - bound).abs() < 1e-9, "u = {}", pt.u[0]);
     // Unconstrained minimum 7.63 - 0.5 lambda2 = 7.63 > bound: mu = 2 (7.63 - u) / dt > 0.
     let mu = pt.mu_rows[2];
-    assert!((mu - 2.0 * (7.63 - bound) / 1e-3).abs() < 1e-6 * mu, "mu = {mu}");
+    assert!(
+        (mu - 2.0 * (7.63 - bound) / 1e-3).abs() < 1e-6 * mu,
+        "mu = {mu}"
+    );
 }
 
 /// The Ocp route: examples/one_link.toml (FDA by the named constant dt, the linearized
@@ -181,11 +248,28 @@ fn one_link_problem_file_with_paper_schedule() {
     let mut ind = Indirect::from_ocp(&ocp, &IndirectSettings::default()).unwrap();
     let guess = ind.zero_guess(15);
     let bs = ind.settings.bvp.clone();
-    let cont = run(&mut ind, &mut FixedSchedule::paper_one_link(), &guess, &bs, None, None).unwrap();
-    assert_eq!(cont.status, ContinuationStatus::Completed, "{:?}", cont.status);
+    let cont = run(
+        &mut ind,
+        &mut FixedSchedule::paper_one_link(),
+        &guess,
+        &bs,
+        None,
+        None,
+    )
+    .unwrap();
+    assert_eq!(
+        cont.status,
+        ContinuationStatus::Completed,
+        "{:?}",
+        cont.status
+    );
     let sol = ind.solution(cont.last().unwrap());
     // direct_reference.json "one_link_fda".best_cost.
-    assert!((sol.cost - 2.1212368823307584).abs() < 1e-5, "J = {}", sol.cost);
+    assert!(
+        (sol.cost - 2.1212368823307584).abs() < 1e-5,
+        "J = {}",
+        sol.cost
+    );
     assert!(sol.constraint("speed").unwrap().max_value <= 1e-6);
 }
 
@@ -197,13 +281,29 @@ fn derive_report_of_the_one_link_file() {
     let ocp = pontryagin::ocp::read_ocp_file(path).unwrap();
     let r = derive_report(&ocp).unwrap();
     let text = r.to_string();
-    for needle in ["Hamiltonian", "lambda_x1'", "lambda_x2'", "dLag/du", "mu_1", "x1(t0) = 0", "x2(tf) = 0", "FDA"] {
+    for needle in [
+        "Hamiltonian",
+        "lambda_x1'",
+        "lambda_x2'",
+        "dLag/du",
+        "mu_1",
+        "x1(t0) = 0",
+        "x2(tf) = 0",
+        "FDA",
+    ] {
         assert!(text.contains(needle), "missing `{needle}` in\n{text}");
     }
     let tex = r.to_latex();
-    assert!(tex.contains("\\begin{align*}") && tex.contains("\\lambda_{x1}"), "{tex}");
+    assert!(
+        tex.contains("\\begin{align*}") && tex.contains("\\lambda_{x1}"),
+        "{tex}"
+    );
     // The multiplier formula evaluates to 2 (7.63 - 0.5 lambda_x2 - u)/dt at c = 1.
-    let sec = r.sections.iter().find(|s| s.title.starts_with("Multipliers")).unwrap();
+    let sec = r
+        .sections
+        .iter()
+        .find(|s| s.title.starts_with("Multipliers"))
+        .unwrap();
     let mu = &sec.lines[0].rhs;
     let vals = |n: &str| match n {
         "x1" => Some(0.1),
@@ -220,5 +320,9 @@ fn derive_report_of_the_one_link_file() {
         _ => None,
     };
     let expected = 2.0 * (7.63 - 0.5 * -1.5 - 3.0) / 0.001;
-    assert!((mu.eval(&vals).unwrap() - expected).abs() < 1e-8 * expected, "{}", mu);
+    assert!(
+        (mu.eval(&vals).unwrap() - expected).abs() < 1e-8 * expected,
+        "{}",
+        mu
+    );
 }

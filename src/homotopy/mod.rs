@@ -6,7 +6,9 @@
 //! later addition: it is another [`Schedule`] implementation (it decides the next `c` from
 //! the outcome of the last step), with the same [`Continuation`] result.
 
-use crate::bvp::{solve, BvpGuess, BvpObserver, BvpProblem, BvpSettings, BvpSetupError, BvpSolution, BvpStatus};
+use crate::bvp::{
+    solve, BvpGuess, BvpObserver, BvpProblem, BvpSettings, BvpSetupError, BvpSolution, BvpStatus,
+};
 
 /// A one-parameter family of BVPs `P(c)`.
 pub trait Family {
@@ -56,7 +58,10 @@ impl FixedSchedule {
     /// A schedule through `values` in order.
     #[must_use]
     pub fn new(values: &[f64]) -> Self {
-        FixedSchedule { values: values.to_vec(), pos: 0 }
+        FixedSchedule {
+            values: values.to_vec(),
+            pos: 0,
+        }
     }
 
     /// The one-link zero path of the paper's appendix: `c = 0, 0.0415, 0.071, 0.12, 0.194, 0.3999, 1`.
@@ -200,7 +205,11 @@ pub enum ContinuationStatus {
     /// Every step of the schedule converged.
     Completed,
     /// The step at `c` failed with `status` (and the family's diagnostic, if any).
-    Failed { c: f64, status: BvpStatus, diagnostic: Option<String> },
+    Failed {
+        c: f64,
+        status: BvpStatus,
+        diagnostic: Option<String>,
+    },
 }
 
 /// The result: every converged step, in order (the last is the best solution reached).
@@ -254,7 +263,9 @@ pub fn run(
     while let Some(c) = schedule.next(last) {
         family.set_c(c);
         family.before_solve();
-        let g = steps.last().map_or_else(|| guess.clone(), |s| BvpGuess::from_solution(&s.solution));
+        let g = steps
+            .last()
+            .map_or_else(|| guess.clone(), |s| BvpGuess::from_solution(&s.solution));
         let sol = solve(family.problem(), &g, settings, bvp_observer.as_deref_mut())?;
         if let Some(o) = observer.as_deref_mut() {
             o.on_step(c, &sol);
@@ -265,11 +276,18 @@ pub fn run(
             steps.push(ContinuationStep { c, solution: sol });
             failure = None;
         } else {
-            failure = Some(ContinuationStatus::Failed { c, status: sol.status, diagnostic: family.diagnostic() });
+            failure = Some(ContinuationStatus::Failed {
+                c,
+                status: sol.status,
+                diagnostic: family.diagnostic(),
+            });
         }
     }
     if let Some(s) = steps.last() {
         family.set_c(s.c);
     }
-    Ok(Continuation { steps, status: failure.unwrap_or(ContinuationStatus::Completed) })
+    Ok(Continuation {
+        steps,
+        status: failure.unwrap_or(ContinuationStatus::Completed),
+    })
 }

@@ -48,7 +48,16 @@ impl Layout {
     #[must_use]
     pub fn inputs(&self) -> Vec<Expr> {
         let mut v = vec![self.t.clone()];
-        for s in [&self.x, &self.lambda, &self.m, &self.b, &self.nu, &self.u, &self.mu, &self.constants] {
+        for s in [
+            &self.x,
+            &self.lambda,
+            &self.m,
+            &self.b,
+            &self.nu,
+            &self.u,
+            &self.mu,
+            &self.constants,
+        ] {
             v.extend(s.iter().cloned());
         }
         v.push(self.c.clone());
@@ -199,7 +208,10 @@ fn dot(a: &[Expr], b: &[Expr]) -> Expr {
 /// [`super::steps::run_chain`] first; a programming error).
 #[must_use]
 pub fn derive_conditions(ocp: &NormalOcp, homotopy: MultiplierHomotopy) -> Conditions {
-    assert!(ocp.integrals.is_empty() && ocp.state_constraints.is_empty(), "run the chain first");
+    assert!(
+        ocp.integrals.is_empty() && ocp.state_constraints.is_empty(),
+        "run the chain first"
+    );
     let (t0, tf) = match ocp.horizon {
         super::normal::Horizon::Fixed { t0, tf } => (t0, tf),
         super::normal::Horizon::FreeFinal { .. } => panic!("run the chain first (free horizon)"),
@@ -207,10 +219,20 @@ pub fn derive_conditions(ocp: &NormalOcp, homotopy: MultiplierHomotopy) -> Condi
     let x = ocp.state_symbols();
     let u = ocp.control_symbols();
     let b = ocp.param_symbols();
-    let lambda: Vec<Expr> = x.iter().map(|s| Expr::symbol(&format!("lambda_{}", sym_name(s)))).collect();
-    let m: Vec<Expr> = b.iter().map(|s| Expr::symbol(&format!("m_{}", sym_name(s)))).collect();
-    let mu: Vec<Expr> = (0..ocp.mixed.len()).map(|k| Expr::symbol(&format!("mu_{}", k + 1))).collect();
-    let nu: Vec<Expr> = (0..ocp.boundary_equations.len()).map(|k| Expr::symbol(&format!("nu_{}", k + 1))).collect();
+    let lambda: Vec<Expr> = x
+        .iter()
+        .map(|s| Expr::symbol(&format!("lambda_{}", sym_name(s))))
+        .collect();
+    let m: Vec<Expr> = b
+        .iter()
+        .map(|s| Expr::symbol(&format!("m_{}", sym_name(s))))
+        .collect();
+    let mu: Vec<Expr> = (0..ocp.mixed.len())
+        .map(|k| Expr::symbol(&format!("mu_{}", k + 1)))
+        .collect();
+    let nu: Vec<Expr> = (0..ocp.boundary_equations.len())
+        .map(|k| Expr::symbol(&format!("nu_{}", k + 1)))
+        .collect();
     let layout = Layout {
         t: ocp.time.clone(),
         x: x.clone(),
@@ -280,7 +302,8 @@ fn boundary_conditions(
     let nb = l.b.len();
     // Substitutions x -> x(t0) / x(tf), t -> t0 / tf.
     let to_end = |ys: &[Expr], t: f64| -> Vec<(Expr, Expr)> {
-        let mut pairs: Vec<(Expr, Expr)> = l.x.iter().cloned().zip(ys[..n].iter().cloned()).collect();
+        let mut pairs: Vec<(Expr, Expr)> =
+            l.x.iter().cloned().zip(ys[..n].iter().cloned()).collect();
         pairs.push((l.t.clone(), Expr::constant(t)));
         pairs
     };
@@ -332,7 +355,10 @@ fn boundary_conditions(
     let all_psi_b = psi_a.substitute(&at_a) + g_b.substitute(&at_b);
     for k in 0..nb {
         let name = sym_name(&l.b[k]);
-        bcs.push(BoundaryCondition { label: format!("m_{name}(t0) = 0"), residual: ya[2 * n + k].clone() });
+        bcs.push(BoundaryCondition {
+            label: format!("m_{name}(t0) = 0"),
+            residual: ya[2 * n + k].clone(),
+        });
         let d = all_psi_b.diff(&l.b[k]);
         bcs.push(BoundaryCondition {
             label: format!("m_{name}(tf) = {d}"),
@@ -345,7 +371,10 @@ fn boundary_conditions(
             End::Terminal => &at_b,
         };
         let r = e.psi.substitute(sub);
-        bcs.push(BoundaryCondition { label: format!("{}: {} = 0", e.name, r), residual: r });
+        bcs.push(BoundaryCondition {
+            label: format!("{}: {} = 0", e.name, r),
+            residual: r,
+        });
     }
     (ya, yb, bcs)
 }

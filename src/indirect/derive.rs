@@ -43,7 +43,12 @@ pub struct DerivedReport {
 }
 
 fn line(lhs: &str, lhs_latex: &str, rel: &'static str, rhs: Expr) -> DerivedLine {
-    DerivedLine { lhs: lhs.to_owned(), lhs_latex: lhs_latex.to_owned(), rel, rhs }
+    DerivedLine {
+        lhs: lhs.to_owned(),
+        lhs_latex: lhs_latex.to_owned(),
+        rel,
+        rhs,
+    }
 }
 
 /// LaTeX of a symbol name like `lambda_x1` -> `\lambda_{x1}`.
@@ -76,21 +81,32 @@ pub fn derive_report_normal(
     for r in &ch.records {
         steps.push(match r {
             StepRecord::IntegralStates { first, count } => {
-                format!("integral constraints -> states {}..{} (eq 26)", first + 1, first + count)
+                format!(
+                    "integral constraints -> states {}..{} (eq 26)",
+                    first + 1,
+                    first + count
+                )
             }
-            StepRecord::CostState { index } => format!("running cost -> cost state {} (eqs 27-28)", index + 1),
-            StepRecord::ParamSubstitution { original, value, .. } => {
+            StepRecord::CostState { index } => {
+                format!("running cost -> cost state {} (eqs 27-28)", index + 1)
+            }
+            StepRecord::ParamSubstitution {
+                original, value, ..
+            } => {
                 format!("parameter bounds: {original} = {value} (eq 29)")
             }
-            StepRecord::TimeScaling { t0, param } => format!(
-                "free final time: t = {t0} + {} tau, tau in [0, 1] (eqs 51-52)",
-                l.b[*param]
-            ),
+            StepRecord::TimeScaling { t0, duration, .. } => {
+                format!("free final time: t = {t0} + {duration} tau, tau in [0, 1] (eqs 51-52)")
+            }
             StepRecord::StateToMixed { svic, mixed, order } => format!(
                 "state constraint `{}` -> mixed constraint mu_{} by {} (eq 25)",
                 ocp.state_constraints[*svic].name,
                 mixed + 1,
-                if *order == 1 { "FDA".to_owned() } else { format!("Taylor form of order {order}") }
+                if *order == 1 {
+                    "FDA".to_owned()
+                } else {
+                    format!("Taylor form of order {order}")
+                }
             ),
         });
     }
@@ -107,32 +123,68 @@ pub fn derive_report_normal(
     let mut co_lines = Vec::new();
     for i in 0..n {
         let xn = &c.state_names[i];
-        dyn_lines.push(line(&format!("{xn}'"), &format!("\\dot{{{xn}}}"), "=", c.rhs[i].clone()));
+        dyn_lines.push(line(
+            &format!("{xn}'"),
+            &format!("\\dot{{{xn}}}"),
+            "=",
+            c.rhs[i].clone(),
+        ));
         let ln = l.lambda[i].as_symbol().unwrap_or("");
-        co_lines.push(line(&format!("{ln}'"), &format!("\\dot{{{}}}", latex_name(ln)), "=", c.rhs[n + i].clone()));
+        co_lines.push(line(
+            &format!("{ln}'"),
+            &format!("\\dot{{{}}}", latex_name(ln)),
+            "=",
+            c.rhs[n + i].clone(),
+        ));
     }
     for k in 0..l.b.len() {
         let mn = l.m[k].as_symbol().unwrap_or("");
-        co_lines.push(line(&format!("{mn}'"), &format!("\\dot{{{}}}", latex_name(mn)), "=", c.rhs[2 * n + k].clone()));
+        co_lines.push(line(
+            &format!("{mn}'"),
+            &format!("\\dot{{{}}}", latex_name(mn)),
+            "=",
+            c.rhs[2 * n + k].clone(),
+        ));
     }
-    sections.push(DerivedSection { title: "State equations".into(), lines: dyn_lines });
+    sections.push(DerivedSection {
+        title: "State equations".into(),
+        lines: dyn_lines,
+    });
     let title = match homotopy {
         MultiplierHomotopy::None => "Costate equations (eq 9) and parameter adjoints (eq 13)",
         MultiplierHomotopy::FactorC => "Costate equations with the homotopy factor c on mu (eqs 38-40) and parameter adjoints (eq 13)",
     };
-    sections.push(DerivedSection { title: title.into(), lines: co_lines });
+    sections.push(DerivedSection {
+        title: title.into(),
+        lines: co_lines,
+    });
     // Control law.
     let mut law = Vec::new();
     for (i, g) in c.lag_u.iter().enumerate() {
         let un = &c.control_names[i];
-        law.push(line(&format!("dLag/d{un}"), &format!("\\partial\\mathcal{{L}}/\\partial {un}"), "=", g.clone()));
+        law.push(line(
+            &format!("dLag/d{un}"),
+            &format!("\\partial\\mathcal{{L}}/\\partial {un}"),
+            "=",
+            g.clone(),
+        ));
         let (lo, hi) = c.boxes[i];
         if lo.is_finite() || hi.is_finite() {
-            law.push(line(&format!("{lo} <= {un}"), &format!("{lo} \\le {un}"), "<=", Expr::constant(hi)));
+            law.push(line(
+                &format!("{lo} <= {un}"),
+                &format!("{lo} \\le {un}"),
+                "<=",
+                Expr::constant(hi),
+            ));
         }
     }
     for (k, h) in c.h.iter().enumerate() {
-        law.push(line(&format!("h_{} [{}]", k + 1, c.constraint_names[k]), &format!("h_{{{}}}", k + 1), "<=", h.clone()));
+        law.push(line(
+            &format!("h_{} [{}]", k + 1, c.constraint_names[k]),
+            &format!("h_{{{}}}", k + 1),
+            "<=",
+            h.clone(),
+        ));
     }
     sections.push(DerivedSection {
         title: "Control law: u* = argmin H s.t. bounds and h <= 0; KKT: dLag/du = 0, mu >= 0, mu h = 0 (eqs 10-12)".into(),
@@ -159,9 +211,16 @@ pub fn derive_report_normal(
         .iter()
         .map(|b| line(&b.label, &b.label.replace('_', "\\_"), "=", Expr::zero()))
         .collect();
-    sections.push(DerivedSection { title: "Boundary conditions (transversality)".into(), lines: bcs });
+    sections.push(DerivedSection {
+        title: "Boundary conditions (transversality)".into(),
+        lines: bcs,
+    });
     let _ = tp;
-    Ok(DerivedReport { name: ocp.name.clone(), steps, sections })
+    Ok(DerivedReport {
+        name: ocp.name.clone(),
+        steps,
+        sections,
+    })
 }
 
 /// The report of an [`crate::ocp::Ocp`] with the default options.
@@ -169,7 +228,11 @@ pub fn derive_report_normal(
 /// # Errors
 /// From the conversion and the chain.
 pub fn derive_report(ocp: &crate::ocp::Ocp) -> Result<DerivedReport, IndirectError> {
-    derive_report_normal(&NormalOcp::from_ocp(ocp)?, ChainOptions::default(), MultiplierHomotopy::None)
+    derive_report_normal(
+        &NormalOcp::from_ocp(ocp)?,
+        ChainOptions::default(),
+        MultiplierHomotopy::None,
+    )
 }
 
 impl fmt::Display for DerivedReport {
@@ -199,11 +262,21 @@ impl DerivedReport {
     /// A LaTeX fragment (one `align*` environment per section).
     #[must_use]
     pub fn to_latex(&self) -> String {
-        let mut s = format!("% Necessary conditions of `{}` (pontryagin derive)\n", self.name);
+        let mut s = format!(
+            "% Necessary conditions of `{}` (pontryagin derive)\n",
+            self.name
+        );
         for sec in &self.sections {
-            s.push_str(&format!("\\paragraph{{{}}}\n\\begin{{align*}}\n", sec.title.replace('_', "\\_")));
+            s.push_str(&format!(
+                "\\paragraph{{{}}}\n\\begin{{align*}}\n",
+                sec.title.replace('_', "\\_")
+            ));
             for (i, l) in sec.lines.iter().enumerate() {
-                let end = if i + 1 < sec.lines.len() { " \\\\\n" } else { "\n" };
+                let end = if i + 1 < sec.lines.len() {
+                    " \\\\\n"
+                } else {
+                    "\n"
+                };
                 if sec.title.starts_with("Boundary") {
                     s.push_str(&format!("&\\text{{{}}}{end}", l.lhs.replace('_', "\\_")));
                 } else {

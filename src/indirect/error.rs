@@ -26,7 +26,11 @@ pub enum IndirectError {
     UnsupportedMethod { name: String, method: String },
     /// An invalid bound or setting.
     #[error("invalid {what} `{name}`: {reason}")]
-    Invalid { what: &'static str, name: String, reason: String },
+    Invalid {
+        what: &'static str,
+        name: String,
+        reason: String,
+    },
     /// An expression uses a symbol that is not declared.
     #[error("{place} uses the undeclared symbol `{symbol}`")]
     UndeclaredSymbol { place: String, symbol: String },

@@ -33,7 +33,10 @@ fn eval_const(ocp: &Ocp, what: &str, name: &str, e: &Expr) -> Result<f64, Indire
             reason: "bounds that depend on c are not supported by the indirect chain yet".into(),
         });
     }
-    ocp.eval_value(e, 1.0).map_err(|err| IndirectError::Eval { what: format!("{what} of `{name}`"), reason: err.to_string() })
+    ocp.eval_value(e, 1.0).map_err(|err| IndirectError::Eval {
+        what: format!("{what} of `{name}`"),
+        reason: err.to_string(),
+    })
 }
 
 impl NormalOcp {
@@ -91,13 +94,25 @@ impl NormalOcp {
             };
         }
         for u in &o.controls {
-            let lo = u.lower.as_ref().map_or(Ok(f64::NEG_INFINITY), |e| eval_const(o, "lower bound", &u.name, e))?;
-            let hi = u.upper.as_ref().map_or(Ok(f64::INFINITY), |e| eval_const(o, "upper bound", &u.name, e))?;
+            let lo = u.lower.as_ref().map_or(Ok(f64::NEG_INFINITY), |e| {
+                eval_const(o, "lower bound", &u.name, e)
+            })?;
+            let hi = u.upper.as_ref().map_or(Ok(f64::INFINITY), |e| {
+                eval_const(o, "upper bound", &u.name, e)
+            })?;
             p.control(&u.name, lo, hi);
         }
         for b in &o.parameters {
-            let lo = b.lower.as_ref().map(|e| eval_const(o, "lower bound", &b.name, e)).transpose()?;
-            let hi = b.upper.as_ref().map(|e| eval_const(o, "upper bound", &b.name, e)).transpose()?;
+            let lo = b
+                .lower
+                .as_ref()
+                .map(|e| eval_const(o, "lower bound", &b.name, e))
+                .transpose()?;
+            let hi = b
+                .upper
+                .as_ref()
+                .map(|e| eval_const(o, "upper bound", &b.name, e))
+                .transpose()?;
             let bound = match (lo, hi) {
                 (Some(lo), Some(hi)) => ParamBound::Interval { lo, hi },
                 (Some(lo), None) => ParamBound::Lower(lo),
@@ -108,7 +123,22 @@ impl NormalOcp {
         }
         p.horizon = match o.horizon.tf {
             FinalTime::Fixed(tf) => Horizon::Fixed { t0, tf },
-            FinalTime::Free { guess, .. } => Horizon::FreeFinal { t0, tf_guess: guess },
+            FinalTime::Free {
+                guess,
+                lower,
+                upper,
+            } => {
+                p.final_time_bound = match (lower, upper) {
+                    (Some(lo), Some(hi)) => ParamBound::Interval { lo, hi },
+                    (Some(lo), None) => ParamBound::Lower(lo),
+                    (None, Some(hi)) => ParamBound::Upper(hi),
+                    (None, None) => ParamBound::None,
+                };
+                Horizon::FreeFinal {
+                    t0,
+                    tf_guess: guess,
+                }
+            }
         };
         // Costs (eq 17) and the parameter pull (eq 19).
         let mut l = fix(&o.running_cost, "the running cost")?;
@@ -122,29 +152,44 @@ impl NormalOcp {
             }
         }
         // phi: tf -> the time symbol (which means tf in the terminal cost).
-        let to_t = [(ocp::final_time(), p.time.clone()), (ocp::initial_time(), Expr::constant(t0))];
+        let to_t = [
+            (ocp::final_time(), p.time.clone()),
+            (ocp::initial_time(), Expr::constant(t0)),
+        ];
         let mut phi = o.terminal_cost.substitute(&to_t);
         if let Some(ph) = &hs.aux.terminal_cost {
             phi = blend(&c, pw.cost, &phi, &ph.substitute(&to_t));
         }
         p.terminal_cost = phi;
         for m in &o.mixed_constraints {
-            p.mixed_constraint(&m.name, fix(&m.h, &format!("mixed constraint `{}`", m.name))?);
+            p.mixed_constraint(
+                &m.name,
+                fix(&m.h, &format!("mixed constraint `{}`", m.name))?,
+            );
         }
         for s in &o.state_constraints {
             let g = fix(&s.g, &format!("state constraint `{}`", s.name))?;
             let (method, kappa) = match &s.method {
-                StateConstraintMethod::Fda { dt, kappa } => (SvicMethod::Fda { dt: dt.clone() }, kappa.clone()),
-                StateConstraintMethod::Taylor { dt, order, kappa } => {
-                    (SvicMethod::Taylor { dt: dt.clone(), order: *order as usize }, kappa.clone())
+                StateConstraintMethod::Fda { dt, kappa } => {
+                    (SvicMethod::Fda { dt: dt.clone() }, kappa.clone())
                 }
+                StateConstraintMethod::Taylor { dt, order, kappa } => (
+                    SvicMethod::Taylor {
+                        dt: dt.clone(),
+                        order: *order as usize,
+                    },
+                    kappa.clone(),
+                ),
                 StateConstraintMethod::Penalty { eps } => {
                     // Eq 33: exp(g / (1 - c + eps)) added to L.
                     l = l + exp(&g / (1.0 - &c + eps));
                     continue;
                 }
                 StateConstraintMethod::Scop => {
-                    return Err(IndirectError::UnsupportedMethod { name: s.name.clone(), method: "scop".into() })
+                    return Err(IndirectError::UnsupportedMethod {
+                        name: s.name.clone(),
+                        method: "scop".into(),
+                    })
                 }
             };
             p.state_constraint(&s.name, g, method);
@@ -154,18 +199,32 @@ impl NormalOcp {
         }
         p.running_cost = l;
         for k in &o.integral_constraints {
-            p.integral_constraint(&k.name, fix(&k.integrand, &format!("integral constraint `{}`", k.name))?, k.value.clone());
+            p.integral_constraint(
+                &k.name,
+                fix(&k.integrand, &format!("integral constraint `{}`", k.name))?,
+                k.value.clone(),
+            );
         }
         // Boundary equations: on the end whose symbols they use.
         let init: Vec<(Expr, Expr)> = o
             .states
             .iter()
-            .map(|s| (Expr::symbol(&ocp::initial_symbol_name(&s.name)), Expr::symbol(&s.name)))
+            .map(|s| {
+                (
+                    Expr::symbol(&ocp::initial_symbol_name(&s.name)),
+                    Expr::symbol(&s.name),
+                )
+            })
             .collect();
         let fin: Vec<(Expr, Expr)> = o
             .states
             .iter()
-            .map(|s| (Expr::symbol(&ocp::final_symbol_name(&s.name)), Expr::symbol(&s.name)))
+            .map(|s| {
+                (
+                    Expr::symbol(&ocp::final_symbol_name(&s.name)),
+                    Expr::symbol(&s.name),
+                )
+            })
             .collect();
         for (k, e) in o.boundary_equations.iter().enumerate() {
             let mut psi = e.psi.clone();
@@ -178,7 +237,8 @@ impl NormalOcp {
                     return Err(IndirectError::Invalid {
                         what: "boundary equation",
                         name: e.name.clone(),
-                        reason: "it uses states at both ends; only one-end equations are supported".into(),
+                        reason: "it uses states at both ends; only one-end equations are supported"
+                            .into(),
                     })
                 }
                 (true, false) => (End::Initial, &init),

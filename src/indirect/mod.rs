@@ -52,7 +52,9 @@ pub use problem::{IndirectBvp, InfeasiblePolicy, JacobianMode, LawSettings, Poin
 pub use solution::{ConstraintKind, ConstraintReport, OcpSolution};
 pub use steps::{run_chain, Chain, ChainOptions, StepRecord};
 
-use crate::bvp::{solve as bvp_solve, BvpGuess, BvpObserver, BvpSettings, BvpSetupError, BvpSolution};
+use crate::bvp::{
+    solve as bvp_solve, BvpGuess, BvpObserver, BvpSettings, BvpSetupError, BvpSolution,
+};
 
 /// Newton iterations per mesh in the default BVP settings. The control law is only
 /// piecewise smooth (active-set switches), so Newton is damped more than on smooth BVPs:
@@ -136,24 +138,43 @@ impl Indirect {
     pub fn new(ocp: &NormalOcp, settings: &IndirectSettings) -> Result<Self, IndirectError> {
         let chain = run_chain(ocp, settings.chain)?;
         let conditions = derive_conditions(&chain.transformed, settings.multiplier_homotopy);
-        let values: Vec<f64> = chain.transformed.constants.iter().map(|(_, v)| *v).collect();
+        let values: Vec<f64> = chain
+            .transformed
+            .constants
+            .iter()
+            .map(|(_, v)| *v)
+            .collect();
         let bvp = IndirectBvp::new(conditions, values, settings.law)?;
         let outputs = solution::OutputTapes::new(&chain, &bvp.conditions)?;
-        Ok(Indirect { chain, bvp, settings: settings.clone(), outputs })
+        Ok(Indirect {
+            chain,
+            bvp,
+            settings: settings.clone(),
+            outputs,
+        })
     }
 
     /// [`Indirect::new`] for an [`crate::ocp::Ocp`] (through [`NormalOcp::from_ocp`]).
     ///
     /// # Errors
     /// Any [`IndirectError`] of the conversion or the steps.
-    pub fn from_ocp(ocp: &crate::ocp::Ocp, settings: &IndirectSettings) -> Result<Self, IndirectError> {
+    pub fn from_ocp(
+        ocp: &crate::ocp::Ocp,
+        settings: &IndirectSettings,
+    ) -> Result<Self, IndirectError> {
         Self::new(&NormalOcp::from_ocp(ocp)?, settings)
     }
 
     /// Sets the value of the named constant `name` (e.g. the FDA `dt` in a continuation);
     /// returns false if there is no such constant.
     pub fn set_constant(&mut self, name: &str, value: f64) -> bool {
-        match self.chain.transformed.constants.iter().position(|(s, _)| s.as_symbol() == Some(name)) {
+        match self
+            .chain
+            .transformed
+            .constants
+            .iter()
+            .position(|(s, _)| s.as_symbol() == Some(name))
+        {
             Some(i) => {
                 self.bvp.set_constant(i, value);
                 true
@@ -182,7 +203,13 @@ impl Indirect {
     /// Parameter guesses `p = (b, nu)`: the problem's guesses, `nu = 0`.
     #[must_use]
     pub fn param_guess(&self) -> Vec<f64> {
-        let mut p: Vec<f64> = self.chain.transformed.params.iter().map(|b| b.guess).collect();
+        let mut p: Vec<f64> = self
+            .chain
+            .transformed
+            .params
+            .iter()
+            .map(|b| b.guess)
+            .collect();
         p.resize(self.bvp.dims().1, 0.0);
         p
     }
@@ -208,12 +235,20 @@ impl Indirect {
     ///
     /// # Errors
     /// [`SolveError::Bvp`] if the BVP solver refuses the inputs.
-    pub fn solve(&self, guess: &BvpGuess, observer: Option<&mut dyn BvpObserver>) -> Result<IndirectRun, SolveError> {
+    pub fn solve(
+        &self,
+        guess: &BvpGuess,
+        observer: Option<&mut dyn BvpObserver>,
+    ) -> Result<IndirectRun, SolveError> {
         self.bvp.clear_diagnostic();
         self.bvp.reset_warm_start();
         let sol = bvp_solve(&self.bvp, guess, &self.settings.bvp, observer)?;
         Ok(IndirectRun {
-            diagnostic: if sol.status.is_converged() { None } else { self.bvp.last_diagnostic() },
+            diagnostic: if sol.status.is_converged() {
+                None
+            } else {
+                self.bvp.last_diagnostic()
+            },
             yielded_points: self.bvp.yielded_points(),
             bvp: sol,
         })

@@ -216,6 +216,9 @@ pub struct NormalOcp {
     pub horizon: Horizon,
     /// Set once time has been scaled.
     pub time_scale: Option<TimeScale>,
+    /// Bounds of a free final time `tf` (applied to `T = tf - t0` by the parameter-bound
+    /// substitution after time scaling). Default none.
+    pub final_time_bound: ParamBound,
     /// Factor `s` on the multiplier terms of the costate equations,
     /// `lambda' = -(H_x + s mu^T h_x)` (1 = the true conditions; `c` = the paper's eq 38).
     pub multiplier_scale: Expr,
@@ -242,6 +245,7 @@ impl NormalOcp {
             boundary_equations: Vec::new(),
             horizon: Horizon::Fixed { t0: 0.0, tf: 1.0 },
             time_scale: None,
+            final_time_bound: ParamBound::None,
             multiplier_scale: Expr::one(),
         }
     }
@@ -249,7 +253,11 @@ impl NormalOcp {
     /// Adds a state with dynamics `f` (may be set later with [`NormalOcp::set_dynamics`]).
     pub fn state(&mut self, name: &str, initial: BoundaryValue, terminal: BoundaryValue) -> Expr {
         let symbol = Expr::symbol(name);
-        self.states.push(State { symbol: symbol.clone(), initial, terminal });
+        self.states.push(State {
+            symbol: symbol.clone(),
+            initial,
+            terminal,
+        });
         self.dynamics.push(Expr::zero());
         symbol
     }
@@ -266,14 +274,22 @@ impl NormalOcp {
     /// Adds a control with bounds `lo <= u <= hi`.
     pub fn control(&mut self, name: &str, lo: f64, hi: f64) -> Expr {
         let symbol = Expr::symbol(name);
-        self.controls.push(Control { symbol: symbol.clone(), lo, hi });
+        self.controls.push(Control {
+            symbol: symbol.clone(),
+            lo,
+            hi,
+        });
         symbol
     }
 
     /// Adds an unknown parameter.
     pub fn parameter(&mut self, name: &str, guess: f64, bound: ParamBound) -> Expr {
         let symbol = Expr::symbol(name);
-        self.params.push(Parameter { symbol: symbol.clone(), guess, bound });
+        self.params.push(Parameter {
+            symbol: symbol.clone(),
+            guess,
+            bound,
+        });
         symbol
     }
 
@@ -286,7 +302,11 @@ impl NormalOcp {
 
     /// Adds a mixed constraint `h <= 0`.
     pub fn mixed_constraint(&mut self, name: &str, h: Expr) {
-        self.mixed.push(MixedConstraint { name: name.to_owned(), h, origin: ConstraintOrigin::User });
+        self.mixed.push(MixedConstraint {
+            name: name.to_owned(),
+            h,
+            origin: ConstraintOrigin::User,
+        });
     }
 
     /// Adds a state constraint `g <= 0` with its conversion method (kappa = 0).
@@ -301,12 +321,20 @@ impl NormalOcp {
 
     /// Adds an integral constraint `int k dt = value`.
     pub fn integral_constraint(&mut self, name: &str, k: Expr, value: Expr) {
-        self.integrals.push(IntegralConstraint { name: name.to_owned(), k, value });
+        self.integrals.push(IntegralConstraint {
+            name: name.to_owned(),
+            k,
+            value,
+        });
     }
 
     /// Adds a boundary equation `psi = 0` at `at`.
     pub fn boundary_equation(&mut self, name: &str, at: End, psi: Expr) {
-        self.boundary_equations.push(BoundaryEquation { name: name.to_owned(), at, psi });
+        self.boundary_equations.push(BoundaryEquation {
+            name: name.to_owned(),
+            at,
+            psi,
+        });
     }
 
     /// Index of a state symbol.

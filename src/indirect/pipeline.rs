@@ -3,7 +3,9 @@
 
 use super::{Indirect, IndirectError, IndirectSettings, OcpSolution};
 use crate::bvp::{BvpGuess, BvpProblem, BvpSetupError, BvpSolution, BvpStatus};
-use crate::homotopy::{self, ContinuationObserver, Family, FixedSchedule, Schedule, Spacing, StepControl};
+use crate::homotopy::{
+    self, ContinuationObserver, Family, FixedSchedule, Schedule, Spacing, StepControl,
+};
 use crate::ocp::{ContinuationParameter, Ocp, StagePath, StepScale};
 
 /// Nodes of the zero guess (the paper's appendix uses 15).
@@ -126,14 +128,20 @@ pub fn solve_ocp(
 ) -> Result<OcpRun, SolveOcpError> {
     let mut ind = Indirect::from_ocp(ocp, settings)?;
     let sched = match schedule {
-        Some(name) => Some(ocp.homotopy.schedule(name).ok_or_else(|| SolveOcpError::UnknownSchedule(name.into()))?),
+        Some(name) => Some(
+            ocp.homotopy
+                .schedule(name)
+                .ok_or_else(|| SolveOcpError::UnknownSchedule(name.into()))?,
+        ),
         None => ocp.homotopy.default_schedule(),
     };
     let bvp_settings = settings.bvp.clone();
     let guess0 = ind.zero_guess(ZERO_GUESS_NODES);
     let Some(sched) = sched else {
         ind.set_c(1.0);
-        let run = ind.solve(&guess0, None).map_err(|super::SolveError::Bvp(e)| SolveOcpError::Bvp(e))?;
+        let run = ind
+            .solve(&guess0, None)
+            .map_err(|super::SolveError::Bvp(e)| SolveOcpError::Bvp(e))?;
         let ok = run.bvp.status.is_converged();
         let solution = ind.solution(&run.bvp);
         let status = if ok {
@@ -148,10 +156,19 @@ pub fn solve_ocp(
                 diagnostic: run.diagnostic.map(|d| d.to_string()),
             }
         };
-        return Ok(OcpRun { status, solution: Some(solution), steps: Vec::new(), schedule: None });
+        return Ok(OcpRun {
+            status,
+            solution: Some(solution),
+            steps: Vec::new(),
+            schedule: None,
+        });
     };
     // Start values.
-    ind.set_c(sched.start_value(&ContinuationParameter::Homotopy).unwrap_or(1.0));
+    ind.set_c(
+        sched
+            .start_value(&ContinuationParameter::Homotopy)
+            .unwrap_or(1.0),
+    );
     for st in &sched.stages {
         if let ContinuationParameter::Constant(name) = &st.parameter {
             if let Some(v) = sched.start_value(&st.parameter) {
@@ -173,35 +190,83 @@ pub fn solve_ocp(
                 },
             )),
         };
-        let guess = last.as_ref().map_or_else(|| guess0.clone(), BvpGuess::from_solution);
+        let guess = last
+            .as_ref()
+            .map_or_else(|| guess0.clone(), BvpGuess::from_solution);
         let pname = st.parameter.name().to_owned();
-        let mut so = StageObserver { inner: observer.as_deref_mut(), stage: k, parameter: pname.clone() };
+        let mut so = StageObserver {
+            inner: observer.as_deref_mut(),
+            stage: k,
+            parameter: pname.clone(),
+        };
         let cont = match &st.parameter {
-            ContinuationParameter::Homotopy => {
-                homotopy::run(&mut ind, schedule.as_mut(), &guess, &bvp_settings, Some(&mut so), None)?
-            }
+            ContinuationParameter::Homotopy => homotopy::run(
+                &mut ind,
+                schedule.as_mut(),
+                &guess,
+                &bvp_settings,
+                Some(&mut so),
+                None,
+            )?,
             ContinuationParameter::Constant(name) => {
-                let mut fam = ConstantFamily { ind: &mut ind, name: name.clone() };
-                homotopy::run(&mut fam, schedule.as_mut(), &guess, &bvp_settings, Some(&mut so), None)?
+                let mut fam = ConstantFamily {
+                    ind: &mut ind,
+                    name: name.clone(),
+                };
+                homotopy::run(
+                    &mut fam,
+                    schedule.as_mut(),
+                    &guess,
+                    &bvp_settings,
+                    Some(&mut so),
+                    None,
+                )?
             }
         };
         // Map every converged step back (with the scalar at its value).
         for s in &cont.steps {
             set_scalar(&mut ind, &st.parameter, s.c);
-            steps.push(HomotopyStep { stage: k, parameter: pname.clone(), value: s.c, solution: ind.solution(&s.solution) });
+            steps.push(HomotopyStep {
+                stage: k,
+                parameter: pname.clone(),
+                value: s.c,
+                solution: ind.solution(&s.solution),
+            });
         }
         if let Some(s) = cont.steps.last() {
             set_scalar(&mut ind, &st.parameter, s.c);
             last = Some(s.solution.clone());
         }
-        if let homotopy::ContinuationStatus::Failed { c, status, diagnostic } = cont.status {
+        if let homotopy::ContinuationStatus::Failed {
+            c,
+            status,
+            diagnostic,
+        } = cont.status
+        {
             let solution = last.as_ref().map(|s| ind.solution(s));
-            let status = RunStatus::Stopped { stage: k, parameter: pname, failed_at: c, reached: cont.steps.last().map(|s| s.c), status, diagnostic };
-            return Ok(OcpRun { status, solution, steps, schedule: Some(sched.name.clone()) });
+            let status = RunStatus::Stopped {
+                stage: k,
+                parameter: pname,
+                failed_at: c,
+                reached: cont.steps.last().map(|s| s.c),
+                status,
+                diagnostic,
+            };
+            return Ok(OcpRun {
+                status,
+                solution,
+                steps,
+                schedule: Some(sched.name.clone()),
+            });
         }
     }
     let solution = last.as_ref().map(|s| ind.solution(s));
-    Ok(OcpRun { status: RunStatus::Solved, solution, steps, schedule: Some(sched.name.clone()) })
+    Ok(OcpRun {
+        status: RunStatus::Solved,
+        solution,
+        steps,
+        schedule: Some(sched.name.clone()),
+    })
 }
 
 fn set_scalar(ind: &mut Indirect, p: &ContinuationParameter, v: f64) {

@@ -212,10 +212,16 @@ impl IndirectBvp {
         let mut rows = Vec::new();
         for (i, &(lo, hi)) in conditions.boxes.iter().enumerate() {
             if lo.is_finite() {
-                rows.push(Row::Lower { control: i, bound: lo });
+                rows.push(Row::Lower {
+                    control: i,
+                    bound: lo,
+                });
             }
             if hi.is_finite() {
-                rows.push(Row::Upper { control: i, bound: hi });
+                rows.push(Row::Upper {
+                    control: i,
+                    bound: hi,
+                });
             }
         }
         rows.extend((0..nh).map(|index| Row::Mixed { index }));
@@ -384,7 +390,9 @@ impl IndirectBvp {
                 w.v[om + index] = w.mu_rows[j];
             }
         }
-        let Work { v, law_out, s_law, .. } = w;
+        let Work {
+            v, law_out, s_law, ..
+        } = w;
         self.t_law.eval(v, law_out, s_law);
     }
 
@@ -455,7 +463,12 @@ impl IndirectBvp {
 
     /// Newton on the KKT conditions of the current active set. `Ok(true)` converged,
     /// `Ok(false)` the KKT matrix is singular (dependent / conflicting active rows).
-    fn newton_on_active_set(&self, w: &mut Work, u: &mut [f64], t: f64) -> Result<bool, PointDiagnostic> {
+    fn newton_on_active_set(
+        &self,
+        w: &mut Work,
+        u: &mut [f64],
+        t: f64,
+    ) -> Result<bool, PointDiagnostic> {
         let r = self.r;
         let s = &self.settings;
         for it in 0..s.max_newton_iterations {
@@ -466,7 +479,10 @@ impl IndirectBvp {
             // Scales of the active rows: 1 / ||grad||.
             for q in 0..w.active.len() {
                 let j = w.active[q];
-                let norm = (0..r).map(|i| self.row_grad(w, j, i).powi(2)).sum::<f64>().sqrt();
+                let norm = (0..r)
+                    .map(|i| self.row_grad(w, j, i).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
                 w.scale[j] = if norm > 0.0 { 1.0 / norm } else { 0.0 };
             }
             let d = self.assemble_kkt(w);
@@ -509,7 +525,10 @@ impl IndirectBvp {
                 return Ok(true);
             }
         }
-        Err(PointDiagnostic::NoConvergence { t, iterations: s.max_newton_iterations })
+        Err(PointDiagnostic::NoConvergence {
+            t,
+            iterations: s.max_newton_iterations,
+        })
     }
 
     /// The pointwise minimum of H (see the module documentation). On success `V` holds `u*`
@@ -550,10 +569,15 @@ impl IndirectBvp {
                         let is_box = j != usize::MAX && !is_mixed(j);
                         let has_mixed = w.active.iter().any(|&k| is_mixed(k));
                         let has_box = w.active.iter().any(|&k| !is_mixed(k));
-                        if s.infeasible == InfeasiblePolicy::MixedOverBoxes && has_mixed && has_box {
+                        if s.infeasible == InfeasiblePolicy::MixedOverBoxes && has_mixed && has_box
+                        {
                             // The box rows yield: the one just added, or all active ones.
                             for k in 0..self.rows.len() {
-                                let drop = if is_box { k == j } else { !is_mixed(k) && w.active.contains(&k) };
+                                let drop = if is_box {
+                                    k == j
+                                } else {
+                                    !is_mixed(k) && w.active.contains(&k)
+                                };
                                 if drop {
                                     w.active.retain(|&a| a != k);
                                     w.ignored[k] = true;
@@ -574,7 +598,9 @@ impl IndirectBvp {
             let mut worst: Option<(usize, f64)> = None;
             for &j in &w.active {
                 let scaled = w.mu_rows[j] / w.scale[j].max(f64::MIN_POSITIVE);
-                if scaled < -s.multiplier_tol * (1.0 + lag_norm) && worst.is_none_or(|(_, m)| scaled < m) {
+                if scaled < -s.multiplier_tol * (1.0 + lag_norm)
+                    && worst.is_none_or(|(_, m)| scaled < m)
+                {
                     worst = Some((j, scaled));
                 }
             }
@@ -591,7 +617,10 @@ impl IndirectBvp {
                 if w.ignored[j] || w.active.contains(&j) {
                     continue;
                 }
-                let norm = (0..r).map(|i| self.row_grad(w, j, i).powi(2)).sum::<f64>().sqrt();
+                let norm = (0..r)
+                    .map(|i| self.row_grad(w, j, i).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
                 let val = self.row_value(w, j);
                 let viol = if norm > 0.0 { val / norm } else { val };
                 if viol > s.feasibility_tol * (1.0 + size) && worst.is_none_or(|(_, m)| viol > m) {
@@ -599,7 +628,10 @@ impl IndirectBvp {
                 }
             }
             if let Some((j, _)) = worst {
-                let norm = (0..r).map(|i| self.row_grad(w, j, i).powi(2)).sum::<f64>().sqrt();
+                let norm = (0..r)
+                    .map(|i| self.row_grad(w, j, i).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
                 if norm == 0.0 {
                     // Violated and independent of u at this point.
                     let constraints = vec![self.row_name(j)];
@@ -615,13 +647,20 @@ impl IndirectBvp {
             }
             return Ok(());
         }
-        Err(PointDiagnostic::NoConvergence { t, iterations: s.max_active_set_changes })
+        Err(PointDiagnostic::NoConvergence {
+            t,
+            iterations: s.max_active_set_changes,
+        })
     }
 
     /// Runs the control law at `(t, y, p)`; on failure stores the diagnostic and returns false.
     fn law_at(&self, w: &mut Work, t: f64, y: &[f64], p: &[f64]) -> bool {
         self.load(w, t, y, p);
-        if y[..self.ny].iter().chain(&p[..self.np]).any(|v| !v.is_finite()) {
+        if y[..self.ny]
+            .iter()
+            .chain(&p[..self.np])
+            .any(|v| !v.is_finite())
+        {
             return false;
         }
         match self.control_law(w, t) {
@@ -707,7 +746,15 @@ impl BvpProblem for IndirectBvp {
         self.t_bc.eval(bc_in, &mut res[..self.nbc], s_bc);
     }
 
-    fn rhs_jac(&self, t: f64, _region: usize, y: &[f64], p: &[f64], dfdy: &mut [f64], dfdp: &mut [f64]) -> bool {
+    fn rhs_jac(
+        &self,
+        t: f64,
+        _region: usize,
+        y: &[f64],
+        p: &[f64],
+        dfdy: &mut [f64],
+        dfdp: &mut [f64],
+    ) -> bool {
         if self.settings.jacobian == JacobianMode::FiniteDifference {
             return false;
         }
@@ -720,7 +767,9 @@ impl BvpProblem for IndirectBvp {
             return true;
         }
         {
-            let Work { v, jac_out, s_jac, .. } = &mut *w;
+            let Work {
+                v, jac_out, s_jac, ..
+            } = &mut *w;
             self.t_jac.eval(v, jac_out, s_jac);
         }
         let nh = self.nh;
@@ -778,11 +827,24 @@ impl BvpProblem for IndirectBvp {
         true
     }
 
-    fn bc_jac(&self, ya: &[f64], yb: &[f64], p: &[f64], dya: &mut [f64], dyb: &mut [f64], dp: &mut [f64]) -> bool {
+    fn bc_jac(
+        &self,
+        ya: &[f64],
+        yb: &[f64],
+        p: &[f64],
+        dya: &mut [f64],
+        dyb: &mut [f64],
+        dp: &mut [f64],
+    ) -> bool {
         let (ny, np, nbc) = (self.ny, self.np, self.nbc);
         let mut w = self.work.borrow_mut();
         self.load_bc(&mut w, ya, yb, p);
-        let Work { bc_in, bc_out, s_bcj, .. } = &mut *w;
+        let Work {
+            bc_in,
+            bc_out,
+            s_bcj,
+            ..
+        } = &mut *w;
         self.t_bcj.eval(bc_in, bc_out, s_bcj);
         dya[..nbc * ny].copy_from_slice(&bc_out[..nbc * ny]);
         dyb[..nbc * ny].copy_from_slice(&bc_out[nbc * ny..2 * nbc * ny]);

@@ -97,7 +97,9 @@ impl OcpSolution {
     /// Largest violation over all constraints.
     #[must_use]
     pub fn max_violation(&self) -> f64 {
-        self.constraints.iter().fold(0.0, |m, c| m.max(c.max_violation))
+        self.constraints
+            .iter()
+            .fold(0.0, |m, c| m.max(c.max_violation))
     }
 }
 
@@ -118,35 +120,66 @@ impl OutputTapes {
     pub(crate) fn new(chain: &Chain, cond: &Conditions) -> Result<Self, IndirectError> {
         let orig = &chain.original;
         let l = &cond.layout;
-        // Original symbols -> expressions of the BVP layout.
-        let mut pairs: Vec<(Expr, Expr)> = Vec::new();
+        // Original symbols -> expressions of the BVP layout, one substitution per step, in
+        // the order the steps were applied.
+        let mut subs: Vec<(Expr, Expr)> = Vec::new();
         let mut duration = Expr::one();
         for rec in &chain.records {
             match rec {
-                StepRecord::ParamSubstitution { original, value, .. } => pairs.push((original.clone(), value.clone())),
-                StepRecord::TimeScaling { t0, param } => {
-                    duration = l.b[*param].clone();
-                    pairs.push((orig.time.clone(), *t0 + &duration * &l.t));
+                StepRecord::ParamSubstitution {
+                    original, value, ..
+                } => subs.push((original.clone(), value.clone())),
+                StepRecord::TimeScaling {
+                    t0, duration: d, ..
+                } => {
+                    duration = d.clone();
+                    subs.push((orig.time.clone(), *t0 + d * &l.t));
                 }
                 _ => {}
             }
         }
-        let s = |e: &Expr| e.substitute(&pairs);
-        let mut out = vec![s(&orig.time), duration.clone(), s(&orig.running_cost), s(&orig.terminal_cost)];
+        let s = |e: &Expr| {
+            subs.iter().fold(e.clone(), |acc, pair| {
+                acc.substitute(std::slice::from_ref(pair))
+            })
+        };
+        let duration = s(&duration);
+        let mut out = vec![
+            s(&orig.time),
+            duration.clone(),
+            s(&orig.running_cost),
+            s(&orig.terminal_cost),
+        ];
         out.push(cond.hamiltonian.clone() / &duration);
         out.extend(orig.params.iter().map(|p| s(&p.symbol)));
         out.extend(orig.state_constraints.iter().map(|g| s(&g.g)));
         out.extend(orig.mixed.iter().map(|h| s(&h.h)));
         out.extend(orig.integrals.iter().map(|k| s(&k.k)));
-        let tape = Tape::compile(&out, &l.inputs()).map_err(|source| IndirectError::Compile { what: "the output quantities", source })?;
+        let tape = Tape::compile(&out, &l.inputs()).map_err(|source| IndirectError::Compile {
+            what: "the output quantities",
+            source,
+        })?;
         let lookup = |name: &str| -> Option<f64> {
-            orig.constants.iter().find(|(s, _)| s.as_symbol() == Some(name)).map(|(_, v)| *v)
+            orig.constants
+                .iter()
+                .find(|(s, _)| s.as_symbol() == Some(name))
+                .map(|(_, v)| *v)
         };
         let mut k_values = Vec::new();
         for k in &orig.integrals {
-            let v = k.value.eval(&|n| if n == sym_name(&orig.homotopy) { Some(1.0) } else { lookup(n) }).map_err(|e| {
-                IndirectError::Eval { what: format!("the value of integral constraint `{}`", k.name), reason: e.to_string() }
-            })?;
+            let v = k
+                .value
+                .eval(&|n| {
+                    if n == sym_name(&orig.homotopy) {
+                        Some(1.0)
+                    } else {
+                        lookup(n)
+                    }
+                })
+                .map_err(|e| IndirectError::Eval {
+                    what: format!("the value of integral constraint `{}`", k.name),
+                    reason: e.to_string(),
+                })?;
             k_values.push(v);
         }
         Ok(OutputTapes {
@@ -198,9 +231,17 @@ fn eval_point(ind: &Indirect, t: f64, y: &[f64], p: &[f64], buf: &mut Vec<f64>) 
             if v.is_empty() {
                 buf.fill(f64::NAN);
             } else {
-                ind.outputs.tape.eval(&v, buf, &mut ind.outputs.tape.scratch());
+                ind.outputs
+                    .tape
+                    .eval(&v, buf, &mut ind.outputs.tape.scratch());
             }
-            PointEval { ok: !v.is_empty(), out: buf.clone(), u: ps.u, mu: ps.mu_rows, active: ps.active }
+            PointEval {
+                ok: !v.is_empty(),
+                out: buf.clone(),
+                u: ps.u,
+                mu: ps.mu_rows,
+                active: ps.active,
+            }
         }
         Err(_) => PointEval {
             ok: false,
@@ -266,7 +307,13 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
                 sol.eval_in_region(s, r, &mut yv, false);
                 fine.push(eval_point(ind, s, &yv, p, &mut buf));
                 ft.push(s);
-                let w = if j == 0 || j == sub { 1.0 } else if j % 2 == 1 { 4.0 } else { 2.0 };
+                let w = if j == 0 || j == sub {
+                    1.0
+                } else if j % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
                 weights.push(w * h / 3.0);
             }
         }
@@ -286,7 +333,10 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
     let phi = last.map_or(f64::NAN, |e| e.out[3]);
     let cost = phi + integral;
     let parameters: Vec<f64> = last.map_or(vec![], |e| e.out[o_b..o_b + ot.n_b].to_vec());
-    let (initial_time, final_time) = (t.first().copied().unwrap_or(f64::NAN), t.last().copied().unwrap_or(f64::NAN));
+    let (initial_time, final_time) = (
+        t.first().copied().unwrap_or(f64::NAN),
+        t.last().copied().unwrap_or(f64::NAN),
+    );
     // Constraint reports.
     let mut constraints = Vec::new();
     let max_of = |vals: &mut dyn Iterator<Item = f64>| vals.fold(f64::NEG_INFINITY, f64::max);
@@ -321,16 +371,20 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
     }
     for (q, sc) in orig.state_constraints.iter().enumerate() {
         let row = ind.chain.records.iter().find_map(|r| match r {
-            StepRecord::StateToMixed { svic, mixed, .. } if *svic == q => {
-                ind.bvp.rows.iter().position(|row| *row == Row::Mixed { index: *mixed })
-            }
+            StepRecord::StateToMixed { svic, mixed, .. } if *svic == q => ind
+                .bvp
+                .rows
+                .iter()
+                .position(|row| *row == Row::Mixed { index: *mixed }),
             _ => None,
         });
         let vals: Vec<f64> = fine.iter().map(|e| e.out[o_g + q]).collect();
         let flags: Vec<bool> = fine
             .iter()
             .zip(&vals)
-            .map(|(e, &g)| row.is_some_and(|j| e.active.contains(&j)) || g >= -ind.settings.active_tol)
+            .map(|(e, &g)| {
+                row.is_some_and(|j| e.active.contains(&j)) || g >= -ind.settings.active_tol
+            })
             .collect();
         let max_value = max_of(&mut vals.iter().copied());
         constraints.push(ConstraintReport {
@@ -354,8 +408,12 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
     let mut multiplier_names: Vec<String> = Vec::new();
     for row in &ind.bvp.rows {
         multiplier_names.push(match *row {
-            Row::Lower { control, bound } => format!("mu[{} >= {bound}]", cond.control_names[control]),
-            Row::Upper { control, bound } => format!("mu[{} <= {bound}]", cond.control_names[control]),
+            Row::Lower { control, bound } => {
+                format!("mu[{} >= {bound}]", cond.control_names[control])
+            }
+            Row::Upper { control, bound } => {
+                format!("mu[{} <= {bound}]", cond.control_names[control])
+            }
             Row::Mixed { index } => format!("mu[{}]", cond.constraint_names[index]),
         });
     }

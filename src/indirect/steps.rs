@@ -4,8 +4,8 @@
 
 use super::error::IndirectError;
 use super::normal::{
-    sym_name, BoundaryValue, ConstraintOrigin, End, Horizon, MixedConstraint, NormalOcp, ParamBound,
-    State, SvicMethod, TimeScale,
+    sym_name, BoundaryValue, ConstraintOrigin, End, Horizon, MixedConstraint, NormalOcp,
+    ParamBound, State, SvicMethod, TimeScale,
 };
 use crate::expr::{sin, Expr};
 
@@ -18,11 +18,24 @@ pub enum StepRecord {
     CostState { index: usize },
     /// Parameter `index` (symbol `original`) was replaced by `value`, an expression of the
     /// new unconstrained parameter at the same index (eq 29).
-    ParamSubstitution { index: usize, original: Expr, value: Expr },
-    /// Time was scaled (eqs 51-52): `t = t0 + T tau`, `T` the parameter `param`.
-    TimeScaling { t0: f64, param: usize },
+    ParamSubstitution {
+        index: usize,
+        original: Expr,
+        value: Expr,
+    },
+    /// Time was scaled (eqs 51-52): `t = t0 + T tau`, `T` the parameter `param` (symbol
+    /// `duration`, which a later bound substitution may replace).
+    TimeScaling {
+        t0: f64,
+        param: usize,
+        duration: Expr,
+    },
     /// State constraint `svic` became mixed constraint `mixed` (Taylor order `order`).
-    StateToMixed { svic: usize, mixed: usize, order: usize },
+    StateToMixed {
+        svic: usize,
+        mixed: usize,
+        order: usize,
+    },
 }
 
 /// Checks the problem before the chain: dynamics count, symbols declared, finite bounds.
@@ -32,7 +45,10 @@ pub enum StepRecord {
 /// [`IndirectError::Invalid`] for inverted bounds.
 pub fn validate(ocp: &NormalOcp) -> Result<(), IndirectError> {
     if ocp.dynamics.len() != ocp.states.len() {
-        return Err(IndirectError::DynamicsCount { states: ocp.states.len(), dynamics: ocp.dynamics.len() });
+        return Err(IndirectError::DynamicsCount {
+            states: ocp.states.len(),
+            dynamics: ocp.dynamics.len(),
+        });
     }
     let declared = ocp.declared_names();
     let check = |place: String, e: &Expr| -> Result<(), IndirectError> {
@@ -104,7 +120,10 @@ pub fn integrals_to_states(ocp: &NormalOcp, cost_state: bool) -> (NormalOcp, Vec
         out.dynamics.push(k.k.clone());
     }
     if !integrals.is_empty() {
-        records.push(StepRecord::IntegralStates { first, count: integrals.len() });
+        records.push(StepRecord::IntegralStates {
+            first,
+            count: integrals.len(),
+        });
     }
     if cost_state {
         let name = out.fresh_name("J");
@@ -117,7 +136,9 @@ pub fn integrals_to_states(ocp: &NormalOcp, cost_state: bool) -> (NormalOcp, Vec
         out.dynamics.push(out.running_cost.clone());
         out.running_cost = Expr::zero();
         out.terminal_cost = &out.terminal_cost + &j;
-        records.push(StepRecord::CostState { index: out.states.len() - 1 });
+        records.push(StepRecord::CostState {
+            index: out.states.len() - 1,
+        });
     }
     (out, records)
 }
@@ -141,7 +162,8 @@ pub fn substitute_param_bounds(ocp: &NormalOcp) -> (NormalOcp, Vec<StepRecord>) 
         let bp = Expr::symbol(&name);
         let (value, guess) = match p.bound {
             ParamBound::Interval { lo, hi } => {
-                let s = (2.0 * (p.guess - lo) / (hi - lo) - 1.0).clamp(-1.0 + GUESS_MARGIN, 1.0 - GUESS_MARGIN);
+                let s = (2.0 * (p.guess - lo) / (hi - lo) - 1.0)
+                    .clamp(-1.0 + GUESS_MARGIN, 1.0 - GUESS_MARGIN);
                 (lo + (hi - lo) * (1.0 + sin(&bp)) / 2.0, s.asin())
             }
             ParamBound::Lower(lo) => (lo + bp.powi(2), (p.guess - lo).max(GUESS_MARGIN).sqrt()),
@@ -152,7 +174,11 @@ pub fn substitute_param_bounds(ocp: &NormalOcp) -> (NormalOcp, Vec<StepRecord>) 
         out.params[index].guess = guess;
         out.params[index].bound = ParamBound::None;
         pairs.push((p.symbol.clone(), value.clone()));
-        records.push(StepRecord::ParamSubstitution { index, original: p.symbol.clone(), value });
+        records.push(StepRecord::ParamSubstitution {
+            index,
+            original: p.symbol.clone(),
+            value,
+        });
     }
     if !pairs.is_empty() {
         out.substitute_all(&pairs);
@@ -160,7 +186,8 @@ pub fn substitute_param_bounds(ocp: &NormalOcp) -> (NormalOcp, Vec<StepRecord>) 
     (out, records)
 }
 
-/// Step 3 (eqs 51-52, 59): a free final time becomes the parameter `T = tf - t0`, time the
+/// Step 3 (eqs 51-52, 59; run before the parameter bounds so that bounds on `tf` become
+/// bounds on `T`): a free final time becomes the parameter `T = tf - t0`, time the
 /// variable `tau = (t - t0)/T` in `[0, 1]`: every `t` becomes `t0 + T tau`, `f <- T f`,
 /// `L <- T L`, integrands `k <- T k`; in `phi` and terminal boundary equations `t = t0 + T`.
 /// A fixed horizon is left as it is (no record).
@@ -171,7 +198,16 @@ pub fn scale_time(ocp: &NormalOcp) -> (NormalOcp, Vec<StepRecord>) {
     };
     let mut out = ocp.clone();
     let name = out.fresh_name("T");
-    let big_t = out.parameter(&name, tf_guess - t0, ParamBound::None);
+    let bound = match ocp.final_time_bound {
+        ParamBound::None => ParamBound::None,
+        ParamBound::Interval { lo, hi } => ParamBound::Interval {
+            lo: lo - t0,
+            hi: hi - t0,
+        },
+        ParamBound::Lower(lo) => ParamBound::Lower(lo - t0),
+        ParamBound::Upper(hi) => ParamBound::Upper(hi - t0),
+    };
+    let big_t = out.parameter(&name, tf_guess - t0, bound);
     let param = out.params.len() - 1;
     let tau = out.time.clone();
     let inner = [(tau.clone(), t0 + &big_t * &tau)];
@@ -199,8 +235,19 @@ pub fn scale_time(ocp: &NormalOcp) -> (NormalOcp, Vec<StepRecord>) {
         });
     }
     out.horizon = Horizon::Fixed { t0: 0.0, tf: 1.0 };
-    out.time_scale = Some(TimeScale { t0, duration: big_t });
-    (out, vec![StepRecord::TimeScaling { t0, param }])
+    out.time_scale = Some(TimeScale {
+        t0,
+        duration: big_t.clone(),
+    });
+    out.final_time_bound = ParamBound::None;
+    (
+        out,
+        vec![StepRecord::TimeScaling {
+            t0,
+            param,
+            duration: big_t,
+        }],
+    )
 }
 
 /// Total derivative with respect to physical time along the dynamics (a Lie derivative):
@@ -271,7 +318,9 @@ fn taylor_form(ocp: &NormalOcp, g: &Expr, kappa: &Expr, dt: &Expr, k: usize) -> 
 /// # Errors
 /// [`IndirectError::HigherOrderConstraint`] when the FDA form has no control,
 /// [`IndirectError::UncontrollableConstraint`] when no control appears up to order n.
-pub fn convert_state_constraints(ocp: &NormalOcp) -> Result<(NormalOcp, Vec<StepRecord>), IndirectError> {
+pub fn convert_state_constraints(
+    ocp: &NormalOcp,
+) -> Result<(NormalOcp, Vec<StepRecord>), IndirectError> {
     let mut out = ocp.clone();
     let constraints = std::mem::take(&mut out.state_constraints);
     let mut records = Vec::new();
@@ -296,7 +345,10 @@ pub fn convert_state_constraints(ocp: &NormalOcp) -> Result<(NormalOcp, Vec<Step
                     });
                 }
                 if *order != 0 && *order < k {
-                    return Err(IndirectError::HigherOrderConstraint { name: sc.name.clone(), order_hint: k });
+                    return Err(IndirectError::HigherOrderConstraint {
+                        name: sc.name.clone(),
+                        order_hint: k,
+                    });
                 }
                 let k = k.max(*order);
                 (taylor_form(ocp, &sc.g, &sc.kappa, dt, k), k, dt.clone())
@@ -305,9 +357,17 @@ pub fn convert_state_constraints(ocp: &NormalOcp) -> Result<(NormalOcp, Vec<Step
         out.mixed.push(MixedConstraint {
             name: sc.name.clone(),
             h,
-            origin: ConstraintOrigin::StateConstraint { index: svic, order, dt },
+            origin: ConstraintOrigin::StateConstraint {
+                index: svic,
+                order,
+                dt,
+            },
         });
-        records.push(StepRecord::StateToMixed { svic, mixed: out.mixed.len() - 1, order });
+        records.push(StepRecord::StateToMixed {
+            svic,
+            mixed: out.mixed.len() - 1,
+            order,
+        });
     }
     Ok((out, records))
 }
@@ -330,7 +390,8 @@ pub struct Chain {
     pub records: Vec<StepRecord>,
 }
 
-/// Runs steps 1-4 in the order integrals, parameter bounds, time scaling, state constraints.
+/// Runs steps 1-4 in the order integrals, time scaling, parameter bounds (so a bound on a
+/// free `tf` is a bound on the parameter `T`), state constraints.
 ///
 /// # Errors
 /// From [`validate`] and [`convert_state_constraints`].
@@ -339,11 +400,15 @@ pub fn run_chain(ocp: &NormalOcp, options: ChainOptions) -> Result<Chain, Indire
     let mut records = Vec::new();
     let (p, r) = integrals_to_states(ocp, options.cost_state);
     records.extend(r);
-    let (p, r) = substitute_param_bounds(&p);
-    records.extend(r);
     let (p, r) = scale_time(&p);
+    records.extend(r);
+    let (p, r) = substitute_param_bounds(&p);
     records.extend(r);
     let (p, r) = convert_state_constraints(&p)?;
     records.extend(r);
-    Ok(Chain { original: ocp.clone(), transformed: p, records })
+    Ok(Chain {
+        original: ocp.clone(),
+        transformed: p,
+        records,
+    })
 }
