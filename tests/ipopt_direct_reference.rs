@@ -3,7 +3,8 @@
 //! form, constraints at nodes and midpoints, Simpson cost, tol 1e-12, no bound relaxation).
 //! On the same uniform mesh both NLPs are the same, so the costs must agree to the solver
 //! tolerance, far below the discretization error (measured at N = 250: differences
-//! 0 to 5e-15 on all four problems).
+//! 0 to 1.5e-12 on all four problems; the reference itself moved by 1.5e-12 between two
+//! of its runs, so the test allows 1e-10).
 #![cfg(feature = "ipopt")]
 
 use pontryagin::direct::{NlpSettings, Scheme, Transcription};
@@ -93,26 +94,26 @@ fn cost(ocp: &Ocp, intervals: usize) -> f64 {
 fn one_link_unconstrained_matches_casadi_reference() {
     let (ours, theirs) = (cost(&one_link(Variant::Plain), 250), reference_cost("one_link_unconstrained", 250));
     eprintln!("ours {ours:.15}, reference {theirs:.15}, diff {:.1e}", ours - theirs);
-    assert!((ours - theirs).abs() < 1e-12, "ours {ours}, reference {theirs}");
+    assert!((ours - theirs).abs() < 1e-10, "ours {ours}, reference {theirs}");
 }
 
 #[test]
 fn one_link_state_constrained_matches_casadi_reference() {
     let (ours, theirs) = (cost(&one_link(Variant::StateConstraint), 250), reference_cost("one_link", 250));
     eprintln!("ours {ours:.15}, reference {theirs:.15}, diff {:.1e}", ours - theirs);
-    assert!((ours - theirs).abs() < 1e-12, "ours {ours}, reference {theirs}");
+    assert!((ours - theirs).abs() < 1e-10, "ours {ours}, reference {theirs}");
 }
 
 #[test]
 fn one_link_fda_mixed_constraint_matches_casadi_reference() {
     let (ours, theirs) = (cost(&one_link(Variant::FdaMixed), 250), reference_cost("one_link_fda", 250));
     eprintln!("ours {ours:.15}, reference {theirs:.15}, diff {:.1e}", ours - theirs);
-    assert!((ours - theirs).abs() < 1e-12, "ours {ours}, reference {theirs}");
+    assert!((ours - theirs).abs() < 1e-10, "ours {ours}, reference {theirs}");
 }
 
 #[test]
 fn van_der_pol_free_end_matches_casadi_reference() {
     let (ours, theirs) = (cost(&van_der_pol(), 250), reference_cost("van_der_pol_unconstrained", 250));
     eprintln!("ours {ours:.15}, reference {theirs:.15}, diff {:.1e}", ours - theirs);
-    assert!((ours - theirs).abs() < 1e-12, "ours {ours}, reference {theirs}");
+    assert!((ours - theirs).abs() < 1e-10, "ours {ours}, reference {theirs}");
 }

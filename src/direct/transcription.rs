@@ -25,7 +25,7 @@
 //! Control and parameter bounds and fixed boundary values are variable bounds. The
 //! objective is `phi(x_N, b, tf)` plus the same quadrature of `L`.
 //!
-//! Each interval, each point and the boundary is one compiled [`Block`]; the Hessian of
+//! Each interval, each point and the boundary is one compiled block (`blocks.rs`); the Hessian of
 //! the Lagrangian is assembled from the blocks' symbolic Hessians (`expr::hessian`).
 
 use super::blocks::{Assembled, Block, Instance, Target};
@@ -116,8 +116,10 @@ pub struct DirectSolution {
     pub states: Vec<Vec<f64>>,
     /// `controls[p][j]`.
     pub controls: Vec<Vec<f64>>,
-    /// Costate estimates `lambda[p][i]` from the defect multipliers (see
-    /// [`Transcription::costates`] for the formulas).
+    /// Costate estimates `lambda[p][i]` from the defect multipliers: Hermite–Simpson
+    /// `lambda(t_{k+1/2}) = -nu_k`, `lambda(t_k), lambda(t_{k+1}) = -nu_k -/+ (3/4) mu_k`
+    /// (`nu`, `mu`: Simpson and Hermite defect multipliers; derivation at
+    /// `Transcription::costates` in the source); second-order accurate.
     pub costates: Vec<Vec<f64>>,
     /// Path constraint multiplier estimates `mu[p][q]` (mixed constraints, then state
     /// constraints): the NLP multiplier divided by the point's quadrature weight.
@@ -853,7 +855,7 @@ impl DirectSolution {
 
     /// `int_{t0}^{tf} |x(t) - other(t)|^2 dt` (the paper's Fig. 7 measure), with `x` the
     /// interpolated direct states, by the composite Simpson rule on
-    /// [`SQ_ERROR_PANELS`] panels per mesh interval.
+    /// `SQ_ERROR_PANELS` = 4 panels per mesh interval.
     #[must_use]
     pub fn trajectory_sq_error(&self, other: &dyn Fn(f64) -> Vec<f64>) -> f64 {
         let sq = |t: f64| -> f64 {
