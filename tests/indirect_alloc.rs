@@ -12,9 +12,16 @@ use pontryagin::indirect::{Indirect, IndirectSettings};
 struct Counting;
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    /// Only allocations of the test's own thread count (the harness allocates in others).
+    static COUNTING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        if COUNTING.with(std::cell::Cell::get) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -45,6 +52,7 @@ fn callbacks_do_not_allocate() {
         [0.2, 0.1, 1.0, 30.0],
     ];
     prob.rhs(0.0, 0, &points[0], &[], &mut dy); // warm up
+    COUNTING.with(|c| c.set(true));
     let before = ALLOCATIONS.load(Ordering::Relaxed);
     for (k, y) in points.iter().cycle().take(400).enumerate() {
         let t = k as f64 * 0.005;
@@ -55,6 +63,7 @@ fn callbacks_do_not_allocate() {
         assert!(dy.iter().all(|v| v.is_finite()));
     }
     let after = ALLOCATIONS.load(Ordering::Relaxed);
+    COUNTING.with(|c| c.set(false));
     assert_eq!(
         after - before,
         0,
