@@ -486,7 +486,14 @@ impl AbdFactor {
         let mut act: Vec<f64> = Vec::with_capacity(self.bc_order.len() + 2 * n);
         let mut z = vec![0.0; mm * n];
         let mut r = 0;
+        // The active rows are act[lo..]; eliminated entries are dropped by moving `lo`, and
+        // the dead prefix is removed now and then (amortized O(1) per entry).
+        let mut lo = 0;
         for (k, st) in self.steps.iter().enumerate() {
+            if lo > 64 {
+                act.drain(..lo);
+                lo = 0;
+            }
             for &m in &self.bc_order[self.bc_enter[k]..self.bc_enter[k + 1]] {
                 act.push(rhs[bc0 + m]);
             }
@@ -498,10 +505,11 @@ impl AbdFactor {
                 act.extend_from_slice(&rhs[i * n..(i + 1) * n]);
             }
             let ipiv = &self.ipivs[st.ipiv..st.ipiv + n];
-            forward(ipiv, &self.panels[st.panel..st.panel + st.m * n], n, &mut act);
-            z[k * n..(k + 1) * n].copy_from_slice(&act[..n]);
-            act.drain(..n);
+            forward(ipiv, &self.panels[st.panel..st.panel + st.m * n], n, &mut act[lo..]);
+            z[k * n..(k + 1) * n].copy_from_slice(&act[lo..lo + n]);
+            lo += n;
         }
+        act.drain(..lo);
         for &m in &self.bc_order[self.bc_enter[mm]..self.bc_enter[mm + 1]] {
             act.push(rhs[bc0 + m]);
         }

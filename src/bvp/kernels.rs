@@ -75,7 +75,8 @@ pub(crate) fn have_fma() -> bool {
 pub(crate) fn matmul(a: &[f64], b: &[f64], n: usize, m: usize, out: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
     {
-        if have_fma() {
+        // Below 4 columns a vector lane is not filled: the plain loop is as fast.
+        if m >= 4 && have_fma() {
             // SAFETY: the features enabled on `matmul_fma` were detected at run time.
             return unsafe { matmul_fma(a, b, n, m, out) };
         }
