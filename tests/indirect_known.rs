@@ -2,7 +2,7 @@
 
 use pontryagin::bvp::BvpGuess;
 use pontryagin::expr::Expr;
-use pontryagin::indirect::normal::{BoundaryValue::*, Horizon, NormalOcp, ParamBound};
+use pontryagin::indirect::normal::{BoundaryValue::*, End, Horizon, NormalOcp, ParamBound};
 use pontryagin::indirect::{Indirect, IndirectSettings};
 
 const INF: f64 = f64::INFINITY;
@@ -152,5 +152,59 @@ fn free_final_time_double_integrator() {
             let t = s.t[k];
             assert!((s.controls[k][0] - (6.0 / tf.powi(2) - 12.0 * t / tf.powi(3))).abs() < 1e-6);
         }
+    }
+}
+
+/// General terminal equation psi = x(1) + v(1) - 1 = 0 (both ends free otherwise), x'' = u,
+/// x(0) = v(0) = 0, J = 1/2 int u^2: the min-norm control u = k (2 - t), k = 3/7,
+/// J = 3/14; lambda(1) = psi_x^T nu gives lambda_v = nu (2 - t), nu = -3/7.
+#[test]
+fn general_terminal_equation_with_multiplier() {
+    let mut p = NormalOcp::new("psi terminal");
+    let x = p.state("x", fixed(0.0), Free);
+    let v = p.state("v", fixed(0.0), Free);
+    let u = p.control("u", -INF, INF);
+    p.set_dynamics(&x, v.clone());
+    p.set_dynamics(&v, u.clone());
+    p.running_cost = 0.5 * u.powi(2);
+    p.boundary_equation("sum", End::Terminal, &x + &v - 1.0);
+    let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
+    let run = ind.solve(&ind.zero_guess(11), None).unwrap();
+    assert!(run.bvp.status.is_converged(), "{:?}", run.bvp.status);
+    let s = ind.solution(&run.bvp);
+    assert!((s.cost - 3.0 / 14.0).abs() < 1e-9, "J = {}", s.cost);
+    assert!(
+        (run.bvp.p[0] + 3.0 / 7.0).abs() < 1e-9,
+        "nu = {}",
+        run.bvp.p[0]
+    );
+    for k in 0..s.t.len() {
+        let t = s.t[k];
+        assert!((s.controls[k][0] - 3.0 / 7.0 * (2.0 - t)).abs() < 1e-8);
+        assert!((s.costates[k][1] + 3.0 / 7.0 * (2.0 - t)).abs() < 1e-8);
+    }
+}
+
+/// General initial equation x(0) + v(0) = 0 (both initial values free otherwise),
+/// x(1) = 1, v(1) = 0: transversality lambda(0) = -psi_x0^T nu gives lambda_x(0) =
+/// lambda_v(0), hence u = 3 (1 - t), x(0) = 1.5, v(0) = -1.5, J = 1.5.
+#[test]
+fn general_initial_equation_with_multiplier() {
+    let mut p = NormalOcp::new("psi initial");
+    let x = p.state("x", Free, fixed(1.0));
+    let v = p.state("v", Free, fixed(0.0));
+    let u = p.control("u", -INF, INF);
+    p.set_dynamics(&x, v.clone());
+    p.set_dynamics(&v, u.clone());
+    p.running_cost = 0.5 * u.powi(2);
+    p.boundary_equation("start", End::Initial, &x + &v);
+    let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
+    let run = ind.solve(&ind.zero_guess(11), None).unwrap();
+    assert!(run.bvp.status.is_converged(), "{:?}", run.bvp.status);
+    let s = ind.solution(&run.bvp);
+    assert!((s.cost - 1.5).abs() < 1e-9, "J = {}", s.cost);
+    assert!((s.states[0][0] - 1.5).abs() < 1e-9 && (s.states[0][1] + 1.5).abs() < 1e-9);
+    for k in 0..s.t.len() {
+        assert!((s.controls[k][0] - 3.0 * (1.0 - s.t[k])).abs() < 1e-8);
     }
 }

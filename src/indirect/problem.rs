@@ -540,6 +540,10 @@ impl IndirectBvp {
         let mut u = [0.0_f64; 32];
         assert!(r <= u.len(), "more than 32 controls");
         let u = &mut u[..r];
+        if r == 0 {
+            // No controls: nothing to minimize (a plain BVP of states and costates).
+            return Ok(());
+        }
         if self.closed_form {
             return self.closed_form_law(w, u, t);
         }
