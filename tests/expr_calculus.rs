@@ -282,3 +282,25 @@ fn hessian_mixed_partials_agree() {
         .unwrap();
     assert!(compared.into_inner() > 2000);
 }
+
+/// `Iterator::sum` builds a balanced tree, so a 50 000-term sum has depth 16 and every
+/// recursive pass (diff, print, drop) stays shallow; its derivative folds to the constant
+/// sum of the coefficients, n (n - 1) / 2 + 1.5 n.
+#[test]
+fn long_sums_are_balanced() {
+    let x = x();
+    let n = 50_000usize;
+    let e: Expr = (0..n).map(|k| &x * (k as f64 + 1.5)).sum();
+    let nf = n as f64;
+    assert_eq!(e.diff(&x).as_constant(), Some(nf * (nf - 1.0) / 2.0 + 1.5 * nf));
+    assert_eq!(e.dag_size(), 3 * n); // n constants, n products, n - 1 sums, and x
+    fn depth(e: &Expr) -> usize {
+        1 + e.node().children().into_iter().map(depth).max().unwrap_or(0)
+    }
+    assert_eq!(depth(&e), 1 + 16 + 1); // sums (ceil(log2 50000) = 16 levels), product, leaf
+    assert!(e.to_string().len() > n);
+    let empty: Expr = std::iter::empty().sum();
+    assert_eq!(empty, Expr::zero());
+    let p: Expr = [x.clone(), Expr::constant(2.0), x.clone()].into_iter().product();
+    assert_eq!(p, &x * 2.0 * &x);
+}

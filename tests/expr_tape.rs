@@ -189,3 +189,27 @@ fn two_link_tapes_are_far_smaller_than_the_trees() {
         assert!(*ratio > min, "tree/tape ratio {ratio:.1} below {min}: {report}");
     }
 }
+
+#[test]
+fn handles_are_send_and_sync() {
+    fn check<T: Send + Sync + Clone>() {}
+    check::<Expr>();
+    check::<Tape>();
+    // Tapes evaluate in parallel threads, each with its own scratch.
+    let x = Expr::symbol("x");
+    let tape = Tape::compile(&[sin(&x) * 2.0], std::slice::from_ref(&x)).unwrap();
+    let results: Vec<f64> = std::thread::scope(|s| {
+        let hs: Vec<_> = (0..4)
+            .map(|k| {
+                let tape = &tape;
+                s.spawn(move || {
+                    let mut out = [0.0];
+                    tape.eval(&[f64::from(k)], &mut out, &mut tape.scratch());
+                    out[0]
+                })
+            })
+            .collect();
+        hs.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    assert_eq!(results, (0..4).map(|k| 2.0 * f64::from(k).sin()).collect::<Vec<_>>());
+}

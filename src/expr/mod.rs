@@ -14,6 +14,12 @@
 //! assert!((out[1] - (1f64.cos() + 1f64.sin())).abs() < 1e-15);
 //! ```
 //!
+//! Limits: differentiation, substitution, printing and dropping recurse over the DAG, so an
+//! expression nested deeper than about 10 000 levels (e.g. `acc = acc + term` in a loop of
+//! 50 000 steps) can overflow a 2 MB thread stack. `Iterator::sum`/`product` build
+//! balanced trees (depth log2 n) and are the way to write long sums. Evaluation, tape
+//! compilation and `postorder` are iterative.
+//!
 //! Layout: [`node`] (nodes, interner, simplifying constructors, operators),
 //! [`calculus`] (derivatives, substitution, reference evaluator), `print` (text and
 //! LaTeX), `parse` (recursive descent with spans), `tape` (compiled evaluation).

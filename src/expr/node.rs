@@ -626,17 +626,36 @@ impl std::ops::Neg for &Expr {
     }
 }
 
+/// Combine `items` pairwise, `((t0 op t1) op (t2 op t3)) op ...`, so that the result has
+/// depth `ceil(log2 n)` instead of `n` (deep chains cost stack in the recursive passes:
+/// see the module documentation); `empty` for no items.
+fn balanced(mut items: Vec<Expr>, empty: Expr, op: fn(&Expr, &Expr) -> Expr) -> Expr {
+    if items.is_empty() {
+        return empty;
+    }
+    while items.len() > 1 {
+        let mut next = Vec::with_capacity(items.len().div_ceil(2));
+        let mut it = items.chunks_exact(2);
+        for pair in &mut it {
+            next.push(op(&pair[0], &pair[1]));
+        }
+        next.extend(it.remainder().iter().cloned());
+        items = next;
+    }
+    items.pop().unwrap_or(empty)
+}
+
 impl std::iter::Sum for Expr {
-    /// Left-folded sum (`0` for an empty iterator).
+    /// Balanced sum (pairwise, depth log2 n; `0` for an empty iterator).
     fn sum<I: Iterator<Item = Expr>>(iter: I) -> Expr {
-        iter.fold(Expr::zero(), |acc, e| acc + e)
+        balanced(iter.collect(), Expr::zero(), Expr::add_)
     }
 }
 
 impl std::iter::Product for Expr {
-    /// Left-folded product (`1` for an empty iterator).
+    /// Balanced product (pairwise, depth log2 n; `1` for an empty iterator).
     fn product<I: Iterator<Item = Expr>>(iter: I) -> Expr {
-        iter.fold(Expr::one(), |acc, e| acc * e)
+        balanced(iter.collect(), Expr::one(), Expr::mul_)
     }
 }
 
