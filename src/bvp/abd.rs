@@ -643,15 +643,16 @@ fn eliminate_impl<const FMA: bool>(lay: &Layout, rows: &mut [f64], m: usize, liv
         }
         let (top, bottom) = rows.split_at_mut((j + 1) * stride);
         let prow = &top[j * stride..(j + 1) * stride];
-        let d = prow[j];
+        // Multipliers by the reciprocal pivot, as LAPACK's getf2 (one division per column).
+        let inv_d = 1.0 / prow[j];
         let tail_nz = prow[tail0..].iter().any(|&v| v != 0.0);
         any_tail |= tail_nz;
         for row in bottom[..(m - j - 1) * stride].chunks_exact_mut(stride) {
-            let l = row[j] / d;
-            row[j] = l;
-            if l == 0.0 {
+            if row[j] == 0.0 {
                 continue;
             }
+            let l = row[j] * inv_d;
+            row[j] = l;
             axpy::<FMA>(&mut row[j + 1..2 * n], &prow[j + 1..2 * n], -l);
             if tail_nz {
                 axpy::<FMA>(&mut row[tail0..], &prow[tail0..], -l);
