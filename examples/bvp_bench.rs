@@ -88,7 +88,7 @@ fn main() {
             run(name, &m, &BvpGuess::new(x, y, vec![]), tol, min_seconds);
         }
         "chain20" | "dense20" => {
-            let m = LinearChain { m: 10, omega: 3.0, t_end: 10.0, dense: name == "dense20", analytic: true };
+            let m = LinearChain::new(10, 3.0, 10.0, name == "dense20", true);
             let x = linspace(0.0, 10.0, 11);
             let y = vec![0.0; 11 * 20];
             run(name, &m, &BvpGuess::new(x, y, vec![]), tol, min_seconds);

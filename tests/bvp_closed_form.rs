@@ -52,7 +52,7 @@ fn exponential_both_jacobians() {
 fn linear_chain_n20() {
     let s = BvpSettings::default().with_tol(1e-4);
     for (analytic, dense) in [(true, false), (false, false), (true, true), (false, true)] {
-        let m = LinearChain { m: 10, omega: 3.0, t_end: 4.0, dense, analytic };
+        let m = LinearChain::new(10, 3.0, 4.0, dense, analytic);
         let g = BvpGuess::constant(&m, 0.0, 4.0, 11, &[0.0; 20], &[]);
         let sol = solve(&m, &g, &s, None).unwrap();
         check_converged(&sol, &s);

@@ -116,9 +116,18 @@ pub struct LinearChain {
     pub t_end: f64,
     pub dense: bool,
     pub analytic: bool,
+    /// `K`, row-major `m x m` (built by [`LinearChain::new`]).
+    k: Vec<f64>,
 }
 
 impl LinearChain {
+    /// The model with `m` masses (see the type documentation).
+    #[must_use]
+    pub fn new(m: usize, omega: f64, t_end: f64, dense: bool, analytic: bool) -> Self {
+        let mut s = LinearChain { m, omega, t_end, dense, analytic, k: Vec::new() };
+        s.k = (0..m * m).map(|e| s.k_entry(e / m, e % m)).collect();
+        s
+    }
     fn w(&self, j: usize) -> f64 {
         self.omega * (1.0 + j as f64 / self.m as f64)
     }
@@ -128,6 +137,9 @@ impl LinearChain {
     /// `K_ij`.
     #[must_use]
     pub fn k(&self, i: usize, j: usize) -> f64 {
+        self.k[i * self.m + j]
+    }
+    fn k_entry(&self, i: usize, j: usize) -> f64 {
         let d = i.abs_diff(j);
         match (d, self.dense) {
             (0, _) => 3.0,
@@ -151,7 +163,8 @@ impl BvpProblem for LinearChain {
         }
         for j in 0..m {
             let (lo, hi) = if self.dense { (0, m) } else { (j.saturating_sub(1), (j + 2).min(m)) };
-            let kd: f64 = (lo..hi).map(|l| self.k(j, l) * (y[l] - dy[l])).sum();
+            let krow = &self.k[j * m..(j + 1) * m];
+            let kd: f64 = (lo..hi).map(|l| krow[l] * (y[l] - dy[l])).sum();
             dy[m + j] = kd - self.w(j).powi(2) * dy[j];
         }
         dy[..m].copy_from_slice(&y[m..]);
