@@ -106,6 +106,8 @@ pub struct PointSolution {
     pub mu_rows: Vec<f64>,
     /// Indices of the active rows.
     pub active: Vec<usize>,
+    /// The full tape input vector `V` at the point (see [`super::Layout::inputs`]).
+    pub inputs: Vec<f64>,
 }
 
 /// Scratch of one evaluation (interior mutability: the BVP trait takes `&self`).
@@ -694,18 +696,8 @@ impl IndirectBvp {
             u: w.v[ou..ou + self.r].to_vec(),
             mu_rows: w.mu_rows.clone(),
             active: w.active.clone(),
+            inputs: w.v.clone(),
         })
-    }
-
-    /// The full input vector `V` at the last successful point (for output tapes).
-    #[must_use]
-    pub fn inputs_at(&self, t: f64, y: &[f64], p: &[f64]) -> Option<Vec<f64>> {
-        let mut w = self.work.borrow_mut();
-        if self.law_at(&mut w, t, y, p) {
-            Some(w.v.clone())
-        } else {
-            None
-        }
     }
 
     /// Resets the warm start (active set and previous control).

@@ -9,7 +9,7 @@ use super::problem::Row;
 use super::steps::{Chain, StepRecord};
 use super::Indirect;
 use crate::bvp::{BvpSolution, BvpStats, BvpStatus};
-use crate::expr::{Expr, Tape};
+use crate::expr::{Expr, Tape, TapeScratch};
 
 /// The kind of a reported constraint.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -222,21 +222,21 @@ struct PointEval {
     active: Vec<usize>,
 }
 
-fn eval_point(ind: &Indirect, t: f64, y: &[f64], p: &[f64], buf: &mut Vec<f64>) -> PointEval {
+fn eval_point(
+    ind: &Indirect,
+    t: f64,
+    y: &[f64],
+    p: &[f64],
+    buf: &mut Vec<f64>,
+    scratch: &mut TapeScratch,
+) -> PointEval {
     let n_out = ind.outputs.tape.n_outputs();
     match ind.bvp.point(t, y, p) {
         Ok(ps) => {
-            let v = ind.bvp.inputs_at(t, y, p).unwrap_or_default();
             buf.resize(n_out, 0.0);
-            if v.is_empty() {
-                buf.fill(f64::NAN);
-            } else {
-                ind.outputs
-                    .tape
-                    .eval(&v, buf, &mut ind.outputs.tape.scratch());
-            }
+            ind.outputs.tape.eval(&ps.inputs, buf, scratch);
             PointEval {
-                ok: !v.is_empty(),
+                ok: true,
                 out: buf.clone(),
                 u: ps.u,
                 mu: ps.mu_rows,
@@ -266,6 +266,7 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
     let o_h = o_g + ot.n_g;
     let o_k = o_h + ot.n_h;
     let mut buf = Vec::new();
+    let mut scratch = ot.tape.scratch();
     ind.bvp.reset_warm_start();
     // Node values.
     let mut t = Vec::new();
@@ -276,7 +277,7 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
     let mut hamiltonian = Vec::new();
     for k in 0..sol.n_nodes() {
         let y = sol.y_at(k);
-        let pe = eval_point(ind, sol.mesh[k], y, p, &mut buf);
+        let pe = eval_point(ind, sol.mesh[k], y, p, &mut buf, &mut scratch);
         let big_t = pe.out[1];
         t.push(pe.out[0]);
         states.push(y[..n_user].to_vec());
@@ -305,7 +306,7 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
                 }
                 let s = a + j as f64 * h;
                 sol.eval_in_region(s, r, &mut yv, false);
-                fine.push(eval_point(ind, s, &yv, p, &mut buf));
+                fine.push(eval_point(ind, s, &yv, p, &mut buf, &mut scratch));
                 ft.push(s);
                 let w = if j == 0 || j == sub {
                     1.0
