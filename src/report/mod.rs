@@ -3,6 +3,7 @@
 pub mod csv;
 pub mod json;
 pub mod plot;
+pub mod verify;
 
 pub use csv::Table;
 pub use json::{bvp_status_name, write_json, BvpSummary};

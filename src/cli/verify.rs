@@ -1,0 +1,210 @@
+//! `pontryagin verify FILE [--out DIR] [--nodes N] [--scheme S]`: solve the problem by the
+//! indirect method (its homotopy schedule) and by the direct method (collocation + IPOPT on
+//! `N` uniform intervals), compare them (cost, integral of the squared state difference as
+//! in the paper's Fig. 7, constraint violation) and write `verify.json` and two SVG plots.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use clap::ValueEnum;
+
+use pontryagin::direct::{solve_direct, DirectSettings, NlpSettings, Scheme};
+use pontryagin::indirect::{solve_ocp, IndirectSettings, RunStatus};
+use pontryagin::ocp::{Ocp, Problem};
+use pontryagin::report::verify::{sq_error_curve, write_verify_plots, IndirectOutcome, IndirectStates, VerifySummary};
+use pontryagin::report::write_json;
+
+/// Default number of uniform mesh intervals of the direct solve: with Hermite–Simpson the
+/// cost of examples/one_link_unconstrained.toml is then within 1e-10 of the optimum
+/// (bench/reference/direct_reference.json: 6.6e-11 at N = 200). With a state constraint
+/// the uniform mesh converges more slowly (one_link: 4.1e-7 at N = 250).
+pub const DEFAULT_INTERVALS: usize = 200;
+
+/// IPOPT tolerances of the direct solve: those of bench/reference/direct_reference.py
+/// (tol = acceptable_tol = constr_viol_tol = 1e-12 there; 1e-10 here, which already puts the
+/// NLP error far below the discretization error at N <= 1000), with exact bounds
+/// (`bound_relax_factor = 0`) so that the reported violation is the true one.
+fn nlp_settings() -> NlpSettings {
+    NlpSettings {
+        tol: 1e-10,
+        acceptable_tol: 1e-10,
+        constr_viol_tol: 1e-10,
+        bound_relax_factor: 0.0,
+        ..NlpSettings::default()
+    }
+}
+
+/// The collocation scheme on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SchemeArg {
+    /// Hermite–Simpson (4th order on smooth problems).
+    HermiteSimpson,
+    /// Trapezoidal (2nd order).
+    Trapezoidal,
+}
+
+impl From<SchemeArg> for Scheme {
+    fn from(s: SchemeArg) -> Self {
+        match s {
+            SchemeArg::HermiteSimpson => Scheme::HermiteSimpson,
+            SchemeArg::Trapezoidal => Scheme::Trapezoidal,
+        }
+    }
+}
+
+/// Options of `pontryagin verify`.
+#[derive(Debug, Clone)]
+pub struct VerifyOptions {
+    pub file: PathBuf,
+    pub out: Option<PathBuf>,
+    pub intervals: usize,
+    pub scheme: SchemeArg,
+    pub schedule: Option<String>,
+    pub quiet: bool,
+    pub json: bool,
+}
+
+/// Runs both methods, writes the output folder, prints the table (or the JSON).
+pub fn run(opts: &VerifyOptions) -> Result<ExitCode> {
+    let file = &opts.file;
+    let Some(problem) = super::read(file)? else { return Ok(ExitCode::FAILURE) };
+    let ocp = match problem {
+        Problem::Ocp(ocp) => *ocp,
+        Problem::Bvp(_) => anyhow::bail!(
+            "{} is a plain BVP file ([bvp]); `pontryagin verify` needs an optimal control problem ([ocp])",
+            file.display()
+        ),
+    };
+    if opts.intervals < 2 {
+        anyhow::bail!("--nodes must be at least 2 (got {})", opts.intervals);
+    }
+    // Direct first: without the `ipopt` feature this fails at once, before the indirect run.
+    let settings = DirectSettings {
+        scheme: opts.scheme.into(),
+        intervals: opts.intervals,
+        homotopy: 1.0,
+        nlp: nlp_settings(),
+    };
+    let start = Instant::now();
+    let direct = solve_direct(&ocp, &settings).map_err(|e| anyhow::anyhow!("{}: direct method: {e}", file.display()))?;
+    let direct_wall = start.elapsed().as_secs_f64();
+
+    let start = Instant::now();
+    let run = solve_ocp(&ocp, &IndirectSettings::default(), opts.schedule.as_deref(), None)
+        .map_err(|e| anyhow::anyhow!("{}: indirect method: {e}", file.display()))?;
+    let indirect_wall = start.elapsed().as_secs_f64();
+    let (outcome, message) = match &run.status {
+        RunStatus::Solved => (IndirectOutcome::Solved, format!("solved ({} continuation steps)", run.steps.len())),
+        RunStatus::Stopped { stage, parameter, failed_at, reached, status, diagnostic } => (
+            IndirectOutcome::Stopped,
+            format!(
+                "stage {stage} stopped at {parameter} = {failed_at} ({status:?}); last converged: {}{}",
+                reached.map_or_else(|| "none".to_owned(), |v| format!("{parameter} = {v}")),
+                diagnostic.as_ref().map_or_else(String::new, |d| format!("; {d}"))
+            ),
+        ),
+    };
+    let Some(indirect) = run.solution else {
+        anyhow::bail!("{}: the indirect method found no solution: {message}", file.display());
+    };
+
+    let interp = IndirectStates::new(&ocp, &indirect).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
+    let sq_error = direct.trajectory_sq_error(&|t| interp.at(t));
+    let (curve_t, curve_e, max_dx) = sq_error_curve(&direct, &interp);
+    let summary = VerifySummary {
+        problem: ocp.name.clone(),
+        indirect_status: outcome,
+        indirect_message: message,
+        indirect_cost: indirect.cost,
+        indirect_nodes: indirect.nodes,
+        indirect_max_violation: indirect.max_violation(),
+        indirect_wall_time_s: indirect_wall,
+        direct_status: direct.status,
+        direct_cost: direct.cost,
+        direct_max_violation: direct.max_violation,
+        direct_iterations: direct.nlp.stats.iterations,
+        direct_wall_time_s: direct_wall,
+        scheme: direct.scheme,
+        intervals: opts.intervals,
+        direct_points: direct.t.len(),
+        cost_difference: direct.cost - indirect.cost,
+        trajectory_sq_error: sq_error,
+        max_state_difference: max_dx,
+    };
+
+    let out = opts.out.clone().unwrap_or_else(|| super::default_out_dir(file));
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    let json_path = out.join("verify.json");
+    write_json(&json_path, &summary).with_context(|| format!("cannot write {}", json_path.display()))?;
+    let plots = write_verify_plots(&out, &ocp, &indirect, &direct, (&curve_t, &curve_e))?;
+
+    let ok = outcome == IndirectOutcome::Solved && direct.status.is_success();
+    if opts.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else if !opts.quiet || !ok {
+        print_table(&ocp, &summary, &json_path, &plots, ok);
+    }
+    Ok(if ok { ExitCode::SUCCESS } else { ExitCode::FAILURE })
+}
+
+/// The short human-readable comparison (stdout on success, stderr otherwise).
+fn print_table(ocp: &Ocp, s: &VerifySummary, json: &Path, plots: &[PathBuf], ok: bool) {
+    let scheme = match s.scheme {
+        Scheme::HermiteSimpson => "Hermite-Simpson",
+        Scheme::Trapezoidal => "trapezoidal",
+    };
+    let indirect_status = match s.indirect_status {
+        IndirectOutcome::Solved => "solved".to_owned(),
+        IndirectOutcome::Stopped => format!("STOPPED: {}", s.indirect_message),
+    };
+    let mut text = format!(
+        "{}: indirect vs direct ({scheme}, N = {} intervals)\n\
+         {:<24} {:>22} {:>22}\n\
+         {:<24} {:>22} {:>22}\n\
+         {:<24} {:>22.12} {:>22.12}\n\
+         {:<24} {:>22.3e} {:>22.3e}\n\
+         {:<24} {:>22.3} {:>22.3}\n\
+         {:<24} {:>22} {:>22}\n",
+        ocp.name,
+        s.intervals,
+        "",
+        "indirect",
+        "direct",
+        "status",
+        if s.indirect_status == IndirectOutcome::Solved { "solved" } else { "stopped" },
+        format!("{}", s.direct_status).split(" (").next().unwrap_or(""),
+        "cost J",
+        s.indirect_cost,
+        s.direct_cost,
+        "max violation",
+        s.indirect_max_violation,
+        s.direct_max_violation,
+        "wall time [s]",
+        s.indirect_wall_time_s,
+        s.direct_wall_time_s,
+        "mesh",
+        format!("{} nodes", s.indirect_nodes),
+        format!("{} points", s.direct_points),
+    );
+    text.push_str(&format!(
+        "cost difference (direct - indirect): {:.3e}\n\
+         int |x_direct - x_indirect|^2 dt:    {:.3e}\n\
+         max |x_direct - x_indirect|:         {:.3e}\n",
+        s.cost_difference, s.trajectory_sq_error, s.max_state_difference
+    ));
+    if s.indirect_status != IndirectOutcome::Solved {
+        text.push_str(&format!("indirect: {indirect_status}\n"));
+    }
+    if !s.direct_status.is_success() {
+        text.push_str(&format!("direct: {}\n", s.direct_status));
+    }
+    let names: Vec<String> = std::iter::once(json).chain(plots.iter().map(PathBuf::as_path)).map(|p| p.display().to_string()).collect();
+    text.push_str(&format!("wrote {}", names.join(", ")));
+    if ok {
+        println!("{text}");
+    } else {
+        eprintln!("{text}");
+    }
+}
