@@ -47,7 +47,9 @@ pub use conditions::{derive_conditions, Conditions, Layout, MultiplierHomotopy};
 pub use derive::{derive_report, derive_report_normal, DerivedReport};
 pub use error::{IndirectError, PointDiagnostic};
 pub use normal::NormalOcp;
-pub use pipeline::{solve_ocp, HomotopyStep, OcpRun, RunStatus, SolveObserver, SolveOcpError};
+pub use pipeline::{
+    solve_ocp, ConstantFamily, HomotopyStep, OcpRun, RunStatus, SolveObserver, SolveOcpError,
+};
 pub use problem::{IndirectBvp, InfeasiblePolicy, JacobianMode, LawSettings, PointSolution, Row};
 pub use solution::{ConstraintKind, ConstraintReport, OcpSolution};
 pub use steps::{run_chain, Chain, ChainOptions, StepRecord};

@@ -70,10 +70,22 @@ pub enum SolveOcpError {
     UnknownSchedule(String),
 }
 
-/// Continuation in a named constant: the family's "c" is the constant.
-struct ConstantFamily<'a> {
+/// Continuation in a named constant (e.g. the FDA `dt`): a [`Family`] whose parameter is
+/// the constant `name` of the problem (the homotopy `c` stays as it is).
+pub struct ConstantFamily<'a> {
     ind: &'a mut Indirect,
     name: String,
+}
+
+impl<'a> ConstantFamily<'a> {
+    /// The family of `ind` in its constant `name`.
+    #[must_use]
+    pub fn new(ind: &'a mut Indirect, name: &str) -> Self {
+        ConstantFamily {
+            ind,
+            name: name.to_owned(),
+        }
+    }
 }
 
 impl Family for ConstantFamily<'_> {
