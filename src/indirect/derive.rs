@@ -51,19 +51,6 @@ fn line(lhs: &str, lhs_latex: &str, rel: &'static str, rhs: Expr) -> DerivedLine
     }
 }
 
-/// LaTeX of a symbol name like `lambda_x1` -> `\lambda_{x1}`.
-fn latex_name(name: &str) -> String {
-    for greek in ["lambda", "mu", "nu"] {
-        if let Some(rest) = name.strip_prefix(&format!("{greek}_")) {
-            return format!("\\{greek}_{{{rest}}}");
-        }
-    }
-    if let Some(rest) = name.strip_prefix("m_") {
-        return format!("m_{{{rest}}}");
-    }
-    name.to_owned()
-}
-
 /// The report of a normal-form problem with the given chain options and multiplier homotopy.
 ///
 /// # Errors
@@ -125,14 +112,14 @@ pub fn derive_report_normal(
         let xn = &c.state_names[i];
         dyn_lines.push(line(
             &format!("{xn}'"),
-            &format!("\\dot{{{xn}}}"),
+            &format!("\\dot{{{}}}", Expr::symbol(xn).to_latex()),
             "=",
             c.rhs[i].clone(),
         ));
         let ln = l.lambda[i].as_symbol().unwrap_or("");
         co_lines.push(line(
             &format!("{ln}'"),
-            &format!("\\dot{{{}}}", latex_name(ln)),
+            &format!("\\dot{{{}}}", l.lambda[i].to_latex()),
             "=",
             c.rhs[n + i].clone(),
         ));
@@ -141,7 +128,7 @@ pub fn derive_report_normal(
         let mn = l.m[k].as_symbol().unwrap_or("");
         co_lines.push(line(
             &format!("{mn}'"),
-            &format!("\\dot{{{}}}", latex_name(mn)),
+            &format!("\\dot{{{}}}", l.m[k].to_latex()),
             "=",
             c.rhs[2 * n + k].clone(),
         ));
@@ -164,7 +151,7 @@ pub fn derive_report_normal(
         let un = &c.control_names[i];
         law.push(line(
             &format!("dLag/d{un}"),
-            &format!("\\partial\\mathcal{{L}}/\\partial {un}"),
+            &format!("\\partial\\mathcal{{L}}/\\partial {}", l.u[i].to_latex()),
             "=",
             g.clone(),
         ));
@@ -172,7 +159,7 @@ pub fn derive_report_normal(
         if lo.is_finite() || hi.is_finite() {
             law.push(line(
                 &format!("{lo} <= {un}"),
-                &format!("{lo} \\le {un}"),
+                &format!("{lo} \\le {}", l.u[i].to_latex()),
                 "<=",
                 Expr::constant(hi),
             ));
@@ -180,9 +167,9 @@ pub fn derive_report_normal(
     }
     for (k, h) in c.h.iter().enumerate() {
         law.push(line(
-            &format!("h_{} [{}]", k + 1, c.constraint_names[k]),
-            &format!("h_{{{}}}", k + 1),
-            "<=",
+            &format!("0 >= h_{} [{}]", k + 1, c.constraint_names[k]),
+            &format!("0 \\ge h_{{{}}}", k + 1),
+            "=",
             h.clone(),
         ));
     }
@@ -198,7 +185,7 @@ pub fn derive_report_normal(
         let num: Expr = hu.iter().zip(&hamu).map(|(a, b)| a * b).sum();
         let den: Expr = hu.iter().map(|a| a.powi(2)).sum();
         let mn = l.mu[k].as_symbol().unwrap_or("");
-        mul.push(line(mn, &latex_name(mn), "=", -num / den));
+        mul.push(line(mn, &l.mu[k].to_latex(), "=", -num / den));
     }
     if !mul.is_empty() {
         sections.push(DerivedSection {
