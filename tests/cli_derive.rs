@@ -1,0 +1,68 @@
+//! `pontryagin derive FILE [--latex]`: the printed necessary conditions (snapshots: a change
+//! in the derivation shows as a diff to review) and the error paths.
+
+use std::process::{Command, Output};
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pontryagin")).args(args).output().unwrap()
+}
+
+fn example(name: &str) -> String {
+    format!("{}/examples/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn derive(name: &str, latex: bool) -> String {
+    let path = example(name);
+    let mut args = vec!["derive", path.as_str()];
+    if latex {
+        args.push("--latex");
+    }
+    let out = run(&args);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout).unwrap()
+}
+
+#[test]
+fn one_link() {
+    let text = derive("one_link.toml", false);
+    // The paper's eqs 38-40 (with the +0.4 of -dL/dx1 that its eq 40 drops): the FDA
+    // multiplier enters both costate equations with the homotopy factor c.
+    assert!(text.contains("lambda_x1' = -(x1 - 0.4 + lambda_x2 * "), "{text}");
+    assert!(text.contains("c * (mu_1 * "), "{text}");
+    insta::assert_snapshot!(text);
+}
+
+#[test]
+fn one_link_latex() {
+    let tex = derive("one_link.toml", true);
+    assert_eq!(tex.matches("\\begin{align*}").count(), tex.matches("\\end{align*}").count());
+    insta::assert_snapshot!(tex);
+}
+
+#[test]
+fn van_der_pol() {
+    insta::assert_snapshot!(derive("van_der_pol.toml", false));
+}
+
+#[test]
+fn a_bvp_file_is_refused_with_a_reason() {
+    let out = run(&["derive", &example("bvp_bratu.toml")]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("plain BVP file") && err.contains("[ocp]"), "{err}");
+}
+
+#[test]
+fn a_bad_file_gets_the_check_diagnostics() {
+    let dir = std::env::temp_dir().join(format!("pontryagin-cli-derive-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("bad.toml");
+    std::fs::write(&path, "[ocp]\nname = \"x\"\nt0 = 0.0\ntf = 1.0\n[states]\nx = { initial = 0.0 }\n").unwrap();
+    let path = path.to_str().unwrap();
+    let (derive, check) = (run(&["derive", path]), run(&["check", path]));
+    assert!(!derive.status.success());
+    assert!(derive.stdout.is_empty());
+    let err = String::from_utf8_lossy(&derive.stderr);
+    assert!(err.contains("missing field `dynamics`") && err.contains("bad.toml:1:1"), "{err}");
+    assert_eq!(derive.stderr, check.stderr, "derive renders errors as check does");
+}
