@@ -1,19 +1,35 @@
 //! The indirect method: from an optimal control problem to the BVP of Pontryagin's
 //! necessary conditions, solved by [`crate::bvp`] and mapped back (DESIGN.md 3.2-3.3).
 //!
-//! The pipeline is a chain of named steps on the normal form [`NormalOcp`]:
+//! The pipeline is a chain of named steps on the normal form [`NormalOcp`] (built by hand,
+//! or from an [`crate::ocp::Ocp`] by [`NormalOcp::from_ocp`], which also applies the
+//! declared homotopy blends of eqs 15-19):
 //! 1. [`steps::integrals_to_states`] (eq 26; optional cost state, eqs 27-28);
-//! 2. [`steps::substitute_param_bounds`] (eq 29);
-//! 3. [`steps::scale_time`] (free final time, eqs 51-52, 59);
-//! 4. [`steps::convert_state_constraints`] (FDA eq 25, or the Taylor form);
+//! 2. [`steps::scale_time`] (free final time, eqs 51-52, 59), before the bounds so that a
+//!    bound on `tf` becomes a bound on the parameter `T = tf - t0`;
+//! 3. [`steps::substitute_param_bounds`] (eq 29);
+//! 4. [`steps::convert_state_constraints`] (FDA eq 25, or the Taylor form), after the time
+//!    scaling: it divides `f` by `T`, so its `dt` stays physical time;
 //! 5. [`conditions::derive_conditions`] (H, costates eq 9, adjoints eq 13, transversality);
 //! 6. [`problem::IndirectBvp`]: the control law (eqs 10, 20-22) by a pointwise active-set
-//!    Newton method, with the implicit-function-theorem Jacobian, as a `BvpProblem`.
+//!    Newton method (closed form where exact), with the implicit-function-theorem
+//!    Jacobian, as a `BvpProblem`.
 //!
 //! [`Indirect`] runs it all; [`Indirect::solution`] maps a `BvpSolution` back to an
-//! [`OcpSolution`] in the user's variables.
+//! [`OcpSolution`] in the user's variables; [`solve_ocp`] adds the problem's continuation
+//! schedule ([`crate::homotopy`]).
 //!
-//! ```no_run
+//! Choices worth knowing:
+//! - Where the boxes and a mixed constraint conflict at a point (e.g. the FDA bound below
+//!   `u >= -10` during Newton iterations), the mixed constraint wins by default, as in the
+//!   paper's code ([`InfeasiblePolicy`]); the final solution reports box violations.
+//! - `H` must be strictly convex in `u` (`Lag_uu` positive definite); otherwise the point
+//!   fails with [`PointDiagnostic::NonConvex`], which suggests eq 56's regularization.
+//! - The zero guess is `y = 0` (and `lambda_J = 1` for a cost state). With a free `tf` it is
+//!   structurally singular (every `dF/dT` vanishes at `y = 0`); give some motion in the guess
+//!   or use the paper's `(1 - c)(tf - tf0)^2` embedding.
+//!
+//! ```
 //! use pontryagin::indirect::{normal::{BoundaryValue::*, NormalOcp}, Indirect, IndirectSettings};
 //! use pontryagin::expr::Expr;
 //! // Minimum energy double integrator, rest to rest in 1 s.
