@@ -7,9 +7,6 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 N="${1:-150}"
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-target}"
-if [ "$N" != 150 ]; then
-    echo "note: benches/direct_one_link.rs uses N = 150; only the CasADi column follows N" >&2
-fi
-cargo test --release --features ipopt --bench direct_one_link -- --nocapture 2>/dev/null | grep '^pontryagin'
+cargo bench --features ipopt --bench direct_one_link -- "$N" 2>/dev/null | grep '^pontryagin'
 bench/.venv/bin/python bench/direct_vs_casadi.py --n "$N"
 echo "load average: $(cut -d' ' -f1-3 /proc/loadavg)"

@@ -6,12 +6,10 @@
 //! the IPOPT solve, best of `REPEATS`, from the same naive guess as the CasADi script
 //! (straight line between the boundary values, u = 0) and the same IPOPT options.
 //!
-//! This target has no `[[bench]]` entry in Cargo.toml (not ours to edit), so it uses the
-//! default libtest harness, whose bench mode skips `#[test]`s: the measurement is a
-//! `#[test]` run once in release mode that prints one line per problem and asserts nothing
-//! about speed. Run:
-//! `cargo test --release --features ipopt --bench direct_one_link -- --nocapture`.
-#![cfg(feature = "ipopt")]
+//! A plain `fn main()` bench (`harness = false`, `required-features = ["ipopt"]` in
+//! Cargo.toml) that prints one line per problem. Run:
+//! `cargo bench --features ipopt --bench direct_one_link [-- N]` (N intervals, default
+//! `INTERVALS`).
 
 use std::time::Instant;
 
@@ -22,7 +20,7 @@ use pontryagin::ocp::{Compare, Ocp, StateConstraintMethod};
 /// Repetitions; the best time is reported (as in bench/casadi_one_link.py).
 const REPEATS: usize = 5;
 /// Mesh of bench/casadi_one_link.py (`DEFAULT_N`): the coarsest uniform N within 1e-5 of
-/// the reference optimum.
+/// the reference optimum. A number on the command line replaces it.
 const INTERVALS: usize = 150;
 
 /// The IPOPT options of bench/reference/direct_reference.py.
@@ -52,15 +50,16 @@ fn one_link(constrained: bool) -> Ocp {
     b.build().unwrap()
 }
 
-#[test]
-fn direct_one_link_vs_casadi() {
+fn main() {
+    // `cargo bench` passes `--bench`; the first argument that is a number is N.
+    let intervals = std::env::args().skip(1).find_map(|a| a.parse::<usize>().ok()).unwrap_or(INTERVALS);
     for (name, constrained) in [("one_link_unconstrained", false), ("one_link", true)] {
         let ocp = one_link(constrained);
         let (mut best_total, mut best_build, mut best_solve) = (f64::MAX, f64::MAX, f64::MAX);
         let mut last = None;
         for _ in 0..REPEATS {
             let start = Instant::now();
-            let tr = Transcription::uniform(&ocp, INTERVALS, Scheme::HermiteSimpson, 1.0).unwrap();
+            let tr = Transcription::uniform(&ocp, intervals, Scheme::HermiteSimpson, 1.0).unwrap();
             let built = start.elapsed().as_secs_f64();
             let sol = tr.solve(&settings()).unwrap();
             let total = start.elapsed().as_secs_f64();
@@ -71,7 +70,7 @@ fn direct_one_link_vs_casadi() {
         }
         let s = last.unwrap();
         println!(
-            "pontryagin {name} N={INTERVALS} cost={:.10} ipopt_iter={} status={:?} \
+            "pontryagin {name} N={intervals} cost={:.10} ipopt_iter={} status={:?} \
              best total {:.3} s (build {:.3} s, IpoptSolve {:.3} s) of {REPEATS}; evals f/g/jac/h {}/{}/{}/{}",
             s.cost,
             s.nlp.stats.iterations,
