@@ -208,3 +208,31 @@ fn general_initial_equation_with_multiplier() {
         assert!((s.controls[k][0] - 3.0 * (1.0 - s.t[k])).abs() < 1e-8);
     }
 }
+
+/// The same optimum with the time cost in the terminal cost: J = tf + int u^2 / 2 dt
+/// (phi depends on tf: m_T(1) = phi_T, eq 59). Now H(t) = -dphi/dtf = -1 along the optimum.
+#[test]
+fn free_final_time_with_terminal_time_cost() {
+    let mut p = NormalOcp::new("tf in phi");
+    let x = p.state("x", fixed(0.0), fixed(1.0));
+    let v = p.state("v", fixed(0.0), fixed(0.0));
+    let u = p.control("u", -INF, INF);
+    p.set_dynamics(&x, v.clone());
+    p.set_dynamics(&v, u.clone());
+    p.running_cost = 0.5 * u.powi(2);
+    p.terminal_cost = p.time.clone(); // the time symbol means tf in phi
+    p.horizon = Horizon::FreeFinal { t0: 0.0, tf_guess: 1.5 };
+    let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
+    let guess = BvpGuess::from_fn(&ind.bvp, 0.0, 1.0, 11, &ind.param_guess(), |t, _, y| {
+        y.fill(0.0);
+        y[0] = t;
+        y[1] = 1.0;
+    });
+    let run = ind.solve(&guess, None).unwrap();
+    assert!(run.bvp.status.is_converged(), "{:?}", run.bvp.status);
+    let s = ind.solution(&run.bvp);
+    let tf = 18f64.powf(0.25);
+    assert!((s.final_time - tf).abs() < 1e-7, "tf = {}", s.final_time);
+    assert!((s.cost - 4.0 * tf / 3.0).abs() < 1e-7, "J = {}", s.cost);
+    assert!(s.hamiltonian.iter().all(|h| (h + 1.0).abs() < 1e-6));
+}
