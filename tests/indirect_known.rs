@@ -221,7 +221,10 @@ fn free_final_time_with_terminal_time_cost() {
     p.set_dynamics(&v, u.clone());
     p.running_cost = 0.5 * u.powi(2);
     p.terminal_cost = p.time.clone(); // the time symbol means tf in phi
-    p.horizon = Horizon::FreeFinal { t0: 0.0, tf_guess: 1.5 };
+    p.horizon = Horizon::FreeFinal {
+        t0: 0.0,
+        tf_guess: 1.5,
+    };
     let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
     let guess = BvpGuess::from_fn(&ind.bvp, 0.0, 1.0, 11, &ind.param_guess(), |t, _, y| {
         y.fill(0.0);
@@ -235,4 +238,55 @@ fn free_final_time_with_terminal_time_cost() {
     assert!((s.final_time - tf).abs() < 1e-7, "tf = {}", s.final_time);
     assert!((s.cost - 4.0 * tf / 3.0).abs() < 1e-7, "J = {}", s.cost);
     assert!(s.hamiltonian.iter().all(|h| (h + 1.0).abs() < 1e-6));
+}
+
+/// Brachistochrone (free final time, H nonlinear in the control: Newton inside the control
+/// law): x' = v sin(theta), y' = -v cos(theta), v' = g cos(theta), from rest at the origin to
+/// the cycloid point of parameter phi = pi/2 with R = 1: x_f = pi/2 - 1, y_f = -1, v(tf)
+/// free; the minimal time is tf = phi sqrt(R / g).
+#[test]
+fn brachistochrone_minimal_time() {
+    let g = 9.81;
+    let mut p = NormalOcp::new("brachistochrone");
+    let x = p.state("x", fixed(0.0), fixed(std::f64::consts::FRAC_PI_2 - 1.0));
+    let y = p.state("y", fixed(0.0), fixed(-1.0));
+    let v = p.state("v", fixed(0.0), Free);
+    let th = p.control("theta", -INF, INF);
+    p.set_dynamics(&x, &v * pontryagin::expr::sin(&th));
+    p.set_dynamics(&y, -(&v * pontryagin::expr::cos(&th)));
+    p.set_dynamics(&v, g * pontryagin::expr::cos(&th));
+    p.running_cost = Expr::one();
+    p.horizon = Horizon::FreeFinal {
+        t0: 0.0,
+        tf_guess: 0.6,
+    };
+    let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
+    // A guess with motion and with costates making H locally convex in theta.
+    let guess = BvpGuess::from_fn(&ind.bvp, 0.0, 1.0, 21, &ind.param_guess(), |t, _, yv| {
+        yv.fill(0.0);
+        yv[0] = 0.57 * t;
+        yv[1] = -t;
+        yv[2] = 3.0 * t + 0.1;
+        yv[3] = -0.1;
+        yv[4] = 0.3;
+        yv[5] = -0.05;
+    });
+    let run = ind.solve(&guess, None).unwrap();
+    assert!(
+        run.bvp.status.is_converged(),
+        "{:?} {:?}",
+        run.bvp.status,
+        run.diagnostic
+    );
+    let s = ind.solution(&run.bvp);
+    let tf = std::f64::consts::FRAC_PI_2 * (1.0 / g).sqrt();
+    assert!(
+        (s.final_time - tf).abs() < 1e-7,
+        "tf = {} vs {tf}",
+        s.final_time
+    );
+    assert!((s.cost - tf).abs() < 1e-7, "J = {}", s.cost);
+    // On the cycloid the speed at the end is sqrt(2 g |y_f|).
+    let k = s.t.len() - 1;
+    assert!((s.states[k][2] - (2.0 * g).sqrt()).abs() < 1e-6);
 }
