@@ -17,6 +17,11 @@ use super::plot::{write_panels, Curve, CurveRole, Panel, PlotError};
 /// integral itself is [`DirectSolution::trajectory_sq_error`]).
 pub const ERROR_CURVE_SAMPLES_PER_INTERVAL: usize = 8;
 
+/// The log10 panel of `sq_error.svg` shows this many decades below the peak: values
+/// below `peak * LOG_PLOT_FLOOR` (e.g. the exact zeros at fixed end points) are drawn at
+/// that floor so they do not squash the axis.
+pub const LOG_PLOT_FLOOR: f64 = 1e-8;
+
 /// How the indirect run ended, as written in `verify.json` (`"solved"` / `"stopped"`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -211,14 +216,38 @@ pub fn write_verify_plots(
     curve: (&[f64], &[f64]),
 ) -> Result<Vec<std::path::PathBuf>, VerifyError> {
     let err_path = dir.join("sq_error.svg");
-    let err_panel = Panel {
-        title: "squared state difference |x_direct(t) - x_indirect(t)|^2".into(),
-        x_label: "t".into(),
-        y_label: "squared error".into(),
-        curves: vec![Curve { x: curve.0.to_vec(), y: curve.1.to_vec(), label: "|dx|^2".into(), role: CurveRole::Final }],
-        bounds: Vec::new(),
-    };
-    write_panels(&err_path, &format!("{}: direct vs indirect (paper Fig. 7)", ocp.name), &[err_panel])?;
+    // The plot layer prints tick labels with a few decimals, so the squared error (often
+    // 1e-15..1e-8) is drawn scaled by a power of ten, and as log10 below it.
+    let peak = curve.1.iter().copied().filter(|v| v.is_finite()).fold(0.0_f64, f64::max);
+    let exponent = if peak > 0.0 { peak.log10().floor() } else { 0.0 };
+    let scale = 10f64.powf(exponent);
+    let err_panels = [
+        Panel {
+            title: "squared state difference |x_direct(t) - x_indirect(t)|^2".into(),
+            x_label: "t".into(),
+            y_label: format!("|dx|^2 / 1e{exponent}"),
+            curves: vec![Curve {
+                x: curve.0.to_vec(),
+                y: curve.1.iter().map(|e| e / scale).collect(),
+                label: format!("|dx|^2 in units of 1e{exponent}"),
+                role: CurveRole::Final,
+            }],
+            bounds: Vec::new(),
+        },
+        Panel {
+            title: "log10 of the squared state difference".into(),
+            x_label: "t".into(),
+            y_label: "log10 |dx|^2".into(),
+            curves: vec![Curve {
+                x: curve.0.to_vec(),
+                y: curve.1.iter().map(|e| e.max(peak * LOG_PLOT_FLOOR).log10()).collect(),
+                label: "log10 |dx|^2".into(),
+                role: CurveRole::Final,
+            }],
+            bounds: Vec::new(),
+        },
+    ];
+    write_panels(&err_path, &format!("{}: direct vs indirect (paper Fig. 7)", ocp.name), &err_panels)?;
 
     let column = |rows: &[Vec<f64>], i: usize| rows.iter().map(|r| r.get(i).copied().unwrap_or(f64::NAN)).collect::<Vec<f64>>();
     let pair = |name: &str, ind: Vec<f64>, dir: Vec<f64>, bounds: Vec<(f64, String)>| Panel {
