@@ -141,7 +141,11 @@ mod with_ipopt {
     fn trapezoidal_cost_error_falls_like_h_squared() {
         let mut diffs = Vec::new();
         for n in ["100", "200"] {
-            let (v, out) = run_ok("one_link_unconstrained.toml", &format!("trap-{n}"), &["--scheme", "trapezoidal", "--nodes", n, "--quiet"]);
+            let (v, out) = run_ok(
+                "one_link_unconstrained.toml",
+                &format!("trap-{n}"),
+                &["--scheme", "trapezoidal", "--nodes", n, "--quiet"],
+            );
             assert_eq!(v["scheme"], "Trapezoidal");
             common(&v, n.parse().unwrap());
             diffs.push(num(&v, "cost_difference"));

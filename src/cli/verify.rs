@@ -81,14 +81,11 @@ pub fn run(opts: &VerifyOptions) -> Result<ExitCode> {
         anyhow::bail!("--nodes must be at least 2 (got {})", opts.intervals);
     }
     // Direct first: without the `ipopt` feature this fails at once, before the indirect run.
-    let settings = DirectSettings {
-        scheme: opts.scheme.into(),
-        intervals: opts.intervals,
-        homotopy: 1.0,
-        nlp: nlp_settings(),
-    };
+    let settings =
+        DirectSettings { scheme: opts.scheme.into(), intervals: opts.intervals, homotopy: 1.0, nlp: nlp_settings() };
     let start = Instant::now();
-    let direct = solve_direct(&ocp, &settings).map_err(|e| anyhow::anyhow!("{}: direct method: {e}", file.display()))?;
+    let direct =
+        solve_direct(&ocp, &settings).map_err(|e| anyhow::anyhow!("{}: direct method: {e}", file.display()))?;
     let direct_wall = start.elapsed().as_secs_f64();
 
     let start = Instant::now();
@@ -200,7 +197,8 @@ fn print_table(ocp: &Ocp, s: &VerifySummary, json: &Path, plots: &[PathBuf], ok:
     if !s.direct_status.is_success() {
         text.push_str(&format!("direct: {}\n", s.direct_status));
     }
-    let names: Vec<String> = std::iter::once(json).chain(plots.iter().map(PathBuf::as_path)).map(|p| p.display().to_string()).collect();
+    let names: Vec<String> =
+        std::iter::once(json).chain(plots.iter().map(PathBuf::as_path)).map(|p| p.display().to_string()).collect();
     text.push_str(&format!("wrote {}", names.join(", ")));
     if ok {
         println!("{text}");

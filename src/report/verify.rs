@@ -131,20 +131,12 @@ impl IndirectStates {
                 .iter()
                 .zip(&ocp.states)
                 .map(|(f, s)| {
-                    f.eval(&lookup).map_err(|source| VerifyError::Dynamics {
-                        state: s.name.clone(),
-                        t,
-                        source,
-                    })
+                    f.eval(&lookup).map_err(|source| VerifyError::Dynamics { state: s.name.clone(), t, source })
                 })
                 .collect::<Result<Vec<f64>, _>>()?;
             dx.push(row);
         }
-        Ok(IndirectStates {
-            t: sol.t.clone(),
-            x: sol.states.clone(),
-            dx,
-        })
+        Ok(IndirectStates { t: sol.t.clone(), x: sol.states.clone(), dx })
     }
 
     /// The states at `t` (clamped to the horizon): with `h = t_{k+1} - t_k`,
@@ -249,7 +241,8 @@ pub fn write_verify_plots(
     ];
     write_panels(&err_path, &format!("{}: direct vs indirect (paper Fig. 7)", ocp.name), &err_panels)?;
 
-    let column = |rows: &[Vec<f64>], i: usize| rows.iter().map(|r| r.get(i).copied().unwrap_or(f64::NAN)).collect::<Vec<f64>>();
+    let column =
+        |rows: &[Vec<f64>], i: usize| rows.iter().map(|r| r.get(i).copied().unwrap_or(f64::NAN)).collect::<Vec<f64>>();
     let pair = |name: &str, ind: Vec<f64>, dir: Vec<f64>, bounds: Vec<(f64, String)>| Panel {
         title: name.to_owned(),
         x_label: "t".into(),
