@@ -80,6 +80,16 @@ pub fn run(opts: &VerifyOptions) -> Result<ExitCode> {
     if opts.intervals < 2 {
         anyhow::bail!("--nodes must be at least 2 (got {})", opts.intervals);
     }
+    if let Some(name) = &opts.schedule {
+        if ocp.homotopy.schedule(name).is_none() {
+            let known: Vec<&str> = ocp.homotopy.schedules.iter().map(|s| s.name.as_str()).collect();
+            anyhow::bail!(
+                "{}: no homotopy schedule named `{name}` (the file has: {})",
+                file.display(),
+                known.join(", ")
+            );
+        }
+    }
     // Direct first: without the `ipopt` feature this fails at once, before the indirect run.
     let settings =
         DirectSettings { scheme: opts.scheme.into(), intervals: opts.intervals, homotopy: 1.0, nlp: nlp_settings() };
