@@ -56,6 +56,7 @@ pub mod models;
 pub mod normal;
 pub mod pipeline;
 pub mod problem;
+pub mod scop;
 pub mod solution;
 pub mod steps;
 
