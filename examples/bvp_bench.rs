@@ -4,11 +4,35 @@
 //! Usage: `cargo run --release --example bvp_bench -- <problem> [tol] [min_seconds]`
 //! with `<problem>` one of `shock`, `bratu_lower`, `bratu_upper`, `chain20`, `dense20`, `sturm`,
 //! `periodic`. The problems, meshes and guesses are the ones of the Python script.
+//! With `BVP_BENCH_TRACE=1` one extra solve prints its mesh sequence and Newton iterations
+//! to stderr first.
 
 use std::time::Instant;
 
 use pontryagin::bvp::models::{max_node_error, Bratu, ClosedForm, LinearChain, Periodic, ShockLayer, SturmLiouville};
-use pontryagin::bvp::{solve, BvpGuess, BvpSettings, BvpSolution};
+use pontryagin::bvp::{solve, BvpGuess, BvpObserver, BvpSettings, BvpSolution, MeshInfo, NewtonInfo};
+
+/// Prints the run's progress to stderr (`BVP_BENCH_TRACE=1`): the mesh sequence and the
+/// Newton iterations, for profiling (how many meshes and factorizations a problem takes).
+struct Trace;
+
+impl BvpObserver for Trace {
+    fn on_newton_iteration(&mut self, i: &NewtonInfo) {
+        eprintln!(
+            "  mesh {} ({} nodes) it {}: |dx| {:.2e} alpha {} reused {} |bc| {:.1e}",
+            i.mesh_index, i.nodes, i.iteration, i.step_norm, i.alpha, i.jacobian_reused, i.bc_residual
+        );
+    }
+    fn on_mesh_refinement(&mut self, m: &MeshInfo) {
+        eprintln!(
+            "mesh {}: {} -> {} nodes (max rho {:.2e}; +1 x{}, +2 x{}, -{})",
+            m.mesh_index, m.nodes_before, m.nodes_after, m.max_residual, m.refined_once, m.refined_twice, m.removed
+        );
+    }
+    fn on_finish(&mut self, s: &BvpSolution) {
+        eprintln!("finish: {:?}, {} nodes, stats {:?}", s.status, s.n_nodes(), s.stats);
+    }
+}
 
 fn run<M: ClosedForm>(name: &str, m: &M, guess: &BvpGuess, tol: f64, min_seconds: f64) {
     let settings = BvpSettings::default().with_tol(tol).with_max_nodes(100_000);
@@ -21,6 +45,9 @@ fn run<M: ClosedForm>(name: &str, m: &M, guess: &BvpGuess, tol: f64, min_seconds
             }
         }
     };
+    if std::env::var_os("BVP_BENCH_TRACE").is_some() {
+        let _ = solve(m, guess, &settings, Some(&mut Trace));
+    }
     let sol = solve_once(); // warm-up
     // Batches of `batch` solves lasting about 0.1 s each; per-solve CPU time of each batch.
     let t0 = Instant::now();

@@ -20,7 +20,7 @@
 //! These are the blocks `A_i`, `B_i`, `C_i` of [`crate::bvp::abd::AbdMatrix`].
 
 use super::abd::AbdMatrix;
-use super::kernels::matmul;
+use super::kernels::{axpy, have_fma, matmul};
 use super::mesh::Mesh;
 use super::{BvpProblem, EvalSource};
 
@@ -294,7 +294,7 @@ pub fn assemble_jacobian(
     }
     let mut jm = vec![0.0; nn];
     let mut km = vec![0.0; nnp];
-    let mut prod = vec![0.0; nn.max(nnp)];
+    let mut prod = vec![0.0; nnp];
     let mut dk = vec![0.0; nnp];
     for (i, k, r) in mesh.intervals() {
         let h = mesh.t[k + 1] - mesh.t[k];
@@ -313,23 +313,7 @@ pub fn assemble_jacobian(
             cnt,
         )?;
         let (j0, j1) = (&jn[k * nn..(k + 1) * nn], &jn[(k + 1) * nn..(k + 2) * nn]);
-        let (h6, h3, h12) = (h / 6.0, h / 3.0, h * h / 12.0);
-        // A = -I - h/6 J_k - h/3 J_m - h^2/12 J_m J_k
-        matmul(&jm, j0, n, n, &mut prod);
-        let a = &mut mat.a[i * nn..(i + 1) * nn];
-        for e in 0..nn {
-            a[e] = -h6 * j0[e] - h3 * jm[e] - h12 * prod[e];
-        }
-        // B = I - h/6 J_{k+1} - h/3 J_m + h^2/12 J_m J_{k+1}
-        matmul(&jm, j1, n, n, &mut prod);
-        let b = &mut mat.b[i * nn..(i + 1) * nn];
-        for e in 0..nn {
-            b[e] = -h6 * j1[e] - h3 * jm[e] + h12 * prod[e];
-        }
-        for d in 0..n {
-            a[d * n + d] -= 1.0;
-            b[d * n + d] += 1.0;
-        }
+        node_blocks(n, h, &jm, j0, j1, &mut mat.a[i * nn..(i + 1) * nn], &mut mat.b[i * nn..(i + 1) * nn]);
         if np > 0 {
             // C = -h/6 (K_k + 4 K_m + K_{k+1}) + h^2/12 J_m (K_{k+1} - K_k)
             let (k0, k1) = (&kn[k * nnp..(k + 1) * nnp], &kn[(k + 1) * nnp..(k + 2) * nnp]);
@@ -337,6 +321,7 @@ pub fn assemble_jacobian(
                 dk[e] = k1[e] - k0[e];
             }
             matmul(&jm, &dk, n, np, &mut prod);
+            let (h6, h12) = (h / 6.0, h * h / 12.0);
             let c = &mut mat.c[i * nnp..(i + 1) * nnp];
             for e in 0..nnp {
                 c[e] = -h6 * (k0[e] + 4.0 * km[e] + k1[e]) + h12 * prod[e];
@@ -345,4 +330,53 @@ pub fn assemble_jacobian(
     }
     let n_int = mm - mesh.n_regions();
     bc_jacobian(problem, &col.ya, &col.yb, p, &col.res[n_int * n..], fd_step, mesh.t[0], mat, cnt)
+}
+
+/// The node blocks of one interval (module documentation), row by row without forming the
+/// products separately:
+///
+/// ```text
+///   A = -I - h/6 J_k     - h/3 J_m - h^2/12 J_m J_k
+///   B =  I - h/6 J_{k+1} - h/3 J_m + h^2/12 J_m J_{k+1}
+/// ```
+///
+/// Row `r` of both products is `sum_l (J_m)_rl (row l of J_k | J_{k+1})`, accumulated over
+/// the nonzero `(J_m)_rl` only (Jacobians of ODE systems are often sparse: `[0 I; K 0]` for
+/// second-order systems). Dispatches at run time to an AVX2+FMA build.
+fn node_blocks(n: usize, h: f64, jm: &[f64], j0: &[f64], j1: &[f64], a: &mut [f64], b: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if n >= 4 && have_fma() {
+            // SAFETY: the features enabled on `node_blocks_fma` were detected at run time.
+            return unsafe { node_blocks_fma(n, h, jm, j0, j1, a, b) };
+        }
+    }
+    node_blocks_impl::<false>(n, h, jm, j0, j1, a, b);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn node_blocks_fma(n: usize, h: f64, jm: &[f64], j0: &[f64], j1: &[f64], a: &mut [f64], b: &mut [f64]) {
+    node_blocks_impl::<true>(n, h, jm, j0, j1, a, b);
+}
+
+#[inline(always)]
+fn node_blocks_impl<const FMA: bool>(n: usize, h: f64, jm: &[f64], j0: &[f64], j1: &[f64], a: &mut [f64], b: &mut [f64]) {
+    let (h6, h3, h12) = (h / 6.0, h / 3.0, h * h / 12.0);
+    for r in 0..n {
+        let row = r * n..(r + 1) * n;
+        let (ar, br, mr) = (&mut a[row.clone()], &mut b[row.clone()], &jm[row.clone()]);
+        for ((ae, be), ((&x0, &x1), &xm)) in ar.iter_mut().zip(br.iter_mut()).zip(j0[row.clone()].iter().zip(&j1[row]).zip(mr)) {
+            *ae = -h6 * x0 - h3 * xm;
+            *be = -h6 * x1 - h3 * xm;
+        }
+        for (l, &ml) in mr.iter().enumerate() {
+            if ml != 0.0 {
+                axpy::<FMA>(ar, &j0[l * n..(l + 1) * n], -h12 * ml);
+                axpy::<FMA>(br, &j1[l * n..(l + 1) * n], h12 * ml);
+            }
+        }
+        ar[r] -= 1.0;
+        br[r] += 1.0;
+    }
 }
