@@ -1,5 +1,6 @@
 //! Output files: CSV tables, JSON summaries and SVG plots.
 
+pub mod arm;
 pub mod csv;
 pub mod json;
 pub mod plot;
