@@ -7,6 +7,8 @@
 //! pontryagin derive FILE [--latex]         print the derived necessary conditions
 //! pontryagin verify FILE [--out DIR] [--nodes N] [--scheme S]
 //!                                          indirect vs direct (NLP) solution
+//! pontryagin compare FILE [--methods fda,penalty,scop,direct] [--out DIR] [--json]
+//!                                          every state-constraint method, table + plots
 //! ```
 
 mod cli;
@@ -76,6 +78,37 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Solve an OCP with each state-constraint method (FDA, penalty, SCOP, direct); write
+    /// compare.json and the phase / difference plots (the paper's Figs 6-7).
+    Compare {
+        /// The OCP file (TOML with an [ocp] table).
+        file: PathBuf,
+        /// Methods, comma separated.
+        #[arg(long, value_enum, value_delimiter = ',', default_value = "fda,penalty,scop,direct")]
+        methods: Vec<cli::compare::MethodArg>,
+        /// Output directory [default: out/<file stem>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print compare.json to stdout instead of the table.
+        #[arg(long)]
+        json: bool,
+        /// Print nothing on success.
+        #[arg(long)]
+        quiet: bool,
+        /// Homotopy schedule of the FDA solve [default: the problem's first]; the penalty and
+        /// SCOP use the default schedule.
+        #[arg(long)]
+        schedule: Option<String>,
+        /// Penalty eps (eq 33) for constraints the file declares with another method.
+        #[arg(long, default_value_t = cli::compare::DEFAULT_PENALTY_EPS)]
+        eps: f64,
+        /// SCOP feasibility tolerance on max g.
+        #[arg(long, default_value_t = 1e-3)]
+        scop_tol: f64,
+        /// Uniform mesh intervals of the direct solve.
+        #[arg(long, default_value_t = cli::verify::DEFAULT_INTERVALS)]
+        nodes: usize,
+    },
 }
 
 fn main() -> ExitCode {
@@ -86,6 +119,9 @@ fn main() -> ExitCode {
         Command::Derive { file, latex } => cli::derive::run(&file, latex),
         Command::Verify { file, out, nodes, scheme, schedule, quiet, json } => {
             cli::verify::run(&cli::verify::VerifyOptions { file, out, intervals: nodes, scheme, schedule, quiet, json })
+        }
+        Command::Compare { file, methods, out, json, quiet, schedule, eps, scop_tol, nodes } => {
+            cli::compare::run(&cli::compare::CompareOptions { file, methods, out, json, quiet, schedule, eps, scop_tol, intervals: nodes })
         }
     };
     match result {

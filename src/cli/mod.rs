@@ -3,6 +3,7 @@
 
 pub mod bvp;
 pub mod check;
+pub mod compare;
 pub mod derive;
 pub mod verify;
 

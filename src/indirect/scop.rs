@@ -143,14 +143,21 @@ pub enum ScopError {
     UnknownSchedule(String),
 }
 
-/// `ocp` with every state constraint's method replaced by `method`, and the continuation
+/// `ocp` with every state constraint's method replaced by `method` (see
+/// [`map_state_constraint_methods`]).
+#[must_use]
+pub fn with_state_constraint_method(ocp: &Ocp, method: &StateConstraintMethod) -> Ocp {
+    map_state_constraint_methods(ocp, |_| method.clone())
+}
+
+/// `ocp` with each state constraint's method `m` replaced by `f(m)`, and the continuation
 /// stages in a constant that no expression uses any more dropped (e.g. van_der_pol's FDA
 /// `dt` stage when the constraint becomes a penalty).
 #[must_use]
-pub fn with_state_constraint_method(ocp: &Ocp, method: &StateConstraintMethod) -> Ocp {
+pub fn map_state_constraint_methods(ocp: &Ocp, f: impl Fn(&StateConstraintMethod) -> StateConstraintMethod) -> Ocp {
     let mut o = ocp.clone();
     for s in &mut o.state_constraints {
-        s.method = method.clone();
+        s.method = f(&s.method);
     }
     drop_unused_stages(&mut o);
     o

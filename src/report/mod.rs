@@ -1,6 +1,7 @@
 //! Output files: CSV tables, JSON summaries and SVG plots.
 
 pub mod arm;
+pub mod compare;
 pub mod csv;
 pub mod json;
 pub mod plot;
