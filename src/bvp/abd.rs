@@ -795,6 +795,12 @@ mod tests {
             (3, 2, vec![0, 2], 3),
             (2, 0, vec![0, 3, 7], 4),
             (3, 1, vec![0, 2, 4, 9], 5),
+            // Wider blocks, as in the n = 20 benchmark systems (vector loops with and without
+            // a scalar tail).
+            (8, 0, vec![0, 6], 6),
+            (10, 2, vec![0, 5], 8),
+            (20, 0, vec![0, 9], 9),
+            (9, 1, vec![0, 3, 8], 10),
         ] {
             let m = random(n, np, &rs, seed);
             let d = m.dim();
