@@ -254,9 +254,10 @@ pub fn write_compare_plots(
     let t0 = ocp.horizon.t0;
     let ts: Vec<f64> = (0..PLOT_SAMPLES).map(|k| t0 + (tf - t0) * k as f64 / (PLOT_SAMPLES - 1) as f64).collect();
     let (ix, iy, bound) = phase_axes(ocp);
-    // The direct solution (the reference) is drawn first, beneath the others.
-    let mut order: Vec<&Trajectory<'_>> = trajs.iter().filter(|t| t.method == CompareMethod::Direct).collect();
-    order.extend(trajs.iter().filter(|t| t.method != CompareMethod::Direct));
+    // The direct solution (the reference) last, so that each indirect method has the same
+    // colour in both figures (the difference figure has no direct curve).
+    let mut order: Vec<&Trajectory<'_>> = trajs.iter().filter(|t| t.method != CompareMethod::Direct).collect();
+    order.extend(trajs.iter().filter(|t| t.method == CompareMethod::Direct));
     let trajs = order;
     let xs: Vec<Vec<Vec<f64>>> = trajs.iter().map(|tr| ts.iter().map(|&t| (tr.states)(t)).collect()).collect();
     let phase = Panel {
