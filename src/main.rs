@@ -53,6 +53,9 @@ enum Command {
         /// Print a LaTeX fragment instead of plain text.
         #[arg(long)]
         latex: bool,
+        /// Print the whole homotopy family in c instead of the target problem (c = 1).
+        #[arg(long)]
+        homotopy: bool,
     },
     /// Solve an OCP by the indirect and by the direct method (collocation + IPOPT; needs
     /// the `ipopt` feature) and compare them; write verify.json and SVG plots.
@@ -116,7 +119,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Check { file } => cli::check::run(&file),
         Command::Bvp { file, out, quiet } => cli::bvp::run(&file, out, quiet),
-        Command::Derive { file, latex } => cli::derive::run(&file, latex),
+        Command::Derive { file, latex, homotopy } => cli::derive::run(&file, latex, homotopy),
         Command::Verify { file, out, nodes, scheme, schedule, quiet, json } => {
             cli::verify::run(&cli::verify::VerifyOptions { file, out, intervals: nodes, scheme, schedule, quiet, json })
         }

@@ -1,4 +1,4 @@
-//! `pontryagin derive FILE [--latex]`: the printed necessary conditions (snapshots: a change
+//! `pontryagin derive FILE [--latex] [--homotopy]`: the printed necessary conditions (snapshots: a change
 //! in the derivation shows as a diff to review) and the error paths.
 
 use std::process::{Command, Output};
@@ -11,37 +11,53 @@ fn example(name: &str) -> String {
     format!("{}/examples/{name}", env!("CARGO_MANIFEST_DIR"))
 }
 
-fn derive(name: &str, latex: bool) -> String {
+fn derive(name: &str, flags: &[&str]) -> String {
     let path = example(name);
     let mut args = vec!["derive", path.as_str()];
-    if latex {
-        args.push("--latex");
-    }
+    args.extend_from_slice(flags);
     let out = run(&args);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     String::from_utf8(out.stdout).unwrap()
 }
 
+/// The default: the target problem at c = 1, which for the one-link file are the paper's
+/// eqs 38-40 (with the +0.4 of -dL/dx1 that its eq 40 drops; checked by value in
+/// tests/indirect_derive_report.rs).
 #[test]
 fn one_link() {
-    let text = derive("one_link.toml", false);
-    // The paper's eqs 38-40 (with the +0.4 of -dL/dx1 that its eq 40 drops): the FDA
-    // multiplier enters both costate equations with the homotopy factor c.
-    assert!(text.contains("lambda_x1' = -(x1 - 0.4 + lambda_x2 * "), "{text}");
-    assert!(text.contains("c * (mu_1 * "), "{text}");
+    let text = derive("one_link.toml", &[]);
+    assert!(text.contains("the target problem, c = 1"), "{text}");
+    assert!(text.contains("lambda_x1' = 0.4 - x1 + lambda_x2 * (g / l * cos(x1)) + mu_1 * "), "{text}");
+    let body: String = text.lines().skip(1).collect();
+    assert!(!body.contains(" c ") && !body.contains("(c") && !body.contains("1 - c"), "c = 1 substituted:\n{text}");
+    insta::assert_snapshot!(text);
+}
+
+/// `--homotopy`: the c-family, the FDA multiplier entering the costates with the factor c
+/// (the file's multiplier_scale), stated in the title and in Lag_s.
+#[test]
+fn one_link_homotopy() {
+    let text = derive("one_link.toml", &["--homotopy"]);
+    assert!(text.contains("the multiplier terms scaled by s = c (eqs 38-40)"), "{text}");
+    assert!(text.contains("Lag_s = ") && text.contains("c * (mu_1 * "), "{text}");
     insta::assert_snapshot!(text);
 }
 
 #[test]
 fn one_link_latex() {
-    let tex = derive("one_link.toml", true);
+    let tex = derive("one_link.toml", &["--latex"]);
     assert_eq!(tex.matches("\\begin{align*}").count(), tex.matches("\\end{align*}").count());
     insta::assert_snapshot!(tex);
 }
 
 #[test]
+fn one_link_homotopy_latex() {
+    insta::assert_snapshot!(derive("one_link.toml", &["--latex", "--homotopy"]));
+}
+
+#[test]
 fn van_der_pol() {
-    insta::assert_snapshot!(derive("van_der_pol.toml", false));
+    insta::assert_snapshot!(derive("van_der_pol.toml", &[]));
 }
 
 #[test]

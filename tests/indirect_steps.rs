@@ -295,7 +295,7 @@ fn derive_report_of_the_one_link_file() {
     }
     let tex = r.to_latex();
     assert!(
-        tex.contains("\\begin{align*}") && tex.contains("\\lambda_{x1}"),
+        tex.contains("\\begin{align*}") && tex.contains("\\lambda_{x_{1}}"),
         "{tex}"
     );
     // The multiplier formula evaluates to 2 (7.63 - 0.5 lambda_x2 - u)/dt at c = 1.
