@@ -4,6 +4,8 @@
 //! ```text
 //! pontryagin check FILE                    validate an OCP or BVP problem file, print the model
 //! pontryagin bvp FILE [--out DIR]          solve a plain BVP file (bvp4c replacement)
+//! pontryagin solve FILE [--out DIR] [--quiet] [--json] [--schedule NAME]
+//!                                          zero guess -> homotopy -> optimal solution
 //! pontryagin derive FILE [--latex]         print the derived necessary conditions
 //! pontryagin verify FILE [--out DIR] [--nodes N] [--scheme S]
 //!                                          indirect vs direct (NLP) solution
@@ -44,6 +46,24 @@ enum Command {
         /// Print nothing on success.
         #[arg(long)]
         quiet: bool,
+    },
+    /// Solve an OCP from a zero guess (indirect method, homotopy with automatic steps);
+    /// write summary.json, solution.csv, homotopy/ and SVG plots.
+    Solve {
+        /// The OCP file (TOML with an [ocp] table).
+        file: PathBuf,
+        /// Output directory [default: out/<file stem>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// No progress bar; print nothing on success.
+        #[arg(long)]
+        quiet: bool,
+        /// Print summary.json to stdout.
+        #[arg(long)]
+        json: bool,
+        /// Homotopy schedule [default: the problem's first].
+        #[arg(long)]
+        schedule: Option<String>,
     },
     /// Print the necessary conditions derived from an OCP file: Hamiltonian, costate
     /// equations, control law, multiplier formulas, boundary conditions.
@@ -119,6 +139,9 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Check { file } => cli::check::run(&file),
         Command::Bvp { file, out, quiet } => cli::bvp::run(&file, out, quiet),
+        Command::Solve { file, out, quiet, json, schedule } => {
+            cli::solve::run(&cli::solve::SolveOptions { file, out, quiet, json, schedule })
+        }
         Command::Derive { file, latex, homotopy } => cli::derive::run(&file, latex, homotopy),
         Command::Verify { file, out, nodes, scheme, schedule, quiet, json } => {
             cli::verify::run(&cli::verify::VerifyOptions { file, out, intervals: nodes, scheme, schedule, quiet, json })

@@ -1,10 +1,21 @@
-//! Continuation in the homotopy parameter `c` (DESIGN.md 3.6). This module only calls
-//! `bvp::solve` on a family of problems `P(c)`.
+//! Continuation in a scalar parameter (the homotopy `c`, or any named constant such as the
+//! FDA `dt`), DESIGN.md 3.6. This module only calls `bvp::solve` on a family `P(c)`.
 //!
-//! For now: the paper's fixed schedule (a list of `c` values, each solve warm-started from
-//! the previous solution, every converged step kept). The automatic step control is a
-//! later addition: it is another [`Schedule`] implementation (it decides the next `c` from
-//! the outcome of the last step), with the same [`Continuation`] result.
+//! Two schedules decide the values of the parameter:
+//! - [`FixedSchedule`]: the paper's hand-picked list (appendix: `c = 0, 0.0415, ..., 1`),
+//!   each solve warm-started from the previous solution, stopping at the first failure;
+//! - [`StepControl`]: automatic step control. Predictor = secant extrapolation of the last
+//!   two converged solutions (the whole BVP solution, on the last mesh), corrector = the BVP
+//!   solve from that prediction. A step that converged in at most
+//!   [`StepSettings::fast_iterations`] Newton iterations lets the next one grow by
+//!   [`StepSettings::grow`]; one that needed more than [`StepSettings::slow_iterations`]
+//!   shrinks the next; a failed step is retried from the last converged value with the step
+//!   multiplied by [`StepSettings::shrink`], and below [`StepSettings::min_step`] the
+//!   continuation stops with [`ContinuationStatus::GaveUp`] ([`StopReason::StepBelowMinimum`]).
+//!
+//! Steps are measured in the schedule's coordinate `s(v)`: `v` itself ([`Spacing::Linear`])
+//! or `ln v` ([`Spacing::Logarithmic`], for a `dt` over decades), as a fraction of the
+//! stage's length `|s(to) - s(from)|`. [`run`] keeps every converged step.
 
 use crate::bvp::{
     solve, BvpGuess, BvpObserver, BvpProblem, BvpSettings, BvpSetupError, BvpSolution, BvpStatus,
@@ -40,14 +51,67 @@ impl Family for crate::indirect::Indirect {
     }
 }
 
-/// Decides the next value of `c`.
-pub trait Schedule {
-    /// The next `c` after the last step (`last` = `None` before the first step; the
-    /// outcome says whether the last step converged). `None` ends the continuation.
-    fn next(&mut self, last: Option<(f64, bool)>) -> Option<f64>;
+/// The outcome of one attempted step, as a [`Schedule`] sees it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepOutcome {
+    /// The parameter value of the step.
+    pub value: f64,
+    /// Whether the BVP solve converged.
+    pub converged: bool,
+    /// Newton iterations on the first mesh (the predictor's): the measure of how good
+    /// the prediction was (later meshes only refine).
+    pub newton_iterations: usize,
 }
 
-/// The paper's fixed zero path: a list of `c` values, stopping at the first failure.
+/// How the corrector's starting point is formed from the converged steps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Predictor {
+    /// The last converged solution as it is (the paper's warm start).
+    WarmStart,
+    /// Secant through the last two converged solutions, see [`secant_guess`]; the warm start
+    /// while only one is known.
+    #[default]
+    Secant,
+}
+
+/// Why a continuation stopped before its end.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StopReason {
+    /// A value of a fixed list failed (the list gives no alternative).
+    ValueFailed,
+    /// The automatic step fell below the minimum (`step` and `min_step` in the schedule's
+    /// coordinate).
+    StepBelowMinimum { step: f64, min_step: f64 },
+    /// [`StepSettings::max_steps`] attempts were made.
+    MaxSteps { attempts: usize },
+}
+
+/// Decides the next value of the parameter.
+pub trait Schedule {
+    /// The next value after the last attempted step (`None` before the first step).
+    /// `None` ends the continuation.
+    fn next(&mut self, last: Option<&StepOutcome>) -> Option<f64>;
+    /// Why the schedule ended before its end, if it did (asked after `next` returned
+    /// `None`). Default: [`StopReason::ValueFailed`] if the last step failed (set by the
+    /// caller), else none.
+    fn stop_reason(&self) -> Option<StopReason> {
+        None
+    }
+    /// The predictor to use. Default [`Predictor::WarmStart`].
+    fn predictor(&self) -> Predictor {
+        Predictor::WarmStart
+    }
+    /// The coordinate in which steps (and the secant) are linear. Default `v`.
+    fn coordinate(&self, v: f64) -> f64 {
+        v
+    }
+    /// The size of the step that proposed the last value (in the coordinate), if any.
+    fn step(&self) -> Option<f64> {
+        None
+    }
+}
+
+/// The paper's fixed zero path: a list of values, stopping at the first failure.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FixedSchedule {
     values: Vec<f64>,
@@ -72,8 +136,8 @@ impl FixedSchedule {
 }
 
 impl Schedule for FixedSchedule {
-    fn next(&mut self, last: Option<(f64, bool)>) -> Option<f64> {
-        if let Some((_, false)) = last {
+    fn next(&mut self, last: Option<&StepOutcome>) -> Option<f64> {
+        if last.is_some_and(|o| !o.converged) {
             return None;
         }
         let v = self.values.get(self.pos).copied();
@@ -92,44 +156,111 @@ pub enum Spacing {
     Logarithmic,
 }
 
-/// A minimal step control from `from` to `to` (the full predictor-corrector step control is
-/// a later issue): first step `initial_fraction` of the way, after a converged step the step
-/// grows by `grow` (at most `max_fraction` of the way), after a failure it is multiplied by
-/// `shrink` and retried from the last converged value, giving up below `min_fraction`.
+/// First step, as a fraction of the stage length. 0.2: measured on the one-link and Van der
+/// Pol examples (0.1 costs 2-3 more steps; both take 0.25 from c = 0 as well).
+pub const DEFAULT_INITIAL_STEP: f64 = 0.2;
+/// Smallest step (fraction of the stage length) before giving up: 2^-13 of the way, i.e.
+/// about 10 halvings of the initial step.
+pub const DEFAULT_MIN_STEP: f64 = 1.0 / 8192.0;
+/// Largest step (fraction of the stage length). 1: a stage that is easy may be done in one.
+pub const DEFAULT_MAX_STEP: f64 = 1.0;
+/// Growth after a fast step. 2: doubling, undone by one halving (the usual pairing of
+/// step-doubling continuation codes, e.g. Allgower and Georg, "Introduction to Numerical
+/// Continuation Methods", sec. 6.1, step-length adaptation by contraction counts).
+pub const DEFAULT_GROW: f64 = 2.0;
+/// Reduction after a failed step: halving (DESIGN.md 3.6).
+pub const DEFAULT_SHRINK: f64 = 0.5;
+/// "Fast" Newton convergence: at most this many iterations on the first (predicted) mesh.
+/// The control law is only piecewise smooth (active-set switches), so the damped Newton
+/// method needs 5-9 iterations there even for small steps on the examples (measured: with
+/// 3-5 here the steps never grow and one-link takes 13-26 steps instead of 6).
+pub const DEFAULT_FAST_ITERATIONS: usize = 8;
+/// "Slow" Newton convergence: more than this many iterations on the first mesh shrinks the
+/// next step by [`DEFAULT_SHRINK`] (the step converged, but the path is bending). Below the
+/// BVP's per-mesh limit (`indirect::DEFAULT_MAX_NEWTON_ITERATIONS` = 20).
+pub const DEFAULT_SLOW_ITERATIONS: usize = 16;
+/// Safety bound on attempted steps per stage.
+pub const DEFAULT_MAX_STEPS: usize = 400;
+
+/// Tuning of [`StepControl`]; steps are fractions of the stage length in the schedule's
+/// coordinate. Defaults: the `DEFAULT_*` constants of this module.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepSettings {
+    /// First step. Default [`DEFAULT_INITIAL_STEP`].
+    pub initial_step: f64,
+    /// Smallest step before giving up. Default [`DEFAULT_MIN_STEP`].
+    pub min_step: f64,
+    /// Largest step. Default [`DEFAULT_MAX_STEP`].
+    pub max_step: f64,
+    /// Growth factor after a fast step (> 1). Default [`DEFAULT_GROW`].
+    pub grow: f64,
+    /// Reduction factor after a failed or slow step (in (0, 1)). Default [`DEFAULT_SHRINK`].
+    pub shrink: f64,
+    /// Newton iterations counted as fast. Default [`DEFAULT_FAST_ITERATIONS`].
+    pub fast_iterations: usize,
+    /// Newton iterations above which a converged step counts as slow. Default
+    /// [`DEFAULT_SLOW_ITERATIONS`].
+    pub slow_iterations: usize,
+    /// Attempted steps before giving up. Default [`DEFAULT_MAX_STEPS`].
+    pub max_steps: usize,
+    /// The predictor. Default [`Predictor::Secant`].
+    pub predictor: Predictor,
+}
+
+impl Default for StepSettings {
+    fn default() -> Self {
+        StepSettings {
+            initial_step: DEFAULT_INITIAL_STEP,
+            min_step: DEFAULT_MIN_STEP,
+            max_step: DEFAULT_MAX_STEP,
+            grow: DEFAULT_GROW,
+            shrink: DEFAULT_SHRINK,
+            fast_iterations: DEFAULT_FAST_ITERATIONS,
+            slow_iterations: DEFAULT_SLOW_ITERATIONS,
+            max_steps: DEFAULT_MAX_STEPS,
+            predictor: Predictor::Secant,
+        }
+    }
+}
+
+/// Automatic step control from `from` to `to` (see the module documentation). The first
+/// value is `from` itself (solved from the caller's guess); the last is exactly `to`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StepControl {
     from: f64,
     to: f64,
     spacing: Spacing,
-    /// First step as a fraction of the (scaled) distance. Default 0.1.
-    pub initial_fraction: f64,
-    /// Smallest step fraction before giving up. Default 1e-4.
-    pub min_fraction: f64,
-    /// Largest step fraction. Default 0.5.
-    pub max_fraction: f64,
-    /// Growth after a converged step. Default 1.5.
-    pub grow: f64,
-    /// Reduction after a failed step. Default 0.5 (halving).
-    pub shrink: f64,
+    /// Tuning.
+    pub settings: StepSettings,
+    /// Current step (fraction of the stage length).
     step: f64,
+    /// Step that proposed the last value (`None` for the start value).
+    last_step: Option<f64>,
     last_ok: Option<f64>,
+    attempts: usize,
+    stop: Option<StopReason>,
 }
 
 impl StepControl {
     /// From `from` to `to` with the default tuning.
     #[must_use]
     pub fn new(from: f64, to: f64, spacing: Spacing) -> Self {
+        Self::with_settings(from, to, spacing, StepSettings::default())
+    }
+
+    /// From `from` to `to` with `settings`.
+    #[must_use]
+    pub fn with_settings(from: f64, to: f64, spacing: Spacing, settings: StepSettings) -> Self {
         StepControl {
             from,
             to,
             spacing,
-            initial_fraction: 0.1,
-            min_fraction: 1e-4,
-            max_fraction: 0.5,
-            grow: 1.5,
-            shrink: 0.5,
-            step: 0.0,
+            step: settings.initial_step,
+            settings,
+            last_step: None,
             last_ok: None,
+            attempts: 0,
+            stop: None,
         }
     }
 
@@ -147,53 +278,102 @@ impl StepControl {
         }
     }
 
-    /// The value `step` (scaled) beyond `base` toward `to`, landing exactly on `to`.
-    fn advance(&self, base: f64) -> f64 {
+    /// Stage length `|s(to) - s(from)|`.
+    fn span(&self) -> f64 {
+        (self.fwd(self.to) - self.fwd(self.from)).abs()
+    }
+
+    /// The value `step * span` beyond `base` toward `to` in the coordinate, landing exactly
+    /// on `to` when that is closer.
+    fn advance(&mut self, base: f64) -> f64 {
         let (b, e) = (self.fwd(base), self.fwd(self.to));
         let dist = e - b;
-        if dist.abs() <= self.step.abs() {
+        let h = self.step * self.span();
+        self.last_step = Some(self.step);
+        if dist.abs() <= h * (1.0 + 1e-12) {
             self.to
         } else {
-            self.back(b + self.step * dist.signum())
+            self.back(b + h * dist.signum())
         }
+    }
+
+    /// The step after a converged one with `iterations` Newton iterations:
+    /// `grow * step` if fast, `shrink * step` if slow, else unchanged, within
+    /// `[min_step, max_step]`.
+    fn adapt(&self, iterations: usize) -> f64 {
+        let s = &self.settings;
+        let h = if iterations <= s.fast_iterations {
+            self.step * s.grow
+        } else if iterations > s.slow_iterations {
+            self.step * s.shrink
+        } else {
+            self.step
+        };
+        h.clamp(s.min_step, s.max_step)
     }
 }
 
 impl Schedule for StepControl {
-    fn next(&mut self, last: Option<(f64, bool)>) -> Option<f64> {
-        let span = (self.fwd(self.to) - self.fwd(self.from)).abs();
+    fn next(&mut self, last: Option<&StepOutcome>) -> Option<f64> {
+        if self.attempts >= self.settings.max_steps {
+            self.stop = Some(StopReason::MaxSteps {
+                attempts: self.attempts,
+            });
+            return None;
+        }
+        self.attempts += 1;
         match last {
             None => {
-                self.step = self.initial_fraction * span;
+                self.last_step = None;
                 Some(self.from)
             }
-            Some((c, true)) => {
+            Some(o) if o.converged => {
                 let first = self.last_ok.is_none();
-                self.last_ok = Some(c);
-                if c == self.to {
+                self.last_ok = Some(o.value);
+                if o.value == self.to {
                     return None;
                 }
                 if !first {
-                    self.step = (self.step * self.grow).min(self.max_fraction * span);
+                    self.step = self.adapt(o.newton_iterations);
                 }
-                Some(self.advance(c))
+                Some(self.advance(o.value))
             }
-            Some((_, false)) => {
-                let base = self.last_ok?;
-                self.step *= self.shrink;
-                if self.step < self.min_fraction * span {
+            Some(_) => {
+                let Some(base) = self.last_ok else {
+                    // The start value itself failed: nothing to shrink toward.
+                    self.stop = Some(StopReason::ValueFailed);
+                    return None;
+                };
+                self.step *= self.settings.shrink;
+                if self.step < self.settings.min_step {
+                    self.stop = Some(StopReason::StepBelowMinimum {
+                        step: self.step * self.span(),
+                        min_step: self.settings.min_step * self.span(),
+                    });
                     return None;
                 }
                 Some(self.advance(base))
             }
         }
     }
+    fn stop_reason(&self) -> Option<StopReason> {
+        self.stop
+    }
+    fn predictor(&self) -> Predictor {
+        self.settings.predictor
+    }
+    fn coordinate(&self, v: f64) -> f64 {
+        self.fwd(v)
+    }
+    fn step(&self) -> Option<f64> {
+        self.last_step.map(|h| h * self.span())
+    }
 }
 
 /// One converged step.
 #[derive(Debug, Clone)]
 pub struct ContinuationStep {
-    /// Its `c`.
+    /// Its parameter value.
     pub c: f64,
     /// The solution.
     pub solution: BvpSolution,
@@ -204,11 +384,20 @@ pub struct ContinuationStep {
 pub enum ContinuationStatus {
     /// Every step of the schedule converged.
     Completed,
-    /// The step at `c` failed with `status` (and the family's diagnostic, if any).
+    /// The step at `c` failed with `status` (and the family's diagnostic, if any), and the
+    /// fixed schedule (or the start value) leaves no alternative.
     Failed {
         c: f64,
         status: BvpStatus,
         diagnostic: Option<String>,
+    },
+    /// The automatic step control gave up for `reason`; the last attempt was at `c` and
+    /// ended with `status`.
+    GaveUp {
+        c: f64,
+        status: BvpStatus,
+        diagnostic: Option<String>,
+        reason: StopReason,
     },
 }
 
@@ -220,10 +409,12 @@ pub struct Continuation {
     pub steps: Vec<ContinuationStep>,
     /// How it ended.
     pub status: ContinuationStatus,
+    /// Attempted steps (converged or not).
+    pub attempts: usize,
 }
 
 impl Continuation {
-    /// The last converged `c`, if any.
+    /// The last converged value, if any.
     #[must_use]
     pub fn c_reached(&self) -> Option<f64> {
         self.steps.last().map(|s| s.c)
@@ -235,17 +426,118 @@ impl Continuation {
     }
 }
 
-/// Progress of a continuation (the library prints nothing).
-pub trait ContinuationObserver {
-    /// After each attempted step.
-    fn on_step(&mut self, _c: f64, _solution: &BvpSolution) {}
+/// One attempted step, for an observer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReport {
+    /// The parameter value.
+    pub value: f64,
+    /// The step that led to it (in the schedule's coordinate; `None` for a start value or a
+    /// fixed list).
+    pub step: Option<f64>,
+    /// Newton iterations of the solve (all meshes).
+    pub newton_iterations: usize,
+    /// Newton iterations on the first mesh (what the step control judges).
+    pub first_mesh_iterations: usize,
+    /// Mesh nodes of the result.
+    pub nodes: usize,
+    /// The BVP status.
+    pub status: BvpStatus,
 }
 
-/// Runs the continuation: for each `c` the schedule proposes, set it, solve warm-started
-/// from the last converged solution (the first from `guess`), keep it if converged. After
-/// a failed step the schedule is asked again (a fixed schedule stops; a step-control
-/// schedule may propose a smaller step). At the end the family is left at the last
-/// converged `c`, and the status is `Completed` if the last attempted step converged.
+impl StepReport {
+    /// Whether the step converged.
+    #[must_use]
+    pub fn converged(&self) -> bool {
+        self.status.is_converged()
+    }
+}
+
+/// Progress of a continuation (the library prints nothing).
+pub trait ContinuationObserver {
+    /// After each attempted step, with its solution.
+    fn on_step(&mut self, _c: f64, _solution: &BvpSolution) {}
+    /// After each attempted step, with its report.
+    fn on_report(&mut self, _report: &StepReport) {}
+}
+
+/// The secant predictor: with converged `(c0, S0)` and `(c1, S1)` (`S1` the later one) and
+/// the coordinate `s`, the guess for `c` on the mesh of `S1` is
+/// `y(t_k) = y1_k + theta (y1_k - S0(t_k))`, `p = p1 + theta (p1 - p0)`,
+/// `theta = (s(c) - s(c1)) / (s(c1) - s(c0))`, where `S0(t_k)` is `S0`'s cubic interpolant in
+/// the region of node `k`. Exact when the solution is affine in `s(c)` on that mesh.
+#[must_use]
+pub fn secant_guess(
+    prev: &ContinuationStep,
+    last: &ContinuationStep,
+    c: f64,
+    coordinate: &dyn Fn(f64) -> f64,
+) -> BvpGuess {
+    let (s0, s1) = (coordinate(prev.c), coordinate(last.c));
+    let theta = (coordinate(c) - s1) / (s1 - s0);
+    let (a, b) = (&prev.solution, &last.solution);
+    let n = b.n;
+    if !theta.is_finite() || a.n != n || a.p.len() != b.p.len() || a.n_regions() != b.n_regions() {
+        return BvpGuess::from_solution(b);
+    }
+    let mut y = b.y.clone();
+    let mut old = vec![0.0; n];
+    for r in 0..b.n_regions() {
+        for k in b.region_start[r]..b.region_start[r + 1] {
+            a.eval_in_region(b.mesh[k], r, &mut old, false);
+            for i in 0..n {
+                y[k * n + i] += theta * (y[k * n + i] - old[i]);
+            }
+        }
+    }
+    let p = b.p.iter().zip(&a.p).map(|(p1, p0)| p1 + theta * (p1 - p0)).collect();
+    BvpGuess::new(b.mesh.clone(), y, p)
+}
+
+/// The corrector's start for the value `c`: the caller's `guess` for the first step, then
+/// the schedule's predictor applied to the converged steps.
+fn predict(steps: &[ContinuationStep], guess: &BvpGuess, c: f64, schedule: &dyn Schedule) -> BvpGuess {
+    match (schedule.predictor(), steps) {
+        (_, []) => guess.clone(),
+        (Predictor::Secant, [.., prev, last]) if prev.c != last.c => {
+            secant_guess(prev, last, c, &|v| schedule.coordinate(v))
+        }
+        (_, [.., last]) => BvpGuess::from_solution(&last.solution),
+    }
+}
+
+/// Counts the Newton iterations on the first mesh and forwards everything to `inner`.
+struct FirstMeshCounter<'a, 'b> {
+    inner: Option<&'a mut (dyn BvpObserver + 'b)>,
+    iterations: usize,
+}
+
+impl BvpObserver for FirstMeshCounter<'_, '_> {
+    fn on_newton_iteration(&mut self, info: &crate::bvp::NewtonInfo) {
+        if info.mesh_index == 0 {
+            self.iterations = self.iterations.max(info.iteration);
+        }
+        if let Some(o) = self.inner.as_deref_mut() {
+            o.on_newton_iteration(info);
+        }
+    }
+    fn on_mesh_refinement(&mut self, info: &crate::bvp::MeshInfo) {
+        if let Some(o) = self.inner.as_deref_mut() {
+            o.on_mesh_refinement(info);
+        }
+    }
+    fn on_finish(&mut self, solution: &BvpSolution) {
+        if let Some(o) = self.inner.as_deref_mut() {
+            o.on_finish(solution);
+        }
+    }
+}
+
+/// Runs the continuation: for each value the schedule proposes, set it, predict a start
+/// (see [`Predictor`]; the first from `guess`), solve (corrector), keep it if converged.
+/// After a failed step the schedule is asked again (a fixed schedule stops; the step
+/// control proposes a smaller step from the last converged value). At the end the family is
+/// left at the last converged value, and the status is `Completed` if the last attempted
+/// step converged.
 ///
 /// # Errors
 /// A [`BvpSetupError`] (bad guess or settings).
@@ -258,36 +550,65 @@ pub fn run(
     mut bvp_observer: Option<&mut dyn BvpObserver>,
 ) -> Result<Continuation, BvpSetupError> {
     let mut steps: Vec<ContinuationStep> = Vec::new();
-    let mut last: Option<(f64, bool)> = None;
-    let mut failure: Option<ContinuationStatus> = None;
-    while let Some(c) = schedule.next(last) {
+    let mut last: Option<StepOutcome> = None;
+    let mut failure: Option<(f64, BvpStatus, Option<String>)> = None;
+    let mut last_status = BvpStatus::Converged;
+    let mut attempts = 0;
+    while let Some(c) = schedule.next(last.as_ref()) {
+        attempts += 1;
         family.set_c(c);
         family.before_solve();
-        let g = steps
-            .last()
-            .map_or_else(|| guess.clone(), |s| BvpGuess::from_solution(&s.solution));
-        let sol = solve(family.problem(), &g, settings, bvp_observer.as_deref_mut())?;
+        let g = predict(&steps, guess, c, schedule);
+        let mut counter = FirstMeshCounter {
+            inner: bvp_observer.as_deref_mut(),
+            iterations: 0,
+        };
+        let sol = solve(family.problem(), &g, settings, Some(&mut counter))?;
+        let first = counter.iterations;
+        let report = StepReport {
+            value: c,
+            step: schedule.step(),
+            newton_iterations: sol.stats.newton_iterations,
+            first_mesh_iterations: first,
+            nodes: sol.n_nodes(),
+            status: sol.status,
+        };
         if let Some(o) = observer.as_deref_mut() {
             o.on_step(c, &sol);
+            o.on_report(&report);
         }
         let ok = sol.status.is_converged();
-        last = Some((c, ok));
+        last_status = sol.status;
+        last = Some(StepOutcome {
+            value: c,
+            converged: ok,
+            newton_iterations: first,
+        });
         if ok {
             steps.push(ContinuationStep { c, solution: sol });
             failure = None;
         } else {
-            failure = Some(ContinuationStatus::Failed {
-                c,
-                status: sol.status,
-                diagnostic: family.diagnostic(),
-            });
+            failure = Some((c, sol.status, family.diagnostic()));
         }
     }
     if let Some(s) = steps.last() {
         family.set_c(s.c);
     }
+    let status = match (schedule.stop_reason(), failure) {
+        (None | Some(StopReason::ValueFailed), None) => ContinuationStatus::Completed,
+        (None | Some(StopReason::ValueFailed), Some((c, status, diagnostic))) => {
+            ContinuationStatus::Failed { c, status, diagnostic }
+        }
+        (Some(reason), failure) => {
+            let (c, status, diagnostic) = failure.unwrap_or_else(|| {
+                (last.map_or(f64::NAN, |o| o.value), last_status, None)
+            });
+            ContinuationStatus::GaveUp { c, status, diagnostic, reason }
+        }
+    };
     Ok(Continuation {
         steps,
-        status: failure.unwrap_or(ContinuationStatus::Completed),
+        status,
+        attempts,
     })
 }

@@ -5,8 +5,9 @@ use super::{Indirect, IndirectError, IndirectSettings, OcpSolution};
 use crate::bvp::{BvpGuess, BvpProblem, BvpSetupError, BvpSolution, BvpStatus};
 use crate::homotopy::{
     self, ContinuationObserver, Family, FixedSchedule, Schedule, Spacing, StepControl,
+    StepReport, StepSettings, StopReason,
 };
-use crate::ocp::{ContinuationParameter, Ocp, StagePath, StepScale};
+use crate::ocp::{self, ContinuationParameter, Ocp, Stage, StagePath, StepScale};
 
 /// Nodes of the zero guess (the paper's appendix uses 15).
 pub const ZERO_GUESS_NODES: usize = 15;
@@ -52,8 +53,13 @@ pub struct OcpRun {
     pub solution: Option<OcpSolution>,
     /// Every converged step, in order (the grey lines of the paper's figures).
     pub steps: Vec<HomotopyStep>,
-    /// The schedule used (`None`: a single solve at c = 1).
+    /// The schedule used (`None`: a single solve at c = 1; `Some("default")`: the automatic
+    /// `c: 0 -> 1` chosen when the file declares none, see [`solve_ocp`]).
     pub schedule: Option<String>,
+    /// Why the continuation stopped early (`None` when solved).
+    pub stop: Option<StopReason>,
+    /// Attempted continuation steps (converged or not), over all stages.
+    pub attempts: usize,
 }
 
 /// Errors of [`solve_ocp`].
@@ -105,8 +111,13 @@ impl Family for ConstantFamily<'_> {
 
 /// Progress of [`solve_ocp`] (the library prints nothing).
 pub trait SolveObserver {
+    /// At the start of stage `stage`, which moves `parameter` from `from` to `to`.
+    fn on_stage(&mut self, _stage: usize, _parameter: &str, _from: f64, _to: f64) {}
     /// After each attempted continuation step.
     fn on_step(&mut self, _stage: usize, _parameter: &str, _value: f64, _bvp: &BvpSolution) {}
+    /// After each attempted continuation step: value, step size, Newton iterations, nodes,
+    /// status.
+    fn on_report(&mut self, _stage: usize, _parameter: &str, _report: &StepReport) {}
 }
 
 struct StageObserver<'a, 'b> {
@@ -121,14 +132,37 @@ impl ContinuationObserver for StageObserver<'_, '_> {
             o.on_step(self.stage, &self.parameter, c, solution);
         }
     }
+    fn on_report(&mut self, report: &StepReport) {
+        if let Some(o) = self.inner.as_deref_mut() {
+            o.on_report(self.stage, &self.parameter, report);
+        }
+    }
+}
+
+/// The schedule used when the file declares none but has homotopy parts (an auxiliary
+/// problem or a multiplier scale): automatic steps in `c` from 0 to 1.
+#[must_use]
+pub fn default_schedule() -> ocp::Schedule {
+    ocp::Schedule {
+        name: "default".into(),
+        stages: vec![Stage {
+            parameter: ContinuationParameter::Homotopy,
+            path: StagePath::Automatic {
+                from: 0.0,
+                to: 1.0,
+                scale: StepScale::Linear,
+            },
+        }],
+    }
 }
 
 /// Solves `ocp` by the indirect method: the schedule `schedule` (or the problem's default
-/// one; none declared: one solve at `c = 1`), each stage continued from the previous one's
-/// last solution, the first from the zero guess on [`ZERO_GUESS_NODES`] nodes. Before the
-/// first stage every continued scalar holds its first stage's start value; `c` is 1 when no
-/// stage moves it. `Values` stages run exactly those values ([`FixedSchedule`]);
-/// `Automatic` stages use the minimal [`StepControl`].
+/// one; none declared: [`default_schedule`] when the problem has homotopy parts, else one
+/// solve at `c = 1`), each stage continued from the previous one's last solution, the first
+/// from the zero guess on [`ZERO_GUESS_NODES`] nodes. Before the first stage every
+/// continued scalar holds its first stage's start value; `c` is 1 when no stage moves it.
+/// `Values` stages run exactly those values ([`FixedSchedule`], warm starts as in the
+/// paper); `Automatic` stages use [`StepControl`] with the default [`StepSettings`].
 ///
 /// # Errors
 /// [`SolveOcpError`] when the problem or the inputs can never run.
@@ -136,16 +170,35 @@ pub fn solve_ocp(
     ocp: &Ocp,
     settings: &IndirectSettings,
     schedule: Option<&str>,
+    observer: Option<&mut dyn SolveObserver>,
+) -> Result<OcpRun, SolveOcpError> {
+    solve_ocp_with(ocp, settings, &StepSettings::default(), schedule, observer)
+}
+
+/// [`solve_ocp`] with the step control's tuning `steps` for the `Automatic` stages.
+///
+/// # Errors
+/// [`SolveOcpError`] when the problem or the inputs can never run.
+pub fn solve_ocp_with(
+    ocp: &Ocp,
+    settings: &IndirectSettings,
+    steps_settings: &StepSettings,
+    schedule: Option<&str>,
     mut observer: Option<&mut dyn SolveObserver>,
 ) -> Result<OcpRun, SolveOcpError> {
     let mut ind = Indirect::from_ocp(ocp, settings)?;
+    let fallback = default_schedule();
+    let has_homotopy = !ocp.homotopy.aux.is_empty() || ocp.homotopy.multiplier_scale.is_some();
     let sched = match schedule {
         Some(name) => Some(
             ocp.homotopy
                 .schedule(name)
                 .ok_or_else(|| SolveOcpError::UnknownSchedule(name.into()))?,
         ),
-        None => ocp.homotopy.default_schedule(),
+        None => ocp
+            .homotopy
+            .default_schedule()
+            .or(has_homotopy.then_some(&fallback)),
     };
     let bvp_settings = settings.bvp.clone();
     let guess0 = ind.zero_guess(ZERO_GUESS_NODES);
@@ -173,6 +226,8 @@ pub fn solve_ocp(
             solution: Some(solution),
             steps: Vec::new(),
             schedule: None,
+            stop: (!ok).then_some(StopReason::ValueFailed),
+            attempts: 1,
         });
     };
     // Start values.
@@ -189,19 +244,24 @@ pub fn solve_ocp(
         }
     }
     let mut steps = Vec::new();
+    let mut attempts = 0;
     let mut last: Option<BvpSolution> = None;
     for (k, st) in sched.stages.iter().enumerate() {
         let mut schedule: Box<dyn Schedule> = match &st.path {
             StagePath::Values(v) => Box::new(FixedSchedule::new(v)),
-            StagePath::Automatic { from, to, scale } => Box::new(StepControl::new(
+            StagePath::Automatic { from, to, scale } => Box::new(StepControl::with_settings(
                 *from,
                 *to,
                 match scale {
                     StepScale::Linear => Spacing::Linear,
                     StepScale::Logarithmic => Spacing::Logarithmic,
                 },
+                *steps_settings,
             )),
         };
+        if let Some(o) = observer.as_deref_mut() {
+            o.on_stage(k, st.parameter.name(), st.path.start(), st.path.end());
+        }
         let guess = last
             .as_ref()
             .map_or_else(|| guess0.clone(), BvpGuess::from_solution);
@@ -249,12 +309,22 @@ pub fn solve_ocp(
             set_scalar(&mut ind, &st.parameter, s.c);
             last = Some(s.solution.clone());
         }
-        if let homotopy::ContinuationStatus::Failed {
-            c,
-            status,
-            diagnostic,
-        } = cont.status
-        {
+        attempts += cont.attempts;
+        let failed = match cont.status {
+            homotopy::ContinuationStatus::Completed => None,
+            homotopy::ContinuationStatus::Failed {
+                c,
+                status,
+                diagnostic,
+            } => Some((c, status, diagnostic, StopReason::ValueFailed)),
+            homotopy::ContinuationStatus::GaveUp {
+                c,
+                status,
+                diagnostic,
+                reason,
+            } => Some((c, status, diagnostic, reason)),
+        };
+        if let Some((c, status, diagnostic, reason)) = failed {
             let solution = last.as_ref().map(|s| ind.solution(s));
             let status = RunStatus::Stopped {
                 stage: k,
@@ -269,6 +339,8 @@ pub fn solve_ocp(
                 solution,
                 steps,
                 schedule: Some(sched.name.clone()),
+                stop: Some(reason),
+                attempts,
             });
         }
     }
@@ -278,6 +350,8 @@ pub fn solve_ocp(
         solution,
         steps,
         schedule: Some(sched.name.clone()),
+        stop: None,
+        attempts,
     })
 }
 

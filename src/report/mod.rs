@@ -5,6 +5,7 @@ pub mod compare;
 pub mod csv;
 pub mod json;
 pub mod plot;
+pub mod solve;
 pub mod verify;
 
 pub use csv::Table;

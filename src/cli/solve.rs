@@ -1,0 +1,165 @@
+//! `pontryagin solve FILE [--out DIR] [--quiet] [--json] [--schedule NAME]`: solve an OCP
+//! from a zero guess by the indirect method and the problem's homotopy schedule
+//! (automatic step control by default), with a progress bar over the continuation
+//! parameter; write the output folder (see `pontryagin::report::solve`). Exit status 0
+//! only when the continuation reached the real problem and converged.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use pontryagin::bvp::BvpSolution;
+use pontryagin::homotopy::StepReport;
+use pontryagin::indirect::{solve_ocp, IndirectSettings, SolveObserver};
+use pontryagin::ocp::Problem;
+use pontryagin::report::bvp_status_name;
+use pontryagin::report::solve::write_solve_outputs;
+
+/// Options of `pontryagin solve`.
+#[derive(Debug, Clone)]
+pub struct SolveOptions {
+    pub file: PathBuf,
+    pub out: Option<PathBuf>,
+    pub quiet: bool,
+    pub json: bool,
+    pub schedule: Option<String>,
+}
+
+/// Ticks of the progress bar over a stage (the bar shows the fraction of the stage done in
+/// its coordinate: linear, or log for a logarithmic stage).
+const BAR_TICKS: u64 = 1000;
+
+/// The progress bar: one bar per stage, position = fraction of the stage covered by the
+/// last converged step; the message shows value, step, Newton iterations and nodes.
+struct Progress {
+    enabled: bool,
+    bar: Option<ProgressBar>,
+    stage: (f64, f64, bool),
+}
+
+impl Progress {
+    fn new(enabled: bool) -> Self {
+        Progress { enabled, bar: None, stage: (0.0, 1.0, false) }
+    }
+
+    fn fraction(&self, v: f64) -> f64 {
+        let (a, b, log) = self.stage;
+        let f = if log { (v.ln() - a.ln()) / (b.ln() - a.ln()) } else { (v - a) / (b - a) };
+        if f.is_finite() { f.clamp(0.0, 1.0) } else { 0.0 }
+    }
+}
+
+impl SolveObserver for Progress {
+    fn on_stage(&mut self, stage: usize, parameter: &str, from: f64, to: f64) {
+        if !self.enabled {
+            return;
+        }
+        if let Some(old) = self.bar.take() {
+            old.finish();
+        }
+        // A stage over decades (dt: 0.1 -> 0.001) is shown in log scale.
+        let log = from > 0.0 && to > 0.0 && (from / to).abs().max((to / from).abs()) >= 10.0;
+        self.stage = (from, to, log);
+        let bar = ProgressBar::with_draw_target(Some(BAR_TICKS), ProgressDrawTarget::stderr());
+        let style = ProgressStyle::with_template("{prefix:>14} [{bar:30}] {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> ");
+        bar.set_style(style);
+        bar.set_prefix(format!("stage {stage} {parameter}"));
+        bar.set_message(format!("{parameter}: {from} -> {to}"));
+        bar.enable_steady_tick(Duration::from_millis(200));
+        self.bar = Some(bar);
+    }
+
+    fn on_step(&mut self, _: usize, _: &str, _: f64, _: &BvpSolution) {}
+
+    fn on_report(&mut self, _stage: usize, parameter: &str, r: &StepReport) {
+        let Some(bar) = &self.bar else { return };
+        let step = r.step.map_or_else(|| "-".to_owned(), |h| format!("{h:.2e}"));
+        let mark = if r.converged() { "ok" } else { bvp_status_name(&r.status) };
+        bar.set_message(format!(
+            "{parameter} = {:<10.4e} step {step:>9}  Newton {:>2}  nodes {:>5}  {mark}",
+            r.value, r.newton_iterations, r.nodes
+        ));
+        if r.converged() {
+            bar.set_position((self.fraction(r.value) * BAR_TICKS as f64).round() as u64);
+        }
+    }
+}
+
+impl Drop for Progress {
+    fn drop(&mut self) {
+        if let Some(bar) = self.bar.take() {
+            bar.finish();
+        }
+    }
+}
+
+/// Solves, writes the folder, prints a short report (or summary.json with `--json`).
+pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
+    let file = &opts.file;
+    let Some(problem) = super::read(file)? else { return Ok(ExitCode::FAILURE) };
+    let ocp = match problem {
+        Problem::Ocp(ocp) => *ocp,
+        Problem::Bvp(_) => anyhow::bail!(
+            "{} is a plain BVP file ([bvp]); solve it with `pontryagin bvp`, `pontryagin solve` needs an optimal control problem ([ocp])",
+            file.display()
+        ),
+    };
+    if let Some(name) = &opts.schedule {
+        if ocp.homotopy.schedule(name).is_none() {
+            let known: Vec<&str> = ocp.homotopy.schedules.iter().map(|s| s.name.as_str()).collect();
+            anyhow::bail!(
+                "{}: no homotopy schedule named `{name}` (the file has: {})",
+                file.display(),
+                if known.is_empty() { "none".to_owned() } else { known.join(", ") }
+            );
+        }
+    }
+    let mut progress = Progress::new(!opts.quiet && !opts.json);
+    let start = Instant::now();
+    let run = solve_ocp(&ocp, &IndirectSettings::default(), opts.schedule.as_deref(), Some(&mut progress))
+        .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
+    let wall = start.elapsed().as_secs_f64();
+    drop(progress);
+
+    let out = opts.out.clone().unwrap_or_else(|| super::default_out_dir(file));
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    let (summary, paths) = write_solve_outputs(&out, &ocp, &run, wall)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
+    let ok = summary.status == "converged";
+    if opts.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else if !opts.quiet || !ok {
+        let mut text = format!(
+            "{}: {}\n  cost J = {:.12}   final time = {}   max violation = {:.3e}\n  \
+             {} homotopy steps ({} attempted), {} mesh nodes, {:.3} s\n",
+            ocp.name,
+            summary.status,
+            summary.cost,
+            summary.final_time,
+            summary.max_violation,
+            summary.homotopy_steps,
+            summary.homotopy_attempts,
+            summary.mesh_nodes,
+            summary.wall_time_s
+        );
+        for c in summary.constraints.iter().filter(|c| !c.active_arcs.is_empty()) {
+            let arcs: Vec<String> = c.active_arcs.iter().map(|[a, b]| format!("[{a:.4}, {b:.4}]")).collect();
+            text.push_str(&format!("  active: {:<16} on {}\n", c.name, arcs.join(", ")));
+        }
+        if let Some(m) = &summary.message {
+            text.push_str(&format!("  {m}\n"));
+        }
+        text.push_str(&format!("  wrote {} ({} files and homotopy/)", out.display(), paths.len() - 1));
+        if ok {
+            println!("{text}");
+        } else {
+            eprintln!("{text}");
+        }
+    }
+    Ok(if ok { ExitCode::SUCCESS } else { ExitCode::FAILURE })
+}

@@ -1,0 +1,569 @@
+//! The output folder of `pontryagin solve`: `summary.json`, `solution.csv`, `homotopy/`
+//! (every converged continuation step as CSV, and `homotopy/steps.csv` as an index), and
+//! SVG plots in the style of the paper's figures 4-5 and 8-10 (the final solution coloured,
+//! the intermediate homotopy solutions light grey behind it, constraint bounds dashed):
+//! `states.svg`, `controls.svg`, `costates.svg` and `phase.svg` (first two states).
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use plotters::prelude::*;
+use serde::Serialize;
+
+use super::json::{bvp_status_message, bvp_status_name, write_json};
+use super::plot::{write_panels, Curve, CurveRole, Panel, PlotError};
+use super::csv::Table;
+use crate::homotopy::StopReason;
+use crate::indirect::{ConstraintKind, OcpRun, OcpSolution, RunStatus};
+use crate::ocp::{Ocp, HOMOTOPY, TIME};
+
+/// Size of the phase portrait in pixels.
+const PHASE_SIZE: (u32, u32) = (760, 640);
+/// Light grey of intermediate homotopy solutions (as in [`super::plot`]).
+const GREY: RGBColor = RGBColor(200, 200, 200);
+/// Colour of the final phase trajectory.
+const FINAL_COLOUR: RGBColor = RGBColor(31, 119, 180);
+/// Colour of constraint bounds (as in [`super::plot`]).
+const BOUND_COLOUR: RGBColor = RGBColor(120, 0, 0);
+/// Fraction of the data range added around the phase portrait.
+const PHASE_PADDING: f64 = 0.06;
+
+/// Errors while writing the output folder.
+#[derive(Debug, thiserror::Error)]
+pub enum SolveReportError {
+    /// A file could not be written.
+    #[error("cannot write {path}: {source}")]
+    Io { path: String, source: std::io::Error },
+    /// A plot could not be drawn.
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+    /// The run produced no solution at all (not even the first step converged).
+    #[error("no continuation step converged: {0}")]
+    NoSolution(String),
+}
+
+/// One constraint in `summary.json`.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct ConstraintSummary {
+    pub name: String,
+    /// `control_lower`, `control_upper`, `mixed`, `state`, `integral`.
+    pub kind: &'static str,
+    /// `max(0, max g)` on the fine grid (integral: absolute error).
+    pub max_violation: f64,
+    /// `max g` on the fine grid (negative: never active).
+    pub max_value: f64,
+    /// `[start, end]` of each arc where the constraint is active.
+    pub active_arcs: Vec<[f64; 2]>,
+}
+
+/// Where the continuation stopped (for a failure).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct Reached {
+    /// Stage index (0-based).
+    pub stage: usize,
+    /// The continued scalar (`c` or a constant's name).
+    pub parameter: String,
+    /// Last converged value of that stage (`null`: none).
+    pub value: Option<f64>,
+    /// The value whose solve failed last.
+    pub failed_at: f64,
+    /// The BVP status of that solve (see `report::bvp_status_name`).
+    pub bvp_status: &'static str,
+}
+
+/// `summary.json` of `pontryagin solve`.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct SolveSummary {
+    pub problem: String,
+    /// `converged`, or the failure: `step_below_minimum`, `max_steps`, `value_failed`.
+    pub status: &'static str,
+    /// Why it failed (absent when converged).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub message: Option<String>,
+    /// Cost of the reported solution (the last converged step on a failure).
+    pub cost: f64,
+    pub initial_time: f64,
+    pub final_time: f64,
+    /// The user's parameters by name.
+    pub parameters: BTreeMap<String, f64>,
+    /// Largest violation of any constraint on the fine grid.
+    pub max_violation: f64,
+    pub constraints: Vec<ConstraintSummary>,
+    /// The homotopy parameter `c` of the reported solution.
+    pub c: f64,
+    /// The schedule used (`null`: a single solve).
+    pub schedule: Option<String>,
+    /// Converged continuation steps (files in `homotopy/`).
+    pub homotopy_steps: usize,
+    /// Attempted continuation steps (converged or not).
+    pub homotopy_attempts: usize,
+    /// Where a failed continuation stopped.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reached: Option<Reached>,
+    pub mesh_nodes: usize,
+    /// Max-abs boundary-condition residual and max rms collocation residual.
+    pub bc_residual: f64,
+    pub max_residual: f64,
+    /// Wall time of the solve (all stages), seconds.
+    pub wall_time_s: f64,
+}
+
+/// Stable name of a stop reason, as written in `summary.json`'s `status`.
+#[must_use]
+pub fn stop_reason_name(reason: &StopReason) -> &'static str {
+    match reason {
+        StopReason::ValueFailed => "value_failed",
+        StopReason::StepBelowMinimum { .. } => "step_below_minimum",
+        StopReason::MaxSteps { .. } => "max_steps",
+    }
+}
+
+fn kind_name(kind: ConstraintKind) -> &'static str {
+    match kind {
+        ConstraintKind::ControlLower => "control_lower",
+        ConstraintKind::ControlUpper => "control_upper",
+        ConstraintKind::Mixed => "mixed",
+        ConstraintKind::State => "state",
+        ConstraintKind::Integral => "integral",
+    }
+}
+
+/// The failure sentence of a stopped run.
+fn failure_message(run: &OcpRun, sol: &OcpSolution) -> Option<(String, Reached)> {
+    let RunStatus::Stopped { stage, parameter, failed_at, reached, status, diagnostic } = &run.status else {
+        return None;
+    };
+    let mut names = sol.state_names.clone();
+    names.extend(sol.state_names.iter().map(|s| format!("lambda_{s}")));
+    let why = match run.stop {
+        Some(StopReason::StepBelowMinimum { step, min_step }) => {
+            format!("the step was halved to {step:.3e} < minimum {min_step:.3e}")
+        }
+        Some(StopReason::MaxSteps { attempts }) => format!("{attempts} attempted steps (the maximum)"),
+        _ => "the schedule has no alternative value".to_owned(),
+    };
+    let text = format!(
+        "continuation stage {stage} in `{parameter}` stopped: {why}; the last attempt at {parameter} = {failed_at} \
+         ended with {}: {}{}. Reported: the last converged solution, {}",
+        bvp_status_name(status),
+        bvp_status_message(status, &names),
+        diagnostic.as_ref().map_or_else(String::new, |d| format!(" ({d})")),
+        reached.map_or_else(|| format!("none in this stage (c = {})", sol.c), |v| format!("{parameter} = {v}")),
+    );
+    let r = Reached {
+        stage: *stage,
+        parameter: parameter.clone(),
+        value: *reached,
+        failed_at: *failed_at,
+        bvp_status: bvp_status_name(status),
+    };
+    Some((text, r))
+}
+
+impl SolveSummary {
+    /// The summary of `run` (whose solution is `sol`) of problem `ocp`, taking `wall_time_s`.
+    #[must_use]
+    pub fn new(ocp: &Ocp, run: &OcpRun, sol: &OcpSolution, wall_time_s: f64) -> Self {
+        let failure = failure_message(run, sol);
+        let status = match (&run.status, &run.stop) {
+            (RunStatus::Solved, _) => "converged",
+            (_, Some(r)) => stop_reason_name(r),
+            (_, None) => "value_failed",
+        };
+        SolveSummary {
+            problem: ocp.name.clone(),
+            status,
+            message: failure.as_ref().map(|f| f.0.clone()),
+            cost: sol.cost,
+            initial_time: sol.initial_time,
+            final_time: sol.final_time,
+            parameters: sol.param_names.iter().cloned().zip(sol.parameters.iter().copied()).collect(),
+            max_violation: sol.max_violation(),
+            constraints: sol
+                .constraints
+                .iter()
+                .map(|c| ConstraintSummary {
+                    name: c.name.clone(),
+                    kind: kind_name(c.kind),
+                    max_violation: c.max_violation,
+                    max_value: c.max_value,
+                    active_arcs: c.active_arcs.iter().map(|&(a, b)| [a, b]).collect(),
+                })
+                .collect(),
+            c: sol.c,
+            schedule: run.schedule.clone(),
+            homotopy_steps: run.steps.len(),
+            homotopy_attempts: run.attempts,
+            reached: failure.map(|f| f.1),
+            mesh_nodes: sol.nodes,
+            bc_residual: sol.bc_residual,
+            max_residual: sol.max_residual,
+            wall_time_s,
+        }
+    }
+}
+
+/// The table of `solution.csv`: `t`, states, controls, `lambda_<state>`, `mu[<constraint>]`,
+/// `H`, one row per mesh node.
+#[must_use]
+pub fn solution_table(sol: &OcpSolution) -> Table {
+    let mut cols = vec![TIME.to_owned()];
+    cols.extend(sol.state_names.iter().cloned());
+    cols.extend(sol.control_names.iter().cloned());
+    cols.extend(sol.state_names.iter().map(|s| format!("lambda_{s}")));
+    cols.extend(sol.multiplier_names.iter().map(|m| format!("mu[{m}]")));
+    cols.push("H".into());
+    let mut table = Table::new(cols);
+    for k in 0..sol.t.len() {
+        let mut row = vec![sol.t[k]];
+        row.extend(&sol.states[k]);
+        row.extend(&sol.controls[k]);
+        row.extend(&sol.costates[k]);
+        row.extend(&sol.multipliers[k]);
+        row.push(sol.hamiltonian[k]);
+        table.push(row);
+    }
+    table
+}
+
+/// Which side of a bound a state lies on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Side {
+    Below,
+    Above,
+}
+
+/// Bounds `x_i <= v` / `x_i >= v` read from the state constraints `g <= 0` that are affine
+/// in exactly one state (`g = a (x_i - v)`, tested by evaluating `g` at `0`, `e_i`, `2 e_i`
+/// with the constants, `c = 1`, `t = t0`): `(state index, v, side)`.
+fn state_bounds(ocp: &Ocp) -> Vec<(usize, f64, Side)> {
+    let n = ocp.states.len();
+    let t0 = ocp.horizon.t0;
+    let eval_at = |g: &crate::expr::Expr, x: &[f64]| {
+        g.eval(&|name: &str| {
+            if let Some(i) = ocp.states.iter().position(|s| s.name == name) {
+                return Some(x[i]);
+            }
+            match name {
+                HOMOTOPY => Some(1.0),
+                TIME => Some(t0),
+                _ => ocp.constants.iter().find(|c| c.name == name).map(|c| c.value),
+            }
+        })
+        .ok()
+    };
+    let mut out = Vec::new();
+    for sc in &ocp.state_constraints {
+        let Some(g0) = eval_at(&sc.g, &vec![0.0; n]) else { continue };
+        let slopes: Vec<Option<f64>> = (0..n)
+            .map(|i| {
+                let mut e = vec![0.0; n];
+                e[i] = 1.0;
+                eval_at(&sc.g, &e).map(|v| v - g0)
+            })
+            .collect();
+        let moving: Vec<usize> = (0..n).filter(|&i| slopes[i].is_none_or(|a| a != 0.0)).collect();
+        let [i] = moving[..] else { continue };
+        let Some(a) = slopes[i] else { continue };
+        let mut e2 = vec![0.0; n];
+        e2[i] = 2.0;
+        let affine = eval_at(&sc.g, &e2).is_some_and(|v| ((v - g0) - 2.0 * a).abs() <= 1e-12 * a.abs().max(1.0));
+        if affine {
+            out.push((i, -g0 / a, if a > 0.0 { Side::Below } else { Side::Above }));
+        }
+    }
+    out
+}
+
+fn bound_label(name: &str, v: f64, side: Side) -> String {
+    let rel = if side == Side::Below { "<=" } else { ">=" };
+    format!("{name} {rel} {v}")
+}
+
+fn column(rows: &[Vec<f64>], i: usize) -> Vec<f64> {
+    rows.iter().map(|r| r.get(i).copied().unwrap_or(f64::NAN)).collect()
+}
+
+/// One panel per column `i < count` of `pick(solution)`: the intermediate solutions grey,
+/// the final one coloured, bounds from `bounds(i)`.
+fn panels(
+    fin: &OcpSolution,
+    inter: &[&OcpSolution],
+    names: &[String],
+    pick: &dyn Fn(&OcpSolution) -> &[Vec<f64>],
+    bounds: &dyn Fn(usize) -> Vec<(f64, String)>,
+    y_prefix: &str,
+) -> Vec<Panel> {
+    names
+        .iter()
+        .enumerate()
+        .map(|(i, name)| {
+            let mut curves: Vec<Curve> = inter
+                .iter()
+                .map(|s| Curve { x: s.t.clone(), y: column(pick(s), i), label: String::new(), role: CurveRole::Intermediate })
+                .collect();
+            curves.push(Curve {
+                x: fin.t.clone(),
+                y: column(pick(fin), i),
+                label: format!("{y_prefix}{name}"),
+                role: CurveRole::Final,
+            });
+            Panel {
+                title: format!("{y_prefix}{name}(t)"),
+                x_label: "t".into(),
+                y_label: format!("{y_prefix}{name}"),
+                curves,
+                bounds: bounds(i),
+            }
+        })
+        .collect()
+}
+
+/// Writes states.svg, controls.svg, costates.svg and phase.svg into `dir`; returns the paths.
+///
+/// # Errors
+/// [`SolveReportError::Plot`].
+pub fn write_solve_plots(
+    dir: &Path,
+    ocp: &Ocp,
+    fin: &OcpSolution,
+    inter: &[&OcpSolution],
+) -> Result<Vec<PathBuf>, SolveReportError> {
+    let sb = state_bounds(ocp);
+    let grey_note = if inter.is_empty() {
+        String::new()
+    } else {
+        format!(" (grey: {} intermediate homotopy solutions)", inter.len())
+    };
+    let mut paths = Vec::new();
+    let state_panels = panels(
+        fin,
+        inter,
+        &fin.state_names,
+        &|s| &s.states,
+        &|i| {
+            sb.iter().filter(|b| b.0 == i).map(|&(_, v, side)| (v, bound_label(&fin.state_names[i], v, side))).collect()
+        },
+        "",
+    );
+    let p = dir.join("states.svg");
+    write_panels(&p, &format!("{}: states{grey_note}", ocp.name), &state_panels)?;
+    paths.push(p);
+    if !fin.control_names.is_empty() {
+        let control_panels = panels(
+            fin,
+            inter,
+            &fin.control_names,
+            &|s| &s.controls,
+            &|j| {
+                let Some(u) = ocp.controls.get(j) else { return Vec::new() };
+                [(&u.lower, Side::Above), (&u.upper, Side::Below)]
+                    .into_iter()
+                    .filter_map(|(b, side)| {
+                        let v = b.as_ref().and_then(|e| ocp.eval_value(e, 1.0).ok())?;
+                        Some((v, bound_label(&u.name, v, side)))
+                    })
+                    .collect()
+            },
+            "",
+        );
+        let p = dir.join("controls.svg");
+        write_panels(&p, &format!("{}: controls{grey_note}", ocp.name), &control_panels)?;
+        paths.push(p);
+    }
+    let costate_panels = panels(fin, inter, &fin.state_names, &|s| &s.costates, &|_| Vec::new(), "lambda_");
+    let p = dir.join("costates.svg");
+    write_panels(&p, &format!("{}: costates{grey_note}", ocp.name), &costate_panels)?;
+    paths.push(p);
+    if fin.state_names.len() >= 2 {
+        let p = dir.join("phase.svg");
+        write_phase(&p, ocp, fin, inter, &sb)?;
+        paths.push(p);
+    }
+    Ok(paths)
+}
+
+/// The phase portrait `x2` against `x1` (the first two states), with the bounds on either
+/// as dashed lines (vertical for `x1`, horizontal for `x2`) and the start and end points.
+fn write_phase(
+    path: &Path,
+    ocp: &Ocp,
+    fin: &OcpSolution,
+    inter: &[&OcpSolution],
+    bounds: &[(usize, f64, Side)],
+) -> Result<(), SolveReportError> {
+    let shown = path.display().to_string();
+    let err = |e: &dyn std::fmt::Display| PlotError::Draw { path: shown.clone(), message: e.to_string() };
+    let pts = |s: &OcpSolution| -> Vec<(f64, f64)> {
+        s.states.iter().map(|r| (r[0], r[1])).filter(|(a, b)| a.is_finite() && b.is_finite()).collect()
+    };
+    let fin_pts = pts(fin);
+    if fin_pts.is_empty() {
+        return Err(PlotError::Empty { path: shown }.into());
+    }
+    let mut all: Vec<(f64, f64)> = fin_pts.clone();
+    for s in inter {
+        all.extend(pts(s));
+    }
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for (a, b) in &all {
+        x0 = x0.min(*a);
+        x1 = x1.max(*a);
+        y0 = y0.min(*b);
+        y1 = y1.max(*b);
+    }
+    for &(i, v, _) in bounds {
+        if i == 0 {
+            x0 = x0.min(v);
+            x1 = x1.max(v);
+        } else if i == 1 {
+            y0 = y0.min(v);
+            y1 = y1.max(v);
+        }
+    }
+    let pad = |lo: f64, hi: f64| {
+        let w = (hi - lo).max(1e-9);
+        (lo - PHASE_PADDING * w, hi + PHASE_PADDING * w)
+    };
+    let ((x0, x1), (y0, y1)) = (pad(x0, x1), pad(y0, y1));
+    let (n1, n2) = (&fin.state_names[0], &fin.state_names[1]);
+    let root = SVGBackend::new(path, PHASE_SIZE).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let title = format!("{}: phase portrait {n2} vs {n1}", ocp.name);
+    let mut chart = ChartBuilder::on(&root)
+        .margin(16)
+        .caption(title, ("sans-serif", 20))
+        .x_label_area_size(44)
+        .y_label_area_size(64)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(|e| err(&e))?;
+    chart
+        .configure_mesh()
+        .x_desc(n1.as_str())
+        .y_desc(n2.as_str())
+        .light_line_style(RGBColor(240, 240, 240))
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(|e| err(&e))?;
+    for s in inter {
+        chart.draw_series(LineSeries::new(pts(s), GREY.stroke_width(1))).map_err(|e| err(&e))?;
+    }
+    let bstyle = BOUND_COLOUR.stroke_width(1);
+    for &(i, v, side) in bounds {
+        let line = match i {
+            0 => vec![(v, y0), (v, y1)],
+            1 => vec![(x0, v), (x1, v)],
+            _ => continue,
+        };
+        chart
+            .draw_series(DashedLineSeries::new(line, 6, 4, bstyle))
+            .map_err(|e| err(&e))?
+            .label(bound_label(&fin.state_names[i], v, side))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], bstyle));
+    }
+    let fstyle = FINAL_COLOUR.stroke_width(2);
+    chart
+        .draw_series(LineSeries::new(fin_pts.clone(), fstyle))
+        .map_err(|e| err(&e))?
+        .label(format!("optimal ({n1}, {n2})"))
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], fstyle));
+    let ends = [(fin_pts[0], "start"), (fin_pts[fin_pts.len() - 1], "end")];
+    for (p, name) in ends {
+        chart
+            .draw_series(std::iter::once(Circle::new(p, 4, FINAL_COLOUR.filled())))
+            .map_err(|e| err(&e))?;
+        chart
+            .draw_series(std::iter::once(Text::new(format!(" {name}"), p, ("sans-serif", 13))))
+            .map_err(|e| err(&e))?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(180, 180, 180))
+        .label_font(("sans-serif", 13))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(|e| err(&e))?;
+    root.present().map_err(|e| err(&e))?;
+    Ok(())
+}
+
+/// File name of converged step `k` in `homotopy/`: `step_<k>_<parameter>_<value>.csv`.
+#[must_use]
+pub fn step_file_name(k: usize, parameter: &str, value: f64) -> String {
+    format!("step_{k:03}_{parameter}_{value:.6e}.csv")
+}
+
+/// Writes the whole output folder of a run into `dir` (created if needed): summary.json,
+/// solution.csv, homotopy/ (one CSV per converged step and the index steps.csv) and the
+/// plots. On a failed run the reported solution is the last converged one. Returns the
+/// summary and the written paths.
+///
+/// # Errors
+/// [`SolveReportError`].
+pub fn write_solve_outputs(
+    dir: &Path,
+    ocp: &Ocp,
+    run: &OcpRun,
+    wall_time_s: f64,
+) -> Result<(SolveSummary, Vec<PathBuf>), SolveReportError> {
+    let io = |p: &Path| {
+        let path = p.display().to_string();
+        move |source| SolveReportError::Io { path, source }
+    };
+    let Some(sol) = run.solution.as_ref() else {
+        return Err(SolveReportError::NoSolution(format!("{:?}", run.status)));
+    };
+    let hdir = dir.join("homotopy");
+    std::fs::create_dir_all(&hdir).map_err(io(&hdir))?;
+    let summary = SolveSummary::new(ocp, run, sol, wall_time_s);
+    let mut paths = Vec::new();
+    let p = dir.join("summary.json");
+    write_json(&p, &summary).map_err(io(&p))?;
+    paths.push(p);
+    let p = dir.join("solution.csv");
+    solution_table(sol).write_file(&p).map_err(io(&p))?;
+    paths.push(p);
+    // Old step files of an earlier run would mislead: replace the folder's CSVs.
+    if let Ok(entries) = std::fs::read_dir(&hdir) {
+        for e in entries.flatten() {
+            if e.path().extension().is_some_and(|x| x == "csv") {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
+    let mut index = Table::new(
+        ["step", "stage", "value", "cost", "nodes", "newton_iterations"].iter().map(|s| (*s).to_owned()).collect(),
+    );
+    for (k, s) in run.steps.iter().enumerate() {
+        let p = hdir.join(step_file_name(k, &s.parameter, s.value));
+        solution_table(&s.solution).write_file(&p).map_err(io(&p))?;
+        index.push(vec![
+            k as f64,
+            s.stage as f64,
+            s.value,
+            s.solution.cost,
+            s.solution.nodes as f64,
+            s.solution.stats.newton_iterations as f64,
+        ]);
+    }
+    let p = hdir.join("steps.csv");
+    index.write_file(&p).map_err(io(&p))?;
+    paths.push(hdir);
+    // Grey curves: every converged step but the reported one.
+    let n_inter = run.steps.len().saturating_sub(1);
+    let inter: Vec<&OcpSolution> = run.steps[..n_inter].iter().map(|s| &s.solution).collect();
+    paths.extend(write_solve_plots(dir, ocp, sol, &inter)?);
+    Ok((summary, paths))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn step_file_names_sort_and_name_the_value() {
+        assert_eq!(step_file_name(3, "c", 0.25), "step_003_c_2.500000e-1.csv");
+        assert_eq!(step_file_name(12, "dt", 0.001), "step_012_dt_1.000000e-3.csv");
+    }
+}
