@@ -4,7 +4,10 @@
 use std::process::{Command, Output};
 
 fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pontryagin")).args(args).output().unwrap()
+    Command::new(env!("CARGO_BIN_EXE_pontryagin"))
+        .args(args)
+        .output()
+        .unwrap()
 }
 
 fn example(name: &str) -> String {
@@ -27,9 +30,15 @@ fn derive(name: &str, flags: &[&str]) -> String {
 fn one_link() {
     let text = derive("one_link.toml", &[]);
     assert!(text.contains("the target problem, c = 1"), "{text}");
-    assert!(text.contains("lambda_x1' = 0.4 - x1 + lambda_x2 * (g / l * cos(x1)) + mu_1 * "), "{text}");
+    assert!(
+        text.contains("lambda_x1' = 0.4 - x1 + lambda_x2 * (g / l * cos(x1)) + mu_1 * "),
+        "{text}"
+    );
     let body: String = text.lines().skip(1).collect();
-    assert!(!body.contains(" c ") && !body.contains("(c") && !body.contains("1 - c"), "c = 1 substituted:\n{text}");
+    assert!(
+        !body.contains(" c ") && !body.contains("(c") && !body.contains("1 - c"),
+        "c = 1 substituted:\n{text}"
+    );
     insta::assert_snapshot!(text);
 }
 
@@ -38,7 +47,10 @@ fn one_link() {
 #[test]
 fn one_link_homotopy() {
     let text = derive("one_link.toml", &["--homotopy"]);
-    assert!(text.contains("the multiplier terms scaled by s = c (eqs 38-40)"), "{text}");
+    assert!(
+        text.contains("the multiplier terms scaled by s = c (eqs 38-40)"),
+        "{text}"
+    );
     assert!(text.contains("Lag_s = ") && text.contains("c * (mu_1 * "), "{text}");
     insta::assert_snapshot!(text);
 }
@@ -46,7 +58,10 @@ fn one_link_homotopy() {
 #[test]
 fn one_link_latex() {
     let tex = derive("one_link.toml", &["--latex"]);
-    assert_eq!(tex.matches("\\begin{align*}").count(), tex.matches("\\end{align*}").count());
+    assert_eq!(
+        tex.matches("\\begin{align*}").count(),
+        tex.matches("\\end{align*}").count()
+    );
     insta::assert_snapshot!(tex);
 }
 
@@ -73,12 +88,19 @@ fn a_bad_file_gets_the_check_diagnostics() {
     let dir = std::env::temp_dir().join(format!("pontryagin-cli-derive-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("bad.toml");
-    std::fs::write(&path, "[ocp]\nname = \"x\"\nt0 = 0.0\ntf = 1.0\n[states]\nx = { initial = 0.0 }\n").unwrap();
+    std::fs::write(
+        &path,
+        "[ocp]\nname = \"x\"\nt0 = 0.0\ntf = 1.0\n[states]\nx = { initial = 0.0 }\n",
+    )
+    .unwrap();
     let path = path.to_str().unwrap();
     let (derive, check) = (run(&["derive", path]), run(&["check", path]));
     assert!(!derive.status.success());
     assert!(derive.stdout.is_empty());
     let err = String::from_utf8_lossy(&derive.stderr);
-    assert!(err.contains("missing field `dynamics`") && err.contains("bad.toml:1:1"), "{err}");
+    assert!(
+        err.contains("missing field `dynamics`") && err.contains("bad.toml:1:1"),
+        "{err}"
+    );
     assert_eq!(derive.stderr, check.stderr, "derive renders errors as check does");
 }

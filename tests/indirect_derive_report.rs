@@ -20,7 +20,10 @@ fn one_link() -> Ocp {
 struct Lcg(u64);
 impl Lcg {
     fn next(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
     }
 }
@@ -32,11 +35,15 @@ fn printed(r: &DerivedReport, lhs: &str) -> Expr {
 }
 
 fn eval(e: &Expr, v: &HashMap<&str, f64>) -> f64 {
-    e.eval(&|s| v.get(s).copied()).unwrap_or_else(|err| panic!("{e}: {err:?}"))
+    e.eval(&|s| v.get(s).copied())
+        .unwrap_or_else(|err| panic!("{e}: {err:?}"))
 }
 
 fn close(ours: f64, paper: f64, what: &str) {
-    assert!((ours - paper).abs() <= 1e-9 * paper.abs().max(1.0), "{what}: ours {ours}, paper {paper}");
+    assert!(
+        (ours - paper).abs() <= 1e-9 * paper.abs().max(1.0),
+        "{what}: ours {ours}, paper {paper}"
+    );
 }
 
 /// At c = 1 (the default report) our H, Lag, dLag/du, costate equations, FDA constraint,
@@ -74,16 +81,17 @@ fn one_link_at_c_1_matches_the_paper_eqs_36_to_41() {
         let mu3 = mu * dt / 2.0; // the paper's multiplier of h3 = (2/dt) h
         let u_arc = 2.0 * ((0.4 - x2) / dt + 9.8 * x1.sin() + 3.0 * x2); // eq 37
         let h3 = u - u_arc; // eq 38's bracket
-        let ham = 0.5 * (x1 - 0.4).powi(2) + 0.5 * (u - 7.63).powi(2) + p1 * x2 + p2 * (-9.8 * x1.sin() - 3.0 * x2 + 0.5 * u);
+        let ham =
+            0.5 * (x1 - 0.4).powi(2) + 0.5 * (u - 7.63).powi(2) + p1 * x2 + p2 * (-9.8 * x1.sin() - 3.0 * x2 + 0.5 * u);
         let paper = [
-            ham,                                                            // eq 38, mu1 = mu2 = 0, no mu3
-            ham + mu3 * h3,                                                 // eq 38 at c = 1
-            u - (7.63 - 0.5 * p2 - mu3),                                    // eq 39: H_u = 0 at that u
-            0.4 + 9.8 * p2 * x1.cos() - x1 + 19.6 * mu3 * x1.cos(),         // eq 40 (with +0.4)
-            3.0 * p2 - p1 + 2.0 * mu3 * (3.0 - 1.0 / dt),                   // eq 40
-            x2 + (-9.8 * x1.sin() - 3.0 * x2 + u / 2.0) * dt - 0.4,         // eq 36
-            u_arc,                                                          // eq 37
-            2.0 / dt * (7.63 - 0.5 * p2 - u_arc),                           // eq 41, times 2/dt
+            ham,                                                    // eq 38, mu1 = mu2 = 0, no mu3
+            ham + mu3 * h3,                                         // eq 38 at c = 1
+            u - (7.63 - 0.5 * p2 - mu3),                            // eq 39: H_u = 0 at that u
+            0.4 + 9.8 * p2 * x1.cos() - x1 + 19.6 * mu3 * x1.cos(), // eq 40 (with +0.4)
+            3.0 * p2 - p1 + 2.0 * mu3 * (3.0 - 1.0 / dt),           // eq 40
+            x2 + (-9.8 * x1.sin() - 3.0 * x2 + u / 2.0) * dt - 0.4, // eq 36
+            u_arc,                                                  // eq 37
+            2.0 / dt * (7.63 - 0.5 * p2 - u_arc),                   // eq 41, times 2/dt
         ];
         for ((e, name), want) in ours.iter().zip(names).zip(paper) {
             close(eval(e, &v), want, name);
@@ -96,7 +104,14 @@ fn one_link_at_c_1_matches_the_paper_eqs_36_to_41() {
 #[test]
 fn homotopy_family_prints_the_solvers_conditions() {
     let ocp = one_link();
-    let r = derive_report_ocp(&ocp, DeriveOptions { family: Family::Homotopy, ..DeriveOptions::default() }).unwrap();
+    let r = derive_report_ocp(
+        &ocp,
+        DeriveOptions {
+            family: Family::Homotopy,
+            ..DeriveOptions::default()
+        },
+    )
+    .unwrap();
     let chain = run_chain(&NormalOcp::from_ocp(&ocp).unwrap(), ChainOptions::default()).unwrap();
     let cond = derive_conditions(&chain.transformed, MultiplierHomotopy::None);
     let pairs = [
@@ -138,8 +153,14 @@ fn homotopy_family_prints_the_solvers_conditions() {
         w.insert("u", u_arc);
         w.insert("mu_1", mu);
         let scale = eval(&cond.h[0].diff(&Expr::symbol("u")), &w).abs();
-        assert!(eval(&cond.h[0], &w).abs() <= 1e-9 * (1.0 + u_arc.abs() * scale), "h_1 = 0 on the arc");
-        assert!(eval(&cond.lag_u[0], &w).abs() <= 1e-9 * (1.0 + mu.abs() * scale + u_arc.abs()), "dLag/du = 0");
+        assert!(
+            eval(&cond.h[0], &w).abs() <= 1e-9 * (1.0 + u_arc.abs() * scale),
+            "h_1 = 0 on the arc"
+        );
+        assert!(
+            eval(&cond.lag_u[0], &w).abs() <= 1e-9 * (1.0 + mu.abs() * scale + u_arc.abs()),
+            "dLag/du = 0"
+        );
     }
 }
 
@@ -149,7 +170,10 @@ fn homotopy_family_prints_the_solvers_conditions() {
 fn relations_and_latex_names() {
     let r = derive_report_ocp(&one_link(), DeriveOptions::default()).unwrap();
     let text = r.to_string();
-    assert!(text.contains("  h_1 = x2 + ") && text.contains(" - 0.4 <= 0   (`speed`)"), "{text}");
+    assert!(
+        text.contains("  h_1 = x2 + ") && text.contains(" - 0.4 <= 0   (`speed`)"),
+        "{text}"
+    );
     assert!(!text.contains("0 >= h") && !text.contains("] <= x2"), "{text}");
     let tex = r.to_latex();
     for want in [
@@ -162,7 +186,11 @@ fn relations_and_latex_names() {
     ] {
         assert!(tex.contains(want), "missing `{want}` in\n{tex}");
     }
-    let body: String = tex.lines().filter(|l| !l.starts_with('%')).collect::<Vec<_>>().join("\n");
+    let body: String = tex
+        .lines()
+        .filter(|l| !l.starts_with('%'))
+        .collect::<Vec<_>>()
+        .join("\n");
     for bad in ["\\text{x1", "\\lambda_{x1}", "<", "u*", "\\dot{x1}", "`"] {
         assert!(!body.contains(bad), "`{bad}` in\n{tex}");
     }

@@ -298,13 +298,14 @@ fn derive_report_of_the_one_link_file() {
         tex.contains("\\begin{align*}") && tex.contains("\\lambda_{x_{1}}"),
         "{tex}"
     );
-    // The multiplier formula evaluates to 2 (7.63 - 0.5 lambda_x2 - u)/dt at c = 1.
+    // The multiplier formula evaluates to 2 (7.63 - 0.5 lambda_x2 - u)/dt at c = 1 (eq 41).
     let sec = r
         .sections
         .iter()
         .find(|s| s.title.starts_with("Multipliers"))
         .unwrap();
-    let mu = &sec.lines[0].rhs;
+    // Line 0 is the arc's control (from h = 0, eq 37), substituted in mu (line 1).
+    let mu = &sec.lines[1].rhs;
     let vals = |n: &str| match n {
         "x1" => Some(0.1),
         "x2" => Some(0.2),
@@ -319,9 +320,10 @@ fn derive_report_of_the_one_link_file() {
         "dt" => Some(0.001),
         _ => None,
     };
-    let expected = 2.0 * (7.63 - 0.5 * -1.5 - 3.0) / 0.001;
+    let u_arc = sec.lines[0].rhs.eval(&vals).unwrap();
+    let expected = 2.0 * (7.63 - 0.5 * -1.5 - u_arc) / 0.001;
     assert!(
-        (mu.eval(&vals).unwrap() - expected).abs() < 1e-8 * expected,
+        (mu.eval(&vals).unwrap() - expected).abs() < 1e-8 * expected.abs(),
         "{}",
         mu
     );

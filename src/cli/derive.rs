@@ -13,7 +13,9 @@ use pontryagin::ocp::Problem;
 
 /// Prints the derived conditions of the OCP in `file`.
 pub fn run(file: &Path, latex: bool, homotopy: bool) -> Result<ExitCode> {
-    let Some(problem) = super::read(file)? else { return Ok(ExitCode::FAILURE) };
+    let Some(problem) = super::read(file)? else {
+        return Ok(ExitCode::FAILURE);
+    };
     let ocp = match problem {
         Problem::Ocp(ocp) => *ocp,
         Problem::Bvp(_) => anyhow::bail!(

@@ -434,7 +434,11 @@ fn section(title: &str, title_latex: &str, lines: Vec<DerivedLine>) -> DerivedSe
 fn step_text(ocp: &NormalOcp, r: &StepRecord) -> String {
     match r {
         StepRecord::IntegralStates { first, count } => {
-            format!("integral constraints -> states {}..{} (eq 26)", first + 1, first + count)
+            format!(
+                "integral constraints -> states {}..{} (eq 26)",
+                first + 1,
+                first + count
+            )
         }
         StepRecord::CostState { index } => format!("running cost -> cost state {} (eqs 27-28)", index + 1),
         StepRecord::ParamSubstitution { original, value, .. } => {
@@ -516,7 +520,12 @@ fn hamiltonian_section(bld: &Builder, c: &Conditions, scale: &Expr, scaled: bool
         bld.line("Lag", "\\mathcal{L}", Relation::Eq, &c.lagrangian),
     ];
     if scaled {
-        lines.push(bld.line("Lag_s", "\\mathcal{L}_s", Relation::Eq, &(&c.hamiltonian + scale * mu_h)));
+        lines.push(bld.line(
+            "Lag_s",
+            "\\mathcal{L}_s",
+            Relation::Eq,
+            &(&c.hamiltonian + scale * mu_h),
+        ));
         return section(
             &format!("Hamiltonian H = L + lambda^T f (eq 8), Lag = H + mu^T h (control law), Lag_s = H + s mu^T h with s = {scale} (costates; eqs 38-40)"),
             &format!("Hamiltonian $H = L + \\lambda^T f$ (eq 8), $\\mathcal{{L}} = H + \\mu^T h$ (control law), $\\mathcal{{L}}_s = H + s\\,\\mu^T h$ with $s = {}$ (costates; eqs 38--40)", bld.tex.expr(scale)),
@@ -534,7 +543,12 @@ fn state_section(bld: &Builder, c: &Conditions) -> DerivedSection {
     let lines = (0..c.layout.n())
         .map(|i| {
             let x = &c.layout.x[i];
-            bld.line(&format!("{}'", c.state_names[i]), &tex_dot(&bld.tex.expr(x)), Relation::Eq, &c.rhs[i])
+            bld.line(
+                &format!("{}'", c.state_names[i]),
+                &tex_dot(&bld.tex.expr(x)),
+                Relation::Eq,
+                &c.rhs[i],
+            )
         })
         .collect();
     section("State equations x' = f", "State equations $\\dot{x} = f$", lines)
@@ -547,7 +561,12 @@ fn costate_section(bld: &Builder, c: &Conditions, scale: &Expr, scaled: bool) ->
     let mut lines = Vec::new();
     for (k, adj) in l.lambda.iter().chain(&l.m).enumerate() {
         let name = adj.as_symbol().unwrap_or("");
-        lines.push(bld.line(&format!("{name}'"), &tex_dot(&bld.tex.expr(adj)), Relation::Eq, &c.rhs[n + k]));
+        lines.push(bld.line(
+            &format!("{name}'"),
+            &tex_dot(&bld.tex.expr(adj)),
+            Relation::Eq,
+            &c.rhs[n + k],
+        ));
     }
     let (lag, lag_tex) = if scaled {
         ("Lag_s", "\\mathcal{L}_s")
@@ -565,7 +584,9 @@ fn costate_section(bld: &Builder, c: &Conditions, scale: &Expr, scaled: bool) ->
     }
     if !l.m.is_empty() {
         title.push_str(&format!(", parameter adjoints m' = -d{lag}/db (eq 13)"));
-        title_tex.push_str(&format!(", parameter adjoints $\\dot{{m}} = -\\partial {lag_tex}/\\partial b$ (eq 13)"));
+        title_tex.push_str(&format!(
+            ", parameter adjoints $\\dot{{m}} = -\\partial {lag_tex}/\\partial b$ (eq 13)"
+        ));
     }
     section(&title, &title_tex, lines)
 }
@@ -576,7 +597,12 @@ fn control_law_section(bld: &Builder, c: &Conditions) -> DerivedSection {
     let mut lines = Vec::new();
     for (i, g) in c.lag_u.iter().enumerate() {
         let (un, ut) = (&c.control_names[i], bld.tex.expr(&l.u[i]));
-        lines.push(bld.line(&format!("dLag/d{un}"), &format!("\\partial\\mathcal{{L}}/\\partial {ut}"), Relation::Eq, g));
+        lines.push(bld.line(
+            &format!("dLag/d{un}"),
+            &format!("\\partial\\mathcal{{L}}/\\partial {ut}"),
+            Relation::Eq,
+            g,
+        ));
         let (lo, hi) = c.boxes[i];
         if lo.is_finite() || hi.is_finite() {
             let lo_e = Expr::constant(lo);
@@ -589,7 +615,12 @@ fn control_law_section(bld: &Builder, c: &Conditions) -> DerivedSection {
         }
     }
     for (k, h) in c.h.iter().enumerate() {
-        let mut ln = bld.line(&format!("h_{}", k + 1), &format!("h_{{{}}}", k + 1), Relation::EqNonPositive, h);
+        let mut ln = bld.line(
+            &format!("h_{}", k + 1),
+            &format!("h_{{{}}}", k + 1),
+            Relation::EqNonPositive,
+            h,
+        );
         ln.note = Some(format!("`{}`", c.constraint_names[k]));
         lines.push(ln);
     }
@@ -801,7 +832,10 @@ impl DerivedReport {
 fn note_tex(n: &str) -> String {
     let mut out = Vec::new();
     for word in n.split(' ') {
-        let w = if let Some(k) = word.strip_prefix("h_").filter(|k| k.chars().all(|c| c.is_ascii_digit()) && !k.is_empty()) {
+        let w = if let Some(k) = word
+            .strip_prefix("h_")
+            .filter(|k| k.chars().all(|c| c.is_ascii_digit()) && !k.is_empty())
+        {
             format!("$h_{{{k}}}$")
         } else if let Some(code) = word.strip_prefix('`').and_then(|w| w.strip_suffix('`')) {
             format!("\\texttt{{{}}}", tex_text(code))
@@ -827,7 +861,10 @@ mod tests {
     #[test]
     fn sums_collect_numeric_multiples_and_common_factors() {
         assert_eq!(tidy(&p("c + (1 - c)")), Expr::one());
-        assert_eq!(tidy(&p("c * (1 / (m * l^2)) + (1 - c) * (1 / (m * l^2))")), p("1 / (m * l^2)"));
+        assert_eq!(
+            tidy(&p("c * (1 / (m * l^2)) + (1 - c) * (1 / (m * l^2))")),
+            p("1 / (m * l^2)")
+        );
         assert_eq!(tidy(&p("x + 2 * y - x")), p("2 * y"));
         assert_eq!(tidy(&p("a * x + b * x")), p("(a + b) * x"));
         assert_eq!(tidy(&p("a / d - b / d")), p("(a - b) / d"));
@@ -839,7 +876,11 @@ mod tests {
         assert_eq!(tidy(&p("(a * dt * B) / (a * dt)^2")), p("B / (a * dt)"));
         assert_eq!(tidy(&p("-(0.5 * dt * B) / (0.5 * dt)^2")), p("-(2 * B / dt)"));
         assert_eq!(tidy(&p("(x + 1) / (0.5 * dt)")), p("2 * (x + 1) / dt"));
-        assert_eq!(tidy(&p("x / (m * l^2) * (m * l^2)")), p("x / (m * l^2) * (m * l^2)"), "products untouched");
+        assert_eq!(
+            tidy(&p("x / (m * l^2) * (m * l^2)")),
+            p("x / (m * l^2) * (m * l^2)"),
+            "products untouched"
+        );
         assert_eq!(tidy(&p("(B * m) / m")), p("B"));
     }
 
@@ -850,7 +891,15 @@ mod tests {
             "-((c * (1 / (m * l^2)) * dt) * (u - 7.63) / ((c / (m * l^2)) * dt)^2)",
             "(x + y) / (2 * x) - (x + y)^2 / ((x + y) * 4 * x^3) + sin(x) * c - c * sin(x)",
         ];
-        let vals = [("c", 0.3), ("m", 2.0), ("l", 1.5), ("dt", 0.01), ("u", 1.7), ("x", 0.9), ("y", -0.4)];
+        let vals = [
+            ("c", 0.3),
+            ("m", 2.0),
+            ("l", 1.5),
+            ("dt", 0.01),
+            ("u", 1.7),
+            ("x", 0.9),
+            ("y", -0.4),
+        ];
         let look = |s: &str| vals.iter().find(|(n, _)| *n == s).map(|(_, v)| *v);
         for s in exprs {
             let (a, b) = (p(s), tidy(&p(s)));
