@@ -228,8 +228,10 @@ fn phase_axes(ocp: &Ocp) -> (usize, usize, Option<(f64, String)>) {
     };
     let bound = match (g_of(0.0), g_of(1.0), g_of(2.0)) {
         (Ok(g0), Ok(g1), Ok(g2)) if (g2 - 2.0 * g1 + g0).abs() < 1e-12 && g1 != g0 => {
+            // Rounded to 12 digits for the label (-0.4, not -0.4000000000000001).
             let b = -g0 / (g1 - g0);
-            Some((b, format!("{} bound {b}", sc.name)))
+            let shown = (b * 1e12).round() / 1e12;
+            Some((b, format!("{} bound {shown}", sc.name)))
         }
         _ => None,
     };
