@@ -6,7 +6,7 @@ mod expr_common;
 use expr_common::{any_constant, arb_expr, eval_at, nice_constant, vars};
 use pontryagin::expr::models::two_link;
 use pontryagin::expr::{
-    dag_size, hessian, jacobian, sin, tree_size, CompileError, Expr, Tape,
+    cos, dag_size, hessian, jacobian, sin, tree_size, CompileError, Expr, Tape,
 };
 use proptest::prelude::*;
 use proptest::test_runner::{RngSeed, TestRunner};
@@ -57,6 +57,92 @@ fn tape_matches_reference_evaluator() {
             })
             .unwrap();
     }
+}
+
+/// Awkward arguments for the fused instructions: large (sin/cos argument reduction),
+/// subnormal, signed zeros, infinities, NaN, and ordinary values.
+const AWKWARD: [f64; 12] = [0.3, -1.7, 2.5e6, -1.0e22, 7.0e300, 4.9e-324, -2.2e-308, 0.0, -0.0, f64::INFINITY, f64::NEG_INFINITY, f64::NAN];
+
+/// Every point of `AWKWARD^3` (1728 points).
+fn awkward_points() -> Vec<[f64; 3]> {
+    let mut points = Vec::new();
+    for &x in &AWKWARD {
+        for &y in &AWKWARD {
+            for &z in &AWKWARD {
+                points.push([x, y, z]);
+            }
+        }
+    }
+    points
+}
+
+/// Same bits (so signed zeros count), or both NaN.
+fn identical(a: f64, b: f64) -> bool {
+    a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+}
+
+/// The tape's results at `points`, singly and in a batch, equal the reference evaluator's
+/// bit for bit (NaN for NaN).
+fn assert_bit_exact(es: &[Expr], points: &[[f64; 3]]) {
+    let tape = Tape::compile(es, &vars()).unwrap();
+    let mut scratch = tape.scratch();
+    let flat: Vec<f64> = points.iter().flatten().copied().collect();
+    let mut batch = vec![0.0; points.len() * es.len()];
+    tape.eval_batch(&flat, &mut batch, &mut scratch);
+    let mut out = vec![0.0; es.len()];
+    for (k, p) in points.iter().enumerate() {
+        tape.eval(p, &mut out, &mut scratch);
+        for (i, e) in es.iter().enumerate() {
+            let r = eval_at(e, p);
+            assert!(identical(out[i], r), "{e} at {p:?}: tape {} vs reference {r}", out[i]);
+            assert!(identical(batch[k * es.len() + i], r), "{e} at {p:?} (batch)");
+        }
+    }
+}
+
+/// `sin(a)` and `cos(a)` of one argument are one `SinCos` instruction (one `sin_cos`
+/// call), and give the same bits as the reference evaluator's separate `sin` and `cos`.
+#[test]
+fn sin_and_cos_of_one_argument_are_one_instruction_bit_for_bit() {
+    let (x, y, z) = (Expr::symbol("x"), Expr::symbol("y"), Expr::symbol("z"));
+    let xy = &x * &y;
+    let es = [sin(&xy), cos(&xy), cos(&x), sin(&x) + cos(&y), cos(&z) * sin(&z)];
+    // x*y, SinCos(xy), SinCos(x), Cos(y), Add, SinCos(z), Mul.
+    assert_eq!(Tape::compile(&es, &vars()).unwrap().n_instructions(), 7);
+    let mut points = awkward_points();
+    // Plus many ordinary points (argument reduction over several periods).
+    points.extend((0..2000).map(|k| {
+        let t = f64::from(k) * 0.0137 - 13.0;
+        [t, 1.0 / (t + 0.5), t * t * 1e3]
+    }));
+    assert_bit_exact(&es, &points);
+}
+
+/// A sum, difference or product used only by a division is computed inside it, and a
+/// quotient used only by a negation inside that: one instruction each, same bits.
+#[test]
+fn divisions_fuse_their_numerators_bit_for_bit() {
+    let (x, y, z) = (Expr::symbol("x"), Expr::symbol("y"), Expr::symbol("z"));
+    let es = [
+        (&x * &y - &z * &x) / &y,
+        (&x * &y + &z * &y) / &x,
+        (&x * &y + &z) / &x,
+        (&x * &y - &z) / &x,
+        (&z - &x * &y) / &y,
+        (&x + &y) / &z,
+        (&x - &y) / &z,
+        (&x * &y) / &z,
+        -(&x / &z),
+    ];
+    for e in &es {
+        let tape = Tape::compile(std::slice::from_ref(e), &vars()).unwrap();
+        assert_eq!(tape.n_instructions(), 1, "{e}:\n{}", tape.listing());
+    }
+    assert_bit_exact(&es, &awkward_points());
+    // A numerator used twice is computed once, not fused.
+    let n = &x * &y + &z;
+    let shared = Tape::compile(&[&n / &x, n.clone()], &vars()).unwrap();
+    assert_eq!(shared.n_instructions(), 2);
 }
 
 #[test]
@@ -183,8 +269,9 @@ fn two_link_tapes_are_far_smaller_than_the_trees() {
     }
     let report = report.join("; ");
     eprintln!("two-link CSE: {report}");
-    // Measured (tree nodes / tape instructions): f 109/17, J 564/53, f+J 673/53,
-    // Hessian 2856/122, i.e. ratios 6.4, 10.6, 12.7, 23.4 at the time of writing.
+    // Measured (tree nodes / tape instructions): f 109/14, J 564/43, f+J 673/43,
+    // Hessian 2856/101, i.e. ratios 7.8, 13.1, 15.7, 28.3 at the time of writing (before
+    // the sin/cos and division fusions: 17, 53, 53, 122).
     for (ratio, min) in ratios.iter().zip([4.0, 8.0, 8.0, 15.0]) {
         assert!(*ratio > min, "tree/tape ratio {ratio:.1} below {min}: {report}");
     }

@@ -1,12 +1,18 @@
 //! Compilation of expressions into a flat f64 tape.
 //!
-//! The register file is laid out as `[inputs | constants | one register per instruction]`.
+//! The register file is laid out as `[inputs | constants | instruction results]`, one
+//! result register per instruction (two for `SinCos`), in instruction order.
 //! Instructions are emitted in topological order of the DAG (children first, sorted by
 //! height), one per distinct operation node reachable from any output, so common
 //! subexpressions (across all outputs) are computed once: the CSE comes from hash-consing.
 //! A product used exactly once by a sum, difference or product is fused into its user
 //! (`a*b + c`, `a*b - c*d`, `a*b*c`, ...), which cuts the number of dispatches by about a
-//! third on derivative graphs without changing any result bit. Constants are loaded into
+//! third on derivative graphs without changing any result bit. Likewise a sum, difference
+//! or product used exactly once by a division is computed inside the division
+//! (`(a*b - c*d) / e`, ...), a quotient used once by a negation inside it (`-(a/b)`), and
+//! `sin(x)` and `cos(x)` of the same argument are one `SinCos` instruction writing two
+//! registers (one `sin_cos` call, which gives the same bits as `sin` and `cos` separately:
+//! checked by tests/expr_tape.rs). Constants are loaded into
 //! the scratch registers once, when the scratch is created; an evaluation copies the inputs
 //! in, runs the instructions and copies the outputs out, without allocating.
 //!
@@ -93,6 +99,39 @@ enum Instr {
     MulMulAdd(Reg, Reg, Reg, Reg),
     /// `a * b - c * d`
     MulMulSub(Reg, Reg, Reg, Reg),
+    // Divisions with their numerator fused (see `absorbed_numerators`): the numerator is
+    // rounded first, then divided, exactly as in the unfused pair.
+    /// `(a + b) / e`
+    AddDiv(Reg, Reg, Reg),
+    /// `(a - b) / e`
+    SubDiv(Reg, Reg, Reg),
+    /// `(a * b) / e`
+    MulDiv(Reg, Reg, Reg),
+    /// `(a * b + c) / e`
+    MulAddDiv(Reg, Reg, Reg, Reg),
+    /// `(a * b - c) / e`
+    MulSubDiv(Reg, Reg, Reg, Reg),
+    /// `(c - a * b) / e`, stored as (c, a, b, e)
+    SubMulDiv(Reg, Reg, Reg, Reg),
+    /// `(a * b + c * d) / e`
+    MulMulAddDiv(Reg, Reg, Reg, Reg, Reg),
+    /// `(a * b - c * d) / e`
+    MulMulSubDiv(Reg, Reg, Reg, Reg, Reg),
+    /// `-(a / b)`
+    NegDiv(Reg, Reg),
+    /// `sin(a)` into the instruction's register and `cos(a)` into the next one.
+    SinCos(Reg),
+}
+
+impl Instr {
+    /// Number of result registers (consecutive, from the instruction's first one).
+    fn width(&self) -> usize {
+        if matches!(self, Instr::SinCos(_)) {
+            2
+        } else {
+            1
+        }
+    }
 }
 
 static NEXT_TAPE_ID: AtomicU64 = AtomicU64::new(1);
@@ -107,6 +146,8 @@ pub struct Tape {
     /// Constant pool, registers `n_inputs ..`.
     constants: Vec<f64>,
     instrs: Vec<Instr>,
+    /// Result registers of all instructions (`instrs.len()` plus one per `SinCos`).
+    n_results: usize,
     /// Register of each output.
     outputs: Vec<Reg>,
 }
@@ -162,19 +203,40 @@ impl Tape {
             }
         }
         let absorbed = absorbed_products(&order, outputs);
+        let numerators = absorbed_numerators(&order, outputs, &absorbed);
+        let sin_cos = sin_cos_pairs(&order);
         let mut instrs = Vec::new();
+        let mut next = first_tmp; // first free result register
         for e in schedule(&order) {
-            if absorbed.contains(&e) {
-                continue; // computed inside its only user's fused instruction
+            if absorbed.contains(&e) || numerators.contains(&e) || reg.contains_key(&e) {
+                // Computed inside its only user's fused instruction, or a cosine already
+                // computed by its sine's `SinCos`.
+                continue;
             }
-            instrs.push(instruction(&e, &reg, &absorbed));
-            reg.insert(e, (first_tmp + instrs.len() - 1) as Reg);
+            let ins = match sin_cos.get(&e) {
+                Some((sine, cosine)) => {
+                    // The first of the pair in the schedule computes both.
+                    let Node::Call1(_, a) = sine.node() else { unreachable!("a sine") };
+                    let ins = Instr::SinCos(reg[a]);
+                    reg.insert(sine.clone(), next as Reg);
+                    reg.insert(cosine.clone(), (next + 1) as Reg);
+                    ins
+                }
+                None => {
+                    let ins = instruction(&e, &reg, &absorbed, &numerators);
+                    reg.insert(e, next as Reg);
+                    ins
+                }
+            };
+            next += ins.width();
+            instrs.push(ins);
         }
+        let n_results = next - first_tmp;
         let outputs: Vec<Reg> = outputs.iter().map(|o| reg[o]).collect();
         // Checked always (not only in debug builds): `run` relies on it for memory safety.
         assert!(operands_precede(first_tmp, &instrs, &outputs), "Tape::compile: operand order violated");
         let id = NEXT_TAPE_ID.fetch_add(1, Ordering::Relaxed);
-        Ok(Tape { id, n_inputs: inputs.len(), constants, instrs, outputs })
+        Ok(Tape { id, n_inputs: inputs.len(), constants, instrs, n_results, outputs })
     }
 
     /// Number of inputs.
@@ -189,8 +251,9 @@ impl Tape {
         self.outputs.len()
     }
 
-    /// Number of instructions (one per distinct operation node, minus the products fused
-    /// into their user; inputs and constants are registers, not instructions).
+    /// Number of instructions (one per distinct operation node, minus the operations fused
+    /// into their user and the cosines computed with their sine; inputs and constants are
+    /// registers, not instructions).
     #[must_use]
     pub fn n_instructions(&self) -> usize {
         self.instrs.len()
@@ -212,8 +275,10 @@ impl Tape {
         for (k, v) in self.constants.iter().enumerate() {
             let _ = writeln!(s, "r{} = {v:e}", self.n_inputs + k);
         }
-        for (k, ins) in self.instrs.iter().enumerate() {
-            let _ = writeln!(s, "r{} = {ins:?}", base + k);
+        let mut d = base;
+        for ins in &self.instrs {
+            let _ = writeln!(s, "r{d} = {ins:?}");
+            d += ins.width();
         }
         let _ = writeln!(s, "outputs: {:?}", self.outputs);
         s
@@ -226,7 +291,7 @@ impl Tape {
     /// Fresh registers for this tape (and its clones), with the constants loaded.
     #[must_use]
     pub fn scratch(&self) -> TapeScratch {
-        let mut regs = vec![0.0; self.first_tmp() + self.instrs.len()];
+        let mut regs = vec![0.0; self.first_tmp() + self.n_results];
         regs[self.n_inputs..self.first_tmp()].copy_from_slice(&self.constants);
         let lanes = regs.iter().map(|&v| [v; LANES]).collect();
         TapeScratch { tape_id: self.id, regs, lanes }
@@ -286,7 +351,7 @@ impl Tape {
     /// [`Tape::run`] over blocks of `LANES` points (same safety argument).
     fn run_lanes(&self, r: &mut [[f64; LANES]]) {
         let base = self.first_tmp();
-        assert_eq!(r.len(), base + self.instrs.len(), "Tape: scratch of the wrong size");
+        assert_eq!(r.len(), base + self.n_results, "Tape: scratch of the wrong size");
         let p = r.as_mut_ptr();
         macro_rules! map {
             (|$x:ident| $body:expr, $a:expr) => {{
@@ -322,8 +387,19 @@ impl Tape {
                     $body
                 })
             }};
+            (|$x:ident, $y:ident, $z:ident, $w:ident, $v:ident| $body:expr, $a:expr, $b:expr, $c:expr, $d:expr, $e:expr) => {{
+                // SAFETY: as above.
+                let (xa, xb, xc, xd, xe) = unsafe {
+                    (*p.add($a as usize), *p.add($b as usize), *p.add($c as usize), *p.add($d as usize), *p.add($e as usize))
+                };
+                std::array::from_fn(|l| {
+                    let ($x, $y, $z, $w, $v) = (xa[l], xb[l], xc[l], xd[l], xe[l]);
+                    $body
+                })
+            }};
         }
-        for (k, ins) in self.instrs.iter().enumerate() {
+        let mut dst = base;
+        for ins in &self.instrs {
             let v: [f64; LANES] = match *ins {
                 Instr::Add(a, b) => map!(|x, y| x + y, a, b),
                 Instr::Sub(a, b) => map!(|x, y| x - y, a, b),
@@ -356,25 +432,49 @@ impl Tape {
                 Instr::Mul3(a, b, c) => map!(|x, y, z| x * y * z, a, b, c),
                 Instr::MulMulAdd(a, b, c, d) => map!(|x, y, z, w| x * y + z * w, a, b, c, d),
                 Instr::MulMulSub(a, b, c, d) => map!(|x, y, z, w| x * y - z * w, a, b, c, d),
+                Instr::AddDiv(a, b, e) => map!(|x, y, v| (x + y) / v, a, b, e),
+                Instr::SubDiv(a, b, e) => map!(|x, y, v| (x - y) / v, a, b, e),
+                Instr::MulDiv(a, b, e) => map!(|x, y, v| (x * y) / v, a, b, e),
+                Instr::MulAddDiv(a, b, c, e) => map!(|x, y, z, v| (x * y + z) / v, a, b, c, e),
+                Instr::MulSubDiv(a, b, c, e) => map!(|x, y, z, v| (x * y - z) / v, a, b, c, e),
+                Instr::SubMulDiv(c, a, b, e) => map!(|z, x, y, v| (z - x * y) / v, c, a, b, e),
+                Instr::MulMulAddDiv(a, b, c, d, e) => map!(|x, y, z, w, v| (x * y + z * w) / v, a, b, c, d, e),
+                Instr::MulMulSubDiv(a, b, c, d, e) => map!(|x, y, z, w, v| (x * y - z * w) / v, a, b, c, d, e),
+                Instr::NegDiv(a, b) => map!(|x, y| -(x / y), a, b),
+                Instr::SinCos(a) => {
+                    // SAFETY: as above.
+                    let xa = unsafe { *p.add(a as usize) };
+                    let (mut sines, mut cosines) = ([0.0; LANES], [0.0; LANES]);
+                    for l in 0..LANES {
+                        (sines[l], cosines[l]) = xa[l].sin_cos();
+                    }
+                    // SAFETY: dst + 1 < base + n_results == r.len() (the second result).
+                    unsafe { *p.add(dst) = sines };
+                    dst += 1;
+                    cosines
+                }
             };
-            // SAFETY: base + k < base + instrs.len() == r.len().
-            unsafe { *p.add(base + k) = v };
+            // SAFETY: dst < base + n_results == r.len() (see `operands_precede`).
+            unsafe { *p.add(dst) = v };
+            dst += 1;
         }
     }
 
     /// Run the instructions over the register file.
     ///
     /// The register accesses are unchecked: [`Tape::compile`] verified (see
-    /// [`operands_precede`]) that every operand of instruction `k` is a register below
-    /// `first_tmp + k`, and the caller checked that `r` is this tape's scratch, whose length
-    /// is `first_tmp + n_instructions`. (Bounds checks cost about a third of the run time
-    /// on the two-link benchmark.)
+    /// [`operands_precede`]) that every operand of an instruction is a register below its
+    /// first result register, and that the result registers, allotted in instruction
+    /// order, end at `first_tmp + n_results`; the caller checked that `r` is this tape's
+    /// scratch, whose length is `first_tmp + n_results`. (Bounds checks cost about a third
+    /// of the run time on the two-link benchmark.)
     fn run(&self, r: &mut [f64]) {
         let base = self.first_tmp();
-        assert_eq!(r.len(), base + self.instrs.len(), "Tape: scratch of the wrong size");
+        assert_eq!(r.len(), base + self.n_results, "Tape: scratch of the wrong size");
         let p = r.as_mut_ptr();
-        for (k, ins) in self.instrs.iter().enumerate() {
-            // SAFETY: operand registers are < base + k <= r.len() (see above).
+        let mut dst = base;
+        for ins in &self.instrs {
+            // SAFETY: operand registers are < dst < r.len() (see above).
             let g = |i: Reg| unsafe { *p.add(i as usize) };
             let v = match *ins {
                 Instr::Add(a, b) => g(a) + g(b),
@@ -408,9 +508,26 @@ impl Tape {
                 Instr::Mul3(a, b, c) => g(a) * g(b) * g(c),
                 Instr::MulMulAdd(a, b, c, d) => g(a) * g(b) + g(c) * g(d),
                 Instr::MulMulSub(a, b, c, d) => g(a) * g(b) - g(c) * g(d),
+                Instr::AddDiv(a, b, e) => (g(a) + g(b)) / g(e),
+                Instr::SubDiv(a, b, e) => (g(a) - g(b)) / g(e),
+                Instr::MulDiv(a, b, e) => (g(a) * g(b)) / g(e),
+                Instr::MulAddDiv(a, b, c, e) => (g(a) * g(b) + g(c)) / g(e),
+                Instr::MulSubDiv(a, b, c, e) => (g(a) * g(b) - g(c)) / g(e),
+                Instr::SubMulDiv(c, a, b, e) => (g(c) - g(a) * g(b)) / g(e),
+                Instr::MulMulAddDiv(a, b, c, d, e) => (g(a) * g(b) + g(c) * g(d)) / g(e),
+                Instr::MulMulSubDiv(a, b, c, d, e) => (g(a) * g(b) - g(c) * g(d)) / g(e),
+                Instr::NegDiv(a, b) => -(g(a) / g(b)),
+                Instr::SinCos(a) => {
+                    let (sine, cosine) = g(a).sin_cos();
+                    // SAFETY: dst + 1 < r.len() (a `SinCos` has two result registers).
+                    unsafe { *p.add(dst) = sine };
+                    dst += 1;
+                    cosine
+                }
             };
-            // SAFETY: base + k < base + instrs.len() == r.len().
-            unsafe { *p.add(base + k) = v };
+            // SAFETY: dst < base + n_results == r.len() (see above).
+            unsafe { *p.add(dst) = v };
+            dst += 1;
         }
     }
 }
@@ -433,7 +550,8 @@ fn operands(ins: &Instr) -> Vec<Reg> {
         | Instr::Cosh(a)
         | Instr::Tanh(a)
         | Instr::Abs(a)
-        | Instr::Sign(a) => vec![a],
+        | Instr::Sign(a)
+        | Instr::SinCos(a) => vec![a],
         Instr::Add(a, b)
         | Instr::Sub(a, b)
         | Instr::Mul(a, b)
@@ -441,23 +559,39 @@ fn operands(ins: &Instr) -> Vec<Reg> {
         | Instr::Pow(a, b)
         | Instr::Atan2(a, b)
         | Instr::Min(a, b)
-        | Instr::Max(a, b) => vec![a, b],
+        | Instr::Max(a, b)
+        | Instr::NegDiv(a, b) => vec![a, b],
         Instr::Select(a, b, c)
         | Instr::MulAdd(a, b, c)
         | Instr::MulSub(a, b, c)
         | Instr::SubMul(a, b, c)
-        | Instr::Mul3(a, b, c) => vec![a, b, c],
-        Instr::MulMulAdd(a, b, c, d) | Instr::MulMulSub(a, b, c, d) => vec![a, b, c, d],
+        | Instr::Mul3(a, b, c)
+        | Instr::AddDiv(a, b, c)
+        | Instr::SubDiv(a, b, c)
+        | Instr::MulDiv(a, b, c) => vec![a, b, c],
+        Instr::MulMulAdd(a, b, c, d)
+        | Instr::MulMulSub(a, b, c, d)
+        | Instr::MulAddDiv(a, b, c, d)
+        | Instr::MulSubDiv(a, b, c, d)
+        | Instr::SubMulDiv(a, b, c, d) => vec![a, b, c, d],
+        Instr::MulMulAddDiv(a, b, c, d, e) | Instr::MulMulSubDiv(a, b, c, d, e) => vec![a, b, c, d, e],
     }
 }
 
-/// The invariant [`Tape::run`] relies on: every operand of instruction `k` is a register
-/// below `first_tmp + k` (inputs, constants or earlier results), and every output register
-/// exists.
+/// The invariant [`Tape::run`] relies on: with result registers allotted in instruction
+/// order from `first_tmp` ([`Instr::width`] each), every operand of an instruction is a
+/// register below its first result (inputs, constants or earlier results), and every
+/// output register exists. The register file then has `first_tmp + n_results` registers,
+/// `n_results` the sum of the widths (which `Tape::compile` stores).
 fn operands_precede(first_tmp: usize, instrs: &[Instr], outputs: &[Reg]) -> bool {
-    let n_regs = first_tmp + instrs.len();
-    instrs.iter().enumerate().all(|(k, ins)| operands(ins).iter().all(|&a| (a as usize) < first_tmp + k))
-        && outputs.iter().all(|&o| (o as usize) < n_regs)
+    let mut dst = first_tmp;
+    for ins in instrs {
+        if !operands(ins).iter().all(|&a| (a as usize) < dst) {
+            return false;
+        }
+        dst += ins.width();
+    }
+    outputs.iter().all(|&o| (o as usize) < dst)
 }
 
 /// The operation nodes of `order` (a post-order) sorted by height (longest path down to a
@@ -484,15 +618,7 @@ fn schedule(order: &[Expr]) -> Vec<Expr> {
 /// not an output) that does not itself absorb anything. An `Add`/`Sub` may absorb both
 /// operands, a `Mul` one (the first eligible).
 fn absorbed_products(order: &[Expr], outputs: &[Expr]) -> HashSet<Expr> {
-    let mut uses: HashMap<&Expr, usize> = HashMap::new();
-    for e in order {
-        for c in e.node().children() {
-            *uses.entry(c).or_default() += 1;
-        }
-    }
-    for o in outputs {
-        *uses.entry(o).or_default() += 1;
-    }
+    let uses = use_counts(order, outputs);
     let mut absorbed = HashSet::new();
     let mut fusing: HashSet<&Expr> = HashSet::new();
     for e in order {
@@ -510,10 +636,107 @@ fn absorbed_products(order: &[Expr], outputs: &[Expr]) -> HashSet<Expr> {
     absorbed
 }
 
+/// Number of uses of each node of `order` (as an operand, or as an output).
+fn use_counts<'a>(order: &'a [Expr], outputs: &'a [Expr]) -> HashMap<&'a Expr, usize> {
+    let mut uses: HashMap<&Expr, usize> = HashMap::new();
+    for e in order {
+        for c in e.node().children() {
+            *uses.entry(c).or_default() += 1;
+        }
+    }
+    for o in outputs {
+        *uses.entry(o).or_default() += 1;
+    }
+    uses
+}
+
+/// The operations computed inside the division (or negation) using them: the numerator
+/// `n` of a `Div(n, e)` when `n` is an `Add`, `Sub` or `Mul` used exactly once (not an
+/// output), not itself absorbed, and (for a `Mul`) not absorbing a product (there is no
+/// `a*b*c / e` form); and a plain `Div` used exactly once by a `Neg`.
+fn absorbed_numerators(order: &[Expr], outputs: &[Expr], absorbed: &HashSet<Expr>) -> HashSet<Expr> {
+    let uses = use_counts(order, outputs);
+    let absorbs_product =
+        |x: &Expr| x.node().children().into_iter().any(|c| absorbed.contains(c));
+    let mut numerators = HashSet::new();
+    for e in order {
+        match e.node() {
+            Node::Div(n, _) if uses[n] == 1 && !absorbed.contains(n) => {
+                let fusable = match n.node() {
+                    Node::Add(..) | Node::Sub(..) => true,
+                    Node::Mul(..) => !absorbs_product(n),
+                    _ => false,
+                };
+                if fusable {
+                    numerators.insert(n.clone());
+                }
+            }
+            Node::Neg(q) if uses[q] == 1 && matches!(q.node(), Node::Div(..)) => {
+                let Node::Div(n, _) = q.node() else { unreachable!() };
+                if !numerators.contains(n) {
+                    numerators.insert(q.clone());
+                }
+            }
+            _ => {}
+        }
+    }
+    numerators
+}
+
+/// The pairs `(sin(x), cos(x))` of nodes of `order` with the same argument, keyed by both
+/// members (each pair becomes one `SinCos` instruction).
+fn sin_cos_pairs(order: &[Expr]) -> HashMap<Expr, (Expr, Expr)> {
+    let mut sines: HashMap<&Expr, &Expr> = HashMap::new();
+    let mut cosines: HashMap<&Expr, &Expr> = HashMap::new();
+    for e in order {
+        match e.node() {
+            Node::Call1(Func1::Sin, a) => {
+                sines.insert(a, e);
+            }
+            Node::Call1(Func1::Cos, a) => {
+                cosines.insert(a, e);
+            }
+            _ => {}
+        }
+    }
+    let mut pairs = HashMap::new();
+    for (a, sine) in sines {
+        if let Some(cosine) = cosines.get(a) {
+            let pair = (sine.clone(), (*cosine).clone());
+            pairs.insert(sine.clone(), pair.clone());
+            pairs.insert((*cosine).clone(), pair);
+        }
+    }
+    pairs
+}
+
 /// The instruction computing the operation node `e` whose children have registers (or are
-/// products in `absorbed`, whose factors have registers).
-fn instruction(e: &Expr, reg: &HashMap<Expr, Reg>, absorbed: &HashSet<Expr>) -> Instr {
+/// products in `absorbed` or numerators/quotients in `numerators`, whose operands have
+/// registers).
+fn instruction(e: &Expr, reg: &HashMap<Expr, Reg>, absorbed: &HashSet<Expr>, numerators: &HashSet<Expr>) -> Instr {
     let r = |x: &Expr| reg[x];
+    if let Node::Div(n, d) = e.node() {
+        if numerators.contains(n) {
+            let d = r(d);
+            return match instruction(n, reg, absorbed, numerators) {
+                Instr::Add(a, b) => Instr::AddDiv(a, b, d),
+                Instr::Sub(a, b) => Instr::SubDiv(a, b, d),
+                Instr::Mul(a, b) => Instr::MulDiv(a, b, d),
+                Instr::MulAdd(a, b, c) => Instr::MulAddDiv(a, b, c, d),
+                Instr::MulSub(a, b, c) => Instr::MulSubDiv(a, b, c, d),
+                Instr::SubMul(c, a, b) => Instr::SubMulDiv(c, a, b, d),
+                Instr::MulMulAdd(a, b, c, p) => Instr::MulMulAddDiv(a, b, c, p, d),
+                Instr::MulMulSub(a, b, c, p) => Instr::MulMulSubDiv(a, b, c, p, d),
+                other => unreachable!("numerator {other:?} is not fusable"),
+            };
+        }
+    }
+    if let Node::Neg(q) = e.node() {
+        if numerators.contains(q) {
+            let Node::Div(a, b) = q.node() else { unreachable!("only quotients fuse into a Neg") };
+            return Instr::NegDiv(r(a), r(b));
+        }
+    }
     // The factors of an absorbed product.
     let prod = |x: &Expr| match x.node() {
         Node::Mul(p, q) if absorbed.contains(x) => Some((r(p), r(q))),
