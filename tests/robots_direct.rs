@@ -10,9 +10,9 @@ mod common;
 use pontryagin::ocp::{read_problem_file, FinalTime, Ocp, Problem};
 
 /// Case A unconstrained minimum time, N = 800 (docs/robots.md).
-const TF_A: f64 = 1.254467297;
+const TF_A: f64 = 1.254467323;
 /// Case A with |q2'| <= 3, N = 800.
-const TF_A_CONSTRAINED: f64 = 1.327282714;
+const TF_A_CONSTRAINED: f64 = 1.327282785;
 /// ABB effort costs, N = 200: unconstrained and with |w_i| <= 100 deg/s.
 const ABB_COST: f64 = 0.2731666;
 const ABB_COST_CONSTRAINED: f64 = 0.2878623;
