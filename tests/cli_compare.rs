@@ -37,7 +37,12 @@ fn read_json(out: &Path) -> serde_json::Value {
 }
 
 fn row<'a>(j: &'a serde_json::Value, method: &str) -> &'a serde_json::Value {
-    j["rows"].as_array().unwrap().iter().find(|r| r["method"] == method).unwrap()
+    j["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["method"] == method)
+        .unwrap()
 }
 
 fn num(r: &serde_json::Value, key: &str) -> f64 {
@@ -81,8 +86,8 @@ fn compare_one_link_all_methods() {
     let d = row(&j, "direct");
     assert_eq!(d["status"], "solved");
     assert!((num(d, "cost") - J_OPT).abs() < 1e-5, "{d}"); // measured +1.5e-6
-    // The direct solution holds g <= 0 at its collocation points; its interpolant
-    // overshoots between them: measured 2.49e-5.
+                                                           // The direct solution holds g <= 0 at its collocation points; its interpolant
+                                                           // overshoots between them: measured 2.49e-5.
     assert!(num(d, "max_violation") < 1e-4, "{d}");
     assert_eq!(num(d, "sq_error_to_direct"), 0.0);
     // int |x - x_direct|^2 dt, measured: fda 2.1e-11, scop 2.0e-7, penalty 1.9e-5.
@@ -94,7 +99,10 @@ fn compare_one_link_all_methods() {
     assert!((num(row(&j, "fda"), "cost_minus_direct")).abs() < 1e-5);
     for f in ["compare_phase.svg", "compare_sq_error.svg"] {
         let svg = std::fs::read_to_string(out.join(f)).unwrap();
-        assert!(svg.contains("<svg") && svg.contains("scop") && svg.contains("penalty"), "{f}");
+        assert!(
+            svg.contains("<svg") && svg.contains("scop") && svg.contains("penalty"),
+            "{f}"
+        );
     }
 }
 
@@ -102,12 +110,23 @@ fn compare_one_link_all_methods() {
 #[test]
 fn compare_prints_the_table_and_json() {
     let out = out_dir("table");
-    let o = compare("one_link.toml", &out, &["--schedule", "paper", "--methods", "fda,direct"]);
+    let o = compare(
+        "one_link.toml",
+        &out,
+        &["--schedule", "paper", "--methods", "fda,direct"],
+    );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = String::from_utf8_lossy(&o.stdout);
-    assert!(text.contains("fda      solved") && text.contains("direct   solved"), "{text}");
+    assert!(
+        text.contains("fda      solved") && text.contains("direct   solved"),
+        "{text}"
+    );
     assert!(!text.contains("scop"), "{text}");
-    let o = compare("one_link.toml", &out, &["--schedule", "paper", "--methods", "fda", "--json"]);
+    let o = compare(
+        "one_link.toml",
+        &out,
+        &["--schedule", "paper", "--methods", "fda", "--json"],
+    );
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(j["rows"].as_array().unwrap().len(), 1);
     assert!((num(row(&j, "fda"), "cost") - J_FDA).abs() < 1e-5);

@@ -10,7 +10,10 @@ use pontryagin::ocp::{read_problem_file, Ocp, Problem, StateConstraintMethod};
 const J_OPT: f64 = 2.1212365605905;
 
 fn one_link() -> Ocp {
-    match read_problem_file(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/one_link.toml"))) {
+    match read_problem_file(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/one_link.toml"
+    ))) {
         Ok(Problem::Ocp(o)) => *o,
         _ => panic!("examples/one_link.toml"),
     }
@@ -46,7 +49,10 @@ fn penalty_one_link_offset() {
     assert!((p - 0.01912).abs() < 1e-4, "penalty integral {p}");
     // Offset: strictly inside, by about 3 eps.
     assert!(gmax < -2e-3 && gmax > -4e-3, "max g = {gmax}");
-    assert!(sol.constraints.iter().all(|c| c.max_violation < 1e-9), "box bounds hold");
+    assert!(
+        sol.constraints.iter().all(|c| c.max_violation < 1e-9),
+        "box bounds hold"
+    );
     // Cost above the optimum by 0.0617 (a feasible trajectory cannot beat J_opt).
     let dj = j_true - J_OPT;
     assert!(dj > 0.055 && dj < 0.07, "J - J_opt = {dj}");

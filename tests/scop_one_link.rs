@@ -10,7 +10,10 @@ use pontryagin::ocp::{read_problem_file, Ocp, Problem, StateConstraintMethod};
 const J_OPT: f64 = 2.1212365605905;
 
 fn one_link() -> Ocp {
-    match read_problem_file(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/one_link.toml"))) {
+    match read_problem_file(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/one_link.toml"
+    ))) {
         Ok(Problem::Ocp(o)) => *o,
         _ => panic!("examples/one_link.toml"),
     }
@@ -31,8 +34,15 @@ fn scop_one_link_reaches_tol() {
     assert_eq!(run.status, ScopStatus::Feasible);
     let h = &run.violation_history;
     assert!((h[0] - 0.2811).abs() < 1e-3, "unconstrained max g = {}", h[0]);
-    assert!(h.windows(2).all(|w| w[1] < 0.5 * w[0]), "violation at least halves: {h:?}");
-    assert!(run.max_violation() <= settings.tol && run.max_violation() > 1e-4, "{}", run.max_violation());
+    assert!(
+        h.windows(2).all(|w| w[1] < 0.5 * w[0]),
+        "violation at least halves: {h:?}"
+    );
+    assert!(
+        run.max_violation() <= settings.tol && run.max_violation() > 1e-4,
+        "{}",
+        run.max_violation()
+    );
     assert_eq!(run.iterations.len(), 5);
     assert_eq!(run.points.len(), 24);
     // The points lie on the constrained arc (FDA: active on [0.21, 0.74]).
@@ -52,7 +62,11 @@ fn scop_one_link_reaches_tol() {
         assert!((left[3] - right[3] - run.nu[r]).abs() < 1e-6 && (left[2] - right[2]).abs() < 1e-6);
     }
     let sol = run.solution.as_ref().unwrap();
-    let report = sol.constraints.iter().find(|c| c.kind == ConstraintKind::State).unwrap();
+    let report = sol
+        .constraints
+        .iter()
+        .find(|c| c.kind == ConstraintKind::State)
+        .unwrap();
     assert_eq!(report.name, "speed");
     assert!((report.max_violation - run.max_violation()).abs() < 1e-12);
     let dj = sol.cost - J_OPT;
@@ -64,18 +78,32 @@ fn scop_one_link_reaches_tol() {
 #[test]
 fn scop_farthest_rule_hits_iteration_limit() {
     let ocp = with_state_constraint_method(&one_link(), &StateConstraintMethod::Scop);
-    let settings = ScopSettings { rule: PointRule::Farthest, max_iterations: 4, ..ScopSettings::default() };
+    let settings = ScopSettings {
+        rule: PointRule::Farthest,
+        max_iterations: 4,
+        ..ScopSettings::default()
+    };
     let run = solve_scop(&ocp, &IndirectSettings::default(), &settings, None).unwrap();
     assert_eq!(run.status, ScopStatus::MaxIterations);
     assert_eq!(run.points.len(), 4);
     assert_eq!(run.violation_history.len(), 5);
     assert!(run.max_violation() > settings.tol);
-    assert!(run.violation_history.windows(2).all(|w| w[1] < w[0]), "{:?}", run.violation_history);
+    assert!(
+        run.violation_history.windows(2).all(|w| w[1] < w[0]),
+        "{:?}",
+        run.violation_history
+    );
 }
 
 /// A problem without a SCOP constraint is refused.
 #[test]
 fn scop_needs_a_scop_constraint() {
-    let err = solve_scop(&one_link(), &IndirectSettings::default(), &ScopSettings::default(), None).unwrap_err();
+    let err = solve_scop(
+        &one_link(),
+        &IndirectSettings::default(),
+        &ScopSettings::default(),
+        None,
+    )
+    .unwrap_err();
     assert!(err.to_string().contains("scop"), "{err}");
 }

@@ -15,8 +15,7 @@ use pontryagin::indirect::scop::{map_state_constraint_methods, solve_scop, ScopS
 use pontryagin::indirect::{solve_ocp, IndirectSettings, OcpSolution, RunStatus};
 use pontryagin::ocp::{Ocp, Problem, StateConstraintMethod};
 use pontryagin::report::compare::{
-    penalty_integral, state_max_g, write_compare_plots, CompareMethod, CompareSummary, MethodRow, RowStatus,
-    Trajectory,
+    penalty_integral, state_max_g, write_compare_plots, CompareMethod, CompareSummary, MethodRow, RowStatus, Trajectory,
 };
 use pontryagin::report::verify::IndirectStates;
 use pontryagin::report::write_json;
@@ -103,7 +102,14 @@ fn row(method: CompareMethod, status: RowStatus, message: String, wall: f64) -> 
 fn stop_message(s: &RunStatus) -> String {
     match s {
         RunStatus::Solved => "solved".into(),
-        RunStatus::Stopped { stage, parameter, failed_at, reached, status, diagnostic } => format!(
+        RunStatus::Stopped {
+            stage,
+            parameter,
+            failed_at,
+            reached,
+            status,
+            diagnostic,
+        } => format!(
             "stage {stage} stopped at {parameter} = {failed_at} ({status:?}); last converged: {}{}",
             reached.map_or_else(|| "none".to_owned(), |v| format!("{parameter} = {v}")),
             diagnostic.as_ref().map_or_else(String::new, |d| format!("; {d}"))
@@ -130,26 +136,47 @@ fn run_continued(ocp: &Ocp, method: CompareMethod, schedule: Option<&str>, eps: 
             tf: f64::NAN,
         });
     };
-    let status = if run.status == RunStatus::Solved { RowStatus::Solved } else { RowStatus::Stopped };
+    let status = if run.status == RunStatus::Solved {
+        RowStatus::Solved
+    } else {
+        RowStatus::Stopped
+    };
     let states = indirect_states(ocp, &sol)?;
     let mut r = row(method, status, stop_message(&run.status), wall);
     let mut cost = sol.cost;
     if method == CompareMethod::Penalty {
-        let traj = Trajectory { method, label: String::new(), states: &*states, parameters: sol.parameters.clone() };
+        let traj = Trajectory {
+            method,
+            label: String::new(),
+            states: &*states,
+            parameters: sol.parameters.clone(),
+        };
         let p = penalty_integral(ocp, &traj, eps, sol.c, sol.final_time)?;
         cost -= p;
         let e: Vec<String> = eps.iter().flatten().map(|e| format!("{e:e}")).collect();
-        r.message = format!("{}; eps = {}; penalty integral {p:.6e} excluded from the cost", r.message, e.join(", "));
+        r.message = format!(
+            "{}; eps = {}; penalty integral {p:.6e} excluded from the cost",
+            r.message,
+            e.join(", ")
+        );
     }
     r.cost = Some(cost);
     r.homotopy_steps = Some(run.steps.len());
     r.nodes = Some(sol.nodes);
-    Ok(Outcome { row: r, states: Some(states), parameters: sol.parameters.clone(), tf: sol.final_time })
+    Ok(Outcome {
+        row: r,
+        states: Some(states),
+        parameters: sol.parameters.clone(),
+        tf: sol.final_time,
+    })
 }
 
 fn run_scop(ocp: &Ocp, schedule: Option<&str>, tol: f64) -> Result<Outcome> {
     let start = Instant::now();
-    let settings = ScopSettings { tol, ..ScopSettings::default() };
+    let settings = ScopSettings {
+        tol,
+        ..ScopSettings::default()
+    };
     let run = solve_scop(ocp, &IndirectSettings::default(), &settings, schedule)?;
     let wall = start.elapsed().as_secs_f64();
     let status = match (&run.status, &run.solution) {
@@ -161,38 +188,79 @@ fn run_scop(ocp: &Ocp, schedule: Option<&str>, tol: f64) -> Result<Outcome> {
         "{:?}; tol {tol:e}; {} interior points; violation history {:?}",
         run.status,
         run.points.len(),
-        run.violation_history.iter().map(|v| format!("{v:.2e}")).collect::<Vec<_>>()
+        run.violation_history
+            .iter()
+            .map(|v| format!("{v:.2e}"))
+            .collect::<Vec<_>>()
     );
     let mut r = row(CompareMethod::Scop, status, message, wall);
     let Some(sol) = &run.solution else {
-        return Ok(Outcome { row: r, states: None, parameters: Vec::new(), tf: f64::NAN });
+        return Ok(Outcome {
+            row: r,
+            states: None,
+            parameters: Vec::new(),
+            tf: f64::NAN,
+        });
     };
     let states = indirect_states(ocp, sol)?;
     r.cost = Some(sol.cost);
     r.homotopy_steps = Some(run.unconstrained_steps + run.iterations.iter().map(|i| i.solves).sum::<usize>());
     r.scop_iterations = Some(run.iterations.len());
     r.nodes = Some(sol.nodes);
-    Ok(Outcome { row: r, states: Some(states), parameters: sol.parameters.clone(), tf: sol.final_time })
+    Ok(Outcome {
+        row: r,
+        states: Some(states),
+        parameters: sol.parameters.clone(),
+        tf: sol.final_time,
+    })
 }
 
 fn run_direct(ocp: &Ocp, intervals: usize) -> Outcome {
-    let settings = DirectSettings { scheme: Scheme::HermiteSimpson, intervals, homotopy: 1.0, nlp: nlp_settings() };
+    let settings = DirectSettings {
+        scheme: Scheme::HermiteSimpson,
+        intervals,
+        homotopy: 1.0,
+        nlp: nlp_settings(),
+    };
     let start = Instant::now();
     let result = solve_direct(ocp, &settings);
     let wall = start.elapsed().as_secs_f64();
     match result {
         Err(e) => {
             let msg = e.to_string();
-            let status = if msg.contains("not built") { RowStatus::Unavailable } else { RowStatus::Failed };
-            Outcome { row: row(CompareMethod::Direct, status, msg, wall), states: None, parameters: Vec::new(), tf: f64::NAN }
+            let status = if msg.contains("not built") {
+                RowStatus::Unavailable
+            } else {
+                RowStatus::Failed
+            };
+            Outcome {
+                row: row(CompareMethod::Direct, status, msg, wall),
+                states: None,
+                parameters: Vec::new(),
+                tf: f64::NAN,
+            }
         }
         Ok(d) => {
-            let status = if d.status.is_success() { RowStatus::Solved } else { RowStatus::Stopped };
-            let mut r = row(CompareMethod::Direct, status, format!("{} (Hermite-Simpson, N = {intervals})", d.status), wall);
+            let status = if d.status.is_success() {
+                RowStatus::Solved
+            } else {
+                RowStatus::Stopped
+            };
+            let mut r = row(
+                CompareMethod::Direct,
+                status,
+                format!("{} (Hermite-Simpson, N = {intervals})", d.status),
+                wall,
+            );
             r.cost = Some(d.cost);
             r.nodes = Some(d.t.len());
             let (parameters, tf) = (d.parameters.clone(), d.final_time);
-            Outcome { row: r, states: Some(Box::new(move |t| d.state_at(t))), parameters, tf }
+            Outcome {
+                row: r,
+                states: Some(Box::new(move |t| d.state_at(t))),
+                parameters,
+                tf,
+            }
         }
     }
 }
@@ -213,7 +281,9 @@ fn variant(ocp: &Ocp, method: CompareMethod, eps: f64) -> Ocp {
 /// Runs every method, writes the output folder, prints the table (or the JSON).
 pub fn run(opts: &CompareOptions) -> Result<ExitCode> {
     let file = &opts.file;
-    let Some(problem) = super::read(file)? else { return Ok(ExitCode::FAILURE) };
+    let Some(problem) = super::read(file)? else {
+        return Ok(ExitCode::FAILURE);
+    };
     let ocp = match problem {
         Problem::Ocp(ocp) => *ocp,
         Problem::Bvp(_) => anyhow::bail!(
@@ -222,13 +292,20 @@ pub fn run(opts: &CompareOptions) -> Result<ExitCode> {
         ),
     };
     if ocp.state_constraints.is_empty() {
-        anyhow::bail!("{}: the problem has no state constraint, so there are no methods to compare", file.display());
+        anyhow::bail!(
+            "{}: the problem has no state constraint, so there are no methods to compare",
+            file.display()
+        );
     }
     if opts.intervals < 2 {
         anyhow::bail!("--nodes must be at least 2 (got {})", opts.intervals);
     }
-    if !(opts.eps > 0.0) || !(opts.scop_tol > 0.0) {
-        anyhow::bail!("--eps and --scop-tol must be positive (got {} and {})", opts.eps, opts.scop_tol);
+    if opts.eps.is_nan() || opts.eps <= 0.0 || opts.scop_tol.is_nan() || opts.scop_tol <= 0.0 {
+        anyhow::bail!(
+            "--eps and --scop-tol must be positive (got {} and {})",
+            opts.eps,
+            opts.scop_tol
+        );
     }
     let mut methods: Vec<CompareMethod> = Vec::new();
     for m in &opts.methods {
@@ -265,17 +342,26 @@ pub fn run(opts: &CompareOptions) -> Result<ExitCode> {
     // Violations, and differences to the direct solution.
     for o in &mut outcomes {
         if let Some(states) = &o.states {
-            let traj = Trajectory { method: o.row.method, label: String::new(), states: &**states, parameters: o.parameters.clone() };
+            let traj = Trajectory {
+                method: o.row.method,
+                label: String::new(),
+                states: &**states,
+                parameters: o.parameters.clone(),
+            };
             let g = state_max_g(&ocp, &traj, o.tf)?;
             o.row.max_g = Some(g);
             o.row.max_violation = Some(g.max(0.0));
         }
     }
-    let direct = outcomes.iter().position(|o| o.row.method == CompareMethod::Direct && o.states.is_some());
+    let direct = outcomes
+        .iter()
+        .position(|o| o.row.method == CompareMethod::Direct && o.states.is_some());
     if let Some(d) = direct {
         let (dcost, dtf) = (outcomes[d].row.cost, outcomes[d].tf);
         for k in 0..outcomes.len() {
-            let (Some(a), Some(b)) = (&outcomes[k].states, &outcomes[d].states) else { continue };
+            let (Some(a), Some(b)) = (&outcomes[k].states, &outcomes[d].states) else {
+                continue;
+            };
             let t0 = ocp.horizon.t0;
             let sq = simpson_sq_diff(&**a, &**b, t0, dtf);
             let row = &mut outcomes[k].row;
@@ -303,15 +389,24 @@ pub fn run(opts: &CompareOptions) -> Result<ExitCode> {
             })
         })
         .collect();
-    let tf = outcomes.iter().map(|o| o.tf).find(|t| t.is_finite()).unwrap_or(f64::NAN);
+    let tf = outcomes
+        .iter()
+        .map(|o| o.tf)
+        .find(|t| t.is_finite())
+        .unwrap_or(f64::NAN);
     let plots = write_compare_plots(&out, &ocp, &trajs, tf)?;
-    let ok = summary.rows.iter().all(|r| matches!(r.status, RowStatus::Solved | RowStatus::Unavailable));
+    let ok = summary
+        .rows
+        .iter()
+        .all(|r| matches!(r.status, RowStatus::Solved | RowStatus::Unavailable));
     if opts.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else if !opts.quiet || !ok {
         let mut text = table(&summary);
-        let names: Vec<String> =
-            std::iter::once(&json_path).chain(plots.iter()).map(|p| p.display().to_string()).collect();
+        let names: Vec<String> = std::iter::once(&json_path)
+            .chain(plots.iter())
+            .map(|p| p.display().to_string())
+            .collect();
         text.push_str(&format!("wrote {}", names.join(", ")));
         if ok {
             println!("{text}");

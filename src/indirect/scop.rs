@@ -65,7 +65,13 @@ pub struct ScopSettings {
 
 impl Default for ScopSettings {
     fn default() -> Self {
-        ScopSettings { tol: 1e-3, max_iterations: 30, samples_per_interval: 8, min_separation: 1e-3, rule: PointRule::ArcMaxima }
+        ScopSettings {
+            tol: 1e-3,
+            max_iterations: 30,
+            samples_per_interval: 8,
+            min_separation: 1e-3,
+            rule: PointRule::ArcMaxima,
+        }
     }
 }
 
@@ -81,7 +87,11 @@ pub enum ScopStatus {
     /// The unconstrained problem (step 1) did not solve.
     UnconstrainedStopped(RunStatus),
     /// The re-solve of iteration `iteration` failed (the run keeps the last good solution).
-    Failed { iteration: usize, status: BvpStatus, diagnostic: Option<String> },
+    Failed {
+        iteration: usize,
+        status: BvpStatus,
+        diagnostic: Option<String>,
+    },
 }
 
 /// One SCOP iteration.
@@ -185,10 +195,21 @@ fn uses_symbol(o: &Ocp, name: &str) -> bool {
     }
     all.extend(o.integral_constraints.iter().flat_map(|k| [&k.integrand, &k.value]));
     all.extend(o.boundary_equations.iter().map(|b| &b.psi));
-    all.extend(o.states.iter().flat_map(|x| [x.initial.value(), x.terminal.value()]).flatten());
+    all.extend(
+        o.states
+            .iter()
+            .flat_map(|x| [x.initial.value(), x.terminal.value()])
+            .flatten(),
+    );
     all.extend(aux.dynamics.iter().flatten());
     all.extend(aux.running_cost.iter().chain(aux.terminal_cost.iter()));
-    all.extend(aux.initial.iter().chain(aux.terminal.iter()).chain(aux.boundary_equations.iter()).flatten());
+    all.extend(
+        aux.initial
+            .iter()
+            .chain(aux.terminal.iter())
+            .chain(aux.boundary_equations.iter())
+            .flatten(),
+    );
     if let Some(m) = &o.homotopy.multiplier_scale {
         all.push(m);
     }
@@ -261,13 +282,17 @@ impl ConstraintTape {
         z.extend(l.b.iter().cloned());
         let mut out = Vec::new();
         for g in gs {
-            let g = subs.iter().fold(g.clone(), |acc, p| acc.substitute(std::slice::from_ref(p)));
+            let g = subs
+                .iter()
+                .fold(g.clone(), |acc, p| acc.substitute(std::slice::from_ref(p)));
             out.push(g.clone());
             out.extend(gradient(&g, &z));
             out.extend(hessian(&g, &z).into_iter().flatten());
         }
-        let tape = Tape::compile(&out, &l.inputs())
-            .map_err(|source| IndirectError::Compile { what: "the SCOP constraint functions", source })?;
+        let tape = Tape::compile(&out, &l.inputs()).map_err(|source| IndirectError::Compile {
+            what: "the SCOP constraint functions",
+            source,
+        })?;
         let scratch = RefCell::new((vec![0.0; l.len()], vec![0.0; out.len()], tape.scratch()));
         Ok(ConstraintTape {
             count: gs.len(),
@@ -283,7 +308,15 @@ impl ConstraintTape {
     }
 
     /// Evaluates constraint `j` at `(t, y, p)`: calls `f(g, g_z, g_zz)`.
-    fn eval<R>(&self, ind: &Indirect, j: usize, t: f64, y: &[f64], p: &[f64], f: impl FnOnce(f64, &[f64], &[f64]) -> R) -> R {
+    fn eval<R>(
+        &self,
+        ind: &Indirect,
+        j: usize,
+        t: f64,
+        y: &[f64],
+        p: &[f64],
+        f: impl FnOnce(f64, &[f64], &[f64]) -> R,
+    ) -> R {
         let mut s = self.scratch.borrow_mut();
         let (v, out, sc) = &mut *s;
         v.fill(0.0);
@@ -352,7 +385,12 @@ impl BvpProblem for ScopBvp<'_> {
         let (ny, npi) = (self.n_states(), self.np_inner());
         let r_last = self.points.len();
         let nbc_inner = ny + npi;
-        self.ind.bvp.bc(&ya[..ny], &yb[r_last * ny..(r_last + 1) * ny], &p[..npi], &mut res[..nbc_inner]);
+        self.ind.bvp.bc(
+            &ya[..ny],
+            &yb[r_last * ny..(r_last + 1) * ny],
+            &p[..npi],
+            &mut res[..nbc_inner],
+        );
         let n = self.ind.bvp.conditions.layout.n();
         let s = self.s.get();
         for (k, pt) in self.points.iter().enumerate() {
@@ -372,15 +410,7 @@ impl BvpProblem for ScopBvp<'_> {
             });
         }
     }
-    fn bc_jac(
-        &self,
-        ya: &[f64],
-        yb: &[f64],
-        p: &[f64],
-        dya: &mut [f64],
-        dyb: &mut [f64],
-        dp: &mut [f64],
-    ) -> bool {
+    fn bc_jac(&self, ya: &[f64], yb: &[f64], p: &[f64], dya: &mut [f64], dyb: &mut [f64], dp: &mut [f64]) -> bool {
         let (ny, npi, np) = (self.n_states(), self.np_inner(), self.n_params());
         let rr = self.points.len() + 1;
         let cols = rr * ny;
@@ -390,8 +420,16 @@ impl BvpProblem for ScopBvp<'_> {
         dyb[..nbc * cols].fill(0.0);
         dp[..nbc * np].fill(0.0);
         let r_last = rr - 1;
-        let (mut a, mut b, mut q) = (vec![0.0; nbc_inner * ny], vec![0.0; nbc_inner * ny], vec![0.0; nbc_inner * npi]);
-        if !self.ind.bvp.bc_jac(&ya[..ny], &yb[r_last * ny..], &p[..npi], &mut a, &mut b, &mut q) {
+        let (mut a, mut b, mut q) = (
+            vec![0.0; nbc_inner * ny],
+            vec![0.0; nbc_inner * ny],
+            vec![0.0; nbc_inner * npi],
+        );
+        if !self
+            .ind
+            .bvp
+            .bc_jac(&ya[..ny], &yb[r_last * ny..], &p[..npi], &mut a, &mut b, &mut q)
+        {
             return false;
         }
         for m in 0..nbc_inner {
@@ -416,8 +454,10 @@ impl BvpProblem for ScopBvp<'_> {
                     let m = base + i;
                     dyb[m * cols + k * ny + i] = 1.0;
                     dya[m * cols + (k + 1) * ny + i] = -1.0;
-                    let zi = if i < n { None } else if i < 2 * n { Some(i - n) } else { Some(i - n) };
-                    if let Some(zi) = zi {
+                    // lambda_j (y index n + j) pairs with z = x_j, m_j (2n + j) with z = b_j:
+                    // both at z index i - n.
+                    if i >= n {
+                        let zi = i - n;
                         for zj in 0..nz {
                             let d = -nu * gzz[zi * nz + zj];
                             if zj < n {
@@ -474,7 +514,9 @@ fn sample(ind: &Indirect, g: &ConstraintTape, sol: &BvpSolution, per: usize) -> 
             for j in 0..(if last { per + 1 } else { per }) {
                 let t = a + (b - a) * j as f64 / per as f64;
                 sol.eval_in_region(t, r, &mut y, false);
-                let vals = (0..g.count).map(|q| g.eval(ind, q, t, &y, &sol.p, |v, _, _| v)).collect();
+                let vals = (0..g.count)
+                    .map(|q| g.eval(ind, q, t, &y, &sol.p, |v, _, _| v))
+                    .collect();
                 out.push((t, r, vals));
             }
         }
@@ -512,7 +554,12 @@ fn refine(samples: &[(f64, usize, Vec<f64>)], j: usize, b: usize) -> (f64, usize
     if b == 0 || b + 1 == samples.len() {
         return (t1, j, g1);
     }
-    let (t0, g0, t2, g2) = (samples[b - 1].0, samples[b - 1].2[j], samples[b + 1].0, samples[b + 1].2[j]);
+    let (t0, g0, t2, g2) = (
+        samples[b - 1].0,
+        samples[b - 1].2[j],
+        samples[b + 1].0,
+        samples[b + 1].2[j],
+    );
     let den = (t1 - t0) * (g1 - g2) - (t1 - t2) * (g1 - g0);
     if t0 >= t1 || t2 <= t1 || den == 0.0 {
         return (t1, j, g1);
@@ -559,7 +606,9 @@ fn failure(s: homotopy::ContinuationStatus) -> Option<(f64, BvpStatus, Option<St
     match s {
         homotopy::ContinuationStatus::Completed => None,
         homotopy::ContinuationStatus::Failed { c, status, diagnostic }
-        | homotopy::ContinuationStatus::GaveUp { c, status, diagnostic, .. } => Some((c, status, diagnostic)),
+        | homotopy::ContinuationStatus::GaveUp {
+            c, status, diagnostic, ..
+        } => Some((c, status, diagnostic)),
     }
 }
 
@@ -571,14 +620,20 @@ fn run_schedule(
     schedule: Option<&str>,
 ) -> Result<(RunStatus, usize, Option<BvpSolution>), ScopError> {
     let sched = match schedule {
-        Some(name) => Some(ocp.homotopy.schedule(name).ok_or_else(|| ScopError::UnknownSchedule(name.into()))?),
+        Some(name) => Some(
+            ocp.homotopy
+                .schedule(name)
+                .ok_or_else(|| ScopError::UnknownSchedule(name.into()))?,
+        ),
         None => ocp.homotopy.default_schedule(),
     };
     let guess0 = ind.zero_guess(ZERO_GUESS_NODES);
     let bvp_settings = ind.settings.bvp.clone();
     let Some(sched) = sched else {
         ind.set_c(1.0);
-        let run = ind.solve(&guess0, None).map_err(|super::SolveError::Bvp(e)| ScopError::Bvp(e))?;
+        let run = ind
+            .solve(&guess0, None)
+            .map_err(|super::SolveError::Bvp(e)| ScopError::Bvp(e))?;
         let status = if run.bvp.status.is_converged() {
             RunStatus::Solved
         } else {
@@ -618,7 +673,9 @@ fn run_schedule(
         };
         let guess = last.as_ref().map_or_else(|| guess0.clone(), BvpGuess::from_solution);
         let cont = match &st.parameter {
-            ContinuationParameter::Homotopy => homotopy::run(ind, schedule.as_mut(), &guess, &bvp_settings, None, None)?,
+            ContinuationParameter::Homotopy => {
+                homotopy::run(ind, schedule.as_mut(), &guess, &bvp_settings, None, None)?
+            }
             ContinuationParameter::Constant(name) => {
                 let mut fam = super::ConstantFamily::new(ind, name);
                 homotopy::run(&mut fam, schedule.as_mut(), &guess, &bvp_settings, None, None)?
@@ -661,8 +718,10 @@ pub fn solve_scop(
     schedule: Option<&str>,
 ) -> Result<ScopRun, ScopError> {
     let mut free = ocp.clone();
-    let (scops, rest): (Vec<_>, Vec<_>) =
-        free.state_constraints.drain(..).partition(|s| s.method == StateConstraintMethod::Scop);
+    let (scops, rest): (Vec<_>, Vec<_>) = free
+        .state_constraints
+        .drain(..)
+        .partition(|s| s.method == StateConstraintMethod::Scop);
     free.state_constraints = rest;
     if scops.is_empty() {
         return Err(ScopError::NoScopConstraint);
@@ -720,11 +779,22 @@ pub fn solve_scop(
         }
         // Step 3: the new point set; each new point's target starts at its current g.
         let mut y = vec![0.0; sol.n];
-        let mut new_points: Vec<(Point, f64)> = points.iter().zip(&sol.p[npi..]).map(|(p, &nu)| (Point { g0: 0.0, ..*p }, nu)).collect();
+        let mut new_points: Vec<(Point, f64)> = points
+            .iter()
+            .zip(&sol.p[npi..])
+            .map(|(p, &nu)| (Point { g0: 0.0, ..*p }, nu))
+            .collect();
         for c in &cand {
             sol.eval_in_region(c.0, sol.region_of(c.0), &mut y, false);
             let g0 = tape.eval(&ind, c.1, c.0, &y, &sol.p, |v, _, _| v);
-            new_points.push((Point { t: c.0, constraint: c.1, g0 }, 0.0));
+            new_points.push((
+                Point {
+                    t: c.0,
+                    constraint: c.1,
+                    g0,
+                },
+                0.0,
+            ));
         }
         new_points.sort_by(|x, y| x.0.t.total_cmp(&y.0.t));
         let mut p = sol.p[..npi].to_vec();
@@ -732,12 +802,26 @@ pub fn solve_scop(
         let pts: Vec<Point> = new_points.iter().map(|x| x.0).collect();
         let times: Vec<f64> = pts.iter().map(|p| p.t).collect();
         let guess = split_guess(&sol, &times, p, gap.min(1e-9 * (b - a)).max(1e-12 * (b - a)));
-        let problem = ScopBvp { ind: &ind, g: &tape, points: pts.clone(), times: times.clone(), s: Cell::new(0.0), jac: RefCell::new(Vec::new()) };
+        let problem = ScopBvp {
+            ind: &ind,
+            g: &tape,
+            points: pts.clone(),
+            times: times.clone(),
+            s: Cell::new(0.0),
+            jac: RefCell::new(Vec::new()),
+        };
         // Step 4: g(t_k) = (1 - s) g0, s: 0 -> 1 in 1, then 4, then 16 equal steps.
         let mut cont = None;
         for m in S_SUBDIVISIONS {
             let values: Vec<f64> = (0..=m).map(|i| i as f64 / m as f64).collect();
-            let c = homotopy::run(&mut ScopFamily(&problem), &mut FixedSchedule::new(&values), &guess, &ind.settings.bvp, None, None)?;
+            let c = homotopy::run(
+                &mut ScopFamily(&problem),
+                &mut FixedSchedule::new(&values),
+                &guess,
+                &ind.settings.bvp,
+                None,
+                None,
+            )?;
             let done = c.status == homotopy::ContinuationStatus::Completed;
             cont = Some(c);
             if done {
@@ -756,10 +840,16 @@ pub fn solve_scop(
                 solves,
                 nodes: 0,
             });
-            run.status = ScopStatus::Failed { iteration, status, diagnostic };
+            run.status = ScopStatus::Failed {
+                iteration,
+                status,
+                diagnostic,
+            };
             break;
         }
-        let Some(last) = cont.steps.into_iter().last() else { break };
+        let Some(last) = cont.steps.into_iter().last() else {
+            break;
+        };
         sol = last.solution;
         points = pts;
         samples = sample(&ind, &tape, &sol, scop.samples_per_interval);
@@ -788,10 +878,103 @@ pub fn solve_scop(
             kind: super::ConstraintKind::State,
             max_violation: max_value.max(0.0),
             max_value,
-            active_arcs: points.iter().filter(|p| p.constraint == j).map(|p| (p.t, p.t)).collect(),
+            active_arcs: points
+                .iter()
+                .filter(|p| p.constraint == j)
+                .map(|p| (p.t, p.t))
+                .collect(),
         });
     }
     run.solution = Some(out);
     run.bvp = Some(sol);
     Ok(run)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ocp::{read_problem_file, Problem};
+
+    /// The analytic boundary-condition Jacobian of the multipoint SCOP BVP against central
+    /// differences, at a point with nonzero `nu` (so the `nu g_xx` terms count; for
+    /// one_link's linear `g` they vanish, so a nonlinear `g` is used).
+    #[test]
+    fn scop_bc_jacobian_matches_differences() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/one_link.toml");
+        let Ok(Problem::Ocp(o)) = read_problem_file(std::path::Path::new(path)) else {
+            panic!("{path}")
+        };
+        let mut free = (*o).clone();
+        free.state_constraints.clear();
+        let ind = Indirect::from_ocp(&free, &IndirectSettings::default()).unwrap();
+        let (x1, x2) = (Expr::symbol("x1"), Expr::symbol("x2"));
+        let g = &x2 * &x2 + 0.3 * &x1 * &x2 - 0.16;
+        let tape = ConstraintTape::new(&ind, &[g]).unwrap();
+        let points = vec![
+            Point {
+                t: 0.5,
+                constraint: 0,
+                g0: 0.1,
+            },
+            Point {
+                t: 1.2,
+                constraint: 0,
+                g0: 0.0,
+            },
+        ];
+        let problem = ScopBvp {
+            ind: &ind,
+            g: &tape,
+            times: points.iter().map(|p| p.t).collect(),
+            points,
+            s: Cell::new(0.3),
+            jac: RefCell::new(Vec::new()),
+        };
+        let (ny, np) = (problem.n_states(), problem.n_params());
+        let rr = 3;
+        let nbc = ny * rr + np;
+        let ya: Vec<f64> = (0..rr * ny).map(|i| 0.1 + 0.37 * (i as f64).sin()).collect();
+        let yb: Vec<f64> = (0..rr * ny).map(|i| -0.2 + 0.41 * (i as f64 * 1.3).cos()).collect();
+        let p = vec![0.7, -1.3];
+        let (mut da, mut db, mut dp) = (vec![0.0; nbc * rr * ny], vec![0.0; nbc * rr * ny], vec![0.0; nbc * np]);
+        assert!(problem.bc_jac(&ya, &yb, &p, &mut da, &mut db, &mut dp));
+        let res = |ya: &[f64], yb: &[f64], p: &[f64]| {
+            let mut r = vec![0.0; nbc];
+            problem.bc(ya, yb, p, &mut r);
+            r
+        };
+        let h = 1e-6;
+        let mut worst = 0.0_f64;
+        for j in 0..rr * ny {
+            for (which, jac) in [(0, &da), (1, &db)] {
+                let (mut a1, mut b1, mut a2, mut b2) = (ya.clone(), yb.clone(), ya.clone(), yb.clone());
+                if which == 0 {
+                    a1[j] += h;
+                    a2[j] -= h;
+                } else {
+                    b1[j] += h;
+                    b2[j] -= h;
+                }
+                let (r1, r2) = (res(&a1, &b1, &p), res(&a2, &b2, &p));
+                for m in 0..nbc {
+                    worst = worst.max(((r1[m] - r2[m]) / (2.0 * h) - jac[m * rr * ny + j]).abs());
+                }
+            }
+        }
+        for k in 0..np {
+            let (mut p1, mut p2) = (p.clone(), p.clone());
+            p1[k] += h;
+            p2[k] -= h;
+            let (r1, r2) = (res(&ya, &yb, &p1), res(&ya, &yb, &p2));
+            for m in 0..nbc {
+                worst = worst.max(((r1[m] - r2[m]) / (2.0 * h) - dp[m * np + k]).abs());
+            }
+        }
+        assert!(worst < 1e-7, "max |analytic - FD| = {worst}");
+        // The g row of the first point: g(left) - (1 - s) g0.
+        let r = res(&ya, &yb, &p);
+        let left = &yb[..ny];
+        let gv = left[1] * left[1] + 0.3 * left[0] * left[1] - 0.16;
+        assert!((r[ny + ny] - (gv - 0.7 * 0.1)).abs() < 1e-14);
+    }
 }

@@ -163,8 +163,11 @@ pub fn state_max_g(ocp: &Ocp, traj: &Trajectory<'_>, tf: f64) -> Result<f64, Com
         let t = t0 + (tf - t0) * k as f64 / (VIOLATION_SAMPLES - 1) as f64;
         let x = (traj.states)(t);
         for sc in &ocp.state_constraints {
-            let g = eval_at(ocp, &sc.g, t, &x, &traj.parameters, tf)
-                .map_err(|reason| CompareError::Eval { name: sc.name.clone(), t, reason })?;
+            let g = eval_at(ocp, &sc.g, t, &x, &traj.parameters, tf).map_err(|reason| CompareError::Eval {
+                name: sc.name.clone(),
+                t,
+                reason,
+            })?;
             worst = worst.max(g);
         }
     }
@@ -194,8 +197,11 @@ pub fn penalty_integral(
         let mut p = 0.0;
         for (sc, e) in ocp.state_constraints.iter().zip(eps) {
             if let Some(e) = e {
-                let g = eval_at(ocp, &sc.g, t, &x, &traj.parameters, tf)
-                    .map_err(|reason| CompareError::Eval { name: sc.name.clone(), t, reason })?;
+                let g = eval_at(ocp, &sc.g, t, &x, &traj.parameters, tf).map_err(|reason| CompareError::Eval {
+                    name: sc.name.clone(),
+                    t,
+                    reason,
+                })?;
                 p += (g / (1.0 - c + e)).exp();
             }
         }
@@ -216,9 +222,12 @@ pub fn penalty_integral(
 fn phase_axes(ocp: &Ocp) -> (usize, usize, Option<(f64, String)>) {
     let n = ocp.states.len();
     let default = (0, 1.min(n - 1), None);
-    let Some(sc) = ocp.state_constraints.first() else { return default };
-    let used: Vec<usize> =
-        (0..n).filter(|&i| sc.g.depends_on(&Expr::symbol(&ocp.states[i].name))).collect();
+    let Some(sc) = ocp.state_constraints.first() else {
+        return default;
+    };
+    let used: Vec<usize> = (0..n)
+        .filter(|&i| sc.g.depends_on(&Expr::symbol(&ocp.states[i].name)))
+        .collect();
     let [i] = used[..] else { return default };
     let other = if i == 0 { 1.min(n - 1) } else { 0 };
     let g_of = |v: f64| {
@@ -254,16 +263,24 @@ pub fn write_compare_plots(
         return Ok(Vec::new());
     }
     let t0 = ocp.horizon.t0;
-    let ts: Vec<f64> = (0..PLOT_SAMPLES).map(|k| t0 + (tf - t0) * k as f64 / (PLOT_SAMPLES - 1) as f64).collect();
+    let ts: Vec<f64> = (0..PLOT_SAMPLES)
+        .map(|k| t0 + (tf - t0) * k as f64 / (PLOT_SAMPLES - 1) as f64)
+        .collect();
     let (ix, iy, bound) = phase_axes(ocp);
     // The direct solution (the reference) last, so that each indirect method has the same
     // colour in both figures (the difference figure has no direct curve).
     let mut order: Vec<&Trajectory<'_>> = trajs.iter().filter(|t| t.method != CompareMethod::Direct).collect();
     order.extend(trajs.iter().filter(|t| t.method == CompareMethod::Direct));
     let trajs = order;
-    let xs: Vec<Vec<Vec<f64>>> = trajs.iter().map(|tr| ts.iter().map(|&t| (tr.states)(t)).collect()).collect();
+    let xs: Vec<Vec<Vec<f64>>> = trajs
+        .iter()
+        .map(|tr| ts.iter().map(|&t| (tr.states)(t)).collect())
+        .collect();
     let phase = Panel {
-        title: format!("phase trajectories ({} vs {})", ocp.states[iy].name, ocp.states[ix].name),
+        title: format!(
+            "phase trajectories ({} vs {})",
+            ocp.states[iy].name, ocp.states[ix].name
+        ),
         x_label: ocp.states[ix].name.clone(),
         y_label: ocp.states[iy].name.clone(),
         curves: trajs
@@ -294,12 +311,21 @@ pub fn write_compare_plots(
         // The window: a few times the largest |max g| of any method (violation or offset).
         let scale = gs
             .iter()
-            .map(|g| g.iter().copied().filter(|v| v.is_finite()).fold(f64::NEG_INFINITY, f64::max).abs())
+            .map(|g| {
+                g.iter()
+                    .copied()
+                    .filter(|v| v.is_finite())
+                    .fold(f64::NEG_INFINITY, f64::max)
+                    .abs()
+            })
             .filter(|v| v.is_finite())
             .fold(0.0_f64, f64::max);
         let window = (G_WINDOW_FACTOR * scale).clamp(G_WINDOW_MIN, G_WINDOW_MAX);
         let mut g_panel = Panel {
-            title: format!("state constraint g(t) of `{}` near the bound (g <= 0 feasible; shown where g > -{window:.3})", sc.name),
+            title: format!(
+                "state constraint g(t) of `{}` near the bound (g <= 0 feasible; shown where g > -{window:.3})",
+                sc.name
+            ),
             x_label: "t".into(),
             y_label: "g".into(),
             curves: Vec::new(),
@@ -316,10 +342,16 @@ pub fn write_compare_plots(
         panels.push(g_panel);
     }
     let phase_path = dir.join("compare_phase.svg");
-    write_panels(&phase_path, &format!("{}: state-constraint methods (paper Fig. 6)", ocp.name), &panels)?;
+    write_panels(
+        &phase_path,
+        &format!("{}: state-constraint methods (paper Fig. 6)", ocp.name),
+        &panels,
+    )?;
     let mut out = vec![phase_path];
 
-    let Some(d) = trajs.iter().position(|t| t.method == CompareMethod::Direct) else { return Ok(out) };
+    let Some(d) = trajs.iter().position(|t| t.method == CompareMethod::Direct) else {
+        return Ok(out);
+    };
     let errs: Vec<(usize, Vec<f64>)> = (0..trajs.len())
         .filter(|&k| k != d)
         .map(|k| {
@@ -331,7 +363,11 @@ pub fn write_compare_plots(
             (k, e)
         })
         .collect();
-    let peak = errs.iter().flat_map(|(_, e)| e.iter().copied()).filter(|v| v.is_finite()).fold(0.0_f64, f64::max);
+    let peak = errs
+        .iter()
+        .flat_map(|(_, e)| e.iter().copied())
+        .filter(|v| v.is_finite())
+        .fold(0.0_f64, f64::max);
     if peak > 0.0 {
         let panel = Panel {
             title: "log10 of the squared state difference to the direct solution, |x(t) - x_direct(t)|^2".into(),
@@ -349,7 +385,11 @@ pub fn write_compare_plots(
             bounds: Vec::new(),
         };
         let err_path = dir.join("compare_sq_error.svg");
-        write_panels(&err_path, &format!("{}: difference to the direct solution (paper Fig. 7)", ocp.name), &[panel])?;
+        write_panels(
+            &err_path,
+            &format!("{}: difference to the direct solution (paper Fig. 7)", ocp.name),
+            &[panel],
+        )?;
         out.push(err_path);
     }
     Ok(out)
