@@ -106,7 +106,7 @@ fn check(path: &str, link_lengths: &[f64], motions: &[ArmMotion], instants: usiz
         if m.t.len() < 2 || m.t.len() != m.angles.len() {
             return bad(format!("motion `{}`: need >= 2 samples and one angle row per time", m.label));
         }
-        if m.t.windows(2).any(|w| !(w[1] >= w[0])) {
+        if m.t.windows(2).any(|w| w[1].partial_cmp(&w[0]).is_none_or(|o| o == std::cmp::Ordering::Less)) {
             return bad(format!("motion `{}`: times must be increasing", m.label));
         }
         if let Some(k) = m.angles.iter().position(|a| a.len() != link_lengths.len() || a.iter().any(|v| !v.is_finite())) {

@@ -51,13 +51,11 @@ pub fn nlp_settings() -> NlpSettings {
 /// Solves `ocp` at c = 1 by Hermite–Simpson on `intervals` uniform intervals, starting
 /// from `warm` (interpolated states, controls and its final time) if given, else from
 /// the transcription's default guess. Panics unless IPOPT reports success.
-#[must_use]
 pub fn solve(ocp: &Ocp, intervals: usize, warm: Option<&DirectSolution>) -> DirectSolution {
     solve_with(ocp, intervals, warm, &nlp_settings())
 }
 
 /// [`solve`] with explicit NLP settings.
-#[must_use]
 pub fn solve_with(ocp: &Ocp, intervals: usize, warm: Option<&DirectSolution>, settings: &NlpSettings) -> DirectSolution {
     let mut ocp = ocp.clone();
     if let (Some(w), FinalTime::Free { guess, .. }) = (warm, &mut ocp.horizon.tf) {
