@@ -37,7 +37,8 @@ fn f(v: &serde_json::Value, key: &str) -> f64 {
 #[test]
 fn one_link_from_zero_guess() {
     let dir = out_dir("one-link");
-    let out = bin().args(["solve", "--quiet", "--json", "--out"]).arg(&dir).arg(example("one_link.toml")).output().unwrap();
+    let out =
+        bin().args(["solve", "--quiet", "--json", "--out"]).arg(&dir).arg(example("one_link.toml")).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let printed: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let s = summary(&dir);
@@ -162,7 +163,12 @@ fn continuation_that_cannot_reach_one_reports_the_last_converged_step() {
 
 #[test]
 fn unknown_schedule_is_a_clear_error() {
-    let out = bin().args(["solve", "--schedule", "nope", "--out"]).arg(out_dir("nope")).arg(example("one_link.toml")).output().unwrap();
+    let out = bin()
+        .args(["solve", "--schedule", "nope", "--out"])
+        .arg(out_dir("nope"))
+        .arg(example("one_link.toml"))
+        .output()
+        .unwrap();
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("no homotopy schedule named `nope`") && err.contains("auto, paper"), "{err}");

@@ -40,7 +40,13 @@ fn one_link_automatic_from_zero_guess() {
     }
     assert_eq!(run.status, RunStatus::Solved);
     let sol = run.solution.unwrap();
-    eprintln!("J = {:.13} err {:.2e} gap to true {:.2e} nodes {}", sol.cost, sol.cost - ONE_LINK_FDA, sol.cost - ONE_LINK_TRUE, sol.nodes);
+    eprintln!(
+        "J = {:.13} err {:.2e} gap to true {:.2e} nodes {}",
+        sol.cost,
+        sol.cost - ONE_LINK_FDA,
+        sol.cost - ONE_LINK_TRUE,
+        sol.nodes
+    );
     assert!((sol.cost - ONE_LINK_FDA).abs() <= 1e-5, "J = {}", sol.cost);
     let speed = sol.constraint("speed").unwrap();
     assert!(speed.max_value <= 1e-6, "max(x2) - 0.4 = {}", speed.max_value);

@@ -4,8 +4,8 @@
 
 use pontryagin::bvp::{BvpGuess, BvpProblem, BvpSettings, BvpStatus};
 use pontryagin::homotopy::{
-    run, secant_guess, ContinuationStatus, ContinuationStep, Family, Predictor, Schedule, Spacing,
-    StepControl, StepOutcome, StepSettings, StopReason, DEFAULT_MIN_STEP,
+    run, secant_guess, ContinuationStatus, ContinuationStep, Family, Predictor, Schedule, Spacing, StepControl,
+    StepOutcome, StepSettings, StopReason, DEFAULT_MIN_STEP,
 };
 
 /// y1' = y2, y2' = 0, y1(0) = 0, y1(1) = c: the solution y1 = c t, y2 = c is linear in c.

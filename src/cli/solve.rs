@@ -48,7 +48,11 @@ impl Progress {
     fn fraction(&self, v: f64) -> f64 {
         let (a, b, log) = self.stage;
         let f = if log { (v.ln() - a.ln()) / (b.ln() - a.ln()) } else { (v - a) / (b - a) };
-        if f.is_finite() { f.clamp(0.0, 1.0) } else { 0.0 }
+        if f.is_finite() {
+            f.clamp(0.0, 1.0)
+        } else {
+            0.0
+        }
     }
 }
 
@@ -128,8 +132,8 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
 
     let out = opts.out.clone().unwrap_or_else(|| super::default_out_dir(file));
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
-    let (summary, paths) = write_solve_outputs(&out, &ocp, &run, wall)
-        .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
+    let (summary, paths) =
+        write_solve_outputs(&out, &ocp, &run, wall).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
     let ok = summary.status == "converged";
     if opts.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);

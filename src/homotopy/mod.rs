@@ -489,13 +489,22 @@ pub fn secant_guess(
             }
         }
     }
-    let p = b.p.iter().zip(&a.p).map(|(p1, p0)| p1 + theta * (p1 - p0)).collect();
+    let p =
+        b.p.iter()
+            .zip(&a.p)
+            .map(|(p1, p0)| p1 + theta * (p1 - p0))
+            .collect();
     BvpGuess::new(b.mesh.clone(), y, p)
 }
 
 /// The corrector's start for the value `c`: the caller's `guess` for the first step, then
 /// the schedule's predictor applied to the converged steps.
-fn predict(steps: &[ContinuationStep], guess: &BvpGuess, c: f64, schedule: &dyn Schedule) -> BvpGuess {
+fn predict(
+    steps: &[ContinuationStep],
+    guess: &BvpGuess,
+    c: f64,
+    schedule: &dyn Schedule,
+) -> BvpGuess {
     match (schedule.predictor(), steps) {
         (_, []) => guess.clone(),
         (Predictor::Secant, [.., prev, last]) if prev.c != last.c => {
@@ -597,13 +606,21 @@ pub fn run(
     let status = match (schedule.stop_reason(), failure) {
         (None | Some(StopReason::ValueFailed), None) => ContinuationStatus::Completed,
         (None | Some(StopReason::ValueFailed), Some((c, status, diagnostic))) => {
-            ContinuationStatus::Failed { c, status, diagnostic }
+            ContinuationStatus::Failed {
+                c,
+                status,
+                diagnostic,
+            }
         }
         (Some(reason), failure) => {
-            let (c, status, diagnostic) = failure.unwrap_or_else(|| {
-                (last.map_or(f64::NAN, |o| o.value), last_status, None)
-            });
-            ContinuationStatus::GaveUp { c, status, diagnostic, reason }
+            let (c, status, diagnostic) =
+                failure.unwrap_or_else(|| (last.map_or(f64::NAN, |o| o.value), last_status, None));
+            ContinuationStatus::GaveUp {
+                c,
+                status,
+                diagnostic,
+                reason,
+            }
         }
     };
     Ok(Continuation {

@@ -4,8 +4,8 @@
 use super::{Indirect, IndirectError, IndirectSettings, OcpSolution};
 use crate::bvp::{BvpGuess, BvpProblem, BvpSetupError, BvpSolution, BvpStatus};
 use crate::homotopy::{
-    self, ContinuationObserver, Family, FixedSchedule, Schedule, Spacing, StepControl,
-    StepReport, StepSettings, StopReason,
+    self, ContinuationObserver, Family, FixedSchedule, Schedule, Spacing, StepControl, StepReport,
+    StepSettings, StopReason,
 };
 use crate::ocp::{self, ContinuationParameter, Ocp, Stage, StagePath, StepScale};
 

@@ -10,9 +10,9 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 use serde::Serialize;
 
+use super::csv::Table;
 use super::json::{bvp_status_message, bvp_status_name, write_json};
 use super::plot::{write_panels, Curve, CurveRole, Panel, PlotError};
-use super::csv::Table;
 use crate::homotopy::StopReason;
 use crate::indirect::{ConstraintKind, OcpRun, OcpSolution, RunStatus};
 use crate::ocp::{Ocp, HOMOTOPY, TIME};
@@ -300,7 +300,12 @@ fn panels(
         .map(|(i, name)| {
             let mut curves: Vec<Curve> = inter
                 .iter()
-                .map(|s| Curve { x: s.t.clone(), y: column(pick(s), i), label: String::new(), role: CurveRole::Intermediate })
+                .map(|s| Curve {
+                    x: s.t.clone(),
+                    y: column(pick(s), i),
+                    label: String::new(),
+                    role: CurveRole::Intermediate,
+                })
                 .collect();
             curves.push(Curve {
                 x: fin.t.clone(),
@@ -469,9 +474,7 @@ fn write_phase(
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], fstyle));
     let ends = [(fin_pts[0], "start"), (fin_pts[fin_pts.len() - 1], "end")];
     for (p, name) in ends {
-        chart
-            .draw_series(std::iter::once(Circle::new(p, 4, FINAL_COLOUR.filled())))
-            .map_err(|e| err(&e))?;
+        chart.draw_series(std::iter::once(Circle::new(p, 4, FINAL_COLOUR.filled()))).map_err(|e| err(&e))?;
         chart
             .draw_series(std::iter::once(Text::new(format!(" {name}"), p, ("sans-serif", 13))))
             .map_err(|e| err(&e))?;
