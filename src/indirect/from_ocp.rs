@@ -188,7 +188,7 @@ impl NormalOcp {
                 StateConstraintMethod::Scop => {
                     return Err(IndirectError::UnsupportedMethod {
                         name: s.name.clone(),
-                        method: "scop".into(),
+                        method: "scop (solved by indirect::scop::solve_scop, or `pontryagin compare --methods scop`)".into(),
                     })
                 }
             };
