@@ -10,7 +10,7 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 
-use pontryagin::direct::{solve_direct, DirectSettings, NlpSettings, Scheme};
+use pontryagin::direct::{solve_direct, DirectSettings, Scheme};
 use pontryagin::indirect::scop::{map_state_constraint_methods, solve_scop, ScopSettings, ScopStatus};
 use pontryagin::indirect::{solve_ocp, IndirectSettings, OcpSolution, RunStatus};
 use pontryagin::ocp::{Ocp, Problem, StateConstraintMethod};
@@ -28,17 +28,6 @@ pub const DEFAULT_FDA_DT: f64 = 1e-3;
 /// small enough that the penalty is negligible 1% of the bound away (`exp(-10) = 4.5e-5`
 /// at `g = -0.01`).
 pub const DEFAULT_PENALTY_EPS: f64 = 1e-3;
-
-/// IPOPT tolerances of the direct row: those of `pontryagin verify` (1e-10, exact bounds).
-fn nlp_settings() -> NlpSettings {
-    NlpSettings {
-        tol: 1e-10,
-        acceptable_tol: 1e-10,
-        constr_viol_tol: 1e-10,
-        bound_relax_factor: 0.0,
-        ..NlpSettings::default()
-    }
-}
 
 /// A method on the command line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -220,7 +209,7 @@ fn run_direct(ocp: &Ocp, intervals: usize) -> Outcome {
         scheme: Scheme::HermiteSimpson,
         intervals,
         homotopy: 1.0,
-        nlp: nlp_settings(),
+        nlp: super::verification_nlp_settings(),
     };
     let start = Instant::now();
     let result = solve_direct(ocp, &settings);

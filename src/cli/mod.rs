@@ -12,7 +12,23 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Result;
 
+use pontryagin::direct::NlpSettings;
 use pontryagin::ocp::{read_problem_file, Problem};
+
+/// IPOPT tolerances of every direct solve the CLI runs (`verify`, `compare`): those of
+/// bench/reference/direct_reference.py (tol = acceptable_tol = constr_viol_tol = 1e-12
+/// there; 1e-10 here, which already puts the NLP error far below the discretization error
+/// at N <= 1000), with exact bounds (`bound_relax_factor = 0`) so that the reported
+/// violation is the true one.
+pub fn verification_nlp_settings() -> NlpSettings {
+    NlpSettings {
+        tol: 1e-10,
+        acceptable_tol: 1e-10,
+        constr_viol_tol: 1e-10,
+        bound_relax_factor: 0.0,
+        ..NlpSettings::default()
+    }
+}
 
 /// Reads a problem file; a bad file prints its diagnostics (no "Error:" prefix: they are
 /// rendered already) and gives `None`.

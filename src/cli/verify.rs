@@ -10,7 +10,7 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 
-use pontryagin::direct::{solve_direct, DirectSettings, NlpSettings, Scheme};
+use pontryagin::direct::{solve_direct, DirectSettings, Scheme};
 use pontryagin::indirect::{solve_ocp, IndirectSettings, RunStatus};
 use pontryagin::ocp::{Ocp, Problem};
 use pontryagin::report::verify::{sq_error_curve, write_verify_plots, IndirectOutcome, IndirectStates, VerifySummary};
@@ -21,20 +21,6 @@ use pontryagin::report::write_json;
 /// (bench/reference/direct_reference.json: 6.6e-11 at N = 200). With a state constraint
 /// the uniform mesh converges more slowly (one_link: 4.1e-7 at N = 250).
 pub const DEFAULT_INTERVALS: usize = 200;
-
-/// IPOPT tolerances of the direct solve: those of bench/reference/direct_reference.py
-/// (tol = acceptable_tol = constr_viol_tol = 1e-12 there; 1e-10 here, which already puts the
-/// NLP error far below the discretization error at N <= 1000), with exact bounds
-/// (`bound_relax_factor = 0`) so that the reported violation is the true one.
-fn nlp_settings() -> NlpSettings {
-    NlpSettings {
-        tol: 1e-10,
-        acceptable_tol: 1e-10,
-        constr_viol_tol: 1e-10,
-        bound_relax_factor: 0.0,
-        ..NlpSettings::default()
-    }
-}
 
 /// The collocation scheme on the command line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -92,7 +78,7 @@ pub fn run(opts: &VerifyOptions) -> Result<ExitCode> {
     }
     // Direct first: without the `ipopt` feature this fails at once, before the indirect run.
     let settings =
-        DirectSettings { scheme: opts.scheme.into(), intervals: opts.intervals, homotopy: 1.0, nlp: nlp_settings() };
+        DirectSettings { scheme: opts.scheme.into(), intervals: opts.intervals, homotopy: 1.0, nlp: super::verification_nlp_settings() };
     let start = Instant::now();
     let direct =
         solve_direct(&ocp, &settings).map_err(|e| anyhow::anyhow!("{}: direct method: {e}", file.display()))?;
