@@ -175,40 +175,62 @@ pub fn solve_ocp(
     solve_ocp_with(ocp, settings, &StepSettings::default(), schedule, observer)
 }
 
-/// [`solve_ocp`] with the step control's tuning `steps` for the `Automatic` stages.
+/// The schedule named `name`, or the problem's default one when `name` is `None` (which may
+/// be none). `Err` holds a name the problem does not declare.
+pub(crate) fn find_schedule<'a>(
+    ocp: &'a Ocp,
+    name: Option<&str>,
+) -> Result<Option<&'a ocp::Schedule>, String> {
+    match name {
+        Some(name) => ocp
+            .homotopy
+            .schedule(name)
+            .map(Some)
+            .ok_or_else(|| name.to_owned()),
+        None => Ok(ocp.homotopy.default_schedule()),
+    }
+}
+
+/// How [`run_stages`] ended.
+#[derive(Debug, Clone)]
+#[must_use]
+pub(crate) struct StagesOutcome {
+    /// Solved, or the stage that stopped.
+    pub status: RunStatus,
+    /// The last converged BVP solution (with no schedule: the single solve's solution,
+    /// converged or not; `None` if no step converged).
+    pub last: Option<BvpSolution>,
+    /// Attempted continuation steps (converged or not), over all stages; 1 with no schedule.
+    pub attempts: usize,
+    /// Why the continuation stopped early (`None` when solved).
+    pub stop: Option<StopReason>,
+}
+
+/// Runs the stages of `sched` on `ind` (`None`: one solve at `c = 1`): the first stage from
+/// the zero guess on [`ZERO_GUESS_NODES`] nodes, each next one from the previous one's last
+/// solution. Before the first stage every continued scalar holds its first stage's start
+/// value; `c` is 1 when no stage moves it. `Values` stages run exactly those values
+/// ([`FixedSchedule`]); `Automatic` stages use [`StepControl`] tuned by `step_settings`.
+/// `on_step(ind, stage, parameter, value, solution)` sees every converged step with the
+/// scalar set to `value`; afterwards `ind` holds the last converged value of each stage.
 ///
 /// # Errors
-/// [`SolveOcpError`] when the problem or the inputs can never run.
-pub fn solve_ocp_with(
-    ocp: &Ocp,
-    settings: &IndirectSettings,
-    steps_settings: &StepSettings,
-    schedule: Option<&str>,
+/// [`BvpSetupError`] when the BVP solver refuses its inputs.
+pub(crate) fn run_stages(
+    ind: &mut Indirect,
+    sched: Option<&ocp::Schedule>,
+    step_settings: &StepSettings,
     mut observer: Option<&mut dyn SolveObserver>,
-) -> Result<OcpRun, SolveOcpError> {
-    let mut ind = Indirect::from_ocp(ocp, settings)?;
-    let fallback = default_schedule();
-    let has_homotopy = !ocp.homotopy.aux.is_empty() || ocp.homotopy.multiplier_scale.is_some();
-    let sched = match schedule {
-        Some(name) => Some(
-            ocp.homotopy
-                .schedule(name)
-                .ok_or_else(|| SolveOcpError::UnknownSchedule(name.into()))?,
-        ),
-        None => ocp
-            .homotopy
-            .default_schedule()
-            .or(has_homotopy.then_some(&fallback)),
-    };
-    let bvp_settings = settings.bvp.clone();
+    on_step: &mut dyn FnMut(&Indirect, usize, &str, f64, &BvpSolution),
+) -> Result<StagesOutcome, BvpSetupError> {
+    let bvp_settings = ind.settings.bvp.clone();
     let guess0 = ind.zero_guess(ZERO_GUESS_NODES);
     let Some(sched) = sched else {
         ind.set_c(1.0);
         let run = ind
             .solve(&guess0, None)
-            .map_err(|super::SolveError::Bvp(e)| SolveOcpError::Bvp(e))?;
+            .map_err(|super::SolveError::Bvp(e)| e)?;
         let ok = run.bvp.status.is_converged();
-        let solution = ind.solution(&run.bvp);
         let status = if ok {
             RunStatus::Solved
         } else {
@@ -221,13 +243,11 @@ pub fn solve_ocp_with(
                 diagnostic: run.diagnostic.map(|d| d.to_string()),
             }
         };
-        return Ok(OcpRun {
+        return Ok(StagesOutcome {
             status,
-            solution: Some(solution),
-            steps: Vec::new(),
-            schedule: None,
-            stop: (!ok).then_some(StopReason::ValueFailed),
+            last: Some(run.bvp),
             attempts: 1,
+            stop: (!ok).then_some(StopReason::ValueFailed),
         });
     };
     // Start values.
@@ -243,7 +263,6 @@ pub fn solve_ocp_with(
             }
         }
     }
-    let mut steps = Vec::new();
     let mut attempts = 0;
     let mut last: Option<BvpSolution> = None;
     for (k, st) in sched.stages.iter().enumerate() {
@@ -256,7 +275,7 @@ pub fn solve_ocp_with(
                     StepScale::Linear => Spacing::Linear,
                     StepScale::Logarithmic => Spacing::Logarithmic,
                 },
-                *steps_settings,
+                *step_settings,
             )),
         };
         if let Some(o) = observer.as_deref_mut() {
@@ -273,40 +292,29 @@ pub fn solve_ocp_with(
         };
         let cont = match &st.parameter {
             ContinuationParameter::Homotopy => homotopy::run(
-                &mut ind,
+                ind,
                 schedule.as_mut(),
                 &guess,
                 &bvp_settings,
                 Some(&mut so),
                 None,
             )?,
-            ContinuationParameter::Constant(name) => {
-                let mut fam = ConstantFamily {
-                    ind: &mut ind,
-                    name: name.clone(),
-                };
-                homotopy::run(
-                    &mut fam,
-                    schedule.as_mut(),
-                    &guess,
-                    &bvp_settings,
-                    Some(&mut so),
-                    None,
-                )?
-            }
+            ContinuationParameter::Constant(name) => homotopy::run(
+                &mut ConstantFamily::new(ind, name),
+                schedule.as_mut(),
+                &guess,
+                &bvp_settings,
+                Some(&mut so),
+                None,
+            )?,
         };
-        // Map every converged step back (with the scalar at its value).
+        // Every converged step, with the scalar at its value.
         for s in &cont.steps {
-            set_scalar(&mut ind, &st.parameter, s.c);
-            steps.push(HomotopyStep {
-                stage: k,
-                parameter: pname.clone(),
-                value: s.c,
-                solution: ind.solution(&s.solution),
-            });
+            set_scalar(ind, &st.parameter, s.c);
+            on_step(ind, k, &pname, s.c, &s.solution);
         }
         if let Some(s) = cont.steps.last() {
-            set_scalar(&mut ind, &st.parameter, s.c);
+            set_scalar(ind, &st.parameter, s.c);
             last = Some(s.solution.clone());
         }
         attempts += cont.attempts;
@@ -325,33 +333,68 @@ pub fn solve_ocp_with(
             } => Some((c, status, diagnostic, reason)),
         };
         if let Some((c, status, diagnostic, reason)) = failed {
-            let solution = last.as_ref().map(|s| ind.solution(s));
-            let status = RunStatus::Stopped {
-                stage: k,
-                parameter: pname,
-                failed_at: c,
-                reached: cont.steps.last().map(|s| s.c),
-                status,
-                diagnostic,
-            };
-            return Ok(OcpRun {
-                status,
-                solution,
-                steps,
-                schedule: Some(sched.name.clone()),
-                stop: Some(reason),
+            return Ok(StagesOutcome {
+                status: RunStatus::Stopped {
+                    stage: k,
+                    parameter: pname,
+                    failed_at: c,
+                    reached: cont.steps.last().map(|s| s.c),
+                    status,
+                    diagnostic,
+                },
+                last,
                 attempts,
+                stop: Some(reason),
             });
         }
     }
-    let solution = last.as_ref().map(|s| ind.solution(s));
-    Ok(OcpRun {
+    Ok(StagesOutcome {
         status: RunStatus::Solved,
-        solution,
-        steps,
-        schedule: Some(sched.name.clone()),
-        stop: None,
+        last,
         attempts,
+        stop: None,
+    })
+}
+
+/// [`solve_ocp`] with the step control's tuning `steps` for the `Automatic` stages.
+///
+/// # Errors
+/// [`SolveOcpError`] when the problem or the inputs can never run.
+pub fn solve_ocp_with(
+    ocp: &Ocp,
+    settings: &IndirectSettings,
+    steps_settings: &StepSettings,
+    schedule: Option<&str>,
+    observer: Option<&mut dyn SolveObserver>,
+) -> Result<OcpRun, SolveOcpError> {
+    let mut ind = Indirect::from_ocp(ocp, settings)?;
+    let fallback = default_schedule();
+    let has_homotopy = !ocp.homotopy.aux.is_empty() || ocp.homotopy.multiplier_scale.is_some();
+    let sched = find_schedule(ocp, schedule)
+        .map_err(SolveOcpError::UnknownSchedule)?
+        .or(has_homotopy.then_some(&fallback));
+    let mut steps = Vec::new();
+    let out = run_stages(
+        &mut ind,
+        sched,
+        steps_settings,
+        observer,
+        &mut |ind, stage, parameter, value, solution| {
+            steps.push(HomotopyStep {
+                stage,
+                parameter: parameter.to_owned(),
+                value,
+                solution: ind.solution(solution),
+            });
+        },
+    )?;
+    Ok(OcpRun {
+        status: out.status,
+        solution: out.last.as_ref().map(|s| ind.solution(s)),
+        steps,
+        schedule: sched.map(|s| s.name.clone()),
+        stop: out.stop,
+        attempts: out.attempts,
     })
 }
 

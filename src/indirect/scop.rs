@@ -25,17 +25,17 @@
 
 use std::cell::{Cell, RefCell};
 
-use super::pipeline::{RunStatus, ZERO_GUESS_NODES};
+use super::pipeline::{find_schedule, run_stages, RunStatus};
 use super::steps::StepRecord;
 use super::{Indirect, IndirectError, IndirectSettings, OcpSolution};
 use crate::bvp::{BvpGuess, BvpProblem, BvpSetupError, BvpSolution, BvpStatus};
 use crate::expr::{gradient, hessian, Expr, Tape, TapeScratch};
-use crate::homotopy::{self, Family, FixedSchedule, Schedule, Spacing, StepControl};
+use crate::homotopy::{self, Family, FixedSchedule, StepSettings};
 
 /// Steps of the `s`-continuation of a new point's target (step 4), tried in turn: at once,
 /// then in 4 and 16 equal steps (one-link needs 1).
 const S_SUBDIVISIONS: [usize; 3] = [1, 4, 16];
-use crate::ocp::{self, ContinuationParameter, FinalTime, Ocp, StagePath, StateConstraintMethod, StepScale};
+use crate::ocp::{self, ContinuationParameter, FinalTime, Ocp, StateConstraintMethod};
 
 /// How many points an iteration adds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -612,108 +612,45 @@ fn failure(s: homotopy::ContinuationStatus) -> Option<(f64, BvpStatus, Option<St
     }
 }
 
-/// Step 1: the problem's continuation schedule on `ind` (as [`super::solve_ocp`] runs it),
-/// keeping the BVP solutions: `(status, converged steps, last solution)`.
+/// Step 1: the problem's continuation schedule on `ind` (run by [`super::pipeline`]'s shared
+/// stage loop, `Automatic` stages tuned by `steps`), keeping the BVP solutions:
+/// `(status, converged steps, last solution)`.
 fn run_schedule(
     ind: &mut Indirect,
     ocp: &Ocp,
+    steps: &StepSettings,
     schedule: Option<&str>,
 ) -> Result<(RunStatus, usize, Option<BvpSolution>), ScopError> {
-    let sched = match schedule {
-        Some(name) => Some(
-            ocp.homotopy
-                .schedule(name)
-                .ok_or_else(|| ScopError::UnknownSchedule(name.into()))?,
-        ),
-        None => ocp.homotopy.default_schedule(),
-    };
-    let guess0 = ind.zero_guess(ZERO_GUESS_NODES);
-    let bvp_settings = ind.settings.bvp.clone();
-    let Some(sched) = sched else {
-        ind.set_c(1.0);
-        let run = ind
-            .solve(&guess0, None)
-            .map_err(|super::SolveError::Bvp(e)| ScopError::Bvp(e))?;
-        let status = if run.bvp.status.is_converged() {
-            RunStatus::Solved
-        } else {
-            RunStatus::Stopped {
-                stage: 0,
-                parameter: "c".into(),
-                failed_at: 1.0,
-                reached: None,
-                status: run.bvp.status,
-                diagnostic: run.diagnostic.map(|d| d.to_string()),
-            }
-        };
-        let ok = status == RunStatus::Solved;
-        return Ok((status, 0, ok.then_some(run.bvp)));
-    };
-    ind.set_c(sched.start_value(&ContinuationParameter::Homotopy).unwrap_or(1.0));
-    for st in &sched.stages {
-        if let ContinuationParameter::Constant(name) = &st.parameter {
-            if let Some(v) = sched.start_value(&st.parameter) {
-                ind.set_constant(name, v);
-            }
-        }
-    }
+    let sched = find_schedule(ocp, schedule).map_err(ScopError::UnknownSchedule)?;
     let mut count = 0;
-    let mut last: Option<BvpSolution> = None;
-    for (k, st) in sched.stages.iter().enumerate() {
-        let mut schedule: Box<dyn Schedule> = match &st.path {
-            StagePath::Values(v) => Box::new(FixedSchedule::new(v)),
-            StagePath::Automatic { from, to, scale } => Box::new(StepControl::new(
-                *from,
-                *to,
-                match scale {
-                    StepScale::Linear => Spacing::Linear,
-                    StepScale::Logarithmic => Spacing::Logarithmic,
-                },
-            )),
-        };
-        let guess = last.as_ref().map_or_else(|| guess0.clone(), BvpGuess::from_solution);
-        let cont = match &st.parameter {
-            ContinuationParameter::Homotopy => {
-                homotopy::run(ind, schedule.as_mut(), &guess, &bvp_settings, None, None)?
-            }
-            ContinuationParameter::Constant(name) => {
-                let mut fam = super::ConstantFamily::new(ind, name);
-                homotopy::run(&mut fam, schedule.as_mut(), &guess, &bvp_settings, None, None)?
-            }
-        };
-        count += cont.steps.len();
-        if let Some(s) = cont.steps.last() {
-            match &st.parameter {
-                ContinuationParameter::Homotopy => ind.set_c(s.c),
-                ContinuationParameter::Constant(name) => {
-                    ind.set_constant(name, s.c);
-                }
-            }
-            last = Some(s.solution.clone());
-        }
-        if let Some((c, status, diagnostic)) = failure(cont.status) {
-            let status = RunStatus::Stopped {
-                stage: k,
-                parameter: st.parameter.name().to_owned(),
-                failed_at: c,
-                reached: cont.steps.last().map(|s| s.c),
-                status,
-                diagnostic,
-            };
-            return Ok((status, count, last));
-        }
-    }
-    Ok((RunStatus::Solved, count, last))
+    let out = run_stages(ind, sched, steps, None, &mut |_, _, _, _, _| count += 1)?;
+    Ok((out.status, count, out.last))
 }
 
 /// Solves `ocp` with its `method = "scop"` state constraints by SCOP (module doc); the
-/// other constraints keep their methods.
+/// other constraints keep their methods. The step 1 schedule's `Automatic` stages use the
+/// default [`StepSettings`] (see [`solve_scop_with`]).
 ///
 /// # Errors
 /// [`ScopError`] when the problem can never run (no SCOP constraint, setup errors).
 pub fn solve_scop(
     ocp: &Ocp,
     settings: &IndirectSettings,
+    scop: &ScopSettings,
+    schedule: Option<&str>,
+) -> Result<ScopRun, ScopError> {
+    solve_scop_with(ocp, settings, &StepSettings::default(), scop, schedule)
+}
+
+/// [`solve_scop`] with the step control's tuning `steps` for the `Automatic` stages of the
+/// step 1 schedule.
+///
+/// # Errors
+/// [`ScopError`] when the problem can never run (no SCOP constraint, setup errors).
+pub fn solve_scop_with(
+    ocp: &Ocp,
+    settings: &IndirectSettings,
+    steps: &StepSettings,
     scop: &ScopSettings,
     schedule: Option<&str>,
 ) -> Result<ScopRun, ScopError> {
@@ -736,7 +673,7 @@ pub fn solve_scop(
     let gs: Vec<Expr> = scops.iter().map(|s| s.g.substitute(&pairs)).collect();
     let names: Vec<String> = scops.iter().map(|s| s.name.clone()).collect();
     let tape = ConstraintTape::new(&ind, &gs)?;
-    let (ustatus, usteps, first) = run_schedule(&mut ind, &free, schedule)?;
+    let (ustatus, usteps, first) = run_schedule(&mut ind, &free, steps, schedule)?;
     let mut run = ScopRun {
         status: ScopStatus::Feasible,
         unconstrained_steps: usteps,
