@@ -13,7 +13,7 @@ use clap::ValueEnum;
 use pontryagin::direct::{solve_direct, DirectSettings, Scheme};
 use pontryagin::indirect::scop::{map_state_constraint_methods, solve_scop, ScopSettings, ScopStatus};
 use pontryagin::indirect::{solve_ocp, IndirectSettings, OcpSolution, RunStatus};
-use pontryagin::ocp::{Ocp, Problem, StateConstraintMethod};
+use pontryagin::ocp::{Ocp, StateConstraintMethod};
 use pontryagin::report::compare::{
     penalty_integral, state_max_g, write_compare_plots, CompareMethod, CompareSummary, MethodRow, RowStatus, Trajectory,
 };
@@ -270,15 +270,8 @@ fn variant(ocp: &Ocp, method: CompareMethod, eps: f64) -> Ocp {
 /// Runs every method, writes the output folder, prints the table (or the JSON).
 pub fn run(opts: &CompareOptions) -> Result<ExitCode> {
     let file = &opts.file;
-    let Some(problem) = super::read(file)? else {
+    let Some(ocp) = super::read_ocp(file, "compare", "")? else {
         return Ok(ExitCode::FAILURE);
-    };
-    let ocp = match problem {
-        Problem::Ocp(ocp) => *ocp,
-        Problem::Bvp(_) => anyhow::bail!(
-            "{} is a plain BVP file ([bvp]); `pontryagin compare` needs an optimal control problem ([ocp])",
-            file.display()
-        ),
     };
     if ocp.state_constraints.is_empty() {
         anyhow::bail!(

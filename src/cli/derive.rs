@@ -9,19 +9,11 @@ use std::process::ExitCode;
 use anyhow::Result;
 
 use pontryagin::indirect::derive::{derive_report_ocp, DeriveOptions, Family};
-use pontryagin::ocp::Problem;
 
 /// Prints the derived conditions of the OCP in `file`.
 pub fn run(file: &Path, latex: bool, homotopy: bool) -> Result<ExitCode> {
-    let Some(problem) = super::read(file)? else {
+    let Some(ocp) = super::read_ocp(file, "derive", "")? else {
         return Ok(ExitCode::FAILURE);
-    };
-    let ocp = match problem {
-        Problem::Ocp(ocp) => *ocp,
-        Problem::Bvp(_) => anyhow::bail!(
-            "{} is a plain BVP file ([bvp]); `pontryagin derive` needs an optimal control problem ([ocp])",
-            file.display()
-        ),
     };
     let options = DeriveOptions {
         family: if homotopy { Family::Homotopy } else { Family::Target },

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Result;
 
 use pontryagin::direct::NlpSettings;
-use pontryagin::ocp::{read_problem_file, Problem};
+use pontryagin::ocp::{read_problem_file, Ocp, Problem};
 
 /// IPOPT tolerances of every direct solve the CLI runs (`verify`, `compare`): those of
 /// bench/reference/direct_reference.py (tol = acceptable_tol = constr_viol_tol = 1e-12
@@ -39,6 +39,20 @@ pub fn read(file: &Path) -> Result<Option<Problem>> {
             eprintln!("{e}");
             Ok(None)
         }
+    }
+}
+
+/// Reads the optimal control problem of `file` for the subcommand `command`: `Ok(None)`
+/// after printing the file's diagnostics, an error for a plain BVP file (`hint` is
+/// inserted before the reason, e.g. where to send such a file instead).
+pub fn read_ocp(file: &Path, command: &str, hint: &str) -> Result<Option<Ocp>> {
+    match read(file)? {
+        None => Ok(None),
+        Some(Problem::Ocp(ocp)) => Ok(Some(*ocp)),
+        Some(Problem::Bvp(_)) => anyhow::bail!(
+            "{} is a plain BVP file ([bvp]); {hint}`pontryagin {command}` needs an optimal control problem ([ocp])",
+            file.display()
+        ),
     }
 }
 

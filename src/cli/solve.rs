@@ -14,7 +14,6 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use pontryagin::bvp::BvpSolution;
 use pontryagin::homotopy::StepReport;
 use pontryagin::indirect::{solve_ocp, IndirectSettings, SolveObserver};
-use pontryagin::ocp::Problem;
 use pontryagin::report::bvp_status_name;
 use pontryagin::report::solve::write_solve_outputs;
 
@@ -105,13 +104,8 @@ impl Drop for Progress {
 /// Solves, writes the folder, prints a short report (or summary.json with `--json`).
 pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
     let file = &opts.file;
-    let Some(problem) = super::read(file)? else { return Ok(ExitCode::FAILURE) };
-    let ocp = match problem {
-        Problem::Ocp(ocp) => *ocp,
-        Problem::Bvp(_) => anyhow::bail!(
-            "{} is a plain BVP file ([bvp]); solve it with `pontryagin bvp`, `pontryagin solve` needs an optimal control problem ([ocp])",
-            file.display()
-        ),
+    let Some(ocp) = super::read_ocp(file, "solve", "solve it with `pontryagin bvp`, ")? else {
+        return Ok(ExitCode::FAILURE);
     };
     if let Some(name) = &opts.schedule {
         if ocp.homotopy.schedule(name).is_none() {

@@ -12,7 +12,7 @@ use clap::ValueEnum;
 
 use pontryagin::direct::{solve_direct, DirectSettings, Scheme};
 use pontryagin::indirect::{solve_ocp, IndirectSettings, RunStatus};
-use pontryagin::ocp::{Ocp, Problem};
+use pontryagin::ocp::Ocp;
 use pontryagin::report::verify::{sq_error_curve, write_verify_plots, IndirectOutcome, IndirectStates, VerifySummary};
 use pontryagin::report::write_json;
 
@@ -55,13 +55,8 @@ pub struct VerifyOptions {
 /// Runs both methods, writes the output folder, prints the table (or the JSON).
 pub fn run(opts: &VerifyOptions) -> Result<ExitCode> {
     let file = &opts.file;
-    let Some(problem) = super::read(file)? else { return Ok(ExitCode::FAILURE) };
-    let ocp = match problem {
-        Problem::Ocp(ocp) => *ocp,
-        Problem::Bvp(_) => anyhow::bail!(
-            "{} is a plain BVP file ([bvp]); `pontryagin verify` needs an optimal control problem ([ocp])",
-            file.display()
-        ),
+    let Some(ocp) = super::read_ocp(file, "verify", "")? else {
+        return Ok(ExitCode::FAILURE);
     };
     if opts.intervals < 2 {
         anyhow::bail!("--nodes must be at least 2 (got {})", opts.intervals);
