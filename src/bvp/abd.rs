@@ -27,7 +27,7 @@
 //! (cf. Ascher, Mattheij and Russell, "Numerical Solution of BVPs for ODEs", sec. 7.3); the
 //! code is ours.
 
-use super::kernels::{axpy, dot, have_fma};
+use super::kernels::{axpy_lanes, dot, have_fma};
 
 /// The block Newton matrix (see the module documentation for the layout).
 #[derive(Debug, Clone, PartialEq)]
@@ -197,9 +197,12 @@ impl AbdMatrix {
 }
 
 /// Column layout of a working row at step `k`:
-/// `[cur: n | next: n | slot_0 .. slot_{2R-1}: n each | p: n_p]`, where slot `2r` holds the
-/// coefficients of `ya[r]` (node `s_r`) and slot `2r + 1` those of `yb[r]` (node `e_r`) while
-/// that node is beyond `next`.
+/// `[cur: n | next: n | pad | slot_0 .. slot_{2R-1}: n each | p: n_p | pad]`, where slot `2r`
+/// holds the coefficients of `ya[r]` (node `s_r`) and slot `2r + 1` those of `yb[r]` (node
+/// `e_r`) while that node is beyond `next`. The pads round `[cur | next]` and the whole row up
+/// to multiples of [`LANES`] doubles, so that the row updates run in whole vectors from
+/// aligned columns; pad columns, and the columns of slots whose node is not beyond `next`,
+/// are zero in every working row.
 #[derive(Debug, Clone)]
 struct Layout {
     n: usize,
@@ -208,19 +211,136 @@ struct Layout {
     slot_node: Vec<usize>,
 }
 
+/// Doubles per AVX2 vector; the working rows are padded and aligned to it.
+const LANES: usize = 4;
+
+/// `v` rounded up to a multiple of [`LANES`].
+fn round_up(v: usize) -> usize {
+    v.div_ceil(LANES) * LANES
+}
+
 impl Layout {
+    /// First column after `[cur | next]` and its pad.
+    fn tail_start(&self) -> usize {
+        round_up(2 * self.n)
+    }
+    /// One past the last coefficient (`p` included).
+    fn end(&self) -> usize {
+        self.p_col() + self.n_p
+    }
     fn stride(&self) -> usize {
-        2 * self.n + self.slot_node.len() * self.n + self.n_p
+        round_up(self.end())
     }
     fn slot_col(&self, s: usize) -> usize {
-        2 * self.n + s * self.n
+        self.tail_start() + s * self.n
     }
     fn p_col(&self) -> usize {
-        2 * self.n + self.slot_node.len() * self.n
+        self.tail_start() + self.slot_node.len() * self.n
     }
     /// First slot whose node is beyond `k + 1` (slots before it are dead at step `k`).
     fn first_live_slot(&self, k: usize) -> usize {
         self.slot_node.partition_point(|&s| s <= k + 1)
+    }
+}
+
+/// One vector of the working rows (gives the rows their 32-byte alignment).
+#[repr(C, align(32))]
+#[derive(Debug, Clone, Copy, Default)]
+struct Lanes([f64; LANES]);
+
+/// The working rows of the elimination: buffers of `stride` doubles, addressed by index, so
+/// that row interchanges and the hand-over of leftover rows to the next step move indices,
+/// not rows. Freed buffers are reused by the rows entering later steps.
+#[derive(Debug, Clone, Default)]
+struct RowPool {
+    buf: Vec<Lanes>,
+    /// Doubles per row (a multiple of [`LANES`]).
+    stride: usize,
+    free: Vec<usize>,
+}
+
+impl RowPool {
+    /// Empties the pool for rows of `stride` doubles (keeps the allocation).
+    fn reset(&mut self, stride: usize) {
+        debug_assert_eq!(stride % LANES, 0);
+        self.buf.clear();
+        self.free.clear();
+        self.stride = stride;
+    }
+    /// A row buffer (contents unspecified).
+    fn alloc(&mut self) -> usize {
+        self.free.pop().unwrap_or_else(|| {
+            let i = self.buf.len() * LANES / self.stride.max(1);
+            self.buf.resize(self.buf.len() + self.stride / LANES, Lanes::default());
+            i
+        })
+    }
+    fn release(&mut self, i: usize) {
+        self.free.push(i);
+    }
+    /// All rows as one slice, row `i` at `i * stride..(i + 1) * stride`.
+    fn data(&mut self) -> &mut [f64] {
+        let len = self.buf.len() * LANES;
+        // SAFETY: `Lanes` is `repr(C)` around `[f64; LANES]` (size 8 LANES, no padding), so
+        // the vector's storage is `len` initialized, contiguous f64 values, borrowed mutably
+        // through `self` for the slice's lifetime.
+        unsafe { std::slice::from_raw_parts_mut(self.buf.as_mut_ptr().cast::<f64>(), len) }
+    }
+}
+
+/// The boundary-condition Jacobian blocks, row-major: `d bc / d ya` and `d bc / d yb`
+/// (`n_bc x (R n)` each) and `d bc / d p` (`n_bc x n_p`), as in [`AbdMatrix`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct BcBlocks<'a> {
+    pub ya: &'a [f64],
+    pub yb: &'a [f64],
+    pub p: &'a [f64],
+}
+
+/// The `n` working rows that receive the block row `[A_i | B_i | C_i]` of one interval.
+pub(crate) struct IntervalRows<'a> {
+    data: &'a mut [f64],
+    idx: &'a [usize],
+    stride: usize,
+    n: usize,
+    p_col: usize,
+    n_p: usize,
+}
+
+impl IntervalRows<'_> {
+    /// Row `r` of the block row: `([A_i row r | B_i row r], C_i row r)`, to be written in
+    /// full (the rest of the working row is zero).
+    pub(crate) fn row(&mut self, r: usize) -> (&mut [f64], &mut [f64]) {
+        let row = &mut self.data[self.idx[r] * self.stride..(self.idx[r] + 1) * self.stride];
+        let (ab, rest) = row.split_at_mut(self.p_col);
+        (&mut ab[..2 * self.n], &mut rest[..self.n_p])
+    }
+}
+
+/// Where the factorization gets the interval block rows from: copied from an
+/// [`AbdMatrix`], or formed on the fly from the model (the collocation Newton matrix,
+/// assembled interval by interval into the working rows, so that no block is stored).
+pub(crate) trait BlockSource {
+    type Error;
+    /// Writes the block row of interval `i` (left node `k`, region `r`) into `rows` and
+    /// returns the largest magnitude written. Called once per interval, in mesh order.
+    fn fill(&mut self, i: usize, k: usize, r: usize, rows: &mut IntervalRows<'_>) -> Result<f64, Self::Error>;
+}
+
+/// [`BlockSource`] of a stored [`AbdMatrix`].
+struct StoredBlocks<'a>(&'a AbdMatrix);
+
+impl BlockSource for StoredBlocks<'_> {
+    type Error = std::convert::Infallible;
+    fn fill(&mut self, i: usize, _k: usize, _r: usize, rows: &mut IntervalRows<'_>) -> Result<f64, Self::Error> {
+        let (mat, n, np) = (self.0, self.0.n, self.0.n_p);
+        for row in 0..n {
+            let (ab, p) = rows.row(row);
+            ab[..n].copy_from_slice(&mat.a[(i * n + row) * n..(i * n + row + 1) * n]);
+            ab[n..].copy_from_slice(&mat.b[(i * n + row) * n..(i * n + row + 1) * n]);
+            p.copy_from_slice(&mat.c[(i * n + row) * np..(i * n + row + 1) * np]);
+        }
+        Ok(0.0) // the magnitude is taken over the whole matrix beforehand
     }
 }
 
@@ -264,12 +384,15 @@ pub struct AbdFactor {
     /// The `n_p x n_p` final block: interchanges and LU (row-major).
     last_ipiv: Vec<usize>,
     last_lu: Vec<f64>,
-    /// Working rows of the elimination (kept for reuse).
-    work: Vec<f64>,
+    /// Working rows of the elimination and the candidate list (kept for reuse).
+    pool: RowPool,
+    cand: Vec<usize>,
+    /// `|pivot|` of every column, for the deferred singularity test.
+    pivots: Vec<f64>,
 }
 
 /// `max_i |v_i|` (0 for an empty slice), in a form that vectorizes.
-fn max_abs(v: &[f64]) -> f64 {
+pub(crate) fn max_abs(v: &[f64]) -> f64 {
     let mut acc = [0.0_f64; 4];
     let chunks = v.chunks_exact(4);
     let rest = chunks.remainder();
@@ -284,6 +407,11 @@ fn max_abs(v: &[f64]) -> f64 {
         m = m.max(x.abs());
     }
     m
+}
+
+/// The first column whose pivot magnitude is NaN or at most `tiny`.
+fn first_small_pivot(pivots: &[f64], tiny: f64) -> Option<usize> {
+    pivots.iter().position(|&v| v.is_nan() || v <= tiny)
 }
 
 impl AbdFactor {
@@ -312,33 +440,60 @@ impl AbdFactor {
             bc_enter: Vec::new(),
             last_ipiv: Vec::new(),
             last_lu: Vec::new(),
-            work: Vec::new(),
+            pool: RowPool::default(),
+            cand: Vec::new(),
+            pivots: Vec::new(),
         }
     }
 
     /// Factors `mat` into `self`, reusing the storage of a previous factorization (Newton
     /// iterations on one mesh allocate nothing). On `Err` the contents are unusable.
     pub fn refactor(&mut self, mat: &AbdMatrix) -> Result<(), SingularMatrix> {
-        let (n, np) = (mat.n, mat.n_p);
-        let rr = mat.n_regions();
-        let mm = mat.n_nodes();
-        let mut slot_node = Vec::with_capacity(2 * rr);
-        for r in 0..rr {
-            slot_node.push(mat.region_start[r]);
-            slot_node.push(mat.region_start[r + 1] - 1);
-        }
-        let layout = Layout { n, n_p: np, slot_node };
-        let stride = layout.stride();
         let amax = [&mat.a, &mat.b, &mat.c, &mat.bc_ya, &mat.bc_yb, &mat.bc_p]
             .iter()
             .map(|v| max_abs(v))
             .fold(0.0_f64, f64::max);
-        let tiny = PIVOT_RTOL * amax;
+        let bc = BcBlocks { ya: &mat.bc_ya, yb: &mat.bc_yb, p: &mat.bc_p };
+        match self.factor_with(mat.n, mat.n_p, &mat.region_start, bc, Some(PIVOT_RTOL * amax), &mut StoredBlocks(mat)) {
+            Ok(r) => r,
+            Err(never) => match never {},
+        }
+    }
+
+    /// The factorization driver: the bc rows from `bc`, the interval block rows from `src`,
+    /// each interval's rows formed just before its elimination step (so they are still in
+    /// L1 when eliminated). With `tiny = Some(t)` a pivot `<= t` stops the factorization at
+    /// once; with `None` the threshold `PIVOT_RTOL * max|entry|` is only known at the end
+    /// (the source reports the magnitudes as it goes), and the pivots are tested then (the
+    /// first small one in elimination order is reported, as with `Some`).
+    pub(crate) fn factor_with<S: BlockSource>(
+        &mut self,
+        n: usize,
+        np: usize,
+        region_start: &[usize],
+        bc: BcBlocks<'_>,
+        tiny: Option<f64>,
+        src: &mut S,
+    ) -> Result<Result<(), SingularMatrix>, S::Error> {
+        let rr = region_start.len() - 1;
+        let mm = region_start[rr];
+        let mut slot_node = std::mem::take(&mut self.layout.slot_node);
+        slot_node.clear();
+        for r in 0..rr {
+            slot_node.push(region_start[r]);
+            slot_node.push(region_start[r + 1] - 1);
+        }
+        self.layout = Layout { n, n_p: np, slot_node };
+        self.region_start.clear();
+        self.region_start.extend_from_slice(region_start);
+        let layout = &self.layout;
+        let stride = layout.stride();
+        let mut amax = max_abs(bc.ya).max(max_abs(bc.yb)).max(max_abs(bc.p));
 
         // Entry step of every bc row: its first node with a nonzero coefficient.
-        let n_bc = mat.n_bc();
+        let n_bc = n * rr + np;
         let bc_coeffs = |m: usize, slot: usize| -> &[f64] {
-            let (r, src) = (slot / 2, if slot % 2 == 0 { &mat.bc_ya } else { &mat.bc_yb });
+            let (r, src) = (slot / 2, if slot % 2 == 0 { bc.ya } else { bc.yb });
             &src[m * rr * n + r * n..m * rr * n + (r + 1) * n]
         };
         let entry: Vec<usize> = (0..n_bc)
@@ -350,11 +505,11 @@ impl AbdFactor {
                     .unwrap_or(mm)
             })
             .collect();
-        let mut bc_order = std::mem::take(&mut self.bc_order);
+        let bc_order = &mut self.bc_order;
         bc_order.clear();
         bc_order.extend(0..n_bc);
         bc_order.sort_by_key(|&m| (entry[m], m));
-        let mut bc_enter = std::mem::take(&mut self.bc_enter);
+        let bc_enter = &mut self.bc_enter;
         bc_enter.clear();
         bc_enter.resize(mm + 2, 0);
         for &e in &entry {
@@ -364,13 +519,11 @@ impl AbdFactor {
             bc_enter[k + 1] += bc_enter[k];
         }
 
-        let mut work = std::mem::take(&mut self.work);
-        work.resize((n_bc + n) * stride, 0.0);
-        let mut m_rows = 0;
-        let mut steps = std::mem::take(&mut self.steps);
-        let mut ipivs = std::mem::take(&mut self.ipivs);
-        let mut panels = std::mem::take(&mut self.panels);
-        let mut uppers = std::mem::take(&mut self.uppers);
+        let (pool, cand, pivots) = (&mut self.pool, &mut self.cand, &mut self.pivots);
+        pool.reset(stride);
+        cand.clear();
+        pivots.clear();
+        let (steps, ipivs, panels, uppers) = (&mut self.steps, &mut self.ipivs, &mut self.panels, &mut self.uppers);
         steps.clear();
         ipivs.clear();
         panels.clear();
@@ -380,12 +533,9 @@ impl AbdFactor {
         uppers.reserve(mm * n * stride);
         ipivs.reserve(mm * n);
         steps.reserve(mm);
-        // Appends bc row `m` as seen at step `k` (coefficients of nodes k, k+1 in cur/next).
-        let push_bc = |work: &mut Vec<f64>, m_rows: &mut usize, m: usize, k: usize| {
-            if work.len() < (*m_rows + 1) * stride {
-                work.resize((*m_rows + 1) * stride, 0.0);
-            }
-            let row = &mut work[*m_rows * stride..(*m_rows + 1) * stride];
+        pivots.reserve(mm * n);
+        // Writes bc row `m` as seen at step `k` (coefficients of nodes k, k+1 in cur/next).
+        let write_bc = |row: &mut [f64], m: usize, k: usize| {
             row.fill(0.0);
             for s in 0..2 * rr {
                 let node = layout.slot_node[s];
@@ -403,72 +553,81 @@ impl AbdFactor {
                 }
             }
             let pc = layout.p_col();
-            row[pc..pc + np].copy_from_slice(&mat.bc_p[m * np..(m + 1) * np]);
-            *m_rows += 1;
+            row[pc..pc + np].copy_from_slice(&bc.p[m * np..(m + 1) * np]);
+        };
+        // The first small pivot so far, against the threshold known so far (for a structural
+        // failure, when the factorization cannot go on).
+        let early = |pivots: &[f64], amax: f64, fallback: usize| {
+            let t = tiny.unwrap_or(PIVOT_RTOL * amax);
+            SingularMatrix { column: first_small_pivot(pivots, t).unwrap_or(fallback) }
         };
         let mut r = 0;
         for k in 0..mm {
             for &m in &bc_order[bc_enter[k]..bc_enter[k + 1]] {
-                push_bc(&mut work, &mut m_rows, m, k);
+                let b = pool.alloc();
+                write_bc(&mut pool.data()[b * stride..(b + 1) * stride], m, k);
+                cand.push(b);
             }
-            while k >= mat.region_start[r + 1] {
+            while k >= region_start[r + 1] {
                 r += 1;
             }
             // Block row of interval (k, k+1) if inside region r.
-            if k + 1 < mat.region_start[r + 1] {
-                let i = k - r;
-                if work.len() < (m_rows + n) * stride {
-                    work.resize((m_rows + n) * stride, 0.0);
+            if k + 1 < region_start[r + 1] {
+                let first = cand.len();
+                for _ in 0..n {
+                    let b = pool.alloc();
+                    pool.data()[b * stride + 2 * n..(b + 1) * stride].fill(0.0);
+                    cand.push(b);
                 }
-                for row in 0..n {
-                    let w = &mut work[(m_rows + row) * stride..(m_rows + row + 1) * stride];
-                    w.fill(0.0);
-                    w[..n].copy_from_slice(&mat.a[(i * n + row) * n..(i * n + row + 1) * n]);
-                    w[n..2 * n].copy_from_slice(&mat.b[(i * n + row) * n..(i * n + row + 1) * n]);
-                    let pc = layout.p_col();
-                    w[pc..pc + np].copy_from_slice(&mat.c[(i * n + row) * np..(i * n + row + 1) * np]);
-                }
-                m_rows += n;
+                let mut rows =
+                    IntervalRows { data: pool.data(), idx: &cand[first..], stride, n, p_col: layout.p_col(), n_p: np };
+                amax = amax.max(src.fill(k - r, k, r, &mut rows)?);
             }
-            if m_rows < n {
-                return Err(SingularMatrix { column: k * n + m_rows });
+            if cand.len() < n {
+                return Ok(Err(early(pivots, amax, k * n + cand.len())));
             }
             let live = layout.first_live_slot(k);
-            let step = eliminate(&layout, &mut work[..m_rows * stride], m_rows, live, tiny, &mut ipivs, &mut panels, &mut uppers)
-                .map_err(|j| SingularMatrix { column: k * n + j })?;
-            steps.push(step);
-            // Leftover rows: move rows n..m_rows to the front, shift next -> cur, etc.
-            work.copy_within(n * stride..m_rows * stride, 0);
-            m_rows -= n;
-            shift_slots_into(&layout, &mut work[..m_rows * stride], k);
+            let out = (&mut *ipivs, &mut *panels, &mut *uppers, &mut *pivots);
+            match eliminate(layout, pool.data(), cand, live, tiny, out) {
+                Ok(step) => steps.push(step),
+                Err(j) => return Ok(Err(SingularMatrix { column: k * n + j })),
+            }
+            // The pivot rows are stored: free them; the leftover rows move on to step k + 1.
+            for &b in &cand[..n] {
+                pool.release(b);
+            }
+            cand.drain(..n);
+            shift_slots_into(layout, pool.data(), cand, k);
         }
         for &m in &bc_order[bc_enter[mm]..bc_enter[mm + 1]] {
-            push_bc(&mut work, &mut m_rows, m, mm);
+            let b = pool.alloc();
+            write_bc(&mut pool.data()[b * stride..(b + 1) * stride], m, mm);
+            cand.push(b);
+        }
+        let tiny = tiny.unwrap_or(PIVOT_RTOL * amax);
+        if let Some(column) = first_small_pivot(pivots, tiny) {
+            return Ok(Err(SingularMatrix { column }));
         }
         // Final block: the p columns of the n_p remaining rows.
-        if m_rows != np {
-            return Err(SingularMatrix { column: mm * n });
+        if cand.len() != np {
+            return Ok(Err(SingularMatrix { column: mm * n }));
         }
         let pc = layout.p_col();
-        let mut pblock = vec![0.0; np * np];
-        for i in 0..np {
-            pblock[i * np..(i + 1) * np].copy_from_slice(&work[i * stride + pc..i * stride + pc + np]);
+        let mut pblock = std::mem::take(&mut self.last_lu);
+        pblock.clear();
+        let data = pool.data();
+        for &b in cand.iter() {
+            pblock.extend_from_slice(&data[b * stride + pc..b * stride + pc + np]);
         }
-        let last_ipiv = factor_dense(&mut pblock, np, tiny).map_err(|j| SingularMatrix { column: mm * n + j })?;
-        *self = AbdFactor {
-            layout,
-            region_start: mat.region_start.clone(),
-            steps,
-            ipivs,
-            panels,
-            uppers,
-            bc_order,
-            bc_enter,
-            last_ipiv,
-            last_lu: pblock,
-            work,
-        };
-        Ok(())
+        let last = factor_dense(&mut pblock, np, tiny);
+        self.last_lu = pblock;
+        match last {
+            Ok(ipiv) => {
+                self.last_ipiv = ipiv;
+                Ok(Ok(()))
+            }
+            Err(j) => Ok(Err(SingularMatrix { column: mm * n + j })),
+        }
     }
 
     /// Solves `J x = rhs` in place. `rhs` is in the global row order (collocation rows
@@ -554,9 +713,10 @@ impl AbdFactor {
     }
 }
 
-/// Moves coefficients between columns when the step advances from `k` to `k + 1`: the old
-/// `next` block becomes `cur`, and the slot of node `k + 2`, if any, becomes the new `next`.
-fn shift_slots_into(lay: &Layout, rows: &mut [f64], k: usize) {
+/// Moves coefficients between columns when the step advances from `k` to `k + 1`, in the
+/// leftover rows `rows` (pool indices): the old `next` block becomes `cur`, and the slot of
+/// node `k + 2`, if any, becomes the new `next` (its columns are zeroed).
+fn shift_slots_into(lay: &Layout, data: &mut [f64], rows: &[usize], k: usize) {
     let (n, stride) = (lay.n, lay.stride());
     // At most two slots (the end of one region, the start of the next) hold node k + 2.
     let mut incoming = [usize::MAX; 2];
@@ -567,7 +727,8 @@ fn shift_slots_into(lay: &Layout, rows: &mut [f64], k: usize) {
             n_in += 1;
         }
     }
-    for row in rows.chunks_exact_mut(stride) {
+    for &b in rows {
+        let row = &mut data[b * stride..(b + 1) * stride];
         row.copy_within(n..2 * n, 0);
         row[n..2 * n].fill(0.0);
         for &s in &incoming[..n_in] {
@@ -580,101 +741,151 @@ fn shift_slots_into(lay: &Layout, rows: &mut [f64], k: usize) {
     }
 }
 
-/// Output buffers of [`eliminate`]: interchanges, panels, trailing rows.
-type StepBuffers<'a> = (&'a mut Vec<usize>, &'a mut Vec<f64>, &'a mut Vec<f64>);
+/// Output buffers of [`eliminate`]: interchanges, panels, trailing rows, pivot magnitudes.
+type StepBuffers<'a> = (&'a mut Vec<usize>, &'a mut Vec<f64>, &'a mut Vec<f64>, &'a mut Vec<f64>);
 
-/// Partial LU with row pivoting of the first `n` columns of the `m` working rows, updating
-/// the live trailing columns `[next | live slots | p]` (the slots and `p` only when the pivot
-/// row has a nonzero there). Appends the factors to the buffers and returns the step record,
-/// or the local column of a zero pivot. Dispatches at run time to an AVX2+FMA build.
-#[allow(clippy::too_many_arguments)]
+/// Partial LU with row pivoting of the first `n` columns of the candidate rows `cand` (pool
+/// indices into `data`, in candidate order; interchanges swap the indices), updating the
+/// live trailing columns `[next | live slots | p]` (`next` only when the pivot row has a
+/// nonzero there, the slots and `p` likewise). Appends the factors to the buffers and
+/// returns the step record; with `tiny = Some(t)` a pivot `<= t` (or NaN) returns its local
+/// column, with `None` every pivot magnitude is appended to the pivot buffer instead.
+///
+/// The multipliers go straight to the step's panel (swapped along with the rows, LAPACK
+/// `getf2` storage), so the eliminated columns of a working row are dead at once; the row
+/// updates therefore start at the aligned column at or before `j + 1` and run in whole
+/// vectors (the dead and the pad columns they also touch are never read again; pad and dead
+/// slot columns stay zero, as the pivot row is zero there). Dispatches at run time to an
+/// AVX2+FMA build.
 fn eliminate(
     lay: &Layout,
-    rows: &mut [f64],
-    m: usize,
+    data: &mut [f64],
+    cand: &mut [usize],
     live: usize,
-    tiny: f64,
-    ipivs: &mut Vec<usize>,
-    panels: &mut Vec<f64>,
-    uppers: &mut Vec<f64>,
+    tiny: Option<f64>,
+    out: StepBuffers<'_>,
 ) -> Result<Step, usize> {
     #[cfg(target_arch = "x86_64")]
     {
         if have_fma() {
             // SAFETY: the features enabled on `eliminate_avx2` were detected at run time.
-            return unsafe { eliminate_avx2(lay, rows, m, live, tiny, (ipivs, panels, uppers)) };
+            return unsafe { eliminate_avx2(lay, data, cand, live, tiny, out) };
         }
     }
-    eliminate_impl::<false>(lay, rows, m, live, tiny, (ipivs, panels, uppers))
+    eliminate_impl::<false>(lay, data, cand, live, tiny, out)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn eliminate_avx2(lay: &Layout, rows: &mut [f64], m: usize, live: usize, tiny: f64, out: StepBuffers<'_>) -> Result<Step, usize> {
-    eliminate_impl::<true>(lay, rows, m, live, tiny, out)
+unsafe fn eliminate_avx2(
+    lay: &Layout,
+    data: &mut [f64],
+    cand: &mut [usize],
+    live: usize,
+    tiny: Option<f64>,
+    out: StepBuffers<'_>,
+) -> Result<Step, usize> {
+    eliminate_impl::<true>(lay, data, cand, live, tiny, out)
+}
+
+/// Rows `a != b` of `data` (`stride` doubles each): `(row a mutable, row b)`.
+#[inline(always)]
+fn row_pair(data: &mut [f64], a: usize, b: usize, stride: usize) -> (&mut [f64], &[f64]) {
+    if a < b {
+        let (lo, hi) = data.split_at_mut(b * stride);
+        (&mut lo[a * stride..(a + 1) * stride], &hi[..stride])
+    } else {
+        let (lo, hi) = data.split_at_mut(a * stride);
+        (&mut hi[..stride], &lo[b * stride..(b + 1) * stride])
+    }
 }
 
 #[inline(always)]
-fn eliminate_impl<const FMA: bool>(lay: &Layout, rows: &mut [f64], m: usize, live: usize, tiny: f64, out: StepBuffers<'_>) -> Result<Step, usize> {
-    let (ipivs, panels, uppers) = out;
-    let (n, stride) = (lay.n, lay.stride());
+fn eliminate_impl<const FMA: bool>(
+    lay: &Layout,
+    data: &mut [f64],
+    cand: &mut [usize],
+    live: usize,
+    tiny: Option<f64>,
+    out: StepBuffers<'_>,
+) -> Result<Step, usize> {
+    let (ipivs, panels, uppers, pivots) = out;
+    let (n, stride, m) = (lay.n, lay.stride(), cand.len());
+    let t0 = lay.tail_start();
     let tail0 = lay.slot_col(live); // live slots and p are contiguous from here
+    let tail_lo = tail0 / LANES * LANES;
+    let end = lay.end();
+    let cur_hi = round_up(n);
     let ipiv0 = ipivs.len();
+    let panel = panels.len();
+    panels.resize(panel + m * n, 0.0);
+    let pan = &mut panels[panel..];
     let mut any_tail = false;
     for j in 0..n {
         // Pivot search in column j.
         let mut piv = j;
-        let mut best = rows[j * stride + j].abs();
+        let mut best = data[cand[j] * stride + j].abs();
         for i in j + 1..m {
-            let v = rows[i * stride + j].abs();
+            let v = data[cand[i] * stride + j].abs();
             if v > best {
                 best = v;
                 piv = i;
             }
         }
-        if best.is_nan() || best <= tiny {
-            ipivs.truncate(ipiv0);
-            return Err(j);
+        match tiny {
+            Some(t) if best.is_nan() || best <= t => {
+                ipivs.truncate(ipiv0);
+                panels.truncate(panel);
+                return Err(j);
+            }
+            Some(_) => {}
+            None => pivots.push(best),
         }
         ipivs.push(piv);
         if piv != j {
-            let (lo, hi) = rows.split_at_mut(piv * stride);
-            lo[j * stride..(j + 1) * stride].swap_with_slice(&mut hi[..stride]);
+            cand.swap(j, piv);
+            for c in 0..j {
+                pan.swap(j * n + c, piv * n + c);
+            }
         }
-        let (top, bottom) = rows.split_at_mut((j + 1) * stride);
-        let prow = &top[j * stride..(j + 1) * stride];
+        let pb = cand[j];
+        let prow = &data[pb * stride..(pb + 1) * stride];
+        pan[j * n + j..(j + 1) * n].copy_from_slice(&prow[j..n]);
         // Multipliers by the reciprocal pivot, as LAPACK's getf2 (one division per column).
         let inv_d = 1.0 / prow[j];
-        let tail_nz = prow[tail0..].iter().any(|&v| v != 0.0);
+        let next_nz = prow[n..2 * n].iter().any(|&v| v != 0.0);
+        let tail_nz = prow[tail0..end].iter().any(|&v| v != 0.0);
         any_tail |= tail_nz;
-        for row in bottom[..(m - j - 1) * stride].chunks_exact_mut(stride) {
-            if row[j] == 0.0 {
+        let lo = (j + 1) / LANES * LANES;
+        let hi = if next_nz { t0 } else { cur_hi };
+        for i in j + 1..m {
+            let rb = cand[i];
+            let v = data[rb * stride + j];
+            if v == 0.0 {
+                pan[i * n + j] = v;
                 continue;
             }
-            let l = row[j] * inv_d;
-            row[j] = l;
-            axpy::<FMA>(&mut row[j + 1..2 * n], &prow[j + 1..2 * n], -l);
+            let l = v * inv_d;
+            pan[i * n + j] = l;
+            let (row, prow) = row_pair(data, rb, pb, stride);
+            axpy_lanes::<FMA>(&mut row[lo..hi], &prow[lo..hi], -l);
             if tail_nz {
-                axpy::<FMA>(&mut row[tail0..], &prow[tail0..], -l);
+                axpy_lanes::<FMA>(&mut row[tail_lo..], &prow[tail_lo..], -l);
             }
         }
     }
     // Pivot rows after row j's elimination never change, so `any_tail` covers them all.
-    let panel = panels.len();
-    for row in rows[..m * stride].chunks_exact(stride) {
-        panels.extend_from_slice(&row[..n]);
-    }
     let upper = uppers.len();
-    let w = if any_tail { n + (stride - tail0) } else { n };
-    for row in rows[..n * stride].chunks_exact(stride) {
+    let w = if any_tail { n + (end - tail0) } else { n };
+    for &b in &cand[..n] {
+        let row = &data[b * stride..(b + 1) * stride];
         uppers.extend_from_slice(&row[n..2 * n]);
         if any_tail {
-            uppers.extend_from_slice(&row[tail0..]);
+            uppers.extend_from_slice(&row[tail0..end]);
         }
     }
     Ok(Step { m, ipiv: ipiv0, panel, upper, w, live, has_tail: any_tail })
 }
-
 /// Dense LU with partial pivoting of an `np x np` row-major block, in place; returns the
 /// interchanges or the column of a zero pivot.
 fn factor_dense(a: &mut [f64], np: usize, tiny: f64) -> Result<Vec<usize>, usize> {

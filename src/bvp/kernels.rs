@@ -40,6 +40,43 @@ unsafe fn axpy_avx(y: &mut [f64], x: &[f64], a: f64) {
     }
 }
 
+/// `y += a x` elementwise for slices whose common length is a multiple of 4 (whole AVX2
+/// vectors, no scalar tail; the ABD working rows are padded to this). `FMA` as in [`axpy`];
+/// with `FMA` each entry is `fma(a, x_i, y_i)`, the same value `axpy` gives.
+#[inline(always)]
+pub(crate) fn axpy_lanes<const FMA: bool>(y: &mut [f64], x: &[f64], a: f64) {
+    debug_assert_eq!(y.len() % 4, 0);
+    #[cfg(target_arch = "x86_64")]
+    {
+        if FMA {
+            // SAFETY: by this function's contract the CPU has AVX2 and FMA.
+            unsafe { axpy_lanes_avx(y, x, a) };
+            return;
+        }
+    }
+    y.iter_mut().zip(x).for_each(|(yi, xi)| *yi += a * xi);
+}
+
+/// AVX2+FMA `y += a x` over `min(len) / 4` whole vectors.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+unsafe fn axpy_lanes_avx(y: &mut [f64], x: &[f64], a: f64) {
+    use std::arch::x86_64::{_mm256_fmadd_pd, _mm256_loadu_pd, _mm256_set1_pd, _mm256_storeu_pd};
+    let len = y.len().min(x.len()) / 4 * 4;
+    let (yp, xp) = (y.as_mut_ptr(), x.as_ptr());
+    let av = _mm256_set1_pd(a);
+    let mut i = 0;
+    // SAFETY: i + 4 <= len keeps every load and store inside both slices.
+    unsafe {
+        while i < len {
+            let v = _mm256_fmadd_pd(av, _mm256_loadu_pd(xp.add(i)), _mm256_loadu_pd(yp.add(i)));
+            _mm256_storeu_pd(yp.add(i), v);
+            i += 4;
+        }
+    }
+}
+
 /// `sum a_i b_i`, with four partial sums so that the loop vectorizes.
 #[inline]
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
