@@ -11,6 +11,9 @@
 //!                                          indirect vs direct (NLP) solution
 //! pontryagin compare FILE [--methods fda,penalty,scop,direct] [--out DIR] [--json]
 //!                                          every state-constraint method, table + plots
+//! pontryagin plot FILE... [--labels A,B] [--panels COLS]... [--scale N=F[:UNIT]]...
+//!                 [--bounds N=LO:HI]... [--split COL] [--out FILE.svg]
+//!                                          overlay solutions (CSV) in one grid of SVG panels
 //! ```
 
 mod cli;
@@ -132,6 +135,46 @@ enum Command {
         #[arg(long, default_value_t = cli::verify::DEFAULT_INTERVALS)]
         nodes: usize,
     },
+    /// Overlay several solutions (CSV tables with a time column: solution.csv of `solve`,
+    /// the tables of examples/robots_direct.rs) in one grid of SVG panels, one colour per
+    /// solution, bounds dashed.
+    #[command(after_help = "Example (the paper's Fig. 16):\n  pontryagin plot out/abb/solution.csv out/abb_c/solution.csv \\\n    --labels unconstrained,constrained --panels q1,q2,q3 --panels w1,w2,w3 --panels u1,u2,u3 \\\n    --scale q1,q2,q3=deg:deg --scale w1,w2,w3=deg:deg/s --bounds w1,w2,w3=-100:100 --out out/fig16.svg")]
+    Plot {
+        /// The CSV files (header row, then numbers; one solution each, or several with --split).
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Legend names, comma separated, one per file [default: the file stems, or their
+        /// folders' names when the stems are equal].
+        #[arg(long, value_delimiter = ',')]
+        labels: Vec<String>,
+        /// One row of panels, one panel per column (comma separated); repeat for more rows
+        /// [default: one row per column common to all files].
+        #[arg(long, value_name = "COLS")]
+        panels: Vec<String>,
+        /// Scale columns: NAMES=FACTOR[:UNIT], FACTOR a number or `deg` (180/pi), e.g.
+        /// w1,w2=deg:deg/s or u1=8000:N m; repeatable.
+        #[arg(long, value_name = "NAMES=FACTOR[:UNIT]")]
+        scale: Vec<String>,
+        /// Dashed bounds, in the scaled units: NAMES=LO:HI, either side may be empty (w2=:3);
+        /// repeatable.
+        #[arg(long, value_name = "NAMES=LO:HI", allow_hyphen_values = true)]
+        bounds: Vec<String>,
+        /// A text column naming the solution of each row: one series per distinct value.
+        #[arg(long, value_name = "COLUMN")]
+        split: Option<String>,
+        /// The abscissa column.
+        #[arg(long, default_value = "t")]
+        x: String,
+        /// Figure title [default: the labels].
+        #[arg(long)]
+        title: Option<String>,
+        /// Output SVG file (`.svg` is appended if missing).
+        #[arg(long, default_value = cli::plot::DEFAULT_OUT)]
+        out: PathBuf,
+        /// Print nothing on success.
+        #[arg(long)]
+        quiet: bool,
+    },
 }
 
 fn main() -> ExitCode {
@@ -148,6 +191,20 @@ fn main() -> ExitCode {
         }
         Command::Compare { file, methods, out, json, quiet, schedule, eps, scop_tol, nodes } => {
             cli::compare::run(&cli::compare::CompareOptions { file, methods, out, json, quiet, schedule, eps, scop_tol, intervals: nodes })
+        }
+        Command::Plot { files, labels, panels, scale, bounds, split, x, title, out, quiet } => {
+            cli::plot::run(&cli::plot::PlotOptions {
+                files,
+                labels,
+                panels,
+                x,
+                split,
+                scales: scale,
+                bounds,
+                title,
+                out: Some(out),
+                quiet,
+            })
         }
     };
     match result {

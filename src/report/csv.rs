@@ -1,4 +1,5 @@
-//! A minimal CSV writer for numeric tables (header row, then one row per point).
+//! A minimal CSV writer for numeric tables (header row, then one row per point), and a
+//! reader of such files ([`read_csv_file`]: header and text cells with their line numbers).
 //!
 //! Numbers are written with Rust's shortest round-trip formatting (`{:?}` for f64, which
 //! switches to exponent notation for very small and large magnitudes), so
@@ -54,6 +55,95 @@ impl Table {
     }
 }
 
+/// A CSV file as text: the header's column names and the data rows, each with its 1-based
+/// line number in the file (for messages of the form `file:line`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CsvText {
+    pub columns: Vec<String>,
+    /// `(line, cells)`; every row has `columns.len()` cells.
+    pub rows: Vec<(usize, Vec<String>)>,
+}
+
+/// Errors of [`read_csv_file`] / [`parse_csv`]; `path` is the file as given.
+#[derive(Debug, thiserror::Error)]
+pub enum CsvReadError {
+    #[error("cannot read {path}: {source}")]
+    Io { path: String, source: io::Error },
+    #[error("{path}: empty file (no header line)")]
+    Empty { path: String },
+    #[error("{path}:{line}: {found} fields, but the header has {expected} columns")]
+    Ragged { path: String, line: usize, found: usize, expected: usize },
+    #[error("{path}:{line}: unterminated quoted field")]
+    Quote { path: String, line: usize },
+}
+
+/// Reads a CSV file (see [`parse_csv`]).
+///
+/// # Errors
+/// [`CsvReadError`].
+pub fn read_csv_file(path: &Path) -> Result<CsvText, CsvReadError> {
+    let shown = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| CsvReadError::Io { path: shown.clone(), source })?;
+    parse_csv(&text, &shown)
+}
+
+/// Parses CSV text: the first non-empty line is the header; empty lines are skipped; fields
+/// are split at `,`, a field in double quotes may contain `,` and `""` (RFC 4180, without
+/// line breaks inside fields); cells are trimmed. `path` only names the source in errors.
+///
+/// # Errors
+/// [`CsvReadError::Empty`], [`CsvReadError::Ragged`], [`CsvReadError::Quote`].
+pub fn parse_csv(text: &str, path: &str) -> Result<CsvText, CsvReadError> {
+    let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l)).filter(|(_, l)| !l.trim().is_empty());
+    let Some((hline, header)) = lines.next() else {
+        return Err(CsvReadError::Empty { path: path.to_owned() });
+    };
+    let split = |line: usize, l: &str| split_fields(l).ok_or_else(|| CsvReadError::Quote { path: path.to_owned(), line });
+    let columns = split(hline, header)?;
+    let mut rows = Vec::new();
+    for (line, l) in lines {
+        let cells = split(line, l)?;
+        if cells.len() != columns.len() {
+            return Err(CsvReadError::Ragged {
+                path: path.to_owned(),
+                line,
+                found: cells.len(),
+                expected: columns.len(),
+            });
+        }
+        rows.push((line, cells));
+    }
+    Ok(CsvText { columns, rows })
+}
+
+/// The fields of one CSV line (trimmed, quotes removed); `None` for an unterminated quote.
+fn split_fields(line: &str) -> Option<Vec<String>> {
+    let mut fields = Vec::new();
+    let mut cur = String::new();
+    let mut chars = line.chars().peekable();
+    let mut quoted = false;
+    while let Some(ch) = chars.next() {
+        match (quoted, ch) {
+            (true, '"') if chars.peek() == Some(&'"') => {
+                chars.next();
+                cur.push('"');
+            }
+            (true, '"') => quoted = false,
+            (false, '"') if cur.trim().is_empty() => {
+                cur.clear();
+                quoted = true;
+            }
+            (false, ',') => fields.push(std::mem::take(&mut cur).trim().to_owned()),
+            _ => cur.push(ch),
+        }
+    }
+    if quoted {
+        return None;
+    }
+    fields.push(cur.trim().to_owned());
+    Some(fields)
+}
+
 fn quote(s: &str) -> String {
     if s.contains([',', '"', '\n']) {
         format!("\"{}\"", s.replace('"', "\"\""))
@@ -77,6 +167,28 @@ mod tests {
         assert_eq!(s, "t,\"y,1\"\n0.0,0.1\n0.3333333333333333,NaN\n");
         let back: f64 = s.lines().nth(2).unwrap().split(',').next().unwrap().parse().unwrap();
         assert_eq!(back, 1.0 / 3.0);
+    }
+
+    #[test]
+    fn reads_back_what_it_writes_with_line_numbers() {
+        let mut t = Table::new(vec!["t".into(), "y,1".into(), "mu[\"a\"]".into()]);
+        t.push(vec![0.0, 0.5, -1.0]);
+        t.push(vec![1.0, 2.5, 3.0]);
+        let mut out = Vec::new();
+        t.write_to(&mut out).unwrap();
+        // An empty line between the rows: skipped, but the line numbers still count it.
+        let text = String::from_utf8(out).unwrap().replace("-1.0\n", "-1.0\n\n");
+        let back = parse_csv(&text, "x.csv").unwrap();
+        assert_eq!(back.columns, vec!["t", "y,1", "mu[\"a\"]"]);
+        assert_eq!(back.rows, vec![(2, vec!["0.0".into(), "0.5".into(), "-1.0".into()]), (4, vec!["1.0".into(), "2.5".into(), "3.0".into()])]);
+    }
+
+    #[test]
+    fn read_errors_name_the_line() {
+        let e = parse_csv("a,b\n1,2\n3\n", "f.csv").unwrap_err().to_string();
+        assert_eq!(e, "f.csv:3: 1 fields, but the header has 2 columns");
+        assert_eq!(parse_csv("\n\n", "f.csv").unwrap_err().to_string(), "f.csv: empty file (no header line)");
+        assert!(parse_csv("a\n\"1\n", "f.csv").unwrap_err().to_string().starts_with("f.csv:2: unterminated"));
     }
 
     #[test]

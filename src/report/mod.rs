@@ -4,10 +4,11 @@ pub mod arm;
 pub mod compare;
 pub mod csv;
 pub mod json;
+pub mod overlay;
 pub mod plot;
 pub mod solve;
 pub mod verify;
 
 pub use csv::Table;
 pub use json::{bvp_status_name, write_json, BvpSummary};
-pub use plot::{write_panels, Curve, CurveRole, Panel, PlotError};
+pub use plot::{write_figure, write_panels, Curve, CurveRole, Figure, Panel, PlotError};

@@ -1,18 +1,27 @@
 //! SVG plots of trajectories, in the style of the paper's figures: the final solution in a
 //! strong colour, the intermediate homotopy solutions in light grey behind it, and
-//! constraint bounds as dashed lines.
+//! constraint bounds as dashed lines. [`write_panels`] stacks panels in one column;
+//! [`write_figure`] lays them out in a grid under one legend (overlays of several
+//! solutions, `pontryagin plot`).
 //!
 //! Plots are drawn with `plotters`' SVG backend (no font files needed: the SVG names a
 //! generic font family and the viewer renders the text).
 
 use std::path::Path;
 
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 /// Size of one panel in pixels (width, height).
 const PANEL_SIZE: (u32, u32) = (900, 260);
+/// Size of one panel of a grid with more than one column, in pixels (width, height).
+const GRID_CELL_SIZE: (u32, u32) = (540, 300);
 /// Height of the figure's title strip in pixels.
 const TITLE_HEIGHT: u32 = 40;
+/// Height of the figure legend strip under the title, in pixels.
+const LEGEND_HEIGHT: u32 = 30;
+/// Length of a line sample in the figure legend, pixels.
+const LEGEND_SAMPLE: i32 = 28;
 /// Fraction of the data range added above and below so curves do not touch the frame.
 const RANGE_PADDING: f64 = 0.06;
 /// Light grey of the intermediate homotopy solutions (the paper's "faintly gray lines").
@@ -36,6 +45,9 @@ pub enum CurveRole {
     Final,
     /// A converged homotopy step on the way: thin light grey, behind the final curves.
     Intermediate,
+    /// A final curve in palette colour `k`: the `k`-th entry of a [`Figure`]'s legend
+    /// (the same solution has the same colour in every panel).
+    Series(usize),
 }
 
 /// One curve: points (x[k], y[k]); non-finite points are skipped.
@@ -56,6 +68,25 @@ pub struct Panel {
     pub curves: Vec<Curve>,
     /// Horizontal lines y = value, e.g. a state or control bound, with a label.
     pub bounds: Vec<(f64, String)>,
+}
+
+/// Panels in a grid under one title and one legend.
+#[derive(Debug, Clone, Default)]
+pub struct Figure {
+    pub title: String,
+    /// Rows of panels, top to bottom; a row shorter than the longest leaves its right cells
+    /// empty.
+    pub rows: Vec<Vec<Panel>>,
+    /// The names of palette colours 0, 1, ... (curves with [`CurveRole::Series`]), drawn
+    /// once under the title with a dashed "bound" sample when a panel has bounds; when
+    /// non-empty, the panels draw no legend of their own.
+    pub legend: Vec<String>,
+}
+
+/// Colour `k` of the palette (cycling).
+#[must_use]
+pub fn palette(k: usize) -> RGBColor {
+    PALETTE[k % PALETTE.len()]
 }
 
 /// Errors while writing a plot.
@@ -85,16 +116,91 @@ pub fn write_panels(path: &Path, title: &str, panels: &[Panel]) -> Result<(), Pl
     head.titled(title, ("sans-serif", 22)).map_err(|e| draw_err(&e))?;
     let areas = body.split_evenly((panels.len().max(1), 1));
     for (area, panel) in areas.iter().zip(panels) {
-        draw_panel(area, panel).map_err(|e| draw_err(&e))?;
+        draw_panel(area, panel, true).map_err(|e| draw_err(&e))?;
     }
     root.present().map_err(|e| draw_err(&e))?;
     Ok(())
 }
 
+/// Writes `figure` into one SVG file at `path`: the title, the legend strip, then the rows
+/// of panels ([`PANEL_SIZE`] each in a one-column figure, else [`GRID_CELL_SIZE`]).
+///
+/// # Errors
+/// [`PlotError::Empty`] when no panel has a finite point, [`PlotError::Draw`].
+pub fn write_figure(path: &Path, figure: &Figure) -> Result<(), PlotError> {
+    let shown = path.display().to_string();
+    let draw_err = |e: &dyn std::fmt::Display| PlotError::Draw {
+        path: shown.clone(),
+        message: e.to_string(),
+    };
+    if figure.rows.iter().flatten().all(|p| data_range(p).is_none()) {
+        return Err(PlotError::Empty { path: shown });
+    }
+    let ncols = figure.rows.iter().map(Vec::len).max().unwrap_or(1).max(1);
+    let nrows = figure.rows.len().max(1);
+    let cell = if ncols == 1 { PANEL_SIZE } else { GRID_CELL_SIZE };
+    let legend_h = if figure.legend.is_empty() { 0 } else { LEGEND_HEIGHT };
+    let to_u32 = |n: usize| u32::try_from(n).unwrap_or(u32::MAX);
+    let size = (cell.0 * to_u32(ncols), TITLE_HEIGHT + legend_h + cell.1 * to_u32(nrows));
+    let root = SVGBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| draw_err(&e))?;
+    let (head, body) = root.split_vertically(TITLE_HEIGHT + legend_h);
+    let (title, legend) = head.split_vertically(TITLE_HEIGHT);
+    title.titled(&figure.title, ("sans-serif", 22)).map_err(|e| draw_err(&e))?;
+    if !figure.legend.is_empty() {
+        let bounds = figure.rows.iter().flatten().any(|p| !p.bounds.is_empty());
+        draw_figure_legend(&legend, &figure.legend, bounds).map_err(|e| draw_err(&e))?;
+    }
+    let areas = body.split_evenly((nrows, ncols));
+    let own_legend = figure.legend.is_empty();
+    for (r, row) in figure.rows.iter().enumerate() {
+        for (c, panel) in row.iter().enumerate() {
+            draw_panel(&areas[r * ncols + c], panel, own_legend).map_err(|e| draw_err(&e))?;
+        }
+    }
+    root.present().map_err(|e| draw_err(&e))?;
+    Ok(())
+}
+
+/// The legend strip of a figure: a filled swatch and the name of each palette colour, then
+/// a dashed sample for "bound" if `bounds`; centred.
+fn draw_figure_legend(area: &Area<'_>, names: &[String], bounds: bool) -> Result<(), Box<dyn std::error::Error>> {
+    /// Approximate width of one character of the 14 px sans-serif legend font, pixels.
+    const CHAR_WIDTH: i32 = 8;
+    const GAP: i32 = 24;
+    let mut entries: Vec<(Option<RGBColor>, &str)> =
+        names.iter().enumerate().map(|(k, n)| (Some(palette(k)), n.as_str())).collect();
+    if bounds {
+        entries.push((None, "bound"));
+    }
+    let width = |label: &str| LEGEND_SAMPLE + 6 + CHAR_WIDTH * i32::try_from(label.chars().count()).unwrap_or(0);
+    let total: i32 = entries.iter().map(|(_, l)| width(l) + GAP).sum::<i32>() - GAP;
+    let (w, h) = area.dim_in_pixel();
+    let mut x = ((i32::try_from(w).unwrap_or(0) - total) / 2).max(8);
+    let y = i32::try_from(h).unwrap_or(0) / 2;
+    for (colour, label) in entries {
+        match colour {
+            Some(c) => area.draw(&Rectangle::new([(x, y - 2), (x + LEGEND_SAMPLE, y + 2)], c.filled()))?,
+            None => {
+                let style = BOUND_COLOUR.stroke_width(1);
+                area.draw(&DashedPathElement::new(vec![(x, y), (x + LEGEND_SAMPLE, y)], 6, 4, style))?;
+            }
+        }
+        area.draw(&Text::new(
+            label.to_owned(),
+            (x + LEGEND_SAMPLE + 6, y - 7),
+            ("sans-serif", 14).into_font().color(&BLACK),
+        ))?;
+        x += width(label) + GAP;
+    }
+    Ok(())
+}
+
 type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
 
-/// Draws one panel: grey intermediates first, then bounds, then the final curves.
-fn draw_panel(area: &Area<'_>, panel: &Panel) -> Result<(), Box<dyn std::error::Error>> {
+/// Draws one panel: grey intermediates first, then bounds, then the final curves; its own
+/// legend (upper right) if `own_legend` and some curve or bound has a label.
+fn draw_panel(area: &Area<'_>, panel: &Panel, own_legend: bool) -> Result<(), Box<dyn std::error::Error>> {
     let Some(((x0, x1), (y0, y1))) = data_range(panel) else {
         return Ok(());
     };
@@ -110,6 +216,8 @@ fn draw_panel(area: &Area<'_>, panel: &Panel) -> Result<(), Box<dyn std::error::
         .y_desc(panel.y_label.as_str())
         .light_line_style(RGBColor(240, 240, 240))
         .label_style(("sans-serif", 13))
+        .x_label_formatter(&|v| tick_label(*v))
+        .y_label_formatter(&|v| tick_label(*v))
         .draw()?;
     for curve in panel.curves.iter().filter(|c| c.role == CurveRole::Intermediate) {
         chart.draw_series(LineSeries::new(finite_points(curve), INTERMEDIATE_GREY.stroke_width(1)))?;
@@ -123,9 +231,16 @@ fn draw_panel(area: &Area<'_>, panel: &Panel) -> Result<(), Box<dyn std::error::
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
         any_label |= !label.is_empty();
     }
-    let finals = panel.curves.iter().filter(|c| c.role == CurveRole::Final);
-    for (k, curve) in finals.enumerate() {
-        let colour = PALETTE[k % PALETTE.len()];
+    let mut k_final = 0;
+    for curve in &panel.curves {
+        let colour = match curve.role {
+            CurveRole::Intermediate => continue,
+            CurveRole::Series(k) => palette(k),
+            CurveRole::Final => {
+                k_final += 1;
+                palette(k_final - 1)
+            }
+        };
         let style = colour.stroke_width(2);
         chart
             .draw_series(LineSeries::new(finite_points(curve), style))?
@@ -133,7 +248,7 @@ fn draw_panel(area: &Area<'_>, panel: &Panel) -> Result<(), Box<dyn std::error::
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
         any_label |= !curve.label.is_empty();
     }
-    if any_label {
+    if any_label && own_legend {
         chart
             .configure_series_labels()
             .background_style(WHITE.mix(0.85))
@@ -143,6 +258,30 @@ fn draw_panel(area: &Area<'_>, panel: &Panel) -> Result<(), Box<dyn std::error::
             .draw()?;
     }
     Ok(())
+}
+
+/// A tick label: `v` with at most [`TICK_DIGITS`] significant digits, without trailing zeros
+/// (`8000`, `0.25`, `-1.5e-5`); exponent form outside 1e-3 ..= 1e6.
+fn tick_label(v: f64) -> String {
+    /// Significant digits of tick labels (ticks are round numbers; 4 digits show 1.254 s).
+    const TICK_DIGITS: usize = 4;
+    if v == 0.0 || !v.is_finite() {
+        return if v.is_finite() { "0".into() } else { format!("{v}") };
+    }
+    let mag = v.abs().log10().floor();
+    if !(-3.0..=6.0).contains(&mag) {
+        let s = format!("{v:.*e}", TICK_DIGITS - 1);
+        let (mantissa, exp) = s.split_once('e').unwrap_or((&s, "0"));
+        return format!("{}e{exp}", mantissa.trim_end_matches('0').trim_end_matches('.'));
+    }
+    let decimals = usize::try_from((TICK_DIGITS as i64 - 1 - mag as i64).max(0)).unwrap_or(0);
+    let s = format!("{v:.decimals$}");
+    let s = if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_owned() } else { s };
+    if s == "-0" {
+        "0".into()
+    } else {
+        s
+    }
 }
 
 /// The finite points of a curve, in order.
@@ -191,6 +330,17 @@ fn widen((lo, hi): (f64, f64), fraction: f64) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tick_labels_are_short() {
+        assert_eq!(tick_label(8000.0), "8000");
+        assert_eq!(tick_label(-100.0), "-100");
+        assert_eq!(tick_label(0.25), "0.25");
+        assert_eq!(tick_label(1.254467), "1.254");
+        assert_eq!(tick_label(0.0), "0");
+        assert_eq!(tick_label(-1e-17), "-1e-17");
+        assert_eq!(tick_label(2.5e-5), "2.5e-5");
+    }
 
     #[test]
     fn widen_pads_and_never_collapses() {
