@@ -67,6 +67,9 @@ enum Command {
         /// Homotopy schedule [default: the problem's first].
         #[arg(long)]
         schedule: Option<String>,
+        /// SCOP feasibility tolerance on max g (state constraints with method = "scop").
+        #[arg(long, default_value_t = 1e-3)]
+        scop_tol: f64,
     },
     /// Print the necessary conditions derived from an OCP file: Hamiltonian, costate
     /// equations, control law, multiplier formulas, boundary conditions.
@@ -182,8 +185,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Check { file } => cli::check::run(&file),
         Command::Bvp { file, out, quiet } => cli::bvp::run(&file, out, quiet),
-        Command::Solve { file, out, quiet, json, schedule } => {
-            cli::solve::run(&cli::solve::SolveOptions { file, out, quiet, json, schedule })
+        Command::Solve { file, out, quiet, json, schedule, scop_tol } => {
+            cli::solve::run(&cli::solve::SolveOptions { file, out, quiet, json, schedule, scop_tol })
         }
         Command::Derive { file, latex, homotopy } => cli::derive::run(&file, latex, homotopy),
         Command::Verify { file, out, nodes, scheme, schedule, quiet, json } => {

@@ -2,8 +2,11 @@
 //! bench/reference/direct_reference.json), the output folder, --json/--quiet, and a
 //! continuation that cannot reach c = 1.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod cli_common;
+
+use std::path::Path;
+
+use cli_common::{bin, example, num as f, read_json};
 
 /// direct_reference.json "one_link_fda".best_cost (the same FDA problem, dt = 0.001).
 const ONE_LINK_FDA: f64 = 2.1212368823308;
@@ -11,27 +14,18 @@ const ONE_LINK_FDA: f64 = 2.1212368823308;
 const ONE_LINK_TRUE: f64 = 2.1212365605905;
 /// direct_reference.json "van_der_pol_fda".best_cost.
 const VDP_FDA: f64 = 2.9538783579200;
+/// `pontryagin compare examples/one_link.toml`, SCOP row (docs/compare.md): tol 1e-3, 24
+/// interior points.
+const ONE_LINK_SCOP: f64 = 2.1179548197;
+/// The same, penalty row (eps = 1e-3): the cost without the penalty integral 0.0191.
+const ONE_LINK_PENALTY: f64 = 2.1829676154;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_pontryagin"))
-}
-
-fn example(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("examples").join(name)
-}
-
-fn out_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pontryagin-cli-solve-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+fn out_dir(tag: &str) -> std::path::PathBuf {
+    cli_common::out_dir("cli-solve", tag)
 }
 
 fn summary(dir: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
-}
-
-fn f(v: &serde_json::Value, key: &str) -> f64 {
-    v[key].as_f64().unwrap_or_else(|| panic!("{key} missing in {v}"))
+    read_json(&dir.join("summary.json"))
 }
 
 #[test]
@@ -65,6 +59,7 @@ fn one_link_from_zero_guess() {
     assert!((100..2000).contains(&nodes), "{nodes} nodes");
     assert!(f(&s, "wall_time_s") > 0.0);
     assert!(s.get("message").is_none());
+    assert!(s.get("penalized_cost").is_none() && s.get("penalty_integral").is_none() && s.get("scop").is_none());
     // Files: solution.csv columns and rows, one CSV per converged step, the plots.
     let csv = std::fs::read_to_string(dir.join("solution.csv")).unwrap();
     let header = csv.lines().next().unwrap();
@@ -172,4 +167,74 @@ fn unknown_schedule_is_a_clear_error() {
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("no homotopy schedule named `nope`") && err.contains("auto, paper"), "{err}");
+}
+
+/// The row of `method` of `pontryagin compare FILE --methods METHOD`.
+fn compare_row(file: &str, method: &str, dir: &Path) -> serde_json::Value {
+    let out = bin().args(["compare", "--quiet", "--methods", method, "--out"]).arg(dir).arg(example(file)).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    read_json(&dir.join("compare.json"))["rows"][0].clone()
+}
+
+#[test]
+fn scop_constraints_are_solved_by_scop_with_the_compare_cost() {
+    let dir = out_dir("scop");
+    let out = bin().args(["solve", "--quiet", "--out"]).arg(&dir).arg(example("one_link_scop.toml")).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let s = summary(&dir);
+    assert_eq!(s["status"], "converged");
+    let cost = f(&s, "cost");
+    assert!((cost - ONE_LINK_SCOP).abs() < 1e-9, "J = {cost}");
+    // The same solve as compare's SCOP row.
+    let row = compare_row("one_link_scop.toml", "scop", &dir.join("compare"));
+    assert_eq!(row["status"], "solved");
+    assert!((cost - f(&row, "cost")).abs() < 1e-12, "solve {cost} vs compare {}", row["cost"]);
+    // SCOP violates the bound between its points by less than its tolerance 1e-3 (7.4e-4).
+    let speed = s["constraints"].as_array().unwrap().iter().find(|c| c["name"] == "speed").unwrap();
+    let v = f(speed, "max_violation");
+    assert!(v > 1e-4 && v < 1e-3, "violation {v}");
+    assert!((v - f(&row, "max_violation")).abs() < 1e-5, "solve {v} vs compare {}", row["max_violation"]);
+    assert_eq!(f(&s, "max_violation"), v);
+    let scop = &s["scop"];
+    assert_eq!(scop["status"], "feasible");
+    assert_eq!(scop["iterations"], 5);
+    assert_eq!(scop["points"].as_array().unwrap().len(), 24);
+    assert!(scop["point_constraints"].as_array().unwrap().iter().all(|c| c == "speed"));
+    let history: Vec<f64> = scop["violation_history"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    assert!((history[0] - 0.281).abs() < 1e-3, "unconstrained violation {}", history[0]);
+    assert!(history.windows(2).all(|w| w[1] < w[0]) && history[5] < 1e-3, "{history:?}");
+    assert_eq!(s["homotopy_steps"], 14, "unconstrained steps + 2 solves per iteration (as compare)");
+    // The FDA's files: solution.csv with x2 over 0.4 by the violation at most, the plots.
+    let csv = std::fs::read_to_string(dir.join("solution.csv")).unwrap();
+    assert!(csv.lines().next().unwrap().starts_with("t,x1,x2,u,"));
+    let max_x2 = csv.lines().skip(1).map(|l| l.split(',').nth(2).unwrap().parse::<f64>().unwrap()).fold(f64::MIN, f64::max);
+    assert!(max_x2 > 0.4 && max_x2 <= 0.4 + v + 1e-9, "max x2 = {max_x2}");
+    assert!(dir.join("states.svg").exists() && dir.join("homotopy").join("steps.csv").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn penalty_summary_reports_the_problem_cost_and_the_constraint() {
+    let dir = out_dir("penalty");
+    let out = bin().args(["solve", "--quiet", "--out"]).arg(&dir).arg(example("one_link_penalty.toml")).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let s = summary(&dir);
+    assert_eq!(s["status"], "converged");
+    let cost = f(&s, "cost");
+    assert!((cost - ONE_LINK_PENALTY).abs() < 1e-9, "J = {cost}");
+    let row = compare_row("one_link_penalty.toml", "penalty", &dir.join("compare"));
+    assert!((cost - f(&row, "cost")).abs() < 1e-12, "solve {cost} vs compare {}", row["cost"]);
+    // The penalized cost the continuation minimized = J + the penalty integral (0.0191).
+    let (pj, p) = (f(&s, "penalized_cost"), f(&s, "penalty_integral"));
+    assert!((p - 0.0191).abs() < 1e-4, "penalty integral {p}");
+    assert!((pj - cost - p).abs() < 1e-12);
+    // The penalty keeps x2 2.8e-3 below the bound: in `constraints`, no violation.
+    let speed = s["constraints"].as_array().unwrap().iter().find(|c| c["name"] == "speed").expect("speed listed");
+    assert_eq!(speed["kind"], "state");
+    let g = f(speed, "max_value");
+    assert!((g + 2.84e-3).abs() < 1e-5, "max g = {g}");
+    assert!((g - f(&row, "max_g")).abs() < 1e-12);
+    assert_eq!(f(speed, "max_violation"), 0.0);
+    assert_eq!(f(&s, "max_violation"), 0.0);
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -2,7 +2,9 @@
 //! from a zero guess by the indirect method and the problem's homotopy schedule
 //! (automatic step control by default), with a progress bar over the continuation
 //! parameter; write the output folder (see `pontryagin::report::solve`). Exit status 0
-//! only when the continuation reached the real problem and converged.
+//! only when the continuation reached the real problem and converged. A problem with
+//! `method = "scop"` state constraints is solved by SCOP (`indirect::scop`, as in
+//! `pontryagin compare`), into the same folder.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -13,9 +15,11 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use pontryagin::bvp::BvpSolution;
 use pontryagin::homotopy::StepReport;
+use pontryagin::indirect::scop::{solve_scop, ScopSettings};
 use pontryagin::indirect::{solve_ocp, IndirectSettings, SolveObserver};
+use pontryagin::ocp::{Ocp, StateConstraintMethod};
 use pontryagin::report::bvp_status_name;
-use pontryagin::report::solve::write_solve_outputs;
+use pontryagin::report::solve::{write_scop_outputs, write_solve_outputs, SolveSummary};
 
 /// Options of `pontryagin solve`.
 #[derive(Debug, Clone)]
@@ -25,6 +29,8 @@ pub struct SolveOptions {
     pub quiet: bool,
     pub json: bool,
     pub schedule: Option<String>,
+    /// SCOP feasibility tolerance on `max g` (problems with `method = "scop"`).
+    pub scop_tol: f64,
 }
 
 /// Ticks of the progress bar over a stage (the bar shows the fraction of the stage done in
@@ -101,6 +107,36 @@ impl Drop for Progress {
     }
 }
 
+/// The problem's homotopy (FDA, Taylor or penalty constraints), with the progress bar;
+/// writes the folder `out`.
+fn solve_continued(opts: &SolveOptions, ocp: &Ocp, out: &std::path::Path) -> Result<(SolveSummary, Vec<PathBuf>)> {
+    let file = &opts.file;
+    let mut progress = Progress::new(!opts.quiet && !opts.json);
+    let start = Instant::now();
+    let run = solve_ocp(ocp, &IndirectSettings::default(), opts.schedule.as_deref(), Some(&mut progress))
+        .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
+    let wall = start.elapsed().as_secs_f64();
+    drop(progress);
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    write_solve_outputs(out, ocp, &run, wall).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))
+}
+
+/// SCOP for the `method = "scop"` state constraints (the others keep their methods), with
+/// the schedule `--schedule` for its unconstrained first solve; writes the folder `out`.
+fn solve_by_scop(opts: &SolveOptions, ocp: &Ocp, out: &std::path::Path) -> Result<(SolveSummary, Vec<PathBuf>)> {
+    let file = &opts.file;
+    if opts.scop_tol.is_nan() || opts.scop_tol <= 0.0 {
+        anyhow::bail!("--scop-tol must be positive (got {})", opts.scop_tol);
+    }
+    let settings = ScopSettings { tol: opts.scop_tol, ..ScopSettings::default() };
+    let start = Instant::now();
+    let run = solve_scop(ocp, &IndirectSettings::default(), &settings, opts.schedule.as_deref())
+        .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
+    let wall = start.elapsed().as_secs_f64();
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    write_scop_outputs(out, ocp, &run, settings.tol, wall).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))
+}
+
 /// Solves, writes the folder, prints a short report (or summary.json with `--json`).
 pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
     let file = &opts.file;
@@ -117,17 +153,9 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
             );
         }
     }
-    let mut progress = Progress::new(!opts.quiet && !opts.json);
-    let start = Instant::now();
-    let run = solve_ocp(&ocp, &IndirectSettings::default(), opts.schedule.as_deref(), Some(&mut progress))
-        .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
-    let wall = start.elapsed().as_secs_f64();
-    drop(progress);
-
     let out = opts.out.clone().unwrap_or_else(|| super::default_out_dir(file));
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
-    let (summary, paths) =
-        write_solve_outputs(&out, &ocp, &run, wall).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
+    let scop = ocp.state_constraints.iter().any(|s| s.method == StateConstraintMethod::Scop);
+    let (summary, paths) = if scop { solve_by_scop(opts, &ocp, &out)? } else { solve_continued(opts, &ocp, &out)? };
     let ok = summary.status == "converged";
     if opts.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
@@ -146,8 +174,29 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
             summary.wall_time_s
         );
         for c in summary.constraints.iter().filter(|c| !c.active_arcs.is_empty()) {
+            if c.active_arcs.iter().all(|[a, b]| a == b) {
+                // Touch points (SCOP's interior points), not arcs.
+                let (first, last) = (c.active_arcs[0][0], c.active_arcs[c.active_arcs.len() - 1][0]);
+                let n = c.active_arcs.len();
+                text.push_str(&format!("  active: {:<16} at {n} points in [{first:.4}, {last:.4}]\n", c.name));
+                continue;
+            }
             let arcs: Vec<String> = c.active_arcs.iter().map(|[a, b]| format!("[{a:.4}, {b:.4}]")).collect();
             text.push_str(&format!("  active: {:<16} on {}\n", c.name, arcs.join(", ")));
+        }
+        if let (Some(p), Some(j)) = (summary.penalty_integral, summary.penalized_cost) {
+            text.push_str(&format!("  penalty (eq 33): cost with the penalty integral {j:.12}, integral {p:.6e}\n"));
+        }
+        if let Some(sc) = &summary.scop {
+            let history: Vec<String> = sc.violation_history.iter().map(|v| format!("{v:.2e}")).collect();
+            text.push_str(&format!(
+                "  SCOP: {}, {} iterations, {} interior points, max g history {} (tol {:e})\n",
+                sc.status,
+                sc.iterations,
+                sc.points.len(),
+                history.join(" -> "),
+                sc.tol
+            ));
         }
         if let Some(m) = &summary.message {
             text.push_str(&format!("  {m}\n"));

@@ -152,23 +152,32 @@ fn eval_at(ocp: &Ocp, e: &Expr, t: f64, x: &[f64], params: &[f64], tf: f64) -> R
 }
 
 /// `max g` over the state constraints of `ocp`, on [`VIOLATION_SAMPLES`] times in
-/// `[t0, tf]` (the violation is `max(0, this)`).
+/// `[t0, tf]` (the violation is `max(0, this)`); `-inf` without state constraints.
 ///
 /// # Errors
 /// [`CompareError::Eval`].
 pub fn state_max_g(ocp: &Ocp, traj: &Trajectory<'_>, tf: f64) -> Result<f64, CompareError> {
+    Ok(state_max_g_each(ocp, traj, tf)?.into_iter().fold(f64::NEG_INFINITY, f64::max))
+}
+
+/// `max_t g_j` of each state constraint `j` of `ocp` (in file order), on
+/// [`VIOLATION_SAMPLES`] times in `[t0, tf]`.
+///
+/// # Errors
+/// [`CompareError::Eval`].
+pub fn state_max_g_each(ocp: &Ocp, traj: &Trajectory<'_>, tf: f64) -> Result<Vec<f64>, CompareError> {
     let t0 = ocp.horizon.t0;
-    let mut worst = f64::NEG_INFINITY;
+    let mut worst = vec![f64::NEG_INFINITY; ocp.state_constraints.len()];
     for k in 0..VIOLATION_SAMPLES {
         let t = t0 + (tf - t0) * k as f64 / (VIOLATION_SAMPLES - 1) as f64;
         let x = (traj.states)(t);
-        for sc in &ocp.state_constraints {
+        for (w, sc) in worst.iter_mut().zip(&ocp.state_constraints) {
             let g = eval_at(ocp, &sc.g, t, &x, &traj.parameters, tf).map_err(|reason| CompareError::Eval {
                 name: sc.name.clone(),
                 t,
                 reason,
             })?;
-            worst = worst.max(g);
+            *w = w.max(g);
         }
     }
     Ok(worst)

@@ -10,12 +10,15 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 use serde::Serialize;
 
+use super::compare::{penalty_integral, state_max_g_each, CompareError, CompareMethod, Trajectory};
 use super::csv::Table;
 use super::json::{bvp_status_message, bvp_status_name, write_json};
 use super::plot::{write_panels, Curve, CurveRole, Panel, PlotError};
+use super::verify::IndirectStates;
 use crate::homotopy::StopReason;
+use crate::indirect::scop::{ScopRun, ScopStatus};
 use crate::indirect::{ConstraintKind, OcpRun, OcpSolution, RunStatus};
-use crate::ocp::{Ocp, HOMOTOPY, TIME};
+use crate::ocp::{Ocp, StateConstraintMethod, HOMOTOPY, TIME};
 
 /// Size of the phase portrait in pixels.
 const PHASE_SIZE: (u32, u32) = (760, 640);
@@ -40,6 +43,37 @@ pub enum SolveReportError {
     /// The run produced no solution at all (not even the first step converged).
     #[error("no continuation step converged: {0}")]
     NoSolution(String),
+    /// The penalty constraints could not be measured on the solution.
+    #[error("cannot measure the penalty constraints: {0}")]
+    Penalty(String),
+}
+
+impl From<CompareError> for SolveReportError {
+    fn from(e: CompareError) -> Self {
+        SolveReportError::Penalty(e.to_string())
+    }
+}
+
+/// The SCOP part of `summary.json` (state constraints with `method = "scop"`, solved by
+/// `indirect::scop`).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct ScopSummary {
+    /// `feasible` (max g <= tol), `max_iterations`, `stalled`, `failed`,
+    /// `unconstrained_stopped`.
+    pub status: &'static str,
+    /// Feasibility tolerance on `max g`.
+    pub tol: f64,
+    /// Re-solves with new interior points.
+    pub iterations: usize,
+    /// Interior points `t_k`, increasing, with the name of each point's constraint and its
+    /// multiplier `nu_k`.
+    pub points: Vec<f64>,
+    pub point_constraints: Vec<String>,
+    pub nu: Vec<f64>,
+    /// `max(0, max g)` of the unconstrained solution, then after every iteration.
+    pub violation_history: Vec<f64>,
+    /// Converged continuation steps of the unconstrained solve (SCOP step 1).
+    pub unconstrained_steps: usize,
 }
 
 /// One constraint in `summary.json`.
@@ -80,8 +114,16 @@ pub struct SolveSummary {
     /// Why it failed (absent when converged).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub message: Option<String>,
-    /// Cost of the reported solution (the last converged step on a failure).
+    /// The problem's cost `J` of the reported solution (the last converged step on a
+    /// failure); with penalty constraints without the penalty integral.
     pub cost: f64,
+    /// Penalty constraints (eq 33): the cost the continuation minimized, `cost` plus
+    /// `penalty_integral` (absent without penalty constraints).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub penalized_cost: Option<f64>,
+    /// `int sum_j exp(g_j / (1 - c + eps_j)) dt` on the solution.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub penalty_integral: Option<f64>,
     pub initial_time: f64,
     pub final_time: f64,
     /// The user's parameters by name.
@@ -106,6 +148,9 @@ pub struct SolveSummary {
     pub max_residual: f64,
     /// Wall time of the solve (all stages), seconds.
     pub wall_time_s: f64,
+    /// SCOP details (absent unless a state constraint has `method = "scop"`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub scop: Option<ScopSummary>,
 }
 
 /// Stable name of a stop reason, as written in `summary.json`'s `status`.
@@ -175,6 +220,8 @@ impl SolveSummary {
             status,
             message: failure.as_ref().map(|f| f.0.clone()),
             cost: sol.cost,
+            penalized_cost: None,
+            penalty_integral: None,
             initial_time: sol.initial_time,
             final_time: sol.final_time,
             parameters: sol.param_names.iter().cloned().zip(sol.parameters.iter().copied()).collect(),
@@ -199,19 +246,71 @@ impl SolveSummary {
             bc_residual: sol.bc_residual,
             max_residual: sol.max_residual,
             wall_time_s,
+            scop: None,
         }
+    }
+
+    /// Corrects the summary of a solution `sol` of `ocp` for its penalty constraints
+    /// (`method = "penalty"`, eq 33), measured as `pontryagin compare` does: `cost` becomes
+    /// the problem's own `J` (the solution's cost minus the penalty integral, see
+    /// [`penalty_integral`]; both kept in `penalized_cost` and `penalty_integral`), and
+    /// each penalty constraint gets its row in `constraints` with `max g` on the fine grid
+    /// ([`state_max_g_each`]) and enters `max_violation`. Without penalty constraints it does
+    /// nothing.
+    ///
+    /// # Errors
+    /// [`SolveReportError::Penalty`] if the states or a constraint do not evaluate.
+    pub fn correct_for_penalty(&mut self, ocp: &Ocp, sol: &OcpSolution) -> Result<(), SolveReportError> {
+        let eps: Vec<Option<f64>> = ocp
+            .state_constraints
+            .iter()
+            .map(|s| match &s.method {
+                StateConstraintMethod::Penalty { eps } => ocp.eval_value(eps, 1.0).ok(),
+                _ => None,
+            })
+            .collect();
+        if eps.iter().all(Option::is_none) {
+            return Ok(());
+        }
+        let interp = IndirectStates::new(ocp, sol).map_err(|e| SolveReportError::Penalty(e.to_string()))?;
+        let states = |t: f64| interp.at(t);
+        let traj = Trajectory {
+            method: CompareMethod::Penalty,
+            label: String::new(),
+            states: &states,
+            parameters: sol.parameters.clone(),
+        };
+        let p = penalty_integral(ocp, &traj, &eps, sol.c, sol.final_time)?;
+        let max_g = state_max_g_each(ocp, &traj, sol.final_time)?;
+        self.penalized_cost = Some(self.cost);
+        self.penalty_integral = Some(p);
+        self.cost -= p;
+        for ((sc, e), g) in ocp.state_constraints.iter().zip(&eps).zip(max_g) {
+            if e.is_some() && !self.constraints.iter().any(|c| c.name == sc.name) {
+                self.max_violation = self.max_violation.max(g.max(0.0));
+                self.constraints.push(ConstraintSummary {
+                    name: sc.name.clone(),
+                    kind: kind_name(ConstraintKind::State),
+                    max_violation: g.max(0.0),
+                    max_value: g,
+                    active_arcs: Vec::new(),
+                });
+            }
+        }
+        Ok(())
     }
 }
 
-/// The table of `solution.csv`: `t`, states, controls, `lambda_<state>`, `mu[<constraint>]`,
-/// `H`, one row per mesh node.
+/// The table of `solution.csv`: `t`, states, controls, `lambda_<state>`, the multipliers
+/// (`mu[<constraint>]`, named as in [`OcpSolution::multiplier_names`]), `H`, one row per
+/// mesh node.
 #[must_use]
 pub fn solution_table(sol: &OcpSolution) -> Table {
     let mut cols = vec![TIME.to_owned()];
     cols.extend(sol.state_names.iter().cloned());
     cols.extend(sol.control_names.iter().cloned());
     cols.extend(sol.state_names.iter().map(|s| format!("lambda_{s}")));
-    cols.extend(sol.multiplier_names.iter().map(|m| format!("mu[{m}]")));
+    cols.extend(sol.multiplier_names.iter().cloned());
     cols.push("H".into());
     let mut table = Table::new(cols);
     for k in 0..sol.t.len() {
@@ -499,7 +598,8 @@ pub fn step_file_name(k: usize, parameter: &str, value: f64) -> String {
 
 /// Writes the whole output folder of a run into `dir` (created if needed): summary.json,
 /// solution.csv, homotopy/ (one CSV per converged step and the index steps.csv) and the
-/// plots. On a failed run the reported solution is the last converged one. Returns the
+/// plots. On a failed run the reported solution is the last converged one. The summary is
+/// corrected for penalty constraints ([`SolveSummary::correct_for_penalty`]). Returns the
 /// summary and the written paths.
 ///
 /// # Errors
@@ -510,19 +610,129 @@ pub fn write_solve_outputs(
     run: &OcpRun,
     wall_time_s: f64,
 ) -> Result<(SolveSummary, Vec<PathBuf>), SolveReportError> {
+    let Some(sol) = run.solution.as_ref() else {
+        return Err(SolveReportError::NoSolution(format!("{:?}", run.status)));
+    };
+    let mut summary = SolveSummary::new(ocp, run, sol, wall_time_s);
+    summary.correct_for_penalty(ocp, sol)?;
+    let paths = write_folder(dir, ocp, run, sol, &summary)?;
+    Ok((summary, paths))
+}
+
+/// Stable name of a SCOP status in `summary.json`.
+fn scop_status_name(status: &ScopStatus) -> &'static str {
+    match status {
+        ScopStatus::Feasible => "feasible",
+        ScopStatus::MaxIterations => "max_iterations",
+        ScopStatus::Stalled => "stalled",
+        ScopStatus::UnconstrainedStopped(_) => "unconstrained_stopped",
+        ScopStatus::Failed { .. } => "failed",
+    }
+}
+
+/// The output folder of a SCOP run (state constraints with `method = "scop"`), the same
+/// files as [`write_solve_outputs`]: `status` is `converged` when SCOP ended feasible
+/// (`max g <= tol` on every SCOP constraint), else `scop_<status>` with a `message`;
+/// `homotopy_steps` counts the unconstrained continuation steps and the BVP solves of every
+/// iteration (as `compare`), `homotopy/` is empty (SCOP keeps no intermediate solutions),
+/// and `scop` holds the points, multipliers and violation history.
+///
+/// # Errors
+/// [`SolveReportError`].
+pub fn write_scop_outputs(
+    dir: &Path,
+    ocp: &Ocp,
+    scop: &ScopRun,
+    tol: f64,
+    wall_time_s: f64,
+) -> Result<(SolveSummary, Vec<PathBuf>), SolveReportError> {
+    let run = OcpRun {
+        status: match &scop.status {
+            ScopStatus::UnconstrainedStopped(s) => s.clone(),
+            _ => RunStatus::Solved,
+        },
+        solution: scop.solution.clone(),
+        steps: Vec::new(),
+        schedule: None,
+        stop: None,
+        attempts: 0,
+    };
+    let Some(sol) = run.solution.as_ref() else {
+        return Err(SolveReportError::NoSolution(format!("SCOP: {:?}", scop.status)));
+    };
+    let mut summary = SolveSummary::new(ocp, &run, sol, wall_time_s);
+    let history: Vec<String> = scop.violation_history.iter().map(|v| format!("{v:.3e}")).collect();
+    let (status, message) = match &scop.status {
+        ScopStatus::Feasible => ("converged", None),
+        ScopStatus::MaxIterations => (
+            "scop_max_iterations",
+            Some(format!("SCOP reached its iteration limit still violated (max g history {})", history.join(", "))),
+        ),
+        ScopStatus::Stalled => (
+            "scop_stalled",
+            Some(format!(
+                "SCOP stalled: every violation lies next to an existing point (max g history {})",
+                history.join(", ")
+            )),
+        ),
+        ScopStatus::Failed { iteration, status, diagnostic } => (
+            "scop_failed",
+            Some(format!(
+                "the SCOP re-solve of iteration {iteration} failed with {}{}; reported: the last good solution",
+                bvp_status_name(status),
+                diagnostic.as_ref().map_or_else(String::new, |d| format!(" ({d})"))
+            )),
+        ),
+        ScopStatus::UnconstrainedStopped(_) => (
+            "scop_unconstrained_stopped",
+            Some(format!(
+                "SCOP step 1 (the problem without its SCOP constraints) did not reach c = 1: {:?}",
+                run.status
+            )),
+        ),
+    };
+    summary.status = status;
+    summary.message = message;
+    let solves: usize = scop.iterations.iter().map(|i| i.solves).sum();
+    summary.homotopy_steps = scop.unconstrained_steps + solves;
+    summary.homotopy_attempts = summary.homotopy_steps;
+    summary.scop = Some(ScopSummary {
+        status: scop_status_name(&scop.status),
+        tol,
+        iterations: scop.iterations.len(),
+        points: scop.points.clone(),
+        point_constraints: scop
+            .point_constraint
+            .iter()
+            .map(|&j| scop.constraint_names.get(j).cloned().unwrap_or_default())
+            .collect(),
+        nu: scop.nu.clone(),
+        violation_history: scop.violation_history.clone(),
+        unconstrained_steps: scop.unconstrained_steps,
+    });
+    summary.correct_for_penalty(ocp, sol)?;
+    let paths = write_folder(dir, ocp, &run, sol, &summary)?;
+    Ok((summary, paths))
+}
+
+/// Writes summary.json, solution.csv, homotopy/ and the plots of `run` (reported solution
+/// `sol`) into `dir`; returns the paths.
+fn write_folder(
+    dir: &Path,
+    ocp: &Ocp,
+    run: &OcpRun,
+    sol: &OcpSolution,
+    summary: &SolveSummary,
+) -> Result<Vec<PathBuf>, SolveReportError> {
     let io = |p: &Path| {
         let path = p.display().to_string();
         move |source| SolveReportError::Io { path, source }
     };
-    let Some(sol) = run.solution.as_ref() else {
-        return Err(SolveReportError::NoSolution(format!("{:?}", run.status)));
-    };
     let hdir = dir.join("homotopy");
     std::fs::create_dir_all(&hdir).map_err(io(&hdir))?;
-    let summary = SolveSummary::new(ocp, run, sol, wall_time_s);
     let mut paths = Vec::new();
     let p = dir.join("summary.json");
-    write_json(&p, &summary).map_err(io(&p))?;
+    write_json(&p, summary).map_err(io(&p))?;
     paths.push(p);
     let p = dir.join("solution.csv");
     solution_table(sol).write_file(&p).map_err(io(&p))?;
@@ -557,7 +767,7 @@ pub fn write_solve_outputs(
     let n_inter = run.steps.len().saturating_sub(1);
     let inter: Vec<&OcpSolution> = run.steps[..n_inter].iter().map(|s| &s.solution).collect();
     paths.extend(write_solve_plots(dir, ocp, sol, &inter)?);
-    Ok((summary, paths))
+    Ok(paths)
 }
 
 #[cfg(test)]
