@@ -229,6 +229,89 @@ fn not_a_problem_file() {
     insta::assert_snapshot!(error_of("[package]\nname = \"x\"\n"));
 }
 
+// ---- [definitions] ----
+
+/// BASE with a `[definitions]` table after the constants.
+fn with_definitions(definitions: &str) -> String {
+    with("k = 2.0\n", &format!("k = 2.0\n\n[definitions]\n{definitions}"))
+}
+
+#[test]
+fn definitions_are_valid_in_base() {
+    parse_problem("problem.toml", &with_definitions("spring = \"-k*x\"\n").replacen("v = \"-k*x + u\"", "v = \"spring + u\"", 1)).unwrap();
+}
+
+#[test]
+fn definition_unknown_symbol() {
+    insta::assert_snapshot!(error_of(&with_definitions("spring = \"-k*xx\"\n")));
+}
+
+#[test]
+fn definition_shadows_a_constant() {
+    insta::assert_snapshot!(error_of(&with_definitions("k = \"2*x\"\n")));
+}
+
+#[test]
+fn definition_with_reserved_name() {
+    insta::assert_snapshot!(error_of(&with_definitions("t0 = \"2*k\"\n")));
+}
+
+#[test]
+fn definition_used_before_it_is_defined() {
+    insta::assert_snapshot!(error_of(&with_definitions("force = \"spring + u\"\nspring = \"-k*x\"\n")));
+}
+
+#[test]
+fn definitions_in_a_cycle() {
+    insta::assert_snapshot!(error_of(&with_definitions("a = \"2*b\"\nb = \"a + x\"\n")));
+}
+
+#[test]
+fn definition_uses_itself() {
+    insta::assert_snapshot!(error_of(&with_definitions("a = \"a + x\"\n")));
+}
+
+#[test]
+fn definition_defined_twice() {
+    insta::assert_snapshot!(error_of(&with_definitions("a = \"x\"\na = \"v\"\n")));
+}
+
+#[test]
+fn definition_syntax_error() {
+    insta::assert_snapshot!(error_of(&with_definitions("a = \"2*(x + v\"\n")));
+}
+
+#[test]
+fn definition_with_a_state_in_a_bound() {
+    let text = with_definitions("limit = \"1 + x\"\n").replacen("upper = 1.0 }", "upper = \"limit\" }", 1);
+    insta::assert_snapshot!(error_of(&text));
+}
+
+#[test]
+fn definition_with_a_control_in_a_state_constraint_two_levels_down() {
+    let text = with_definitions("power = \"u*v\"\nload = \"x + 2*power\"\n")
+        + "\n[[state_constraint]]\nname = \"limit\"\nconstraint = \"load <= 1\"\nmethod = \"fda\"\ndt = 0.01\n";
+    insta::assert_snapshot!(error_of(&text));
+}
+
+#[test]
+fn definition_with_a_state_in_the_final_time() {
+    let text = with_definitions("T = \"1 + x\"\n").replacen("tf = 1.0", "tf = \"T\"", 1);
+    insta::assert_snapshot!(error_of(&text));
+}
+
+#[test]
+fn unknown_symbol_suggests_a_definition() {
+    let text = with_definitions("spring = \"-k*x\"\n").replacen("v = \"-k*x + u\"", "v = \"sprng + u\"", 1);
+    insta::assert_snapshot!(error_of(&text));
+}
+
+#[test]
+fn stage_moving_a_definition() {
+    let text = with_definitions("k2 = \"2*k\"\n") + "\n[homotopy.schedules]\nauto = [ { parameter = \"k2\", from = 1.0, to = 4.0 } ]\n";
+    insta::assert_snapshot!(error_of(&text));
+}
+
 // ---- plain BVP files ----
 
 const BVP: &str = r#"[bvp]
@@ -306,4 +389,16 @@ fn unreadable_file() {
     let err = pontryagin::ocp::read_problem_file("/nonexistent/problem.toml").unwrap_err().to_string();
     assert!(err.starts_with("error: cannot read the file:"), "{err}");
     assert!(err.contains("--> /nonexistent/problem.toml"), "{err}");
+}
+
+#[test]
+fn bvp_definition_with_a_variable_in_a_boundary_condition() {
+    let text = bvp_with("[variables]", "[definitions]\nslope = \"2*yp\"\n\n[variables]").replacen("equation = \"y_b = 0\"", "equation = \"y_b = slope\"", 1);
+    insta::assert_snapshot!(error_of(&text));
+}
+
+#[test]
+fn bvp_definition_unknown_symbol() {
+    let text = bvp_with("[variables]", "[definitions]\nsource = \"exp(yy)\"\n\n[variables]").replacen("yp = \"-exp(y)\"", "yp = \"-source\"", 1);
+    insta::assert_snapshot!(error_of(&text));
 }

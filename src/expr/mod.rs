@@ -37,5 +37,5 @@ pub use node::{
     abs, atan, atan2, cos, cosh, exp, ln, max, min, sat, select_nonneg, signum, sin, sinh,
     smooth_step, sqrt, tan, tanh, Expr, Func1, Func2, Node,
 };
-pub use parse::{parse, ParseError, ParseErrorKind};
+pub use parse::{parse, parse_with, ParseError, ParseErrorKind};
 pub use tape::{CompileError, Tape, TapeScratch, LANES};

@@ -81,8 +81,20 @@ impl ParseError {
 /// # Errors
 /// A [`ParseError`] with the span of the offending text.
 pub fn parse(src: &str) -> Result<Expr, ParseError> {
+    parse_with(src, &mut |_, _| None)
+}
+
+/// Parse a formula in which some identifiers name expressions (the `[definitions]` of a
+/// problem file): for every identifier not followed by `(` (other than `inf`, `nan`),
+/// `lookup(name, span)` may return an expression, which then stands in its place exactly
+/// as if it were written there in parentheses (the same node: `parse_with("2*a")` with
+/// `a` ↦ `parse("x + 1")` equals `parse("2*(x + 1)")`). `None` leaves the symbol.
+///
+/// # Errors
+/// A [`ParseError`] with the span of the offending text.
+pub fn parse_with(src: &str, lookup: &mut dyn FnMut(&str, Range<usize>) -> Option<Expr>) -> Result<Expr, ParseError> {
     let tokens = lex(src)?;
-    let mut p = Parser { src, tokens, pos: 0, depth: 0 };
+    let mut p = Parser { src, tokens, pos: 0, depth: 0, lookup };
     let e = p.expr()?;
     let t = p.peek();
     if t.tok != Tok::End {
@@ -293,6 +305,8 @@ struct Parser<'a> {
     tokens: Vec<Token>,
     pos: usize,
     depth: usize,
+    /// Expressions standing for identifiers ([`parse_with`]).
+    lookup: &'a mut dyn FnMut(&str, Range<usize>) -> Option<Expr>,
 }
 
 impl Parser<'_> {
@@ -420,7 +434,7 @@ impl Parser<'_> {
                     Ok(match name.as_str() {
                         "inf" => Expr::constant(f64::INFINITY),
                         "nan" => Expr::constant(f64::NAN),
-                        _ => Expr::symbol(&name),
+                        _ => (self.lookup)(&name, t.span.clone()).unwrap_or_else(|| Expr::symbol(&name)),
                     })
                 }
             }
@@ -505,6 +519,31 @@ mod tests {
         assert_eq!(edit_distance("sinn", "sin"), 1);
         assert_eq!(edit_distance("kitten", "sitting"), 3);
         assert_eq!(edit_distance("", "abc"), 3);
+    }
+
+    #[test]
+    fn lookup_stands_for_the_parenthesized_text() {
+        // `-a + b` with a = -y: written out, `-(-y) + b` is `y + b`; substituting into the
+        // parsed `-a + b` afterwards gives `b + y` (the constructors rewrite `(-a) + b` as
+        // `b - a`, then `b - (-y)` as `b + y`). Parse-time lookup gives the written-out node.
+        let a = parse("-y").unwrap();
+        let mut seen = Vec::new();
+        let e = parse_with("-a + b*a", &mut |n, span| {
+            seen.push((n.to_owned(), span));
+            (n == "a").then(|| a.clone())
+        })
+        .unwrap();
+        assert_eq!(e, parse("-(-y) + b*(-y)").unwrap());
+        let written_out = parse("-(-y) + b").unwrap();
+        assert_eq!(parse_with("-a + b", &mut |n, _| (n == "a").then(|| a.clone())).unwrap(), written_out);
+        let late = parse("-a + b").unwrap().substitute(&[(Expr::symbol("a"), a.clone())]);
+        assert_ne!(late, written_out, "the reason for substituting at parse time");
+        assert_eq!(seen, [("a".to_owned(), 1..2), ("b".to_owned(), 5..6), ("a".to_owned(), 7..8)]);
+        assert_eq!(parse_with("inf + sin(x)", &mut |n, _| {
+            assert_eq!(n, "x", "no lookup of inf or of function names");
+            None
+        })
+        .unwrap(), parse("inf + sin(x)").unwrap());
     }
 
     #[test]

@@ -27,6 +27,9 @@ pub struct Diagnostic {
     pub notes: Vec<String>,
     /// `= help: ...` line.
     pub help: Option<String>,
+    /// Further places shown after the main one (`::: file:line:col`), each with a label:
+    /// e.g. where a definition used at the main span says the offending thing.
+    pub secondary: Vec<(Range<usize>, String)>,
 }
 
 impl Diagnostic {
@@ -39,7 +42,14 @@ impl Diagnostic {
             label: String::new(),
             notes: Vec::new(),
             help: None,
+            secondary: Vec::new(),
         }
+    }
+    /// Adds a further place with its label.
+    #[must_use]
+    pub fn also_at(mut self, span: Range<usize>, label: impl Into<String>) -> Self {
+        self.secondary.push((span, label.into()));
+        self
     }
     /// Sets the span and its label.
     #[must_use]
@@ -96,35 +106,21 @@ impl SourceFile {
     #[must_use]
     pub fn render(&self, diag: &Diagnostic) -> String {
         let mut out = format!("error: {}\n", diag.message);
-        let gutter;
-        if let Some(span) = &diag.span {
-            let start = floor_char_boundary(&self.text, span.start.min(self.text.len()));
-            let (line, col) = self.line_col(start);
-            let line_start = self.text[..start].rfind('\n').map_or(0, |i| i + 1);
-            let line_end = self.text[start..]
-                .find('\n')
-                .map_or(self.text.len(), |i| start + i);
-            let line_text = self.text[line_start..line_end].trim_end_matches('\r');
-            let end = floor_char_boundary(&self.text, span.end.clamp(start, line_end));
-            let width = self.text[start..end].chars().count().max(1);
-            let pad: String = self.text[line_start..start]
-                .chars()
-                .map(|ch| if ch == '\t' { '\t' } else { ' ' })
-                .collect();
-            let num = line.to_string();
-            gutter = " ".repeat(num.len());
-            out += &format!("{gutter}--> {}:{line}:{col}\n", self.name);
+        // one gutter width for every snippet: that of the largest line number shown
+        let width = diag
+            .span
+            .iter()
+            .chain(diag.secondary.iter().map(|(s, _)| s))
+            .map(|s| self.line_col(s.start).0.to_string().len())
+            .max();
+        let gutter = " ".repeat(width.unwrap_or(0));
+        match &diag.span {
+            Some(span) => out += &self.snippet(span, &diag.label, &gutter, "-->"),
+            None => out += &format!("{gutter}--> {}\n", self.name),
+        }
+        for (span, label) in &diag.secondary {
             out += &format!("{gutter} |\n");
-            out += &format!("{num} | {line_text}\n");
-            let label = if diag.label.is_empty() {
-                String::new()
-            } else {
-                format!(" {}", diag.label)
-            };
-            out += &format!("{gutter} | {pad}{}{label}\n", "^".repeat(width));
-        } else {
-            gutter = String::new();
-            out += &format!("{gutter}--> {}\n", self.name);
+            out += &self.snippet(span, label, &gutter, ":::");
         }
         if !diag.notes.is_empty() || diag.help.is_some() {
             out += &format!("{gutter} |\n");
@@ -135,6 +131,28 @@ impl SourceFile {
         if let Some(help) = &diag.help {
             out += &format!("{gutter} = help: {help}\n");
         }
+        out
+    }
+
+    /// `--> file:line:col`, the source line and carets under `span` with `label`.
+    fn snippet(&self, span: &Range<usize>, label: &str, gutter: &str, arrow: &str) -> String {
+        let start = floor_char_boundary(&self.text, span.start.min(self.text.len()));
+        let (line, col) = self.line_col(start);
+        let line_start = self.text[..start].rfind('\n').map_or(0, |i| i + 1);
+        let line_end = self.text[start..].find('\n').map_or(self.text.len(), |i| start + i);
+        let line_text = self.text[line_start..line_end].trim_end_matches('\r');
+        let end = floor_char_boundary(&self.text, span.end.clamp(start, line_end));
+        let width = self.text[start..end].chars().count().max(1);
+        let pad: String = self.text[line_start..start]
+            .chars()
+            .map(|ch| if ch == '\t' { '\t' } else { ' ' })
+            .collect();
+        let num = format!("{line:<w$}", w = gutter.len());
+        let label = if label.is_empty() { String::new() } else { format!(" {label}") };
+        let mut out = format!("{gutter}{arrow} {}:{line}:{col}\n", self.name);
+        out += &format!("{gutter} |\n");
+        out += &format!("{num} | {line_text}\n");
+        out += &format!("{gutter} | {pad}{}{label}\n", "^".repeat(width));
         out
     }
 }

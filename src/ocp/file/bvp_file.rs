@@ -4,7 +4,7 @@ use std::collections::HashMap;
 use std::ops::Range;
 
 use super::raw::*;
-use super::reader::{name_or, Reader};
+use super::reader::{name_or, KnownNames, Reader};
 use crate::bvp::BvpSettings;
 use crate::expr::Expr;
 use crate::ocp::bvp_model::{boundary_symbols, BvpModel, GuessSpec};
@@ -86,6 +86,7 @@ pub(crate) fn convert(r: &mut Reader<'_>, raw: &RawBvpFile) -> Option<BvpFile> {
     if variables.is_empty() {
         r.error(Diagnostic::new("the problem has no variables").at(raw.variables.span(), "empty [variables]"));
     }
+    definitions(r, raw, &table, &variables);
 
     // interval and interior points
     let iv = raw.bvp.get_ref().interval.get_ref();
@@ -262,6 +263,39 @@ pub(crate) fn convert(r: &mut Reader<'_>, raw: &RawBvpFile) -> Option<BvpFile> {
     }
 }
 
+/// Reads `[definitions]`: they may use the declared names, the boundary symbols, `t` and
+/// `pi`; whether those are allowed is checked where a definition is used.
+fn definitions(r: &mut Reader<'_>, raw: &RawBvpFile, table: &HashMap<String, (BvpSym, Range<usize>)>, variables: &[String]) {
+    if raw.definitions.0.is_empty() {
+        return;
+    }
+    let mut known = KnownNames::new();
+    known.insert("pi".to_string(), ("number".to_string(), None));
+    for (name, (kind, span)) in table {
+        let (kind, span) = match kind {
+            BvpSym::Var => ("variable", Some(span.clone())),
+            BvpSym::Param => ("parameter", Some(span.clone())),
+            BvpSym::Const => ("constant", Some(span.clone())),
+            BvpSym::Time => ("time", None),
+            BvpSym::Boundary => ("boundary value", None),
+        };
+        known.insert(name.clone(), (kind.to_string(), span));
+    }
+    let interior = raw.bvp.get_ref().interior.as_ref().map_or(0, |p| p.get_ref().len());
+    let (ya, yb) = boundary_symbols(variables, interior);
+    for s in ya.into_iter().chain(yb) {
+        known.entry(s).or_insert_with(|| ("boundary value".to_string(), None));
+    }
+    let reserved = |n: &str| match n {
+        TIME => Some("time"),
+        "pi" => Some("the number pi"),
+        "inf" | "nan" => Some("a number in formulas"),
+        _ if FUNCTION_NAMES.contains(&n) => Some("a function name"),
+        _ => None,
+    };
+    r.read_definitions(&raw.definitions, &known, &reserved);
+}
+
 fn guess_table(r: &mut Reader<'_>, tab: &toml::Spanned<RawGuessTable>, variables: &[String]) -> Option<GuessSpec> {
     let cols = &tab.get_ref().0 .0;
     let Some((_, t)) = cols.iter().find(|(k, _)| k.get_ref() == TIME) else {
@@ -308,14 +342,19 @@ fn check_symbols(
     allowed: &[BvpSym],
 ) {
     for name in e.free_symbols() {
-        let span = r
-            .formulas
-            .get(item)
-            .and_then(|fs| fs.iter().find_map(|f| f.find_identifier(&name)))
-            .or_else(|| r.spans.get(item).cloned());
+        let written = r.formulas.get(item).and_then(|fs| fs.iter().find_map(|f| f.find_identifier(&name)));
+        // a symbol not written in the formula came in through a definition
+        let through = match written {
+            Some(_) => None,
+            None => r.uses.get(item).and_then(|u| r.through_definitions(u, &name)),
+        };
+        let span = written.or_else(|| r.spans.get(item).cloned());
+        if r.failed_definitions.contains(&name) {
+            continue;
+        }
         match table.get(&name) {
             None => {
-                let candidates: Vec<&str> = table.keys().map(String::as_str).collect();
+                let candidates: Vec<&str> = table.keys().chain(r.definition_names()).map(String::as_str).collect();
                 let mut d = Diagnostic::new(format!("unknown symbol `{name}` in {what}"));
                 if let Some(span) = span {
                     d = d.at(span, "not declared");
@@ -340,8 +379,10 @@ fn check_symbols(
                     _ => k.to_string(),
                 };
                 let mut d = Diagnostic::new(format!("{kind_name} `{name}` is not allowed in {what}"));
-                if let Some(span) = span {
-                    d = d.at(span, format!("a {kind_name}"));
+                match (&through, span) {
+                    (Some(t), _) => d = t.decorate(d, &format!("{kind_name} `{name}`"), &format!("a {kind_name}")),
+                    (None, Some(span)) => d = d.at(span, format!("a {kind_name}")),
+                    (None, None) => {}
                 }
                 r.error(d.help(hint));
             }

@@ -3,12 +3,13 @@
 use toml::Spanned;
 
 use super::raw::*;
-use super::reader::{name_or, Reader};
+use super::reader::{name_or, KnownNames, Reader};
 use crate::expr::Expr;
 use crate::ocp::diagnostic::Diagnostic;
 use crate::ocp::error::Item;
 use crate::ocp::model::*;
 use crate::ocp::suggest::suggest;
+use crate::ocp::validate::reserved_meaning;
 use crate::ocp::OcpBuilder;
 
 const METHODS: [&str; 4] = ["fda", "taylor", "penalty", "scop"];
@@ -34,12 +35,14 @@ pub(crate) fn convert(r: &mut Reader<'_>, raw: &RawOcpFile) -> Option<Ocp> {
                 r.error(
                     Diagnostic::new(format!("constant `{}` must be a number, found the string \"{s}\"", key.get_ref()))
                         .at(value.span(), "not a number")
-                        .help("constants are plain numbers (they stay named symbols, so a continuation can vary them); write formulas where the constant is used"),
+                        .help("constants are plain numbers (they stay named symbols, so a continuation can vary them); for a formula of constants, name it in [definitions]"),
                 );
                 b.constant(key.get_ref(), f64::NAN);
             }
         }
     }
+
+    definitions(r, raw);
 
     // horizon
     let t0 = header.t0.as_ref().map_or(Some(0.0), |f| r.number(f, "t0"));
@@ -201,6 +204,37 @@ pub(crate) fn convert(r: &mut Reader<'_>, raw: &RawOcpFile) -> Option<Ocp> {
             None
         }
     }
+}
+
+/// Reads `[definitions]`: they may use every declared name (constants, states, controls,
+/// parameters, the boundary symbols `x_0`, `x_f`), `t`, `c`, `t0`, `tf` and `pi`; whether
+/// those are allowed is checked where a definition is used.
+fn definitions(r: &mut Reader<'_>, raw: &RawOcpFile) {
+    if raw.definitions.0.is_empty() {
+        return;
+    }
+    let mut known = KnownNames::new();
+    for (name, kind) in [(TIME, "time"), (HOMOTOPY, "homotopy parameter"), (INITIAL_TIME, "initial time"), (FINAL_TIME, "final time"), ("pi", "number")] {
+        known.insert(name.to_string(), (kind.to_string(), None));
+    }
+    let declared = [
+        ("constant", raw.constants.0.iter().map(|(k, _)| k).collect::<Vec<_>>()),
+        ("state", raw.states.get_ref().0.iter().map(|(k, _)| k).collect()),
+        ("control", raw.controls.0.iter().map(|(k, _)| k).collect()),
+        ("parameter", raw.parameters.0.iter().map(|(k, _)| k).collect()),
+    ];
+    for (kind, keys) in &declared {
+        for key in keys {
+            known.entry(key.get_ref().clone()).or_insert_with(|| (kind.to_string(), Some(key.span())));
+        }
+    }
+    for (key, _) in &raw.states.get_ref().0 {
+        let x = key.get_ref();
+        for (symbol, end) in [(initial_symbol_name(x), "t0"), (final_symbol_name(x), "tf")] {
+            known.entry(symbol).or_insert_with(|| (format!("boundary value {x}({end})"), None));
+        }
+    }
+    r.read_definitions(&raw.definitions, &known, &reserved_meaning);
 }
 
 /// `name`, or `name_lower`/`name_upper` for the two halves of a two-sided constraint.
@@ -414,6 +448,14 @@ fn homotopy(r: &mut Reader<'_>, b: &mut OcpBuilder, h: &RawHomotopy, bc_names: &
 fn stage(r: &mut Reader<'_>, st: &Spanned<RawStage>) -> Option<Stage> {
     let s = st.get_ref();
     let name = s.parameter.get_ref();
+    if r.is_definition(name) {
+        r.error(
+            Diagnostic::new(format!("a stage cannot move `{name}`: it is a definition, not a constant"))
+                .at(s.parameter.span(), "a definition")
+                .help("a stage moves `c` or a constant; move a constant the definition uses"),
+        );
+        return None;
+    }
     let parameter = if name == HOMOTOPY {
         ContinuationParameter::Homotopy
     } else {

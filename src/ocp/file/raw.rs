@@ -244,6 +244,9 @@ pub struct RawOcpFile {
     pub ocp: Spanned<RawOcpHeader>,
     #[serde(default)]
     pub constants: OrderedMap<Spanned<Formula>>,
+    /// Named subexpressions, in order.
+    #[serde(default)]
+    pub definitions: OrderedMap<Spanned<Formula>>,
     pub states: Spanned<OrderedMap<Spanned<RawState>>>,
     #[serde(default)]
     pub controls: OrderedMap<Spanned<RawBounded>>,
@@ -301,6 +304,9 @@ pub struct RawBvpFile {
     pub bvp: Spanned<RawBvpHeader>,
     #[serde(default)]
     pub constants: OrderedMap<Spanned<Formula>>,
+    /// Named subexpressions, in order.
+    #[serde(default)]
+    pub definitions: OrderedMap<Spanned<Formula>>,
     pub variables: Spanned<OrderedMap<Spanned<RawBvpVariable>>>,
     #[serde(default)]
     pub parameters: OrderedMap<Spanned<RawBvpParameter>>,

@@ -1,16 +1,17 @@
 //! Shared machinery of the readers: formulas with positions, relations, diagnostics.
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap, HashSet};
 use std::ops::Range;
 
 use toml::Spanned;
 
-use super::raw::Formula;
+use super::raw::{Formula, OrderedMap};
 use super::strings::StringMap;
-use crate::expr::{parse, Expr, ParseErrorKind};
+use crate::expr::{parse_with, Expr, ParseErrorKind};
 use crate::ocp::diagnostic::{Diagnostic, SourceFile};
 use crate::ocp::error::{Item, ModelError, ModelErrorKind};
 use crate::ocp::suggest::suggest;
+use crate::ocp::validate::is_identifier;
 
 /// Where a formula came from: its token in the file, the decoded text and the offset map.
 #[derive(Debug, Clone)]
@@ -64,6 +65,49 @@ pub(crate) enum RelOp {
     Strict,
 }
 
+/// One entry of the `[definitions]` table: a named subexpression.
+#[derive(Debug, Clone)]
+pub(crate) struct Definition {
+    pub name: String,
+    /// The formula with the earlier definitions in place (`pi` still a symbol, as in every
+    /// freshly parsed formula), so that using it is the same as writing it out.
+    pub expr: Expr,
+    pub src: FormulaSrc,
+    /// Definitions its formula uses directly, with the file span of each use.
+    pub uses: Vec<(String, Range<usize>)>,
+}
+
+/// A name a definition may use, for the checks of `[definitions]`: what it is ("constant",
+/// "state", ...) and where it is declared (`None` for built-in names such as `t`).
+/// (Ordered by name, so that "did you mean" is deterministic.)
+pub(crate) type KnownNames = BTreeMap<String, (String, Option<Range<usize>>)>;
+
+/// How a symbol enters a formula through definitions (see [`Reader::through_definitions`]).
+pub(crate) struct Through {
+    /// The definitions from the one written in the formula to the one whose text has the
+    /// symbol.
+    pub chain: Vec<String>,
+    /// File span of the use of `chain[0]` in the formula.
+    pub use_span: Range<usize>,
+    /// File span of the symbol in the text of the last definition of the chain.
+    pub symbol_span: Range<usize>,
+}
+
+impl Through {
+    /// Moves `d` to the use of the definition (label naming the symbol) and shows the
+    /// symbol inside the definition as a second place; `what` is e.g. "state `q2`".
+    pub fn decorate(&self, mut d: Diagnostic, what: &str, symbol_label: &str) -> Diagnostic {
+        let first = &self.chain[0];
+        d.message = format!("{} (through the definition `{first}`)", d.message);
+        let label = if self.chain.len() == 1 {
+            format!("`{first}` uses {what}")
+        } else {
+            format!("`{first}` uses {what} through `{}`", self.chain[1..].join("`, `"))
+        };
+        d.at(self.use_span.clone(), label).also_at(self.symbol_span.clone(), symbol_label)
+    }
+}
+
 /// State of a reader: the file, the diagnostics so far, and where each model item is.
 pub(crate) struct Reader<'a> {
     pub src: &'a SourceFile,
@@ -72,6 +116,15 @@ pub(crate) struct Reader<'a> {
     pub formulas: HashMap<Item, Vec<FormulaSrc>>,
     /// Numeric constants known so far (for evaluating numbers written as formulas).
     pub constants: HashMap<String, f64>,
+    /// The valid definitions read so far, in file order, and their index by name.
+    pub definitions: Vec<Definition>,
+    definition_index: HashMap<String, usize>,
+    /// Definitions with an error (their uses are not reported again).
+    pub failed_definitions: HashSet<String>,
+    /// Definitions used directly in the formulas of each item, with the span of each use.
+    pub uses: HashMap<Item, Vec<(String, Range<usize>)>>,
+    /// Uses found by the last parse, not yet attached to an item.
+    pending_uses: Vec<(String, Range<usize>)>,
 }
 
 impl<'a> Reader<'a> {
@@ -82,6 +135,19 @@ impl<'a> Reader<'a> {
             spans: HashMap::new(),
             formulas: HashMap::new(),
             constants: HashMap::new(),
+            definitions: Vec::new(),
+            definition_index: HashMap::new(),
+            failed_definitions: HashSet::new(),
+            uses: HashMap::new(),
+            pending_uses: Vec::new(),
+        }
+    }
+
+    /// Moves the uses of definitions found by the last parses to `item`.
+    fn attach_uses(&mut self, item: &Item) {
+        let pending = std::mem::take(&mut self.pending_uses);
+        if !pending.is_empty() {
+            self.uses.entry(item.clone()).or_default().extend(pending);
         }
     }
 
@@ -111,9 +177,26 @@ impl<'a> Reader<'a> {
 
     /// Parses `text[range]` of a formula; on error records a diagnostic about `what`.
     fn parse_part(&mut self, fs: &FormulaSrc, range: Range<usize>, what: &str) -> Option<Expr> {
+        self.parse_raw(fs, range, what).map(|e| substitute_pi(&e))
+    }
+
+    /// Parses `text[range]` with the definitions read so far in place (`pi` left a symbol),
+    /// recording their uses in `pending_uses`; on error records a diagnostic.
+    fn parse_raw(&mut self, fs: &FormulaSrc, range: Range<usize>, what: &str) -> Option<Expr> {
         let part = &fs.text[range.clone()];
-        match parse(part) {
-            Ok(e) => Some(substitute_pi(&e)),
+        let (definitions, index) = (&self.definitions, &self.definition_index);
+        let mut used = Vec::new();
+        let parsed = parse_with(part, &mut |name, span| {
+            let d = &definitions[*index.get(name)?];
+            used.push((name.to_owned(), span));
+            Some(d.expr.clone())
+        });
+        for (name, span) in used {
+            let span = fs.file_span(span.start + range.start..span.end + range.start);
+            self.pending_uses.push((name, span));
+        }
+        match parsed {
+            Ok(e) => Some(e),
             Err(err) => {
                 let span = fs.file_span(err.span.start + range.start..err.span.end + range.start);
                 // the suggestion goes to the help line
@@ -139,10 +222,12 @@ impl<'a> Reader<'a> {
         let fs = self.source_of(f);
         self.formulas.entry(item.clone()).or_default().push(fs.clone());
         self.locate(item.clone(), f.span());
-        match f.get_ref() {
+        let e = match f.get_ref() {
             Formula::Number(v) => Some(Expr::constant(*v)),
             Formula::Text(s) => self.parse_part(&fs, 0..s.len(), what),
-        }
+        };
+        self.attach_uses(item);
+        e
     }
 
     /// Top-level comparison operators of a formula (outside parentheses), in order.
@@ -216,6 +301,7 @@ impl<'a> Reader<'a> {
         }
         parts.push(start..text.len());
         let exprs: Vec<Option<Expr>> = parts.into_iter().map(|p| self.parse_part(&fs, p, what)).collect();
+        self.attach_uses(item);
         let exprs: Vec<Expr> = exprs.into_iter().collect::<Option<_>>()?;
         let le = ops[0].1 == RelOp::Le;
         let g = |a: &Expr, b: &Expr| if le { a - b } else { b - a };
@@ -247,11 +333,16 @@ impl<'a> Reader<'a> {
             return None;
         }
         match ops.len() {
-            0 => self.parse_part(&fs, 0..text.len(), what),
+            0 => {
+                let e = self.parse_part(&fs, 0..text.len(), what);
+                self.attach_uses(item);
+                e
+            }
             1 => {
                 let r = ops[0].0.clone();
                 let lhs = self.parse_part(&fs, 0..r.start, what);
                 let rhs = self.parse_part(&fs, r.end..text.len(), what);
+                self.attach_uses(item);
                 Some(lhs? - rhs?)
             }
             _ => {
@@ -271,14 +362,22 @@ impl<'a> Reader<'a> {
         }
         let fs = self.source_of(f);
         let Formula::Text(s) = f.get_ref() else { unreachable!() };
-        let e = self.parse_part(&fs, 0..s.len(), what)?;
+        let e = self.parse_part(&fs, 0..s.len(), what);
+        let uses = std::mem::take(&mut self.pending_uses);
+        let e = e?;
         for name in e.free_symbols() {
+            if self.failed_definitions.contains(&name) {
+                return None;
+            }
             if !self.constants.contains_key(&name) {
-                let suggestion = suggest(&name, self.constants.keys().map(String::as_str));
-                let span = fs.find_identifier(&name).unwrap_or(f.span());
-                let mut d = Diagnostic::new(format!("{what} must be a number or a formula of constants; `{name}` is not a constant"))
-                    .at(span, "not a constant");
-                if let Some(s) = suggestion {
+                let mut d = Diagnostic::new(format!("{what} must be a number or a formula of constants; `{name}` is not a constant"));
+                match fs.find_identifier(&name).map(|s| (s, None)).or_else(|| self.through_definitions(&uses, &name).map(|t| (t.use_span.clone(), Some(t)))) {
+                    Some((span, None)) => d = d.at(span, "not a constant"),
+                    Some((_, Some(t))) => d = t.decorate(d, &format!("`{name}`"), "not a constant"),
+                    None => d = d.at(f.span(), "not a constant"),
+                }
+                let candidates = self.constants.keys().chain(self.definition_names());
+                if let Some(s) = suggest(&name, candidates.map(String::as_str)) {
                     d = d.help(format!("did you mean `{s}`?"));
                 }
                 self.error(d);
@@ -310,12 +409,17 @@ impl<'a> Reader<'a> {
             ModelErrorKind::InvalidValue { .. } | ModelErrorKind::NotFinite { .. } | ModelErrorKind::EvalFailed { .. }
         );
         let first_formula = || self.formulas.get(&e.item).and_then(|fs| fs.first()).map(|f| f.token.clone());
-        let span = symbol
-            .and_then(|n| {
-                self.formulas
-                    .get(&e.item)
-                    .and_then(|fs| fs.iter().find_map(|f| f.find_identifier(n)))
-            })
+        let written = symbol.and_then(|n| {
+            self.formulas
+                .get(&e.item)
+                .and_then(|fs| fs.iter().find_map(|f| f.find_identifier(n)))
+        });
+        // a symbol not written in the formula came in through a definition
+        let through = match (symbol, &written) {
+            (Some(n), None) => self.uses.get(&e.item).and_then(|u| self.through_definitions(u, n)),
+            _ => None,
+        };
+        let span = written
             .or_else(|| if value_error { first_formula() } else { None })
             .or_else(|| self.spans.get(&e.item).cloned());
         let label = match &e.kind {
@@ -334,13 +438,174 @@ impl<'a> Reader<'a> {
             _ => String::new(),
         };
         let mut d = Diagnostic::new(e.headline());
-        if let Some(span) = span {
-            d = d.at(span, label);
+        match (&through, &e.kind) {
+            (Some(t), ModelErrorKind::SymbolNotAllowed { name, kind, .. }) => d = t.decorate(d, &format!("{kind} `{name}`"), &label),
+            _ => {
+                if let Some(span) = span {
+                    d = d.at(span, label);
+                }
+            }
+        }
+        if let ModelErrorKind::UnknownSymbol { name, suggestion } = &e.kind {
+            // the model knows no definitions: offer them too
+            let candidates = suggestion.iter().chain(self.definition_names());
+            if let Some(s) = suggest(name, candidates.map(String::as_str)) {
+                return d.help(format!("did you mean `{s}`?"));
+            }
         }
         if let Some(h) = e.kind.help() {
             d = d.help(h);
         }
         d
+    }
+
+    /// How symbol `name` (not written in a formula) enters it through the definitions the
+    /// formula uses (`uses`, with their spans): the first chain of definitions, in use
+    /// order, that leads to one whose text has `name`.
+    pub fn through_definitions(&self, uses: &[(String, Range<usize>)], name: &str) -> Option<Through> {
+        // depth first over the (acyclic) use graph; `seen` makes it linear
+        fn path(r: &Reader<'_>, d: &str, name: &str, seen: &mut HashSet<String>) -> Option<(Vec<String>, Range<usize>)> {
+            if !seen.insert(d.to_owned()) {
+                return None;
+            }
+            let def = &r.definitions[*r.definition_index.get(d)?];
+            if let Some(span) = def.src.find_identifier(name) {
+                return Some((vec![d.to_owned()], span));
+            }
+            def.uses.iter().find_map(|(next, _)| {
+                let (mut chain, span) = path(r, next, name, seen)?;
+                chain.insert(0, d.to_owned());
+                Some((chain, span))
+            })
+        }
+        let mut seen = HashSet::new();
+        uses.iter().find_map(|(d, use_span)| {
+            let (chain, symbol_span) = path(self, d, name, &mut seen)?;
+            Some(Through { chain, use_span: use_span.clone(), symbol_span })
+        })
+    }
+
+    /// The names of the valid definitions, in file order.
+    pub fn definition_names(&self) -> impl Iterator<Item = &String> {
+        self.definitions.iter().map(|d| &d.name)
+    }
+
+    /// Whether `name` is a definition (valid or not).
+    pub fn is_definition(&self, name: &str) -> bool {
+        self.definition_index.contains_key(name) || self.failed_definitions.contains(name)
+    }
+
+    /// Reads the `[definitions]` table in order. `known` are the names a definition may use
+    /// besides earlier definitions; `reserved` gives the meaning of names nobody may declare.
+    /// Each definition is checked here: a valid name of its own, a formula that parses, and
+    /// only known names or definitions above it.
+    pub fn read_definitions(
+        &mut self,
+        table: &OrderedMap<Spanned<Formula>>,
+        known: &KnownNames,
+        reserved: &dyn Fn(&str) -> Option<&'static str>,
+    ) {
+        let names: Vec<&str> = table.0.iter().map(|(k, _)| k.get_ref().as_str()).collect();
+        for (i, (key, f)) in table.0.iter().enumerate() {
+            let name = key.get_ref().clone();
+            let what = format!("the definition `{name}`");
+            let ok_name = self.definition_name(&name, key.span(), known, reserved);
+            let fs = self.source_of(f);
+            let parsed = match f.get_ref() {
+                Formula::Number(v) => Some(Expr::constant(*v)),
+                Formula::Text(s) => self.parse_raw(&fs, 0..s.len(), &what),
+            };
+            let uses = std::mem::take(&mut self.pending_uses);
+            let ok_symbols = parsed.as_ref().is_some_and(|e| self.definition_symbols(e, &name, &fs, i, &names, table, known));
+            match parsed {
+                Some(expr) if ok_name && ok_symbols => {
+                    self.definition_index.insert(name.clone(), self.definitions.len());
+                    self.definitions.push(Definition { name, expr, src: fs, uses });
+                }
+                _ => {
+                    self.failed_definitions.insert(name);
+                }
+            }
+        }
+    }
+
+    /// Checks the name of a definition; reports and returns false if it is not usable.
+    fn definition_name(&mut self, name: &str, span: Range<usize>, known: &KnownNames, reserved: &dyn Fn(&str) -> Option<&'static str>) -> bool {
+        let d = if !is_identifier(name) {
+            Diagnostic::new(format!("definition `{name}` is not a valid name"))
+                .at(span, "invalid name")
+                .help("names start with a letter or `_` and contain only ASCII letters, digits and `_`")
+        } else if let Some(meaning) = reserved(name) {
+            Diagnostic::new(format!("definition `{name}` has a reserved name ({meaning})"))
+                .at(span, "reserved")
+                .help("choose another name")
+        } else if let Some((kind, decl)) = known.get(name) {
+            let mut d = Diagnostic::new(format!("definition `{name}` would shadow the {kind} `{name}`"))
+                .at(span, "defined again here")
+                .help(format!("a definition needs a name of its own (inside formulas `{name}` means the {kind}); rename it"));
+            if let Some(decl) = decl {
+                d = d.also_at(decl.clone(), format!("the {kind}"));
+            }
+            d
+        } else {
+            return true;
+        };
+        self.error(d);
+        false
+    }
+
+    /// Checks the symbols of definition `names[index]`: each must be known or a definition
+    /// above it (earlier valid ones are already substituted in `e`).
+    #[allow(clippy::too_many_arguments)]
+    fn definition_symbols(
+        &mut self,
+        e: &Expr,
+        name: &str,
+        fs: &FormulaSrc,
+        index: usize,
+        names: &[&str],
+        table: &OrderedMap<Spanned<Formula>>,
+        known: &KnownNames,
+    ) -> bool {
+        let mut ok = true;
+        for sym in e.free_symbols() {
+            if known.contains_key(&sym) || self.failed_definitions.contains(&sym) {
+                continue;
+            }
+            ok = false;
+            let span = fs.find_identifier(&sym).unwrap_or_else(|| fs.token.clone());
+            let later = names.iter().position(|n| *n == sym);
+            let d = match later {
+                Some(j) if j == index => Diagnostic::new(format!("definition `{name}` uses itself"))
+                    .at(span, "defined in terms of itself")
+                    .help("a definition may use only constants, variables and the definitions above it, so it cannot be recursive"),
+                Some(j) => {
+                    let (later_key, later_formula) = &table.0[j];
+                    let mut d = Diagnostic::new(format!("definition `{name}` uses `{sym}`, which is defined after it"))
+                        .at(span, "used before its definition")
+                        .also_at(later_key.span(), format!("`{sym}` is defined here"));
+                    let cycle = self.source_of(later_formula).find_identifier(name).is_some();
+                    if cycle {
+                        d = d
+                            .note(format!("`{sym}` uses `{name}` in turn: the two definitions form a cycle"))
+                            .help("definitions are read in order and each may use only the definitions above it; break the cycle");
+                    } else {
+                        d = d.help(format!("definitions are read in order and each may use only the definitions above it; move `{sym}` above `{name}`"));
+                    }
+                    d
+                }
+                None => {
+                    let candidates = known.keys().chain(self.definition_names());
+                    let d = Diagnostic::new(format!("unknown symbol `{sym}` in {}", format_args!("the definition `{name}`"))).at(span, "not declared");
+                    match suggest(&sym, candidates.map(String::as_str)) {
+                        Some(s) => d.help(format!("did you mean `{s}`?")),
+                        None => d.help(format!("declare `{sym}` (as a constant, variable or parameter), or define it above `{name}`")),
+                    }
+                }
+            };
+            self.error(d);
+        }
+        ok
     }
 }
 
