@@ -10,8 +10,9 @@
 //!
 //! Tolerances on the cost: the BVP tolerance is 1e-6 on the collocation residual, which
 //! leaves the cost 4e-10 (one-link unconstrained) to 1.4e-8 (one-link FDA) above the
-//! reference optimum (measured below); each test allows about 3-4x its measured error,
-//! and the reference's own error estimate (at most 4.5e-10) is added.
+//! reference optimum (measured below); each test allows about 3-4x its measured error
+//! (`indirect_cost_tol` in examples_common), plus the reference's own error estimate (at
+//! most 4.5e-10).
 
 #[path = "examples_common/mod.rs"]
 mod common;
@@ -108,7 +109,7 @@ fn check_hamiltonian(file: &str, sol: &OcpSolution, tol: f64) {
 #[test]
 fn one_link() {
     let (ocp, sol) = solved("one_link.toml");
-    check_cost("one_link.toml", sol.cost, "one_link_fda", 5e-8);
+    check_cost("one_link.toml", sol.cost, "one_link_fda", indirect_cost_tol("one_link.toml"));
     // The FDA solution is feasible for the true state constraint, so it cannot beat the
     // true optimum (by more than its tiny violation).
     let (truth, _) = reference_best("one_link");
@@ -123,7 +124,7 @@ fn one_link() {
 #[test]
 fn one_link_unconstrained() {
     let (ocp, sol) = solved("one_link_unconstrained.toml");
-    check_cost("one_link_unconstrained.toml", sol.cost, "one_link_unconstrained", 2e-9);
+    check_cost("one_link_unconstrained.toml", sol.cost, "one_link_unconstrained", indirect_cost_tol("one_link_unconstrained.toml"));
     check_feasible(&ocp, &sol, 1e-12);
     check_arcs(&sol, "one_link_unconstrained", &[("ulo", "u >= -10"), ("uhi", "u <= 10")], 3e-3);
     check_hamiltonian("one_link_unconstrained.toml", &sol, 1e-7);
@@ -134,7 +135,7 @@ fn one_link_unconstrained() {
 #[test]
 fn van_der_pol() {
     let (ocp, sol) = solved("van_der_pol.toml");
-    check_cost("van_der_pol.toml", sol.cost, "van_der_pol_fda", 2e-8);
+    check_cost("van_der_pol.toml", sol.cost, "van_der_pol_fda", indirect_cost_tol("van_der_pol.toml"));
     let (truth, _) = reference_best("van_der_pol");
     assert!(sol.cost > truth, "J = {} below the true optimum {truth}", sol.cost);
     let g = check_feasible(&ocp, &sol, 1e-9);
@@ -150,7 +151,7 @@ fn van_der_pol() {
 #[test]
 fn van_der_pol_unconstrained() {
     let (ocp, sol) = solved("van_der_pol_unconstrained.toml");
-    check_cost("van_der_pol_unconstrained.toml", sol.cost, "van_der_pol_unconstrained", 2e-8);
+    check_cost("van_der_pol_unconstrained.toml", sol.cost, "van_der_pol_unconstrained", indirect_cost_tol("van_der_pol_unconstrained.toml"));
     check_feasible(&ocp, &sol, 1e-12);
     check_arcs(&sol, "van_der_pol_unconstrained", &[("ulo", "u >= -0.3"), ("uhi", "u <= 1")], 3e-3);
     check_hamiltonian("van_der_pol_unconstrained.toml", &sol, 1e-7);

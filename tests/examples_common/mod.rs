@@ -276,3 +276,20 @@ pub fn fine_grid_integral(ocp: &Ocp, sol: &OcpSolution, v: &dyn Fn(f64, &[f64]) 
     }
     total
 }
+
+/// Allowed error of the indirect cost (BVP tolerance 1e-6 on the collocation residual) per
+/// example, about 3-4x the measured error against the reference optimum: one_link 1.4e-8,
+/// one_link_unconstrained 4.4e-10, van_der_pol 4.7e-9, van_der_pol_unconstrained 5.6e-9;
+/// abb_irb6400 1.4e-10 against the order-4 Richardson extrapolate of the direct costs
+/// (tests/examples_direct.rs), abb_irb6400_constrained taken as the largest of these.
+#[must_use]
+pub fn indirect_cost_tol(file: &str) -> f64 {
+    match file {
+        "one_link.toml" => 5e-8,
+        "one_link_unconstrained.toml" => 2e-9,
+        "van_der_pol.toml" | "van_der_pol_unconstrained.toml" => 2e-8,
+        "abb_irb6400.toml" => 1e-9,
+        "abb_irb6400_constrained.toml" => 5e-8,
+        _ => panic!("no indirect cost tolerance for {file}"),
+    }
+}
