@@ -1,0 +1,113 @@
+//! The two-link time-optimal problems (paper sec. 5.2) solved by the INDIRECT method from
+//! the zero guess with the files' own homotopy schedule (eq 56, c: 0 -> 1), as
+//! `pontryagin solve FILE` does, against the direct method at the same eps
+//! (examples/robots_direct.rs, Hermite–Simpson N = 800, numbers in docs/robots.md).
+//! Run with `--release` (each solve takes 1-6 s there).
+
+#[path = "robots_common/mod.rs"]
+mod common;
+
+use pontryagin::bvp::BvpStatus;
+use pontryagin::indirect::{solve_ocp, IndirectSettings, OcpRun, OcpSolution, RunStatus};
+use pontryagin::ocp::{ContinuationParameter, Ocp, Stage, StagePath, StepScale};
+
+/// Case A at eps = 1e-3: direct minimum time and cost, N = 800 (docs/robots.md sec. 1).
+const TF_A: f64 = 1.254468147;
+const J_A: f64 = 1.5761943282;
+/// Case B at eps = 1e-3, N = 800.
+const TF_B: f64 = 1.081870699;
+const J_B: f64 = 1.1726029502;
+/// Case A at eps = 1e-6 (the files' former value; bang-bang to 1e-7 s), N = 800.
+const TF_A_BANG_BANG: f64 = 1.254467323;
+/// Tolerance on tf against the direct value: the direct times at N = 400 and 800 differ by
+/// 3.6e-7 s (A) and 4.5e-7 s (B), because the switching times fall between the uniform
+/// nodes; the indirect mesh places nodes in the switching bands. Measured indirect - direct:
+/// 2.3e-7 s (A), -1.1e-7 s (B).
+const TF_TOL: f64 = 1e-6;
+/// The same for the cost (measured 1.5e-7, -1.0e-7).
+const J_TOL: f64 = 1e-6;
+/// Torque limits, N m (Table I).
+const U_MAX: [f64; 2] = [25.0, 9.0];
+
+fn solve(ocp: &Ocp, settings: &IndirectSettings) -> (OcpRun, OcpSolution) {
+    let run = solve_ocp(ocp, settings, None, None).expect("the problem is set up");
+    assert_eq!(run.status, RunStatus::Solved, "{}: {:?}", ocp.name, run.status);
+    let sol = run.solution.clone().expect("a solution");
+    assert_eq!(sol.status, BvpStatus::Converged);
+    assert_eq!(sol.c, 1.0);
+    (run, sol)
+}
+
+/// Total length of the active arcs of the constraint called `name`.
+fn active_time(sol: &OcpSolution, name: &str) -> f64 {
+    let c = sol.constraint(name).unwrap_or_else(|| panic!("no constraint `{name}`"));
+    c.active_arcs.iter().map(|(a, b)| b - a).sum()
+}
+
+/// Torques within their bounds at every node; bang-bang: each torque on a bound (either
+/// one) for at least 99 % of the motion, with exactly `arcs` arcs on the bounds.
+fn assert_bang_bang(sol: &OcpSolution, arcs: [usize; 2]) {
+    assert!(sol.max_violation() <= 1e-9, "violation {}", sol.max_violation());
+    for (j, (umax, name)) in U_MAX.iter().zip(["u1", "u2"]).enumerate() {
+        let peak = sol.controls.iter().map(|u| u[j].abs()).fold(0.0, f64::max);
+        assert!(peak <= umax + 1e-9, "|{name}| peaks at {peak}");
+        let lower = format!("{name} >= -{umax}");
+        let upper = format!("{name} <= {umax}");
+        let on_bound = active_time(sol, &lower) + active_time(sol, &upper);
+        assert!(on_bound > 0.99 * sol.final_time, "{name} on its bounds for {on_bound} s of {}", sol.final_time);
+        let n = sol.constraint(&lower).unwrap().active_arcs.len() + sol.constraint(&upper).unwrap().active_arcs.len();
+        assert_eq!(n, arcs[j], "{name}: {n} arcs on the bounds");
+    }
+}
+
+/// Smallest value of state `name` over the nodes.
+fn min_state(ocp: &Ocp, sol: &OcpSolution, name: &str) -> f64 {
+    let i = common::state_index(ocp, name);
+    sol.states.iter().map(|x| x[i]).fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn case_a_solves_to_minimum_time_and_matches_the_direct_method() {
+    let ocp = common::load("two_link_tocp.toml");
+    let (run, sol) = solve(&ocp, &IndirectSettings::default());
+    assert!((sol.final_time - TF_A).abs() < TF_TOL, "tf = {} vs direct {TF_A}", sol.final_time);
+    assert!((sol.cost - J_A).abs() < J_TOL, "J = {} vs direct {J_A}", sol.cost);
+    // u1: -, +, - ; u2: +, -, + (three arcs each, two switches)
+    assert_bang_bang(&sol, [3, 3]);
+    // the global optimum swings link 1 backwards first (direct: q1 down to -0.24 rad); the
+    // extremal a one-stage schedule reaches (tf = 1.424 s) never has q1 < 0
+    let q1min = min_state(&ocp, &sol, "q1");
+    assert!((-0.25..-0.22).contains(&q1min), "min q1 = {q1min}");
+    assert!(run.steps.len() >= 5, "{} homotopy steps", run.steps.len());
+}
+
+#[test]
+fn case_b_solves_to_minimum_time_and_matches_the_direct_method() {
+    let ocp = common::load("two_link_tocp_b.toml");
+    let (_, sol) = solve(&ocp, &IndirectSettings::default());
+    assert!((sol.final_time - TF_B).abs() < TF_TOL, "tf = {} vs direct {TF_B}", sol.final_time);
+    assert!((sol.cost - J_B).abs() < J_TOL, "J = {} vs direct {J_B}", sol.cost);
+    assert_bang_bang(&sol, [3, 3]);
+    // D was chosen so that the (eps = 1e-6) minimum time is the paper's 1.08187 s
+    assert!((sol.final_time - 1.08187).abs() < 2e-6, "tf = {}", sol.final_time);
+}
+
+/// After the file's c stages, a third stage lowers eps from 1e-3 to 1e-5 (log steps) at
+/// c = 1; with the BVP tolerance 1e-5 (at 1e-6 Newton stops near eps = 4e-4) the time
+/// reaches the bang-bang limit: the direct time at eps = 1e-6.
+#[test]
+fn case_a_eps_stage_reaches_the_bang_bang_time() {
+    let mut ocp = common::load("two_link_tocp.toml");
+    common::set_constant(&mut ocp, "eps", 1e-5);
+    ocp.homotopy.schedules[0].stages.push(Stage {
+        parameter: ContinuationParameter::Constant("eps".into()),
+        path: StagePath::Automatic { from: 1e-3, to: 1e-5, scale: StepScale::Logarithmic },
+    });
+    let mut settings = IndirectSettings::default();
+    settings.bvp = settings.bvp.with_tol(1e-5);
+    let (_, sol) = solve(&ocp, &settings);
+    // measured: 1.254467309 s, 1.4e-8 from the direct value
+    assert!((sol.final_time - TF_A_BANG_BANG).abs() < TF_TOL, "tf = {} vs {TF_A_BANG_BANG}", sol.final_time);
+    assert!(sol.final_time < TF_A, "tf = {} not below the eps = 1e-3 time {TF_A}", sol.final_time);
+    assert_bang_bang(&sol, [3, 3]);
+}
