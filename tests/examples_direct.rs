@@ -165,8 +165,8 @@ fn one_link_penalty_direct() {
 }
 
 /// SCOP's solution satisfies the constraint only at its points (max g 7.4e-4 between them),
-/// a relaxation: its cost lies below the direct optimum of the true problem, by less than
-/// 4e-3 (measured -3.28e-3; mesh error 4e-7).
+/// a relaxation: its cost lies below the direct optimum of the true problem (measured
+/// -3.28e-3, asserted within +-10 %; the mesh error 4e-7 is negligible).
 #[test]
 fn one_link_scop_direct() {
     let ocp = load_ocp("one_link_scop.toml");
@@ -175,7 +175,7 @@ fn one_link_scop_direct() {
     assert_eq!(run.status, ScopStatus::Feasible);
     let dj = run.solution.unwrap().cost - j_direct;
     eprintln!("scop: J - J_direct = {dj:.4e}");
-    assert!(dj < 0.0 && dj > -4e-3, "J - J_direct = {dj}");
+    assert!(dj < -3.0e-3 && dj > -3.6e-3, "J - J_direct = {dj}");
 }
 
 /// The unconstrained ABB arm: order 4 (measured cost differences 2.48e-8, 1.55e-9 between

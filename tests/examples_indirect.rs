@@ -190,14 +190,15 @@ fn one_link_penalty() {
     check_hamiltonian("one_link_penalty.toml", &sol, 1e-7);
 }
 
-/// examples/one_link_scop.toml (x2 <= 0.4 by SCOP): `pontryagin solve` refuses it and
-/// names the SCOP solver; `solve_scop` (as `pontryagin compare --methods scop`) with the
-/// default tolerance 1e-3. Expected behaviour: feasible to tol after a few iterations,
+/// examples/one_link_scop.toml (x2 <= 0.4 by SCOP): `pontryagin solve` sends a file with
+/// `method = "scop"` to `solve_scop` (src/cli/solve.rs, default tolerance 1e-3, as here);
+/// `solve_ocp` itself refuses it and names the SCOP solver. Expected behaviour: feasible to tol after a few iterations,
 /// the violation falling each time; between its interior points the solution bulges over
 /// the bound (so max g > 0); and its cost lies below the true optimum, by less than the
 /// bulges allow: every point lies on the optimum's constrained arc, so the optimum is
 /// admissible for the point-constrained problem (measured 5 iterations, 24 points,
-/// max g = 7.4e-4, J - J* = -3.28e-3).
+/// max g = 7.4e-4, J - J* = -3.28e-3; the window below is +-10 % of that, so a change of
+/// SCOP's points or tolerance shows).
 #[test]
 fn one_link_scop() {
     let ocp = load_ocp("one_link_scop.toml");
@@ -227,7 +228,7 @@ fn one_link_scop() {
     let (truth, _) = reference_best("one_link");
     let dj = sol.cost - truth;
     eprintln!("scop: J - J*(one_link) = {dj:.4e}");
-    assert!(dj < 0.0 && dj > -4e-3, "J - J* = {dj}");
+    assert!(dj < -3.0e-3 && dj > -3.6e-3, "J - J* = {dj}");
 }
 
 /// examples/abb_irb6400.toml (effort-optimal, torque bounds only). The cost against the
