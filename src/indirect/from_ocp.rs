@@ -44,7 +44,7 @@ impl NormalOcp {
     ///
     /// # Errors
     /// [`IndirectError::Invalid`] for what the chain does not support (bounds depending on
-    /// `c`, a boundary equation using both ends, `tf` inside the equations when it is free),
+    /// `c`, a boundary equation using both ends),
     /// [`IndirectError::UnsupportedMethod`] for SCOP state constraints.
     pub fn from_ocp(o: &Ocp) -> Result<NormalOcp, IndirectError> {
         let mut p = NormalOcp::new(&o.name);
@@ -61,16 +61,11 @@ impl NormalOcp {
         if let FinalTime::Fixed(tf) = o.horizon.tf {
             time_pairs.push((ocp::final_time(), Expr::constant(tf)));
         }
-        let fix = |e: &Expr, place: &str| -> Result<Expr, IndirectError> {
-            let e = e.substitute(&time_pairs);
-            if tf_free && e.depends_on(&ocp::final_time()) {
-                return Err(IndirectError::Invalid {
-                    what: "use of tf",
-                    name: place.to_owned(),
-                    reason: "tf is free; it may appear only in the terminal cost and terminal boundary equations".into(),
-                });
-            }
-            Ok(e)
+        // A free tf stays the symbol `tf` (`ocp::final_time()`) inside the equations;
+        // `steps::scale_time` replaces it by `t0 + T` with the parameter `T`, so its
+        // derivatives enter T's adjoint and transversality condition.
+        let fix = |e: &Expr, _place: &str| -> Result<Expr, IndirectError> {
+            Ok(e.substitute(&time_pairs))
         };
         let bv = |e: &EndCondition, aux: Option<&Option<Expr>>| -> BoundaryValue {
             match e {

@@ -166,7 +166,9 @@ pub struct BoundaryEquation {
 pub enum Horizon {
     /// Both ends fixed.
     Fixed { t0: f64, tf: f64 },
-    /// `tf` free (an unknown), with a guess.
+    /// `tf` free (an unknown), with a guess. Inside the equations (dynamics, running cost,
+    /// constraints, integrands) the symbol `tf` ([`crate::ocp::final_time`]) stands for it;
+    /// [`crate::indirect::steps::scale_time`] replaces it by `t0 + T`.
     FreeFinal { t0: f64, tf_guess: f64 },
 }
 
@@ -361,10 +363,14 @@ impl NormalOcp {
         self.params.iter().map(|s| s.symbol.clone()).collect()
     }
 
-    /// Names of every symbol declared (time, c, constants, states, controls, parameters).
+    /// Names of every symbol declared (time, c, constants, states, controls, parameters;
+    /// with a free final time also `tf`, see [`Horizon::FreeFinal`]).
     #[must_use]
     pub fn declared_names(&self) -> Vec<String> {
         let mut v: Vec<String> = vec![sym_name(&self.time), sym_name(&self.homotopy)];
+        if matches!(self.horizon, Horizon::FreeFinal { .. }) {
+            v.push(sym_name(&crate::ocp::final_time()));
+        }
         v.extend(self.constants.iter().map(|(s, _)| sym_name(s)));
         v.extend(self.states.iter().map(|s| sym_name(&s.symbol)));
         v.extend(self.controls.iter().map(|s| sym_name(&s.symbol)));

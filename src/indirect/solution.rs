@@ -134,6 +134,8 @@ impl OutputTapes {
                 } => {
                     duration = d.clone();
                     subs.push((orig.time.clone(), *t0 + d * &l.t));
+                    // a free tf inside the equations (steps::scale_time)
+                    subs.push((crate::ocp::final_time(), *t0 + d));
                 }
                 _ => {}
             }

@@ -190,6 +190,9 @@ pub fn substitute_param_bounds(ocp: &NormalOcp) -> (NormalOcp, Vec<StepRecord>) 
 /// bounds on `T`): a free final time becomes the parameter `T = tf - t0`, time the
 /// variable `tau = (t - t0)/T` in `[0, 1]`: every `t` becomes `t0 + T tau`, `f <- T f`,
 /// `L <- T L`, integrands `k <- T k`; in `phi` and terminal boundary equations `t = t0 + T`.
+/// The symbol `tf` inside any equation becomes `t0 + T` (so a running cost over normalized
+/// time, `L = l(x, u)/(tf - t0)`, is `T L = l(x, u)` after scaling, and `dL/dtf` enters
+/// the adjoint of `T`).
 /// A fixed horizon is left as it is (no record).
 #[must_use]
 pub fn scale_time(ocp: &NormalOcp) -> (NormalOcp, Vec<StepRecord>) {
@@ -210,9 +213,11 @@ pub fn scale_time(ocp: &NormalOcp) -> (NormalOcp, Vec<StepRecord>) {
     let big_t = out.parameter(&name, tf_guess - t0, bound);
     let param = out.params.len() - 1;
     let tau = out.time.clone();
-    let inner = [(tau.clone(), t0 + &big_t * &tau)];
-    let at_end = [(tau.clone(), t0 + &big_t)];
-    let at_start = [(tau.clone(), Expr::constant(t0))];
+    // The symbol tf (a free final time inside the equations) is t0 + T everywhere.
+    let tf = (crate::ocp::final_time(), t0 + &big_t);
+    let inner = [(tau.clone(), t0 + &big_t * &tau), tf.clone()];
+    let at_end = [(tau.clone(), t0 + &big_t), tf.clone()];
+    let at_start = [(tau.clone(), Expr::constant(t0)), tf];
     for f in &mut out.dynamics {
         *f = &big_t * f.substitute(&inner);
     }
@@ -411,4 +416,73 @@ pub fn run_chain(ocp: &NormalOcp, options: ChainOptions) -> Result<Chain, Indire
         transformed: p,
         records,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::indirect::{solve_ocp, IndirectSettings, RunStatus};
+    use crate::ocp::{parse_problem, Problem};
+
+    /// Rest-to-rest double integrator over distance 1 with free final time and the effort
+    /// integrated over normalized time: `J = T + int_t0^tf u^2 dt / T`, `T = tf - t0`.
+    /// For a fixed `T` the minimum effort is `int u^2 dt = 12/T^3` (`u = 6/T^2 - 12 s/T^3`,
+    /// `s = t - t0`), so `J(T) = T + 12/T^4`, minimal at `T* = 48^(1/5)` with
+    /// `J* = T* + 12/T*^4 = 1.25 T*`. (Ignoring `dL/dtf` in the adjoint of `T` would give
+    /// `H(tf) = -1` with `L = u^2/T` held fixed, i.e. a different `T`.) From the zero guess
+    /// the adjoint of `T` has a zero Jacobian (`dH/dT = lambda^T f` vanishes with lambda),
+    /// so the file continues from `J = (T - 2)^2 + ...` at c = 0, as eq 56 does.
+    fn double_integrator_over_tau(t0: f64) -> String {
+        format!(
+            r#"
+[ocp]
+name = "double_integrator_tau"
+t0 = {t0}
+tf = {{ guess = {guess} }}
+[states]
+x1 = {{ initial = 0.0, final = 1.0 }}
+x2 = {{ initial = 0.0, final = 0.0 }}
+[controls]
+u = {{}}
+[dynamics]
+x1 = "x2"
+x2 = "u"
+[cost]
+running = "u^2/(tf - t0)"
+terminal = "c*(tf - t0) + (1 - c)*(tf - t0 - 2)^2"
+[homotopy.schedules]
+auto = [ {{ parameter = "c", from = 0.0, to = 1.0 }} ]
+"#,
+            guess = t0 + 2.0
+        )
+    }
+
+    #[test]
+    fn free_tf_in_the_running_cost_gives_the_closed_form_optimum() {
+        let t_star = 48f64.powf(0.2);
+        for t0 in [0.0, 1.0] {
+            let Ok(Problem::Ocp(ocp)) = parse_problem("di.toml", &double_integrator_over_tau(t0))
+            else {
+                panic!("the test problem parses");
+            };
+            let run = solve_ocp(&ocp, &IndirectSettings::default(), None, None).expect("set up");
+            assert_eq!(run.status, RunStatus::Solved, "t0 = {t0}");
+            let sol = run.solution.expect("solution");
+            assert!(
+                (sol.final_time - (t0 + t_star)).abs() < 1e-7,
+                "t0 = {t0}: tf = {}",
+                sol.final_time
+            );
+            // the reported cost integrates the user's L = u^2/(tf - t0) in physical time
+            assert!(
+                (sol.cost - 1.25 * t_star).abs() < 1e-7,
+                "t0 = {t0}: J = {}",
+                sol.cost
+            );
+            // u(t0) = 6/T^2, u(tf) = -6/T^2
+            let u0 = sol.controls[0][0];
+            let uf = sol.controls.last().expect("nodes")[0];
+            assert!((u0 - 6.0 / t_star.powi(2)).abs() < 1e-6, "u(t0) = {u0}");
+            assert!((uf + 6.0 / t_star.powi(2)).abs() < 1e-6, "u(tf) = {uf}");
+        }
+    }
 }
