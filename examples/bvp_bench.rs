@@ -5,12 +5,16 @@
 //! with `<problem>` one of `shock`, `bratu_lower`, `bratu_upper`, `chain20`, `dense20`, `sturm`,
 //! `periodic`. The problems, meshes and guesses are the ones of the Python script.
 //! With `BVP_BENCH_TRACE=1` one extra solve prints its mesh sequence and Newton iterations
-//! to stderr first.
+//! to stderr first. With `BVP_BENCH_FACTOR=1` it times only the factorization and solve of
+//! the final Newton matrix instead (see `factor_only`).
 
 use std::time::Instant;
 
+use pontryagin::bvp::abd::AbdFactor;
+use pontryagin::bvp::collocation::{assemble_and_factor, BcJacobian, Collocation, Counters, JacobianWork};
+use pontryagin::bvp::mesh::Mesh;
 use pontryagin::bvp::models::{max_node_error, Bratu, ClosedForm, LinearChain, Periodic, ShockLayer, SturmLiouville};
-use pontryagin::bvp::{solve, BvpGuess, BvpObserver, BvpSettings, BvpSolution, MeshInfo, NewtonInfo};
+use pontryagin::bvp::{solve, BvpGuess, BvpObserver, BvpProblem, BvpSettings, BvpSolution, MeshInfo, NewtonInfo};
 
 /// Prints the run's progress to stderr (`BVP_BENCH_TRACE=1`): the mesh sequence and the
 /// Newton iterations, for profiling (how many meshes and factorizations a problem takes).
@@ -48,8 +52,12 @@ fn run<M: ClosedForm>(name: &str, m: &M, guess: &BvpGuess, tol: f64, min_seconds
     if std::env::var_os("BVP_BENCH_TRACE").is_some() {
         let _ = solve(m, guess, &settings, Some(&mut Trace));
     }
+    if std::env::var_os("BVP_BENCH_FACTOR").is_some() {
+        factor_only(m, &solve_once());
+        return;
+    }
     let sol = solve_once(); // warm-up
-    // Batches of `batch` solves lasting about 0.1 s each; per-solve CPU time of each batch.
+                            // Batches of `batch` solves lasting about 0.1 s each; per-solve CPU time of each batch.
     let t0 = Instant::now();
     std::hint::black_box(solve_once());
     let one = t0.elapsed().as_secs_f64().max(1e-7);
@@ -75,6 +83,38 @@ fn run<M: ClosedForm>(name: &str, m: &M, guess: &BvpGuess, tol: f64, min_seconds
         sol.stats.newton_iterations,
         sol.stats.jacobian_factorizations,
         sol.p,
+    );
+}
+
+/// `BVP_BENCH_FACTOR=1`: the Newton matrix at the final mesh and solution assembled and
+/// factored (`assemble_and_factor`) and solved once, in 200 bursts of 20; prints the
+/// fastest burst's time per assembly + factorization + solve and per node (a load-robust
+/// measure of the linear algebra alone).
+fn factor_only(m: &dyn BvpProblem, sol: &BvpSolution) {
+    let mesh = Mesh { t: sol.mesh.clone(), region_start: sol.region_start.clone() };
+    let x: Vec<f64> = sol.y.iter().chain(&sol.p).copied().collect();
+    let mut col = Collocation::default();
+    let mut cnt = Counters::default();
+    col.evaluate(m, &mesh, &x, &mut cnt).expect("finite");
+    let (mut bc, mut jw) = (BcJacobian::default(), JacobianWork::default());
+    let mut f = AbdFactor::empty();
+    let mut best = f64::INFINITY;
+    for _ in 0..200 {
+        let c0 = cpu_seconds();
+        for _ in 0..20 {
+            let r = assemble_and_factor(m, &mesh, &x, &col, 1e-8, &mut bc, &mut f, &mut jw, &mut cnt);
+            r.expect("finite").expect("nonsingular");
+            let mut r = col.res.clone();
+            f.solve_in_place(&mut r);
+            std::hint::black_box(&r);
+        }
+        best = best.min((cpu_seconds() - c0) / 20.0);
+    }
+    println!(
+        "factor+solve at {} nodes: {:.1} us, {:.3} us per node",
+        mesh.n_nodes(),
+        best * 1e6,
+        best * 1e6 / mesh.n_nodes() as f64
     );
 }
 

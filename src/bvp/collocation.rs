@@ -19,9 +19,9 @@
 //!
 //! These are the blocks `A_i`, `B_i`, `C_i` of [`crate::bvp::abd::AbdMatrix`].
 
-use super::abd::AbdMatrix;
+use super::abd::{max_abs, AbdFactor, AbdMatrix, BcBlocks, BlockSource, IntervalRows, SingularMatrix};
 use super::kernels::{axpy, have_fma, matmul};
-use super::mesh::Mesh;
+use super::mesh::{KnownValues, Mesh};
 use super::{BvpProblem, EvalSource};
 
 /// A non-finite model value: where and in which function.
@@ -73,19 +73,42 @@ impl Collocation {
         x: &[f64],
         cnt: &mut Counters,
     ) -> Result<(), NonFiniteAt> {
+        self.evaluate_reusing(problem, mesh, x, None, cnt)
+    }
+
+    /// [`Collocation::evaluate`], taking the model values in `known` (which must be the
+    /// model's values at `x` on `mesh`, see [`crate::bvp::mesh::carry_over`]) instead of
+    /// calling the model again.
+    pub fn evaluate_reusing(
+        &mut self,
+        problem: &dyn BvpProblem,
+        mesh: &Mesh,
+        x: &[f64],
+        known: Option<&KnownValues>,
+        cnt: &mut Counters,
+    ) -> Result<(), NonFiniteAt> {
         let n = problem.n_states();
         let mm = mesh.n_nodes();
         let rr = mesh.n_regions();
         let n_int = mm - rr;
         let p = &x[mm * n..];
         // NaN-filled, so that a failed evaluation leaves no values of an earlier iterate.
-        for (v, len) in [(&mut self.f, mm * n), (&mut self.y_mid, n_int * n), (&mut self.f_mid, n_int * n), (&mut self.res, n_int * n + n * rr + p.len())] {
+        for (v, len) in [
+            (&mut self.f, mm * n),
+            (&mut self.y_mid, n_int * n),
+            (&mut self.f_mid, n_int * n),
+            (&mut self.res, n_int * n + n * rr + p.len()),
+        ] {
             v.clear();
             v.resize(len, f64::NAN);
         }
         for r in 0..rr {
             for k in mesh.region_start[r]..mesh.region_start[r + 1] {
                 let fk = &mut self.f[k * n..(k + 1) * n];
+                if let Some(kv) = known.filter(|kv| kv.node_known[k]) {
+                    fk.copy_from_slice(&kv.f[k * n..(k + 1) * n]);
+                    continue;
+                }
                 problem.rhs(mesh.t[k], r, &x[k * n..(k + 1) * n], p, fk);
                 cnt.rhs += 1;
                 check(fk, mesh.t[k], EvalSource::Rhs)?;
@@ -101,9 +124,13 @@ impl Collocation {
             }
             let tm = mesh.t[k] + 0.5 * h;
             let fm = &mut self.f_mid[i * n..(i + 1) * n];
-            problem.rhs(tm, r, ym, p, fm);
-            cnt.rhs += 1;
-            check(fm, tm, EvalSource::Rhs)?;
+            if let Some(kv) = known.filter(|kv| kv.mid_known[i]) {
+                fm.copy_from_slice(&kv.f_mid[i * n..(i + 1) * n]);
+            } else {
+                problem.rhs(tm, r, ym, p, fm);
+                cnt.rhs += 1;
+                check(fm, tm, EvalSource::Rhs)?;
+            }
             let phi = &mut self.res[i * n..(i + 1) * n];
             for j in 0..n {
                 phi[j] = y1[j] - y0[j] - h / 6.0 * (f0[j] + 4.0 * fm[j] + f1[j]);
@@ -184,7 +211,8 @@ pub fn rhs_jacobian(
     Ok(())
 }
 
-/// `d bc / d(ya, yb, p)` into `mat.bc_ya`, `mat.bc_yb`, `mat.bc_p`, analytic or by forward
+/// `d bc / d(ya, yb, p)` into `da`, `db`, `dp` (layout of [`AbdMatrix`]'s `bc_ya`,
+/// `bc_yb`, `bc_p`; zeroed by the caller), analytic or by forward
 /// differences (step as in [`rhs_jacobian`]); `bc0 = bc(ya, yb, p)` is given.
 #[allow(clippy::too_many_arguments)]
 pub fn bc_jacobian(
@@ -195,13 +223,13 @@ pub fn bc_jacobian(
     bc0: &[f64],
     fd_step: f64,
     t_a: f64,
-    mat: &mut AbdMatrix,
+    (da, db, dp): (&mut [f64], &mut [f64], &mut [f64]),
     cnt: &mut Counters,
 ) -> Result<(), NonFiniteAt> {
     let nb = bc0.len();
     let w = ya.len();
     let np = p.len();
-    if !problem.bc_jac(ya, yb, p, &mut mat.bc_ya, &mut mat.bc_yb, &mut mat.bc_p) {
+    if !problem.bc_jac(ya, yb, p, da, db, dp) {
         let mut r = vec![0.0; nb];
         let mut yap = ya.to_vec();
         let mut ybp = yb.to_vec();
@@ -213,7 +241,7 @@ pub fn bc_jacobian(
             problem.bc(&yap, yb, p, &mut r);
             cnt.bc += 1;
             for m in 0..nb {
-                mat.bc_ya[m * w + j] = (r[m] - bc0[m]) / d;
+                da[m * w + j] = (r[m] - bc0[m]) / d;
             }
             yap[j] = ya[j];
             let d = fd_step * yb[j].abs().max(1.0);
@@ -222,7 +250,7 @@ pub fn bc_jacobian(
             problem.bc(ya, &ybp, p, &mut r);
             cnt.bc += 1;
             for m in 0..nb {
-                mat.bc_yb[m * w + j] = (r[m] - bc0[m]) / d;
+                db[m * w + j] = (r[m] - bc0[m]) / d;
             }
             ybp[j] = yb[j];
         }
@@ -233,15 +261,15 @@ pub fn bc_jacobian(
             problem.bc(ya, yb, &pp, &mut r);
             cnt.bc += 1;
             for m in 0..nb {
-                mat.bc_p[m * np + k] = (r[m] - bc0[m]) / d;
+                dp[m * np + k] = (r[m] - bc0[m]) / d;
             }
             pp[k] = p[k];
         }
     }
-    for v in [&mat.bc_ya, &mat.bc_yb] {
+    for v in [&*da, &*db] {
         check(v, t_a, EvalSource::BcJacobian).map_err(|e| NonFiniteAt { component: e.component / w.max(1), ..e })?;
     }
-    check(&mat.bc_p, t_a, EvalSource::BcJacobian).map_err(|e| NonFiniteAt { component: e.component / np.max(1), ..e })?;
+    check(dp, t_a, EvalSource::BcJacobian).map_err(|e| NonFiniteAt { component: e.component / np.max(1), ..e })?;
     Ok(())
 }
 
@@ -251,6 +279,8 @@ pub struct JacobianWork {
     jn: Vec<f64>,
     kn: Vec<f64>,
     scratch: Vec<f64>,
+    /// `J_m`, `K_m`, `K_{k+1} - K_k`, `J_m (K_{k+1} - K_k)` of one interval.
+    mid: Vec<f64>,
 }
 
 /// Assembles the Newton matrix at the iterate `x` whose model values `col` were computed by
@@ -272,7 +302,7 @@ pub fn assemble_jacobian(
     let p = &x[mm * n..];
     let (nn, nnp) = (n * n, n * np);
     // Node Jacobians J_k, K_k.
-    let JacobianWork { jn, kn, scratch } = work;
+    let JacobianWork { jn, kn, scratch, .. } = work;
     jn.resize(mm * nn, 0.0);
     kn.resize(mm * nnp, 0.0);
     for r in 0..mesh.n_regions() {
@@ -329,7 +359,8 @@ pub fn assemble_jacobian(
         }
     }
     let n_int = mm - mesh.n_regions();
-    bc_jacobian(problem, &col.ya, &col.yb, p, &col.res[n_int * n..], fd_step, mesh.t[0], mat, cnt)
+    let bc = (&mut mat.bc_ya[..], &mut mat.bc_yb[..], &mut mat.bc_p[..]);
+    bc_jacobian(problem, &col.ya, &col.yb, p, &col.res[n_int * n..], fd_step, mesh.t[0], bc, cnt)
 }
 
 /// The node blocks of one interval (module documentation), row by row without forming the
@@ -361,22 +392,401 @@ unsafe fn node_blocks_fma(n: usize, h: f64, jm: &[f64], j0: &[f64], j1: &[f64], 
 }
 
 #[inline(always)]
-fn node_blocks_impl<const FMA: bool>(n: usize, h: f64, jm: &[f64], j0: &[f64], j1: &[f64], a: &mut [f64], b: &mut [f64]) {
-    let (h6, h3, h12) = (h / 6.0, h / 3.0, h * h / 12.0);
+fn node_blocks_impl<const FMA: bool>(
+    n: usize,
+    h: f64,
+    jm: &[f64],
+    j0: &[f64],
+    j1: &[f64],
+    a: &mut [f64],
+    b: &mut [f64],
+) {
     for r in 0..n {
         let row = r * n..(r + 1) * n;
-        let (ar, br, mr) = (&mut a[row.clone()], &mut b[row.clone()], &jm[row.clone()]);
-        for ((ae, be), ((&x0, &x1), &xm)) in ar.iter_mut().zip(br.iter_mut()).zip(j0[row.clone()].iter().zip(&j1[row]).zip(mr)) {
-            *ae = -h6 * x0 - h3 * xm;
-            *be = -h6 * x1 - h3 * xm;
+        node_block_row::<FMA>(n, h, r, jm, j0, j1, &mut a[row.clone()], &mut b[row]);
+    }
+}
+
+/// Row `r` of both node blocks (see [`node_blocks`]) into `ar`, `br` (`n` each).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn node_block_row<const FMA: bool>(
+    n: usize,
+    h: f64,
+    r: usize,
+    jm: &[f64],
+    j0: &[f64],
+    j1: &[f64],
+    ar: &mut [f64],
+    br: &mut [f64],
+) {
+    let (h6, h3, h12) = (h / 6.0, h / 3.0, h * h / 12.0);
+    let row = r * n..(r + 1) * n;
+    let mr = &jm[row.clone()];
+    for ((ae, be), ((&x0, &x1), &xm)) in
+        ar.iter_mut().zip(br.iter_mut()).zip(j0[row.clone()].iter().zip(&j1[row]).zip(mr))
+    {
+        *ae = -h6 * x0 - h3 * xm;
+        *be = -h6 * x1 - h3 * xm;
+    }
+    for (l, &ml) in mr.iter().enumerate() {
+        if ml != 0.0 {
+            axpy::<FMA>(ar, &j0[l * n..(l + 1) * n], -h12 * ml);
+            axpy::<FMA>(br, &j1[l * n..(l + 1) * n], h12 * ml);
         }
-        for (l, &ml) in mr.iter().enumerate() {
-            if ml != 0.0 {
-                axpy::<FMA>(ar, &j0[l * n..(l + 1) * n], -h12 * ml);
-                axpy::<FMA>(br, &j1[l * n..(l + 1) * n], h12 * ml);
+    }
+    ar[r] -= 1.0;
+    br[r] += 1.0;
+}
+
+/// The block row `[A_i | B_i | C_i]` of one interval straight into the factorization's
+/// working rows; returns the largest magnitude written. `prod` is `J_m (K_{k+1} - K_k)`.
+#[allow(clippy::too_many_arguments)]
+fn interval_rows(
+    n: usize,
+    h: f64,
+    jm: &[f64],
+    j0: &[f64],
+    j1: &[f64],
+    cblk: (&[f64], &[f64], &[f64], &[f64]),
+    rows: &mut IntervalRows<'_>,
+) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if n >= 4 && have_fma() {
+            // SAFETY: the features enabled on `interval_rows_fma` were detected at run time.
+            return unsafe { interval_rows_fma(n, h, jm, j0, j1, cblk, rows) };
+        }
+    }
+    interval_rows_impl::<false>(n, h, jm, j0, j1, cblk, rows)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn interval_rows_fma(
+    n: usize,
+    h: f64,
+    jm: &[f64],
+    j0: &[f64],
+    j1: &[f64],
+    cblk: (&[f64], &[f64], &[f64], &[f64]),
+    rows: &mut IntervalRows<'_>,
+) -> f64 {
+    interval_rows_impl::<true>(n, h, jm, j0, j1, cblk, rows)
+}
+
+#[inline(always)]
+fn interval_rows_impl<const FMA: bool>(
+    n: usize,
+    h: f64,
+    jm: &[f64],
+    j0: &[f64],
+    j1: &[f64],
+    cblk: (&[f64], &[f64], &[f64], &[f64]),
+    rows: &mut IntervalRows<'_>,
+) -> f64 {
+    let (k0, km, k1, prod) = cblk;
+    let np = if n == 0 { 0 } else { k0.len() / n };
+    let (h6, h12) = (h / 6.0, h * h / 12.0);
+    let mut amax = 0.0_f64;
+    for r in 0..n {
+        let (ab, c) = rows.row(r);
+        let (ar, br) = ab.split_at_mut(n);
+        node_block_row::<FMA>(n, h, r, jm, j0, j1, ar, br);
+        // C = -h/6 (K_k + 4 K_m + K_{k+1}) + h^2/12 J_m (K_{k+1} - K_k), as in `assemble_jacobian`.
+        for (e, ce) in (r * np..(r + 1) * np).zip(c.iter_mut()) {
+            *ce = -h6 * (k0[e] + 4.0 * km[e] + k1[e]) + h12 * prod[e];
+        }
+        amax = amax.max(max_abs(ab)).max(max_abs(c));
+    }
+    amax
+}
+
+/// Storage of [`assemble_and_factor`]: the bc Jacobian blocks.
+#[derive(Debug, Clone, Default)]
+pub struct BcJacobian {
+    ya: Vec<f64>,
+    yb: Vec<f64>,
+    p: Vec<f64>,
+}
+
+/// [`BlockSource`] that forms each interval's blocks from the model when the factorization
+/// asks for them: node Jacobians in a two-slot ring (`J_k`, `J_{k+1}`), the midpoint one,
+/// then the rows, so that nothing of size `M n^2` is stored besides the factors.
+struct ModelBlocks<'a> {
+    problem: &'a dyn BvpProblem,
+    mesh: &'a Mesh,
+    x: &'a [f64],
+    col: &'a Collocation,
+    fd_step: f64,
+    work: &'a mut JacobianWork,
+    cnt: &'a mut Counters,
+}
+
+impl ModelBlocks<'_> {
+    /// `J`, `K` at node `k` (region `r`) into ring slot `k % 2`.
+    fn node_jacobian(&mut self, k: usize, r: usize) -> Result<(), NonFiniteAt> {
+        let n = self.problem.n_states();
+        let p = &self.x[self.mesh.n_nodes() * n..];
+        let (nn, nnp) = (n * n, n * p.len());
+        let s = k % 2;
+        let JacobianWork { jn, kn, scratch, .. } = &mut *self.work;
+        rhs_jacobian(
+            self.problem,
+            self.mesh.t[k],
+            r,
+            &self.x[k * n..(k + 1) * n],
+            p,
+            &self.col.f[k * n..(k + 1) * n],
+            self.fd_step,
+            &mut jn[s * nn..(s + 1) * nn],
+            &mut kn[s * nnp..(s + 1) * nnp],
+            scratch,
+            self.cnt,
+        )
+    }
+}
+
+impl BlockSource for ModelBlocks<'_> {
+    type Error = NonFiniteAt;
+    fn fill(&mut self, i: usize, k: usize, r: usize, rows: &mut IntervalRows<'_>) -> Result<f64, NonFiniteAt> {
+        let n = self.problem.n_states();
+        let mm = self.mesh.n_nodes();
+        let p = &self.x[mm * n..];
+        let np = p.len();
+        let (nn, nnp) = (n * n, n * np);
+        if k == self.mesh.region_start[r] {
+            self.node_jacobian(k, r)?;
+        }
+        self.node_jacobian(k + 1, r)?;
+        let h = self.mesh.t[k + 1] - self.mesh.t[k];
+        let tm = self.mesh.t[k] + 0.5 * h;
+        let mut mid = std::mem::take(&mut self.work.mid);
+        mid.resize(2 * nn + 3 * nnp, 0.0);
+        let (jm, rest) = mid.split_at_mut(nn);
+        let (km, rest) = rest.split_at_mut(nnp);
+        let (dk, prod) = rest.split_at_mut(nnp);
+        let res = rhs_jacobian(
+            self.problem,
+            tm,
+            r,
+            &self.col.y_mid[i * n..(i + 1) * n],
+            p,
+            &self.col.f_mid[i * n..(i + 1) * n],
+            self.fd_step,
+            jm,
+            km,
+            &mut self.work.scratch,
+            self.cnt,
+        );
+        let out = res.map(|()| {
+            let JacobianWork { jn, kn, .. } = &*self.work;
+            let (s0, s1) = (k % 2, (k + 1) % 2);
+            let (j0, j1) = (&jn[s0 * nn..(s0 + 1) * nn], &jn[s1 * nn..(s1 + 1) * nn]);
+            let (k0, k1) = (&kn[s0 * nnp..(s0 + 1) * nnp], &kn[s1 * nnp..(s1 + 1) * nnp]);
+            if np > 0 {
+                for e in 0..nnp {
+                    dk[e] = k1[e] - k0[e];
+                }
+                matmul(jm, dk, n, np, &mut prod[..nnp]);
+            }
+            interval_rows(n, h, jm, j0, j1, (k0, km, k1, &prod[..nnp]), rows)
+        });
+        self.work.mid = mid;
+        out
+    }
+}
+
+/// [`assemble_jacobian`] and [`AbdFactor::refactor`] in one pass: each interval's blocks are
+/// formed from the model straight into the elimination's working rows just before their
+/// elimination step (the same values, the same factorization; see [`AbdFactor::factor_with`]),
+/// so that the `2 (M - R) n^2` block entries are never written out and read back.
+///
+/// `Err` if the model returns a non-finite value (the first in the order: node and midpoint
+/// Jacobians interval by interval, then the bc Jacobian); `Ok(Err)` if the matrix is singular.
+#[allow(clippy::too_many_arguments)]
+pub fn assemble_and_factor(
+    problem: &dyn BvpProblem,
+    mesh: &Mesh,
+    x: &[f64],
+    col: &Collocation,
+    fd_step: f64,
+    bc: &mut BcJacobian,
+    factor: &mut AbdFactor,
+    work: &mut JacobianWork,
+    cnt: &mut Counters,
+) -> Result<Result<(), SingularMatrix>, NonFiniteAt> {
+    let n = problem.n_states();
+    let mm = mesh.n_nodes();
+    let rr = mesh.n_regions();
+    let p = &x[mm * n..];
+    let np = p.len();
+    let n_bc = n * rr + np;
+    for (v, len) in [(&mut bc.ya, n_bc * rr * n), (&mut bc.yb, n_bc * rr * n), (&mut bc.p, n_bc * np)] {
+        v.clear();
+        v.resize(len, 0.0);
+    }
+    // The bc Jacobian is needed first (its rows enter at step 0); a non-finite value in it
+    // is reported after those of the interval Jacobians, as `assemble_jacobian` orders them.
+    let n_int = mm - rr;
+    let bc_res = bc_jacobian(
+        problem,
+        &col.ya,
+        &col.yb,
+        p,
+        &col.res[n_int * n..],
+        fd_step,
+        mesh.t[0],
+        (&mut bc.ya, &mut bc.yb, &mut bc.p),
+        cnt,
+    );
+    work.jn.resize(2 * n * n, 0.0);
+    work.kn.resize(2 * n * np, 0.0);
+    let blocks = BcBlocks { ya: &bc.ya, yb: &bc.yb, p: &bc.p };
+    let mut src = ModelBlocks { problem, mesh, x, col, fd_step, work, cnt };
+    let out = factor.factor_with(n, np, &mesh.region_start, blocks, None, &mut src)?;
+    bc_res?;
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bvp::mesh::{carry_over, refine, NodeOrigin};
+    use crate::bvp::models::{Bratu, LinearChain, Periodic, SturmLiouville, TwoRegion};
+    use crate::bvp::BvpSettings;
+
+    /// A mesh on `[a, b]` with `m` nodes per region (interfaces doubled) and a smooth,
+    /// nonzero iterate (so that nonlinear models give nonconstant Jacobians).
+    fn setup(problem: &dyn BvpProblem, a: f64, b: f64, m: usize) -> (Mesh, Vec<f64>) {
+        let n = problem.n_states();
+        let mut cuts = vec![a];
+        cuts.extend_from_slice(problem.interfaces());
+        cuts.push(b);
+        let mut t = Vec::new();
+        let mut region_start = Vec::new();
+        for w in cuts.windows(2) {
+            region_start.push(t.len());
+            // Unequal steps: t = w0 + (w1 - w0) s^1.3.
+            t.extend((0..m).map(|q| w[0] + (w[1] - w[0]) * (q as f64 / (m - 1) as f64).powf(1.3)));
+        }
+        region_start.push(t.len());
+        let mut x: Vec<f64> = t.iter().flat_map(|&tk| (0..n).map(move |j| 0.3 * (1.7 * tk + j as f64).sin())).collect();
+        x.extend((0..problem.n_params()).map(|q| 3.5 + q as f64));
+        (Mesh { t, region_start }, x)
+    }
+
+    fn problems() -> Vec<(Box<dyn BvpProblem>, f64, f64)> {
+        vec![
+            (Box::new(LinearChain::new(10, 3.0, 10.0, true, true)), 0.0, 10.0),
+            (Box::new(LinearChain::new(3, 3.0, 10.0, false, false)), 0.0, 10.0), // finite differences
+            (Box::new(SturmLiouville { k: 2, analytic: true }), 0.0, std::f64::consts::PI), // parameter
+            (Box::new(SturmLiouville { k: 2, analytic: false }), 0.0, std::f64::consts::PI),
+            (Box::new(TwoRegion { analytic: true }), 0.0, 2.0), // interface
+            (Box::new(Periodic { analytic: true }), 0.0, 6.0),  // non-separated bcs
+            (Box::new(Bratu { lambda: 1.0, upper: false, analytic: true }), 0.0, 1.0),
+        ]
+    }
+
+    /// The fused assembly + factorization gives the same factors (bit for bit: the same
+    /// solution of a right-hand side) as `assemble_jacobian` followed by `AbdFactor::new`,
+    /// with analytic and finite-difference Jacobians, parameters, interfaces and periodic
+    /// conditions, and it makes the same model calls.
+    #[test]
+    fn fused_factorization_equals_assembled_one() {
+        for (problem, a, b) in problems() {
+            let problem = &*problem;
+            let (mesh, x) = setup(problem, a, b, 9);
+            let (n, np) = (problem.n_states(), problem.n_params());
+            let mut col = Collocation::default();
+            let mut cnt = Counters::default();
+            col.evaluate(problem, &mesh, &x, &mut cnt).unwrap();
+            let mut mat = AbdMatrix::zeros(n, np, &mesh.region_start);
+            let mut c1 = Counters::default();
+            assemble_jacobian(problem, &mesh, &x, &col, 1e-7, &mut mat, &mut JacobianWork::default(), &mut c1).unwrap();
+            let reference = AbdFactor::new(&mat).expect("nonsingular");
+            let (mut bc, mut work, mut fused) = (BcJacobian::default(), JacobianWork::default(), AbdFactor::empty());
+            let mut c2 = Counters::default();
+            // Twice, the second time reusing the storage of the first.
+            for _ in 0..2 {
+                assemble_and_factor(problem, &mesh, &x, &col, 1e-7, &mut bc, &mut fused, &mut work, &mut c2)
+                    .unwrap()
+                    .unwrap();
+            }
+            assert_eq!((c2.rhs, c2.rhs_jac, c2.bc), (2 * c1.rhs, 2 * c1.rhs_jac, 2 * c1.bc));
+            let rhs: Vec<f64> = (0..mat.dim()).map(|q| ((q * 7 % 11) as f64 - 5.0) / 3.0).collect();
+            let (mut xr, mut xf) = (rhs.clone(), rhs.clone());
+            reference.solve_in_place(&mut xr);
+            fused.solve_in_place(&mut xf);
+            assert_eq!(xr, xf);
+            // And it solves the system.
+            let back = mat.mul_vec(&xf);
+            for (q, (u, v)) in back.iter().zip(&rhs).enumerate() {
+                assert!((u - v).abs() < 1e-9 * (1.0 + v.abs()), "row {q}: {u} vs {v}");
             }
         }
-        ar[r] -= 1.0;
-        br[r] += 1.0;
+    }
+
+    /// A singular Newton matrix (bc rows zero) is reported as such by the fused path.
+    #[test]
+    fn fused_factorization_detects_singular_matrix() {
+        struct NoBc;
+        impl BvpProblem for NoBc {
+            fn n_states(&self) -> usize {
+                2
+            }
+            fn rhs(&self, _t: f64, _r: usize, y: &[f64], _p: &[f64], dy: &mut [f64]) {
+                dy[0] = y[1];
+                dy[1] = -y[0];
+            }
+            fn bc(&self, _ya: &[f64], _yb: &[f64], _p: &[f64], res: &mut [f64]) {
+                res.fill(0.0);
+            }
+        }
+        let (mesh, x) = setup(&NoBc, 0.0, 1.0, 6);
+        let mut col = Collocation::default();
+        let mut cnt = Counters::default();
+        col.evaluate(&NoBc, &mesh, &x, &mut cnt).unwrap();
+        let (mut bc, mut work, mut f) = (BcJacobian::default(), JacobianWork::default(), AbdFactor::empty());
+        let r = assemble_and_factor(&NoBc, &mesh, &x, &col, 1e-7, &mut bc, &mut f, &mut work, &mut cnt).unwrap();
+        assert!(r.is_err());
+    }
+
+    /// After a refinement, the model values carried over equal fresh evaluations at the
+    /// carried-over iterate bit for bit, with fewer model calls; the carried-over values at
+    /// old nodes are the old ones, at single inserted nodes the collocation midpoints.
+    #[test]
+    fn carried_over_values_equal_fresh_evaluation() {
+        for (problem, a, b) in problems() {
+            let problem = &*problem;
+            let (mesh, x) = setup(problem, a, b, 9);
+            let n = problem.n_states();
+            let mut col = Collocation::default();
+            let mut cnt = Counters::default();
+            col.evaluate(problem, &mesh, &x, &mut cnt).unwrap();
+            // Residuals that refine some intervals once, some twice, leave others alone.
+            let rho: Vec<f64> = (0..mesh.n_intervals()).map(|i| [2e-3, 0.5, 1e-5][i % 3]).collect();
+            let refined = refine(&mesh, &rho, &BvpSettings::default().with_tol(1e-3));
+            let (xn, known) = carry_over(&mesh, n, &x, &col, &refined);
+            let (mut fresh, mut reused) = (Collocation::default(), Collocation::default());
+            let (mut c_fresh, mut c_reused) = (Counters::default(), Counters::default());
+            fresh.evaluate(problem, &refined.mesh, &xn, &mut c_fresh).unwrap();
+            reused.evaluate_reusing(problem, &refined.mesh, &xn, Some(&known), &mut c_reused).unwrap();
+            assert_eq!(fresh.f, reused.f);
+            assert_eq!(fresh.f_mid, reused.f_mid);
+            assert_eq!(fresh.res, reused.res);
+            let skipped = known.node_known.iter().chain(&known.mid_known).filter(|&&k| k).count();
+            assert!(skipped > mesh.n_nodes());
+            assert_eq!(c_fresh.rhs - c_reused.rhs, skipped);
+            for (q, o) in refined.origin.iter().enumerate() {
+                match *o {
+                    NodeOrigin::Old(k) => assert_eq!(xn[q * n..(q + 1) * n], x[k * n..(k + 1) * n]),
+                    NodeOrigin::Mid(i) => {
+                        assert_eq!(xn[q * n..(q + 1) * n], col.y_mid[i * n..(i + 1) * n])
+                    }
+                    NodeOrigin::New => {}
+                }
+            }
+        }
     }
 }

@@ -31,9 +31,8 @@ impl Mesh {
     }
     /// The intervals as `(interval index i, left node k, region r)` with `i = k - r`.
     pub fn intervals(&self) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
-        (0..self.n_regions()).flat_map(move |r| {
-            (self.region_start[r]..self.region_start[r + 1] - 1).map(move |k| (k - r, k, r))
-        })
+        (0..self.n_regions())
+            .flat_map(move |r| (self.region_start[r]..self.region_start[r + 1] - 1).map(move |k| (k - r, k, r)))
     }
     /// Interval widths `h_i`.
     #[must_use]
@@ -119,6 +118,18 @@ pub fn rms_residuals(
 /// 2001; scipy's `solve_bvp` documents the same rule with factor 100).
 pub const TWO_NODE_FACTOR: f64 = 100.0;
 
+/// Where a node of a refined mesh comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NodeOrigin {
+    /// Node `k` of the old mesh.
+    Old(usize),
+    /// The midpoint `t_k + h/2` of old interval `i` (a single inserted node), where the
+    /// collocation already evaluated the model.
+    Mid(usize),
+    /// Any other inserted node.
+    New,
+}
+
 /// The new mesh and what changed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Refinement {
@@ -126,6 +137,8 @@ pub struct Refinement {
     pub refined_once: usize,
     pub refined_twice: usize,
     pub removed: usize,
+    /// Origin of every new node (`mesh.t.len()` entries).
+    pub origin: Vec<NodeOrigin>,
 }
 
 /// Builds the next mesh from the residuals `rho` (one per interval):
@@ -140,6 +153,7 @@ pub fn refine(mesh: &Mesh, rho: &[f64], settings: &BvpSettings) -> Refinement {
     let tol = settings.tol;
     let low = settings.coarsen_fraction * tol;
     let mut t = Vec::with_capacity(mesh.n_nodes() * 2);
+    let mut origin = Vec::with_capacity(mesh.n_nodes() * 2);
     let mut region_start = Vec::with_capacity(mesh.region_start.len());
     let (mut once, mut twice, mut removed) = (0, 0, 0);
     for r in 0..mesh.n_regions() {
@@ -151,16 +165,20 @@ pub fn refine(mesh: &Mesh, rho: &[f64], settings: &BvpSettings) -> Refinement {
             // Node k (left end of interval i) unless removed.
             if !skip_next_node {
                 t.push(mesh.t[k]);
+                origin.push(NodeOrigin::Old(k));
             }
             skip_next_node = false;
             let h = mesh.t[k + 1] - mesh.t[k];
             if rho[i] > tol {
                 if rho[i] < TWO_NODE_FACTOR * tol {
+                    // The same expression as the collocation midpoint (collocation.rs).
                     t.push(mesh.t[k] + 0.5 * h);
+                    origin.push(NodeOrigin::Mid(i));
                     once += 1;
                 } else {
                     t.push(mesh.t[k] + h / 3.0);
                     t.push(mesh.t[k] + 2.0 * h / 3.0);
+                    origin.extend([NodeOrigin::New; 2]);
                     twice += 1;
                 }
             } else if settings.coarsen
@@ -175,15 +193,67 @@ pub fn refine(mesh: &Mesh, rho: &[f64], settings: &BvpSettings) -> Refinement {
             }
         }
         t.push(mesh.t[e]);
+        origin.push(NodeOrigin::Old(e));
     }
     region_start.push(t.len());
-    Refinement { mesh: Mesh { t, region_start }, refined_once: once, refined_twice: twice, removed }
+    Refinement { mesh: Mesh { t, region_start }, refined_once: once, refined_twice: twice, removed, origin }
 }
 
 /// A node may be removed after `t_k` only if `t_k` itself is still in the new mesh (so no
 /// two consecutive nodes disappear).
 fn removed_allowed(new_t: &[f64], tk: f64) -> bool {
     new_t.last() == Some(&tk)
+}
+
+/// Model values on a new mesh that are already known from the old one (see
+/// [`carry_over`]): `F` at the nodes (`f`, node-major, where `node_known`) and `f_m` of the
+/// intervals (`f_mid`, where `mid_known`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct KnownValues {
+    pub f: Vec<f64>,
+    pub node_known: Vec<bool>,
+    pub f_mid: Vec<f64>,
+    pub mid_known: Vec<bool>,
+}
+
+/// [`interpolate`] onto the refined mesh, plus the model values it makes reusable: at an
+/// old node the value is the old node value (bit for bit) and `F` is the old `f_k`; at a
+/// midpoint-inserted node the value is set to the collocation midpoint `y_m` (the cubic's
+/// value there, up to rounding) so that `F` is the old `f_m`; an interval of the new mesh
+/// that is an unchanged old interval keeps its `f_m` (same ends, same values). `col` holds
+/// the model at `x` on `old`.
+#[must_use]
+pub fn carry_over(old: &Mesh, n: usize, x: &[f64], col: &Collocation, refined: &Refinement) -> (Vec<f64>, KnownValues) {
+    let new = &refined.mesh;
+    let mut xn = interpolate(old, n, x, &col.f, new);
+    let mm = new.n_nodes();
+    let mut known = KnownValues {
+        f: vec![0.0; mm * n],
+        node_known: vec![false; mm],
+        f_mid: vec![0.0; new.n_intervals() * n],
+        mid_known: vec![false; new.n_intervals()],
+    };
+    for (q, o) in refined.origin.iter().enumerate() {
+        let (src_y, src_f) = match *o {
+            NodeOrigin::Old(k) => (&x[k * n..(k + 1) * n], &col.f[k * n..(k + 1) * n]),
+            NodeOrigin::Mid(i) => (&col.y_mid[i * n..(i + 1) * n], &col.f_mid[i * n..(i + 1) * n]),
+            NodeOrigin::New => continue,
+        };
+        xn[q * n..(q + 1) * n].copy_from_slice(src_y);
+        known.f[q * n..(q + 1) * n].copy_from_slice(src_f);
+        known.node_known[q] = true;
+    }
+    for (i, q, r) in new.intervals() {
+        if let (NodeOrigin::Old(k0), NodeOrigin::Old(k1)) = (refined.origin[q], refined.origin[q + 1]) {
+            // Same region in both meshes (regions are kept), so old interval k0 - r.
+            if k1 == k0 + 1 {
+                let io = k0 - r;
+                known.f_mid[i * n..(i + 1) * n].copy_from_slice(&col.f_mid[io * n..(io + 1) * n]);
+                known.mid_known[i] = true;
+            }
+        }
+    }
+    (xn, known)
 }
 
 /// Values of the current iterate's cubic extension at the nodes of `new` (same regions).

@@ -2,9 +2,9 @@
 //! Jacobian reuse after full steps (Deuflhard, "Newton Methods for Nonlinear Problems",
 //! 2004, sec. 3.3 and 8.3; scipy's `solve_bvp` uses the same test with `sigma = 0.2`).
 
-use super::abd::{AbdFactor, AbdMatrix};
-use super::collocation::{assemble_jacobian, Collocation, Counters, JacobianWork, NonFiniteAt};
-use super::mesh::Mesh;
+use super::abd::AbdFactor;
+use super::collocation::{assemble_and_factor, BcJacobian, Collocation, Counters, JacobianWork, NonFiniteAt};
+use super::mesh::{KnownValues, Mesh};
 use super::{BvpObserver, BvpProblem, BvpSettings, NewtonInfo};
 
 /// How Newton ended on a mesh.
@@ -27,9 +27,8 @@ pub enum NewtonEnd {
 pub fn converged(col: &Collocation, h: &[f64], n: usize, settings: &BvpSettings) -> (bool, bool) {
     let thr = settings.newton_tol_fraction * settings.tol;
     let n_int = h.len();
-    let colloc = (0..n_int).all(|i| {
-        (0..n).all(|j| col.res[i * n + j].abs() <= thr * h[i] * (1.0 + col.f_mid[i * n + j].abs()))
-    });
+    let colloc =
+        (0..n_int).all(|i| (0..n).all(|j| col.res[i * n + j].abs() <= thr * h[i] * (1.0 + col.f_mid[i * n + j].abs())));
     let bc = col.res[n_int * n..].iter().all(|v| v.abs() <= settings.bc_tol);
     (colloc, bc)
 }
@@ -42,7 +41,7 @@ fn scaled_norm(d: &[f64], x: &[f64]) -> f64 {
 
 /// Storage reused across Newton iterations and meshes.
 pub struct NewtonWork {
-    mat: AbdMatrix,
+    bc: BcJacobian,
     factor: AbdFactor,
     jac: JacobianWork,
     trial: Collocation,
@@ -51,7 +50,7 @@ pub struct NewtonWork {
 impl Default for NewtonWork {
     fn default() -> Self {
         NewtonWork {
-            mat: AbdMatrix::zeros(1, 0, &[0, 2]),
+            bc: BcJacobian::default(),
             factor: AbdFactor::empty(),
             jac: JacobianWork::default(),
             trial: Collocation::default(),
@@ -70,6 +69,8 @@ pub struct NewtonRun<'a, 'o> {
     pub factorizations: &'a mut usize,
     pub observer: Option<&'a mut (dyn BvpObserver + 'o)>,
     pub work: &'a mut NewtonWork,
+    /// Model values at the starting iterate already known from the previous mesh.
+    pub known: Option<&'a KnownValues>,
 }
 
 impl NewtonRun<'_, '_> {
@@ -78,11 +79,10 @@ impl NewtonRun<'_, '_> {
         let n = self.problem.n_states();
         let h = self.mesh.widths();
         let s = self.settings;
-        if let Err(e) = col.evaluate(self.problem, self.mesh, x, self.counters) {
+        if let Err(e) = col.evaluate_reusing(self.problem, self.mesh, x, self.known, self.counters) {
             return NewtonEnd::NonFinite(e);
         }
-        let NewtonWork { mat, factor, jac: jwork, trial } = &mut *self.work;
-        mat.reshape(n, self.problem.n_params(), &self.mesh.region_start);
+        let NewtonWork { bc, factor, jac: jwork, trial } = &mut *self.work;
         // A simplified-Newton correction computed with a kept factorization.
         let mut reuse_step: Option<Vec<f64>> = None;
         let mut it = 0;
@@ -97,12 +97,24 @@ impl NewtonRun<'_, '_> {
             let dx = match reuse_step.take() {
                 Some(d) => d,
                 None => {
-                    if let Err(e) = assemble_jacobian(self.problem, self.mesh, x, col, s.fd_step, mat, jwork, self.counters) {
-                        return NewtonEnd::NonFinite(e);
-                    }
-                    *self.factorizations += 1;
-                    if factor.refactor(mat).is_err() {
-                        return NewtonEnd::Singular;
+                    // Assembly and factorization in one pass (collocation::assemble_and_factor).
+                    match assemble_and_factor(
+                        self.problem,
+                        self.mesh,
+                        x,
+                        col,
+                        s.fd_step,
+                        bc,
+                        factor,
+                        jwork,
+                        self.counters,
+                    ) {
+                        Err(e) => return NewtonEnd::NonFinite(e),
+                        Ok(Err(_)) => {
+                            *self.factorizations += 1;
+                            return NewtonEnd::Singular;
+                        }
+                        Ok(Ok(())) => *self.factorizations += 1,
                     }
                     let mut d = col.res.clone();
                     factor.solve_in_place(&mut d);

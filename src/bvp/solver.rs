@@ -4,10 +4,11 @@ use std::cell::Cell;
 use std::time::Instant;
 
 use super::collocation::{Collocation, Counters};
-use super::mesh::{interpolate, refine, rms_residuals, Mesh};
+use super::mesh::{carry_over, refine, rms_residuals, KnownValues, Mesh};
 use super::newton::{converged, NewtonEnd, NewtonRun, NewtonWork};
 use super::{
-    BvpGuess, BvpObserver, BvpProblem, BvpSettings, BvpSetupError, BvpSolution, BvpStats, BvpStatus, MeshControl, MeshInfo,
+    BvpGuess, BvpObserver, BvpProblem, BvpSettings, BvpSetupError, BvpSolution, BvpStats, BvpStatus, MeshControl,
+    MeshInfo,
 };
 
 /// Solves `problem` from `guess` with `settings`.
@@ -40,6 +41,8 @@ pub fn solve(
     let mut rho: Vec<f64> = Vec::new();
     let mut failures = 0;
     let mut mesh_index = 0;
+    // Model values at the carried-over iterate known from the previous mesh.
+    let mut known: Option<KnownValues> = None;
     let status = loop {
         let end = NewtonRun {
             problem,
@@ -51,13 +54,13 @@ pub fn solve(
             factorizations: &mut stats.jacobian_factorizations,
             observer: observer.as_deref_mut(),
             work: &mut work,
+            known: known.as_ref(),
         }
         .run(&mut x, &mut col);
+        known = None;
         match end {
             NewtonEnd::Singular => break BvpStatus::SingularJacobian,
-            NewtonEnd::NonFinite(e) => {
-                break BvpStatus::NonFinite { t: e.t, component: e.component, source: e.source }
-            }
+            NewtonEnd::NonFinite(e) => break BvpStatus::NonFinite { t: e.t, component: e.component, source: e.source },
             NewtonEnd::Converged | NewtonEnd::MaxIterations => {}
         }
         rho = match rms_residuals(problem, &mesh, &x, &col, &mut cnt) {
@@ -88,7 +91,9 @@ pub fn solve(
         if refined.mesh.n_nodes() > settings.max_nodes || stats.mesh_refinements >= settings.max_refinements {
             break BvpStatus::MaxNodes;
         }
-        x = interpolate(&mesh, n, &x, &col.f, &refined.mesh);
+        let (xn, kv) = carry_over(&mesh, n, &x, &col, &refined);
+        x = xn;
+        known = Some(kv);
         stats.mesh_refinements += 1;
         mesh_index += 1;
         if let Some(obs) = observer.as_deref_mut() {
@@ -113,10 +118,7 @@ pub fn solve(
     let mut yp = col.f.clone();
     yp.resize(mm * n, f64::NAN);
     let n_int = mesh.n_intervals();
-    let bc_residual = col
-        .res
-        .get(n_int * n..)
-        .map_or(f64::NAN, |r| r.iter().fold(0.0_f64, |m, v| m.max(v.abs())));
+    let bc_residual = col.res.get(n_int * n..).map_or(f64::NAN, |r| r.iter().fold(0.0_f64, |m, v| m.max(v.abs())));
     let max_residual = rho.iter().fold(if rho.is_empty() { f64::NAN } else { 0.0 }, |m, &v| m.max(v));
     stats.wall_time = start.elapsed();
     let sol = BvpSolution {
