@@ -1,21 +1,14 @@
 //! `pontryagin bvp` and `pontryagin check` end to end: run the binary, read its files,
 //! compare with closed-form solutions.
 
+mod cli_common;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_pontryagin"))
-}
-
-fn example(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("examples").join(name)
-}
+use cli_common::{bin, example, read_json};
 
 fn out_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pontryagin-cli-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    cli_common::out_dir("cli-bvp", name)
 }
 
 /// erf(x) = 2/sqrt(pi) exp(-x^2) sum_{n>=0} 2^n x^(2n+1) / (1 3 5 ... (2n+1))
@@ -53,8 +46,7 @@ fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
 fn run_bvp(file: &str) -> (std::process::Output, PathBuf, serde_json::Value) {
     let out = out_dir(file);
     let output = bin().arg("bvp").arg(example(file)).arg("--out").arg(&out).output().unwrap();
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary = read_json(&out.join("summary.json"));
     (output, out, summary)
 }
 

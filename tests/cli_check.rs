@@ -1,11 +1,11 @@
 //! `pontryagin check` output for every shipped example (snapshots: the printed model is
 //! what users read to confirm the file means what they think).
 
-use std::process::Command;
+mod cli_common;
 
 fn check(name: &str) -> String {
-    let path = format!("{}/examples/{name}", env!("CARGO_MANIFEST_DIR"));
-    let out = Command::new(env!("CARGO_BIN_EXE_pontryagin")).arg("check").arg(&path).output().unwrap();
+    let path = cli_common::example(name).display().to_string();
+    let out = cli_common::run(["check", path.as_str()]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     // the path differs between machines
     String::from_utf8(out.stdout).unwrap().replace(&path, &format!("examples/{name}"))

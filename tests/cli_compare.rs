@@ -5,24 +5,22 @@
 //! x2 <= 0.4: J_opt = 2.1212365605905; with the FDA (dt = 1e-3): 2.1212368823308.
 //! The numbers asserted below are those measured (docs/compare.md, "Method comparison").
 
+mod cli_common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
+
+use cli_common::{bin, example, num};
 
 const J_OPT: f64 = 2.1212365605905;
 const J_FDA: f64 = 2.1212368823308;
 
-fn example(name: &str) -> String {
-    format!("{}/examples/{name}", env!("CARGO_MANIFEST_DIR"))
-}
-
 fn out_dir(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("pontryagin-cli-compare-{}-{test}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+    cli_common::out_dir("cli-compare", test)
 }
 
 fn compare(file: &str, out: &Path, extra: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pontryagin"))
+    bin()
         .arg("compare")
         .arg(example(file))
         .arg("--out")
@@ -33,7 +31,7 @@ fn compare(file: &str, out: &Path, extra: &[&str]) -> Output {
 }
 
 fn read_json(out: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(out.join("compare.json")).unwrap()).unwrap()
+    cli_common::read_json(&out.join("compare.json"))
 }
 
 fn row<'a>(j: &'a serde_json::Value, method: &str) -> &'a serde_json::Value {
@@ -43,10 +41,6 @@ fn row<'a>(j: &'a serde_json::Value, method: &str) -> &'a serde_json::Value {
         .iter()
         .find(|r| r["method"] == method)
         .unwrap()
-}
-
-fn num(r: &serde_json::Value, key: &str) -> f64 {
-    r[key].as_f64().unwrap_or_else(|| panic!("{key} in {r}"))
 }
 
 /// The indirect rows, as measured on one_link (the FDA with the paper's schedule).

@@ -1,17 +1,12 @@
 //! `pontryagin derive FILE [--latex] [--homotopy]`: the printed necessary conditions (snapshots: a change
 //! in the derivation shows as a diff to review) and the error paths.
 
-use std::process::{Command, Output};
+mod cli_common;
 
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pontryagin"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+use cli_common::run;
 
 fn example(name: &str) -> String {
-    format!("{}/examples/{name}", env!("CARGO_MANIFEST_DIR"))
+    cli_common::example(name).display().to_string()
 }
 
 fn derive(name: &str, flags: &[&str]) -> String {
@@ -85,7 +80,7 @@ fn a_bvp_file_is_refused_with_a_reason() {
 
 #[test]
 fn a_bad_file_gets_the_check_diagnostics() {
-    let dir = std::env::temp_dir().join(format!("pontryagin-cli-derive-{}", std::process::id()));
+    let dir = cli_common::out_dir("cli-derive", "bad");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("bad.toml");
     std::fs::write(

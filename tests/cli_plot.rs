@@ -14,6 +14,7 @@ use pontryagin::report::CurveRole;
 /// Stroke colours of the first two series (report::plot's palette) and of bounds.
 const SERIES_0: &str = "#1F77B4";
 const SERIES_1: &str = "#D62728";
+const SERIES_2: &str = "#2CA02C";
 const BOUND: &str = "#780000";
 
 /// Writes `text` to `dir/name` and returns the path.
@@ -152,6 +153,23 @@ fn split_column_makes_one_series_per_solution() {
     let lines = polylines(&std::fs::read_to_string(&svg).unwrap());
     assert_eq!(lines.iter().filter(|l| l.0 == SERIES_0 && l.1.len() == 3).count(), 2);
     assert_eq!(lines.iter().filter(|l| l.0 == SERIES_1 && l.1.len() == 3).count(), 2);
+    // With a file that has no split column (an indirect solution.csv beside the table):
+    // one more series, named by its file's label.
+    let single = write(&dir, "single.csv", "t,q1,u1\n0,0,1\n0.4,1,1\n0.8,1.5,0\n1.1,2,-1\n");
+    let out = run([
+        "plot".as_ref(), f.as_os_str(), single.as_os_str(), "--split".as_ref(), "solution".as_ref(),
+        "--labels".as_ref(), "direct,indirect".as_ref(), "--out".as_ref(), svg.as_os_str(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let printed = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        printed.contains("direct: unconstrained (3 points), direct: constrained (3 points), indirect (4 points)"),
+        "{printed}"
+    );
+    let lines = polylines(&std::fs::read_to_string(&svg).unwrap());
+    assert_eq!(lines.iter().filter(|l| l.0 == SERIES_2 && l.1.len() == 4).count(), 2);
+    let err = fails(&dir, &[single.to_str().unwrap(), "--split", "solution"]);
+    assert!(err.contains("single.csv: no column `solution`"), "{err}");
     // Without --split the text column is an error that suggests it.
     let out = run(["plot".as_ref(), f.as_os_str(), "--out".as_ref(), dir.join("x.svg").as_os_str()]);
     assert!(!out.status.success());

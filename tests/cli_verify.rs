@@ -8,21 +8,19 @@
 //! (at every collocation point), so on one_link their costs differ by the direct
 //! discretization error minus that offset.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod cli_common;
 
-fn example(name: &str) -> String {
-    format!("{}/examples/{name}", env!("CARGO_MANIFEST_DIR"))
-}
+use std::path::{Path, PathBuf};
+use std::process::Output;
+
+use cli_common::{bin, example};
 
 fn out_dir(test: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("pontryagin-cli-verify-{}-{test}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+    cli_common::out_dir("cli-verify", test)
 }
 
 fn verify(file: &str, out: &Path, extra: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pontryagin"))
+    bin()
         .arg("verify")
         .arg(example(file))
         .arg("--out")
@@ -46,6 +44,7 @@ fn without_ipopt_verify_asks_for_the_feature() {
 #[cfg(feature = "ipopt")]
 mod with_ipopt {
     use super::*;
+    use cli_common::num;
     use serde_json::Value;
 
     /// bench/reference/direct_reference.json: `best_cost` of each problem.
@@ -58,7 +57,7 @@ mod with_ipopt {
         let out = out_dir(test);
         let o = verify(file, &out, extra);
         assert!(o.status.success(), "{}\n{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
-        let json: Value = serde_json::from_str(&std::fs::read_to_string(out.join("verify.json")).unwrap()).unwrap();
+        let json = cli_common::read_json(&out.join("verify.json"));
         for svg in ["sq_error.svg", "trajectories.svg"] {
             let text = std::fs::read_to_string(out.join(svg)).unwrap();
             assert!(text.contains("<polyline") || text.contains("<path"), "{svg} has no curve");
@@ -69,11 +68,15 @@ mod with_ipopt {
         }
         // states x1, x2 and control u, two curves each
         assert!(traj.matches("<polyline").count() >= 6, "trajectories.svg: too few curves");
+        // Both solutions as CSV: the indirect one with solve's columns, the direct one with
+        // a row per collocation point.
+        let ind = std::fs::read_to_string(out.join("indirect.csv")).unwrap();
+        assert!(ind.starts_with("t,x1,x2,u,lambda_x1,lambda_x2,"), "{}", ind.lines().next().unwrap());
+        assert_eq!(ind.lines().count() as u64, json["indirect_nodes"].as_u64().unwrap() + 1);
+        let dir = std::fs::read_to_string(out.join("direct.csv")).unwrap();
+        assert!(dir.starts_with("t,x1,x2,u,lambda_x1,lambda_x2\n"), "{}", dir.lines().next().unwrap());
+        assert_eq!(dir.lines().count() as u64, json["direct_points"].as_u64().unwrap() + 1);
         (json, out)
-    }
-
-    fn num(v: &Value, key: &str) -> f64 {
-        v[key].as_f64().unwrap_or_else(|| panic!("verify.json: {key} missing or not a number: {v}"))
     }
 
     fn common(v: &Value, intervals: u64) {
@@ -163,7 +166,7 @@ mod with_ipopt {
         let o = verify("one_link_unconstrained.toml", &out, &["--json"]);
         assert!(o.status.success());
         let printed: Value = serde_json::from_slice(&o.stdout).unwrap();
-        let written: Value = serde_json::from_str(&std::fs::read_to_string(out.join("verify.json")).unwrap()).unwrap();
+        let written = cli_common::read_json(&out.join("verify.json"));
         assert_eq!(printed, written);
         let o = verify("one_link_unconstrained.toml", &out, &[]);
         let table = String::from_utf8(o.stdout).unwrap();

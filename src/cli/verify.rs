@@ -1,7 +1,9 @@
 //! `pontryagin verify FILE [--out DIR] [--nodes N] [--scheme S]`: solve the problem by the
 //! indirect method (its homotopy schedule) and by the direct method (collocation + IPOPT on
 //! `N` uniform intervals), compare them (cost, integral of the squared state difference as
-//! in the paper's Fig. 7, constraint violation) and write `verify.json` and two SVG plots.
+//! in the paper's Fig. 7, constraint violation) and write `verify.json`, both solutions as
+//! `indirect.csv` (the columns of `solve`'s solution.csv) and `direct.csv` (t, states,
+//! controls, costate estimates), and two SVG plots.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -13,7 +15,10 @@ use clap::ValueEnum;
 use pontryagin::direct::{solve_direct, DirectSettings, Scheme};
 use pontryagin::indirect::{solve_ocp, IndirectSettings, RunStatus};
 use pontryagin::ocp::Ocp;
-use pontryagin::report::verify::{sq_error_curve, write_verify_plots, IndirectOutcome, IndirectStates, VerifySummary};
+use pontryagin::report::solve::solution_table;
+use pontryagin::report::verify::{
+    direct_table, sq_error_curve, write_verify_plots, IndirectOutcome, IndirectStates, VerifySummary,
+};
 use pontryagin::report::write_json;
 
 /// Default number of uniform mesh intervals of the direct solve: with Hermite–Simpson the
@@ -126,13 +131,19 @@ pub fn run(opts: &VerifyOptions) -> Result<ExitCode> {
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let json_path = out.join("verify.json");
     write_json(&json_path, &summary).with_context(|| format!("cannot write {}", json_path.display()))?;
-    let plots = write_verify_plots(&out, &ocp, &indirect, &direct, (&curve_t, &curve_e))?;
+    let mut files = Vec::new();
+    for (name, table) in [("indirect.csv", solution_table(&indirect)), ("direct.csv", direct_table(&ocp, &direct))] {
+        let p = out.join(name);
+        table.write_file(&p).with_context(|| format!("cannot write {}", p.display()))?;
+        files.push(p);
+    }
+    files.extend(write_verify_plots(&out, &ocp, &indirect, &direct, (&curve_t, &curve_e))?);
 
     let ok = outcome == IndirectOutcome::Solved && direct.status.is_success();
     if opts.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else if !opts.quiet || !ok {
-        print_table(&ocp, &summary, &json_path, &plots, ok);
+        print_table(&ocp, &summary, &json_path, &files, ok);
     }
     Ok(if ok { ExitCode::SUCCESS } else { ExitCode::FAILURE })
 }

@@ -67,8 +67,10 @@ pub struct CsvText {
 /// Errors of [`read_csv_file`] / [`parse_csv`]; `path` is the file as given.
 #[derive(Debug, thiserror::Error)]
 pub enum CsvReadError {
-    #[error("cannot read {path}: {source}")]
-    Io { path: String, source: io::Error },
+    /// The file cannot be read (`reason`: the OS error as text, so that the message
+    /// carries it once whether or not a caller prints error sources).
+    #[error("cannot read {path}: {reason}")]
+    Io { path: String, reason: String },
     #[error("{path}: empty file (no header line)")]
     Empty { path: String },
     #[error("{path}:{line}: {found} fields, but the header has {expected} columns")]
@@ -83,7 +85,7 @@ pub enum CsvReadError {
 /// [`CsvReadError`].
 pub fn read_csv_file(path: &Path) -> Result<CsvText, CsvReadError> {
     let shown = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| CsvReadError::Io { path: shown.clone(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|e| CsvReadError::Io { path: shown.clone(), reason: e.to_string() })?;
     parse_csv(&text, &shown)
 }
 

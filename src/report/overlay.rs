@@ -44,8 +44,9 @@ pub struct OverlaySpec {
     /// The abscissa column (`t`); must be non-decreasing within each series (a multipoint
     /// solution repeats the time of an interface).
     pub x: String,
-    /// A column of text naming the solution of each row: the rows of one file are split
-    /// into one series per distinct value (in order of first appearance).
+    /// A column of text naming the solution of each row: the rows of a file are split into
+    /// one series per distinct value (in order of first appearance); a file without this
+    /// column is one series, but at least one file must have it.
     pub split: Option<String>,
     /// Rows of the figure, each a list of columns, one panel per column. Empty: one row per
     /// column common to all series (except `x` and `split`).
@@ -195,7 +196,8 @@ fn split_names<'a>(arg: &'a str, form: &str) -> Result<(Vec<String>, &'a str), S
 /// Reads every input into series (one per file, or one per value of the `split` column),
 /// keeping the columns that `spec.panels` names (all of them, for the default layout).
 ///
-/// Checks, each error naming `file:line` and the column: every needed column exists, every
+/// Checks, each error naming `file:line` and the column: every needed column exists (the
+/// `split` column in at least one file), every
 /// cell of a needed column is a finite number, `x` never decreases within a series, and a
 /// series has at least two rows.
 ///
@@ -206,10 +208,21 @@ pub fn read_series(inputs: &[OverlayInput], spec: &OverlaySpec) -> Result<Vec<Se
         return Err(OverlayError::NoInput);
     }
     let mut out = Vec::new();
+    let mut split_found = false;
     for input in inputs {
         let path = input.path.display().to_string();
         let csv = read_csv_file(&input.path)?;
+        split_found |= spec.split.as_ref().is_some_and(|name| csv.columns.contains(name));
         out.extend(series_of_file(&csv, &path, input, spec, inputs.len() > 1)?);
+    }
+    if let (Some(name), false) = (&spec.split, split_found) {
+        let first = &inputs[0];
+        let csv = read_csv_file(&first.path)?;
+        return Err(OverlayError::MissingColumn {
+            path: first.path.display().to_string(),
+            column: name.clone(),
+            available: csv.columns.join(", "),
+        });
     }
     Ok(out)
 }
@@ -230,7 +243,9 @@ fn series_of_file(
         })
     };
     let xi = index(&spec.x)?;
-    let si = spec.split.as_deref().map(index).transpose()?;
+    // A file without the split column is one series (e.g. an indirect solution.csv beside
+    // a direct table of two solutions); read_series checks that some file has it.
+    let si = spec.split.as_deref().and_then(|name| csv.columns.iter().position(|c| c == name));
     let wanted: Vec<usize> = if spec.panels.is_empty() {
         (0..csv.columns.len()).filter(|&i| i != xi && Some(i) != si).collect()
     } else {

@@ -35,6 +35,10 @@ const PALETTE: [RGBColor; 6] = [
     RGBColor(255, 127, 14),
     RGBColor(23, 190, 207),
 ];
+/// Stroke widths of [`CurveRole::Series`] curves 0, 1, 2 and later, pixels: decreasing, so
+/// that where two solutions coincide (an indirect solution over its direct reference) the
+/// earlier one still shows as a rim around the later one.
+const SERIES_WIDTHS: [u32; 3] = [4, 3, 2];
 /// Colour of constraint bounds.
 const BOUND_COLOUR: RGBColor = RGBColor(120, 0, 0);
 
@@ -81,6 +85,11 @@ pub struct Figure {
     /// once under the title with a dashed "bound" sample when a panel has bounds; when
     /// non-empty, the panels draw no legend of their own.
     pub legend: Vec<String>,
+}
+
+/// Stroke width of series `k` ([`SERIES_WIDTHS`], the last for all later ones).
+fn series_width(k: usize) -> u32 {
+    SERIES_WIDTHS[k.min(SERIES_WIDTHS.len() - 1)]
 }
 
 /// Colour `k` of the palette (cycling).
@@ -168,8 +177,11 @@ fn draw_figure_legend(area: &Area<'_>, names: &[String], bounds: bool) -> Result
     /// Approximate width of one character of the 14 px sans-serif legend font, pixels.
     const CHAR_WIDTH: i32 = 8;
     const GAP: i32 = 24;
-    let mut entries: Vec<(Option<RGBColor>, &str)> =
-        names.iter().enumerate().map(|(k, n)| (Some(palette(k)), n.as_str())).collect();
+    let mut entries: Vec<(Option<(RGBColor, i32)>, &str)> = names
+        .iter()
+        .enumerate()
+        .map(|(k, n)| (Some((palette(k), i32::try_from(series_width(k)).unwrap_or(2))), n.as_str()))
+        .collect();
     if bounds {
         entries.push((None, "bound"));
     }
@@ -180,7 +192,10 @@ fn draw_figure_legend(area: &Area<'_>, names: &[String], bounds: bool) -> Result
     let y = i32::try_from(h).unwrap_or(0) / 2;
     for (colour, label) in entries {
         match colour {
-            Some(c) => area.draw(&Rectangle::new([(x, y - 2), (x + LEGEND_SAMPLE, y + 2)], c.filled()))?,
+            Some((c, w)) => {
+                let half = (w / 2).max(1);
+                area.draw(&Rectangle::new([(x, y - half), (x + LEGEND_SAMPLE, y + half)], c.filled()))?;
+            }
             None => {
                 let style = BOUND_COLOUR.stroke_width(1);
                 area.draw(&DashedPathElement::new(vec![(x, y), (x + LEGEND_SAMPLE, y)], 6, 4, style))?;
@@ -233,15 +248,15 @@ fn draw_panel(area: &Area<'_>, panel: &Panel, own_legend: bool) -> Result<(), Bo
     }
     let mut k_final = 0;
     for curve in &panel.curves {
-        let colour = match curve.role {
+        let (colour, width) = match curve.role {
             CurveRole::Intermediate => continue,
-            CurveRole::Series(k) => palette(k),
+            CurveRole::Series(k) => (palette(k), series_width(k)),
             CurveRole::Final => {
                 k_final += 1;
-                palette(k_final - 1)
+                (palette(k_final - 1), 2)
             }
         };
-        let style = colour.stroke_width(2);
+        let style = colour.stroke_width(width);
         chart
             .draw_series(LineSeries::new(finite_points(curve), style))?
             .label(curve.label.as_str())

@@ -11,6 +11,7 @@ use crate::expr::EvalError;
 use crate::indirect::OcpSolution;
 use crate::ocp::{Ocp, FINAL_TIME, HOMOTOPY, INITIAL_TIME, TIME};
 
+use super::csv::Table;
 use super::plot::{write_panels, Curve, CurveRole, Panel, PlotError};
 
 /// Samples per direct mesh interval of the squared-error curve that is plotted (the
@@ -193,6 +194,27 @@ pub fn sq_error_curve(direct: &DirectSolution, indirect: &IndirectStates) -> (Ve
         })
         .collect();
     (ts, e, max_abs)
+}
+
+/// The table of the direct solution (`direct.csv` of `pontryagin verify`): `t`, the states
+/// and controls of `ocp` by name, `lambda_<state>` (the costate estimates from the
+/// collocation multipliers), one row per collocation point (nodes and midpoints).
+#[must_use]
+pub fn direct_table(ocp: &Ocp, direct: &DirectSolution) -> Table {
+    let mut cols = vec![TIME.to_owned()];
+    cols.extend(ocp.states.iter().map(|s| s.name.clone()));
+    cols.extend(ocp.controls.iter().map(|u| u.name.clone()));
+    cols.extend(ocp.states.iter().map(|s| format!("lambda_{}", s.name)));
+    let mut table = Table::new(cols);
+    for k in 0..direct.t.len() {
+        let mut row = vec![direct.t[k]];
+        row.extend(&direct.states[k]);
+        row.extend(&direct.controls[k]);
+        let costates = direct.costates.get(k).filter(|c| c.len() == ocp.states.len());
+        row.extend(costates.map_or_else(|| vec![f64::NAN; ocp.states.len()], Clone::clone));
+        table.push(row);
+    }
+    table
 }
 
 /// Writes `sq_error.svg` (the squared state error over time) and `trajectories.svg` (each state and control, indirect
