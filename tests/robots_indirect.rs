@@ -12,19 +12,20 @@ use pontryagin::indirect::{solve_ocp, IndirectSettings, OcpRun, OcpSolution, Run
 use pontryagin::ocp::{ContinuationParameter, Ocp, Stage, StagePath, StepScale};
 
 /// Case A at eps = 1e-3: direct minimum time and cost, N = 800 (docs/robots.md sec. 1).
-const TF_A: f64 = 1.254468147;
-const J_A: f64 = 1.5761943282;
+const TF_A: f64 = 1.254467869;
+const J_A: f64 = 1.5756863211;
 /// Case B at eps = 1e-3, N = 800.
-const TF_B: f64 = 1.081870699;
-const J_B: f64 = 1.1726029502;
-/// Case A at eps = 1e-6 (the files' former value; bang-bang to 1e-7 s), N = 800.
+const TF_B: f64 = 1.081870528;
+const J_B: f64 = 1.1724395717;
+/// Case A in the bang-bang limit: the direct time at N = 800 with the former files
+/// (eps = 1e-6 on u^2 in N^2 m^2; with eps = 0 the same to 1e-7 s).
 const TF_A_BANG_BANG: f64 = 1.254467323;
 /// Tolerance on tf against the direct value: the direct times at N = 400 and 800 differ by
-/// 3.6e-7 s (A) and 4.5e-7 s (B), because the switching times fall between the uniform
+/// 4.2e-7 s (A) and 4.8e-7 s (B), because the switching times fall between the uniform
 /// nodes; the indirect mesh places nodes in the switching bands. Measured indirect - direct:
-/// 2.3e-7 s (A), -1.1e-7 s (B).
+/// 1.2e-7 s (A), -1.0e-7 s (B).
 const TF_TOL: f64 = 1e-6;
-/// The same for the cost (measured 1.5e-7, -1.0e-7).
+/// The same for the cost (measured 2.0e-7, -1.0e-7).
 const J_TOL: f64 = 1e-6;
 /// Torque limits, N m (Table I).
 const U_MAX: [f64; 2] = [25.0, 9.0];
@@ -106,7 +107,7 @@ fn case_a_eps_stage_reaches_the_bang_bang_time() {
     let mut settings = IndirectSettings::default();
     settings.bvp = settings.bvp.with_tol(1e-5);
     let (_, sol) = solve(&ocp, &settings);
-    // measured: 1.254467309 s, 1.4e-8 from the direct value
+    // measured: 1.254467307 s, 1.6e-8 below the direct value
     assert!((sol.final_time - TF_A_BANG_BANG).abs() < TF_TOL, "tf = {} vs {TF_A_BANG_BANG}", sol.final_time);
     assert!(sol.final_time < TF_A, "tf = {} not below the eps = 1e-3 time {TF_A}", sol.final_time);
     assert_bang_bang(&sol, [3, 3]);

@@ -57,7 +57,6 @@ impl NormalOcp {
         let t0 = o.horizon.t0;
         // t0 always, tf when fixed, become numbers.
         let mut time_pairs = vec![(ocp::initial_time(), Expr::constant(t0))];
-        let tf_free = o.horizon.tf.is_free();
         if let FinalTime::Fixed(tf) = o.horizon.tf {
             time_pairs.push((ocp::final_time(), Expr::constant(tf)));
         }
