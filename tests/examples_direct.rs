@@ -2,7 +2,7 @@
 //! (Hermite–Simpson + IPOPT on uniform meshes) and by the indirect method, with the
 //! costs compared to a tolerance justified by the mesh:
 //!
-//! - one_link* and van_der_pol*: first, the direct cost of the FILE on the uniform mesh of
+//! - one_link*, van_der_pol* and abb_irb6400*: first, the direct cost of the FILE on the uniform mesh of
 //!   250 intervals equals CasADi's on the same mesh (bench/reference/direct_reference.json,
 //!   `uniform`; the same NLP, so to the IPOPT tolerance: 1e-10), which ties each file to
 //!   the reference problem and gives the discretization error of that mesh,
@@ -13,12 +13,9 @@
 //!   constraint given to the direct method (`fda_as_mixed`, reference `<problem>_fda`),
 //!   and with the true constraint (reference `<problem>`), where the FDA offset
 //!   `J*(fda) - J*(true)` (3.2e-7 one-link, 1.9e-9 Van der Pol) is added.
-//! - ABB (no reference entry): the unconstrained problem is smooth (no torque saturates),
-//!   so the direct costs converge at order 4, which is checked, and the Richardson
-//!   extrapolate of N = 100 and 200 is the reference, its error the last correction. With
-//!   the speed limits the convergence on uniform meshes is erratic (junctions between
-//!   nodes, the FDA boundary layer of width dt = 0.001 s below the mesh spacing), so the
-//!   tolerance is the scatter of the direct costs over N = 100, 200, 400.
+//! - ABB: the same against bench/reference/abb_reference.json (bench/reference/
+//!   abb_reference.py, the transcription of direct_reference.py on the files) on N = 100;
+//!   the FDA file only against the FDA form (the reference has no true-constraint entry).
 //!
 //! Penalty and SCOP files: the direct method ignores the indirect method of a state
 //! constraint, so it solves the true problem; the penalty's offset and SCOP's relaxation
@@ -36,6 +33,8 @@ use pontryagin::ocp::{Ocp, StateConstraintMethod};
 
 /// The mesh of the reference comparison (the coarsest uniform mesh of direct_reference.json).
 const N_REF: usize = 250;
+/// The same for the ABB arm (the coarsest uniform mesh of abb_reference.json).
+const N_REF_ABB: usize = 100;
 
 /// IPOPT options of bench/reference/direct_reference.py (`IPOPT_OPTIONS`): tol 1e-12, no
 /// acceptable termination, no bound relaxation.
@@ -67,12 +66,14 @@ fn indirect_cost(ocp: &Ocp) -> f64 {
 }
 
 /// The direct cost of `ocp` on the reference mesh equals CasADi's (`problem`, uniform
-/// N_REF) to 1e-10; returns it and the mesh's discretization error `|J_250 - J*|`.
+/// N_REF; N_REF_ABB for the arm) to 1e-10; returns it and the mesh's discretization
+/// error `|J_N - J*|`.
 fn direct_matches_reference(ocp: &Ocp, problem: &str) -> (f64, f64) {
-    let ours = direct(ocp, N_REF).cost;
-    let theirs = reference_uniform(problem, N_REF as u64);
+    let n = if problem.starts_with("abb") { N_REF_ABB } else { N_REF };
+    let ours = direct(ocp, n).cost;
+    let theirs = reference_uniform(problem, n as u64);
     let (best, _) = reference_best(problem);
-    eprintln!("{problem}: direct N = {N_REF} {ours:.13}, CasADi {theirs:.13}, diff {:.1e}", ours - theirs);
+    eprintln!("{problem}: direct N = {n} {ours:.13}, CasADi {theirs:.13}, diff {:.1e}", ours - theirs);
     assert!((ours - theirs).abs() < 1e-10, "{}: ours {ours}, CasADi {theirs} ({problem})", ocp.name);
     (ours, (theirs - best).abs())
 }
@@ -178,43 +179,29 @@ fn one_link_scop_direct() {
     assert!(dj < -3.0e-3 && dj > -3.6e-3, "J - J_direct = {dj}");
 }
 
-/// The unconstrained ABB arm: order 4 (measured cost differences 2.48e-8, 1.55e-9 between
-/// N = 50, 100, 200: ratio 16.0), the Richardson extrapolate J_R = J_200 + (J_200 -
-/// J_100)/15 with error bound |J_200 - J_100|/15 (measured 1.0e-10); measured
-/// J_indirect - J_R = -1.4e-10.
+/// The unconstrained ABB arm: the file against abb_reference.json (N = 100), then the
+/// indirect cost within e_100; and the problem is smooth (no torque saturates), so the
+/// direct costs converge at order 4 (measured cost differences 2.48e-8, 1.55e-9 between
+/// N = 50, 100, 200: ratio 16.0).
 #[test]
 fn abb_irb6400_direct() {
+    plain_file("abb_irb6400.toml", "abb_irb6400");
     let ocp = load_ocp("abb_irb6400.toml");
     let j: Vec<f64> = [50, 100, 200].iter().map(|&n| direct(&ocp, n).cost).collect();
     let ratio = (j[0] - j[1]) / (j[1] - j[2]);
     eprintln!("abb: direct {j:?}, difference ratio {ratio:.2}");
     assert!(ratio > 12.0 && ratio < 20.0, "order 4 expected (ratio 16): {ratio}");
-    let e = (j[2] - j[1]).abs() / 15.0;
-    let richardson = j[2] + (j[2] - j[1]) / 15.0;
-    let ind = indirect_cost(&ocp);
-    assert_agree("abb_irb6400.toml vs Richardson", ind, richardson, e, e + indirect_cost_tol("abb_irb6400.toml"));
 }
 
-/// The speed-limited ABB arm, against the direct FDA problem on N = 400, the tolerance
-/// the scatter of the direct costs over N = 100, 200, 400 (measured 4.5e-8; indirect -
-/// direct(400) = 4.9e-10).
+/// The speed-limited ABB arm against the direct FDA problem (abb_reference.json
+/// `abb_irb6400_fda`, N = 100): same rule as the other FDA files (no true-constraint
+/// reference for the arm).
 #[test]
 fn abb_irb6400_constrained_direct() {
-    let ocp = load_ocp("abb_irb6400_constrained.toml");
-    let fda = fda_as_mixed(&ocp);
-    let j: Vec<f64> = [100, 200, 400].iter().map(|&n| direct(&fda, n).cost).collect();
-    let scatter = j.iter().map(|v| (v - j[2]).abs()).fold(0.0, f64::max);
+    let file = "abb_irb6400_constrained.toml";
+    let ocp = load_ocp(file);
     let ind = indirect_cost(&ocp);
-    assert_agree(
-        "abb_irb6400_constrained.toml vs direct FDA, N = 400",
-        ind,
-        j[2],
-        scatter,
-        scatter + indirect_cost_tol("abb_irb6400_constrained.toml"),
-    );
-    // With the true constraint the direct cost is lower (the FDA restricts more), within
-    // the same scatter.
-    let j_true = direct(&ocp, 400).cost;
-    eprintln!("abb constrained: direct true constraint N = 400 {j_true:.13}");
-    assert!((j_true - j[2]).abs() <= scatter, "true {j_true} vs FDA {}", j[2]);
+    let (j, e) = direct_matches_reference(&fda_as_mixed(&ocp), "abb_irb6400_fda");
+    let (_, err) = reference_best("abb_irb6400_fda");
+    assert_agree(&format!("{file} vs direct FDA"), ind, j, e, e + indirect_cost_tol(file) + err);
 }

@@ -1,7 +1,7 @@
 //! Every example file except the two-link ones (tests/robots_indirect.rs) solved by the
 //! indirect method as `pontryagin solve FILE` (or `pontryagin bvp FILE`) does, without
 //! IPOPT: status, cost against the CasADi + IPOPT optimum of
-//! bench/reference/direct_reference.json (read here, not copied), the arcs where the
+//! bench/reference/direct_reference.json or abb_reference.json (read here, not copied), the arcs where the
 //! constraints are active against the reference's, every control bound and state
 //! constraint on a fine grid (the library's report and an independent check on the cubic
 //! Hermite interpolant), the boundary values, and the constancy of the Hamiltonian
@@ -231,12 +231,13 @@ fn one_link_scop() {
     assert!(dj < -3.0e-3 && dj > -3.6e-3, "J - J* = {dj}");
 }
 
-/// examples/abb_irb6400.toml (effort-optimal, torque bounds only). The cost against the
-/// direct method is in tests/examples_direct.rs (bench/reference has no ABB entry); here:
-/// the unconstrained yaw exceeds the 100 deg/s the constrained file imposes.
+/// examples/abb_irb6400.toml (effort-optimal, torque bounds only), the cost against
+/// bench/reference/abb_reference.json; the unconstrained yaw exceeds the 100 deg/s the
+/// constrained file imposes.
 #[test]
 fn abb_irb6400() {
     let (ocp, sol) = solved("abb_irb6400.toml");
+    check_cost("abb_irb6400.toml", sol.cost, "abb_irb6400", indirect_cost_tol("abb_irb6400.toml"));
     check_feasible(&ocp, &sol, 1e-12);
     check_hamiltonian("abb_irb6400.toml", &sol, 1e-7);
     let w1 = ocp.states.iter().position(|s| s.name == "w1").unwrap();
@@ -245,11 +246,14 @@ fn abb_irb6400() {
     assert!(peak > 1.2 * ocp.constant_value("wmax").unwrap_or(100f64.to_radians()), "peak |w1| = {peak}");
 }
 
-/// examples/abb_irb6400_constrained.toml (|w_i| <= 100 deg/s by FDA): the yaw runs on the
-/// limit on one arc, and the limit costs (measured +5.4 %).
+/// examples/abb_irb6400_constrained.toml (|w_i| <= 100 deg/s by FDA): the cost against the
+/// FDA problem of abb_reference.json; the yaw runs on the limit on one arc, and the limit
+/// costs (measured +5.4 %).
 #[test]
 fn abb_irb6400_constrained() {
     let (ocp, sol) = solved("abb_irb6400_constrained.toml");
+    let file = "abb_irb6400_constrained.toml";
+    check_cost(file, sol.cost, "abb_irb6400_fda", indirect_cost_tol(file));
     let g = check_feasible(&ocp, &sol, 1e-9);
     check_hamiltonian("abb_irb6400_constrained.toml", &sol, 1e-7);
     let active: Vec<(&str, usize)> = sol

@@ -367,10 +367,12 @@ def build_and_solve(prob, mesh, guess):
     # duals at all nodes / midpoints (zero where the inequality was not imposed)
     for kind, k, ni, mi, cn, cm in duals:
         dn, dm = np.zeros(N + 1), np.zeros(N)
+        # (control bounds: one dual per control at each point, vec() is point-major; the
+        # largest one marks the point, which for one control is that dual)
         if cn is not None:
-            dn[ni] = np.array(sol.value(opti.dual(cn))).ravel()
+            dn[ni] = np.array(sol.value(opti.dual(cn))).ravel().reshape(len(ni), -1).max(axis=1)
         if cm is not None:
-            dm[mi] = np.array(sol.value(opti.dual(cm))).ravel()
+            dm[mi] = np.array(sol.value(opti.dual(cm))).ravel().reshape(len(mi), -1).max(axis=1)
         res["dual_%s%d" % (kind, k)] = (dn, dm)
     res["violation"] = violations(prob, res)
     return res
@@ -386,11 +388,13 @@ def violations(prob, r):
     out = {"control_bounds": float(max(0.0, np.max(Ua - prob["uhi"]), np.max(prob["ulo"] - Ua)))}
     for k, ((kind, _), g) in enumerate(zip(prob["path"], gs)):
         gv = np.array(g.map(Xa.shape[1])(Xa, Ua)).ravel()
-        out["%s_constraint_at_collocation_points" % kind] = float(max(0.0, gv.max()))
+        key = "%s_constraint_at_collocation_points" % kind  # the worst over constraints
+        out[key] = float(max(out.get(key, 0.0), gv.max()))
         if kind == "state":
             xs = hermite_dense(f, r, 10)
             gv = np.array(g.map(xs.shape[1])(xs, np.zeros((prob["nu"], xs.shape[1])))).ravel()
-            out["state_constraint_on_cubic_interpolant"] = float(max(0.0, gv.max()))
+            key = "state_constraint_on_cubic_interpolant"
+            out[key] = float(max(out.get(key, 0.0), gv.max()))
     F = np.array(f.map(r["X"].shape[1])(r["X"], r["U"]))
     Fm = np.array(f.map(r["Xm"].shape[1])(r["Xm"], r["Um"]))
     h = np.diff(r["t"])

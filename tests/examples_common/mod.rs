@@ -52,15 +52,32 @@ pub fn solve_like_cli(ocp: &Ocp) -> OcpRun {
 /// bench/reference/direct_reference.json, parsed.
 #[must_use]
 pub fn reference_json() -> serde_json::Value {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/bench/reference/direct_reference.json");
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    read_json("direct_reference.json")
+}
+
+/// bench/reference/`file`, parsed.
+#[must_use]
+pub fn read_json(file: &str) -> serde_json::Value {
+    let path = format!("{}/bench/reference/{file}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
-/// `best_cost` and `error_estimate` of `problem` in direct_reference.json.
+/// The reference file of `problem`: bench/reference/abb_reference.json for the ABB arm
+/// (bench/reference/abb_reference.py), else direct_reference.json (direct_reference.py).
+#[must_use]
+pub fn reference_for(problem: &str) -> serde_json::Value {
+    if problem.starts_with("abb") {
+        read_json("abb_reference.json")
+    } else {
+        reference_json()
+    }
+}
+
+/// `best_cost` and `error_estimate` of `problem` in its reference file.
 #[must_use]
 pub fn reference_best(problem: &str) -> (f64, f64) {
-    let json = reference_json();
+    let json = reference_for(problem);
     let entry = &json[problem];
     let best = entry["best_cost"].as_f64().unwrap_or_else(|| panic!("direct_reference.json: no {problem}.best_cost"));
     let err = entry["error_estimate"].as_f64().unwrap_or_else(|| panic!("no {problem}.error_estimate"));
@@ -70,7 +87,7 @@ pub fn reference_best(problem: &str) -> (f64, f64) {
 /// The reference cost of `problem` on its uniform mesh of `intervals` intervals.
 #[must_use]
 pub fn reference_uniform(problem: &str, intervals: u64) -> f64 {
-    reference_json()[problem]["uniform"]
+    reference_for(problem)[problem]["uniform"]
         .as_array()
         .unwrap_or_else(|| panic!("direct_reference.json: no {problem}.uniform"))
         .iter()
@@ -280,8 +297,8 @@ pub fn fine_grid_integral(ocp: &Ocp, sol: &OcpSolution, v: &dyn Fn(f64, &[f64]) 
 /// Allowed error of the indirect cost (BVP tolerance 1e-6 on the collocation residual) per
 /// example, about 3-4x the measured error against the reference optimum: one_link 1.4e-8,
 /// one_link_unconstrained 4.4e-10, van_der_pol 4.7e-9, van_der_pol_unconstrained 5.6e-9;
-/// abb_irb6400 1.4e-10 against the order-4 Richardson extrapolate of the direct costs
-/// (tests/examples_direct.rs), abb_irb6400_constrained taken as the largest of these.
+/// abb_irb6400 1.4e-10 and abb_irb6400_constrained 3.8e-10 (below the FDA optimum) against
+/// bench/reference/abb_reference.json.
 #[must_use]
 pub fn indirect_cost_tol(file: &str) -> f64 {
     match file {
@@ -289,7 +306,7 @@ pub fn indirect_cost_tol(file: &str) -> f64 {
         "one_link_unconstrained.toml" => 2e-9,
         "van_der_pol.toml" | "van_der_pol_unconstrained.toml" => 2e-8,
         "abb_irb6400.toml" => 1e-9,
-        "abb_irb6400_constrained.toml" => 5e-8,
+        "abb_irb6400_constrained.toml" => 2e-9,
         _ => panic!("no indirect cost tolerance for {file}"),
     }
 }
