@@ -45,8 +45,8 @@ fn substitute(text: &str, env: &[(String, String)]) -> String {
 /// the (expanded) formula in parentheses. Enough for the files of these tests (formulas in
 /// single-line basic strings, no `"` in comments, no other string equal to a definition).
 fn written_out(text: &str) -> String {
-    let mut env: Vec<(String, String)> = Vec::new();
-    let mut out = Vec::new();
+    // the lines of the [definitions] table, and the others
+    let (mut definitions, mut rest) = (Vec::new(), Vec::new());
     let mut in_definitions = false;
     for line in text.lines() {
         let trimmed = line.trim_start();
@@ -56,15 +56,28 @@ fn written_out(text: &str) -> String {
                 continue;
             }
         }
+        if in_definitions {
+            definitions.push(line);
+        } else {
+            rest.push(line);
+        }
+    }
+    let mut env: Vec<(String, String)> = Vec::new();
+    for line in definitions {
+        let trimmed = line.trim_start();
         if trimmed.starts_with('#') || trimmed.is_empty() {
-            out.push(line.to_string());
             continue;
         }
-        if in_definitions {
-            let (name, rest) = line.split_once('=').expect("name = \"formula\"");
-            let formula = rest.trim().trim_start_matches('"').split('"').next().unwrap();
-            let expanded = substitute(formula, &env);
-            env.push((name.trim().to_string(), expanded));
+        let (name, formula) = line.split_once('=').expect("name = \"formula\"");
+        let formula = formula.trim().trim_start_matches('"').split('"').next().unwrap();
+        let expanded = substitute(formula, &env);
+        env.push((name.trim().to_string(), expanded));
+    }
+    assert!(!env.is_empty(), "no [definitions] in the file");
+    let mut out = Vec::new();
+    for line in rest {
+        if line.trim_start().starts_with('#') {
+            out.push(line.to_string());
             continue;
         }
         // substitute inside the "..." strings of the line only
@@ -74,7 +87,6 @@ fn written_out(text: &str) -> String {
         }
         out.push(parts.join("\""));
     }
-    assert!(!env.is_empty(), "no [definitions] in the file");
     out.join("\n") + "\n"
 }
 
@@ -256,18 +268,22 @@ fn derived_constants_stay_symbolic_so_a_stage_on_a_constant_moves_them() {
 fn bvp_definitions_equal_the_written_out_file() {
     let text = r#"[bvp]
 name = "bratu"
-interval = [0.0, 1.0]
+interval = [0.0, "2*half"]
 
 [constants]
 lambda = 1.0
 
 [definitions]
-source = "lambda*exp(y)"
+half = "lambda/2"
+source = "q*exp(y)"
 mid = "4*t*(1 - t)"
 
 [variables]
 y = { guess = "0.1*mid" }
 yp = { guess = 0.0 }
+
+[parameters]
+q = { guess = "half^2" }
 
 [ode]
 y = "yp"
@@ -278,8 +294,13 @@ equation = "y_a = 0"
 
 [[boundary_condition]]
 equation = "y_b = 0"
+
+[[boundary_condition]]
+equation = "yp_a = half"
 "#;
     let (with, without) = (bvp("a.toml", text), bvp("b.toml", &written_out(text)));
+    assert_eq!(with.model.interval, [0.0, 1.0]);
+    assert_eq!(with.model.parameter_guess, [0.25]);
     assert_eq!(with.model.rhs, without.model.rhs);
     assert_eq!(with.model.bc, without.model.bc);
     assert_eq!(format!("{:?}", with.model.guess), format!("{:?}", without.model.guess));

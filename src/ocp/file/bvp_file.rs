@@ -78,15 +78,17 @@ pub(crate) fn convert(r: &mut Reader<'_>, raw: &RawBvpFile) -> Option<BvpFile> {
     }
     let mut parameters = Vec::new();
     let mut parameter_guess = Vec::new();
-    for (key, p) in &raw.parameters.0 {
+    for (key, _) in &raw.parameters.0 {
         declare(r, key, BvpSym::Param, "parameter");
         parameters.push(key.get_ref().clone());
-        parameter_guess.push(r.number(&p.get_ref().guess, &format!("the guess of parameter `{}`", key.get_ref())).unwrap_or(0.0));
     }
     if variables.is_empty() {
         r.error(Diagnostic::new("the problem has no variables").at(raw.variables.span(), "empty [variables]"));
     }
     definitions(r, raw, &table, &variables);
+    for (key, p) in &raw.parameters.0 {
+        parameter_guess.push(r.number(&p.get_ref().guess, &format!("the guess of parameter `{}`", key.get_ref())).unwrap_or(0.0));
+    }
 
     // interval and interior points
     let iv = raw.bvp.get_ref().interval.get_ref();
