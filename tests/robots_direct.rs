@@ -9,10 +9,10 @@ mod common;
 
 use pontryagin::ocp::{read_problem_file, FinalTime, Ocp, Problem};
 
-/// Case A unconstrained minimum time, N = 800 (docs/robots.md).
-const TF_A: f64 = 1.254467323;
+/// Case A unconstrained minimum time, N = 800, the files' eps = 1e-3 (docs/robots.md).
+const TF_A: f64 = 1.254467869;
 /// Case A with |q2'| <= 3, N = 800.
-const TF_A_CONSTRAINED: f64 = 1.327282785;
+const TF_A_CONSTRAINED: f64 = 1.327283086;
 /// ABB effort costs, N = 200: unconstrained and with |w_i| <= 100 deg/s.
 const ABB_COST: f64 = 0.2731666;
 const ABB_COST_CONSTRAINED: f64 = 0.2878623;
@@ -24,7 +24,7 @@ fn case_a_unconstrained_coarse_meshes_agree_with_the_refined_time() {
     // measured error at N = 50: 1.4e-4 (the switching times fall between nodes)
     assert!((s50.final_time - TF_A).abs() < 2e-4, "N = 50: tf = {}", s50.final_time);
     let s100 = common::solve(&ocp, 100, Some(&s50));
-    // measured scatter at N = 100..800: <= 9e-6
+    // measured scatter at N = 100..800: <= 9e-6 (N = 100: 8.5e-7)
     assert!((s100.final_time - TF_A).abs() < 1e-5, "N = 100: tf = {}", s100.final_time);
     // time-optimal: the torques are bang-bang, saturated except near the switches
     for (j, umax) in [(0, 25.0), (1, 9.0)] {
