@@ -157,6 +157,24 @@ fn continuation_that_cannot_reach_one_reports_the_last_converged_step() {
 }
 
 #[test]
+fn a_first_step_that_fails_is_a_readable_error() {
+    let dir = out_dir("no-step");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("never.toml");
+    // NaN dynamics for every c: not even c = 0 converges.
+    std::fs::write(&file, UNREACHABLE.replace("sqrt(0.55 - c) - sqrt(0.55)", "sqrt(-1 - c)")).unwrap();
+    let out = bin().args(["solve", "--quiet", "--out"]).arg(dir.join("out")).arg(&file).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("no continuation step converged: stage 0 in `c` failed at c = 0 with non_finite"),
+        "{err}"
+    );
+    assert!(!err.contains("Stopped {"), "a Debug dump: {err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn unknown_schedule_is_a_clear_error() {
     let out = bin()
         .args(["solve", "--schedule", "nope", "--out"])

@@ -611,12 +611,24 @@ pub fn write_solve_outputs(
     wall_time_s: f64,
 ) -> Result<(SolveSummary, Vec<PathBuf>), SolveReportError> {
     let Some(sol) = run.solution.as_ref() else {
-        return Err(SolveReportError::NoSolution(format!("{:?}", run.status)));
+        return Err(SolveReportError::NoSolution(no_solution_reason(&run.status)));
     };
     let mut summary = SolveSummary::new(ocp, run, sol, wall_time_s);
     summary.correct_for_penalty(ocp, sol)?;
     let paths = write_folder(dir, ocp, run, sol, &summary)?;
     Ok((summary, paths))
+}
+
+/// Why a run has no solution at all: the stage, value and BVP status of the failed step.
+fn no_solution_reason(status: &RunStatus) -> String {
+    match status {
+        RunStatus::Stopped { stage, parameter, failed_at, status, diagnostic, .. } => format!(
+            "stage {stage} in `{parameter}` failed at {parameter} = {failed_at} with {}{}",
+            bvp_status_name(status),
+            diagnostic.as_ref().map_or_else(String::new, |d| format!(" ({d})"))
+        ),
+        RunStatus::Solved => "the run kept no solution".to_owned(),
+    }
 }
 
 /// Stable name of a SCOP status in `summary.json`.
@@ -658,7 +670,11 @@ pub fn write_scop_outputs(
         attempts: 0,
     };
     let Some(sol) = run.solution.as_ref() else {
-        return Err(SolveReportError::NoSolution(format!("SCOP: {:?}", scop.status)));
+        let why = match &scop.status {
+            ScopStatus::UnconstrainedStopped(s) => no_solution_reason(s),
+            other => scop_status_name(other).to_owned(),
+        };
+        return Err(SolveReportError::NoSolution(format!("SCOP step 1 (the problem without its SCOP constraints): {why}")));
     };
     let mut summary = SolveSummary::new(ocp, &run, sol, wall_time_s);
     let history: Vec<String> = scop.violation_history.iter().map(|v| format!("{v:.3e}")).collect();
