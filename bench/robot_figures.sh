@@ -30,20 +30,29 @@ converged() {
     grep -q '"status": "converged"' "$1/summary.json" 2>/dev/null
 }
 
+# A figure whose solve fails is skipped with a message; the script then exits with 1.
+failed=0
+
 # ---- Fig. 16: ABB IRB 6400, indirect -------------------------------------------------
-"$P" solve examples/abb_irb6400.toml --quiet --out "$OUT/abb"
-"$P" solve examples/abb_irb6400_constrained.toml --quiet --out "$OUT/abb_constrained"
+abb_ok=1
+for name in abb_irb6400 abb_irb6400_constrained; do
+    "$P" solve "examples/$name.toml" --quiet --out "$OUT/$name" || true
+    if ! converged "$OUT/$name"; then
+        echo "$name: the indirect solve did not converge; Fig. 16 skipped" >&2
+        abb_ok=0
+    fi
+done
 # States in rad and rad/s, controls normalized (u_i = tau_i / tau_imax): shown in deg,
 # deg/s and N m (tau_imax = 8000, 12000, 6000 N m, examples/abb_irb6400.toml).
-"$P" plot "$OUT/abb/solution.csv" "$OUT/abb_constrained/solution.csv" \
+[ "$abb_ok" = 1 ] || failed=1
+[ "$abb_ok" = 1 ] && "$P" plot "$OUT/abb_irb6400/solution.csv" "$OUT/abb_irb6400_constrained/solution.csv" \
     --labels "unconstrained,|w| <= 100 deg/s" \
     --panels q1,q2,q3 --panels w1,w2,w3 --panels u1,u2,u3 \
     --scale t=1:s --scale q1,q2,q3=deg:deg --scale w1,w2,w3=deg:deg/s \
     --scale "u1=8000:N m" --scale "u2=12000:N m" --scale "u3=6000:N m" \
     --bounds w1,w2,w3=-100:100 --bounds u1=-8000:8000 --bounds u2=-12000:12000 --bounds u3=-6000:6000 \
     --title "ABB IRB 6400, 3 axes, effort-optimal in 0.8 s: indirect solutions (paper Fig. 16)" \
-    --out "$OUT/fig16_abb.svg"
-png "$OUT/fig16_abb.svg"
+    --out "$OUT/fig16_abb.svg" && png "$OUT/fig16_abb.svg"
 
 # ---- Figs. 12-14: two-link TOCP, direct ------------------------------------------------
 cargo run --release --features ipopt --quiet --example robots_direct -- "$OUT/robots" >"$OUT/robots_direct.log"
@@ -84,3 +93,4 @@ for case in a b; do
     fi
 done
 echo "figures in $OUT"
+exit "$failed"
