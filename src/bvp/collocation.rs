@@ -407,6 +407,9 @@ fn node_blocks_impl<const FMA: bool>(
     }
 }
 
+/// Largest `n` for which [`node_block_row`] lists a row's nonzeros on the stack.
+const NZ_LIST: usize = 64;
+
 /// Row `r` of both node blocks (see [`node_blocks`]) into `ar`, `br` (`n` each).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
@@ -429,10 +432,27 @@ fn node_block_row<const FMA: bool>(
         *ae = -h6 * x0 - h3 * xm;
         *be = -h6 * x1 - h3 * xm;
     }
-    for (l, &ml) in mr.iter().enumerate() {
-        if ml != 0.0 {
-            axpy::<FMA>(ar, &j0[l * n..(l + 1) * n], -h12 * ml);
-            axpy::<FMA>(br, &j1[l * n..(l + 1) * n], h12 * ml);
+    let mut add = |l: usize, ml: f64| {
+        axpy::<FMA>(ar, &j0[l * n..(l + 1) * n], -h12 * ml);
+        axpy::<FMA>(br, &j1[l * n..(l + 1) * n], h12 * ml);
+    };
+    if n <= NZ_LIST {
+        // The nonzeros of the row first, without branches (a test per entry mispredicts on
+        // sparse Jacobians), then their updates in the same order.
+        let mut idx = [0u16; NZ_LIST];
+        let mut cnt = 0;
+        for (l, &ml) in mr.iter().enumerate() {
+            idx[cnt] = l as u16;
+            cnt += usize::from(ml != 0.0);
+        }
+        for &l in &idx[..cnt] {
+            add(usize::from(l), mr[usize::from(l)]);
+        }
+    } else {
+        for (l, &ml) in mr.iter().enumerate() {
+            if ml != 0.0 {
+                add(l, ml);
+            }
         }
     }
     ar[r] -= 1.0;
@@ -511,8 +531,10 @@ pub struct BcJacobian {
 }
 
 /// [`BlockSource`] that forms each interval's blocks from the model when the factorization
-/// asks for them: node Jacobians in a two-slot ring (`J_k`, `J_{k+1}`), the midpoint one,
-/// then the rows, so that nothing of size `M n^2` is stored besides the factors.
+/// asks for them: the midpoint Jacobian, then the rows from it and the node Jacobians
+/// (computed beforehand, all nodes first, as [`assemble_jacobian`] orders the model calls:
+/// some models warm-start from their previous call, so the order is kept), so that the
+/// blocks `A_i`, `B_i`, `C_i` are never stored.
 struct ModelBlocks<'a> {
     problem: &'a dyn BvpProblem,
     mesh: &'a Mesh,
@@ -523,30 +545,6 @@ struct ModelBlocks<'a> {
     cnt: &'a mut Counters,
 }
 
-impl ModelBlocks<'_> {
-    /// `J`, `K` at node `k` (region `r`) into ring slot `k % 2`.
-    fn node_jacobian(&mut self, k: usize, r: usize) -> Result<(), NonFiniteAt> {
-        let n = self.problem.n_states();
-        let p = &self.x[self.mesh.n_nodes() * n..];
-        let (nn, nnp) = (n * n, n * p.len());
-        let s = k % 2;
-        let JacobianWork { jn, kn, scratch, .. } = &mut *self.work;
-        rhs_jacobian(
-            self.problem,
-            self.mesh.t[k],
-            r,
-            &self.x[k * n..(k + 1) * n],
-            p,
-            &self.col.f[k * n..(k + 1) * n],
-            self.fd_step,
-            &mut jn[s * nn..(s + 1) * nn],
-            &mut kn[s * nnp..(s + 1) * nnp],
-            scratch,
-            self.cnt,
-        )
-    }
-}
-
 impl BlockSource for ModelBlocks<'_> {
     type Error = NonFiniteAt;
     fn fill(&mut self, i: usize, k: usize, r: usize, rows: &mut IntervalRows<'_>) -> Result<f64, NonFiniteAt> {
@@ -555,18 +553,14 @@ impl BlockSource for ModelBlocks<'_> {
         let p = &self.x[mm * n..];
         let np = p.len();
         let (nn, nnp) = (n * n, n * np);
-        if k == self.mesh.region_start[r] {
-            self.node_jacobian(k, r)?;
-        }
-        self.node_jacobian(k + 1, r)?;
         let h = self.mesh.t[k + 1] - self.mesh.t[k];
         let tm = self.mesh.t[k] + 0.5 * h;
-        let mut mid = std::mem::take(&mut self.work.mid);
+        let JacobianWork { jn, kn, scratch, mid } = &mut *self.work;
         mid.resize(2 * nn + 3 * nnp, 0.0);
         let (jm, rest) = mid.split_at_mut(nn);
         let (km, rest) = rest.split_at_mut(nnp);
         let (dk, prod) = rest.split_at_mut(nnp);
-        let res = rhs_jacobian(
+        rhs_jacobian(
             self.problem,
             tm,
             r,
@@ -576,30 +570,23 @@ impl BlockSource for ModelBlocks<'_> {
             self.fd_step,
             jm,
             km,
-            &mut self.work.scratch,
+            scratch,
             self.cnt,
-        );
-        let out = res.map(|()| {
-            let JacobianWork { jn, kn, .. } = &*self.work;
-            let (s0, s1) = (k % 2, (k + 1) % 2);
-            let (j0, j1) = (&jn[s0 * nn..(s0 + 1) * nn], &jn[s1 * nn..(s1 + 1) * nn]);
-            let (k0, k1) = (&kn[s0 * nnp..(s0 + 1) * nnp], &kn[s1 * nnp..(s1 + 1) * nnp]);
-            if np > 0 {
-                for e in 0..nnp {
-                    dk[e] = k1[e] - k0[e];
-                }
-                matmul(jm, dk, n, np, &mut prod[..nnp]);
+        )?;
+        let (j0, j1) = (&jn[k * nn..(k + 1) * nn], &jn[(k + 1) * nn..(k + 2) * nn]);
+        let (k0, k1) = (&kn[k * nnp..(k + 1) * nnp], &kn[(k + 1) * nnp..(k + 2) * nnp]);
+        if np > 0 {
+            for e in 0..nnp {
+                dk[e] = k1[e] - k0[e];
             }
-            interval_rows(n, h, jm, j0, j1, (k0, km, k1, &prod[..nnp]), rows)
-        });
-        self.work.mid = mid;
-        out
+            matmul(jm, dk, n, np, &mut prod[..nnp]);
+        }
+        Ok(interval_rows(n, h, jm, j0, j1, (k0, km, k1, &prod[..nnp]), rows))
     }
 }
 
 /// [`assemble_jacobian`] and [`AbdFactor::refactor`] in one pass: each interval's blocks are
-/// formed from the model straight into the elimination's working rows just before their
-/// elimination step (the same values, the same factorization; see [`AbdFactor::factor_with`]),
+/// formed straight into the elimination's working rows just before their elimination step (the same values, the same factorization; see [`AbdFactor::factor_with`]),
 /// so that the `2 (M - R) n^2` block entries are never written out and read back.
 ///
 /// `Err` if the model returns a non-finite value (the first in the order: node and midpoint
@@ -626,8 +613,30 @@ pub fn assemble_and_factor(
         v.clear();
         v.resize(len, 0.0);
     }
-    // The bc Jacobian is needed first (its rows enter at step 0); a non-finite value in it
-    // is reported after those of the interval Jacobians, as `assemble_jacobian` orders them.
+    // Node Jacobians first (the model-call order of `assemble_jacobian`).
+    let (nn, nnp) = (n * n, n * np);
+    work.jn.resize(mm * nn, 0.0);
+    work.kn.resize(mm * nnp, 0.0);
+    for r in 0..rr {
+        for k in mesh.region_start[r]..mesh.region_start[r + 1] {
+            let JacobianWork { jn, kn, scratch, .. } = &mut *work;
+            rhs_jacobian(
+                problem,
+                mesh.t[k],
+                r,
+                &x[k * n..(k + 1) * n],
+                p,
+                &col.f[k * n..(k + 1) * n],
+                fd_step,
+                &mut jn[k * nn..(k + 1) * nn],
+                &mut kn[k * nnp..(k + 1) * nnp],
+                scratch,
+                cnt,
+            )?;
+        }
+    }
+    // The bc Jacobian is needed before the midpoint ones (its rows enter at step 0); a
+    // non-finite value in it is reported after theirs, as `assemble_jacobian` orders them.
     let n_int = mm - rr;
     let bc_res = bc_jacobian(
         problem,
@@ -640,8 +649,6 @@ pub fn assemble_and_factor(
         (&mut bc.ya, &mut bc.yb, &mut bc.p),
         cnt,
     );
-    work.jn.resize(2 * n * n, 0.0);
-    work.kn.resize(2 * n * np, 0.0);
     let blocks = BcBlocks { ya: &bc.ya, yb: &bc.yb, p: &bc.p };
     let mut src = ModelBlocks { problem, mesh, x, col, fd_step, work, cnt };
     let out = factor.factor_with(n, np, &mesh.region_start, blocks, None, &mut src)?;
