@@ -2,7 +2,7 @@
 //! the zero guess with the files' own homotopy schedule (eq 56, c: 0 -> 1), as
 //! `pontryagin solve FILE` does, against the direct method at the same eps
 //! (examples/robots_direct.rs, Hermite–Simpson N = 800, numbers in docs/robots.md).
-//! Run with `--release` (each solve takes 1-6 s there).
+//! Run with `--release` (each solve takes 1-6 s there; the whole file ~9 s).
 
 #[path = "robots_common/mod.rs"]
 mod common;
@@ -111,4 +111,32 @@ fn case_a_eps_stage_reaches_the_bang_bang_time() {
     assert!((sol.final_time - TF_A_BANG_BANG).abs() < TF_TOL, "tf = {} vs {TF_A_BANG_BANG}", sol.final_time);
     assert!(sol.final_time < TF_A, "tf = {} not below the eps = 1e-3 time {TF_A}", sol.final_time);
     assert_bang_bang(&sol, [3, 3]);
+}
+
+/// The constrained files (|q2'| <= 3 by FDA, kappa = kappa0 (1 - c)) do not reach c = 1 yet
+/// (docs/robots.md sec. 4: the continuation stops at c = 0.837 / 0.905 at a torque corner of
+/// the constrained arc). Their first stage, c: 0 -> 0.2, runs here: the elbow speed rides
+/// the offset limit `3 - kappa0 (1 - c) = 2.6 rad/s` on an arc, never above it.
+#[test]
+fn constrained_files_first_stage_holds_the_offset_speed_limit() {
+    for file in ["two_link_tocp_constrained.toml", "two_link_tocp_b_constrained.toml"] {
+        let mut ocp = common::load(file);
+        ocp.homotopy.schedules[0].stages.truncate(1);
+        let run = solve_ocp(&ocp, &IndirectSettings::default(), None, None).expect("the problem is set up");
+        assert_eq!(run.status, RunStatus::Solved, "{file}: {:?}", run.status);
+        let sol = run.solution.expect("a solution");
+        assert_eq!(sol.c, 0.2, "{file}");
+        let kappa0 = ocp.constant_value("kappa0").expect("kappa0");
+        let limit = ocp.constant_value("w2max").expect("w2max") - kappa0 * (1.0 - sol.c);
+        let w2 = common::state_index(&ocp, "w2");
+        let peak = sol.states.iter().map(|x| x[w2].abs()).fold(0.0, f64::max);
+        // FDA: w2 + w2' dt <= limit, so w2 itself may exceed it by O(dt^2 w2''); measured:
+        // peak = limit to 1e-15 (w2' = 0 on the arc)
+        assert!(peak <= limit + 1e-5, "{file}: peak |w2| = {peak} > {limit}");
+        assert!(peak > limit - 1e-3, "{file}: peak |w2| = {peak}, the limit {limit} is not reached");
+        let arc = active_time(&sol, "elbow_speed_upper");
+        // measured: 0.653 s (A), 0.041 s (B)
+        assert!(arc > 0.02, "{file}: on the upper limit for {arc} s");
+        assert!(sol.max_violation() <= 1e-9, "{file}: violation {}", sol.max_violation());
+    }
 }
