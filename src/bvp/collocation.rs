@@ -506,7 +506,7 @@ fn interval_rows_impl<const FMA: bool>(
     rows: &mut IntervalRows<'_>,
 ) -> f64 {
     let (k0, km, k1, prod) = cblk;
-    let np = if n == 0 { 0 } else { k0.len() / n };
+    let np = k0.len().checked_div(n).unwrap_or(0);
     let (h6, h12) = (h / 6.0, h * h / 12.0);
     let mut amax = 0.0_f64;
     for r in 0..n {

@@ -57,7 +57,6 @@ pub fn solve(
             known: known.as_ref(),
         }
         .run(&mut x, &mut col);
-        known = None;
         match end {
             NewtonEnd::Singular => break BvpStatus::SingularJacobian,
             NewtonEnd::NonFinite(e) => break BvpStatus::NonFinite { t: e.t, component: e.component, source: e.source },
