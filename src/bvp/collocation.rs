@@ -283,25 +283,23 @@ pub struct JacobianWork {
     mid: Vec<f64>,
 }
 
-/// Assembles the Newton matrix at the iterate `x` whose model values `col` were computed by
-/// [`Collocation::evaluate`] (formulas in the module documentation).
-#[allow(clippy::too_many_arguments)]
-pub fn assemble_jacobian(
+/// The node Jacobians `J_k = dF/dy (t_k, y_k, p)` and `K_k = dF/dp (t_k, y_k, p)` of every
+/// node, region by region, into `work.jn` (`M n^2`) and `work.kn` (`M n n_p`); analytic, or by
+/// finite differences of step `fd_step` (see [`rhs_jacobian`]). `x` holds the nodes' states
+/// then the parameters; `col.f` the model values at the nodes.
+fn node_jacobians(
     problem: &dyn BvpProblem,
     mesh: &Mesh,
     x: &[f64],
     col: &Collocation,
     fd_step: f64,
-    mat: &mut AbdMatrix,
     work: &mut JacobianWork,
     cnt: &mut Counters,
 ) -> Result<(), NonFiniteAt> {
     let n = problem.n_states();
     let mm = mesh.n_nodes();
-    let np = x.len() - mm * n;
     let p = &x[mm * n..];
-    let (nn, nnp) = (n * n, n * np);
-    // Node Jacobians J_k, K_k.
+    let (nn, nnp) = (n * n, n * p.len());
     let JacobianWork { jn, kn, scratch, .. } = work;
     jn.resize(mm * nn, 0.0);
     kn.resize(mm * nnp, 0.0);
@@ -322,6 +320,29 @@ pub fn assemble_jacobian(
             )?;
         }
     }
+    Ok(())
+}
+
+/// Assembles the Newton matrix at the iterate `x` whose model values `col` were computed by
+/// [`Collocation::evaluate`] (formulas in the module documentation).
+#[allow(clippy::too_many_arguments)]
+pub fn assemble_jacobian(
+    problem: &dyn BvpProblem,
+    mesh: &Mesh,
+    x: &[f64],
+    col: &Collocation,
+    fd_step: f64,
+    mat: &mut AbdMatrix,
+    work: &mut JacobianWork,
+    cnt: &mut Counters,
+) -> Result<(), NonFiniteAt> {
+    let n = problem.n_states();
+    let mm = mesh.n_nodes();
+    let np = x.len() - mm * n;
+    let p = &x[mm * n..];
+    let (nn, nnp) = (n * n, n * np);
+    node_jacobians(problem, mesh, x, col, fd_step, work, cnt)?;
+    let JacobianWork { jn, kn, scratch, .. } = work;
     let mut jm = vec![0.0; nn];
     let mut km = vec![0.0; nnp];
     let mut prod = vec![0.0; nnp];
@@ -614,27 +635,7 @@ pub fn assemble_and_factor(
         v.resize(len, 0.0);
     }
     // Node Jacobians first (the model-call order of `assemble_jacobian`).
-    let (nn, nnp) = (n * n, n * np);
-    work.jn.resize(mm * nn, 0.0);
-    work.kn.resize(mm * nnp, 0.0);
-    for r in 0..rr {
-        for k in mesh.region_start[r]..mesh.region_start[r + 1] {
-            let JacobianWork { jn, kn, scratch, .. } = &mut *work;
-            rhs_jacobian(
-                problem,
-                mesh.t[k],
-                r,
-                &x[k * n..(k + 1) * n],
-                p,
-                &col.f[k * n..(k + 1) * n],
-                fd_step,
-                &mut jn[k * nn..(k + 1) * nn],
-                &mut kn[k * nnp..(k + 1) * nnp],
-                scratch,
-                cnt,
-            )?;
-        }
-    }
+    node_jacobians(problem, mesh, x, col, fd_step, work, cnt)?;
     // The bc Jacobian is needed before the midpoint ones (its rows enter at step 0); a
     // non-finite value in it is reported after theirs, as `assemble_jacobian` orders them.
     let n_int = mm - rr;
