@@ -67,9 +67,12 @@ enum Command {
         /// Homotopy schedule [default: the problem's first].
         #[arg(long)]
         schedule: Option<String>,
-        /// SCOP feasibility tolerance on max g (state constraints with method = "scop").
-        #[arg(long, default_value_t = 1e-3)]
-        scop_tol: f64,
+        /// SCOP feasibility tolerance on max g (state constraints with method = "scop")
+        /// [default: the file's [solver] scop_tol, else 1e-3].
+        #[arg(long)]
+        scop_tol: Option<f64>,
+        #[command(flatten)]
+        solver: cli::SolverArgs,
     },
     /// Print the necessary conditions derived from an OCP file: Hamiltonian, costate
     /// equations, control law, multiplier formulas, boundary conditions.
@@ -106,6 +109,8 @@ enum Command {
         /// Print verify.json to stdout instead of the table.
         #[arg(long)]
         json: bool,
+        #[command(flatten)]
+        solver: cli::SolverArgs,
     },
     /// Solve an OCP with each state-constraint method (FDA, penalty, SCOP, direct); write
     /// compare.json and the phase / difference plots (the paper's Figs 6-7).
@@ -131,12 +136,14 @@ enum Command {
         /// Penalty eps (eq 33) for constraints the file declares with another method.
         #[arg(long, default_value_t = cli::compare::DEFAULT_PENALTY_EPS)]
         eps: f64,
-        /// SCOP feasibility tolerance on max g.
-        #[arg(long, default_value_t = 1e-3)]
-        scop_tol: f64,
+        /// SCOP feasibility tolerance on max g [default: the file's [solver] scop_tol, else 1e-3].
+        #[arg(long)]
+        scop_tol: Option<f64>,
         /// Uniform mesh intervals of the direct solve.
         #[arg(long, default_value_t = cli::verify::DEFAULT_INTERVALS)]
         nodes: usize,
+        #[command(flatten)]
+        solver: cli::SolverArgs,
     },
     /// Overlay several solutions (CSV tables with a time column: solution.csv of `solve`,
     /// the tables of examples/robots_direct.rs) in one grid of SVG panels, one colour per
@@ -185,15 +192,15 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Check { file } => cli::check::run(&file),
         Command::Bvp { file, out, quiet } => cli::bvp::run(&file, out, quiet),
-        Command::Solve { file, out, quiet, json, schedule, scop_tol } => {
-            cli::solve::run(&cli::solve::SolveOptions { file, out, quiet, json, schedule, scop_tol })
+        Command::Solve { file, out, quiet, json, schedule, scop_tol, solver } => {
+            cli::solve::run(&cli::solve::SolveOptions { file, out, quiet, json, schedule, scop_tol, solver })
         }
         Command::Derive { file, latex, homotopy } => cli::derive::run(&file, latex, homotopy),
-        Command::Verify { file, out, nodes, scheme, schedule, quiet, json } => {
-            cli::verify::run(&cli::verify::VerifyOptions { file, out, intervals: nodes, scheme, schedule, quiet, json })
+        Command::Verify { file, out, nodes, scheme, schedule, quiet, json, solver } => {
+            cli::verify::run(&cli::verify::VerifyOptions { file, out, intervals: nodes, scheme, schedule, quiet, json, solver })
         }
-        Command::Compare { file, methods, out, json, quiet, schedule, eps, scop_tol, nodes } => {
-            cli::compare::run(&cli::compare::CompareOptions { file, methods, out, json, quiet, schedule, eps, scop_tol, intervals: nodes })
+        Command::Compare { file, methods, out, json, quiet, schedule, eps, scop_tol, nodes, solver } => {
+            cli::compare::run(&cli::compare::CompareOptions { file, methods, out, json, quiet, schedule, eps, scop_tol, intervals: nodes, solver })
         }
         Command::Plot { files, labels, panels, scale, bounds, split, x, title, out, quiet } => {
             cli::plot::run(&cli::plot::PlotOptions {

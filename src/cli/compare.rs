@@ -11,8 +11,11 @@ use anyhow::{Context, Result};
 use clap::ValueEnum;
 
 use pontryagin::direct::{solve_direct, DirectSettings, Scheme};
-use pontryagin::indirect::scop::{map_state_constraint_methods, solve_scop, ScopSettings, ScopStatus};
-use pontryagin::indirect::{solve_ocp, IndirectSettings, OcpSolution, RunStatus};
+use pontryagin::indirect::pipeline::solve_ocp_with;
+use pontryagin::indirect::scop::{map_state_constraint_methods, solve_scop_with, ScopSettings, ScopStatus};
+use pontryagin::indirect::{OcpSolution, RunStatus};
+
+use super::RunSettings;
 use pontryagin::ocp::{Ocp, StateConstraintMethod};
 use pontryagin::report::compare::{
     penalty_integral, state_max_g, write_compare_plots, CompareMethod, CompareSummary, MethodRow, RowStatus, Trajectory,
@@ -59,8 +62,11 @@ pub struct CompareOptions {
     pub quiet: bool,
     pub schedule: Option<String>,
     pub eps: f64,
-    pub scop_tol: f64,
+    /// SCOP tolerance [default: the file's `[solver] scop_tol`, else `DEFAULT_SCOP_TOL`].
+    pub scop_tol: Option<f64>,
     pub intervals: usize,
+    /// BVP and step-control flags of the indirect solves (over the file's `[solver]`).
+    pub solver: super::SolverArgs,
 }
 
 /// One finished method: its row and, if it has one, its solution as states over time.
@@ -113,9 +119,9 @@ fn indirect_states(ocp: &Ocp, sol: &OcpSolution) -> Result<Box<dyn Fn(f64) -> Ve
 }
 
 /// FDA or penalty: the problem's continuation with the overridden methods.
-fn run_continued(ocp: &Ocp, method: CompareMethod, schedule: Option<&str>, eps: &[Option<f64>]) -> Result<Outcome> {
+fn run_continued(ocp: &Ocp, settings: &RunSettings, method: CompareMethod, schedule: Option<&str>, eps: &[Option<f64>]) -> Result<Outcome> {
     let start = Instant::now();
-    let run = solve_ocp(ocp, &IndirectSettings::default(), schedule, None)?;
+    let run = solve_ocp_with(ocp, &settings.indirect, &settings.steps, schedule, None)?;
     let wall = start.elapsed().as_secs_f64();
     let Some(sol) = run.solution else {
         return Ok(Outcome {
@@ -160,13 +166,14 @@ fn run_continued(ocp: &Ocp, method: CompareMethod, schedule: Option<&str>, eps: 
     })
 }
 
-fn run_scop(ocp: &Ocp, schedule: Option<&str>, tol: f64) -> Result<Outcome> {
+fn run_scop(ocp: &Ocp, run_settings: &RunSettings, schedule: Option<&str>) -> Result<Outcome> {
+    let tol = run_settings.scop_tol;
     let start = Instant::now();
     let settings = ScopSettings {
         tol,
         ..ScopSettings::default()
     };
-    let run = solve_scop(ocp, &IndirectSettings::default(), &settings, schedule)?;
+    let run = solve_scop_with(ocp, &run_settings.indirect, &run_settings.steps, &settings, schedule)?;
     let wall = start.elapsed().as_secs_f64();
     let status = match (&run.status, &run.solution) {
         (ScopStatus::Feasible, Some(_)) => RowStatus::Solved,
@@ -270,7 +277,7 @@ fn variant(ocp: &Ocp, method: CompareMethod, eps: f64) -> Ocp {
 /// Runs every method, writes the output folder, prints the table (or the JSON).
 pub fn run(opts: &CompareOptions) -> Result<ExitCode> {
     let file = &opts.file;
-    let Some(ocp) = super::read_ocp(file, "compare", "")? else {
+    let Some((ocp, file_solver)) = super::read_ocp_with_solver(file, "compare", "")? else {
         return Ok(ExitCode::FAILURE);
     };
     if ocp.state_constraints.is_empty() {
@@ -282,13 +289,10 @@ pub fn run(opts: &CompareOptions) -> Result<ExitCode> {
     if opts.intervals < 2 {
         anyhow::bail!("--nodes must be at least 2 (got {})", opts.intervals);
     }
-    if opts.eps.is_nan() || opts.eps <= 0.0 || opts.scop_tol.is_nan() || opts.scop_tol <= 0.0 {
-        anyhow::bail!(
-            "--eps and --scop-tol must be positive (got {} and {})",
-            opts.eps,
-            opts.scop_tol
-        );
+    if opts.eps.is_nan() || opts.eps <= 0.0 {
+        anyhow::bail!("--eps must be positive (got {})", opts.eps);
     }
+    let settings = super::run_settings(&opts.solver.options(opts.scop_tol), &file_solver)?;
     let mut methods: Vec<CompareMethod> = Vec::new();
     for m in &opts.methods {
         let m = CompareMethod::from(*m);
@@ -302,7 +306,7 @@ pub fn run(opts: &CompareOptions) -> Result<ExitCode> {
         let o = variant(&ocp, m, opts.eps);
         let what = || format!("{}: {} method", file.display(), m.name());
         let outcome = match m {
-            CompareMethod::Fda => run_continued(&o, m, schedule, &[]).with_context(what)?,
+            CompareMethod::Fda => run_continued(&o, &settings, m, schedule, &[]).with_context(what)?,
             // The penalty and SCOP use the problem's default schedule: a fixed path written
             // for the FDA (e.g. one_link's `paper`) jumps where 1/(1 - c + eps) grows 1000-fold.
             CompareMethod::Penalty => {
@@ -314,9 +318,9 @@ pub fn run(opts: &CompareOptions) -> Result<ExitCode> {
                         _ => None,
                     })
                     .collect();
-                run_continued(&o, m, None, &eps).with_context(what)?
+                run_continued(&o, &settings, m, None, &eps).with_context(what)?
             }
-            CompareMethod::Scop => run_scop(&o, None, opts.scop_tol).with_context(what)?,
+            CompareMethod::Scop => run_scop(&o, &settings, None).with_context(what)?,
             CompareMethod::Direct => run_direct(&o, opts.intervals),
         };
         outcomes.push(outcome);

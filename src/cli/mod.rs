@@ -14,7 +14,9 @@ use std::path::{Path, PathBuf};
 use anyhow::Result;
 
 use pontryagin::direct::NlpSettings;
-use pontryagin::ocp::{read_problem_file, Ocp, Problem};
+use pontryagin::homotopy::StepSettings;
+use pontryagin::indirect::IndirectSettings;
+use pontryagin::ocp::{read_problem_file, read_problem_file_with_solver, Ocp, Problem, SolverOptions};
 
 /// IPOPT tolerances of every direct solve the CLI runs (`verify`, `compare`): those of
 /// bench/reference/direct_reference.py (tol = acceptable_tol = constr_viol_tol = 1e-12
@@ -51,6 +53,97 @@ pub fn read_ocp(file: &Path, command: &str, hint: &str) -> Result<Option<Ocp>> {
         None => Ok(None),
         Some(Problem::Ocp(ocp)) => Ok(Some(*ocp)),
         Some(Problem::Bvp(_)) => anyhow::bail!(
+            "{} is a plain BVP file ([bvp]); {hint}`pontryagin {command}` needs an optimal control problem ([ocp])",
+            file.display()
+        ),
+    }
+}
+
+/// The solver options on the command line of `solve`, `verify` and `compare`; each one
+/// given wins over the same key of the file's `[solver]` table (docs/problem-format.md).
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct SolverArgs {
+    /// BVP residual tolerance [default: [solver] tol of the file, else 1e-6].
+    #[arg(long, help_heading = "Solver (override the file's [solver])")]
+    pub tol: Option<f64>,
+    /// BVP boundary-condition tolerance [default: [solver] bc_tol, else the tolerance].
+    #[arg(long, help_heading = "Solver (override the file's [solver])")]
+    pub bc_tol: Option<f64>,
+    /// Maximal BVP mesh nodes [default: [solver] max_nodes, else 100000].
+    #[arg(long, help_heading = "Solver (override the file's [solver])")]
+    pub max_nodes: Option<usize>,
+    /// Maximal Newton iterations per BVP mesh [default: [solver] max_newton_iterations, else 20].
+    #[arg(long, help_heading = "Solver (override the file's [solver])")]
+    pub max_newton_iterations: Option<usize>,
+    /// First homotopy step, fraction of a stage [default: [solver] initial_step, else 0.2].
+    #[arg(long, help_heading = "Solver (override the file's [solver])")]
+    pub initial_step: Option<f64>,
+    /// Smallest homotopy step [default: [solver] min_step, else 1/8192].
+    #[arg(long, help_heading = "Solver (override the file's [solver])")]
+    pub min_step: Option<f64>,
+    /// Largest homotopy step [default: [solver] max_step, else 1].
+    #[arg(long, help_heading = "Solver (override the file's [solver])")]
+    pub max_step: Option<f64>,
+    /// Attempted homotopy steps per stage before giving up [default: [solver] max_steps, else 400].
+    #[arg(long, help_heading = "Solver (override the file's [solver])")]
+    pub max_steps: Option<usize>,
+}
+
+impl SolverArgs {
+    /// The flags as solver options; `scop_tol` is a flag of its own (`solve`, `compare`).
+    pub fn options(&self, scop_tol: Option<f64>) -> SolverOptions {
+        SolverOptions {
+            tol: self.tol,
+            bc_tol: self.bc_tol,
+            max_nodes: self.max_nodes,
+            max_newton_iterations: self.max_newton_iterations,
+            initial_step: self.initial_step,
+            min_step: self.min_step,
+            max_step: self.max_step,
+            max_steps: self.max_steps,
+            scop_tol,
+        }
+    }
+}
+
+/// The settings a run uses: the library defaults, the file's `[solver]`, the flags, in
+/// increasing precedence (key by key).
+#[derive(Debug, Clone)]
+pub struct RunSettings {
+    pub indirect: IndirectSettings,
+    pub steps: StepSettings,
+    pub scop_tol: f64,
+}
+
+/// Merges `flags` over `file` (see [`RunSettings`]); an invalid combination (e.g. a
+/// `--max-step` below the file's `min_step`) is an error naming the keys.
+pub fn run_settings(flags: &SolverOptions, file: &SolverOptions) -> Result<RunSettings> {
+    let merged = flags.or(file);
+    let defaults = StepSettings::default();
+    let problems = merged.problems(&defaults);
+    if !problems.is_empty() {
+        let reasons: Vec<String> = problems.into_iter().map(|(_, m)| m).collect();
+        anyhow::bail!("invalid solver options (command line over the file's [solver]): {}", reasons.join("; "));
+    }
+    let mut indirect = IndirectSettings::default();
+    merged.apply_bvp(&mut indirect.bvp);
+    let mut steps = defaults;
+    merged.apply_steps(&mut steps);
+    Ok(RunSettings { indirect, steps, scop_tol: merged.scop_tol_or_default() })
+}
+
+/// [`read_ocp`] with the file's `[solver]` options.
+pub fn read_ocp_with_solver(file: &Path, command: &str, hint: &str) -> Result<Option<(Ocp, SolverOptions)>> {
+    let f = match read_problem_file_with_solver(file) {
+        Ok(f) => f,
+        Err(e) => {
+            eprintln!("{e}");
+            return Ok(None);
+        }
+    };
+    match f.problem {
+        Problem::Ocp(ocp) => Ok(Some((*ocp, f.solver))),
+        Problem::Bvp(_) => anyhow::bail!(
             "{} is a plain BVP file ([bvp]); {hint}`pontryagin {command}` needs an optimal control problem ([ocp])",
             file.display()
         ),

@@ -15,10 +15,12 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use pontryagin::bvp::BvpSolution;
 use pontryagin::homotopy::StepReport;
-use pontryagin::indirect::scop::{solve_scop, ScopSettings};
-use pontryagin::indirect::{solve_ocp, IndirectSettings, SolveObserver};
+use pontryagin::indirect::pipeline::solve_ocp_with;
+use pontryagin::indirect::scop::{solve_scop_with, ScopSettings};
+use pontryagin::indirect::SolveObserver;
 use pontryagin::ocp::{Ocp, StateConstraintMethod};
 use pontryagin::report::bvp_status_name;
+use super::RunSettings;
 use pontryagin::report::solve::{write_scop_outputs, write_solve_outputs, SolveSummary};
 
 /// Options of `pontryagin solve`.
@@ -29,8 +31,11 @@ pub struct SolveOptions {
     pub quiet: bool,
     pub json: bool,
     pub schedule: Option<String>,
-    /// SCOP feasibility tolerance on `max g` (problems with `method = "scop"`).
-    pub scop_tol: f64,
+    /// SCOP feasibility tolerance on `max g` (problems with `method = "scop"`) [default:
+    /// the file's `[solver] scop_tol`, else `DEFAULT_SCOP_TOL`].
+    pub scop_tol: Option<f64>,
+    /// BVP and step-control flags (over the file's `[solver]`).
+    pub solver: super::SolverArgs,
 }
 
 /// Ticks of the progress bar over a stage (the bar shows the fraction of the stage done in
@@ -109,11 +114,11 @@ impl Drop for Progress {
 
 /// The problem's homotopy (FDA, Taylor or penalty constraints), with the progress bar;
 /// writes the folder `out`.
-fn solve_continued(opts: &SolveOptions, ocp: &Ocp, out: &std::path::Path) -> Result<(SolveSummary, Vec<PathBuf>)> {
+fn solve_continued(opts: &SolveOptions, ocp: &Ocp, settings: &RunSettings, out: &std::path::Path) -> Result<(SolveSummary, Vec<PathBuf>)> {
     let file = &opts.file;
     let mut progress = Progress::new(!opts.quiet && !opts.json);
     let start = Instant::now();
-    let run = solve_ocp(ocp, &IndirectSettings::default(), opts.schedule.as_deref(), Some(&mut progress))
+    let run = solve_ocp_with(ocp, &settings.indirect, &settings.steps, opts.schedule.as_deref(), Some(&mut progress))
         .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
     let wall = start.elapsed().as_secs_f64();
     drop(progress);
@@ -123,14 +128,11 @@ fn solve_continued(opts: &SolveOptions, ocp: &Ocp, out: &std::path::Path) -> Res
 
 /// SCOP for the `method = "scop"` state constraints (the others keep their methods), with
 /// the schedule `--schedule` for its unconstrained first solve; writes the folder `out`.
-fn solve_by_scop(opts: &SolveOptions, ocp: &Ocp, out: &std::path::Path) -> Result<(SolveSummary, Vec<PathBuf>)> {
+fn solve_by_scop(opts: &SolveOptions, ocp: &Ocp, run_settings: &RunSettings, out: &std::path::Path) -> Result<(SolveSummary, Vec<PathBuf>)> {
     let file = &opts.file;
-    if opts.scop_tol.is_nan() || opts.scop_tol <= 0.0 {
-        anyhow::bail!("--scop-tol must be positive (got {})", opts.scop_tol);
-    }
-    let settings = ScopSettings { tol: opts.scop_tol, ..ScopSettings::default() };
+    let settings = ScopSettings { tol: run_settings.scop_tol, ..ScopSettings::default() };
     let start = Instant::now();
-    let run = solve_scop(ocp, &IndirectSettings::default(), &settings, opts.schedule.as_deref())
+    let run = solve_scop_with(ocp, &run_settings.indirect, &run_settings.steps, &settings, opts.schedule.as_deref())
         .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
     let wall = start.elapsed().as_secs_f64();
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
@@ -140,9 +142,10 @@ fn solve_by_scop(opts: &SolveOptions, ocp: &Ocp, out: &std::path::Path) -> Resul
 /// Solves, writes the folder, prints a short report (or summary.json with `--json`).
 pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
     let file = &opts.file;
-    let Some(ocp) = super::read_ocp(file, "solve", "solve it with `pontryagin bvp`, ")? else {
+    let Some((ocp, file_solver)) = super::read_ocp_with_solver(file, "solve", "solve it with `pontryagin bvp`, ")? else {
         return Ok(ExitCode::FAILURE);
     };
+    let settings = super::run_settings(&opts.solver.options(opts.scop_tol), &file_solver)?;
     if let Some(name) = &opts.schedule {
         if ocp.homotopy.schedule(name).is_none() {
             let known: Vec<&str> = ocp.homotopy.schedules.iter().map(|s| s.name.as_str()).collect();
@@ -155,7 +158,7 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
     }
     let out = opts.out.clone().unwrap_or_else(|| super::default_out_dir(file));
     let scop = ocp.state_constraints.iter().any(|s| s.method == StateConstraintMethod::Scop);
-    let (summary, paths) = if scop { solve_by_scop(opts, &ocp, &out)? } else { solve_continued(opts, &ocp, &out)? };
+    let (summary, paths) = if scop { solve_by_scop(opts, &ocp, &settings, &out)? } else { solve_continued(opts, &ocp, &settings, &out)? };
     let ok = summary.status == "converged";
     if opts.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);

@@ -13,7 +13,8 @@ use anyhow::{Context, Result};
 use clap::ValueEnum;
 
 use pontryagin::direct::{solve_direct, DirectSettings, Scheme};
-use pontryagin::indirect::{solve_ocp, IndirectSettings, RunStatus};
+use pontryagin::indirect::pipeline::solve_ocp_with;
+use pontryagin::indirect::RunStatus;
 use pontryagin::ocp::Ocp;
 use pontryagin::report::solve::solution_table;
 use pontryagin::report::verify::{
@@ -55,14 +56,17 @@ pub struct VerifyOptions {
     pub schedule: Option<String>,
     pub quiet: bool,
     pub json: bool,
+    /// BVP and step-control flags of the indirect solve (over the file's `[solver]`).
+    pub solver: super::SolverArgs,
 }
 
 /// Runs both methods, writes the output folder, prints the table (or the JSON).
 pub fn run(opts: &VerifyOptions) -> Result<ExitCode> {
     let file = &opts.file;
-    let Some(ocp) = super::read_ocp(file, "verify", "")? else {
+    let Some((ocp, file_solver)) = super::read_ocp_with_solver(file, "verify", "")? else {
         return Ok(ExitCode::FAILURE);
     };
+    let solver = super::run_settings(&opts.solver.options(None), &file_solver)?;
     if opts.intervals < 2 {
         anyhow::bail!("--nodes must be at least 2 (got {})", opts.intervals);
     }
@@ -85,7 +89,7 @@ pub fn run(opts: &VerifyOptions) -> Result<ExitCode> {
     let direct_wall = start.elapsed().as_secs_f64();
 
     let start = Instant::now();
-    let run = solve_ocp(&ocp, &IndirectSettings::default(), opts.schedule.as_deref(), None)
+    let run = solve_ocp_with(&ocp, &solver.indirect, &solver.steps, opts.schedule.as_deref(), None)
         .map_err(|e| anyhow::anyhow!("{}: indirect method: {e}", file.display()))?;
     let indirect_wall = start.elapsed().as_secs_f64();
     let (outcome, message) = match &run.status {

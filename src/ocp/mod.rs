@@ -21,6 +21,9 @@ pub use builder::OcpBuilder;
 pub use bvp_model::{BvpModel, GuessSpec};
 pub use diagnostic::{Diagnostic, FileError, SourceFile};
 pub use error::{Item, ModelError, ModelErrorKind, ModelErrors, Place, SymbolKind};
-pub use file::{parse_problem, read_ocp_file, read_problem_file, BvpFile, Problem};
+pub use file::{
+    parse_problem, parse_problem_with_solver, read_ocp_file, read_problem_file, read_problem_file_with_solver, BvpFile, Problem,
+    ProblemFile, SolverOptions, DEFAULT_SCOP_TOL, SOLVER_KEYS,
+};
 pub use model::*;
 pub use validate::{is_identifier, reserved_meaning, FUNCTION_NAMES};

@@ -5,11 +5,13 @@ mod bvp_file;
 mod ocp_file;
 mod raw;
 mod reader;
+mod solver;
 mod strings;
 
 use std::path::Path;
 
 pub use bvp_file::{BvpFile, DEFAULT_GUESS_NODES};
+pub use solver::{SolverOptions, DEFAULT_SCOP_TOL, SOLVER_KEYS};
 pub use strings::StringMap;
 
 use crate::ocp::diagnostic::{Diagnostic, FileError, SourceFile};
@@ -25,12 +27,25 @@ pub enum Problem {
     Bvp(Box<BvpFile>),
 }
 
+/// A problem file: the problem, and the solver defaults of its `[solver]` table (all
+/// `None` without one; BVP files have none, their `[bvp]` table holds the tolerances).
+#[derive(Debug)]
+pub struct ProblemFile {
+    pub problem: Problem,
+    pub solver: SolverOptions,
+}
+
 /// Reads and checks a problem file. I/O errors are reported as a [`FileError`] too.
 pub fn read_problem_file(path: impl AsRef<Path>) -> Result<Problem, FileError> {
+    read_problem_file_with_solver(path).map(|f| f.problem)
+}
+
+/// [`read_problem_file`] with the `[solver]` options.
+pub fn read_problem_file_with_solver(path: impl AsRef<Path>) -> Result<ProblemFile, FileError> {
     let path = path.as_ref();
     let name = path.display().to_string();
     match std::fs::read_to_string(path) {
-        Ok(text) => parse_problem(&name, &text),
+        Ok(text) => parse_problem_with_solver(&name, &text),
         Err(e) => Err(FileError {
             source_file: SourceFile::new(name, ""),
             diagnostics: vec![Diagnostic::new(format!("cannot read the file: {e}"))],
@@ -40,6 +55,11 @@ pub fn read_problem_file(path: impl AsRef<Path>) -> Result<Problem, FileError> {
 
 /// Parses problem-file text; `name` is used in error locations.
 pub fn parse_problem(name: &str, text: &str) -> Result<Problem, FileError> {
+    parse_problem_with_solver(name, text).map(|f| f.problem)
+}
+
+/// [`parse_problem`] with the `[solver]` options.
+pub fn parse_problem_with_solver(name: &str, text: &str) -> Result<ProblemFile, FileError> {
     let src = SourceFile::new(name, text);
     let fail = |src: &SourceFile, diagnostics: Vec<Diagnostic>| FileError {
         source_file: src.clone(),
@@ -48,10 +68,14 @@ pub fn parse_problem(name: &str, text: &str) -> Result<Problem, FileError> {
     let table: toml::Table = toml::from_str(text).map_err(|e| fail(&src, vec![toml_diagnostic(&e)]))?;
     let (is_ocp, is_bvp) = (table.contains_key("ocp"), table.contains_key("bvp"));
     let mut r = Reader::new(&src);
+    let mut options = SolverOptions::default();
     let out = match (is_ocp, is_bvp) {
         (true, false) => {
             let raw: raw::RawOcpFile = toml::from_str(text).map_err(|e| fail(&src, vec![toml_diagnostic(&e)]))?;
-            ocp_file::convert(&mut r, &raw).map(|o| Problem::Ocp(Box::new(o)))
+            let ocp = ocp_file::convert(&mut r, &raw);
+            // after the problem: the [solver] numbers may use its constants
+            options = solver::convert(&mut r, &raw.solver);
+            ocp.map(|o| Problem::Ocp(Box::new(o)))
         }
         (false, true) => {
             let raw: raw::RawBvpFile = toml::from_str(text).map_err(|e| fail(&src, vec![toml_diagnostic(&e)]))?;
@@ -69,7 +93,7 @@ pub fn parse_problem(name: &str, text: &str) -> Result<Problem, FileError> {
         }
     };
     match out {
-        Some(p) if r.diags.is_empty() => Ok(p),
+        Some(problem) if r.diags.is_empty() => Ok(ProblemFile { problem, solver: options }),
         _ => {
             let mut diags = std::mem::take(&mut r.diags);
             diags.sort_by_key(|d| d.span.as_ref().map_or(usize::MAX, |s| s.start));

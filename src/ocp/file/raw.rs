@@ -264,6 +264,23 @@ pub struct RawOcpFile {
     #[serde(default)]
     pub boundary_condition: Vec<Spanned<RawBoundary>>,
     pub homotopy: Option<RawHomotopy>,
+    /// Per-problem solver defaults (`solver::SolverOptions`).
+    pub solver: Option<Spanned<RawSolver>>,
+}
+
+/// The `[solver]` table of an OCP file (checked in `solver::convert`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSolver {
+    pub tol: Option<Spanned<Formula>>,
+    pub bc_tol: Option<Spanned<Formula>>,
+    pub max_nodes: Option<Spanned<i64>>,
+    pub max_newton_iterations: Option<Spanned<i64>>,
+    pub initial_step: Option<Spanned<Formula>>,
+    pub min_step: Option<Spanned<Formula>>,
+    pub max_step: Option<Spanned<Formula>>,
+    pub max_steps: Option<Spanned<i64>>,
+    pub scop_tol: Option<Spanned<Formula>>,
 }
 
 /// The `[bvp]` table.

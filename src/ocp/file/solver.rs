@@ -1,0 +1,189 @@
+//! The optional `[solver]` table of an OCP file: per-problem defaults of the solver
+//! settings (docs/problem-format.md, "`[solver]`"). The problem stays separate from the
+//! settings: [`SolverOptions`] is returned next to the [`crate::ocp::Ocp`], and a caller
+//! (the command line) lets its own options win over the file's ([`SolverOptions::or`]).
+
+use std::ops::Range;
+
+use toml::Spanned;
+
+use super::raw::{Formula, RawSolver};
+use super::reader::Reader;
+use crate::bvp::BvpSettings;
+use crate::homotopy::StepSettings;
+use crate::indirect::pipeline::ZERO_GUESS_NODES;
+use crate::ocp::diagnostic::Diagnostic;
+
+/// The keys of `[solver]`, in the order of the documentation.
+pub const SOLVER_KEYS: [&str; 9] =
+    ["tol", "bc_tol", "max_nodes", "max_newton_iterations", "initial_step", "min_step", "max_step", "max_steps", "scop_tol"];
+
+/// Solver options of a problem file (or of the command line); `None` = not given, the
+/// setting keeps its default (or the value of a lower-precedence source).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SolverOptions {
+    /// BVP residual tolerance [`BvpSettings::tol`] (indirect default 1e-6).
+    pub tol: Option<f64>,
+    /// BVP boundary-condition tolerance [`BvpSettings::bc_tol`] (default: `tol`).
+    pub bc_tol: Option<f64>,
+    /// [`BvpSettings::max_nodes`] (indirect default 100000).
+    pub max_nodes: Option<usize>,
+    /// [`BvpSettings::max_newton_iterations`] (indirect default 20).
+    pub max_newton_iterations: Option<usize>,
+    /// [`StepSettings::initial_step`] (fraction of the stage, default 0.2).
+    pub initial_step: Option<f64>,
+    /// [`StepSettings::min_step`] (default 1/8192).
+    pub min_step: Option<f64>,
+    /// [`StepSettings::max_step`] (default 1).
+    pub max_step: Option<f64>,
+    /// [`StepSettings::max_steps`] (default 400).
+    pub max_steps: Option<usize>,
+    /// SCOP feasibility tolerance on `max g` (`method = "scop"` constraints; default 1e-3).
+    pub scop_tol: Option<f64>,
+}
+
+/// Default SCOP feasibility tolerance of the command line (`--scop-tol`), `max g <= 1e-3`.
+pub const DEFAULT_SCOP_TOL: f64 = 1e-3;
+
+impl SolverOptions {
+    /// Each option of `self`, or of `fallback` where `self` has none (`flags.or(&file)`:
+    /// the flags win, key by key).
+    #[must_use]
+    pub fn or(&self, fallback: &SolverOptions) -> SolverOptions {
+        SolverOptions {
+            tol: self.tol.or(fallback.tol),
+            bc_tol: self.bc_tol.or(fallback.bc_tol),
+            max_nodes: self.max_nodes.or(fallback.max_nodes),
+            max_newton_iterations: self.max_newton_iterations.or(fallback.max_newton_iterations),
+            initial_step: self.initial_step.or(fallback.initial_step),
+            min_step: self.min_step.or(fallback.min_step),
+            max_step: self.max_step.or(fallback.max_step),
+            max_steps: self.max_steps.or(fallback.max_steps),
+            scop_tol: self.scop_tol.or(fallback.scop_tol),
+        }
+    }
+
+    /// Sets the given BVP options in `s`; `tol` alone also sets `bc_tol` (as
+    /// [`BvpSettings::with_tol`], scipy's `bc_tol = tol`).
+    pub fn apply_bvp(&self, s: &mut BvpSettings) {
+        if let Some(tol) = self.tol {
+            s.tol = tol;
+            s.bc_tol = tol;
+        }
+        if let Some(v) = self.bc_tol {
+            s.bc_tol = v;
+        }
+        if let Some(v) = self.max_nodes {
+            s.max_nodes = v;
+        }
+        if let Some(v) = self.max_newton_iterations {
+            s.max_newton_iterations = v;
+        }
+    }
+
+    /// Sets the given step-control options in `s`.
+    pub fn apply_steps(&self, s: &mut StepSettings) {
+        if let Some(v) = self.initial_step {
+            s.initial_step = v;
+        }
+        if let Some(v) = self.min_step {
+            s.min_step = v;
+        }
+        if let Some(v) = self.max_step {
+            s.max_step = v;
+        }
+        if let Some(v) = self.max_steps {
+            s.max_steps = v;
+        }
+    }
+
+    /// The SCOP tolerance, [`DEFAULT_SCOP_TOL`] if not given.
+    #[must_use]
+    pub fn scop_tol_or_default(&self) -> f64 {
+        self.scop_tol.unwrap_or(DEFAULT_SCOP_TOL)
+    }
+
+    /// Every invalid option as `(key, reason)`: `tol` in (0, 1) (a relative residual);
+    /// `bc_tol`, `scop_tol` > 0; `max_nodes >= ZERO_GUESS_NODES` (the first solve's mesh);
+    /// `max_newton_iterations`, `max_steps >= 1`; steps in (0, 1] (fractions of a stage)
+    /// and `min_step <= max_step`, a missing one taking its default from `steps`
+    /// (`initial_step` outside `[min_step, max_step]` is clamped, as by the step control).
+    #[must_use]
+    pub fn problems(&self, steps: &StepSettings) -> Vec<(&'static str, String)> {
+        let mut out = Vec::new();
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        if let Some(v) = self.tol {
+            if !(positive(v) && v < 1.0) {
+                out.push(("tol", format!("`tol` must be in (0, 1) (a relative residual), got {v:e}")));
+            }
+        }
+        for (key, v) in [("bc_tol", self.bc_tol), ("scop_tol", self.scop_tol)] {
+            if let Some(v) = v.filter(|v| !positive(*v)) {
+                out.push((key, format!("`{key}` must be finite and > 0, got {v:e}")));
+            }
+        }
+        if let Some(n) = self.max_nodes.filter(|n| *n < ZERO_GUESS_NODES) {
+            out.push((
+                "max_nodes",
+                format!("`max_nodes` must be at least {ZERO_GUESS_NODES} (the nodes of the first solve from the zero guess), got {n}"),
+            ));
+        }
+        for (key, v) in [("max_newton_iterations", self.max_newton_iterations), ("max_steps", self.max_steps)] {
+            if v == Some(0) {
+                out.push((key, format!("`{key}` must be at least 1")));
+            }
+        }
+        let mut steps_ok = true;
+        for (key, v) in [("initial_step", self.initial_step), ("min_step", self.min_step), ("max_step", self.max_step)] {
+            if let Some(v) = v.filter(|v| !(positive(*v) && *v <= 1.0)) {
+                out.push((key, format!("`{key}` must be in (0, 1] (a fraction of the stage), got {v:e}")));
+                steps_ok = false;
+            }
+        }
+        let (min, max) = (self.min_step.unwrap_or(steps.min_step), self.max_step.unwrap_or(steps.max_step));
+        if steps_ok && min > max {
+            let key = if self.max_step.is_some() { "max_step" } else { "min_step" };
+            let (min_src, max_src) = (if self.min_step.is_some() { "" } else { " (default)" }, if self.max_step.is_some() { "" } else { " (default)" });
+            out.push((key, format!("`min_step` = {min:e}{min_src} is larger than `max_step` = {max:e}{max_src}")));
+        }
+        out
+    }
+}
+
+/// Reads `[solver]` (key types are checked by serde); errors go to `r.diags`.
+pub(crate) fn convert(r: &mut Reader<'_>, raw: &Option<Spanned<RawSolver>>) -> SolverOptions {
+    let Some(raw) = raw else { return SolverOptions::default() };
+    let s = raw.get_ref();
+    let mut spans: Vec<(&'static str, Range<usize>)> = Vec::new();
+    let mut real = |r: &mut Reader<'_>, key: &'static str, f: &Option<Spanned<Formula>>| {
+        let f = f.as_ref()?;
+        spans.push((key, f.span()));
+        r.number(f, &format!("`{key}` of [solver]"))
+    };
+    let tol = real(r, "tol", &s.tol);
+    let bc_tol = real(r, "bc_tol", &s.bc_tol);
+    let initial_step = real(r, "initial_step", &s.initial_step);
+    let min_step = real(r, "min_step", &s.min_step);
+    let max_step = real(r, "max_step", &s.max_step);
+    let scop_tol = real(r, "scop_tol", &s.scop_tol);
+    let mut count = |r: &mut Reader<'_>, key: &'static str, v: &Option<Spanned<i64>>| {
+        let v = v.as_ref()?;
+        spans.push((key, v.span()));
+        match usize::try_from(*v.get_ref()) {
+            Ok(n) => Some(n),
+            Err(_) => {
+                r.error(Diagnostic::new(format!("`{key}` of [solver] must be a count >= 0, got {}", v.get_ref())).at(v.span(), "negative"));
+                None
+            }
+        }
+    };
+    let max_nodes = count(r, "max_nodes", &s.max_nodes);
+    let max_newton_iterations = count(r, "max_newton_iterations", &s.max_newton_iterations);
+    let max_steps = count(r, "max_steps", &s.max_steps);
+    let opts = SolverOptions { tol, bc_tol, max_nodes, max_newton_iterations, initial_step, min_step, max_step, max_steps, scop_tol };
+    for (key, reason) in opts.problems(&StepSettings::default()) {
+        let span = spans.iter().find(|(k, _)| *k == key).map_or_else(|| raw.span(), |(_, s)| s.clone());
+        r.error(Diagnostic::new(format!("invalid [solver] option: {reason}")).at(span, "invalid value").note("see docs/problem-format.md, `[solver]`"));
+    }
+    opts
+}
