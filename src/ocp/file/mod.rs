@@ -78,7 +78,13 @@ pub fn parse_problem_with_solver(name: &str, text: &str) -> Result<ProblemFile, 
             ocp.map(|o| Problem::Ocp(Box::new(o)))
         }
         (false, true) => {
-            let raw: raw::RawBvpFile = toml::from_str(text).map_err(|e| fail(&src, vec![toml_diagnostic(&e)]))?;
+            let raw: raw::RawBvpFile = toml::from_str(text).map_err(|e| {
+                let mut d = toml_diagnostic(&e);
+                if e.message().starts_with("unknown field `solver`") {
+                    d = d.help("[solver] is for OCP files; a BVP file sets `tolerance` and `max_nodes` in its [bvp] table");
+                }
+                fail(&src, vec![d])
+            })?;
             bvp_file::convert(&mut r, &raw).map(|b| Problem::Bvp(Box::new(b)))
         }
         (true, true) => {

@@ -114,12 +114,12 @@ impl SolverOptions {
         let positive = |v: f64| v.is_finite() && v > 0.0;
         if let Some(v) = self.tol {
             if !(positive(v) && v < 1.0) {
-                out.push(("tol", format!("`tol` must be in (0, 1) (a relative residual), got {v:e}")));
+                out.push(("tol", format!("`tol` must be in (0, 1) (a relative residual), got {v}")));
             }
         }
         for (key, v) in [("bc_tol", self.bc_tol), ("scop_tol", self.scop_tol)] {
             if let Some(v) = v.filter(|v| !positive(*v)) {
-                out.push((key, format!("`{key}` must be finite and > 0, got {v:e}")));
+                out.push((key, format!("`{key}` must be finite and > 0, got {v}")));
             }
         }
         if let Some(n) = self.max_nodes.filter(|n| *n < ZERO_GUESS_NODES) {
@@ -136,7 +136,7 @@ impl SolverOptions {
         let mut steps_ok = true;
         for (key, v) in [("initial_step", self.initial_step), ("min_step", self.min_step), ("max_step", self.max_step)] {
             if let Some(v) = v.filter(|v| !(positive(*v) && *v <= 1.0)) {
-                out.push((key, format!("`{key}` must be in (0, 1] (a fraction of the stage), got {v:e}")));
+                out.push((key, format!("`{key}` must be in (0, 1] (a fraction of the stage), got {v}")));
                 steps_ok = false;
             }
         }
@@ -144,7 +144,7 @@ impl SolverOptions {
         if steps_ok && min > max {
             let key = if self.max_step.is_some() { "max_step" } else { "min_step" };
             let (min_src, max_src) = (if self.min_step.is_some() { "" } else { " (default)" }, if self.max_step.is_some() { "" } else { " (default)" });
-            out.push((key, format!("`min_step` = {min:e}{min_src} is larger than `max_step` = {max:e}{max_src}")));
+            out.push((key, format!("`min_step` = {min}{min_src} is larger than `max_step` = {max}{max_src}")));
         }
         out
     }

@@ -1,0 +1,193 @@
+//! The `[solver]` table of OCP files (docs/problem-format.md): the options read next to the
+//! problem, the tolerance and step limits a solve actually uses, command-line flags over
+//! the file, and the errors (insta snapshots, a public interface like tests/ocp_errors.rs).
+
+mod cli_common;
+
+use std::path::{Path, PathBuf};
+
+use cli_common::{bin, example, num, read_json, stderr};
+use pontryagin::bvp::BvpSettings;
+use pontryagin::homotopy::StepSettings;
+use pontryagin::ocp::{parse_problem, parse_problem_with_solver, SolverOptions};
+
+/// bench/reference/direct_reference.json "van_der_pol_unconstrained".best_cost.
+const VDP_UNCONSTRAINED: f64 = 2.867261045221875;
+
+/// examples/van_der_pol_unconstrained.toml with `solver` appended (a `[solver]` table).
+fn vdp_with(solver: &str) -> String {
+    let text = std::fs::read_to_string(example("van_der_pol_unconstrained.toml")).unwrap();
+    format!("{text}\n{solver}")
+}
+
+/// Writes `text` to a fresh file and returns (file, output folder).
+fn write_case(tag: &str, text: &str) -> (PathBuf, PathBuf) {
+    let dir = cli_common::out_dir("solver-table", tag);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("problem.toml");
+    std::fs::write(&file, text).unwrap();
+    (file, dir.join("out"))
+}
+
+/// `pontryagin solve --json` of `file` with `flags`: summary.json.
+fn solve(file: &Path, out: &Path, flags: &[&str]) -> serde_json::Value {
+    let o = bin().args(["solve", "--quiet", "--json", "--out"]).arg(out).args(flags).arg(file).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    read_json(&out.join("summary.json"))
+}
+
+#[test]
+fn options_are_read_next_to_the_problem() {
+    let text = vdp_with(
+        "[solver]\ntol = 1e-7\nbc_tol = 1e-8\nmax_nodes = 5000\nmax_newton_iterations = 30\n\
+         initial_step = 0.05\nmin_step = 1e-6\nmax_step = 0.5\nmax_steps = 100\nscop_tol = 1e-4\n",
+    );
+    let f = parse_problem_with_solver("vdp.toml", &text).unwrap();
+    let want = SolverOptions {
+        tol: Some(1e-7),
+        bc_tol: Some(1e-8),
+        max_nodes: Some(5000),
+        max_newton_iterations: Some(30),
+        initial_step: Some(0.05),
+        min_step: Some(1e-6),
+        max_step: Some(0.5),
+        max_steps: Some(100),
+        scop_tol: Some(1e-4),
+    };
+    assert_eq!(f.solver, want);
+    // the problem is the same as without the table
+    let plain = parse_problem("vdp.toml", &vdp_with("")).unwrap();
+    assert_eq!(format!("{:?}", f.problem), format!("{plain:?}"));
+    // without the table: nothing set
+    assert_eq!(parse_problem_with_solver("vdp.toml", &vdp_with("")).unwrap().solver, SolverOptions::default());
+    // applied to the settings
+    let mut bvp = BvpSettings::default();
+    want.apply_bvp(&mut bvp);
+    assert_eq!((bvp.tol, bvp.bc_tol, bvp.max_nodes, bvp.max_newton_iterations), (1e-7, 1e-8, 5000, 30));
+    let mut steps = StepSettings::default();
+    want.apply_steps(&mut steps);
+    assert_eq!((steps.initial_step, steps.min_step, steps.max_step, steps.max_steps), (0.05, 1e-6, 0.5, 100));
+}
+
+#[test]
+fn tol_alone_sets_bc_tol_and_numbers_may_use_constants() {
+    let text = vdp_with("[solver]\ntol = \"tight\"\n").replace("[states]", "[constants]\ntight = 1e-7\n\n[states]");
+    let f = parse_problem_with_solver("vdp.toml", &text).unwrap();
+    assert_eq!(f.solver.tol, Some(1e-7));
+    let mut bvp = BvpSettings::default();
+    f.solver.apply_bvp(&mut bvp);
+    assert_eq!((bvp.tol, bvp.bc_tol), (1e-7, 1e-7));
+}
+
+/// The file's tolerance is the one the solve uses: with `tol = 1e-7` the residual is below
+/// 1e-7 and the cost within 1e-9 of the reference; the default tolerance (1e-6) misses
+/// that, and `tol = 1e-4` lands on a coarser mesh with a residual above 1e-6.
+#[test]
+fn file_tolerance_is_used() {
+    let (file, out) = write_case("tight", &vdp_with("[solver]\ntol = 1e-7\n"));
+    let tight = solve(&file, &out, &[]);
+    let (file, out) = write_case("default", &vdp_with(""));
+    let default = solve(&file, &out, &[]);
+    let (file, out) = write_case("loose", &vdp_with("[solver]\ntol = 1e-4\n"));
+    let loose = solve(&file, &out, &[]);
+    for s in [&tight, &default, &loose] {
+        assert_eq!(s["status"], "converged");
+    }
+    assert!(num(&tight, "max_residual") <= 1e-7, "{}", tight["max_residual"]);
+    assert!((num(&tight, "cost") - VDP_UNCONSTRAINED).abs() < 1e-9, "{}", tight["cost"]);
+    assert!(num(&default, "max_residual") <= 1e-6 && num(&default, "max_residual") > 1e-7);
+    assert!((num(&default, "cost") - VDP_UNCONSTRAINED).abs() > 1e-9, "{}", default["cost"]);
+    assert!(num(&loose, "max_residual") > 1e-6 && num(&loose, "max_residual") <= 1e-4);
+    let nodes = |s: &serde_json::Value| num(s, "mesh_nodes");
+    assert!(nodes(&loose) < nodes(&default) && nodes(&default) < nodes(&tight));
+}
+
+/// `--tol` wins over the file's `tol`: the file with `tol = 1e-4` solved with `--tol 1e-7`
+/// is exactly the solve of the file with `tol = 1e-7` (same mesh, same cost), keys the
+/// flags do not give stay the file's (`max_step = 0.1`: at least 10 converged steps over c in [0, 1], 5 by default).
+#[test]
+fn flags_override_the_file() {
+    let (file, out) = write_case("flag-tight", &vdp_with("[solver]\ntol = 1e-4\nmax_step = 0.1\n"));
+    let by_flag = solve(&file, &out, &["--tol", "1e-7"]);
+    let (file, out) = write_case("file-tight", &vdp_with("[solver]\ntol = 1e-7\nmax_step = 0.1\n"));
+    let by_file = solve(&file, &out, &[]);
+    assert_eq!(by_flag["mesh_nodes"], by_file["mesh_nodes"]);
+    assert_eq!(by_flag["cost"], by_file["cost"]);
+    assert!(num(&by_flag, "max_residual") <= 1e-7);
+    assert!(num(&by_flag, "homotopy_steps") >= 10.0, "{}", by_flag["homotopy_steps"]);
+    // and --max-step over the file's max_step: the default schedule's fewer steps
+    let (file, out) = write_case("flag-step", &vdp_with("[solver]\nmax_step = 0.1\n"));
+    let free = solve(&file, &out, &["--max-step", "1"]);
+    assert!(num(&free, "homotopy_steps") < 10.0, "{}", free["homotopy_steps"]);
+}
+
+/// A flag that conflicts with the file's value is an error naming both.
+#[test]
+fn conflicting_flag_and_file_is_an_error() {
+    let (file, out) = write_case("conflict", &vdp_with("[solver]\nmin_step = 0.01\n"));
+    let o = bin().args(["solve", "--quiet", "--out"]).arg(&out).args(["--max-step", "0.001"]).arg(&file).output().unwrap();
+    assert!(!o.status.success());
+    insta::assert_snapshot!(stderr(&o).trim_end());
+}
+
+fn error_of(solver: &str) -> String {
+    match parse_problem("problem.toml", &vdp_with(solver)) {
+        Ok(p) => panic!("expected an error, got {p:?}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn unknown_key() {
+    insta::assert_snapshot!(error_of("[solver]\nmax_node = 5000\n"));
+}
+
+#[test]
+fn wrong_type() {
+    insta::assert_snapshot!(error_of("[solver]\nmax_nodes = 1.5e3\n"));
+}
+
+#[test]
+fn not_a_number() {
+    insta::assert_snapshot!(error_of("[solver]\ntol = \"small\"\n"));
+}
+
+#[test]
+fn nonpositive_tolerance() {
+    insta::assert_snapshot!(error_of("[solver]\ntol = 0\n"));
+}
+
+#[test]
+fn too_few_nodes() {
+    insta::assert_snapshot!(error_of("[solver]\nmax_nodes = 5\n"));
+}
+
+#[test]
+fn negative_count() {
+    insta::assert_snapshot!(error_of("[solver]\nmax_steps = -3\n"));
+}
+
+#[test]
+fn min_step_above_max_step() {
+    insta::assert_snapshot!(error_of("[solver]\nmin_step = 0.5\nmax_step = 0.1\n"));
+}
+
+#[test]
+fn max_step_below_default_min_step() {
+    insta::assert_snapshot!(error_of("[solver]\nmax_step = 1e-5\n"));
+}
+
+#[test]
+fn several_errors_in_file_order() {
+    insta::assert_snapshot!(error_of("[solver]\ntol = 2\nbc_tol = -1\nmax_newton_iterations = 0\n"));
+}
+
+#[test]
+fn bvp_files_have_no_solver_table() {
+    let text = std::fs::read_to_string(example("bvp_bratu.toml")).unwrap();
+    let e = match parse_problem("bratu.toml", &format!("{text}\n[solver]\ntol = 1e-5\n")) {
+        Ok(p) => panic!("expected an error, got {p:?}"),
+        Err(e) => e.to_string(),
+    };
+    insta::assert_snapshot!(e);
+}
