@@ -191,3 +191,25 @@ fn bvp_files_have_no_solver_table() {
     };
     insta::assert_snapshot!(e);
 }
+
+/// `scop_tol` of the file is SCOP's stopping tolerance (`max g <= scop_tol`), and
+/// `--scop-tol` wins over it: examples/one_link_scop.toml stops at max g = 1.5e-3 with the
+/// file's 2e-3, and goes on to max g < 1e-4 with the flag's 1e-4.
+#[test]
+fn scop_tol_from_the_file_and_the_flag() {
+    let text = std::fs::read_to_string(example("one_link_scop.toml")).unwrap();
+    let (file, out) = write_case("scop-file", &format!("{text}\n[solver]\nscop_tol = 2e-3\n"));
+    let by_file = solve(&file, &out, &[]);
+    let (file, out) = write_case("scop-flag", &format!("{text}\n[solver]\nscop_tol = 2e-3\n"));
+    let by_flag = solve(&file, &out, &["--scop-tol", "1e-4"]);
+    let last = |s: &serde_json::Value| {
+        let h = s["scop"]["violation_history"].as_array().unwrap();
+        (h.len(), h[h.len() - 1].as_f64().unwrap())
+    };
+    assert_eq!(num(&by_file["scop"], "tol"), 2e-3);
+    assert_eq!(num(&by_flag["scop"], "tol"), 1e-4);
+    let ((n_file, g_file), (n_flag, g_flag)) = (last(&by_file), last(&by_flag));
+    assert!(g_file <= 2e-3 && g_file > 1e-4, "{g_file}");
+    assert!(g_flag <= 1e-4, "{g_flag}");
+    assert!(n_flag > n_file);
+}
