@@ -23,6 +23,26 @@ use super::linalg::{lu_factor, lu_solve, positive_definite};
 use crate::bvp::BvpProblem;
 use crate::expr::{jacobian, Expr, Tape, TapeScratch};
 
+/// Most active sets [`IndirectBvp::enumerate_active_sets`] tries at one point (a bound on
+/// the cost of the fallback; a point has a few rows, e.g. 2 controls and 6 rows give 22).
+pub const MAX_ENUMERATED_SETS: usize = 4096;
+
+/// Next combination of `idx.len()` indices out of `0..n` in lexicographic order
+/// (`idx` strictly increasing); false after the last one.
+fn next_combination(idx: &mut [usize], n: usize) -> bool {
+    let k = idx.len();
+    for q in (0..k).rev() {
+        if idx[q] < n - k + q {
+            idx[q] += 1;
+            for p in q + 1..k {
+                idx[p] = idx[p - 1] + 1;
+            }
+            return true;
+        }
+    }
+    false
+}
+
 /// What to do where the boxes and the mixed constraints cannot hold together.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum InfeasiblePolicy {
@@ -69,6 +89,14 @@ pub struct LawSettings {
     /// constraints and `Lag_uu` diagonal and independent of `u`. Default true; false forces
     /// the active-set method everywhere (a test of both).
     pub closed_form: bool,
+    /// When a row to be added is linearly dependent on the active rows (singular KKT
+    /// matrix), first look for a KKT point on an independent active set of at most `r`
+    /// rows ([`IndirectBvp::enumerate_active_sets`]) and apply [`InfeasiblePolicy`] only if
+    /// there is none. Default false: the point counts as infeasible at once, which is wrong
+    /// at a feasible degenerate point (a box beyond its bound under `MixedOverBoxes`), but
+    /// true makes examples/abb_irb6400_constrained.toml's c = 0 problem need more than 20
+    /// Newton iterations from the zero guess (converged with 60, J = 0.2878623182).
+    pub enumerate_dependent: bool,
 }
 
 impl Default for LawSettings {
@@ -82,6 +110,7 @@ impl Default for LawSettings {
             feasibility_tol: 1e-11,
             multiplier_tol: 1e-11,
             closed_form: true,
+            enumerate_dependent: false,
         }
     }
 }
@@ -128,6 +157,9 @@ struct Work {
     bc_in: Vec<f64>,
     bc_out: Vec<f64>,
     active: Vec<usize>,
+    /// Saved active set and multipliers while [`IndirectBvp::enumerate_active_sets`] runs.
+    active_save: Vec<usize>,
+    mu_save: Vec<f64>,
     ignored: Vec<bool>,
     scale: Vec<f64>,
     mu_rows: Vec<f64>,
@@ -256,6 +288,8 @@ impl IndirectBvp {
             bc_in: vec![0.0; bc_inputs.len()],
             bc_out: vec![0.0; t_bcj.n_outputs().max(nbc)],
             active: Vec::with_capacity(nr),
+            active_save: Vec::with_capacity(nr),
+            mu_save: vec![0.0; nr],
             ignored: vec![false; nr],
             scale: vec![1.0; nr],
             mu_rows: vec![0.0; nr],
@@ -533,6 +567,112 @@ impl IndirectBvp {
         })
     }
 
+    /// The active row with the most negative scaled multiplier `mu_j / s_j` below
+    /// `-multiplier_tol (1 + ||Lag_u||_inf)`, if any.
+    fn most_negative_multiplier(&self, w: &Work) -> Option<(usize, f64)> {
+        let s = &self.settings;
+        let lag_norm = (0..self.r).fold(0.0_f64, |m, i| m.max(w.law_out[i].abs()));
+        let mut worst: Option<(usize, f64)> = None;
+        for &j in &w.active {
+            let scaled = w.mu_rows[j] / w.scale[j].max(f64::MIN_POSITIVE);
+            if scaled < -s.multiplier_tol * (1.0 + lag_norm)
+                && worst.is_none_or(|(_, m)| scaled < m)
+            {
+                worst = Some((j, scaled));
+            }
+        }
+        worst
+    }
+
+    /// The inactive, not ignored row with the largest violation `c_j / ||grad c_j||` above
+    /// `feasibility_tol (1 + ||u||_inf)`, if any.
+    fn most_violated_row(&self, w: &Work, u: &[f64]) -> Option<(usize, f64)> {
+        let s = &self.settings;
+        let size = u.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let mut worst: Option<(usize, f64)> = None;
+        for j in 0..self.rows.len() {
+            if w.ignored[j] || w.active.contains(&j) {
+                continue;
+            }
+            let norm = (0..self.r)
+                .map(|i| self.row_grad(w, j, i).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            let val = self.row_value(w, j);
+            let viol = if norm > 0.0 { val / norm } else { val };
+            if viol > s.feasibility_tol * (1.0 + size) && worst.is_none_or(|(_, m)| viol > m) {
+                worst = Some((j, viol));
+            }
+        }
+        worst
+    }
+
+    /// Fallback when a row to be added is linearly dependent on the active rows (singular
+    /// KKT matrix): that alone does not make the point infeasible (e.g. two controls at a
+    /// vertex of two boxes with a mixed row through or near it). Tries the active sets
+    /// `A` of the not ignored rows with `|A| <= r` in order of size, and accepts the first
+    /// on which Newton converges (so the rows of `A` are independent: the KKT matrix was
+    /// factored) with `mu_A >= 0` and every other row satisfied, i.e. the KKT conditions.
+    /// For a convex pointwise problem that satisfies a constraint qualification (linear
+    /// rows, as the FDA of an affine-in-u system), if a KKT point exists then one with
+    /// linearly independent active gradients exists, by Caratheodory's theorem in its conic
+    /// form (Rockafellar, Convex Analysis, 1970, Theorem 17.1: `-Lag_u` in the cone of the
+    /// active gradients lies in the cone of an independent subset), so the enumeration
+    /// finds it. Returns false (active set, multipliers and `u` restored) if no set passes
+    /// or more than [`MAX_ENUMERATED_SETS`] would be tried: then the point is infeasible.
+    /// No allocation (the saved set has capacity for all rows).
+    fn enumerate_active_sets(&self, w: &mut Work, u: &mut [f64], t: f64) -> bool {
+        let r = self.r;
+        let nr = self.rows.len();
+        let eligible = (0..nr).filter(|&j| !w.ignored[j]).count();
+        let kmax = r.min(eligible);
+        // Number of candidate sets sum_{k <= kmax} C(eligible, k), saturating.
+        let mut total = 0_usize;
+        let mut binom = 1_usize;
+        for k in 0..=kmax {
+            total = total.saturating_add(binom);
+            binom = binom.saturating_mul(eligible - k) / (k + 1);
+        }
+        if total > MAX_ENUMERATED_SETS {
+            return false;
+        }
+        w.active_save.clear();
+        w.active_save.extend_from_slice(&w.active);
+        w.mu_save.copy_from_slice(&w.mu_rows);
+        let mut u_save = [0.0_f64; 32];
+        u_save[..r].copy_from_slice(u);
+        // Combinations idx[0] < ... < idx[k-1] of the eligible rows (positions in 0..eligible).
+        let mut idx = [0_usize; 32];
+        for k in 0..=kmax {
+            for (q, v) in idx[..k].iter_mut().enumerate() {
+                *v = q;
+            }
+            loop {
+                w.active.clear();
+                for &pos in &idx[..k] {
+                    let j = (0..nr).filter(|&j| !w.ignored[j]).nth(pos).unwrap_or(0);
+                    w.active.push(j);
+                }
+                w.mu_rows.fill(0.0);
+                u.copy_from_slice(&w.u_prev);
+                let kkt = matches!(self.newton_on_active_set(w, u, t), Ok(true))
+                    && self.most_negative_multiplier(w).is_none()
+                    && self.most_violated_row(w, u).is_none();
+                if kkt {
+                    return true;
+                }
+                if !next_combination(&mut idx[..k], eligible) {
+                    break;
+                }
+            }
+        }
+        w.active.clear();
+        w.active.extend_from_slice(&w.active_save);
+        w.mu_rows.copy_from_slice(&w.mu_save);
+        u.copy_from_slice(&u_save[..r]);
+        false
+    }
+
     /// The pointwise minimum of H (see the module documentation). On success `V` holds `u*`
     /// and the mixed multipliers, `w.law_out` the law tape at that point, `w.active` the
     /// active set.
@@ -571,6 +711,12 @@ impl IndirectBvp {
                         continue;
                     }
                     Some(j) => {
+                        // Dependent rows: look for a KKT point on an independent active set
+                        // before declaring the point infeasible.
+                        if s.enumerate_dependent && self.enumerate_active_sets(w, u, t) {
+                            w.last_added = None;
+                            continue;
+                        }
                         let is_mixed = |k: usize| matches!(self.rows[k], Row::Mixed { .. });
                         let is_box = j != usize::MAX && !is_mixed(j);
                         let has_mixed = w.active.iter().any(|&k| is_mixed(k));
@@ -600,40 +746,14 @@ impl IndirectBvp {
                 }
             }
             // Most negative multiplier of an active row.
-            let lag_norm = (0..r).fold(0.0_f64, |m, i| m.max(w.law_out[i].abs()));
-            let mut worst: Option<(usize, f64)> = None;
-            for &j in &w.active {
-                let scaled = w.mu_rows[j] / w.scale[j].max(f64::MIN_POSITIVE);
-                if scaled < -s.multiplier_tol * (1.0 + lag_norm)
-                    && worst.is_none_or(|(_, m)| scaled < m)
-                {
-                    worst = Some((j, scaled));
-                }
-            }
-            if let Some((j, _)) = worst {
+            if let Some((j, _)) = self.most_negative_multiplier(w) {
                 w.active.retain(|&a| a != j);
                 w.mu_rows[j] = 0.0;
                 w.last_added = None;
                 continue;
             }
             // Most violated inactive row.
-            let size = u.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-            let mut worst: Option<(usize, f64)> = None;
-            for j in 0..self.rows.len() {
-                if w.ignored[j] || w.active.contains(&j) {
-                    continue;
-                }
-                let norm = (0..r)
-                    .map(|i| self.row_grad(w, j, i).powi(2))
-                    .sum::<f64>()
-                    .sqrt();
-                let val = self.row_value(w, j);
-                let viol = if norm > 0.0 { val / norm } else { val };
-                if viol > s.feasibility_tol * (1.0 + size) && worst.is_none_or(|(_, m)| viol > m) {
-                    worst = Some((j, viol));
-                }
-            }
-            if let Some((j, _)) = worst {
+            if let Some((j, _)) = self.most_violated_row(w, u) {
                 let norm = (0..r)
                     .map(|i| self.row_grad(w, j, i).powi(2))
                     .sum::<f64>()
