@@ -213,3 +213,23 @@ fn scop_tol_from_the_file_and_the_flag() {
     assert!(g_flag <= 1e-4, "{g_flag}");
     assert!(n_flag > n_file);
 }
+
+/// `verify` solves the indirect side with the file's `[solver]` too (and its flags over
+/// it): the same mesh as `solve` of the same file.
+#[cfg(feature = "ipopt")]
+#[test]
+fn verify_uses_the_file_and_the_flags() {
+    let (file, out) = write_case("verify", &vdp_with("[solver]\ntol = 1e-7\n"));
+    let solved = solve(&file, &out, &[]);
+    let verify = |flags: &[&str], tag: &str| {
+        let dir = out.with_file_name(tag);
+        let o = bin().args(["verify", "--quiet", "--json", "--nodes", "50", "--out"]).arg(&dir).args(flags).arg(&file).output().unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+        read_json(&dir.join("verify.json"))
+    };
+    let by_file = verify(&[], "verify-file");
+    assert_eq!(by_file["indirect_nodes"], solved["mesh_nodes"]);
+    assert_eq!(by_file["indirect_cost"], solved["cost"]);
+    let by_flag = verify(&["--tol", "1e-4"], "verify-flag");
+    assert!(num(&by_flag, "indirect_nodes") < num(&by_file, "indirect_nodes"));
+}
