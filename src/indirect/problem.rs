@@ -95,7 +95,8 @@ pub struct LawSettings {
     /// there is none. Default false: the point counts as infeasible at once, which is wrong
     /// at a feasible degenerate point (a box beyond its bound under `MixedOverBoxes`), but
     /// true makes examples/abb_irb6400_constrained.toml's c = 0 problem need more than 20
-    /// Newton iterations from the zero guess (converged with 60, J = 0.2878623182).
+    /// Newton iterations from the zero guess (measured: fails with 20, converges with 25,
+    /// J = 0.2878623182, as without).
     pub enumerate_dependent: bool,
 }
 
