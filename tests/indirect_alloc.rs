@@ -1,36 +1,14 @@
 //! The BVP callbacks of the indirect problem (control law, rhs, analytic Jacobian, BCs) do
 //! not allocate per point: counted with a global allocator wrapper.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+mod alloc_common;
+
+use alloc_common::count_allocations;
 
 use pontryagin::bvp::BvpProblem;
 use pontryagin::indirect::models::one_link;
 use pontryagin::indirect::normal::SvicMethod;
 use pontryagin::indirect::{Indirect, IndirectSettings};
-
-struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-thread_local! {
-    /// Only allocations of the test's own thread count (the harness allocates in others).
-    static COUNTING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if COUNTING.with(std::cell::Cell::get) {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        }
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 #[test]
 fn callbacks_do_not_allocate() {
@@ -52,20 +30,18 @@ fn callbacks_do_not_allocate() {
         [0.2, 0.1, 1.0, 30.0],
     ];
     prob.rhs(0.0, 0, &points[0], &[], &mut dy); // warm up
-    COUNTING.with(|c| c.set(true));
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
-    for (k, y) in points.iter().cycle().take(400).enumerate() {
-        let t = k as f64 * 0.005;
-        prob.rhs(t, 0, y, &[], &mut dy);
-        assert!(prob.rhs_jac(t, 0, y, &[], &mut jy, &mut jp));
-        prob.bc(y, y, &[], &mut res);
-        assert!(prob.bc_jac(y, y, &[], &mut da, &mut db, &mut []));
-        assert!(dy.iter().all(|v| v.is_finite()));
-    }
-    let after = ALLOCATIONS.load(Ordering::Relaxed);
-    COUNTING.with(|c| c.set(false));
+    let count = count_allocations(|| {
+        for (k, y) in points.iter().cycle().take(400).enumerate() {
+            let t = k as f64 * 0.005;
+            prob.rhs(t, 0, y, &[], &mut dy);
+            assert!(prob.rhs_jac(t, 0, y, &[], &mut jy, &mut jp));
+            prob.bc(y, y, &[], &mut res);
+            assert!(prob.bc_jac(y, y, &[], &mut da, &mut db, &mut []));
+            assert!(dy.iter().all(|v| v.is_finite()));
+        }
+    });
     assert_eq!(
-        after - before,
+        count,
         0,
         "allocations during 400 points of rhs + rhs_jac + bc + bc_jac"
     );

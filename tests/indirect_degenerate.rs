@@ -5,36 +5,14 @@
 //! unconstrained minimum is u = -lambda. With lambda = (-3, -3): u_unc = (3, 3), the
 //! pointwise QP is `min |u - (3, 3)|^2 / 2` s.t. `u1 <= 1`, `u2 <= 1`, `h(u) <= 0`.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+mod alloc_common;
+
+use alloc_common::count_allocations;
 
 use pontryagin::bvp::BvpProblem;
 use pontryagin::expr::Expr;
 use pontryagin::indirect::normal::{BoundaryValue, NormalOcp};
 use pontryagin::indirect::{Indirect, IndirectSettings, InfeasiblePolicy, LawSettings};
-
-struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-thread_local! {
-    /// Only allocations of the counting test's own thread count.
-    static COUNTING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if COUNTING.with(std::cell::Cell::get) {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        }
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 fn fixed(v: f64) -> BoundaryValue {
     BoundaryValue::Fixed(Expr::constant(v))
@@ -187,21 +165,19 @@ fn enumeration_does_not_allocate() {
     let (mut dy, mut jy, mut jp) = ([0.0; 4], [0.0; 16], [0.0; 0]);
     vertex.bvp.rhs(0.0, 0, &Y, &[], &mut dy); // warm up
     infeasible.bvp.rhs(0.0, 0, &Y, &[], &mut dy);
-    COUNTING.with(|c| c.set(true));
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
-    for k in 0..100 {
-        let t = f64::from(k) * 0.01;
-        for prob in [&vertex.bvp, &infeasible.bvp] {
-            prob.reset_warm_start();
-            prob.rhs(t, 0, &Y, &[], &mut dy);
-            assert!(prob.rhs_jac(t, 0, &Y, &[], &mut jy, &mut jp));
+    let count = count_allocations(|| {
+        for k in 0..100 {
+            let t = f64::from(k) * 0.01;
+            for prob in [&vertex.bvp, &infeasible.bvp] {
+                prob.reset_warm_start();
+                prob.rhs(t, 0, &Y, &[], &mut dy);
+                assert!(prob.rhs_jac(t, 0, &Y, &[], &mut jy, &mut jp));
+            }
+            // x1' = u1, x2' = u2 at the vertex (1, 1).
+            vertex.bvp.reset_warm_start();
+            vertex.bvp.rhs(t, 0, &Y, &[], &mut dy);
+            assert_eq!(&dy[..2], &[1.0, 1.0]);
         }
-        // x1' = u1, x2' = u2 at the vertex (1, 1).
-        vertex.bvp.reset_warm_start();
-        vertex.bvp.rhs(t, 0, &Y, &[], &mut dy);
-        assert_eq!(&dy[..2], &[1.0, 1.0]);
-    }
-    let count = ALLOCATIONS.load(Ordering::Relaxed) - before;
-    COUNTING.with(|c| c.set(false));
+    });
     assert_eq!(count, 0, "{count} allocations in the callbacks");
 }
