@@ -71,6 +71,14 @@ enum Command {
         /// [default: the file's [solver] scop_tol, else 1e-3].
         #[arg(long)]
         scop_tol: Option<f64>,
+        /// Solve every state constraint by this method instead of the file's (a constraint
+        /// already in that method keeps its settings; others get dt = 0.001 for the FDA,
+        /// --penalty-eps for the penalty).
+        #[arg(long, value_enum)]
+        method: Option<cli::compare::StateMethodArg>,
+        /// Penalty eps (eq 33) for constraints switched to the penalty by --method.
+        #[arg(long, default_value_t = cli::compare::DEFAULT_PENALTY_EPS)]
+        penalty_eps: f64,
         #[command(flatten)]
         solver: cli::SolverArgs,
     },
@@ -192,8 +200,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Check { file } => cli::check::run(&file),
         Command::Bvp { file, out, quiet } => cli::bvp::run(&file, out, quiet),
-        Command::Solve { file, out, quiet, json, schedule, scop_tol, solver } => {
-            cli::solve::run(&cli::solve::SolveOptions { file, out, quiet, json, schedule, scop_tol, solver })
+        Command::Solve { file, out, quiet, json, schedule, scop_tol, method, penalty_eps, solver } => {
+            cli::solve::run(&cli::solve::SolveOptions { file, out, quiet, json, schedule, scop_tol, method, penalty_eps, solver })
         }
         Command::Derive { file, latex, homotopy } => cli::derive::run(&file, latex, homotopy),
         Command::Verify { file, out, nodes, scheme, schedule, quiet, json, solver } => {

@@ -256,3 +256,34 @@ fn penalty_summary_reports_the_problem_cost_and_the_constraint() {
     assert_eq!(f(&s, "max_violation"), 0.0);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `solve FILE --method M` re-declares every state constraint: the FDA file one_link.toml
+/// with `--method scop` / `--method penalty` is the same problem as one_link_scop.toml /
+/// one_link_penalty.toml (eps = 1e-3, the default `--penalty-eps`), so the costs agree, and
+/// they are the compare rows' values.
+#[test]
+fn method_flag_selects_the_state_constraint_method() {
+    for (method, file, expected) in [("scop", "one_link_scop.toml", ONE_LINK_SCOP), ("penalty", "one_link_penalty.toml", ONE_LINK_PENALTY)] {
+        let flagged = out_dir(&format!("method-{method}"));
+        let out = bin().args(["solve", "--quiet", "--method", method, "--out"]).arg(&flagged).arg(example("one_link.toml")).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let declared = out_dir(&format!("method-{method}-file"));
+        let out = bin().args(["solve", "--quiet", "--out"]).arg(&declared).arg(example(file)).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let (a, b) = (summary(&flagged), summary(&declared));
+        assert_eq!(a["status"], "converged");
+        let (ja, jb) = (f(&a, "cost"), f(&b, "cost"));
+        assert!((ja - jb).abs() < 1e-10, "{method}: flag {ja} vs file {jb}");
+        assert!((ja - expected).abs() < 1e-9, "{method}: J = {ja}, compare gives {expected}");
+    }
+    // An FDA run of the FDA file is unchanged by `--method fda`.
+    let dir = out_dir("method-fda");
+    let out = bin().args(["solve", "--quiet", "--method", "fda", "--out"]).arg(&dir).arg(example("one_link.toml")).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let j = f(&summary(&dir), "cost");
+    assert!((j - ONE_LINK_FDA).abs() < 5e-8, "J = {j}");
+    // A bad eps is refused with the flag's name.
+    let out = bin().args(["solve", "--quiet", "--method", "penalty", "--penalty-eps", "0"]).arg(example("one_link.toml")).output().unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--penalty-eps must be positive"));
+}

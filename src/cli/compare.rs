@@ -52,6 +52,25 @@ impl From<MethodArg> for CompareMethod {
     }
 }
 
+/// A state-constraint method for `pontryagin solve --method` (the direct method is
+/// `pontryagin verify`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum StateMethodArg {
+    Fda,
+    Penalty,
+    Scop,
+}
+
+impl From<StateMethodArg> for CompareMethod {
+    fn from(m: StateMethodArg) -> Self {
+        match m {
+            StateMethodArg::Fda => CompareMethod::Fda,
+            StateMethodArg::Penalty => CompareMethod::Penalty,
+            StateMethodArg::Scop => CompareMethod::Scop,
+        }
+    }
+}
+
 /// Options of `pontryagin compare`.
 #[derive(Debug, Clone)]
 pub struct CompareOptions {
@@ -263,7 +282,7 @@ fn run_direct(ocp: &Ocp, intervals: usize) -> Outcome {
 
 /// The problem with every state constraint by `method`, keeping the file's own settings
 /// where the file already uses that method.
-fn variant(ocp: &Ocp, method: CompareMethod, eps: f64) -> Ocp {
+pub(super) fn variant(ocp: &Ocp, method: CompareMethod, eps: f64) -> Ocp {
     map_state_constraint_methods(ocp, |m| match (method, m) {
         (CompareMethod::Fda, StateConstraintMethod::Fda { .. } | StateConstraintMethod::Taylor { .. }) => m.clone(),
         (CompareMethod::Fda, _) => StateConstraintMethod::fda(DEFAULT_FDA_DT),

@@ -34,6 +34,10 @@ pub struct SolveOptions {
     /// SCOP feasibility tolerance on `max g` (problems with `method = "scop"`) [default:
     /// the file's `[solver] scop_tol`, else `DEFAULT_SCOP_TOL`].
     pub scop_tol: Option<f64>,
+    /// Every state constraint by this method instead of the file's (`--method`).
+    pub method: Option<super::compare::StateMethodArg>,
+    /// Penalty eps for constraints switched to the penalty by `method`.
+    pub penalty_eps: f64,
     /// BVP and step-control flags (over the file's `[solver]`).
     pub solver: super::SolverArgs,
 }
@@ -144,6 +148,13 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
     let file = &opts.file;
     let Some((ocp, file_solver)) = super::read_ocp_with_solver(file, "solve", "solve it with `pontryagin bvp`, ")? else {
         return Ok(ExitCode::FAILURE);
+    };
+    if !(opts.penalty_eps > 0.0 && opts.penalty_eps.is_finite()) {
+        anyhow::bail!("--penalty-eps must be positive (got {})", opts.penalty_eps);
+    }
+    let ocp = match opts.method {
+        Some(m) => super::compare::variant(&ocp, m.into(), opts.penalty_eps),
+        None => ocp,
     };
     let settings = super::run_settings(&opts.solver.options(opts.scop_tol), &file_solver)?;
     if let Some(name) = &opts.schedule {
