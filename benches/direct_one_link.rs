@@ -14,8 +14,7 @@
 use std::time::Instant;
 
 use pontryagin::direct::{NlpSettings, Scheme, Transcription};
-use pontryagin::expr::sin;
-use pontryagin::ocp::{Compare, Ocp, StateConstraintMethod};
+use pontryagin::ocp::models::one_link;
 
 /// Repetitions; the best time is reported (as in bench/casadi_one_link.py).
 const REPEATS: usize = 5;
@@ -32,22 +31,6 @@ fn settings() -> NlpSettings {
         bound_relax_factor: 0.0,
         ..NlpSettings::default()
     }
-}
-
-fn one_link(constrained: bool) -> Ocp {
-    let mut b = Ocp::builder("one-link");
-    let x1 = b.state("x1");
-    let x2 = b.state("x2");
-    let u = b.control("u");
-    b.bounds(&u, -10.0, 10.0);
-    b.dynamics(&x1, x2.clone());
-    b.dynamics(&x2, -9.8 * sin(&x1) - 3.0 * &x2 + 0.5 * &u);
-    b.running_cost(0.5 * ((&x1 - 0.4).powi(2) + (&u - 7.63).powi(2)));
-    b.horizon(0.0, 2.0).initial_state([0.0, 0.0]).final_state([0.4, 0.0]);
-    if constrained {
-        b.state_constraint("x2_max", x2.at_most(0.4), StateConstraintMethod::fda(1e-3));
-    }
-    b.build().unwrap()
 }
 
 fn main() {

@@ -3,27 +3,12 @@
 #![cfg(feature = "ipopt")]
 
 use pontryagin::direct::{NlpSettings, Scheme, Transcription};
-use pontryagin::expr::sin;
 use pontryagin::indirect::{solve_ocp, IndirectSettings, RunStatus};
-use pontryagin::ocp::Ocp;
-
-/// The paper's one-link problem without the state constraint (section 4, eq 31).
-fn one_link() -> Ocp {
-    let mut b = Ocp::builder("one-link");
-    let x1 = b.state("x1");
-    let x2 = b.state("x2");
-    let u = b.control("u");
-    b.bounds(&u, -10.0, 10.0);
-    b.dynamics(&x1, x2.clone());
-    b.dynamics(&x2, -9.8 * sin(&x1) - 3.0 * &x2 + 0.5 * &u);
-    b.running_cost(0.5 * ((&x1 - 0.4).powi(2) + (&u - 7.63).powi(2)));
-    b.horizon(0.0, 2.0).initial_state([0.0, 0.0]).final_state([0.4, 0.0]);
-    b.build().unwrap()
-}
+use pontryagin::ocp::models::one_link;
 
 #[test]
 fn one_link_direct_costates_match_indirect() {
-    let ocp = one_link();
+    let ocp = one_link(false);
     let run = solve_ocp(&ocp, &IndirectSettings::default(), None, None).unwrap();
     assert!(matches!(run.status, RunStatus::Solved), "indirect: {:?}", run.status);
     let ind = run.solution.unwrap();

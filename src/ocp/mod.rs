@@ -14,6 +14,7 @@ pub mod diagnostic;
 mod error;
 pub mod file;
 mod model;
+pub mod models;
 pub mod suggest;
 mod validate;
 
