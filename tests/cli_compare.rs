@@ -10,7 +10,7 @@ mod cli_common;
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
-use cli_common::{bin, example, num};
+use cli_common::num;
 
 const J_OPT: f64 = 2.1212365605905;
 const J_FDA: f64 = 2.1212368823308;
@@ -20,14 +20,7 @@ fn out_dir(test: &str) -> PathBuf {
 }
 
 fn compare(file: &str, out: &Path, extra: &[&str]) -> Output {
-    bin()
-        .arg("compare")
-        .arg(example(file))
-        .arg("--out")
-        .arg(out)
-        .args(extra)
-        .output()
-        .unwrap()
+    cli_common::subcommand("compare", file, out, extra)
 }
 
 fn read_json(out: &Path) -> serde_json::Value {

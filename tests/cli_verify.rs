@@ -13,21 +13,12 @@ mod cli_common;
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
-use cli_common::{bin, example};
-
 fn out_dir(test: &str) -> PathBuf {
     cli_common::out_dir("cli-verify", test)
 }
 
 fn verify(file: &str, out: &Path, extra: &[&str]) -> Output {
-    bin()
-        .arg("verify")
-        .arg(example(file))
-        .arg("--out")
-        .arg(out)
-        .args(extra)
-        .output()
-        .unwrap()
+    cli_common::subcommand("verify", file, out, extra)
 }
 
 #[cfg(not(feature = "ipopt"))]

@@ -19,6 +19,11 @@ where
     bin().args(args).output().expect("run the pontryagin binary")
 }
 
+/// Runs `pontryagin <name> examples/<file> --out <out> <extra...>`.
+pub fn subcommand(name: &str, file: &str, out: &Path, extra: &[&str]) -> Output {
+    bin().arg(name).arg(example(file)).arg("--out").arg(out).args(extra).output().expect("run the pontryagin binary")
+}
+
 /// `examples/<name>` of this crate.
 pub fn example(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("examples").join(name)
