@@ -251,7 +251,9 @@ fn penalty_summary_reports_the_problem_cost_and_the_constraint() {
     assert_eq!(speed["kind"], "state");
     let g = f(speed, "max_value");
     assert!((g + 2.84e-3).abs() < 1e-5, "max g = {g}");
-    assert!((g - f(&row, "max_g")).abs() < 1e-12);
+    // The library samples g on the mesh's fine grid, compare on 16385 equally spaced
+    // times: measured 1.7e-10 apart.
+    assert!((g - f(&row, "max_g")).abs() < 1e-9, "max g {g} vs compare {}", row["max_g"]);
     assert_eq!(f(speed, "max_violation"), 0.0);
     assert_eq!(f(&s, "max_violation"), 0.0);
     let _ = std::fs::remove_dir_all(&dir);

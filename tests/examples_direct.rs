@@ -29,7 +29,7 @@ use common::*;
 use pontryagin::direct::{DirectSolution, NlpSettings, Scheme, Transcription};
 use pontryagin::indirect::scop::{solve_scop, ScopSettings, ScopStatus};
 use pontryagin::indirect::{IndirectSettings, RunStatus};
-use pontryagin::ocp::{Ocp, StateConstraintMethod};
+use pontryagin::ocp::Ocp;
 
 /// The mesh of the reference comparison (the coarsest uniform mesh of direct_reference.json).
 const N_REF: usize = 250;
@@ -146,8 +146,8 @@ fn van_der_pol_unconstrained_direct() {
 }
 
 /// The direct method solves the penalty file's true problem (x2 <= 0.4 at every point):
-/// its cost is one_link's on the reference mesh. The penalty's own cost (reported cost
-/// minus the penalty integral) lies above it by the offset of the penalty, measured
+/// its cost is one_link's on the reference mesh. The penalty's own cost (the reported cost,
+/// without the penalty integral) lies above it by the offset of the penalty, measured
 /// +0.0617 (tests/examples_indirect.rs); the direct mesh error (4e-7) is negligible.
 #[test]
 fn one_link_penalty_direct() {
@@ -156,12 +156,9 @@ fn one_link_penalty_direct() {
     let run = solve_like_cli(&ocp);
     assert_eq!(run.status, RunStatus::Solved);
     let sol = run.solution.unwrap();
-    let StateConstraintMethod::Penalty { eps } = &ocp.state_constraints[0].method else { panic!("not a penalty file") };
-    let eps = ocp.eval_value(eps, 1.0).unwrap();
-    let g = &ocp.state_constraints[0].g;
-    let penalty = fine_grid_integral(&ocp, &sol, &|t, x| (eval(&ocp, g, t, x, &[], &[]) / eps).exp());
-    let offset = sol.cost - penalty - j_direct;
-    eprintln!("penalty: J - P - J_direct = {offset:.4e}");
+    // The reported cost is the problem's own (the penalty integral excluded).
+    let offset = sol.cost - j_direct;
+    eprintln!("penalty: J - J_direct = {offset:.4e}");
     assert!(offset > 0.055 && offset < 0.07, "offset {offset}");
 }
 

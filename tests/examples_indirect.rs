@@ -177,11 +177,14 @@ fn one_link_penalty() {
     let g = check_feasible(&ocp, &sol, 0.0);
     eprintln!("penalty: max g = {:.4e} = {:.3} eps", g[0], g[0] / eps);
     assert!(g[0] < -2.0 * eps && g[0] > -4.0 * eps, "max g = {} (eps = {eps})", g[0]);
-    // The reported cost is that of the file's problem, whose L includes the penalty
-    // exp(g/(1 - c + eps)) at c = 1; remove the penalty integral (computed here).
+    // The reported cost is the problem's own, without the penalty exp(g/(1 - c + eps)) at
+    // c = 1 that the BVP's L includes; the penalty integral (computed here on the Hermite
+    // interpolant) is reported beside it.
     let speed = &ocp.state_constraints[0].g;
     let penalty = fine_grid_integral(&ocp, &sol, &|t, x| (eval(&ocp, speed, t, x, &[], &[]) / eps).exp());
-    let own_cost = sol.cost - penalty;
+    let reported = sol.penalty_integral.expect("a penalty constraint");
+    assert!((reported - penalty).abs() < 1e-6, "penalty integral {reported} vs {penalty} here");
+    let own_cost = sol.cost;
     let (truth, _) = reference_best("one_link");
     eprintln!("penalty integral {penalty:.5e}; J - P - J*(one_link) = {:.5e}", own_cost - truth);
     assert!((penalty - 0.0191).abs() < 5e-4, "penalty integral {penalty}");

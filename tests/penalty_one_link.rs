@@ -3,7 +3,7 @@
 //! the problem's automatic schedule, eps = 1e-3.
 
 use pontryagin::indirect::scop::with_state_constraint_method;
-use pontryagin::indirect::{solve_ocp, IndirectSettings, RunStatus};
+use pontryagin::indirect::{solve_ocp, ConstraintKind, IndirectSettings, RunStatus};
 use pontryagin::ocp::{read_problem_file, Ocp, Problem, StateConstraintMethod};
 
 /// The true optimum (bench/reference/direct_reference.json, "one_link").
@@ -42,11 +42,15 @@ fn penalty_one_link_offset() {
         p += 0.5 * h * (pen(k) + pen(k + 1));
         gmax = f64::max(gmax, sol.states[k + 1][1] - 0.4);
     }
-    // The reported cost includes the penalty (it is part of L); the trapezoid of the
-    // problem's L agrees with the Simpson cost minus the penalty to its O(h^2) error.
-    let j_true = sol.cost - p;
+    // The reported cost is the problem's own (the penalty is part of the BVP's L, not of
+    // J), the penalty integral is reported beside it: the trapezoids agree with the
+    // fine-grid Simpson values to their O(h^2) error.
+    let j_true = sol.cost;
+    let p_sol = sol.penalty_integral.expect("a penalty constraint");
     assert!((j_true - j).abs() < 1e-3, "J {j_true} vs trapezoid {j}");
+    assert!((p_sol - p).abs() < 1e-4, "penalty integral {p_sol} vs trapezoid {p}");
     assert!((p - 0.01912).abs() < 1e-4, "penalty integral {p}");
+    assert_eq!(sol.penalized_cost(), Some(j_true + p_sol));
     // Offset: strictly inside, by about 3 eps.
     assert!(gmax < -2e-3 && gmax > -4e-3, "max g = {gmax}");
     assert!(
@@ -56,4 +60,34 @@ fn penalty_one_link_offset() {
     // Cost above the optimum by 0.0617 (a feasible trajectory cannot beat J_opt).
     let dj = j_true - J_OPT;
     assert!(dj > 0.055 && dj < 0.07, "J - J_opt = {dj}");
+}
+
+/// `pontryagin solve examples/one_link_penalty.toml`'s J (tests/cli_solve.rs,
+/// `ONE_LINK_PENALTY`): the problem's cost without the penalty integral.
+const CLI_J: f64 = 2.1829676154;
+
+/// The library's solution of examples/one_link_penalty.toml reports what the CLI prints:
+/// the problem's own J as `cost` (not the penalized cost the continuation minimized),
+/// `penalized_cost = cost + penalty_integral`, and the constraint `speed` with its max g
+/// (measured -2.8446e-3, 2.84 eps inside the bound) like an FDA constraint.
+#[test]
+fn penalty_file_solution_reports_the_problem_cost() {
+    let path = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/one_link_penalty.toml"));
+    let Ok(Problem::Ocp(ocp)) = read_problem_file(path) else { panic!("examples/one_link_penalty.toml") };
+    let run = solve_ocp(&ocp, &IndirectSettings::default(), None, None).unwrap();
+    assert_eq!(run.status, RunStatus::Solved);
+    let sol = run.solution.unwrap();
+    assert!((sol.cost - CLI_J).abs() < 1e-9, "J = {}", sol.cost);
+    let p = sol.penalty_integral.expect("a penalty constraint");
+    assert!((p - 0.01912).abs() < 1e-4, "penalty integral {p}");
+    let penalized = sol.penalized_cost().unwrap();
+    assert!((penalized - sol.cost - p).abs() < 1e-12, "{penalized} - {} != {p}", sol.cost);
+    let speed = sol.constraint("speed").expect("the penalty constraint is reported");
+    assert_eq!(speed.kind, ConstraintKind::State);
+    assert!((speed.max_value + 2.8446e-3).abs() < 1e-6, "max g = {}", speed.max_value);
+    assert_eq!(speed.max_violation, 0.0);
+    assert!(speed.active_arcs.is_empty(), "{:?}", speed.active_arcs);
+    // Without a penalty constraint: no penalty integral.
+    let fda = solve_ocp(&one_link(), &IndirectSettings::default(), None, None).unwrap().solution.unwrap();
+    assert_eq!((fda.penalty_integral, fda.penalized_cost()), (None, None));
 }

@@ -18,7 +18,7 @@ use pontryagin::indirect::{OcpSolution, RunStatus};
 use super::RunSettings;
 use pontryagin::ocp::{Ocp, StateConstraintMethod};
 use pontryagin::report::compare::{
-    penalty_integral, state_max_g, write_compare_plots, CompareMethod, CompareSummary, MethodRow, RowStatus, Trajectory,
+    state_max_g, write_compare_plots, CompareMethod, CompareSummary, MethodRow, RowStatus, Trajectory,
 };
 use pontryagin::report::verify::IndirectStates;
 use pontryagin::report::write_json;
@@ -157,16 +157,7 @@ fn run_continued(ocp: &Ocp, settings: &RunSettings, method: CompareMethod, sched
     };
     let states = indirect_states(ocp, &sol)?;
     let mut r = row(method, status, stop_message(&run.status), wall);
-    let mut cost = sol.cost;
-    if method == CompareMethod::Penalty {
-        let traj = Trajectory {
-            method,
-            label: String::new(),
-            states: &*states,
-            parameters: sol.parameters.clone(),
-        };
-        let p = penalty_integral(ocp, &traj, eps, sol.c, sol.final_time)?;
-        cost -= p;
+    if let Some(p) = sol.penalty_integral {
         let e: Vec<String> = eps.iter().flatten().map(|e| format!("{e:e}")).collect();
         r.message = format!(
             "{}; eps = {}; penalty integral {p:.6e} excluded from the cost",
@@ -174,7 +165,7 @@ fn run_continued(ocp: &Ocp, settings: &RunSettings, method: CompareMethod, sched
             e.join(", ")
         );
     }
-    r.cost = Some(cost);
+    r.cost = Some(sol.cost);
     r.homotopy_steps = Some(run.steps.len());
     r.nodes = Some(sol.nodes);
     Ok(Outcome {

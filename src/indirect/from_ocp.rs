@@ -5,7 +5,7 @@
 
 use super::error::IndirectError;
 use super::normal::{BoundaryValue, End, Horizon, NormalOcp, ParamBound, SvicMethod};
-use crate::expr::{exp, Expr};
+use crate::expr::Expr;
 use crate::ocp::{self, EndCondition, FinalTime, Ocp, StateConstraintMethod};
 
 /// `c^n` (as `c` for `n = 1`).
@@ -161,6 +161,7 @@ impl NormalOcp {
                 fix(&m.h, &format!("mixed constraint `{}`", m.name))?,
             );
         }
+        p.running_cost = l;
         for s in &o.state_constraints {
             let g = fix(&s.g, &format!("state constraint `{}`", s.name))?;
             let (method, kappa) = match &s.method {
@@ -176,7 +177,7 @@ impl NormalOcp {
                 ),
                 StateConstraintMethod::Penalty { eps } => {
                     // Eq 33: exp(g / (1 - c + eps)) added to L.
-                    l = l + exp(&g / (1.0 - &c + eps));
+                    p.penalty(&s.name, g, eps);
                     continue;
                 }
                 StateConstraintMethod::Scop => {
@@ -191,7 +192,6 @@ impl NormalOcp {
                 last.kappa = kappa;
             }
         }
-        p.running_cost = l;
         for k in &o.integral_constraints {
             p.integral_constraint(
                 &k.name,

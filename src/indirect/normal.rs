@@ -13,7 +13,7 @@
 //! constant never recompiles. In the terminal cost and in terminal boundary equations the
 //! time symbol means `tf`.
 
-use crate::expr::Expr;
+use crate::expr::{exp, Expr};
 
 /// A boundary value of one state at one end.
 #[derive(Debug, Clone, PartialEq)]
@@ -182,6 +182,17 @@ pub struct TimeScale {
     pub duration: Expr,
 }
 
+/// An exponential penalty term of a state constraint `g <= 0` (eq 33), part of `L`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Penalty {
+    /// The state constraint's name.
+    pub name: String,
+    /// `g(x, b, t)`, feasible where `g <= 0`.
+    pub g: Expr,
+    /// `exp(g / (1 - c + eps))`, the term added to the running cost.
+    pub term: Expr,
+}
+
 /// The normal form. Build with [`NormalOcp::new`] and the builder methods, or from an
 /// [`crate::ocp::Ocp`] with `NormalOcp::from_ocp`.
 #[derive(Debug, Clone, PartialEq)]
@@ -212,6 +223,11 @@ pub struct NormalOcp {
     pub state_constraints: Vec<StateConstraint>,
     /// Integral constraints (removed by [`crate::indirect::steps::integrals_to_states`]).
     pub integrals: Vec<IntegralConstraint>,
+    /// State constraints by the exponential penalty (eq 33), whose terms are already part of
+    /// `running_cost` ([`NormalOcp::penalty`]); kept so that the solution reports the
+    /// problem's own cost (`L` without them) and each constraint's `max g`. The chain's
+    /// steps leave this list as it is: the output reads it from [`crate::indirect::steps::Chain::original`].
+    pub penalties: Vec<Penalty>,
     /// General boundary equations.
     pub boundary_equations: Vec<BoundaryEquation>,
     /// The horizon (after time scaling: `Fixed { 0, 1 }`).
@@ -244,6 +260,7 @@ impl NormalOcp {
             mixed: Vec::new(),
             state_constraints: Vec::new(),
             integrals: Vec::new(),
+            penalties: Vec::new(),
             boundary_equations: Vec::new(),
             horizon: Horizon::Fixed { t0: 0.0, tf: 1.0 },
             time_scale: None,
@@ -319,6 +336,14 @@ impl NormalOcp {
             method,
             kappa: Expr::zero(),
         });
+    }
+
+    /// Adds the state constraint `g <= 0` as the exponential penalty of eq 33: the term
+    /// `exp(g / (1 - c + eps))` is added to the running cost and recorded in `penalties`.
+    pub fn penalty(&mut self, name: &str, g: Expr, eps: &Expr) {
+        let term = exp(&g / (1.0 - &self.homotopy + eps));
+        self.running_cost = &self.running_cost + &term;
+        self.penalties.push(Penalty { name: name.to_owned(), g, term });
     }
 
     /// Adds an integral constraint `int k dt = value`.

@@ -20,7 +20,8 @@ pub enum ConstraintKind {
     ControlUpper,
     /// A user mixed constraint `h <= 0`.
     Mixed,
-    /// A state constraint `g <= 0` (checked in its original form, not the FDA form).
+    /// A state constraint `g <= 0` (checked in its original form, not the FDA form; a
+    /// penalty constraint too).
     State,
     /// An integral constraint (violation = |int k dt - k_f|).
     Integral,
@@ -68,8 +69,14 @@ pub struct OcpSolution {
     pub multipliers: Vec<Vec<f64>>,
     /// `H(t)` in physical time.
     pub hamiltonian: Vec<f64>,
-    /// `J = phi + int L dt`, by composite Simpson on the fine grid.
+    /// The problem's cost `J = phi + int L dt`, by composite Simpson on the fine grid. With
+    /// penalty state constraints (eq 33) `L` is the problem's own running cost, without the
+    /// penalty terms the continuation added (see `penalty_integral`).
     pub cost: f64,
+    /// With penalty state constraints: `P = int sum_j exp(g_j / (1 - c + eps_j)) dt` (eq 33)
+    /// on the same fine grid, so that `cost + P` is the penalized cost the BVP minimized
+    /// ([`OcpSolution::penalized_cost`]). `None` without penalty constraints.
+    pub penalty_integral: Option<f64>,
     /// `t0`, `tf`.
     pub initial_time: f64,
     pub final_time: f64,
@@ -94,6 +101,13 @@ impl OcpSolution {
         self.constraints.iter().find(|c| c.name == name)
     }
 
+    /// The penalized cost `J + P` the continuation minimized (eq 33: `L` with the penalty
+    /// terms); `None` without penalty constraints.
+    #[must_use]
+    pub fn penalized_cost(&self) -> Option<f64> {
+        self.penalty_integral.map(|p| self.cost + p)
+    }
+
     /// Largest violation over all constraints.
     #[must_use]
     pub fn max_violation(&self) -> f64 {
@@ -104,7 +118,8 @@ impl OcpSolution {
 }
 
 /// Tape of the user's quantities as functions of the BVP inputs `V`:
-/// `[t_phys, T, L, phi, H, b_user.., g.., h_user.., k..]`.
+/// `[t_phys, T, L, phi, H, b_user.., g.., h_user.., k.., penalty term.., penalty g..]`
+/// (`L` with the penalty terms, as the BVP has it).
 #[derive(Debug, Clone)]
 pub(crate) struct OutputTapes {
     tape: Tape,
@@ -112,6 +127,7 @@ pub(crate) struct OutputTapes {
     n_g: usize,
     n_h: usize,
     n_k: usize,
+    n_pen: usize,
     /// Values `k_f` of the integral constraints.
     k_values: Vec<f64>,
 }
@@ -157,6 +173,8 @@ impl OutputTapes {
         out.extend(orig.state_constraints.iter().map(|g| s(&g.g)));
         out.extend(orig.mixed.iter().map(|h| s(&h.h)));
         out.extend(orig.integrals.iter().map(|k| s(&k.k)));
+        out.extend(orig.penalties.iter().map(|q| s(&q.term)));
+        out.extend(orig.penalties.iter().map(|q| s(&q.g)));
         let tape = Tape::compile(&out, &l.inputs()).map_err(|source| IndirectError::Compile {
             what: "the output quantities",
             source,
@@ -190,6 +208,7 @@ impl OutputTapes {
             n_g: orig.state_constraints.len(),
             n_h: orig.mixed.len(),
             n_k: orig.integrals.len(),
+            n_pen: orig.penalties.len(),
             k_values,
         })
     }
@@ -267,6 +286,7 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
     let (o_b, o_g) = (5, 5 + ot.n_b);
     let o_h = o_g + ot.n_g;
     let o_k = o_h + ot.n_h;
+    let (o_p, o_pg) = (o_k + ot.n_k, o_k + ot.n_k + ot.n_pen);
     let mut buf = Vec::new();
     let mut scratch = ot.tape.scratch();
     ind.bvp.reset_warm_start();
@@ -323,18 +343,24 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
     }
     let failed_points = fine.iter().filter(|e| !e.ok).count();
     let tphys: Vec<f64> = fine.iter().map(|e| e.out[0]).collect();
-    // Cost: int L dt = int L T dtau; phi at the end.
+    // Cost: int L dt = int L T dtau; phi at the end. The penalty terms (part of the BVP's
+    // L) are integrated alike and taken out of J.
     let mut integral = 0.0;
+    let mut penalty = 0.0;
     let mut kint = vec![0.0; ot.n_k];
     for (e, w) in fine.iter().zip(&weights) {
         integral += w * e.out[2] * e.out[1];
         for (q, v) in kint.iter_mut().enumerate() {
             *v += w * e.out[o_k + q] * e.out[1];
         }
+        for q in 0..ot.n_pen {
+            penalty += w * e.out[o_p + q] * e.out[1];
+        }
     }
     let last = fine.last();
     let phi = last.map_or(f64::NAN, |e| e.out[3]);
-    let cost = phi + integral;
+    let cost = phi + (integral - penalty);
+    let penalty_integral = (ot.n_pen > 0).then_some(penalty);
     let parameters: Vec<f64> = last.map_or(vec![], |e| e.out[o_b..o_b + ot.n_b].to_vec());
     let (initial_time, final_time) = (
         t.first().copied().unwrap_or(f64::NAN),
@@ -372,7 +398,9 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
             active_arcs: arcs(&tphys, &flags),
         });
     }
-    for (q, sc) in orig.state_constraints.iter().enumerate() {
+    // State constraints, then the penalty ones (no multiplier row): `g` at output `o`,
+    // active where the converted row is in the active set or `g >= -active_tol`.
+    let converted = orig.state_constraints.iter().enumerate().map(|(q, sc)| {
         let row = ind.chain.records.iter().find_map(|r| match r {
             StepRecord::StateToMixed { svic, mixed, .. } if *svic == q => ind
                 .bvp
@@ -381,7 +409,11 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
                 .position(|row| *row == Row::Mixed { index: *mixed }),
             _ => None,
         });
-        let vals: Vec<f64> = fine.iter().map(|e| e.out[o_g + q]).collect();
+        (&sc.name, o_g + q, row)
+    });
+    let penalized = orig.penalties.iter().enumerate().map(|(q, pen)| (&pen.name, o_pg + q, None));
+    for (name, o, row) in converted.chain(penalized) {
+        let vals: Vec<f64> = fine.iter().map(|e| e.out[o]).collect();
         let flags: Vec<bool> = fine
             .iter()
             .zip(&vals)
@@ -391,7 +423,7 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
             .collect();
         let max_value = max_of(&mut vals.iter().copied());
         constraints.push(ConstraintReport {
-            name: sc.name.clone(),
+            name: name.clone(),
             kind: ConstraintKind::State,
             max_violation: max_value.max(0.0),
             max_value,
@@ -434,6 +466,7 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
         multipliers,
         hamiltonian,
         cost,
+        penalty_integral,
         initial_time,
         final_time,
         parameters,

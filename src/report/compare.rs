@@ -183,49 +183,6 @@ pub fn state_max_g_each(ocp: &Ocp, traj: &Trajectory<'_>, tf: f64) -> Result<Vec
     Ok(worst)
 }
 
-/// `int_{t0}^{tf} sum_j exp(g_j / (1 - c + eps_j)) dt` (the eq-33 penalty) by composite
-/// Simpson on [`VIOLATION_SAMPLES`] points; `eps[j]` per state constraint (`None`: not a
-/// penalty). The penalty solution's reported cost minus this is the problem's cost.
-///
-/// # Errors
-/// [`CompareError::Eval`].
-pub fn penalty_integral(
-    ocp: &Ocp,
-    traj: &Trajectory<'_>,
-    eps: &[Option<f64>],
-    c: f64,
-    tf: f64,
-) -> Result<f64, CompareError> {
-    let t0 = ocp.horizon.t0;
-    let m = VIOLATION_SAMPLES - 1; // even
-    let h = (tf - t0) / m as f64;
-    let mut total = 0.0;
-    for k in 0..=m {
-        let t = t0 + h * k as f64;
-        let x = (traj.states)(t);
-        let mut p = 0.0;
-        for (sc, e) in ocp.state_constraints.iter().zip(eps) {
-            if let Some(e) = e {
-                let g = eval_at(ocp, &sc.g, t, &x, &traj.parameters, tf).map_err(|reason| CompareError::Eval {
-                    name: sc.name.clone(),
-                    t,
-                    reason,
-                })?;
-                p += (g / (1.0 - c + e)).exp();
-            }
-        }
-        let w = if k == 0 || k == m {
-            1.0
-        } else if k % 2 == 1 {
-            4.0
-        } else {
-            2.0
-        };
-        total += w * p;
-    }
-    Ok(total * h / 3.0)
-}
-
 /// The phase-plane axes `(x index, y index)` and the bound line: a state constraint on a
 /// single state goes on the y axis, with its bound `g = 0` (for `g` linear in that state).
 fn phase_axes(ocp: &Ocp) -> (usize, usize, Option<(f64, String)>) {

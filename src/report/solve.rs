@@ -10,15 +10,13 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 use serde::Serialize;
 
-use super::compare::{penalty_integral, state_max_g_each, CompareError, CompareMethod, Trajectory};
 use super::csv::Table;
 use super::json::{bvp_status_message, bvp_status_name, write_json};
 use super::plot::{write_panels, Curve, CurveRole, Panel, PlotError};
-use super::verify::IndirectStates;
 use crate::homotopy::StopReason;
 use crate::indirect::scop::{ScopRun, ScopStatus};
 use crate::indirect::{ConstraintKind, OcpRun, OcpSolution, RunStatus};
-use crate::ocp::{Ocp, StateConstraintMethod, HOMOTOPY, TIME};
+use crate::ocp::{Ocp, HOMOTOPY, TIME};
 
 /// Size of the phase portrait in pixels.
 const PHASE_SIZE: (u32, u32) = (760, 640);
@@ -43,15 +41,6 @@ pub enum SolveReportError {
     /// The run produced no solution at all (not even the first step converged).
     #[error("no continuation step converged: {0}")]
     NoSolution(String),
-    /// The penalty constraints could not be measured on the solution.
-    #[error("cannot measure the penalty constraints: {0}")]
-    Penalty(String),
-}
-
-impl From<CompareError> for SolveReportError {
-    fn from(e: CompareError) -> Self {
-        SolveReportError::Penalty(e.to_string())
-    }
 }
 
 /// The SCOP part of `summary.json` (state constraints with `method = "scop"`, solved by
@@ -220,8 +209,8 @@ impl SolveSummary {
             status,
             message: failure.as_ref().map(|f| f.0.clone()),
             cost: sol.cost,
-            penalized_cost: None,
-            penalty_integral: None,
+            penalized_cost: sol.penalized_cost(),
+            penalty_integral: sol.penalty_integral,
             initial_time: sol.initial_time,
             final_time: sol.final_time,
             parameters: sol.param_names.iter().cloned().zip(sol.parameters.iter().copied()).collect(),
@@ -248,56 +237,6 @@ impl SolveSummary {
             wall_time_s,
             scop: None,
         }
-    }
-
-    /// Corrects the summary of a solution `sol` of `ocp` for its penalty constraints
-    /// (`method = "penalty"`, eq 33), measured as `pontryagin compare` does: `cost` becomes
-    /// the problem's own `J` (the solution's cost minus the penalty integral, see
-    /// [`penalty_integral`]; both kept in `penalized_cost` and `penalty_integral`), and
-    /// each penalty constraint gets its row in `constraints` with `max g` on the fine grid
-    /// ([`state_max_g_each`]) and enters `max_violation`. Without penalty constraints it does
-    /// nothing.
-    ///
-    /// # Errors
-    /// [`SolveReportError::Penalty`] if the states or a constraint do not evaluate.
-    pub fn correct_for_penalty(&mut self, ocp: &Ocp, sol: &OcpSolution) -> Result<(), SolveReportError> {
-        let eps: Vec<Option<f64>> = ocp
-            .state_constraints
-            .iter()
-            .map(|s| match &s.method {
-                StateConstraintMethod::Penalty { eps } => ocp.eval_value(eps, 1.0).ok(),
-                _ => None,
-            })
-            .collect();
-        if eps.iter().all(Option::is_none) {
-            return Ok(());
-        }
-        let interp = IndirectStates::new(ocp, sol).map_err(|e| SolveReportError::Penalty(e.to_string()))?;
-        let states = |t: f64| interp.at(t);
-        let traj = Trajectory {
-            method: CompareMethod::Penalty,
-            label: String::new(),
-            states: &states,
-            parameters: sol.parameters.clone(),
-        };
-        let p = penalty_integral(ocp, &traj, &eps, sol.c, sol.final_time)?;
-        let max_g = state_max_g_each(ocp, &traj, sol.final_time)?;
-        self.penalized_cost = Some(self.cost);
-        self.penalty_integral = Some(p);
-        self.cost -= p;
-        for ((sc, e), g) in ocp.state_constraints.iter().zip(&eps).zip(max_g) {
-            if e.is_some() && !self.constraints.iter().any(|c| c.name == sc.name) {
-                self.max_violation = self.max_violation.max(g.max(0.0));
-                self.constraints.push(ConstraintSummary {
-                    name: sc.name.clone(),
-                    kind: kind_name(ConstraintKind::State),
-                    max_violation: g.max(0.0),
-                    max_value: g,
-                    active_arcs: Vec::new(),
-                });
-            }
-        }
-        Ok(())
     }
 }
 
@@ -598,8 +537,7 @@ pub fn step_file_name(k: usize, parameter: &str, value: f64) -> String {
 
 /// Writes the whole output folder of a run into `dir` (created if needed): summary.json,
 /// solution.csv, homotopy/ (one CSV per converged step and the index steps.csv) and the
-/// plots. On a failed run the reported solution is the last converged one. The summary is
-/// corrected for penalty constraints ([`SolveSummary::correct_for_penalty`]). Returns the
+/// plots. On a failed run the reported solution is the last converged one. Returns the
 /// summary and the written paths.
 ///
 /// # Errors
@@ -613,8 +551,7 @@ pub fn write_solve_outputs(
     let Some(sol) = run.solution.as_ref() else {
         return Err(SolveReportError::NoSolution(no_solution_reason(&run.status)));
     };
-    let mut summary = SolveSummary::new(ocp, run, sol, wall_time_s);
-    summary.correct_for_penalty(ocp, sol)?;
+    let summary = SolveSummary::new(ocp, run, sol, wall_time_s);
     let paths = write_folder(dir, ocp, run, sol, &summary)?;
     Ok((summary, paths))
 }
@@ -726,7 +663,6 @@ pub fn write_scop_outputs(
         violation_history: scop.violation_history.clone(),
         unconstrained_steps: scop.unconstrained_steps,
     });
-    summary.correct_for_penalty(ocp, sol)?;
     let paths = write_folder(dir, ocp, &run, sol, &summary)?;
     Ok((summary, paths))
 }
