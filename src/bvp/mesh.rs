@@ -34,6 +34,28 @@ impl Mesh {
         (0..self.n_regions())
             .flat_map(move |r| (self.region_start[r]..self.region_start[r + 1] - 1).map(move |k| (k - r, k, r)))
     }
+    /// [`BvpSettings::jump_floor`] on this mesh's span `[t_0, t_{M-1}]`.
+    #[must_use]
+    pub fn jump_floor(&self, settings: &BvpSettings) -> f64 {
+        settings.jump_floor(self.t[0], self.t[self.n_nodes() - 1])
+    }
+    /// Largest residual over the intervals wider than `floor` (narrower ones count as
+    /// resolved, see [`BvpSettings::jump_width`]); 0 if there is none.
+    #[must_use]
+    pub fn max_unresolved(&self, rho: &[f64], floor: f64) -> f64 {
+        self.intervals()
+            .filter(|&(_, k, _)| self.t[k + 1] - self.t[k] > floor)
+            .fold(0.0_f64, |m, (i, _, _)| m.max(rho[i]))
+    }
+    /// Midpoints of the intervals no wider than `floor` whose residual exceeds `tol`: where
+    /// the right-hand side appears to jump (see [`BvpSettings::jump_width`]).
+    #[must_use]
+    pub fn jumps(&self, rho: &[f64], floor: f64, tol: f64) -> Vec<f64> {
+        self.intervals()
+            .filter(|&(i, k, _)| self.t[k + 1] - self.t[k] <= floor && rho[i] > tol)
+            .map(|(_, k, _)| 0.5 * (self.t[k] + self.t[k + 1]))
+            .collect()
+    }
     /// Interval widths `h_i`.
     #[must_use]
     pub fn widths(&self) -> Vec<f64> {
@@ -147,10 +169,12 @@ pub struct Refinement {
 ///   both have `rho < coarsen_fraction * tol` (and neither is refined) is removed; removed
 ///   nodes never neighbour each other, so a merged interval is at most two old ones.
 ///
-/// Region ends (and so interfaces) are kept.
+/// Intervals no wider than `settings.jump_floor(a, b)` are never refined (they count as
+/// resolved, see [`BvpSettings::jump_width`]). Region ends (and so interfaces) are kept.
 #[must_use]
 pub fn refine(mesh: &Mesh, rho: &[f64], settings: &BvpSettings) -> Refinement {
     let tol = settings.tol;
+    let floor = mesh.jump_floor(settings);
     let low = settings.coarsen_fraction * tol;
     let mut t = Vec::with_capacity(mesh.n_nodes() * 2);
     let mut origin = Vec::with_capacity(mesh.n_nodes() * 2);
@@ -169,7 +193,7 @@ pub fn refine(mesh: &Mesh, rho: &[f64], settings: &BvpSettings) -> Refinement {
             }
             skip_next_node = false;
             let h = mesh.t[k + 1] - mesh.t[k];
-            if rho[i] > tol {
+            if rho[i] > tol && h > floor {
                 if rho[i] < TWO_NODE_FACTOR * tol {
                     // The same expression as the collocation midpoint (collocation.rs).
                     t.push(mesh.t[k] + 0.5 * h);

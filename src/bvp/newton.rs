@@ -20,15 +20,28 @@ pub enum NewtonEnd {
     NonFinite(NonFiniteAt),
 }
 
+/// Round-off floor of the collocation residual, in units of `eps (1 + |y_m|)`:
+/// `Phi_i = y_{i+1} - y_i - h_i/6 (f_i + 4 f_m + f_{i+1})` is a difference of values of the
+/// size of `y`, so it cannot be computed more accurately than a few ulps of `|y|` however
+/// small `h_i` is (on the narrow intervals of [`BvpSettings::jump_width`] the test
+/// `fraction * tol * h_i` would otherwise ask for less than one ulp).
+pub const ROUNDOFF_FLOOR: f64 = 32.0;
+
 /// Stopping test on the iterate evaluated in `col`:
-/// `|Phi_ij| <= fraction * tol * h_i * (1 + |f_m,ij|)` for every interval `i` and component
-/// `j`, and `|bc_m| <= bc_tol`. Returns `(collocation_ok, bc_ok)`.
+/// `|Phi_ij| <= fraction * tol * h_i * (1 + |f_m,ij|) + ROUNDOFF_FLOOR * eps * (1 + |y_m,ij|)`
+/// for every interval `i` and component `j`, and `|bc_m| <= bc_tol`. Returns
+/// `(collocation_ok, bc_ok)`.
 #[must_use]
 pub fn converged(col: &Collocation, h: &[f64], n: usize, settings: &BvpSettings) -> (bool, bool) {
     let thr = settings.newton_tol_fraction * settings.tol;
+    let ulp = ROUNDOFF_FLOOR * f64::EPSILON;
     let n_int = h.len();
-    let colloc =
-        (0..n_int).all(|i| (0..n).all(|j| col.res[i * n + j].abs() <= thr * h[i] * (1.0 + col.f_mid[i * n + j].abs())));
+    let colloc = (0..n_int).all(|i| {
+        (0..n).all(|j| {
+            let q = i * n + j;
+            col.res[q].abs() <= thr * h[i] * (1.0 + col.f_mid[q].abs()) + ulp * (1.0 + col.y_mid[q].abs())
+        })
+    });
     let bc = col.res[n_int * n..].iter().all(|v| v.abs() <= settings.bc_tol);
     (colloc, bc)
 }

@@ -64,7 +64,24 @@ pub struct BvpSettings {
     pub max_refinements: usize,
     /// Adaptive (default) or fixed mesh.
     pub mesh_control: MeshControl,
+    /// Intervals narrower than `jump_width * tol * (b - a)` count as resolved whatever
+    /// their residual (see [`BvpSettings::jump_floor`]); `0` turns the rule off (bvp4c's and
+    /// scipy's behaviour). Where `F` jumps inside an interval (a right-hand side that is
+    /// only piecewise continuous, as an optimal control law with a change of active set at
+    /// a degenerate point), the relative rms residual of the `C^1` cubic extension stays
+    /// of the order of the jump however small the interval gets, so residual control alone
+    /// refines without end. The extension's error over such an interval is at most
+    /// `h_i max|S' - F| ~ h_i rho_i (1 + |F|)`; at the default `1e-3` an accepted
+    /// interval with `rho_i <= 1` adds at most a thousandth of the defect `tol (b - a)
+    /// (1 + |F|)` that the residual test allows over the whole interval. Intervals
+    /// accepted this way with `rho_i > tol` are listed in
+    /// [`crate::bvp::BvpSolution::jumps`]. Default `1e-3`.
+    pub jump_width: f64,
 }
+
+/// Default [`BvpSettings::jump_width`]: an interval narrower than `1e-3 tol (b - a)` is
+/// resolved (at `tol = 1e-6`: `1e-9 (b - a)`, about 13 triplings from a mesh of 1000 nodes).
+pub const DEFAULT_JUMP_WIDTH: f64 = 1e-3;
 
 impl Default for BvpSettings {
     fn default() -> Self {
@@ -84,6 +101,7 @@ impl Default for BvpSettings {
             fd_step: f64::EPSILON.sqrt(),
             max_refinements: 100,
             mesh_control: MeshControl::Adaptive,
+            jump_width: DEFAULT_JUMP_WIDTH,
         }
     }
 }
@@ -126,6 +144,13 @@ impl BvpSettings {
         self.mesh_control = mesh_control;
         self
     }
+    /// The width below which an interval counts as resolved, `jump_width * tol * (b - a)`
+    /// for the interval `[a, b]` (0 when the rule is off).
+    #[must_use]
+    pub fn jump_floor(&self, a: f64, b: f64) -> f64 {
+        self.jump_width * self.tol * (b - a).abs()
+    }
+
     /// Sets `coarsen`.
     #[must_use]
     pub fn with_coarsen(mut self, coarsen: bool) -> Self {
@@ -176,6 +201,9 @@ impl BvpSettings {
         }
         if !(self.coarsen_fraction > 0.0 && self.coarsen_fraction < 1.0) {
             return bad("coarsen_fraction", self.coarsen_fraction, "must be in (0, 1)");
+        }
+        if !(self.jump_width >= 0.0 && self.jump_width.is_finite()) {
+            return bad("jump_width", self.jump_width, "must be finite and >= 0");
         }
         Ok(())
     }

@@ -88,8 +88,13 @@ pub struct BvpSolution {
     /// interface gaps (`mesh.len() - R` entries). Empty if the run stopped before they were
     /// computed (setup of the first iterate failed).
     pub rms_residual: Vec<f64>,
-    /// `max(rms_residual)`.
+    /// `max(rms_residual)`, including the narrow intervals of `jumps`.
     pub max_residual: f64,
+    /// Midpoints of the intervals accepted as resolved because they are narrower than
+    /// [`crate::bvp::BvpSettings::jump_floor`] although their residual exceeds `tol`: where
+    /// `F` appears to jump (empty for a right-hand side that is continuous along the
+    /// solution). Empty if the rule is off.
+    pub jumps: Vec<f64>,
     /// Max-abs bc residual.
     pub bc_residual: f64,
     /// Work counters.

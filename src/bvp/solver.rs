@@ -66,7 +66,8 @@ pub fn solve(
             Ok(r) => r,
             Err(e) => break BvpStatus::NonFinite { t: e.t, component: e.component, source: e.source },
         };
-        let max_rho = rho.iter().fold(0.0_f64, |m, &v| m.max(v));
+        // Intervals narrower than the jump floor count as resolved (BvpSettings::jump_width).
+        let max_rho = mesh.max_unresolved(&rho, mesh.jump_floor(settings));
         let newton_ok = end == NewtonEnd::Converged;
         let (c_ok, b_ok) = converged(&col, &mesh.widths(), n, settings);
         let failed_status = if c_ok && !b_ok { BvpStatus::BcNotMet } else { BvpStatus::NotConverged };
@@ -119,6 +120,7 @@ pub fn solve(
     let n_int = mesh.n_intervals();
     let bc_residual = col.res.get(n_int * n..).map_or(f64::NAN, |r| r.iter().fold(0.0_f64, |m, v| m.max(v.abs())));
     let max_residual = rho.iter().fold(if rho.is_empty() { f64::NAN } else { 0.0 }, |m, &v| m.max(v));
+    let jumps = if rho.is_empty() { Vec::new() } else { mesh.jumps(&rho, mesh.jump_floor(settings), settings.tol) };
     stats.wall_time = start.elapsed();
     let sol = BvpSolution {
         status,
@@ -130,6 +132,7 @@ pub fn solve(
         yp,
         rms_residual: rho,
         max_residual,
+        jumps,
         bc_residual,
         stats,
     };
