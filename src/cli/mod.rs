@@ -16,7 +16,7 @@ use anyhow::Result;
 use pontryagin::direct::NlpSettings;
 use pontryagin::homotopy::StepSettings;
 use pontryagin::indirect::IndirectSettings;
-use pontryagin::ocp::{read_problem_file, read_problem_file_with_solver, Ocp, Problem, SolverOptions};
+use pontryagin::ocp::{read_problem_file, read_problem_file_with_solver, Ocp, Problem, SolverLimits, SolverOptions};
 
 /// IPOPT tolerances of every direct solve the CLI runs (`verify`, `compare`): those of
 /// bench/reference/direct_reference.py (tol = acceptable_tol = constr_viol_tol = 1e-12
@@ -119,15 +119,14 @@ pub struct RunSettings {
 /// `--max-step` below the file's `min_step`) is an error naming the keys.
 pub fn run_settings(flags: &SolverOptions, file: &SolverOptions) -> Result<RunSettings> {
     let merged = flags.or(file);
-    let defaults = StepSettings::default();
-    let problems = merged.problems(&defaults);
+    let problems = merged.problems(&SolverLimits::SETTINGS);
     if !problems.is_empty() {
         let reasons: Vec<String> = problems.into_iter().map(|(_, m)| m).collect();
         anyhow::bail!("invalid solver options (command line over the file's [solver]): {}", reasons.join("; "));
     }
     let mut indirect = IndirectSettings::default();
     merged.apply_bvp(&mut indirect.bvp);
-    let mut steps = defaults;
+    let mut steps = StepSettings::default();
     merged.apply_steps(&mut steps);
     Ok(RunSettings { indirect, steps, scop_tol: merged.scop_tol_or_default() })
 }

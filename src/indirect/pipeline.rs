@@ -2,7 +2,7 @@
 //! continuation schedule (stages in `c` or in a named constant), mapping back.
 
 use super::{Indirect, IndirectError, IndirectSettings, OcpSolution};
-use crate::bvp::{BvpGuess, BvpProblem, BvpSetupError, BvpSolution, BvpStatus};
+use crate::bvp::{BvpGuess, BvpProblem, BvpSettings, BvpSetupError, BvpSolution, BvpStatus};
 use crate::homotopy::{
     self, ContinuationObserver, Family, FixedSchedule, Schedule, Spacing, StepControl, StepReport,
     StepSettings, StopReason,
@@ -11,6 +11,55 @@ use crate::ocp::{self, ContinuationParameter, Ocp, Stage, StagePath, StepScale};
 
 /// Nodes of the zero guess (the paper's appendix uses 15).
 pub const ZERO_GUESS_NODES: usize = 15;
+
+impl ocp::SolverLimits {
+    /// The limits of the settings a solve uses: `max_nodes >= ZERO_GUESS_NODES`, the step
+    /// control's default `min_step` and `max_step` ([`homotopy::DEFAULT_MIN_STEP`],
+    /// [`homotopy::DEFAULT_MAX_STEP`]).
+    pub const SETTINGS: ocp::SolverLimits = ocp::SolverLimits {
+        min_nodes: ZERO_GUESS_NODES,
+        default_min_step: homotopy::DEFAULT_MIN_STEP,
+        default_max_step: homotopy::DEFAULT_MAX_STEP,
+    };
+}
+
+/// Applying the plain options of a `[solver]` table (or of the command line) to the
+/// settings, here beside the settings so that `ocp` names no settings type.
+impl ocp::SolverOptions {
+    /// Sets the given BVP options in `s`; `tol` alone also sets `bc_tol` (as
+    /// [`BvpSettings::with_tol`], scipy's `bc_tol = tol`).
+    pub fn apply_bvp(&self, s: &mut BvpSettings) {
+        if let Some(tol) = self.tol {
+            s.tol = tol;
+            s.bc_tol = tol;
+        }
+        if let Some(v) = self.bc_tol {
+            s.bc_tol = v;
+        }
+        if let Some(v) = self.max_nodes {
+            s.max_nodes = v;
+        }
+        if let Some(v) = self.max_newton_iterations {
+            s.max_newton_iterations = v;
+        }
+    }
+
+    /// Sets the given step-control options in `s`.
+    pub fn apply_steps(&self, s: &mut StepSettings) {
+        if let Some(v) = self.initial_step {
+            s.initial_step = v;
+        }
+        if let Some(v) = self.min_step {
+            s.min_step = v;
+        }
+        if let Some(v) = self.max_step {
+            s.max_step = v;
+        }
+        if let Some(v) = self.max_steps {
+            s.max_steps = v;
+        }
+    }
+}
 
 /// One converged continuation step in the user's variables.
 #[derive(Debug, Clone)]

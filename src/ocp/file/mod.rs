@@ -11,7 +11,7 @@ mod strings;
 use std::path::Path;
 
 pub use bvp_file::{BvpFile, DEFAULT_GUESS_NODES};
-pub use solver::{SolverOptions, DEFAULT_SCOP_TOL, SOLVER_KEYS};
+pub use solver::{SolverLimits, SolverOptions, DEFAULT_SCOP_TOL, SOLVER_KEYS};
 pub use strings::StringMap;
 
 use crate::ocp::diagnostic::{Diagnostic, FileError, SourceFile};

@@ -2,6 +2,11 @@
 //! settings (docs/problem-format.md, "`[solver]`"). The problem stays separate from the
 //! settings: [`SolverOptions`] is returned next to the [`crate::ocp::Ocp`], and a caller
 //! (the command line) lets its own options win over the file's ([`SolverOptions::or`]).
+//!
+//! Plain data: this module names no settings type. The values are checked on plain
+//! numbers against [`SolverLimits`], whose values ([`SolverLimits::SETTINGS`]) and the
+//! functions that set the options in the BVP and step settings (`SolverOptions::apply_bvp`,
+//! `apply_steps`) are defined beside the settings, in `indirect::pipeline`.
 
 use std::ops::Range;
 
@@ -9,9 +14,6 @@ use toml::Spanned;
 
 use super::raw::{Formula, RawSolver};
 use super::reader::Reader;
-use crate::bvp::BvpSettings;
-use crate::homotopy::StepSettings;
-use crate::indirect::pipeline::ZERO_GUESS_NODES;
 use crate::ocp::diagnostic::Diagnostic;
 
 /// The keys of `[solver]`, in the order of the documentation.
@@ -22,21 +24,21 @@ pub const SOLVER_KEYS: [&str; 9] =
 /// setting keeps its default (or the value of a lower-precedence source).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct SolverOptions {
-    /// BVP residual tolerance [`BvpSettings::tol`] (indirect default 1e-6).
+    /// BVP residual tolerance, `bvp::BvpSettings::tol` (indirect default 1e-6).
     pub tol: Option<f64>,
-    /// BVP boundary-condition tolerance [`BvpSettings::bc_tol`] (default: `tol`).
+    /// BVP boundary-condition tolerance, `bvp::BvpSettings::bc_tol` (default: `tol`).
     pub bc_tol: Option<f64>,
-    /// [`BvpSettings::max_nodes`] (indirect default 100000).
+    /// `bvp::BvpSettings::max_nodes` (indirect default 100000).
     pub max_nodes: Option<usize>,
-    /// [`BvpSettings::max_newton_iterations`] (indirect default 20).
+    /// `bvp::BvpSettings::max_newton_iterations` (indirect default 20).
     pub max_newton_iterations: Option<usize>,
-    /// [`StepSettings::initial_step`] (fraction of the stage, default 0.2).
+    /// `homotopy::StepSettings::initial_step` (fraction of the stage, default 0.2).
     pub initial_step: Option<f64>,
-    /// [`StepSettings::min_step`] (default 1/8192).
+    /// `homotopy::StepSettings::min_step` (default 1/8192).
     pub min_step: Option<f64>,
-    /// [`StepSettings::max_step`] (default 1).
+    /// `homotopy::StepSettings::max_step` (default 1).
     pub max_step: Option<f64>,
-    /// [`StepSettings::max_steps`] (default 400).
+    /// `homotopy::StepSettings::max_steps` (default 400).
     pub max_steps: Option<usize>,
     /// SCOP feasibility tolerance on `max g` (`method = "scop"` constraints; default 1e-3).
     pub scop_tol: Option<f64>,
@@ -44,6 +46,19 @@ pub struct SolverOptions {
 
 /// Default SCOP feasibility tolerance of the command line (`--scop-tol`), `max g <= 1e-3`.
 pub const DEFAULT_SCOP_TOL: f64 = 1e-3;
+
+/// What [`SolverOptions::problems`] checks the options against, as plain numbers: the
+/// settings' values (`SolverLimits::SETTINGS`, defined beside the settings in
+/// `indirect::pipeline`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverLimits {
+    /// Smallest valid `max_nodes`: the nodes of the first solve from the zero guess.
+    pub min_nodes: usize,
+    /// `min_step` where an option gives none.
+    pub default_min_step: f64,
+    /// `max_step` where an option gives none.
+    pub default_max_step: f64,
+}
 
 impl SolverOptions {
     /// Each option of `self`, or of `fallback` where `self` has none (`flags.or(&file)`:
@@ -63,40 +78,6 @@ impl SolverOptions {
         }
     }
 
-    /// Sets the given BVP options in `s`; `tol` alone also sets `bc_tol` (as
-    /// [`BvpSettings::with_tol`], scipy's `bc_tol = tol`).
-    pub fn apply_bvp(&self, s: &mut BvpSettings) {
-        if let Some(tol) = self.tol {
-            s.tol = tol;
-            s.bc_tol = tol;
-        }
-        if let Some(v) = self.bc_tol {
-            s.bc_tol = v;
-        }
-        if let Some(v) = self.max_nodes {
-            s.max_nodes = v;
-        }
-        if let Some(v) = self.max_newton_iterations {
-            s.max_newton_iterations = v;
-        }
-    }
-
-    /// Sets the given step-control options in `s`.
-    pub fn apply_steps(&self, s: &mut StepSettings) {
-        if let Some(v) = self.initial_step {
-            s.initial_step = v;
-        }
-        if let Some(v) = self.min_step {
-            s.min_step = v;
-        }
-        if let Some(v) = self.max_step {
-            s.max_step = v;
-        }
-        if let Some(v) = self.max_steps {
-            s.max_steps = v;
-        }
-    }
-
     /// The SCOP tolerance, [`DEFAULT_SCOP_TOL`] if not given.
     #[must_use]
     pub fn scop_tol_or_default(&self) -> f64 {
@@ -104,12 +85,12 @@ impl SolverOptions {
     }
 
     /// Every invalid option as `(key, reason)`: `tol` in (0, 1) (a relative residual);
-    /// `bc_tol`, `scop_tol` > 0; `max_nodes >= ZERO_GUESS_NODES` (the first solve's mesh);
+    /// `bc_tol`, `scop_tol` > 0; `max_nodes >= limits.min_nodes` (the first solve's mesh);
     /// `max_newton_iterations`, `max_steps >= 1`; steps in (0, 1] (fractions of a stage)
-    /// and `min_step <= max_step`, a missing one taking its default from `steps`
+    /// and `min_step <= max_step`, a missing one taking its default from `limits`
     /// (`initial_step` outside `[min_step, max_step]` is clamped, as by the step control).
     #[must_use]
-    pub fn problems(&self, steps: &StepSettings) -> Vec<(&'static str, String)> {
+    pub fn problems(&self, limits: &SolverLimits) -> Vec<(&'static str, String)> {
         let mut out = Vec::new();
         let positive = |v: f64| v.is_finite() && v > 0.0;
         if let Some(v) = self.tol {
@@ -122,10 +103,11 @@ impl SolverOptions {
                 out.push((key, format!("`{key}` must be finite and > 0, got {v}")));
             }
         }
-        if let Some(n) = self.max_nodes.filter(|n| *n < ZERO_GUESS_NODES) {
+        let min_nodes = limits.min_nodes;
+        if let Some(n) = self.max_nodes.filter(|n| *n < min_nodes) {
             out.push((
                 "max_nodes",
-                format!("`max_nodes` must be at least {ZERO_GUESS_NODES} (the nodes of the first solve from the zero guess), got {n}"),
+                format!("`max_nodes` must be at least {min_nodes} (the nodes of the first solve from the zero guess), got {n}"),
             ));
         }
         for (key, v) in [("max_newton_iterations", self.max_newton_iterations), ("max_steps", self.max_steps)] {
@@ -140,7 +122,7 @@ impl SolverOptions {
                 steps_ok = false;
             }
         }
-        let (min, max) = (self.min_step.unwrap_or(steps.min_step), self.max_step.unwrap_or(steps.max_step));
+        let (min, max) = (self.min_step.unwrap_or(limits.default_min_step), self.max_step.unwrap_or(limits.default_max_step));
         if steps_ok && min > max {
             let key = if self.max_step.is_some() { "max_step" } else { "min_step" };
             let (min_src, max_src) = (if self.min_step.is_some() { "" } else { " (default)" }, if self.max_step.is_some() { "" } else { " (default)" });
@@ -181,7 +163,7 @@ pub(crate) fn convert(r: &mut Reader<'_>, raw: &Option<Spanned<RawSolver>>) -> S
     let max_newton_iterations = count(r, "max_newton_iterations", &s.max_newton_iterations);
     let max_steps = count(r, "max_steps", &s.max_steps);
     let opts = SolverOptions { tol, bc_tol, max_nodes, max_newton_iterations, initial_step, min_step, max_step, max_steps, scop_tol };
-    for (key, reason) in opts.problems(&StepSettings::default()) {
+    for (key, reason) in opts.problems(&SolverLimits::SETTINGS) {
         let span = spans.iter().find(|(k, _)| *k == key).map_or_else(|| raw.span(), |(_, s)| s.clone());
         r.error(Diagnostic::new(format!("invalid [solver] option: {reason}")).at(span, "invalid value").note("see docs/problem-format.md, `[solver]`"));
     }
