@@ -2,44 +2,14 @@
 //! for scripted outcomes, the minimum step, logarithmic spacing, the secant predictor
 //! (exact on a path linear in c), and a continuation that cannot reach c = 1.
 
-use pontryagin::bvp::{BvpGuess, BvpProblem, BvpSettings, BvpStatus};
+mod toy_common;
+
+use pontryagin::bvp::{BvpGuess, BvpSettings, BvpStatus};
 use pontryagin::homotopy::{
-    run, secant_guess, ContinuationStatus, ContinuationStep, Family, Predictor, Schedule, Spacing, StepControl,
-    StepOutcome, StepSettings, StopReason, DEFAULT_MIN_STEP,
+    run, secant_guess, ContinuationStatus, ContinuationStep, Predictor, Schedule, Spacing, StepControl, StepOutcome,
+    StepSettings, StopReason, DEFAULT_MIN_STEP,
 };
-
-/// y1' = y2, y2' = 0, y1(0) = 0, y1(1) = c: the solution y1 = c t, y2 = c is linear in c.
-/// The right-hand side is NaN for c > `fail_above` (an unsolvable member).
-struct Toy {
-    c: f64,
-    fail_above: f64,
-}
-
-impl BvpProblem for Toy {
-    fn n_states(&self) -> usize {
-        2
-    }
-    fn rhs(&self, _t: f64, _r: usize, y: &[f64], _p: &[f64], dy: &mut [f64]) {
-        dy[0] = y[1];
-        dy[1] = if self.c > self.fail_above { f64::NAN } else { 0.0 };
-    }
-    fn bc(&self, ya: &[f64], yb: &[f64], _p: &[f64], res: &mut [f64]) {
-        res[0] = ya[0];
-        res[1] = yb[0] - self.c;
-    }
-}
-
-impl Family for Toy {
-    fn set_c(&mut self, c: f64) {
-        self.c = c;
-    }
-    fn problem(&self) -> &dyn BvpProblem {
-        self
-    }
-    fn diagnostic(&self) -> Option<String> {
-        Some(format!("toy fails at c = {}", self.c))
-    }
-}
+use toy_common::Toy;
 
 fn ok(value: f64, newton_iterations: usize) -> StepOutcome {
     StepOutcome { value, converged: true, newton_iterations }
