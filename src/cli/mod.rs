@@ -59,33 +59,49 @@ pub fn read_ocp(file: &Path, command: &str, hint: &str) -> Result<Option<Ocp>> {
     }
 }
 
+/// The help heading of the solver flags.
+const SOLVER_HEADING: &str = "Solver (override the file's [solver])";
+
+/// `{what} [default: [solver] {key}, else {default}]`: the help text of a solver flag, with
+/// the library's default (so that `--help` cannot drift from it).
+fn solver_help(what: &str, key: &str, default: impl std::fmt::Display) -> String {
+    format!("{what} [default: [solver] {key}, else {default}]")
+}
+
+/// The BVP settings of an indirect solve without options ([`IndirectSettings::default`]).
+fn bvp_defaults() -> pontryagin::bvp::BvpSettings {
+    IndirectSettings::default().bvp
+}
+
 /// The solver options on the command line of `solve`, `verify` and `compare`; each one
 /// given wins over the same key of the file's `[solver]` table (docs/problem-format.md).
+/// The help texts show the defaults of [`IndirectSettings`] and [`StepSettings`].
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct SolverArgs {
-    /// BVP residual tolerance [default: [solver] tol of the file, else 1e-6].
-    #[arg(long, help_heading = "Solver (override the file's [solver])")]
+    #[arg(long, help_heading = SOLVER_HEADING,
+          help = solver_help("BVP residual tolerance", "tol of the file", format!("{:e}", bvp_defaults().tol)))]
     pub tol: Option<f64>,
-    /// BVP boundary-condition tolerance [default: [solver] bc_tol, else the tolerance].
-    #[arg(long, help_heading = "Solver (override the file's [solver])")]
+    #[arg(long, help_heading = SOLVER_HEADING,
+          help = solver_help("BVP boundary-condition tolerance", "bc_tol", "the tolerance"))]
     pub bc_tol: Option<f64>,
-    /// Maximal BVP mesh nodes [default: [solver] max_nodes, else 100000].
-    #[arg(long, help_heading = "Solver (override the file's [solver])")]
+    #[arg(long, help_heading = SOLVER_HEADING,
+          help = solver_help("Maximal BVP mesh nodes", "max_nodes", bvp_defaults().max_nodes))]
     pub max_nodes: Option<usize>,
-    /// Maximal Newton iterations per BVP mesh [default: [solver] max_newton_iterations, else 20].
-    #[arg(long, help_heading = "Solver (override the file's [solver])")]
+    #[arg(long, help_heading = SOLVER_HEADING,
+          help = solver_help("Maximal Newton iterations per BVP mesh", "max_newton_iterations", bvp_defaults().max_newton_iterations))]
     pub max_newton_iterations: Option<usize>,
-    /// First homotopy step, fraction of a stage [default: [solver] initial_step, else 0.2].
-    #[arg(long, help_heading = "Solver (override the file's [solver])")]
+    #[arg(long, help_heading = SOLVER_HEADING,
+          help = solver_help("First homotopy step, fraction of a stage", "initial_step", StepSettings::default().initial_step))]
     pub initial_step: Option<f64>,
-    /// Smallest homotopy step [default: [solver] min_step, else 1/8192].
-    #[arg(long, help_heading = "Solver (override the file's [solver])")]
+    // Shown as 1/8192 (1/DEFAULT_MIN_STEP).
+    #[arg(long, help_heading = SOLVER_HEADING,
+          help = solver_help("Smallest homotopy step", "min_step", format!("1/{}", 1.0 / StepSettings::default().min_step)))]
     pub min_step: Option<f64>,
-    /// Largest homotopy step [default: [solver] max_step, else 1].
-    #[arg(long, help_heading = "Solver (override the file's [solver])")]
+    #[arg(long, help_heading = SOLVER_HEADING,
+          help = solver_help("Largest homotopy step", "max_step", StepSettings::default().max_step))]
     pub max_step: Option<f64>,
-    /// Attempted homotopy steps per stage before giving up [default: [solver] max_steps, else 400].
-    #[arg(long, help_heading = "Solver (override the file's [solver])")]
+    #[arg(long, help_heading = SOLVER_HEADING,
+          help = solver_help("Attempted homotopy steps per stage before giving up", "max_steps", StepSettings::default().max_steps))]
     pub max_steps: Option<usize>,
 }
 
