@@ -2,30 +2,64 @@
 
 use pontryagin::bvp::BvpGuess;
 use pontryagin::expr::Expr;
-use pontryagin::indirect::normal::{BoundaryValue::*, End, Horizon, NormalOcp, ParamBound};
-use pontryagin::indirect::{Indirect, IndirectSettings};
+use pontryagin::indirect::normal::{BoundaryValue, BoundaryValue::*, End, Horizon, NormalOcp, ParamBound};
+use pontryagin::indirect::{Indirect, IndirectRun, IndirectSettings, OcpSolution};
 
 const INF: f64 = f64::INFINITY;
 
-fn fixed(v: f64) -> pontryagin::indirect::normal::BoundaryValue {
+fn fixed(v: f64) -> BoundaryValue {
     Fixed(Expr::constant(v))
+}
+
+/// The double integrator x'' = u (x' = v, v' = u, u unbounded) with the boundary values
+/// `(x(t0), x(tf))`, `(v(t0), v(tf))`; no cost yet. Returns the problem and x, v, u.
+fn double_integrator(
+    name: &str,
+    x_ends: (BoundaryValue, BoundaryValue),
+    v_ends: (BoundaryValue, BoundaryValue),
+) -> (NormalOcp, Expr, Expr, Expr) {
+    let mut p = NormalOcp::new(name);
+    let x = p.state("x", x_ends.0, x_ends.1);
+    let v = p.state("v", v_ends.0, v_ends.1);
+    let u = p.control("u", -INF, INF);
+    p.set_dynamics(&x, v.clone());
+    p.set_dynamics(&v, u.clone());
+    (p, x, v, u)
+}
+
+/// Solves `p` (default settings) from `guess(&indirect)`, asserting that the BVP
+/// converged: the run and its solution in the user's variables.
+fn solve(p: &NormalOcp, guess: impl FnOnce(&Indirect) -> BvpGuess) -> (IndirectRun, OcpSolution) {
+    let ind = Indirect::new(p, &IndirectSettings::default()).unwrap();
+    let run = ind.solve(&guess(&ind), None).unwrap();
+    assert!(run.bvp.status.is_converged(), "{}: {:?} {:?}", p.name, run.bvp.status, run.diagnostic);
+    let sol = ind.solution(&run.bvp);
+    (run, sol)
+}
+
+/// The zero guess on 11 nodes.
+fn zero_guess(ind: &Indirect) -> BvpGuess {
+    ind.zero_guess(11)
+}
+
+/// For the rest-to-rest double integrator with a free final time, whose zero guess is
+/// structurally singular (with x = v = lambda = 0 every partial derivative of F with
+/// respect to T vanishes): x = tau, v = 1 on 11 nodes.
+fn moving_guess(ind: &Indirect) -> BvpGuess {
+    BvpGuess::from_fn(&ind.bvp, 0.0, 1.0, 11, &ind.param_guess(), |t, _, y| {
+        y.fill(0.0);
+        y[0] = t;
+        y[1] = 1.0;
+    })
 }
 
 /// Minimum energy double integrator, rest to rest: x'' = u, x(0) = 0, x(1) = 1,
 /// J = 1/2 int u^2. Closed form u = 6 - 12 t, lambda_v = 12 t - 6, lambda_x = -12, J = 6.
 #[test]
 fn double_integrator_rest_to_rest() {
-    let mut p = NormalOcp::new("double integrator");
-    let x = p.state("x", fixed(0.0), fixed(1.0));
-    let v = p.state("v", fixed(0.0), fixed(0.0));
-    let u = p.control("u", -INF, INF);
-    p.set_dynamics(&x, v.clone());
-    p.set_dynamics(&v, u.clone());
+    let (mut p, _, _, u) = double_integrator("double integrator", (fixed(0.0), fixed(1.0)), (fixed(0.0), fixed(0.0)));
     p.running_cost = 0.5 * u.powi(2);
-    let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
-    let run = ind.solve(&ind.zero_guess(11), None).unwrap();
-    assert!(run.bvp.status.is_converged(), "{:?}", run.bvp.status);
-    let s = ind.solution(&run.bvp);
+    let (_, s) = solve(&p, zero_guess);
     assert!((s.cost - 6.0).abs() < 1e-8, "J = {}", s.cost);
     for k in 0..s.t.len() {
         let t = s.t[k];
@@ -49,10 +83,7 @@ fn scalar_lq_matches_riccati() {
     p.running_cost = 0.5 * (q * x.powi(2) + r * u.powi(2));
     p.terminal_cost = 0.5 * s * x.powi(2);
     p.horizon = Horizon::Fixed { t0: 0.0, tf };
-    let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
-    let run = ind.solve(&ind.zero_guess(11), None).unwrap();
-    assert!(run.bvp.status.is_converged(), "{:?}", run.bvp.status);
-    let sol = ind.solution(&run.bvp);
+    let (_, sol) = solve(&p, zero_guess);
     // Reference: RK4 backward for P, then forward for x with the feedback.
     let steps = 20000;
     let h = tf / steps as f64;
@@ -117,29 +148,14 @@ fn free_final_time_double_integrator() {
         ParamBound::Interval { lo: 1.0, hi: 4.0 },
         ParamBound::Lower(0.5),
     ] {
-        let mut p = NormalOcp::new("min time + energy");
-        let x = p.state("x", fixed(0.0), fixed(1.0));
-        let v = p.state("v", fixed(0.0), fixed(0.0));
-        let u = p.control("u", -INF, INF);
-        p.set_dynamics(&x, v.clone());
-        p.set_dynamics(&v, u.clone());
+        let (mut p, _, _, u) = double_integrator("min time + energy", (fixed(0.0), fixed(1.0)), (fixed(0.0), fixed(0.0)));
         p.running_cost = 1.0 + 0.5 * u.powi(2);
         p.horizon = Horizon::FreeFinal {
             t0: 0.0,
             tf_guess: 1.5,
         };
         p.final_time_bound = bound;
-        let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
-        // The zero guess is structurally singular here: with x = v = lambda = 0 every partial
-        // derivative of F with respect to T vanishes. A guess with v = 1 is enough.
-        let guess = BvpGuess::from_fn(&ind.bvp, 0.0, 1.0, 11, &ind.param_guess(), |t, _, y| {
-            y.fill(0.0);
-            y[0] = t;
-            y[1] = 1.0;
-        });
-        let run = ind.solve(&guess, None).unwrap();
-        assert!(run.bvp.status.is_converged(), "{:?}", run.bvp.status);
-        let s = ind.solution(&run.bvp);
+        let (_, s) = solve(&p, moving_guess);
         let tf = 18f64.powf(0.25);
         assert!(
             (s.final_time - tf).abs() < 1e-7,
@@ -160,18 +176,10 @@ fn free_final_time_double_integrator() {
 /// J = 3/14; lambda(1) = psi_x^T nu gives lambda_v = nu (2 - t), nu = -3/7.
 #[test]
 fn general_terminal_equation_with_multiplier() {
-    let mut p = NormalOcp::new("psi terminal");
-    let x = p.state("x", fixed(0.0), Free);
-    let v = p.state("v", fixed(0.0), Free);
-    let u = p.control("u", -INF, INF);
-    p.set_dynamics(&x, v.clone());
-    p.set_dynamics(&v, u.clone());
+    let (mut p, x, v, u) = double_integrator("psi terminal", (fixed(0.0), Free), (fixed(0.0), Free));
     p.running_cost = 0.5 * u.powi(2);
     p.boundary_equation("sum", End::Terminal, &x + &v - 1.0);
-    let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
-    let run = ind.solve(&ind.zero_guess(11), None).unwrap();
-    assert!(run.bvp.status.is_converged(), "{:?}", run.bvp.status);
-    let s = ind.solution(&run.bvp);
+    let (run, s) = solve(&p, zero_guess);
     assert!((s.cost - 3.0 / 14.0).abs() < 1e-9, "J = {}", s.cost);
     assert!(
         (run.bvp.p[0] + 3.0 / 7.0).abs() < 1e-9,
@@ -190,18 +198,10 @@ fn general_terminal_equation_with_multiplier() {
 /// lambda_v(0), hence u = 3 (1 - t), x(0) = 1.5, v(0) = -1.5, J = 1.5.
 #[test]
 fn general_initial_equation_with_multiplier() {
-    let mut p = NormalOcp::new("psi initial");
-    let x = p.state("x", Free, fixed(1.0));
-    let v = p.state("v", Free, fixed(0.0));
-    let u = p.control("u", -INF, INF);
-    p.set_dynamics(&x, v.clone());
-    p.set_dynamics(&v, u.clone());
+    let (mut p, x, v, u) = double_integrator("psi initial", (Free, fixed(1.0)), (Free, fixed(0.0)));
     p.running_cost = 0.5 * u.powi(2);
     p.boundary_equation("start", End::Initial, &x + &v);
-    let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
-    let run = ind.solve(&ind.zero_guess(11), None).unwrap();
-    assert!(run.bvp.status.is_converged(), "{:?}", run.bvp.status);
-    let s = ind.solution(&run.bvp);
+    let (_, s) = solve(&p, zero_guess);
     assert!((s.cost - 1.5).abs() < 1e-9, "J = {}", s.cost);
     assert!((s.states[0][0] - 1.5).abs() < 1e-9 && (s.states[0][1] + 1.5).abs() < 1e-9);
     for k in 0..s.t.len() {
@@ -213,27 +213,14 @@ fn general_initial_equation_with_multiplier() {
 /// (phi depends on tf: m_T(1) = phi_T, eq 59). Now H(t) = -dphi/dtf = -1 along the optimum.
 #[test]
 fn free_final_time_with_terminal_time_cost() {
-    let mut p = NormalOcp::new("tf in phi");
-    let x = p.state("x", fixed(0.0), fixed(1.0));
-    let v = p.state("v", fixed(0.0), fixed(0.0));
-    let u = p.control("u", -INF, INF);
-    p.set_dynamics(&x, v.clone());
-    p.set_dynamics(&v, u.clone());
+    let (mut p, _, _, u) = double_integrator("tf in phi", (fixed(0.0), fixed(1.0)), (fixed(0.0), fixed(0.0)));
     p.running_cost = 0.5 * u.powi(2);
     p.terminal_cost = p.time.clone(); // the time symbol means tf in phi
     p.horizon = Horizon::FreeFinal {
         t0: 0.0,
         tf_guess: 1.5,
     };
-    let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
-    let guess = BvpGuess::from_fn(&ind.bvp, 0.0, 1.0, 11, &ind.param_guess(), |t, _, y| {
-        y.fill(0.0);
-        y[0] = t;
-        y[1] = 1.0;
-    });
-    let run = ind.solve(&guess, None).unwrap();
-    assert!(run.bvp.status.is_converged(), "{:?}", run.bvp.status);
-    let s = ind.solution(&run.bvp);
+    let (_, s) = solve(&p, moving_guess);
     let tf = 18f64.powf(0.25);
     assert!((s.final_time - tf).abs() < 1e-7, "tf = {}", s.final_time);
     assert!((s.cost - 4.0 * tf / 3.0).abs() < 1e-7, "J = {}", s.cost);
@@ -260,25 +247,18 @@ fn brachistochrone_minimal_time() {
         t0: 0.0,
         tf_guess: 0.6,
     };
-    let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
     // A guess with motion and with costates making H locally convex in theta.
-    let guess = BvpGuess::from_fn(&ind.bvp, 0.0, 1.0, 21, &ind.param_guess(), |t, _, yv| {
-        yv.fill(0.0);
-        yv[0] = 0.57 * t;
-        yv[1] = -t;
-        yv[2] = 3.0 * t + 0.1;
-        yv[3] = -0.1;
-        yv[4] = 0.3;
-        yv[5] = -0.05;
+    let (_, s) = solve(&p, |ind| {
+        BvpGuess::from_fn(&ind.bvp, 0.0, 1.0, 21, &ind.param_guess(), |t, _, yv| {
+            yv.fill(0.0);
+            yv[0] = 0.57 * t;
+            yv[1] = -t;
+            yv[2] = 3.0 * t + 0.1;
+            yv[3] = -0.1;
+            yv[4] = 0.3;
+            yv[5] = -0.05;
+        })
     });
-    let run = ind.solve(&guess, None).unwrap();
-    assert!(
-        run.bvp.status.is_converged(),
-        "{:?} {:?}",
-        run.bvp.status,
-        run.diagnostic
-    );
-    let s = ind.solution(&run.bvp);
     let tf = std::f64::consts::FRAC_PI_2 * (1.0 / g).sqrt();
     assert!(
         (s.final_time - tf).abs() < 1e-7,
