@@ -37,8 +37,9 @@ fn scop_van_der_pol_reaches_tol() {
     assert!(dj < 0.0 && dj > -1e-3, "J - J_direct = {dj}");
 }
 
-/// The penalty (eps = 1e-3) stays 5.8e-3 inside the floor; the cost reported includes the
-/// penalty integral (measured 1.88e-3), the problem's cost is 0.0111 above the optimum.
+/// The penalty (eps = 1e-3) stays 5.8e-3 inside the floor; the problem's cost (the reported
+/// cost, without the penalty integral) lies above the optimum by 0.01109 (measured; +-5 %
+/// asserted), the penalty integral reported beside it is 1.884e-3 (+-10 %).
 #[test]
 fn penalty_van_der_pol_offset() {
     let ocp = with_state_constraint_method(&van_der_pol(), &StateConstraintMethod::penalty(1e-3));
@@ -48,6 +49,8 @@ fn penalty_van_der_pol_offset() {
     let x1_min = sol.states.iter().map(|x| x[0]).fold(f64::INFINITY, f64::min);
     let offset = -0.4 - x1_min; // max g on the mesh
     assert!(offset < -5e-3 && offset > -7e-3, "max g = {offset}");
-    let dj = sol.cost - J_DIRECT; // includes the penalty integral 1.88e-3
-    assert!(dj > 0.011 && dj < 0.015, "J + P - J_direct = {dj}");
+    let (dj, p) = (sol.cost - J_DIRECT, sol.penalty_integral.expect("a penalty constraint"));
+    eprintln!("J - J_direct = {dj:.6e}, penalty integral {p:.6e}");
+    assert!(dj > 0.0105 && dj < 0.0117, "J - J_direct = {dj}");
+    assert!(p > 1.7e-3 && p < 2.1e-3, "penalty integral {p}");
 }
