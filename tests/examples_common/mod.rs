@@ -216,9 +216,8 @@ pub fn hamiltonian_spread(sol: &OcpSolution) -> f64 {
 
 /// The names the library's report must list for `ocp`: `u >= lo` / `u <= hi` for every
 /// finite control bound (as printed by the library, e.g. `u >= -10`) and the name of every
-/// state constraint except the penalty ones (the chain folds those into L,
-/// src/indirect/from_ocp.rs, and the report does not list them; the tests check them on
-/// their own fine grid).
+/// state constraint (the penalty ones too: the chain folds them into L, and the report
+/// still lists them with their max g).
 #[must_use]
 pub fn expected_constraint_names(ocp: &Ocp) -> Vec<String> {
     let mut names = Vec::new();
@@ -230,12 +229,7 @@ pub fn expected_constraint_names(ocp: &Ocp) -> Vec<String> {
             names.push(format!("{} <= {}", c.name, ocp.eval_value(hi, 1.0).unwrap()));
         }
     }
-    names.extend(
-        ocp.state_constraints
-            .iter()
-            .filter(|s| !matches!(s.method, StateConstraintMethod::Penalty { .. }))
-            .map(|s| s.name.clone()),
-    );
+    names.extend(ocp.state_constraints.iter().map(|s| s.name.clone()));
     names
 }
 
