@@ -65,6 +65,13 @@ pub enum JacobianMode {
     FiniteDifference,
 }
 
+/// Newton on one active set stops as stalled when a step is at least this fraction of the
+/// previous one (no contraction) ...
+const STALL_CONTRACTION: f64 = 0.5;
+/// ... and below `STALL_LEVEL (1 + ||u||_inf)`, `sqrt(machine epsilon)`: see
+/// `newton_on_active_set`.
+const STALL_LEVEL: f64 = 1.490_116_119_384_765_6e-8;
+
 /// Settings of the control law and the BVP wrapper.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LawSettings {
@@ -92,11 +99,12 @@ pub struct LawSettings {
     /// When a row to be added is linearly dependent on the active rows (singular KKT
     /// matrix), first look for a KKT point on an independent active set of at most `r`
     /// rows ([`IndirectBvp::enumerate_active_sets`]) and apply [`InfeasiblePolicy`] only if
-    /// there is none. Default false: the point counts as infeasible at once, which is wrong
-    /// at a feasible degenerate point (a box beyond its bound under `MixedOverBoxes`), but
-    /// true makes examples/abb_irb6400_constrained.toml's c = 0 problem need more than 20
-    /// Newton iterations from the zero guess (measured: fails with 20, converges with 25,
-    /// J = 0.2878623182, as without).
+    /// there is none. Default true. False declares the point infeasible at once, which is
+    /// wrong at a feasible degenerate point: under `MixedOverBoxes` a box then yields
+    /// (measured on examples/two_link_tocp_constrained.toml: u2 = 10.02 > 9 at c = 0.875,
+    /// and the continuation stops there; with the enumeration it passes c = 0.93 with every
+    /// bound met to 2e-10). With it, examples/abb_irb6400_constrained.toml's c = 0 solve
+    /// needs 25 Newton iterations from the zero guess (its `[solver]` allows 30).
     pub enumerate_dependent: bool,
 }
 
@@ -111,7 +119,7 @@ impl Default for LawSettings {
             feasibility_tol: 1e-11,
             multiplier_tol: 1e-11,
             closed_form: true,
-            enumerate_dependent: false,
+            enumerate_dependent: true,
         }
     }
 }
@@ -508,6 +516,7 @@ impl IndirectBvp {
     ) -> Result<bool, PointDiagnostic> {
         let r = self.r;
         let s = &self.settings;
+        let mut prev_step = f64::INFINITY;
         for it in 0..s.max_newton_iterations {
             self.eval_law(w, u);
             if let Err(pivot) = positive_definite(&w.law_out[r..r + r * r], r, &mut w.chol) {
@@ -557,10 +566,17 @@ impl IndirectBvp {
             if !step.is_finite() {
                 return Ok(false);
             }
-            if step <= s.newton_tol * (1.0 + size) || (it > 0 && step == 0.0) {
+            // Converged, or stagnating at rounding level: Newton contracts at least
+            // quadratically near the solution (in one step for a quadratic H with linear
+            // rows), so a step that no longer halves and is below sqrt(eps) (1 + |u|) is
+            // the noise of an ill-conditioned KKT matrix (a mixed row with gradient
+            // O(dt) beside a box row), not progress.
+            let stalled = step >= STALL_CONTRACTION * prev_step && step <= STALL_LEVEL * (1.0 + size);
+            if step <= s.newton_tol * (1.0 + size) || (it > 0 && step == 0.0) || stalled {
                 self.eval_law(w, u);
                 return Ok(true);
             }
+            prev_step = step;
         }
         Err(PointDiagnostic::NoConvergence {
             t,

@@ -8,8 +8,12 @@
 use std::path::PathBuf;
 
 use pontryagin::expr::Expr;
-use pontryagin::indirect::{solve_ocp, IndirectSettings, OcpRun, OcpSolution};
-use pontryagin::ocp::{self, read_problem_file, BvpFile, Ocp, Problem, StateConstraintMethod};
+use pontryagin::homotopy::StepSettings;
+use pontryagin::indirect::pipeline::solve_ocp_with;
+use pontryagin::indirect::{IndirectSettings, OcpRun, OcpSolution};
+use pontryagin::ocp::{
+    self, read_problem_file, read_problem_file_with_solver, BvpFile, Ocp, Problem, SolverOptions, StateConstraintMethod,
+};
 
 /// Sub-intervals per mesh interval of the fine grid of [`fine_grid_max_g`] (the library's
 /// own report uses 8, `IndirectSettings::fine_grid_per_interval`; a different grid makes
@@ -42,10 +46,28 @@ pub fn load_bvp(file: &str) -> BvpFile {
     }
 }
 
-/// The indirect solve of `pontryagin solve FILE` (src/cli/solve.rs): default settings, the
-/// file's default schedule, zero guess.
+/// The `[solver]` options of `examples/<file>` (none given: all `None`).
+#[must_use]
+pub fn solver_options(file: &str) -> SolverOptions {
+    match read_problem_file_with_solver(example_path(file)) {
+        Ok(f) => f.solver,
+        Err(e) => panic!("{file} does not parse:\n{e}"),
+    }
+}
+
+/// The indirect solve of `pontryagin solve FILE` (src/cli/solve.rs): default settings with
+/// the `[solver]` table of the example file the problem comes from
+/// (`examples/<ocp.name>.toml`, every OCP example is named after its file), the file's
+/// default schedule, zero guess.
 pub fn solve_like_cli(ocp: &Ocp) -> OcpRun {
-    solve_ocp(ocp, &IndirectSettings::default(), None, None)
+    let file = format!("{}.toml", ocp.name);
+    assert!(example_path(&file).exists(), "{}: no example file {file}", ocp.name);
+    let opts = solver_options(&file);
+    let mut settings = IndirectSettings::default();
+    opts.apply_bvp(&mut settings.bvp);
+    let mut steps = StepSettings::default();
+    opts.apply_steps(&mut steps);
+    solve_ocp_with(ocp, &settings, &steps, None, None)
         .unwrap_or_else(|e| panic!("{}: solve_ocp refused the problem: {e}", ocp.name))
 }
 
