@@ -148,3 +148,75 @@ fn automatic_continuation_that_cannot_reach_one() {
     assert_eq!(toy.c, reached);
     assert!(cont.attempts > cont.steps.len());
 }
+
+/// `y1' = y2`, `y2' = 0`, `y1(0) = 0`, `y1(1) = k(c)` with the kinked path
+/// `k(c) = min(c, 1 - c)` (a solution path that is only Lipschitz at `c = 1/2`, as where an
+/// active arc is born), so `y2 = k(c) <= 1/2` on every solution. The right-hand side is NaN
+/// where `y2 > KINK_GUARD`: a secant extrapolated past the kink lands there.
+struct Kinked {
+    c: f64,
+}
+
+const KINK_GUARD: f64 = 0.52;
+
+impl pontryagin::bvp::BvpProblem for Kinked {
+    fn n_states(&self) -> usize {
+        2
+    }
+    fn rhs(&self, _t: f64, _r: usize, y: &[f64], _p: &[f64], dy: &mut [f64]) {
+        dy[0] = y[1];
+        dy[1] = if y[1] > KINK_GUARD { f64::NAN } else { 0.0 };
+    }
+    fn bc(&self, ya: &[f64], yb: &[f64], _p: &[f64], res: &mut [f64]) {
+        res[0] = ya[0];
+        res[1] = yb[0] - self.c.min(1.0 - self.c);
+    }
+}
+
+impl pontryagin::homotopy::Family for Kinked {
+    fn set_c(&mut self, c: f64) {
+        self.c = c;
+    }
+    fn problem(&self) -> &dyn pontryagin::bvp::BvpProblem {
+        self
+    }
+}
+
+#[test]
+fn a_failed_secant_step_is_retried_from_the_last_solution() {
+    struct Reports(Vec<(f64, bool)>);
+    impl pontryagin::homotopy::ContinuationObserver for Reports {
+        fn on_report(&mut self, r: &pontryagin::homotopy::StepReport) {
+            self.0.push((r.value, r.converged()));
+        }
+    }
+    let mut fam = Kinked { c: 0.0 };
+    let guess = BvpGuess::constant(&fam, 0.0, 1.0, 5, &[0.0, 0.0], &[]);
+    let mut sched = StepControl::with_settings(0.0, 1.0, Spacing::Linear, settings());
+    let mut reports = Reports(Vec::new());
+    let cont = run(&mut fam, &mut sched, &guess, &BvpSettings::default().with_tol(1e-8), Some(&mut reports), None)
+        .unwrap();
+    assert_eq!(cont.status, ContinuationStatus::Completed);
+    // Measured: [(0, ok), (0.2, ok), (0.6, failed), (0.6, ok), (1, failed), (1, ok)]. Every
+    // failure is a secant guess past the guard, retried at the same value from the last
+    // solution, which converges: no step is shrunk, every proposed value is kept.
+    let failures: Vec<usize> = (0..reports.0.len()).filter(|&i| !reports.0[i].1).collect();
+    assert!(!failures.is_empty(), "the secant guess must cross the guard once: {:?}", reports.0);
+    for &i in &failures {
+        let (v, _) = reports.0[i];
+        assert!(v > 0.5, "only past the kink: {v}");
+        assert_eq!(reports.0[i + 1], (v, true), "{:?}", reports.0);
+    }
+    assert_eq!(cont.attempts, cont.steps.len() + failures.len());
+    let kept: Vec<f64> = cont.steps.iter().map(|s| s.c).collect();
+    let proposed: Vec<f64> = reports.0.iter().filter(|r| r.1).map(|r| r.0).collect();
+    assert_eq!(kept, proposed);
+    // Every kept step is the exact solution y1 = k(c) t.
+    for s in &cont.steps {
+        let k = s.c.min(1.0 - s.c);
+        for q in 0..s.solution.n_nodes() {
+            assert!((s.solution.y_at(q)[0] - k * s.solution.mesh[q]).abs() < 1e-10, "c = {}", s.c);
+        }
+    }
+    assert_eq!(cont.steps.last().map(|s| s.c), Some(1.0));
+}

@@ -27,19 +27,35 @@ pub enum NewtonEnd {
 /// `fraction * tol * h_i` would otherwise ask for less than one ulp).
 pub const ROUNDOFF_FLOOR: f64 = 32.0;
 
+/// Weight of the jump term of [`converged`] on narrow intervals: Simpson's weights
+/// `(1, 4, 1)/6` put `2/3` on the midpoint, the most a jump between node and midpoint moves.
+pub const JUMP_SLACK: f64 = 2.0 / 3.0;
+
 /// Stopping test on the iterate evaluated in `col`:
 /// `|Phi_ij| <= fraction * tol * h_i * (1 + |f_m,ij|) + ROUNDOFF_FLOOR * eps * (1 + |y_m,ij|)`
-/// for every interval `i` and component `j`, and `|bc_m| <= bc_tol`. Returns
-/// `(collocation_ok, bc_ok)`.
+/// for every interval `i` and component `j`, and `|bc_m| <= bc_tol`. On an interval no
+/// wider than `mesh.jump_floor(settings)` (see `BvpSettings::jump_width`: where `F` may
+/// jump) the first term gets `+ JUMP_SLACK h_i (|f_i,j - f_m,ij| + |f_m,ij - f_i+1,j|)`:
+/// where `F` jumps by `J` inside the interval, Simpson's rule misses the integral by up to
+/// `2/3 h_i |J|` whichever side of the jump the midpoint falls on, and the Newton iterates
+/// would otherwise cycle between the two sides; where `F` is smooth the extra term is
+/// `O(h_i^2)`.
+/// Returns `(collocation_ok, bc_ok)`.
 #[must_use]
-pub fn converged(col: &Collocation, h: &[f64], n: usize, settings: &BvpSettings) -> (bool, bool) {
+pub fn converged(col: &Collocation, mesh: &Mesh, h: &[f64], n: usize, settings: &BvpSettings) -> (bool, bool) {
     let thr = settings.newton_tol_fraction * settings.tol;
     let ulp = ROUNDOFF_FLOOR * f64::EPSILON;
+    let floor = mesh.jump_floor(settings);
     let n_int = h.len();
-    let colloc = (0..n_int).all(|i| {
+    let colloc = mesh.intervals().all(|(i, k, _)| {
         (0..n).all(|j| {
             let q = i * n + j;
-            col.res[q].abs() <= thr * h[i] * (1.0 + col.f_mid[q].abs()) + ulp * (1.0 + col.y_mid[q].abs())
+            let fm = col.f_mid[q];
+            let mut scale = thr * (1.0 + fm.abs());
+            if h[i] <= floor {
+                scale += JUMP_SLACK * ((col.f[k * n + j] - fm).abs() + (fm - col.f[(k + 1) * n + j]).abs());
+            }
+            col.res[q].abs() <= scale * h[i] + ulp * (1.0 + col.y_mid[q].abs())
         })
     });
     let bc = col.res[n_int * n..].iter().all(|v| v.abs() <= settings.bc_tol);
@@ -100,7 +116,7 @@ impl NewtonRun<'_, '_> {
         let mut reuse_step: Option<Vec<f64>> = None;
         let mut it = 0;
         while it < s.max_newton_iterations {
-            let (c_ok, b_ok) = converged(col, &h, n, s);
+            let (c_ok, b_ok) = converged(col, self.mesh, &h, n, s);
             if c_ok && b_ok {
                 return NewtonEnd::Converged;
             }
@@ -148,7 +164,7 @@ impl NewtonRun<'_, '_> {
                 let xt: Vec<f64> = x.iter().zip(&dx).map(|(xi, di)| xi + alpha * di).collect();
                 match trial.evaluate(self.problem, self.mesh, &xt, self.counters) {
                     Ok(()) => {
-                        if converged(trial, &h, n, s) == (true, true) {
+                        if converged(trial, self.mesh, &h, n, s) == (true, true) {
                             // The trial point passes the stopping test: accept it without the
                             // simplified-Newton solve of the Armijo test.
                             accepted = Some((xt, vec![0.0; dx.len()], 0.0));
@@ -206,7 +222,7 @@ impl NewtonRun<'_, '_> {
                 });
             }
         }
-        let (c_ok, b_ok) = converged(col, &h, n, s);
+        let (c_ok, b_ok) = converged(col, self.mesh, &h, n, s);
         if c_ok && b_ok {
             NewtonEnd::Converged
         } else {

@@ -69,7 +69,7 @@ pub fn solve(
         // Intervals narrower than the jump floor count as resolved (BvpSettings::jump_width).
         let max_rho = mesh.max_unresolved(&rho, mesh.jump_floor(settings));
         let newton_ok = end == NewtonEnd::Converged;
-        let (c_ok, b_ok) = converged(&col, &mesh.widths(), n, settings);
+        let (c_ok, b_ok) = converged(&col, &mesh, &mesh.widths(), n, settings);
         let failed_status = if c_ok && !b_ok { BvpStatus::BcNotMet } else { BvpStatus::NotConverged };
         if newton_ok && (max_rho <= settings.tol || settings.mesh_control == MeshControl::Fixed) {
             break BvpStatus::Converged;

@@ -514,6 +514,12 @@ fn predict(
     }
 }
 
+/// Whether [`predict`] extrapolates by the secant for the next value (else it starts from
+/// the caller's guess or the last converged solution).
+fn uses_secant(steps: &[ContinuationStep], schedule: &dyn Schedule) -> bool {
+    matches!((schedule.predictor(), steps), (Predictor::Secant, [.., prev, last]) if prev.c != last.c)
+}
+
 /// Counts the Newton iterations on the first mesh and forwards everything to `inner`.
 struct FirstMeshCounter<'a, 'b> {
     inner: Option<&'a mut (dyn BvpObserver + 'b)>,
@@ -564,27 +570,41 @@ pub fn run(
     let mut last_status = BvpStatus::Converged;
     let mut attempts = 0;
     while let Some(c) = schedule.next(last.as_ref()) {
-        attempts += 1;
         family.set_c(c);
-        family.before_solve();
-        let g = predict(&steps, guess, c, schedule);
-        let mut counter = FirstMeshCounter {
-            inner: bvp_observer.as_deref_mut(),
-            iterations: 0,
+        let secant = uses_secant(&steps, schedule);
+        let mut attempt = |g: &BvpGuess| -> Result<(BvpSolution, usize), BvpSetupError> {
+            attempts += 1;
+            family.before_solve();
+            let mut counter = FirstMeshCounter {
+                inner: bvp_observer.as_deref_mut(),
+                iterations: 0,
+            };
+            let sol = solve(family.problem(), g, settings, Some(&mut counter))?;
+            let first = counter.iterations;
+            let report = StepReport {
+                value: c,
+                step: schedule.step(),
+                newton_iterations: sol.stats.newton_iterations,
+                first_mesh_iterations: first,
+                nodes: sol.n_nodes(),
+                status: sol.status,
+            };
+            if let Some(o) = observer.as_deref_mut() {
+                o.on_step(c, &sol);
+                o.on_report(&report);
+            }
+            Ok((sol, first))
         };
-        let sol = solve(family.problem(), &g, settings, Some(&mut counter))?;
-        let first = counter.iterations;
-        let report = StepReport {
-            value: c,
-            step: schedule.step(),
-            newton_iterations: sol.stats.newton_iterations,
-            first_mesh_iterations: first,
-            nodes: sol.n_nodes(),
-            status: sol.status,
-        };
-        if let Some(o) = observer.as_deref_mut() {
-            o.on_step(c, &sol);
-            o.on_report(&report);
+        let (mut sol, mut first) = attempt(&predict(&steps, guess, c, schedule))?;
+        if !sol.status.is_converged() && secant {
+            // The secant extrapolates badly across a kink of the solution path (an active
+            // arc that is born or ends between the last two values, where the path is only
+            // Lipschitz): retry the same value from the last converged solution before the
+            // schedule shrinks the step. Measured on examples/two_link_tocp_b_constrained.toml
+            // near c = 0.9959: the secant guess fails at every step down to the minimum,
+            // the last solution converges at steps of 1e-4 and 5e-4.
+            let last_sol = &steps[steps.len() - 1].solution;
+            (sol, first) = attempt(&BvpGuess::from_solution(last_sol))?;
         }
         let ok = sol.status.is_converged();
         last_status = sol.status;

@@ -80,8 +80,19 @@ use crate::bvp::{
 /// examples/one_link.toml at c = 0 from a zero guess needs 20 (10, the BVP default, fails).
 pub const DEFAULT_MAX_NEWTON_ITERATIONS: usize = 20;
 
+/// Meshes on which Newton may fail before a BVP solve gives up, in the default BVP settings
+/// (the BVP default is 3). Where the control law's multipliers jump (a change of active set
+/// at a degenerate point, e.g. a state constraint's FDA row entered with both torques at
+/// their bounds) the collocation equations are discontinuous in the unknowns until the
+/// interval holding the jump is narrower than the jump floor (`BvpSettings::jump_width`),
+/// which takes several refinements from a failed iterate. Measured on
+/// examples/two_link_tocp_b_constrained.toml at c = 0.97065 and 0.9708 (from c = 0.9706):
+/// NotConverged with 3, Converged with 10.
+pub const DEFAULT_MAX_NEWTON_FAILURES: usize = 10;
+
 /// Settings of the whole pipeline (the problem is separate). Defaults: BVP `tol = 1e-6`,
-/// `max_nodes = 100000`, `max_newton_iterations = DEFAULT_MAX_NEWTON_ITERATIONS`.
+/// `max_nodes = 100000`, `max_newton_iterations = DEFAULT_MAX_NEWTON_ITERATIONS`,
+/// `max_newton_failures = DEFAULT_MAX_NEWTON_FAILURES`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct IndirectSettings {
     /// Steps 1-4.
@@ -109,7 +120,8 @@ impl Default for IndirectSettings {
             bvp: BvpSettings::default()
                 .with_tol(1e-6)
                 .with_max_nodes(100_000)
-                .with_max_newton_iterations(DEFAULT_MAX_NEWTON_ITERATIONS),
+                .with_max_newton_iterations(DEFAULT_MAX_NEWTON_ITERATIONS)
+                .with_max_newton_failures(DEFAULT_MAX_NEWTON_FAILURES),
             fine_grid_per_interval: 8,
             active_tol: 1e-6,
         }
