@@ -27,6 +27,12 @@ const TF_A_BANG_BANG: f64 = 1.254467323;
 const TF_TOL: f64 = 1e-6;
 /// The same for the cost (measured 2.0e-7, -1.0e-7).
 const J_TOL: f64 = 1e-6;
+/// The constrained cases (|q2'| <= 3) by the direct method at N = 800 (docs/robots.md sec. 1).
+const TF_A_CONSTRAINED: f64 = 1.327283086;
+const TF_B_CONSTRAINED: f64 = 1.095211635;
+/// The penalty eps of `pontryagin solve --method penalty` (src/cli/compare.rs
+/// DEFAULT_PENALTY_EPS).
+const PENALTY_EPS: f64 = 1e-3;
 /// Torque limits, N m (Table I).
 const U_MAX: [f64; 2] = [25.0, 9.0];
 
@@ -137,6 +143,31 @@ fn constrained_files_first_stage_holds_the_offset_speed_limit() {
         let arc = active_time(&sol, "elbow_speed_upper");
         // measured: 0.653 s (A), 0.041 s (B)
         assert!(arc > 0.02, "{file}: on the upper limit for {arc} s");
+        assert!(sol.max_violation() <= 1e-9, "{file}: violation {}", sol.max_violation());
+    }
+}
+
+/// The constrained files with every state constraint by the exponential penalty (eq 33,
+/// eps = 1e-3, the default of `pontryagin solve --method penalty`), continued in c with the
+/// files' schedule: solved to c = 1, the paper's baseline where the FDA stops short (at
+/// c = 0.9575 / 0.9953, docs/robots.md sec. 1). The penalty is an interior method: the
+/// speed stays below the limit, and the time lies above the direct constrained time by the
+/// penalty's offset. Measured: tf = 1.3279224 s (A, +0.64 ms over the direct 1.3272831 s),
+/// 1.0953716 s (B, +0.16 ms over 1.0952116 s); peak |w2| = 3 - 0.0056 (A), w2 <= 3 (B).
+#[test]
+fn constrained_files_by_the_penalty_reach_minimum_time() {
+    use pontryagin::indirect::scop::map_state_constraint_methods;
+    use pontryagin::ocp::StateConstraintMethod;
+    for (file, tf_direct) in [("two_link_tocp_constrained.toml", TF_A_CONSTRAINED), ("two_link_tocp_b_constrained.toml", TF_B_CONSTRAINED)] {
+        let ocp = map_state_constraint_methods(&common::load(file), |_| StateConstraintMethod::penalty(PENALTY_EPS));
+        let (run, sol) = solve(&ocp, &IndirectSettings::default());
+        assert_eq!(run.status, RunStatus::Solved, "{file}: {:?}", run.status);
+        assert_eq!(sol.c, 1.0, "{file}");
+        let tf = sol.final_time;
+        assert!(tf > tf_direct && tf < tf_direct + 1e-3, "{file}: tf = {tf}, direct {tf_direct}");
+        let w2 = common::state_index(&ocp, "w2");
+        let peak = sol.states.iter().map(|x| x[w2].abs()).fold(0.0, f64::max);
+        assert!(peak < 3.0 && peak > 2.95, "{file}: peak |w2| = {peak}");
         assert!(sol.max_violation() <= 1e-9, "{file}: violation {}", sol.max_violation());
     }
 }
