@@ -59,8 +59,8 @@ fn stationarity(u: &[f64], mu: &[f64]) -> f64 {
 /// `|u - (3, 3)|^2 / 2` is the box vertex (1, 1) with `mu_u1 = mu_u2 = 2` (h inactive for
 /// b > 3, through the vertex for b = 3). For b > 3 the active-set path adds h, then
 /// `u1 <= 1` (giving u = (1, (b - 1)/2), beyond `u2 <= 1`), then `u2 <= 1`, which is
-/// dependent on the two. With `enumerate_dependent` the law finds the vertex; without
-/// (the default) it treats the point as infeasible: u2 = 1.1 for b = 3.2 under the default
+/// dependent on the two. With `enumerate_dependent` (the default) the law finds the vertex;
+/// without it treats the point as infeasible: u2 = 1.1 for b = 3.2 under the default
 /// policy (the box yields), an `Infeasible` diagnostic under `Fail`.
 #[test]
 fn dependent_row_at_a_feasible_vertex_is_not_infeasible() {
@@ -88,7 +88,7 @@ fn dependent_row_at_a_feasible_vertex_is_not_infeasible() {
             assert_eq!(ind.bvp.yielded_points(), 0);
         }
     }
-    // The default (no enumeration) at b = 3.2.
+    // Without the enumeration at b = 3.2.
     let h = |u1: &Expr, u2: &Expr| u1.clone() + 2.0 * u2.clone() - 3.2;
     let ind = law(
         h,
@@ -180,4 +180,11 @@ fn enumeration_does_not_allocate() {
         }
     });
     assert_eq!(count, 0, "{count} allocations in the callbacks");
+}
+
+/// The default law settings enumerate (examples/two_link_tocp_constrained.toml needs it:
+/// with a yielding box the torque passed its bound, u2 = 10.02 > 9).
+#[test]
+fn the_enumeration_is_the_default() {
+    assert!(LawSettings::default().enumerate_dependent);
 }
