@@ -94,14 +94,22 @@ fn a_jump_in_the_right_hand_side_is_located_and_accepted() {
 }
 
 #[test]
-fn without_the_jump_rule_residual_control_refines_without_end() {
+fn without_the_jump_rule_residual_control_refines_down_to_rounding() {
+    // Without the rule the interval holding the jump keeps its residual until it is so
+    // narrow that the residual is at its round-off level (mesh::capped_at_roundoff), far
+    // below the default floor, after many more refinements.
     let s = BvpSettings { jump_width: 0.0, ..settings() };
-    let sol = solve(&Step, &guess(), &s, None).unwrap();
-    assert_eq!(sol.status, BvpStatus::MaxNodes);
-    assert!(sol.jumps.is_empty());
-    // The interval around the switch was refined to far below the default floor.
-    let narrowest = sol.mesh.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
-    assert!(narrowest < settings().jump_floor(0.0, 1.0), "narrowest {narrowest:e}");
+    let off = solve(&Step, &guess(), &s, None).unwrap();
+    let on = solve(&Step, &guess(), &settings(), None).unwrap();
+    assert!(off.jumps.is_empty());
+    let narrowest = off.mesh.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+    assert!(narrowest < 1e-3 * settings().jump_floor(0.0, 1.0), "narrowest {narrowest:e}");
+    assert!(
+        off.stats.mesh_refinements > on.stats.mesh_refinements + 5,
+        "refinements without the rule {} vs with {}",
+        off.stats.mesh_refinements,
+        on.stats.mesh_refinements
+    );
 }
 
 #[test]

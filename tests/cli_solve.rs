@@ -59,6 +59,8 @@ fn one_link_from_zero_guess() {
     assert!((100..2000).contains(&nodes), "{nodes} nodes");
     assert!(f(&s, "wall_time_s") > 0.0);
     assert!(s.get("message").is_none());
+    // The one-link law (one control, a box and the FDA row) is continuous: no jumps.
+    assert_eq!(s["jumps"].as_array().map(Vec::len), Some(0), "{}", s["jumps"]);
     assert!(s.get("penalized_cost").is_none() && s.get("penalty_integral").is_none() && s.get("scop").is_none());
     // Files: solution.csv columns and rows, one CSV per converged step, the plots.
     let csv = std::fs::read_to_string(dir.join("solution.csv")).unwrap();

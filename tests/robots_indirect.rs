@@ -86,6 +86,10 @@ fn case_a_solves_to_minimum_time_and_matches_the_direct_method() {
     let q1min = min_state(&ocp, &sol, "q1");
     assert!((-0.25..-0.22).contains(&q1min), "min q1 = {q1min}");
     assert!(run.steps.len() >= 5, "{} homotopy steps", run.steps.len());
+    // The box-only law is continuous: no jump intervals (the narrow intervals at the torque
+    // switches are at their round-off level, not jumps; measured: 18 reported as jumps
+    // before bvp::mesh::capped_at_roundoff).
+    assert!(sol.jumps.is_empty(), "jumps at {:?}", sol.jumps);
 }
 
 #[test]
@@ -97,6 +101,7 @@ fn case_b_solves_to_minimum_time_and_matches_the_direct_method() {
     assert_bang_bang(&sol, [3, 3]);
     // D was chosen so that the (eps = 1e-6) minimum time is the paper's 1.08187 s
     assert!((sol.final_time - 1.08187).abs() < 2e-6, "tf = {}", sol.final_time);
+    assert!(sol.jumps.is_empty(), "jumps at {:?}", sol.jumps);
 }
 
 /// After the file's c stages, a third stage lowers eps from 1e-3 to 1e-5 (log steps) at

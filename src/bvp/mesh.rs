@@ -135,6 +135,30 @@ pub fn rms_residuals(
     Ok(out)
 }
 
+/// The residuals `rho` as the mesh decisions see them: an interval whose residual is below
+/// its round-off level counts as meeting `tol` (its entry becomes `min(rho_i, tol)`). `S'`
+/// at the Lobatto points combines the end values with weights of size `1.5 / h_i`, so it
+/// carries an error of about `ROUNDOFF_FLOOR eps (|y_i,j| + |y_i+1,j|) / h_i` whatever
+/// the solution; relative to `1 + |f_m,ij|`, the largest over `j` is the level below which
+/// refinement cannot reduce `rho_i` (reached on intervals of about `1e-9` where `|y|` is
+/// O(1): otherwise they are refined further and end up counted as jumps).
+#[must_use]
+pub fn capped_at_roundoff(mesh: &Mesh, n: usize, x: &[f64], col: &Collocation, rho: &[f64], tol: f64) -> Vec<f64> {
+    let ulp = super::newton::ROUNDOFF_FLOOR * f64::EPSILON;
+    let mut out = rho.to_vec();
+    for (i, k, _) in mesh.intervals() {
+        let h = mesh.t[k + 1] - mesh.t[k];
+        let level = (0..n).fold(0.0_f64, |m, j| {
+            let size = x[k * n + j].abs() + x[(k + 1) * n + j].abs();
+            m.max(ulp * size / (h * (1.0 + col.f_mid[i * n + j].abs())))
+        });
+        if out[i] <= level {
+            out[i] = out[i].min(tol);
+        }
+    }
+    out
+}
+
 /// An interval whose residual exceeds `tol` gets one node in its middle if the residual is
 /// below `TWO_NODE_FACTOR * tol`, else two nodes at its thirds (Kierzenka and Shampine
 /// 2001; scipy's `solve_bvp` documents the same rule with factor 100).

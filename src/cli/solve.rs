@@ -198,6 +198,14 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
             let arcs: Vec<String> = c.active_arcs.iter().map(|[a, b]| format!("[{a:.4}, {b:.4}]")).collect();
             text.push_str(&format!("  active: {:<16} on {}\n", c.name, arcs.join(", ")));
         }
+        if !summary.jumps.is_empty() {
+            let at: Vec<String> = summary.jumps.iter().map(|t| format!("{t:.4}")).collect();
+            text.push_str(&format!(
+                "  the control law's multipliers jump at t = {} (degenerate active-set changes; those \
+                 intervals are below the jump floor and kept out of the residual test)\n",
+                at.join(", ")
+            ));
+        }
         if let (Some(p), Some(j)) = (summary.penalty_integral, summary.penalized_cost) {
             text.push_str(&format!("  penalty (eq 33): cost with the penalty integral {j:.12}, integral {p:.6e}\n"));
         }

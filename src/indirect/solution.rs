@@ -87,6 +87,12 @@ pub struct OcpSolution {
     /// Max-abs BC residual and max rms collocation residual of the BVP.
     pub bc_residual: f64,
     pub max_residual: f64,
+    /// Physical times where the BVP's right-hand side jumps ([`BvpSolution::jumps`]: an
+    /// interval narrower than the jump floor kept a residual above `tol`): the control law's
+    /// multipliers change discontinuously there, at a change of active set through a
+    /// degenerate point (e.g. a state constraint's FDA row entered or left with every
+    /// control at a bound). Empty for a law that is continuous along the solution.
+    pub jumps: Vec<f64>,
     /// Fine-grid points at which the control law failed (NaN there; 0 for a good solution).
     pub failed_points: usize,
     /// BVP work counters and mesh size.
@@ -452,6 +458,7 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
             Row::Mixed { index } => format!("mu[{}]", cond.constraint_names[index]),
         });
     }
+    let jumps = physical_times(&sol.mesh, &t, &sol.jumps);
     OcpSolution {
         status: sol.status,
         c: ind.bvp.c(),
@@ -473,8 +480,26 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
         constraints,
         bc_residual: sol.bc_residual,
         max_residual: sol.max_residual,
+        jumps,
         failed_points,
         stats: sol.stats.clone(),
         nodes: sol.n_nodes(),
     }
+}
+
+/// The physical times of the BVP times `at`, by linear interpolation of the node times
+/// `t_phys` (physical) over `mesh` (BVP time): exact for the affine time scaling
+/// `t = t0 + tau T` of a free final time, and the identity otherwise.
+fn physical_times(mesh: &[f64], t_phys: &[f64], at: &[f64]) -> Vec<f64> {
+    at.iter()
+        .map(|&s| {
+            let k = mesh.partition_point(|&m| m <= s).clamp(1, mesh.len() - 1) - 1;
+            let h = mesh[k + 1] - mesh[k];
+            if h > 0.0 {
+                t_phys[k] + (s - mesh[k]) / h * (t_phys[k + 1] - t_phys[k])
+            } else {
+                t_phys[k]
+            }
+        })
+        .collect()
 }

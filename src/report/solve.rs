@@ -135,6 +135,9 @@ pub struct SolveSummary {
     /// Max-abs boundary-condition residual and max rms collocation residual.
     pub bc_residual: f64,
     pub max_residual: f64,
+    /// Physical times where the right-hand side jumps ([`OcpSolution::jumps`]); the
+    /// narrow intervals holding them are excluded from `tol` but not from `max_residual`.
+    pub jumps: Vec<f64>,
     /// Wall time of the solve (all stages), seconds.
     pub wall_time_s: f64,
     /// SCOP details (absent unless a state constraint has `method = "scop"`).
@@ -234,6 +237,7 @@ impl SolveSummary {
             mesh_nodes: sol.nodes,
             bc_residual: sol.bc_residual,
             max_residual: sol.max_residual,
+            jumps: sol.jumps.clone(),
             wall_time_s,
             scop: None,
         }
