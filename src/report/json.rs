@@ -65,6 +65,9 @@ pub struct BvpSummary {
     pub max_residual: f64,
     /// Largest absolute boundary-condition residual.
     pub bc_residual: f64,
+    /// Where the right-hand side jumps ([`BvpSolution::jumps`]): narrow intervals accepted
+    /// with a residual above tol (they are in `max_residual`).
+    pub jumps: Vec<f64>,
     /// Unknown parameters by name.
     pub parameters: BTreeMap<String, f64>,
     pub newton_iterations: usize,
@@ -83,6 +86,7 @@ impl BvpSummary {
             nodes: sol.n_nodes(),
             max_residual: sol.max_residual,
             bc_residual: sol.bc_residual,
+            jumps: sol.jumps.clone(),
             parameters: parameters.iter().cloned().zip(sol.p.iter().copied()).collect(),
             newton_iterations: sol.stats.newton_iterations,
             mesh_refinements: sol.stats.mesh_refinements,
