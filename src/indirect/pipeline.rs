@@ -42,6 +42,9 @@ impl ocp::SolverOptions {
         if let Some(v) = self.max_newton_iterations {
             s.max_newton_iterations = v;
         }
+        if let Some(v) = self.max_newton_failures {
+            s.max_newton_failures = v;
+        }
     }
 
     /// Sets the given step-control options in `s`.

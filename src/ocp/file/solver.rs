@@ -17,8 +17,18 @@ use super::reader::Reader;
 use crate::ocp::diagnostic::Diagnostic;
 
 /// The keys of `[solver]`, in the order of the documentation.
-pub const SOLVER_KEYS: [&str; 9] =
-    ["tol", "bc_tol", "max_nodes", "max_newton_iterations", "initial_step", "min_step", "max_step", "max_steps", "scop_tol"];
+pub const SOLVER_KEYS: [&str; 10] = [
+    "tol",
+    "bc_tol",
+    "max_nodes",
+    "max_newton_iterations",
+    "max_newton_failures",
+    "initial_step",
+    "min_step",
+    "max_step",
+    "max_steps",
+    "scop_tol",
+];
 
 /// Solver options of a problem file (or of the command line); `None` = not given, the
 /// setting keeps its default (or the value of a lower-precedence source).
@@ -32,6 +42,9 @@ pub struct SolverOptions {
     pub max_nodes: Option<usize>,
     /// `bvp::BvpSettings::max_newton_iterations` (indirect default 20).
     pub max_newton_iterations: Option<usize>,
+    /// `bvp::BvpSettings::max_newton_failures`: meshes on which Newton may fail before a
+    /// BVP solve gives up (indirect default 10).
+    pub max_newton_failures: Option<usize>,
     /// `homotopy::StepSettings::initial_step` (fraction of the stage, default 0.2).
     pub initial_step: Option<f64>,
     /// `homotopy::StepSettings::min_step` (default 1/8192).
@@ -70,6 +83,7 @@ impl SolverOptions {
             bc_tol: self.bc_tol.or(fallback.bc_tol),
             max_nodes: self.max_nodes.or(fallback.max_nodes),
             max_newton_iterations: self.max_newton_iterations.or(fallback.max_newton_iterations),
+            max_newton_failures: self.max_newton_failures.or(fallback.max_newton_failures),
             initial_step: self.initial_step.or(fallback.initial_step),
             min_step: self.min_step.or(fallback.min_step),
             max_step: self.max_step.or(fallback.max_step),
@@ -110,7 +124,11 @@ impl SolverOptions {
                 format!("`max_nodes` must be at least {min_nodes} (the nodes of the first solve from the zero guess), got {n}"),
             ));
         }
-        for (key, v) in [("max_newton_iterations", self.max_newton_iterations), ("max_steps", self.max_steps)] {
+        for (key, v) in [
+            ("max_newton_iterations", self.max_newton_iterations),
+            ("max_newton_failures", self.max_newton_failures),
+            ("max_steps", self.max_steps),
+        ] {
             if v == Some(0) {
                 out.push((key, format!("`{key}` must be at least 1")));
             }
@@ -161,8 +179,20 @@ pub(crate) fn convert(r: &mut Reader<'_>, raw: &Option<Spanned<RawSolver>>) -> S
     };
     let max_nodes = count(r, "max_nodes", &s.max_nodes);
     let max_newton_iterations = count(r, "max_newton_iterations", &s.max_newton_iterations);
+    let max_newton_failures = count(r, "max_newton_failures", &s.max_newton_failures);
     let max_steps = count(r, "max_steps", &s.max_steps);
-    let opts = SolverOptions { tol, bc_tol, max_nodes, max_newton_iterations, initial_step, min_step, max_step, max_steps, scop_tol };
+    let opts = SolverOptions {
+        tol,
+        bc_tol,
+        max_nodes,
+        max_newton_iterations,
+        max_newton_failures,
+        initial_step,
+        min_step,
+        max_step,
+        max_steps,
+        scop_tol,
+    };
     for (key, reason) in opts.problems(&SolverLimits::SETTINGS) {
         let span = spans.iter().find(|(k, _)| *k == key).map_or_else(|| raw.span(), |(_, s)| s.clone());
         r.error(Diagnostic::new(format!("invalid [solver] option: {reason}")).at(span, "invalid value").note("see docs/problem-format.md, `[solver]`"));
