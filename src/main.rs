@@ -67,14 +67,9 @@ enum Command {
         /// Homotopy schedule [default: the problem's first].
         #[arg(long)]
         schedule: Option<String>,
-        /// SCOP feasibility tolerance on max g (state constraints with method = "scop")
-        /// [default: the file's [solver] scop_tol, else 1e-3].
-        #[arg(long)]
+        #[arg(long, help = cli::scop_tol_help())]
         scop_tol: Option<f64>,
-        /// Solve every state constraint by this method instead of the file's (a constraint
-        /// already in that method keeps its settings; others get dt = 0.001 for the FDA,
-        /// --penalty-eps for the penalty).
-        #[arg(long, value_enum)]
+        #[arg(long, value_enum, help = cli::method_help())]
         method: Option<cli::compare::StateMethodArg>,
         /// Penalty eps (eq 33) for constraints switched to the penalty by --method.
         #[arg(long, default_value_t = cli::compare::DEFAULT_PENALTY_EPS)]
@@ -144,8 +139,7 @@ enum Command {
         /// Penalty eps (eq 33) for constraints the file declares with another method.
         #[arg(long, default_value_t = cli::compare::DEFAULT_PENALTY_EPS)]
         eps: f64,
-        /// SCOP feasibility tolerance on max g [default: the file's [solver] scop_tol, else 1e-3].
-        #[arg(long)]
+        #[arg(long, help = cli::scop_tol_help())]
         scop_tol: Option<f64>,
         /// Uniform mesh intervals of the direct solve.
         #[arg(long, default_value_t = cli::verify::DEFAULT_INTERVALS)]

@@ -68,6 +68,24 @@ fn solver_help(what: &str, key: &str, default: impl std::fmt::Display) -> String
     format!("{what} [default: [solver] {key}, else {default}]")
 }
 
+/// Help of `--scop-tol` (`solve`, `compare`), with the default of `DEFAULT_SCOP_TOL`.
+pub fn scop_tol_help() -> String {
+    solver_help(
+        "SCOP feasibility tolerance on max g (state constraints with method = \"scop\")",
+        "scop_tol",
+        format!("{:e}", pontryagin::ocp::DEFAULT_SCOP_TOL),
+    )
+}
+
+/// Help of `solve --method`, with the FDA step of `compare::DEFAULT_FDA_DT`.
+pub fn method_help() -> String {
+    format!(
+        "Solve every state constraint by this method instead of the file's (a constraint already in that \
+         method keeps its settings; others get dt = {:e} for the FDA, --penalty-eps for the penalty)",
+        compare::DEFAULT_FDA_DT
+    )
+}
+
 /// The BVP settings of an indirect solve without options ([`IndirectSettings::default`]).
 fn bvp_defaults() -> pontryagin::bvp::BvpSettings {
     IndirectSettings::default().bvp

@@ -50,7 +50,8 @@ pub enum PointRule {
 /// Settings of the SCOP loop (the problem and the [`IndirectSettings`] are separate).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ScopSettings {
-    /// Feasibility tolerance on `max g`. Default 1e-3.
+    /// Feasibility tolerance on `max g`. Default [`crate::ocp::DEFAULT_SCOP_TOL`] (1e-3), the
+    /// default of a problem file's `[solver] scop_tol` and of `--scop-tol`.
     pub tol: f64,
     /// Iteration limit (re-solves with new points). Default 30.
     pub max_iterations: usize,
@@ -66,7 +67,7 @@ pub struct ScopSettings {
 impl Default for ScopSettings {
     fn default() -> Self {
         ScopSettings {
-            tol: 1e-3,
+            tol: crate::ocp::DEFAULT_SCOP_TOL,
             max_iterations: 30,
             samples_per_interval: 8,
             min_separation: 1e-3,
