@@ -96,7 +96,7 @@ fn a_jump_in_the_right_hand_side_is_located_and_accepted() {
 #[test]
 fn without_the_jump_rule_residual_control_refines_down_to_rounding() {
     // Without the rule the interval holding the jump keeps its residual until it is so
-    // narrow that the residual is at its round-off level (mesh::capped_at_roundoff), far
+    // narrow that the residual is at its round-off level (mesh::resolved_residuals), far
     // below the default floor, after many more refinements.
     let s = BvpSettings { jump_width: 0.0, ..settings() };
     let off = solve(&Step, &guess(), &s, None).unwrap();

@@ -88,7 +88,7 @@ fn case_a_solves_to_minimum_time_and_matches_the_direct_method() {
     assert!(run.steps.len() >= 5, "{} homotopy steps", run.steps.len());
     // The box-only law is continuous: no jump intervals (the narrow intervals at the torque
     // switches are at their round-off level, not jumps; measured: 18 reported as jumps
-    // before bvp::mesh::capped_at_roundoff).
+    // before bvp::mesh::resolved_residuals).
     assert!(sol.jumps.is_empty(), "jumps at {:?}", sol.jumps);
 }
 

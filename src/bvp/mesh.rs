@@ -39,23 +39,6 @@ impl Mesh {
     pub fn jump_floor(&self, settings: &BvpSettings) -> f64 {
         settings.jump_floor(self.t[0], self.t[self.n_nodes() - 1])
     }
-    /// Largest residual over the intervals wider than `floor` (narrower ones count as
-    /// resolved, see [`BvpSettings::jump_width`]); 0 if there is none.
-    #[must_use]
-    pub fn max_unresolved(&self, rho: &[f64], floor: f64) -> f64 {
-        self.intervals()
-            .filter(|&(_, k, _)| self.t[k + 1] - self.t[k] > floor)
-            .fold(0.0_f64, |m, (i, _, _)| m.max(rho[i]))
-    }
-    /// Midpoints of the intervals no wider than `floor` whose residual exceeds `tol`: where
-    /// the right-hand side appears to jump (see [`BvpSettings::jump_width`]).
-    #[must_use]
-    pub fn jumps(&self, rho: &[f64], floor: f64, tol: f64) -> Vec<f64> {
-        self.intervals()
-            .filter(|&(i, k, _)| self.t[k + 1] - self.t[k] <= floor && rho[i] > tol)
-            .map(|(_, k, _)| 0.5 * (self.t[k] + self.t[k + 1]))
-            .collect()
-    }
     /// Interval widths `h_i`.
     #[must_use]
     pub fn widths(&self) -> Vec<f64> {
@@ -135,28 +118,43 @@ pub fn rms_residuals(
     Ok(out)
 }
 
-/// The residuals `rho` as the mesh decisions see them: an interval whose residual is below
-/// its round-off level counts as meeting `tol` (its entry becomes `min(rho_i, tol)`). `S'`
-/// at the Lobatto points combines the end values with weights of size `1.5 / h_i`, so it
-/// carries an error of about `ROUNDOFF_FLOOR eps (|y_i,j| + |y_i+1,j|) / h_i` whatever
-/// the solution; relative to `1 + |f_m,ij|`, the largest over `j` is the level below which
-/// refinement cannot reduce `rho_i` (reached on intervals of about `1e-9` where `|y|` is
-/// O(1): otherwise they are refined further and end up counted as jumps).
+/// The residuals `rho` as the mesh decisions (stop, refine, coarsen) see them, and the
+/// jumps. An interval counts as meeting `tol` (its entry becomes `min(rho_i, tol)`) when
+/// - its residual is below its round-off level: `S'` at the Lobatto points combines the end
+///   values with weights of size `1.5 / h_i`, so it carries an error of about
+///   `ROUNDOFF_FLOOR eps (|y_i,j| + |y_i+1,j|) / h_i` whatever the solution; relative to
+///   `1 + |f_m,ij|`, the largest over `j` is the level below which refinement cannot reduce
+///   `rho_i` (reached on intervals of about `1e-9` where `|y|` is O(1)); or
+/// - it is no wider than `settings.jump_floor(a, b)` (see [`BvpSettings::jump_width`]);
+///   if its residual (above the round-off level) exceeds `tol` there, its midpoint is a
+///   jump of the right-hand side, returned in the second vector.
 #[must_use]
-pub fn capped_at_roundoff(mesh: &Mesh, n: usize, x: &[f64], col: &Collocation, rho: &[f64], tol: f64) -> Vec<f64> {
+pub fn resolved_residuals(
+    mesh: &Mesh,
+    n: usize,
+    x: &[f64],
+    col: &Collocation,
+    rho: &[f64],
+    settings: &BvpSettings,
+) -> (Vec<f64>, Vec<f64>) {
+    let (tol, floor) = (settings.tol, mesh.jump_floor(settings));
     let ulp = super::newton::ROUNDOFF_FLOOR * f64::EPSILON;
     let mut out = rho.to_vec();
+    let mut jumps = Vec::new();
     for (i, k, _) in mesh.intervals() {
         let h = mesh.t[k + 1] - mesh.t[k];
         let level = (0..n).fold(0.0_f64, |m, j| {
             let size = x[k * n + j].abs() + x[(k + 1) * n + j].abs();
             m.max(ulp * size / (h * (1.0 + col.f_mid[i * n + j].abs())))
         });
-        if out[i] <= level {
+        if out[i] > level && out[i] > tol && h <= floor {
+            jumps.push(0.5 * (mesh.t[k] + mesh.t[k + 1]));
+        }
+        if out[i] <= level || h <= floor {
             out[i] = out[i].min(tol);
         }
     }
-    out
+    (out, jumps)
 }
 
 /// An interval whose residual exceeds `tol` gets one node in its middle if the residual is
@@ -193,12 +191,11 @@ pub struct Refinement {
 ///   both have `rho < coarsen_fraction * tol` (and neither is refined) is removed; removed
 ///   nodes never neighbour each other, so a merged interval is at most two old ones.
 ///
-/// Intervals no wider than `settings.jump_floor(a, b)` are never refined (they count as
-/// resolved, see [`BvpSettings::jump_width`]). Region ends (and so interfaces) are kept.
+/// `rho` as [`resolved_residuals`] gives it (narrow and round-off intervals at most `tol`,
+/// so they are never refined). Region ends (and so interfaces) are kept.
 #[must_use]
 pub fn refine(mesh: &Mesh, rho: &[f64], settings: &BvpSettings) -> Refinement {
     let tol = settings.tol;
-    let floor = mesh.jump_floor(settings);
     let low = settings.coarsen_fraction * tol;
     let mut t = Vec::with_capacity(mesh.n_nodes() * 2);
     let mut origin = Vec::with_capacity(mesh.n_nodes() * 2);
@@ -217,7 +214,7 @@ pub fn refine(mesh: &Mesh, rho: &[f64], settings: &BvpSettings) -> Refinement {
             }
             skip_next_node = false;
             let h = mesh.t[k + 1] - mesh.t[k];
-            if rho[i] > tol && h > floor {
+            if rho[i] > tol {
                 if rho[i] < TWO_NODE_FACTOR * tol {
                     // The same expression as the collocation midpoint (collocation.rs).
                     t.push(mesh.t[k] + 0.5 * h);

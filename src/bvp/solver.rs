@@ -4,7 +4,7 @@ use std::cell::Cell;
 use std::time::Instant;
 
 use super::collocation::{Collocation, Counters};
-use super::mesh::{capped_at_roundoff, carry_over, refine, rms_residuals, KnownValues, Mesh};
+use super::mesh::{carry_over, refine, resolved_residuals, rms_residuals, KnownValues, Mesh};
 use super::newton::{converged, NewtonEnd, NewtonRun, NewtonWork};
 use super::{
     BvpGuess, BvpObserver, BvpProblem, BvpSettings, BvpSetupError, BvpSolution, BvpStats, BvpStatus, MeshControl,
@@ -39,8 +39,8 @@ pub fn solve(
     // Storage from the previous `solve` on this thread, if any (see `Cache`).
     let Cache { mut col, mut work } = CACHE.with(Cell::take).map_or_else(Cache::default, |b| *b);
     let mut rho: Vec<f64> = Vec::new();
-    // `rho` as the mesh decisions see it (round-off levels capped at tol).
-    let mut rho_dec: Vec<f64> = Vec::new();
+    // The jumps of the last residual control (mesh::resolved_residuals).
+    let mut jumps: Vec<f64> = Vec::new();
     let mut failures = 0;
     let mut mesh_index = 0;
     // Model values at the carried-over iterate known from the previous mesh.
@@ -68,10 +68,11 @@ pub fn solve(
             Ok(r) => r,
             Err(e) => break BvpStatus::NonFinite { t: e.t, component: e.component, source: e.source },
         };
-        // Intervals at their round-off level meet tol (mesh::capped_at_roundoff); intervals
-        // narrower than the jump floor count as resolved (BvpSettings::jump_width).
-        rho_dec = capped_at_roundoff(&mesh, n, &x, &col, &rho, settings.tol);
-        let max_rho = mesh.max_unresolved(&rho_dec, mesh.jump_floor(settings));
+        // `rho` as the mesh decisions see it: intervals at their round-off level or
+        // narrower than the jump floor meet tol.
+        let (rho_dec, found) = resolved_residuals(&mesh, n, &x, &col, &rho, settings);
+        jumps = found;
+        let max_rho = rho_dec.iter().fold(0.0_f64, |m, &v| m.max(v));
         let newton_ok = end == NewtonEnd::Converged;
         let (c_ok, b_ok) = converged(&col, &mesh, &mesh.widths(), n, settings);
         let failed_status = if c_ok && !b_ok { BvpStatus::BcNotMet } else { BvpStatus::NotConverged };
@@ -113,7 +114,7 @@ pub fn solve(
         }
         mesh = refined.mesh;
         rho.clear();
-        rho_dec.clear();
+        jumps.clear();
     };
     stats.rhs_evaluations = cnt.rhs;
     stats.rhs_jacobian_evaluations = cnt.rhs_jac;
@@ -125,8 +126,6 @@ pub fn solve(
     let n_int = mesh.n_intervals();
     let bc_residual = col.res.get(n_int * n..).map_or(f64::NAN, |r| r.iter().fold(0.0_f64, |m, v| m.max(v.abs())));
     let max_residual = rho.iter().fold(if rho.is_empty() { f64::NAN } else { 0.0 }, |m, &v| m.max(v));
-    let jumps =
-        if rho_dec.len() == rho.len() && !rho.is_empty() { mesh.jumps(&rho_dec, mesh.jump_floor(settings), settings.tol) } else { Vec::new() };
     stats.wall_time = start.elapsed();
     let sol = BvpSolution {
         status,

@@ -505,12 +505,10 @@ fn predict(
     c: f64,
     schedule: &dyn Schedule,
 ) -> BvpGuess {
-    match (schedule.predictor(), steps) {
-        (_, []) => guess.clone(),
-        (Predictor::Secant, [.., prev, last]) if prev.c != last.c => {
-            secant_guess(prev, last, c, &|v| schedule.coordinate(v))
-        }
-        (_, [.., last]) => BvpGuess::from_solution(&last.solution),
+    match steps {
+        [] => guess.clone(),
+        [.., prev, last] if uses_secant(steps, schedule) => secant_guess(prev, last, c, &|v| schedule.coordinate(v)),
+        [.., last] => BvpGuess::from_solution(&last.solution),
     }
 }
 
