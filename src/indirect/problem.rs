@@ -452,6 +452,11 @@ impl IndirectBvp {
         }
     }
 
+    /// `||grad_u c_j||_2` of row `j` at the current point.
+    fn row_grad_norm(&self, w: &Work, j: usize) -> f64 {
+        (0..self.r).map(|i| self.row_grad(w, j, i).powi(2)).sum::<f64>().sqrt()
+    }
+
     fn row_grad(&self, w: &Work, j: usize, i: usize) -> f64 {
         let r = self.r;
         match self.rows[j] {
@@ -525,10 +530,7 @@ impl IndirectBvp {
             // Scales of the active rows: 1 / ||grad||.
             for q in 0..w.active.len() {
                 let j = w.active[q];
-                let norm = (0..r)
-                    .map(|i| self.row_grad(w, j, i).powi(2))
-                    .sum::<f64>()
-                    .sqrt();
+                let norm = self.row_grad_norm(w, j);
                 w.scale[j] = if norm > 0.0 { 1.0 / norm } else { 0.0 };
             }
             let d = self.assemble_kkt(w);
@@ -602,23 +604,20 @@ impl IndirectBvp {
     }
 
     /// The inactive, not ignored row with the largest violation `c_j / ||grad c_j||` above
-    /// `feasibility_tol (1 + ||u||_inf)`, if any.
-    fn most_violated_row(&self, w: &Work, u: &[f64]) -> Option<(usize, f64)> {
+    /// `feasibility_tol (1 + ||u||_inf)`, if any: `(j, violation, ||grad c_j||)`.
+    fn most_violated_row(&self, w: &Work, u: &[f64]) -> Option<(usize, f64, f64)> {
         let s = &self.settings;
         let size = u.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-        let mut worst: Option<(usize, f64)> = None;
+        let mut worst: Option<(usize, f64, f64)> = None;
         for j in 0..self.rows.len() {
             if w.ignored[j] || w.active.contains(&j) {
                 continue;
             }
-            let norm = (0..self.r)
-                .map(|i| self.row_grad(w, j, i).powi(2))
-                .sum::<f64>()
-                .sqrt();
+            let norm = self.row_grad_norm(w, j);
             let val = self.row_value(w, j);
             let viol = if norm > 0.0 { val / norm } else { val };
-            if viol > s.feasibility_tol * (1.0 + size) && worst.is_none_or(|(_, m)| viol > m) {
-                worst = Some((j, viol));
+            if viol > s.feasibility_tol * (1.0 + size) && worst.is_none_or(|(_, m, _)| viol > m) {
+                worst = Some((j, viol, norm));
             }
         }
         worst
@@ -770,11 +769,7 @@ impl IndirectBvp {
                 continue;
             }
             // Most violated inactive row.
-            if let Some((j, _)) = self.most_violated_row(w, u) {
-                let norm = (0..r)
-                    .map(|i| self.row_grad(w, j, i).powi(2))
-                    .sum::<f64>()
-                    .sqrt();
+            if let Some((j, _, norm)) = self.most_violated_row(w, u) {
                 if norm == 0.0 {
                     // Violated and independent of u at this point.
                     let constraints = vec![self.row_name(j)];
