@@ -12,7 +12,7 @@ use clap::ValueEnum;
 
 use pontryagin::direct::{solve_direct, DirectSettings, Scheme};
 use pontryagin::indirect::pipeline::solve_ocp_with;
-use pontryagin::indirect::scop::{map_state_constraint_methods, solve_scop_with, ScopSettings, ScopStatus};
+use pontryagin::indirect::scop::{map_state_constraint_methods, solve_scop_with, ScopStatus};
 use pontryagin::indirect::{OcpSolution, RunStatus};
 
 use super::RunSettings;
@@ -177,13 +177,9 @@ fn run_continued(ocp: &Ocp, settings: &RunSettings, method: CompareMethod, sched
 }
 
 fn run_scop(ocp: &Ocp, run_settings: &RunSettings, schedule: Option<&str>) -> Result<Outcome> {
-    let tol = run_settings.scop_tol;
+    let tol = run_settings.scop.tol;
     let start = Instant::now();
-    let settings = ScopSettings {
-        tol,
-        ..ScopSettings::default()
-    };
-    let run = solve_scop_with(ocp, &run_settings.indirect, &run_settings.steps, &settings, schedule)?;
+    let run = solve_scop_with(ocp, &run_settings.indirect, &run_settings.steps, &run_settings.scop, schedule)?;
     let wall = start.elapsed().as_secs_f64();
     let status = match (&run.status, &run.solution) {
         (ScopStatus::Feasible, Some(_)) => RowStatus::Solved,

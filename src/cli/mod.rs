@@ -15,6 +15,7 @@ use anyhow::Result;
 
 use pontryagin::direct::NlpSettings;
 use pontryagin::homotopy::StepSettings;
+use pontryagin::indirect::scop::ScopSettings;
 use pontryagin::indirect::IndirectSettings;
 use pontryagin::ocp::{read_problem_file, read_problem_file_with_solver, Ocp, Problem, SolverLimits, SolverOptions};
 
@@ -150,7 +151,8 @@ impl SolverArgs {
 pub struct RunSettings {
     pub indirect: IndirectSettings,
     pub steps: StepSettings,
-    pub scop_tol: f64,
+    /// The SCOP loop's settings: the defaults with `tol` from `scop_tol`.
+    pub scop: ScopSettings,
 }
 
 /// Merges `flags` over `file` (see [`RunSettings`]); an invalid combination (e.g. a
@@ -166,7 +168,8 @@ pub fn run_settings(flags: &SolverOptions, file: &SolverOptions) -> Result<RunSe
     merged.apply_bvp(&mut indirect.bvp);
     let mut steps = StepSettings::default();
     merged.apply_steps(&mut steps);
-    Ok(RunSettings { indirect, steps, scop_tol: merged.scop_tol_or_default() })
+    let scop = ScopSettings { tol: merged.scop_tol_or_default(), ..ScopSettings::default() };
+    Ok(RunSettings { indirect, steps, scop })
 }
 
 /// [`read_ocp`] with the file's `[solver]` options.

@@ -16,7 +16,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use pontryagin::bvp::BvpSolution;
 use pontryagin::homotopy::StepReport;
 use pontryagin::indirect::pipeline::solve_ocp_with;
-use pontryagin::indirect::scop::{solve_scop_with, ScopSettings};
+use pontryagin::indirect::scop::solve_scop_with;
 use pontryagin::indirect::SolveObserver;
 use pontryagin::ocp::{Ocp, StateConstraintMethod};
 use pontryagin::report::bvp_status_name;
@@ -134,13 +134,12 @@ fn solve_continued(opts: &SolveOptions, ocp: &Ocp, settings: &RunSettings, out: 
 /// the schedule `--schedule` for its unconstrained first solve; writes the folder `out`.
 fn solve_by_scop(opts: &SolveOptions, ocp: &Ocp, run_settings: &RunSettings, out: &std::path::Path) -> Result<(SolveSummary, Vec<PathBuf>)> {
     let file = &opts.file;
-    let settings = ScopSettings { tol: run_settings.scop_tol, ..ScopSettings::default() };
     let start = Instant::now();
-    let run = solve_scop_with(ocp, &run_settings.indirect, &run_settings.steps, &settings, opts.schedule.as_deref())
+    let run = solve_scop_with(ocp, &run_settings.indirect, &run_settings.steps, &run_settings.scop, opts.schedule.as_deref())
         .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
     let wall = start.elapsed().as_secs_f64();
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    write_scop_outputs(out, ocp, &run, settings.tol, wall).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))
+    write_scop_outputs(out, ocp, &run, run_settings.scop.tol, wall).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))
 }
 
 /// Solves, writes the folder, prints a short report (or summary.json with `--json`).
