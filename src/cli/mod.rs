@@ -164,10 +164,7 @@ pub fn run_settings(flags: &SolverOptions, file: &SolverOptions) -> Result<RunSe
         let reasons: Vec<String> = problems.into_iter().map(|(_, m)| m).collect();
         anyhow::bail!("invalid solver options (command line over the file's [solver]): {}", reasons.join("; "));
     }
-    let mut indirect = IndirectSettings::default();
-    merged.apply_bvp(&mut indirect.bvp);
-    let mut steps = StepSettings::default();
-    merged.apply_steps(&mut steps);
+    let (indirect, steps) = merged.settings();
     let scop = ScopSettings { tol: merged.scop_tol_or_default(), ..ScopSettings::default() };
     Ok(RunSettings { indirect, steps, scop })
 }

@@ -47,6 +47,18 @@ impl ocp::SolverOptions {
         }
     }
 
+    /// The default settings of an indirect solve ([`IndirectSettings::default`],
+    /// [`StepSettings::default`]) with these options applied: what `pontryagin solve` runs
+    /// with.
+    #[must_use]
+    pub fn settings(&self) -> (IndirectSettings, StepSettings) {
+        let mut indirect = IndirectSettings::default();
+        self.apply_bvp(&mut indirect.bvp);
+        let mut steps = StepSettings::default();
+        self.apply_steps(&mut steps);
+        (indirect, steps)
+    }
+
     /// Sets the given step-control options in `s`.
     pub fn apply_steps(&self, s: &mut StepSettings) {
         if let Some(v) = self.initial_step {

@@ -8,9 +8,8 @@
 use std::path::PathBuf;
 
 use pontryagin::expr::Expr;
-use pontryagin::homotopy::StepSettings;
 use pontryagin::indirect::pipeline::solve_ocp_with;
-use pontryagin::indirect::{IndirectSettings, OcpRun, OcpSolution};
+use pontryagin::indirect::{OcpRun, OcpSolution};
 use pontryagin::ocp::{
     self, read_problem_file, read_problem_file_with_solver, BvpFile, Ocp, Problem, SolverOptions, StateConstraintMethod,
 };
@@ -62,11 +61,7 @@ pub fn solver_options(file: &str) -> SolverOptions {
 pub fn solve_like_cli(ocp: &Ocp) -> OcpRun {
     let file = format!("{}.toml", ocp.name);
     assert!(example_path(&file).exists(), "{}: no example file {file}", ocp.name);
-    let opts = solver_options(&file);
-    let mut settings = IndirectSettings::default();
-    opts.apply_bvp(&mut settings.bvp);
-    let mut steps = StepSettings::default();
-    opts.apply_steps(&mut steps);
+    let (settings, steps) = solver_options(&file).settings();
     solve_ocp_with(ocp, &settings, &steps, None, None)
         .unwrap_or_else(|e| panic!("{}: solve_ocp refused the problem: {e}", ocp.name))
 }
