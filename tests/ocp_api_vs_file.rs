@@ -67,7 +67,8 @@ fn constants_stay_symbols() {
     let ocp = read_ocp_file(example("one_link.toml")).unwrap();
     // dt is a named symbol in the method, its value in the constants table
     match &ocp.state_constraints[0].method {
-        StateConstraintMethod::Fda { dt, kappa } => {
+        StateConstraintMethod::Fda { dt, kappa, softness } => {
+            assert_eq!(softness.as_constant(), Some(0.0));
             assert_eq!(dt, &Expr::symbol("dt"));
             assert_eq!(ocp.eval_value(dt, 1.0).unwrap(), 0.001);
             assert_eq!(kappa.as_constant(), Some(0.0));

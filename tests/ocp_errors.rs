@@ -149,6 +149,18 @@ fn method_field_that_does_not_apply() {
     insta::assert_snapshot!(error_of(&text));
 }
 
+/// The FDA softness must be a value >= 0; the error names the constraint and the place.
+#[test]
+fn negative_fda_softness_is_an_error() {
+    let text = format!("{BASE}\n[[state_constraint]]\nconstraint = \"v <= 1\"\nmethod = \"fda\"\ndt = 0.01\nsoftness = \"-1e-3*(1 - c)\"\n");
+    let err = error_of(&text);
+    assert!(err.contains("softness") && err.contains("must be >= 0") && err.contains("-0.001"), "{err}");
+    assert!(err.contains("problem.toml:"), "{err}");
+    let text = format!("{BASE}\n[[state_constraint]]\nconstraint = \"v <= 1\"\nmethod = \"penalty\"\neps = 0.01\nsoftness = 0.1\n");
+    let err = error_of(&text);
+    assert!(err.contains("`softness` does not apply to method \"penalty\""), "{err}");
+}
+
 #[test]
 fn constraint_not_an_inequality() {
     let text = format!("{BASE}\n[[state_constraint]]\nconstraint = \"v = 1\"\nmethod = \"fda\"\ndt = 0.01\n");

@@ -2,7 +2,8 @@
 //! the zero guess with the files' own homotopy schedule (eq 56, c: 0 -> 1), as
 //! `pontryagin solve FILE` does, against the direct method at the same eps
 //! (examples/robots_direct.rs, Hermite–Simpson N = 800, numbers in docs/robots.md).
-//! Run with `--release` (each solve takes 1-6 s there; the whole file ~9 s).
+//! Run with `--release` (each solve takes 1-6 s there, the two constrained files by the FDA
+//! 2-3 min each; they run in parallel).
 
 #[path = "robots_common/mod.rs"]
 mod common;
@@ -30,6 +31,13 @@ const J_TOL: f64 = 1e-6;
 /// The constrained cases (|q2'| <= 3) by the direct method at N = 800 (docs/robots.md sec. 1).
 const TF_A_CONSTRAINED: f64 = 1.327283086;
 const TF_B_CONSTRAINED: f64 = 1.095211635;
+/// Tolerance on tf of the constrained files by the FDA against the direct times: the direct
+/// N = 400 / 800 difference (4e-7 s) plus the soft rows' slack (rho mu, the rows met to
+/// 2.4e-5 rad/s at rho = 1e-6, time gained O(1e-6) s).
+const TF_TOL_CONSTRAINED: f64 = 5e-6;
+/// Largest |q2'| - 3 allowed with the files' final softness rho = 1e-6 (measured 2.4e-5 (A),
+/// 1.0e-5 (B); the FDA offset itself keeps q2' at 3 on the arc).
+const SOFT_VIOLATION: f64 = 1e-4;
 /// The penalty eps of `pontryagin solve --method penalty` (src/cli/compare.rs
 /// DEFAULT_PENALTY_EPS).
 const PENALTY_EPS: f64 = 1e-3;
@@ -124,38 +132,46 @@ fn case_a_eps_stage_reaches_the_bang_bang_time() {
     assert_bang_bang(&sol, [3, 3]);
 }
 
-/// The constrained files (|q2'| <= 3 by FDA, kappa = kappa0 (1 - c)) do not reach c = 1 yet
-/// (docs/robots.md sec. 4: the continuation stops at c = 0.837 / 0.905 at a torque corner of
-/// the constrained arc). Their first stage, c: 0 -> 0.2, runs here: the elbow speed rides
-/// the offset limit `3 - kappa0 (1 - c) = 2.6 rad/s` on an arc, never above it.
-#[test]
-fn constrained_files_first_stage_holds_the_offset_speed_limit() {
-    for file in ["two_link_tocp_constrained.toml", "two_link_tocp_b_constrained.toml"] {
-        let mut ocp = common::load(file);
-        ocp.homotopy.schedules[0].stages.truncate(1);
-        let run = solve_ocp(&ocp, &IndirectSettings::default(), None, None).expect("the problem is set up");
-        assert_eq!(run.status, RunStatus::Solved, "{file}: {:?}", run.status);
-        let sol = run.solution.expect("a solution");
-        assert_eq!(sol.c, 0.2, "{file}");
-        let kappa0 = ocp.constant_value("kappa0").expect("kappa0");
-        let limit = ocp.constant_value("w2max").expect("w2max") - kappa0 * (1.0 - sol.c);
-        let w2 = common::state_index(&ocp, "w2");
-        let peak = sol.states.iter().map(|x| x[w2].abs()).fold(0.0, f64::max);
-        // FDA: w2 + w2' dt <= limit, so w2 itself may exceed it by O(dt^2 w2''); measured:
-        // peak = limit to 1e-15 (w2' = 0 on the arc)
-        assert!(peak <= limit + 1e-5, "{file}: peak |w2| = {peak} > {limit}");
-        assert!(peak > limit - 1e-3, "{file}: peak |w2| = {peak}, the limit {limit} is not reached");
-        let arc = active_time(&sol, "elbow_speed_upper");
-        // measured: 0.653 s (A), 0.041 s (B)
-        assert!(arc > 0.02, "{file}: on the upper limit for {arc} s");
-        assert!(sol.max_violation() <= 1e-9, "{file}: violation {}", sol.max_violation());
+/// A constrained file (|q2'| <= 3 by FDA, kappa = kappa0 (1 - c), soft rows) solved as
+/// `pontryagin solve FILE` does: c: 0 -> 0.2 -> 1 at softness rho = 1e-4, then rho -> 1e-6.
+/// Checks: c = 1, tf against the direct time of the pure state constraint, the elbow on its
+/// limit for at least `min_arc` s (to rho mu; max |q2'| - 3 is the violation), torques within
+/// their bounds. With hard rows (rho = 0) the same run stops at c = 0.9575 (A) / 0.9978 (B).
+fn assert_constrained_fda(file: &str, tf_direct: f64, min_arc: f64) {
+    let ocp = common::load(file);
+    let (_, sol) = solve(&ocp, &IndirectSettings::default());
+    let tf = sol.final_time;
+    assert!((tf - tf_direct).abs() < TF_TOL_CONSTRAINED, "{file}: tf = {tf}, direct {tf_direct}");
+    let w2 = common::state_index(&ocp, "w2");
+    let peak = sol.states.iter().map(|x| x[w2].abs()).fold(0.0, f64::max);
+    assert!(peak > 3.0 - 1e-4, "{file}: peak |w2| = {peak}, the limit is not reached");
+    assert!(sol.max_violation() <= SOFT_VIOLATION, "{file}: violation {}", sol.max_violation());
+    assert!((peak - 3.0).max(0.0) <= sol.max_violation() + 1e-12, "{file}: peak |w2| = {peak}");
+    let arc = active_time(&sol, "elbow_speed_upper");
+    assert!(arc > min_arc, "{file}: on the upper limit for {arc} s");
+    for (j, umax) in U_MAX.iter().enumerate() {
+        let top = sol.controls.iter().map(|u| u[j].abs()).fold(0.0, f64::max);
+        assert!(top <= umax + 1e-9, "{file}: |u{}| peaks at {top}", j + 1);
     }
+}
+
+/// Measured: tf = 1.3272833564 s (+2.7e-7 s over the direct time), max |q2'| - 3 = 2.4e-5,
+/// upper arc 0.42 s.
+#[test]
+fn case_a_constrained_by_the_fda_reaches_minimum_time() {
+    assert_constrained_fda("two_link_tocp_constrained.toml", TF_A_CONSTRAINED, 0.3);
+}
+
+/// Measured: tf = 1.0952125244 s (+8.9e-7 s), violation 1.0e-5, upper arc 0.114 s.
+#[test]
+fn case_b_constrained_by_the_fda_reaches_minimum_time() {
+    assert_constrained_fda("two_link_tocp_b_constrained.toml", TF_B_CONSTRAINED, 0.08);
 }
 
 /// The constrained files with every state constraint by the exponential penalty (eq 33,
 /// eps = 1e-3, the default of `pontryagin solve --method penalty`), continued in c with the
-/// files' schedule: solved to c = 1, the paper's baseline where the FDA stops short (at
-/// c = 0.9575 / 0.9953, docs/robots.md sec. 1). The penalty is an interior method: the
+/// files' schedule (whose last stage, the FDA softness, is dropped as unused): solved to
+/// c = 1, the paper's baseline (docs/robots.md sec. 1). The penalty is an interior method: the
 /// speed stays below the limit, and the time lies above the direct constrained time by the
 /// penalty's offset. Measured: tf = 1.3279224 s (A, +0.64 ms over the direct 1.3272831 s),
 /// 1.0953716 s (B, +0.16 ms over 1.0952116 s); peak |w2| = 3 - 0.0056 (A), w2 <= 3 (B).

@@ -163,6 +163,8 @@ pub struct Conditions {
     pub lagrangian: Expr,
     /// `h` (mixed constraints).
     pub h: Vec<Expr>,
+    /// Softness `rho_k >= 0` of each mixed row ([`super::normal::MixedConstraint::softness`]).
+    pub softness: Vec<Expr>,
     /// `F = (f, -(H_x + w mu^T h_x), -(H_b + w mu^T h_b))`.
     pub rhs: Vec<Expr>,
     /// `Lag_u`.
@@ -270,6 +272,7 @@ pub fn derive_conditions(ocp: &NormalOcp, homotopy: MultiplierHomotopy) -> Condi
         hamiltonian,
         lagrangian,
         h,
+        softness: ocp.mixed.iter().map(|m| m.softness.clone()).collect(),
         rhs,
         lag_u,
         lag_uu,

@@ -621,7 +621,11 @@ fn control_law_section(bld: &Builder, c: &Conditions) -> DerivedSection {
             Relation::EqNonPositive,
             h,
         );
-        ln.note = Some(format!("`{}`", c.constraint_names[k]));
+        ln.note = Some(match c.softness.get(k).filter(|r| !r.is_const(0.0)) {
+            // A soft row (MixedConstraint::softness): the law enforces h - rho mu <= 0.
+            Some(rho) => format!("`{}`, soft: h_{} - rho mu_{} <= 0 where active, rho = {rho} (the multiplier formula below is the hard row's)", c.constraint_names[k], k + 1, k + 1),
+            None => format!("`{}`", c.constraint_names[k]),
+        });
         lines.push(ln);
     }
     section(

@@ -164,16 +164,17 @@ impl NormalOcp {
         p.running_cost = l;
         for s in &o.state_constraints {
             let g = fix(&s.g, &format!("state constraint `{}`", s.name))?;
-            let (method, kappa) = match &s.method {
-                StateConstraintMethod::Fda { dt, kappa } => {
-                    (SvicMethod::Fda { dt: dt.clone() }, kappa.clone())
+            let (method, kappa, softness) = match &s.method {
+                StateConstraintMethod::Fda { dt, kappa, softness } => {
+                    (SvicMethod::Fda { dt: dt.clone() }, kappa.clone(), softness.clone())
                 }
-                StateConstraintMethod::Taylor { dt, order, kappa } => (
+                StateConstraintMethod::Taylor { dt, order, kappa, softness } => (
                     SvicMethod::Taylor {
                         dt: dt.clone(),
                         order: *order as usize,
                     },
                     kappa.clone(),
+                    softness.clone(),
                 ),
                 StateConstraintMethod::Penalty { eps } => {
                     // Eq 33: exp(g / (1 - c + eps)) added to L.
@@ -190,6 +191,7 @@ impl NormalOcp {
             p.state_constraint(&s.name, g, method);
             if let Some(last) = p.state_constraints.last_mut() {
                 last.kappa = kappa;
+                last.softness = softness;
             }
         }
         for k in &o.integral_constraints {

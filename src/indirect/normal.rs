@@ -110,6 +110,9 @@ pub struct StateConstraint {
     pub method: SvicMethod,
     /// The homotopic offset `kappa >= 0` of eq 67 (may use `c`; usually `0`).
     pub kappa: Expr,
+    /// Softness `rho >= 0` of the converted row (constants and `c`; 0: hard), see
+    /// [`MixedConstraint::softness`].
+    pub softness: Expr,
 }
 
 /// Where a mixed constraint came from.
@@ -137,6 +140,10 @@ pub struct MixedConstraint {
     pub h: Expr,
     /// Origin.
     pub origin: ConstraintOrigin,
+    /// Softness `rho >= 0` (constants and `c`): the control law enforces `h - rho mu <= 0`,
+    /// `mu >= 0`, `mu (h - rho mu) = 0`, the KKT conditions of the penalty
+    /// `max(h, 0)^2 / (2 rho)` (`ocp::StateConstraintMethod::with_softness`). 0: hard.
+    pub softness: Expr,
 }
 
 /// An integral constraint `int k dt = value` (IVEC, eq 5).
@@ -325,6 +332,7 @@ impl NormalOcp {
             name: name.to_owned(),
             h,
             origin: ConstraintOrigin::User,
+            softness: Expr::zero(),
         });
     }
 
@@ -335,6 +343,7 @@ impl NormalOcp {
             g,
             method,
             kappa: Expr::zero(),
+            softness: Expr::zero(),
         });
     }
 
@@ -433,10 +442,12 @@ impl NormalOcp {
         self.terminal_cost = s(&self.terminal_cost);
         for m in &mut self.mixed {
             m.h = s(&m.h);
+            m.softness = s(&m.softness);
         }
         for g in &mut self.state_constraints {
             g.g = s(&g.g);
             g.kappa = s(&g.kappa);
+            g.softness = s(&g.softness);
         }
         for k in &mut self.integrals {
             k.k = s(&k.k);

@@ -229,11 +229,24 @@ impl IndirectBvp {
         let z = l.z();
         let (nz, ny, np) = (z.len(), l.ny(), l.np());
         let nbc = conditions.bcs.len();
-        // Law tape: [Lag_u (r), Lag_uu (r r), h (nh), h_u (nh r)].
+        // The softness of a row is a number for the control law (constants and c): with a
+        // dependence on (t, x, lambda, b, u) the implicit-function Jacobian would miss terms.
+        let moving: Vec<Expr> = z.iter().chain(&l.u).cloned().chain([l.t.clone()]).collect();
+        for (k, rho) in conditions.softness.iter().enumerate() {
+            if let Some(s) = moving.iter().find(|s| rho.depends_on(s)) {
+                return Err(IndirectError::Invalid {
+                    what: "softness of the mixed constraint",
+                    name: conditions.constraint_names[k].clone(),
+                    reason: format!("`{rho}` uses `{s}`; it may use constants and c only"),
+                });
+            }
+        }
+        // Law tape: [Lag_u (r), Lag_uu (r r), h (nh), h_u (nh r), rho (nh)].
         let mut law = conditions.lag_u.clone();
         law.extend(flat(conditions.lag_uu.clone()));
         law.extend(conditions.h.iter().cloned());
         law.extend(flat(jacobian(&conditions.h, &l.u)));
+        law.extend(conditions.softness.iter().cloned());
         let t_law = compile("the control law", &law, &inputs)?;
         let t_rhs = compile("the BVP right-hand side", &conditions.rhs, &inputs)?;
         // Jacobian tape: [F_z (ny nz), F_u (ny r), F_mu (ny nh), Lag_uz (r nz), h_z (nh nz)].
@@ -452,6 +465,19 @@ impl IndirectBvp {
         }
     }
 
+    /// Softness `rho_j` of row `j` (0 for boxes and hard rows): the active row's equation is
+    /// `c_j - rho_j mu_j = 0` ([`super::normal::MixedConstraint::softness`]). A negative or
+    /// NaN value (a continuation past 0) counts as 0.
+    fn softness(&self, w: &Work, j: usize) -> f64 {
+        match self.rows[j] {
+            Row::Mixed { index } => {
+                let r = self.r;
+                w.law_out[r + r * r + self.nh + self.nh * r + index].max(0.0)
+            }
+            _ => 0.0,
+        }
+    }
+
     /// `||grad_u c_j||_2` of row `j` at the current point.
     fn row_grad_norm(&self, w: &Work, j: usize) -> f64 {
         (0..self.r).map(|i| self.row_grad(w, j, i).powi(2)).sum::<f64>().sqrt()
@@ -507,6 +533,8 @@ impl IndirectBvp {
                 w.kkt[i * d + r + q] = g;
                 w.kkt[(r + q) * d + i] = g;
             }
+            // Soft row (scaled): s_j (h_j - rho_j mu_j) with mu_j = s_j mu~_j.
+            w.kkt[(r + q) * d + r + q] = -self.softness(w, j) * w.scale[j] * w.scale[j];
         }
         d
     }
@@ -546,7 +574,8 @@ impl IndirectBvp {
             }
             for q in 0..w.active.len() {
                 let j = w.active[q];
-                w.rhs[r + q] = -self.row_value(w, j) * w.scale[j];
+                let soft = self.softness(w, j) * w.mu_rows[j];
+                w.rhs[r + q] = -(self.row_value(w, j) - soft) * w.scale[j];
             }
             let Work { kkt, piv, rhs, .. } = w;
             if !lu_factor(kkt, d, piv) {

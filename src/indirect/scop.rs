@@ -176,8 +176,8 @@ pub fn map_state_constraint_methods(ocp: &Ocp, f: impl Fn(&StateConstraintMethod
 
 fn method_exprs(m: &StateConstraintMethod) -> Vec<&Expr> {
     match m {
-        StateConstraintMethod::Fda { dt, kappa } => vec![dt, kappa],
-        StateConstraintMethod::Taylor { dt, kappa, .. } => vec![dt, kappa],
+        StateConstraintMethod::Fda { dt, kappa, softness } => vec![dt, kappa, softness],
+        StateConstraintMethod::Taylor { dt, kappa, softness, .. } => vec![dt, kappa, softness],
         StateConstraintMethod::Penalty { eps } => vec![eps],
         StateConstraintMethod::Scop => vec![],
     }

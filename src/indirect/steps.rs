@@ -225,10 +225,12 @@ pub fn scale_time(ocp: &NormalOcp) -> (NormalOcp, Vec<StepRecord>) {
     out.terminal_cost = out.terminal_cost.substitute(&at_end);
     for m in &mut out.mixed {
         m.h = m.h.substitute(&inner);
+        m.softness = m.softness.substitute(&inner);
     }
     for g in &mut out.state_constraints {
         g.g = g.g.substitute(&inner);
         g.kappa = g.kappa.substitute(&inner);
+        g.softness = g.softness.substitute(&inner);
     }
     for k in &mut out.integrals {
         k.k = &big_t * k.k.substitute(&inner);
@@ -367,6 +369,7 @@ pub fn convert_state_constraints(
                 order,
                 dt,
             },
+            softness: sc.softness.clone(),
         });
         records.push(StepRecord::StateToMixed {
             svic,

@@ -20,10 +20,14 @@ fn plural(n: usize, word: &str) -> String {
 }
 
 fn method_text(m: &StateConstraintMethod) -> String {
-    let kappa = |k: &Expr| if k.as_constant() == Some(0.0) { String::new() } else { format!(", kappa = {k}") };
+    let extra = |name: &str, k: &Expr| if k.as_constant() == Some(0.0) { String::new() } else { format!(", {name} = {k}") };
     match m {
-        StateConstraintMethod::Fda { dt, kappa: k } => format!("FDA, dt = {dt}{}", kappa(k)),
-        StateConstraintMethod::Taylor { dt, order, kappa: k } => format!("Taylor order {order}, dt = {dt}{}", kappa(k)),
+        StateConstraintMethod::Fda { dt, kappa, softness } => {
+            format!("FDA, dt = {dt}{}{}", extra("kappa", kappa), extra("softness", softness))
+        }
+        StateConstraintMethod::Taylor { dt, order, kappa, softness } => {
+            format!("Taylor order {order}, dt = {dt}{}{}", extra("kappa", kappa), extra("softness", softness))
+        }
         StateConstraintMethod::Penalty { eps } => format!("penalty, eps = {eps}"),
         StateConstraintMethod::Scop => "SCOP".into(),
     }

@@ -30,6 +30,8 @@ pub enum Item {
     StateConstraint(usize),
     /// The method (and its parameters) of `state_constraints[i]`.
     StateConstraintMethod(usize),
+    /// The `softness` of `state_constraints[i]` (its own place in a problem file).
+    StateConstraintSoftness(usize),
     IntegralConstraint(usize),
     IntegralValue(usize),
     BoundaryEquation(usize),

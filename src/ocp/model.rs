@@ -195,10 +195,11 @@ pub enum StateConstraintMethod {
     /// Finite difference approximation (the paper's eq 25): the state constraint becomes the
     /// mixed constraint `g(x + f(x, u) dt, t + dt) + kappa <= 0`. `dt` is physical time;
     /// `kappa >= 0` is a homotopic offset that should reach 0 at the end (eq 67).
-    Fda { dt: Expr, kappa: Expr },
+    /// `softness` (see [`StateConstraintMethod::with_softness`]) is 0 for the hard row.
+    Fda { dt: Expr, kappa: Expr, softness: Expr },
     /// k-th order Taylor form `sum_{j=0..order} g^(j) dt^j / j! + kappa <= 0` with `g^(j)`
     /// the Lie derivatives along `f` (beyond the paper, for higher-order constraints).
-    Taylor { dt: Expr, order: u32, kappa: Expr },
+    Taylor { dt: Expr, order: u32, kappa: Expr, softness: Expr },
     /// Exponential penalty `exp(g / (1 - c + eps))` added to the running cost (eq 33).
     Penalty { eps: Expr },
     /// Sequential constraint-free OCPs: interior boundary conditions at the farthest
@@ -213,6 +214,7 @@ impl StateConstraintMethod {
         StateConstraintMethod::Fda {
             dt: dt.into(),
             kappa: Expr::constant(0.0),
+            softness: Expr::constant(0.0),
         }
     }
     /// Taylor form of the given order with step `dt` and no offset.
@@ -222,6 +224,7 @@ impl StateConstraintMethod {
             dt: dt.into(),
             order,
             kappa: Expr::constant(0.0),
+            softness: Expr::constant(0.0),
         }
     }
     /// Exponential penalty with `eps`.
@@ -233,14 +236,44 @@ impl StateConstraintMethod {
     #[must_use]
     pub fn with_kappa(self, kappa: impl Into<Expr>) -> Self {
         match self {
-            StateConstraintMethod::Fda { dt, .. } => StateConstraintMethod::Fda {
+            StateConstraintMethod::Fda { dt, softness, .. } => StateConstraintMethod::Fda {
                 dt,
                 kappa: kappa.into(),
+                softness,
             },
-            StateConstraintMethod::Taylor { dt, order, .. } => StateConstraintMethod::Taylor {
+            StateConstraintMethod::Taylor { dt, order, softness, .. } => StateConstraintMethod::Taylor {
                 dt,
                 order,
                 kappa: kappa.into(),
+                softness,
+            },
+            other => other,
+        }
+    }
+    /// The same method with its mixed row made soft (FDA and Taylor only; others are
+    /// returned as is). With `softness = rho > 0` the control law enforces the converted row
+    /// `h(x, u) <= 0` as `h - rho mu <= 0`, `mu >= 0`, `mu (h - rho mu) = 0`: the KKT
+    /// conditions of the quadratic penalty `max(h, 0)^2 / (2 rho)` added to `H`, so the
+    /// row may exceed 0 by `rho mu` where it is active (`mu` in the units of the derived
+    /// conditions, see `pontryagin derive`). Where the row meets active control bounds
+    /// (three active rows for two controls, as at a torque corner) the hard row's
+    /// multiplier jumps from one side to the other, and the costate equations with it;
+    /// the soft row's multiplier `max(h, 0) / rho` is continuous there, and its KKT matrix
+    /// `[Lag_uu A^T; A -rho I]` is nonsingular whatever the active set. A continuation
+    /// stage can then move `rho` towards 0 (it may use constants and `c`).
+    #[must_use]
+    pub fn with_softness(self, softness: impl Into<Expr>) -> Self {
+        match self {
+            StateConstraintMethod::Fda { dt, kappa, .. } => StateConstraintMethod::Fda {
+                dt,
+                kappa,
+                softness: softness.into(),
+            },
+            StateConstraintMethod::Taylor { dt, order, kappa, .. } => StateConstraintMethod::Taylor {
+                dt,
+                order,
+                kappa,
+                softness: softness.into(),
             },
             other => other,
         }

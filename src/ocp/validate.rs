@@ -216,6 +216,23 @@ impl<'a> Checker<'a> {
         }
     }
 
+    /// `e` is a value (constants and `c`) that is `>= 0` at `c = 0` and at `c = 1`.
+    fn non_negative(&mut self, e: &Expr, what: &str, item: &Item, context: &str) {
+        if let Some(v) = self.value(e, item, context) {
+            if let Some(&bad) = v.iter().find(|&&x| x < 0.0) {
+                self.push(
+                    ModelErrorKind::InvalidValue {
+                        what: what.to_string(),
+                        value: bad,
+                        requirement: "must be >= 0".into(),
+                    },
+                    item.clone(),
+                    context,
+                );
+            }
+        }
+    }
+
     fn finite(&mut self, v: f64, what: &str, item: Item, context: &str) {
         if !v.is_finite() {
             self.push(
@@ -411,13 +428,15 @@ impl<'a> Checker<'a> {
             self.symbols(&s.g, Place::StateConstraint, &Item::StateConstraint(i), &ctx);
             let item = Item::StateConstraintMethod(i);
             match &s.method {
-                StateConstraintMethod::Fda { dt, kappa } => {
+                StateConstraintMethod::Fda { dt, kappa, softness } => {
                     self.positive(dt, "the FDA step dt", &item, &ctx);
                     self.value(kappa, &item, &ctx);
+                    self.non_negative(softness, "the softness", &Item::StateConstraintSoftness(i), &ctx);
                 }
-                StateConstraintMethod::Taylor { dt, order, kappa } => {
+                StateConstraintMethod::Taylor { dt, order, kappa, softness } => {
                     self.positive(dt, "the Taylor step dt", &item, &ctx);
                     self.value(kappa, &item, &ctx);
+                    self.non_negative(softness, "the softness", &Item::StateConstraintSoftness(i), &ctx);
                     if *order == 0 {
                         self.push(
                             ModelErrorKind::InvalidValue {

@@ -260,7 +260,8 @@ pub fn fda_as_mixed(ocp: &Ocp) -> Ocp {
     let mut kept = Vec::new();
     for sc in &ocp.state_constraints {
         match &sc.method {
-            StateConstraintMethod::Fda { dt, kappa } => {
+            // The softness only changes how the indirect control law enforces the row.
+            StateConstraintMethod::Fda { dt, kappa, .. } => {
                 let mut pairs: Vec<(Expr, Expr)> = ocp
                     .states
                     .iter()

@@ -161,6 +161,7 @@ pub(crate) fn convert(r: &mut Reader<'_>, raw: &RawOcpFile) -> Option<Ocp> {
                 if j > 0 {
                     copy_location(r, &item, &Item::StateConstraint(k + j));
                     copy_location(r, &Item::StateConstraintMethod(k), &Item::StateConstraintMethod(k + j));
+                    copy_location(r, &Item::StateConstraintSoftness(k), &Item::StateConstraintSoftness(k + j));
                 }
                 b.state_constraint(&side_name(&name, j, gs.len()), Inequality { g: g.clone() }, method.clone());
             }
@@ -293,15 +294,16 @@ fn method(r: &mut Reader<'_>, sc: &RawStateConstraint, item: &Item, what: &str) 
     }
     // which fields each method takes
     let takes = |field: &str| match field {
-        "dt" | "kappa" => matches!(kw, "fda" | "taylor"),
+        "dt" | "kappa" | "softness" => matches!(kw, "fda" | "taylor"),
         "order" => kw == "taylor",
         "eps" => kw == "penalty",
         _ => false,
     };
-    let given: [(&str, Option<std::ops::Range<usize>>); 4] = [
+    let given: [(&str, Option<std::ops::Range<usize>>); 5] = [
         ("dt", sc.dt.as_ref().map(Spanned::span)),
         ("order", sc.order.as_ref().map(Spanned::span)),
         ("kappa", sc.kappa.as_ref().map(Spanned::span)),
+        ("softness", sc.softness.as_ref().map(Spanned::span)),
         ("eps", sc.eps.as_ref().map(Spanned::span)),
     ];
     let mut ok = true;
@@ -311,7 +313,7 @@ fn method(r: &mut Reader<'_>, sc: &RawStateConstraint, item: &Item, what: &str) 
                 r.error(
                     Diagnostic::new(format!("`{field}` does not apply to method \"{kw}\" in {what}"))
                         .at(span.clone(), "not used by this method")
-                        .note("fda takes dt and kappa; taylor takes dt, order and kappa; penalty takes eps; scop takes none"),
+                        .note("fda takes dt, kappa and softness; taylor takes dt, order, kappa and softness; penalty takes eps; scop takes none"),
                 );
                 ok = false;
             }
@@ -333,12 +335,19 @@ fn method(r: &mut Reader<'_>, sc: &RawStateConstraint, item: &Item, what: &str) 
     let method = match kw {
         "fda" | "taylor" => {
             let dt = required(r, &sc.dt, "dt");
-            let kappa = match &sc.kappa {
-                Some(k) => r.formula(k, item, &format!("`kappa` of {what}")),
+            let optional = |r: &mut Reader<'_>, f: &Option<Spanned<Formula>>, item: &Item, field: &str| match f {
+                Some(k) => r.formula(k, item, &format!("`{field}` of {what}")),
                 None => Some(Expr::constant(0.0)),
             };
+            let kappa = optional(r, &sc.kappa, item, "kappa");
+            // The softness has its own item, so that its errors point at it.
+            let soft_item = match item {
+                Item::StateConstraintMethod(k) => Item::StateConstraintSoftness(*k),
+                other => other.clone(),
+            };
+            let softness = optional(r, &sc.softness, &soft_item, "softness");
             if kw == "fda" {
-                StateConstraintMethod::Fda { dt: dt?, kappa: kappa? }
+                StateConstraintMethod::Fda { dt: dt?, kappa: kappa?, softness: softness? }
             } else {
                 let order = match &sc.order {
                     Some(o) if *o.get_ref() >= 1 && *o.get_ref() <= i64::from(u32::MAX) => *o.get_ref() as u32,
@@ -351,7 +360,7 @@ fn method(r: &mut Reader<'_>, sc: &RawStateConstraint, item: &Item, what: &str) 
                         return None;
                     }
                 };
-                StateConstraintMethod::Taylor { dt: dt?, order, kappa: kappa? }
+                StateConstraintMethod::Taylor { dt: dt?, order, kappa: kappa?, softness: softness? }
             }
         }
         "penalty" => StateConstraintMethod::Penalty { eps: required(r, &sc.eps, "eps")? },

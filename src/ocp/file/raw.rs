@@ -172,6 +172,7 @@ pub struct RawStateConstraint {
     pub dt: Option<Spanned<Formula>>,
     pub order: Option<Spanned<i64>>,
     pub kappa: Option<Spanned<Formula>>,
+    pub softness: Option<Spanned<Formula>>,
     pub eps: Option<Spanned<Formula>>,
 }
 

@@ -1,0 +1,137 @@
+//! Soft mixed rows (`MixedConstraint::softness`, `StateConstraintMethod::with_softness`):
+//! the control law enforces `h - rho mu <= 0`, `mu >= 0`, `mu (h - rho mu) = 0`, the KKT
+//! conditions of `min H + max(h, 0)^2 / (2 rho)`.
+//!
+//! Problem (as tests/indirect_degenerate.rs): x1' = u1, x2' = u2, L = |u|^2 / 2, so with the
+//! costates lambda = (-3, -3) the pointwise problem is `min |u - (3, 3)|^2 / 2` subject to
+//! `u1 <= 1`, `u2 <= 1` and the row `h = u1 + 2 u2 - b`, which passes through the box
+//! vertex (1, 1) at b = 3: three active rows for two controls, as where the FDA row of the
+//! two-link arm meets its torque corner.
+//!
+//! Closed form (by hand from the KKT conditions):
+//! - hard row: for b > 3 the vertex with mu_h = 0; for b < 3 (near 3) u = (1, (b - 1)/2)
+//!   with mu_h = (3 - u2)/2 -> 1 as b -> 3-. The multiplier jumps by 1 at b = 3.
+//! - soft row, rho > 0: for b >= 3 - rho the vertex with mu_h = max(3 - b, 0)/rho
+//!   (mu_u2 = 2 - 2 mu_h >= 0); for b < 3 - rho, u1 = 1 and
+//!   u2 = (3 rho - 2 + 2 b)/(rho + 4), mu_h = (3 - u2)/2. Continuous in b (Lipschitz 1/rho).
+
+use pontryagin::bvp::BvpProblem;
+use pontryagin::expr::Expr;
+use pontryagin::indirect::normal::{BoundaryValue, NormalOcp};
+use pontryagin::indirect::{Indirect, IndirectSettings};
+
+fn fixed(v: f64) -> BoundaryValue {
+    BoundaryValue::Fixed(Expr::constant(v))
+}
+
+/// The law with row `u1 + 2 u2 - b` of softness `rho`.
+fn law(b: f64, rho: Expr) -> Indirect {
+    let mut p = NormalOcp::new("soft row at a vertex");
+    let x1 = p.state("x1", fixed(0.0), BoundaryValue::Free);
+    let x2 = p.state("x2", fixed(0.0), BoundaryValue::Free);
+    let u1 = p.control("u1", f64::NEG_INFINITY, 1.0);
+    let u2 = p.control("u2", f64::NEG_INFINITY, 1.0);
+    p.set_dynamics(&x1, u1.clone());
+    p.set_dynamics(&x2, u2.clone());
+    p.running_cost = 0.5 * (u1.powi(2) + u2.powi(2));
+    p.mixed_constraint("h", u1 + 2.0 * u2 - b);
+    p.mixed.last_mut().expect("the row").softness = rho;
+    Indirect::new(&p, &IndirectSettings::default()).unwrap()
+}
+
+/// Costates giving the unconstrained minimum u = (3, 3).
+const Y: [f64; 4] = [0.0, 0.0, -3.0, -3.0];
+
+/// Row order of the law: u1 <= 1, u2 <= 1, h.
+const H: usize = 2;
+
+/// The closed form of the soft law: `(u, mu_h)`.
+fn soft_closed_form(b: f64, rho: f64) -> ([f64; 2], f64) {
+    if b >= 3.0 - rho {
+        ([1.0, 1.0], (3.0 - b).max(0.0) / rho)
+    } else {
+        let u2 = (3.0 * rho - 2.0 + 2.0 * b) / (rho + 4.0);
+        ([1.0, u2], (3.0 - u2) / 2.0)
+    }
+}
+
+#[test]
+fn soft_row_matches_the_penalty_closed_form() {
+    let rho = 0.01;
+    for b in [3.5, 3.001, 3.0, 2.9995, 2.995, 2.99, 2.98, 2.5] {
+        let ind = law(b, Expr::constant(rho));
+        let pt = ind.bvp.point(0.5, &Y, &[]).unwrap();
+        let (u, mu) = soft_closed_form(b, rho);
+        for k in 0..2 {
+            assert!((pt.u[k] - u[k]).abs() < 1e-12, "b = {b}: u = {:?}, expected {u:?}", pt.u);
+        }
+        assert!((pt.mu_rows[H] - mu).abs() < 1e-10, "b = {b}: mu_h = {}, expected {mu}", pt.mu_rows[H]);
+        // The row exceeds 0 by exactly rho mu where it is active.
+        let h = pt.u[0] + 2.0 * pt.u[1] - b;
+        assert!((h.max(0.0) - rho * pt.mu_rows[H]).abs() < 1e-12, "b = {b}: h = {h}, rho mu = {}", rho * pt.mu_rows[H]);
+        assert!(pt.mu_rows.iter().all(|&m| m >= 0.0), "b = {b}: {:?}", pt.mu_rows);
+    }
+}
+
+/// Across the vertex (b through 3) the hard row's multiplier jumps by 1; the soft row's
+/// changes by at most `delta_b / rho` between neighbouring b.
+#[test]
+fn soft_multiplier_is_continuous_where_the_hard_one_jumps() {
+    let mu_at = |b: f64, rho: f64| law(b, Expr::constant(rho)).bvp.point(0.5, &Y, &[]).unwrap().mu_rows[H];
+    let jump = mu_at(3.0 - 1e-9, 0.0) - mu_at(3.0 + 1e-9, 0.0);
+    assert!((jump - 1.0).abs() < 1e-6, "hard jump {jump}");
+    let rho = 0.01;
+    let db = 1e-4;
+    let mut prev = mu_at(3.0 + 5.0 * db, rho);
+    for i in -4..=200 {
+        let b = 3.0 - f64::from(i) * db;
+        let mu = mu_at(b, rho);
+        assert!((mu - prev).abs() <= db / rho * (1.0 + 1e-9), "b = {b}: mu {prev} -> {mu}");
+        prev = mu;
+    }
+    // ... and reaches the hard branch's value once b < 3 - rho.
+    assert!((prev - soft_closed_form(3.0 - 200.0 * db, rho).1).abs() < 1e-10);
+}
+
+/// The analytic BVP Jacobian (implicit function theorem on the KKT system with the
+/// `-rho` block) against central differences of the right-hand side, at points with the
+/// soft row active beside one box (b = 2.9) and at the vertex (b = 2.998).
+#[test]
+fn soft_row_jacobian_matches_finite_differences() {
+    for b in [2.9, 2.998] {
+        let ind = law(b, Expr::constant(0.01));
+        let bvp = &ind.bvp;
+        let (mut jy, mut jp) = ([0.0; 16], [0.0; 0]);
+        assert!(bvp.rhs_jac(0.5, 0, &Y, &[], &mut jy, &mut jp));
+        let d = 1e-6;
+        for k in 0..4 {
+            let (mut yp, mut ym) = (Y, Y);
+            yp[k] += d;
+            ym[k] -= d;
+            let (mut fp, mut fm) = ([0.0; 4], [0.0; 4]);
+            bvp.rhs(0.5, 0, &yp, &[], &mut fp);
+            bvp.rhs(0.5, 0, &ym, &[], &mut fm);
+            for i in 0..4 {
+                let fd = (fp[i] - fm[i]) / (2.0 * d);
+                assert!((jy[i * 4 + k] - fd).abs() < 1e-7, "b = {b}: dF{i}/dy{k} = {} vs {fd}", jy[i * 4 + k]);
+            }
+        }
+        // Not the trivial Jacobian: u2 moves with lambda2 on the soft arc / at the vertex's
+        // soft side (dF_2 / dlambda_2 = du2/dlambda2).
+        assert!(jy[4 + 3].abs() > 1e-3 || b > 2.99, "b = {b}: du2/dlambda2 = {}", jy[4 + 3]);
+    }
+}
+
+/// A softness that depends on the state is refused with the row's name.
+#[test]
+fn softness_depending_on_the_state_is_an_error() {
+    let mut p = NormalOcp::new("bad softness");
+    let x1 = p.state("x1", fixed(0.0), BoundaryValue::Free);
+    let u1 = p.control("u1", -1.0, 1.0);
+    p.set_dynamics(&x1, u1.clone());
+    p.running_cost = 0.5 * u1.powi(2);
+    p.mixed_constraint("speed", u1 - 0.5);
+    p.mixed.last_mut().expect("the row").softness = 1e-3 * x1.clone();
+    let err = Indirect::new(&p, &IndirectSettings::default()).unwrap_err().to_string();
+    assert!(err.contains("speed") && err.contains("x1"), "{err}");
+}
