@@ -72,7 +72,7 @@ fn van_der_pol() {
 
 #[test]
 fn a_bvp_file_is_refused_with_a_reason() {
-    let out = run(&["derive", &example("bvp_bratu.toml")]);
+    let out = run(["derive", &example("bvp_bratu.toml")]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("plain BVP file") && err.contains("[ocp]"), "{err}");
@@ -89,7 +89,7 @@ fn a_bad_file_gets_the_check_diagnostics() {
     )
     .unwrap();
     let path = path.to_str().unwrap();
-    let (derive, check) = (run(&["derive", path]), run(&["check", path]));
+    let (derive, check) = (run(["derive", path]), run(["check", path]));
     assert!(!derive.status.success());
     assert!(derive.stdout.is_empty());
     let err = String::from_utf8_lossy(&derive.stderr);

@@ -135,3 +135,31 @@ fn softness_depending_on_the_state_is_an_error() {
     let err = Indirect::new(&p, &IndirectSettings::default()).unwrap_err().to_string();
     assert!(err.contains("speed") && err.contains("x1"), "{err}");
 }
+
+/// `softness` of a `[[mixed_constraint]]` in a problem file reaches both rows of a two-sided
+/// constraint and the derived conditions; a negative one is an error at its place.
+#[test]
+fn mixed_constraint_softness_from_a_problem_file() {
+    use pontryagin::ocp::{parse_problem, Problem};
+    let file = |soft: &str| {
+        format!(
+            "[ocp]\nname = \"soft\"\ntf = 1.0\n[constants]\nrho = 1e-3\n[states]\nx = {{ initial = 0.0, final = 1.0 }}\n\
+             [controls]\nu = {{ lower = -2.0, upper = 2.0 }}\n[dynamics]\nx = \"u\"\n[cost]\nrunning = \"u^2\"\n\
+             [[mixed_constraint]]\nname = \"power\"\nconstraint = \"-1 <= u*(1 + x^2) <= 1\"\nsoftness = \"{soft}\"\n"
+        )
+    };
+    let Ok(Problem::Ocp(ocp)) = parse_problem("soft.toml", &file("rho*(2 - c)")) else {
+        panic!("the file parses");
+    };
+    assert_eq!(ocp.mixed_constraints.len(), 2);
+    for m in &ocp.mixed_constraints {
+        assert_eq!(ocp.eval_value(&m.softness, 1.0).unwrap(), 1e-3, "{}", m.name);
+        assert_eq!(ocp.eval_value(&m.softness, 0.0).unwrap(), 2e-3, "{}", m.name);
+    }
+    let ind = Indirect::from_ocp(&ocp, &IndirectSettings::default()).unwrap();
+    let soft: Vec<String> = ind.bvp.conditions.softness.iter().map(ToString::to_string).collect();
+    assert_eq!(soft.len(), 2);
+    assert!(soft.iter().all(|s| s.contains("rho")), "{soft:?}");
+    let err = parse_problem("soft.toml", &file("-rho")).unwrap_err().to_string();
+    assert!(err.contains("softness") && err.contains("must be >= 0") && err.contains("soft.toml:17:"), "{err}");
+}

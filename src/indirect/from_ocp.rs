@@ -160,6 +160,9 @@ impl NormalOcp {
                 &m.name,
                 fix(&m.h, &format!("mixed constraint `{}`", m.name))?,
             );
+            if let Some(last) = p.mixed.last_mut() {
+                last.softness = m.softness.clone();
+            }
         }
         p.running_cost = l;
         for s in &o.state_constraints {

@@ -189,7 +189,7 @@ fn uses_symbol(o: &Ocp, name: &str) -> bool {
     let aux = &o.homotopy.aux;
     let mut all: Vec<&Expr> = o.dynamics.iter().collect();
     all.extend([&o.running_cost, &o.terminal_cost]);
-    all.extend(o.mixed_constraints.iter().map(|m| &m.h));
+    all.extend(o.mixed_constraints.iter().flat_map(|m| [&m.h, &m.softness]));
     for sc in &o.state_constraints {
         all.push(&sc.g);
         all.extend(method_exprs(&sc.method));

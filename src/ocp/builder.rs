@@ -241,9 +241,17 @@ impl OcpBuilder {
 
     /// A mixed constraint `h(x, u, b, t) <= 0`.
     pub fn mixed_constraint(&mut self, name: &str, c: Inequality) -> &mut Self {
+        self.soft_mixed_constraint(name, c, 0.0)
+    }
+
+    /// A mixed constraint `h(x, u, b, t) <= 0` that the indirect control law enforces as
+    /// `h - rho mu <= 0` (softness `rho >= 0`, constants and `c`; see
+    /// [`StateConstraintMethod::with_softness`]).
+    pub fn soft_mixed_constraint(&mut self, name: &str, c: Inequality, softness: impl Into<Expr>) -> &mut Self {
         self.ocp.mixed_constraints.push(MixedConstraint {
             name: name.into(),
             h: c.g,
+            softness: softness.into(),
         });
         self
     }

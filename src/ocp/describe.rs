@@ -108,7 +108,11 @@ impl fmt::Display for Ocp {
         if !self.mixed_constraints.is_empty() {
             writeln!(o, "mixed constraints (h <= 0):")?;
             for m in &self.mixed_constraints {
-                writeln!(o, "  {}: {} <= 0", m.name, m.h)?;
+                if m.softness.as_constant() == Some(0.0) {
+                    writeln!(o, "  {}: {} <= 0", m.name, m.h)?;
+                } else {
+                    writeln!(o, "  {}: {} <= 0   [softness = {}]", m.name, m.h, m.softness)?;
+                }
             }
         }
         if !self.state_constraints.is_empty() {

@@ -27,6 +27,8 @@ pub enum Item {
     RunningCost,
     TerminalCost,
     MixedConstraint(usize),
+    /// The `softness` of `mixed_constraints[i]`.
+    MixedConstraintSoftness(usize),
     StateConstraint(usize),
     /// The method (and its parameters) of `state_constraints[i]`.
     StateConstraintMethod(usize),

@@ -295,6 +295,9 @@ impl StateConstraintMethod {
 pub struct MixedConstraint {
     pub name: String,
     pub h: Expr,
+    /// Softness `rho >= 0` in the control law (constants and `c`; 0: hard), as for a state
+    /// constraint's FDA row ([`StateConstraintMethod::with_softness`]).
+    pub softness: Expr,
 }
 
 /// A pure state constraint `g(x, b, t) <= 0` with its handling method.

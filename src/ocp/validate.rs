@@ -420,8 +420,9 @@ impl<'a> Checker<'a> {
             let before = self.errors.len();
             self.symbols(&m.h, Place::Path, &Item::MixedConstraint(i), &ctx);
             if self.errors.len() == before && !controls.iter().any(|u| m.h.depends_on(u)) {
-                self.push(ModelErrorKind::MixedWithoutControl, Item::MixedConstraint(i), ctx);
+                self.push(ModelErrorKind::MixedWithoutControl, Item::MixedConstraint(i), ctx.clone());
             }
+            self.non_negative(&m.softness, "the softness", &Item::MixedConstraintSoftness(i), &ctx);
         }
         for (i, s) in ocp.state_constraints.iter().enumerate() {
             let ctx = format!("the state constraint `{}`", s.name);

@@ -295,7 +295,7 @@ mod tests {
                 .count();
             assert_eq!(links, 60, "{name}");
             // joint dots: one per link end per instant, plus the base
-            assert!(svg.matches("<circle").count() >= 2 * 15 * 2 + 1);
+            assert!(svg.matches("<circle").count() > 2 * 15 * 2);
         }
     }
 

@@ -273,7 +273,7 @@ pub fn fda_as_mixed(ocp: &Ocp) -> Ocp {
                     .collect();
                 pairs.push((ocp::time(), ocp::time() + dt));
                 out.mixed_constraints
-                    .push(ocp::MixedConstraint { name: format!("{}_fda", sc.name), h: sc.g.substitute(&pairs) + kappa });
+                    .push(ocp::MixedConstraint { name: format!("{}_fda", sc.name), h: sc.g.substitute(&pairs) + kappa, softness: Expr::zero() });
             }
             _ => kept.push(sc.clone()),
         }

@@ -137,13 +137,19 @@ pub(crate) fn convert(r: &mut Reader<'_>, raw: &RawOcpFile) -> Option<Ocp> {
         let name = name_or(&m.name, format!("mixed{}", i + 1));
         let what = format!("the mixed constraint `{name}`");
         let item = Item::MixedConstraint(k);
-        if let Some(gs) = r.inequality(&m.constraint, &item, &what) {
+        let soft_item = Item::MixedConstraintSoftness(k);
+        let gs = r.inequality(&m.constraint, &item, &what);
+        let softness = match &m.softness {
+            Some(f) => r.formula(f, &soft_item, &format!("`softness` of {what}")),
+            None => Some(Expr::constant(0.0)),
+        };
+        if let (Some(gs), Some(softness)) = (gs, softness) {
             for (j, g) in gs.iter().enumerate() {
-                let item_j = Item::MixedConstraint(k + j);
                 if j > 0 {
-                    copy_location(r, &item, &item_j);
+                    copy_location(r, &item, &Item::MixedConstraint(k + j));
+                    copy_location(r, &soft_item, &Item::MixedConstraintSoftness(k + j));
                 }
-                b.mixed_constraint(&side_name(&name, j, gs.len()), Inequality { g: g.clone() });
+                b.soft_mixed_constraint(&side_name(&name, j, gs.len()), Inequality { g: g.clone() }, softness.clone());
             }
             k += gs.len();
         }

@@ -161,6 +161,7 @@ pub struct RawCost {
 pub struct RawMixed {
     pub name: Option<Spanned<String>>,
     pub constraint: Spanned<Formula>,
+    pub softness: Option<Spanned<Formula>>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
