@@ -11,7 +11,12 @@
 //! (exact in one step when H is quadratic and the constraints are linear in u), adding the
 //! most violated constraint and dropping the most negative multiplier until the KKT
 //! conditions hold; warm-started from the previous point's active set and control. The
-//! constraint rows are scaled to unit gradient norm. Then, by the implicit function theorem
+//! constraint rows are scaled to unit gradient norm. A mixed row with softness `rho > 0`
+//! (`normal::MixedConstraint::softness`) has the equation `h - rho mu = 0` when active,
+//! i.e. `-rho` on its diagonal of the `0` block (scaled: `-rho s^2`), the KKT system of
+//! `min H + max(h, 0)^2 / (2 rho)`: its multiplier `max(h, 0) / rho` is continuous in
+//! `(x, lambda)` where a hard row's jumps (three active rows for two controls), and the
+//! matrix is nonsingular for any active set since `Lag_uu` is positive definite. Then, by the implicit function theorem
 //! on the active set, `[Lag_uu A^T; A 0] [du/dz; dmu/dz] = -[Lag_uz; c_Az]` with
 //! `z = (x, lambda, b)`, and `dF/dz = F_z + F_u du/dz + F_mu dmu/dz`.
 
