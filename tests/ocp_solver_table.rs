@@ -40,7 +40,7 @@ fn solve(file: &Path, out: &Path, flags: &[&str]) -> serde_json::Value {
 fn options_are_read_next_to_the_problem() {
     let text = vdp_with(
         "[solver]\ntol = 1e-7\nbc_tol = 1e-8\nmax_nodes = 5000\nmax_newton_iterations = 30\n\
-         max_newton_failures = 7\ninitial_step = 0.05\nmin_step = 1e-6\nmax_step = 0.5\nmax_steps = 100\nscop_tol = 1e-4\n",
+         max_newton_failures = 7\njump_width = 1e-2\ninitial_step = 0.05\nmin_step = 1e-6\nmax_step = 0.5\nmax_steps = 100\nscop_tol = 1e-4\n",
     );
     let f = parse_problem_with_solver("vdp.toml", &text).unwrap();
     let want = SolverOptions {
@@ -49,6 +49,7 @@ fn options_are_read_next_to_the_problem() {
         max_nodes: Some(5000),
         max_newton_iterations: Some(30),
         max_newton_failures: Some(7),
+        jump_width: Some(1e-2),
         initial_step: Some(0.05),
         min_step: Some(1e-6),
         max_step: Some(0.5),
@@ -66,6 +67,7 @@ fn options_are_read_next_to_the_problem() {
     want.apply_bvp(&mut bvp);
     assert_eq!((bvp.tol, bvp.bc_tol, bvp.max_nodes, bvp.max_newton_iterations), (1e-7, 1e-8, 5000, 30));
     assert_eq!(bvp.max_newton_failures, 7);
+    assert_eq!(bvp.jump_width, 1e-2);
     let mut steps = StepSettings::default();
     want.apply_steps(&mut steps);
     assert_eq!((steps.initial_step, steps.min_step, steps.max_step, steps.max_steps), (0.05, 1e-6, 0.5, 100));
@@ -234,6 +236,13 @@ fn verify_uses_the_file_and_the_flags() {
     assert_eq!(by_file["indirect_cost"], solved["cost"]);
     let by_flag = verify(&["--tol", "1e-4"], "verify-flag");
     assert!(num(&by_flag, "indirect_nodes") < num(&by_file, "indirect_nodes"));
+}
+
+#[test]
+fn jump_width_must_be_finite_and_not_negative() {
+    let e = error_of("[solver]\njump_width = -1e-3\n");
+    assert!(e.contains("`jump_width` must be finite and >= 0"), "{e}");
+    assert!(e.contains("jump_width = -1e-3"), "the message shows the line: {e}");
 }
 
 #[test]

@@ -113,6 +113,9 @@ pub struct SolverArgs {
           help = solver_help("Meshes on which Newton may fail before a BVP solve gives up", "max_newton_failures", bvp_defaults().max_newton_failures))]
     pub max_newton_failures: Option<usize>,
     #[arg(long, help_heading = SOLVER_HEADING,
+          help = solver_help("Intervals narrower than this times tol (b - a) count as resolved (jumps of the right-hand side)", "jump_width", bvp_defaults().jump_width))]
+    pub jump_width: Option<f64>,
+    #[arg(long, help_heading = SOLVER_HEADING,
           help = solver_help("First homotopy step, fraction of a stage", "initial_step", StepSettings::default().initial_step))]
     pub initial_step: Option<f64>,
     // Shown as 1/8192 (1/DEFAULT_MIN_STEP).
@@ -136,6 +139,7 @@ impl SolverArgs {
             max_nodes: self.max_nodes,
             max_newton_iterations: self.max_newton_iterations,
             max_newton_failures: self.max_newton_failures,
+            jump_width: self.jump_width,
             initial_step: self.initial_step,
             min_step: self.min_step,
             max_step: self.max_step,

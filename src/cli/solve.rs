@@ -204,6 +204,13 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
                  intervals are below the jump floor and kept out of the residual test)\n",
                 at.join(", ")
             ));
+            if !ok {
+                text.push_str(
+                    "  hint: where a mixed (or FDA) row meets active control bounds its multiplier jumps, and \
+                     Newton may stall there; a `softness` on that constraint makes it continuous \
+                     (docs/problem-format.md)\n",
+                );
+            }
         }
         if let (Some(p), Some(j)) = (summary.penalty_integral, summary.penalized_cost) {
             text.push_str(&format!("  penalty (eq 33): cost with the penalty integral {j:.12}, integral {p:.6e}\n"));

@@ -45,6 +45,9 @@ impl ocp::SolverOptions {
         if let Some(v) = self.max_newton_failures {
             s.max_newton_failures = v;
         }
+        if let Some(v) = self.jump_width {
+            s.jump_width = v;
+        }
     }
 
     /// The default settings of an indirect solve ([`IndirectSettings::default`],

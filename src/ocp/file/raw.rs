@@ -279,6 +279,7 @@ pub struct RawSolver {
     pub max_nodes: Option<Spanned<i64>>,
     pub max_newton_iterations: Option<Spanned<i64>>,
     pub max_newton_failures: Option<Spanned<i64>>,
+    pub jump_width: Option<Spanned<Formula>>,
     pub initial_step: Option<Spanned<Formula>>,
     pub min_step: Option<Spanned<Formula>>,
     pub max_step: Option<Spanned<Formula>>,

@@ -17,12 +17,13 @@ use super::reader::Reader;
 use crate::ocp::diagnostic::Diagnostic;
 
 /// The keys of `[solver]`, in the order of the documentation.
-pub const SOLVER_KEYS: [&str; 10] = [
+pub const SOLVER_KEYS: [&str; 11] = [
     "tol",
     "bc_tol",
     "max_nodes",
     "max_newton_iterations",
     "max_newton_failures",
+    "jump_width",
     "initial_step",
     "min_step",
     "max_step",
@@ -45,6 +46,9 @@ pub struct SolverOptions {
     /// `bvp::BvpSettings::max_newton_failures`: meshes on which Newton may fail before a
     /// BVP solve gives up (indirect default 10).
     pub max_newton_failures: Option<usize>,
+    /// `bvp::BvpSettings::jump_width`: intervals narrower than `jump_width * tol * (b - a)`
+    /// count as resolved, where the right-hand side may jump (default 1e-3; 0 turns it off).
+    pub jump_width: Option<f64>,
     /// `homotopy::StepSettings::initial_step` (fraction of the stage, default 0.2).
     pub initial_step: Option<f64>,
     /// `homotopy::StepSettings::min_step` (default 1/8192).
@@ -84,6 +88,7 @@ impl SolverOptions {
             max_nodes: self.max_nodes.or(fallback.max_nodes),
             max_newton_iterations: self.max_newton_iterations.or(fallback.max_newton_iterations),
             max_newton_failures: self.max_newton_failures.or(fallback.max_newton_failures),
+            jump_width: self.jump_width.or(fallback.jump_width),
             initial_step: self.initial_step.or(fallback.initial_step),
             min_step: self.min_step.or(fallback.min_step),
             max_step: self.max_step.or(fallback.max_step),
@@ -99,7 +104,7 @@ impl SolverOptions {
     }
 
     /// Every invalid option as `(key, reason)`: `tol` in (0, 1) (a relative residual);
-    /// `bc_tol`, `scop_tol` > 0; `max_nodes >= limits.min_nodes` (the first solve's mesh);
+    /// `bc_tol`, `scop_tol` > 0; `jump_width` finite and >= 0; `max_nodes >= limits.min_nodes` (the first solve's mesh);
     /// `max_newton_iterations`, `max_steps >= 1`; steps in (0, 1] (fractions of a stage)
     /// and `min_step <= max_step`, a missing one taking its default from `limits`
     /// (`initial_step` outside `[min_step, max_step]` is clamped, as by the step control).
@@ -116,6 +121,9 @@ impl SolverOptions {
             if let Some(v) = v.filter(|v| !positive(*v)) {
                 out.push((key, format!("`{key}` must be finite and > 0, got {v}")));
             }
+        }
+        if let Some(v) = self.jump_width.filter(|v| !(v.is_finite() && *v >= 0.0)) {
+            out.push(("jump_width", format!("`jump_width` must be finite and >= 0 (a multiple of tol (b - a)), got {v}")));
         }
         let min_nodes = limits.min_nodes;
         if let Some(n) = self.max_nodes.filter(|n| *n < min_nodes) {
@@ -166,6 +174,7 @@ pub(crate) fn convert(r: &mut Reader<'_>, raw: &Option<Spanned<RawSolver>>) -> S
     let min_step = real(r, "min_step", &s.min_step);
     let max_step = real(r, "max_step", &s.max_step);
     let scop_tol = real(r, "scop_tol", &s.scop_tol);
+    let jump_width = real(r, "jump_width", &s.jump_width);
     let mut count = |r: &mut Reader<'_>, key: &'static str, v: &Option<Spanned<i64>>| {
         let v = v.as_ref()?;
         spans.push((key, v.span()));
@@ -187,6 +196,7 @@ pub(crate) fn convert(r: &mut Reader<'_>, raw: &Option<Spanned<RawSolver>>) -> S
         max_nodes,
         max_newton_iterations,
         max_newton_failures,
+        jump_width,
         initial_step,
         min_step,
         max_step,
