@@ -74,6 +74,11 @@ enum Command {
         /// Penalty eps (eq 33) for constraints switched to the penalty by --method.
         #[arg(long, default_value_t = cli::compare::DEFAULT_PENALTY_EPS)]
         penalty_eps: f64,
+        /// Every FDA / Taylor row and mixed constraint with this softness rho >= 0 instead of
+        /// the file's (rows enforced as h - rho mu = 0 where active; 0: hard; stages moving
+        /// a constant used only by the replaced softness are dropped).
+        #[arg(long)]
+        softness: Option<f64>,
         #[command(flatten)]
         solver: cli::SolverArgs,
     },
@@ -194,8 +199,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Check { file } => cli::check::run(&file),
         Command::Bvp { file, out, quiet } => cli::bvp::run(&file, out, quiet),
-        Command::Solve { file, out, quiet, json, schedule, scop_tol, method, penalty_eps, solver } => {
-            cli::solve::run(&cli::solve::SolveOptions { file, out, quiet, json, schedule, scop_tol, method, penalty_eps, solver })
+        Command::Solve { file, out, quiet, json, schedule, scop_tol, method, penalty_eps, softness, solver } => {
+            cli::solve::run(&cli::solve::SolveOptions { file, out, quiet, json, schedule, scop_tol, method, penalty_eps, softness, solver })
         }
         Command::Derive { file, latex, homotopy } => cli::derive::run(&file, latex, homotopy),
         Command::Verify { file, out, nodes, scheme, schedule, quiet, json, solver } => {

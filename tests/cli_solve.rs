@@ -291,3 +291,29 @@ fn method_flag_selects_the_state_constraint_method() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("--penalty-eps must be positive"));
 }
+
+/// `--softness rho` makes the one-link FDA row soft (`h - rho mu = 0` where active): the
+/// row is exceeded by rho mu and the cost falls below the hard FDA optimum, both linearly
+/// in rho (measured: max(x2) - 0.4 = 5.85e-4 / 6.05e-5, J_FDA - J = 7.46e-3 / 7.54e-4 at
+/// rho = 1e-5 / 1e-6, mu ~ 60 on the arc). A negative value is refused.
+#[test]
+fn softness_flag_relaxes_the_fda_row_linearly() {
+    let run = |rho: &str| {
+        let dir = out_dir(&format!("softness-{rho}"));
+        let out = bin().args(["solve", "--quiet", "--softness", rho, "--out"]).arg(&dir).arg(example("one_link.toml")).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let s = summary(&dir);
+        assert_eq!(s["status"], "converged", "rho = {rho}");
+        (f(&s, "cost"), f(&s, "max_violation"))
+    };
+    let (j5, v5) = run("1e-5");
+    let (j6, v6) = run("1e-6");
+    assert!(v6 > 1e-5 && v5 > v6, "violations {v5:e} {v6:e}");
+    assert!((8.0..12.0).contains(&(v5 / v6)), "violation ratio {}", v5 / v6);
+    let (d5, d6) = (ONE_LINK_FDA - j5, ONE_LINK_FDA - j6);
+    assert!(d6 > 1e-4, "J = {j6} not below the hard FDA optimum {ONE_LINK_FDA}");
+    assert!((8.0..12.0).contains(&(d5 / d6)), "cost gap ratio {} ({d5:e}, {d6:e})", d5 / d6);
+    let out = bin().args(["solve", "--quiet", "--softness=-1"]).arg(example("one_link.toml")).output().unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--softness must be finite and >= 0"));
+}
