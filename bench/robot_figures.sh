@@ -10,7 +10,7 @@
 #                `pontryagin solve` reaches c = 1 (overlaid on the direct ones).
 #
 # Usage: bench/robot_figures.sh [OUT_DIR]   (default out/figures; needs IPOPT for the
-# direct two-link solutions: Debian coinor-libipopt-dev). Takes 8-12 minutes after the build
+# direct two-link solutions: Debian coinor-libipopt-dev). Takes about 7 minutes after the build
 # (the constrained two-link files by the FDA take 2-3 minutes each).
 set -euo pipefail
 cd "$(dirname "$0")/.."
