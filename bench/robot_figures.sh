@@ -11,7 +11,7 @@
 #
 # Usage: bench/robot_figures.sh [OUT_DIR]   (default out/figures; needs IPOPT for the
 # direct two-link solutions: Debian coinor-libipopt-dev). Takes about 7 minutes after the build
-# (the constrained two-link files by the FDA take 2-3 minutes each).
+# (the constrained two-link files by the FDA take 1-1.5 minutes each).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${1:-out/figures}

@@ -317,3 +317,17 @@ fn softness_flag_relaxes_the_fda_row_linearly() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("--softness must be finite and >= 0"));
 }
+
+/// `--jump-width` reaches the solver's options (a negative value is refused with the
+/// option's name; 0, which turns the rule off, solves one_link to the same cost).
+#[test]
+fn jump_width_flag_is_checked_and_applied() {
+    let out = bin().args(["solve", "--quiet", "--jump-width=-1"]).arg(example("one_link.toml")).output().unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("`jump_width` must be finite and >= 0"));
+    let dir = out_dir("jump-width-0");
+    let out = bin().args(["solve", "--quiet", "--jump-width", "0", "--out"]).arg(&dir).arg(example("one_link.toml")).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let cost = f(&summary(&dir), "cost");
+    assert!((cost - ONE_LINK_FDA).abs() <= 1e-5, "J = {cost}");
+}

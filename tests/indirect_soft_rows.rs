@@ -26,6 +26,12 @@ fn fixed(v: f64) -> BoundaryValue {
 
 /// The law with row `u1 + 2 u2 - b` of softness `rho`.
 fn law(b: f64, rho: Expr) -> Indirect {
+    law_with_x(b, rho, 0.0)
+}
+
+/// The law with row `u1 + 2 u2 + a x1 - b` (at x1 = 0 the same pointwise problem; with
+/// `a != 0` the row depends on the state, so the costate lambda1' = -a mu does too).
+fn law_with_x(b: f64, rho: Expr, a: f64) -> Indirect {
     let mut p = NormalOcp::new("soft row at a vertex");
     let x1 = p.state("x1", fixed(0.0), BoundaryValue::Free);
     let x2 = p.state("x2", fixed(0.0), BoundaryValue::Free);
@@ -34,7 +40,7 @@ fn law(b: f64, rho: Expr) -> Indirect {
     p.set_dynamics(&x1, u1.clone());
     p.set_dynamics(&x2, u2.clone());
     p.running_cost = 0.5 * (u1.powi(2) + u2.powi(2));
-    p.mixed_constraint("h", u1 + 2.0 * u2 - b);
+    p.mixed_constraint("h", u1 + 2.0 * u2 + a * x1.clone() - b);
     p.mixed.last_mut().expect("the row").softness = rho;
     Indirect::new(&p, &IndirectSettings::default()).unwrap()
 }
@@ -95,11 +101,12 @@ fn soft_multiplier_is_continuous_where_the_hard_one_jumps() {
 
 /// The analytic BVP Jacobian (implicit function theorem on the KKT system with the
 /// `-rho` block) against central differences of the right-hand side, at points with the
-/// soft row active beside one box (b = 2.9) and at the vertex (b = 2.998).
+/// soft row active beside one box (b = 2.9) and at the vertex (b = 2.998), with the row
+/// `u1 + 2 u2 + x1 - b`: F = (u1, u2, -mu, 0), so dmu/dz enters through F_mu and h_x.
 #[test]
 fn soft_row_jacobian_matches_finite_differences() {
     for b in [2.9, 2.998] {
-        let ind = law(b, Expr::constant(0.01));
+        let ind = law_with_x(b, Expr::constant(0.01), 1.0);
         let bvp = &ind.bvp;
         let (mut jy, mut jp) = ([0.0; 16], [0.0; 0]);
         assert!(bvp.rhs_jac(0.5, 0, &Y, &[], &mut jy, &mut jp));
@@ -116,9 +123,14 @@ fn soft_row_jacobian_matches_finite_differences() {
                 assert!((jy[i * 4 + k] - fd).abs() < 1e-7, "b = {b}: dF{i}/dy{k} = {} vs {fd}", jy[i * 4 + k]);
             }
         }
-        // Not the trivial Jacobian: u2 moves with lambda2 on the soft arc / at the vertex's
-        // soft side (dF_2 / dlambda_2 = du2/dlambda2).
-        assert!(jy[4 + 3].abs() > 1e-3 || b > 2.99, "b = {b}: du2/dlambda2 = {}", jy[4 + 3]);
+        // Not a trivial Jacobian: mu = max(h, 0)/rho moves with x1 (dF_2/dx1 = -dmu/dx1:
+        // -1/rho at the vertex, -1/(rho + 4) on the arc u1 = 1, by the closed form), and on
+        // the arc u2 with lambda2 (dF_1/dlambda2 = -rho/(rho + 4)).
+        let dmu_dx1 = if b > 2.99 { 1.0 / 0.01 } else { 1.0 / 4.01 };
+        assert!((jy[2 * 4] + dmu_dx1).abs() < 1e-6 * dmu_dx1, "b = {b}: dF2/dx1 = {}", jy[2 * 4]);
+        if b < 2.99 {
+            assert!((jy[4 + 3] + 0.01 / 4.01).abs() < 1e-9, "b = {b}: du2/dlambda2 = {}", jy[4 + 3]);
+        }
     }
 }
 

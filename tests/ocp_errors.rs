@@ -155,7 +155,9 @@ fn negative_fda_softness_is_an_error() {
     let text = format!("{BASE}\n[[state_constraint]]\nconstraint = \"v <= 1\"\nmethod = \"fda\"\ndt = 0.01\nsoftness = \"-1e-3*(1 - c)\"\n");
     let err = error_of(&text);
     assert!(err.contains("softness") && err.contains("must be >= 0") && err.contains("-0.001"), "{err}");
-    assert!(err.contains("problem.toml:"), "{err}");
+    // The place is the softness value: the last line of the text, after `softness = `.
+    let line = text.lines().count();
+    assert!(err.contains(&format!("problem.toml:{line}:12")), "{err}");
     let text = format!("{BASE}\n[[state_constraint]]\nconstraint = \"v <= 1\"\nmethod = \"penalty\"\neps = 0.01\nsoftness = 0.1\n");
     let err = error_of(&text);
     assert!(err.contains("`softness` does not apply to method \"penalty\""), "{err}");

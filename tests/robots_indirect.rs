@@ -3,7 +3,7 @@
 //! `pontryagin solve FILE` does, against the direct method at the same eps
 //! (examples/robots_direct.rs, Hermite–Simpson N = 800, numbers in docs/robots.md).
 //! Run with `--release` (each solve takes 1-6 s there, the two constrained files by the FDA
-//! 2-3 min each; they run in parallel).
+//! 1-1.5 min each; they run in parallel).
 
 #[path = "robots_common/mod.rs"]
 mod common;

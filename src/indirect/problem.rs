@@ -16,7 +16,8 @@
 //! i.e. `-rho` on its diagonal of the `0` block (scaled: `-rho s^2`), the KKT system of
 //! `min H + max(h, 0)^2 / (2 rho)`: its multiplier `max(h, 0) / rho` is continuous in
 //! `(x, lambda)` where a hard row's jumps (three active rows for two controls), and the
-//! matrix is nonsingular for any active set since `Lag_uu` is positive definite. Then, by the implicit function theorem
+//! matrix is nonsingular whenever the hard rows of the active set are independent (boxes
+//! always are), since `Lag_uu` is positive definite and `rho > 0`. Then, by the implicit function theorem
 //! on the active set, `[Lag_uu A^T; A 0] [du/dz; dmu/dz] = -[Lag_uz; c_Az]` with
 //! `z = (x, lambda, b)`, and `dF/dz = F_z + F_u du/dz + F_mu dmu/dz`.
 
@@ -194,6 +195,9 @@ pub struct IndirectBvp {
     pub constant_values: Vec<f64>,
     settings: LawSettings,
     closed_form: bool,
+    /// `Lag_uu` and the rows' `u`-gradients do not depend on `u` (H quadratic, rows linear
+    /// in u): Newton on an active set is exact in one step.
+    linear_quadratic: bool,
     c: f64,
     n: usize,
     r: usize,
@@ -234,11 +238,11 @@ impl IndirectBvp {
         let z = l.z();
         let (nz, ny, np) = (z.len(), l.ny(), l.np());
         let nbc = conditions.bcs.len();
-        // The softness of a row is a number for the control law (constants and c): with a
-        // dependence on (t, x, lambda, b, u) the implicit-function Jacobian would miss terms.
-        let moving: Vec<Expr> = z.iter().chain(&l.u).cloned().chain([l.t.clone()]).collect();
+        // The softness of a row is a number for the control law (constants and c only): with
+        // any other symbol the implicit-function Jacobian would miss its derivative.
+        let allowed: Vec<&str> = l.constants.iter().chain([&l.c]).filter_map(Expr::as_symbol).collect();
         for (k, rho) in conditions.softness.iter().enumerate() {
-            if let Some(s) = moving.iter().find(|s| rho.depends_on(s)) {
+            if let Some(s) = rho.free_symbols().into_iter().find(|s| !allowed.contains(&s.as_str())) {
                 return Err(IndirectError::Invalid {
                     what: "softness of the mixed constraint",
                     name: conditions.constraint_names[k].clone(),
@@ -296,6 +300,9 @@ impl IndirectBvp {
                     (i == k || e.is_const(0.0)) && !l.u.iter().any(|u| e.depends_on(u))
                 })
             });
+        let free_of_u = |e: &Expr| !l.u.iter().any(|u| e.depends_on(u));
+        let linear_quadratic = conditions.lag_uu.iter().flatten().all(free_of_u)
+            && jacobian(&conditions.h, &l.u).iter().flatten().all(free_of_u);
         let mut v = vec![0.0; l.len()];
         let oc = l.off_const();
         v[oc..oc + constant_values.len()].copy_from_slice(&constant_values);
@@ -331,6 +338,7 @@ impl IndirectBvp {
             constant_values,
             settings,
             closed_form,
+            linear_quadratic,
             c: 0.0,
             n,
             r,
@@ -564,7 +572,9 @@ impl IndirectBvp {
             for q in 0..w.active.len() {
                 let j = w.active[q];
                 let norm = self.row_grad_norm(w, j);
-                w.scale[j] = if norm > 0.0 { 1.0 / norm } else { 0.0 };
+                // A soft row without a u-gradient still has its equation h - rho mu = 0.
+                let fallback = if self.softness(w, j) > 0.0 { 1.0 } else { 0.0 };
+                w.scale[j] = if norm > 0.0 { 1.0 / norm } else { fallback };
             }
             let d = self.assemble_kkt(w);
             // Residual: Lag_u (mixed mu inside the tape) + box multipliers; scaled c_A.
@@ -601,6 +611,11 @@ impl IndirectBvp {
             }
             if !step.is_finite() {
                 return Ok(false);
+            }
+            if self.linear_quadratic {
+                // The KKT system is linear in (u, mu): this step solved it (to rounding).
+                self.eval_law(w, u);
+                return Ok(true);
             }
             // Converged, or stagnating at rounding level: Newton contracts at least
             // quadratically near the solution (in one step for a quadratic H with linear
@@ -670,12 +685,17 @@ impl IndirectBvp {
     /// active gradients lies in the cone of an independent subset), so the enumeration
     /// finds it. Returns false (active set, multipliers and `u` restored) if no set passes
     /// or more than [`MAX_ENUMERATED_SETS`] would be tried: then the point is infeasible.
+    /// Soft rows (`softness > 0`) are outside that argument (their equation is
+    /// `h - rho mu = 0`): the sets tried have up to `r` + (the number of soft rows) rows.
     /// No allocation (the saved set has capacity for all rows).
     fn enumerate_active_sets(&self, w: &mut Work, u: &mut [f64], t: f64) -> bool {
         let r = self.r;
         let nr = self.rows.len();
         let eligible = (0..nr).filter(|&j| !w.ignored[j]).count();
-        let kmax = r.min(eligible);
+        // Soft rows do not count against the r independent rows (their KKT block has -rho
+        // on the diagonal): at a box vertex with a soft row, r + 1 rows are active.
+        let soft = (0..nr).filter(|&j| !w.ignored[j] && self.softness(w, j) > 0.0).count();
+        let kmax = (r + soft).min(eligible);
         // Number of candidate sets sum_{k <= kmax} C(eligible, k), saturating.
         let mut total = 0_usize;
         let mut binom = 1_usize;
@@ -804,7 +824,7 @@ impl IndirectBvp {
             }
             // Most violated inactive row.
             if let Some((j, _, norm)) = self.most_violated_row(w, u) {
-                if norm == 0.0 {
+                if norm == 0.0 && self.softness(w, j) == 0.0 {
                     // Violated and independent of u at this point.
                     let constraints = vec![self.row_name(j)];
                     return Err(PointDiagnostic::Infeasible { t, constraints });

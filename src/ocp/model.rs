@@ -259,8 +259,9 @@ impl StateConstraintMethod {
     /// (three active rows for two controls, as at a torque corner) the hard row's
     /// multiplier jumps from one side to the other, and the costate equations with it;
     /// the soft row's multiplier `max(h, 0) / rho` is continuous there, and its KKT matrix
-    /// `[Lag_uu A^T; A -rho I]` is nonsingular whatever the active set. A continuation
-    /// stage can then move `rho` towards 0 (it may use constants and `c`).
+    /// `[Lag_uu A^T; A -rho I]` is nonsingular whenever the active hard rows are independent
+    /// (boxes always are). A continuation stage can then move `rho` towards 0 (it may use
+    /// constants and `c`; a value that turns negative on the way counts as 0).
     #[must_use]
     pub fn with_softness(self, softness: impl Into<Expr>) -> Self {
         match self {
