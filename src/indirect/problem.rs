@@ -251,10 +251,11 @@ impl IndirectBvp {
             }
         }
         // Law tape: [Lag_u (r), Lag_uu (r r), h (nh), h_u (nh r), rho (nh)].
+        let h_u = jacobian(&conditions.h, &l.u);
         let mut law = conditions.lag_u.clone();
         law.extend(flat(conditions.lag_uu.clone()));
         law.extend(conditions.h.iter().cloned());
-        law.extend(flat(jacobian(&conditions.h, &l.u)));
+        law.extend(flat(h_u.clone()));
         law.extend(conditions.softness.iter().cloned());
         let t_law = compile("the control law", &law, &inputs)?;
         let t_rhs = compile("the BVP right-hand side", &conditions.rhs, &inputs)?;
@@ -292,17 +293,15 @@ impl IndirectBvp {
         rows.extend((0..nh).map(|index| Row::Mixed { index }));
         let nr = rows.len();
         let d = r + nr;
+        let free_of_u = |e: &Expr| !l.u.iter().any(|u| e.depends_on(u));
         // H quadratic in u with a diagonal Hessian and boxes only: the closed form is exact.
         let closed_form = settings.closed_form
             && nh == 0
             && conditions.lag_uu.iter().enumerate().all(|(i, row)| {
-                row.iter().enumerate().all(|(k, e)| {
-                    (i == k || e.is_const(0.0)) && !l.u.iter().any(|u| e.depends_on(u))
-                })
+                row.iter().enumerate().all(|(k, e)| (i == k || e.is_const(0.0)) && free_of_u(e))
             });
-        let free_of_u = |e: &Expr| !l.u.iter().any(|u| e.depends_on(u));
-        let linear_quadratic = conditions.lag_uu.iter().flatten().all(free_of_u)
-            && jacobian(&conditions.h, &l.u).iter().flatten().all(free_of_u);
+        let linear_quadratic =
+            conditions.lag_uu.iter().flatten().all(free_of_u) && h_u.iter().flatten().all(free_of_u);
         let mut v = vec![0.0; l.len()];
         let oc = l.off_const();
         v[oc..oc + constant_values.len()].copy_from_slice(&constant_values);
@@ -612,18 +611,14 @@ impl IndirectBvp {
             if !step.is_finite() {
                 return Ok(false);
             }
-            if self.linear_quadratic {
-                // The KKT system is linear in (u, mu): this step solved it (to rounding).
-                self.eval_law(w, u);
-                return Ok(true);
-            }
-            // Converged, or stagnating at rounding level: Newton contracts at least
-            // quadratically near the solution (in one step for a quadratic H with linear
-            // rows), so a step that no longer halves and is below sqrt(eps) (1 + |u|) is
-            // the noise of an ill-conditioned KKT matrix (a mixed row with gradient
-            // O(dt) beside a box row), not progress.
+            // Converged: in one step where the KKT system is linear in (u, mu) (H quadratic,
+            // rows linear in u), else when the step is small, or stagnating at rounding
+            // level: Newton contracts at least quadratically near the solution, so a step
+            // that no longer halves and is below sqrt(eps) (1 + |u|) is the noise of an
+            // ill-conditioned KKT matrix (a mixed row with gradient O(dt) beside a box row),
+            // not progress.
             let stalled = step >= STALL_CONTRACTION * prev_step && step <= STALL_LEVEL * (1.0 + size);
-            if step <= s.newton_tol * (1.0 + size) || (it > 0 && step == 0.0) || stalled {
+            if self.linear_quadratic || step <= s.newton_tol * (1.0 + size) || (it > 0 && step == 0.0) || stalled {
                 self.eval_law(w, u);
                 return Ok(true);
             }

@@ -161,7 +161,7 @@ pub(crate) fn convert(r: &mut Reader<'_>, raw: &RawOcpFile) -> Option<Ocp> {
         let what = format!("the state constraint `{name}`");
         let item = Item::StateConstraint(k);
         let gs = r.inequality(&sc.constraint, &item, &what);
-        let method = method(r, sc, &Item::StateConstraintMethod(k), &what);
+        let method = method(r, sc, k, &what);
         if let (Some(gs), Some(method)) = (gs, method) {
             for (j, g) in gs.iter().enumerate() {
                 if j > 0 {
@@ -285,7 +285,10 @@ fn bounds(
 }
 
 /// The method of a state constraint and its parameters; checks which fields apply.
-fn method(r: &mut Reader<'_>, sc: &RawStateConstraint, item: &Item, what: &str) -> Option<StateConstraintMethod> {
+fn method(r: &mut Reader<'_>, sc: &RawStateConstraint, k: usize, what: &str) -> Option<StateConstraintMethod> {
+    let item = &Item::StateConstraintMethod(k);
+    // The softness has its own item, so that its errors point at it.
+    let soft_item = &Item::StateConstraintSoftness(k);
     r.locate(item.clone(), sc.method.span());
     let kw = sc.method.get_ref().as_str();
     if !METHODS.contains(&kw) {
@@ -346,12 +349,7 @@ fn method(r: &mut Reader<'_>, sc: &RawStateConstraint, item: &Item, what: &str) 
                 None => Some(Expr::constant(0.0)),
             };
             let kappa = optional(r, &sc.kappa, item, "kappa");
-            // The softness has its own item, so that its errors point at it.
-            let soft_item = match item {
-                Item::StateConstraintMethod(k) => Item::StateConstraintSoftness(*k),
-                other => other.clone(),
-            };
-            let softness = optional(r, &sc.softness, &soft_item, "softness");
+            let softness = optional(r, &sc.softness, soft_item, "softness");
             if kw == "fda" {
                 StateConstraintMethod::Fda { dt: dt?, kappa: kappa?, softness: softness? }
             } else {
