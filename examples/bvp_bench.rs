@@ -6,7 +6,8 @@
 //! `periodic`. The problems, meshes and guesses are the ones of the Python script.
 //! With `BVP_BENCH_TRACE=1` one extra solve prints its mesh sequence and Newton iterations
 //! to stderr first. With `BVP_BENCH_FACTOR=1` it times only the factorization and solve of
-//! the final Newton matrix instead (see `factor_only`).
+//! the final Newton matrix instead (see `factor_only`). With `BVP_BENCH_COUNT=N` it runs
+//! exactly `N` solves and prints nothing (instruction counts: `valgrind --tool=callgrind`).
 
 use std::time::Instant;
 
@@ -51,6 +52,13 @@ fn run<M: ClosedForm>(name: &str, m: &M, guess: &BvpGuess, tol: f64, min_seconds
     };
     if std::env::var_os("BVP_BENCH_TRACE").is_some() {
         let _ = solve(m, guess, &settings, Some(&mut Trace));
+    }
+    if let Some(count) = std::env::var("BVP_BENCH_COUNT").ok().and_then(|v| v.parse::<usize>().ok()) {
+        // A fixed number of solves and nothing else (for instruction counts under callgrind).
+        for _ in 0..count {
+            std::hint::black_box(solve_once());
+        }
+        return;
     }
     if std::env::var_os("BVP_BENCH_FACTOR").is_some() {
         factor_only(m, &solve_once());

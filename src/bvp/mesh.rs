@@ -30,9 +30,8 @@ impl Mesh {
         self.n_nodes() - self.n_regions()
     }
     /// The intervals as `(interval index i, left node k, region r)` with `i = k - r`.
-    pub fn intervals(&self) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
-        (0..self.n_regions())
-            .flat_map(move |r| (self.region_start[r]..self.region_start[r + 1] - 1).map(move |k| (k - r, k, r)))
+    pub fn intervals(&self) -> Intervals<'_> {
+        Intervals::new(&self.region_start)
     }
     /// [`BvpSettings::jump_floor`] on this mesh's span `[t_0, t_{M-1}]`.
     #[must_use]
@@ -43,6 +42,44 @@ impl Mesh {
     #[must_use]
     pub fn widths(&self) -> Vec<f64> {
         self.intervals().map(|(_, k, _)| self.t[k + 1] - self.t[k]).collect()
+    }
+}
+
+/// Iterator of [`Mesh::intervals`]: a plain cursor over the regions (a `flat_map` over
+/// ranges did not compile to a simple loop in the hot loops that use it).
+#[derive(Debug, Clone)]
+pub struct Intervals<'a> {
+    region_start: &'a [usize],
+    /// Current region `r`, next left node `k`, and the region's last node `end`.
+    r: usize,
+    k: usize,
+    end: usize,
+}
+
+impl<'a> Intervals<'a> {
+    fn new(region_start: &'a [usize]) -> Self {
+        let end = region_start.get(1).map_or(0, |e| e.saturating_sub(1));
+        Intervals { region_start, r: 0, k: region_start.first().copied().unwrap_or(0), end }
+    }
+}
+
+impl Iterator for Intervals<'_> {
+    type Item = (usize, usize, usize);
+    #[inline]
+    fn next(&mut self) -> Option<Self::Item> {
+        loop {
+            if self.k < self.end {
+                let item = (self.k - self.r, self.k, self.r);
+                self.k += 1;
+                return Some(item);
+            }
+            self.r += 1;
+            if self.r + 1 >= self.region_start.len() {
+                return None;
+            }
+            self.k = self.region_start[self.r];
+            self.end = self.region_start[self.r + 1].saturating_sub(1);
+        }
     }
 }
 

@@ -47,17 +47,29 @@ pub fn converged(col: &Collocation, mesh: &Mesh, h: &[f64], n: usize, settings: 
     let ulp = ROUNDOFF_FLOOR * f64::EPSILON;
     let floor = mesh.jump_floor(settings);
     let n_int = h.len();
-    let colloc = mesh.intervals().all(|(i, k, _)| {
-        (0..n).all(|j| {
-            let q = i * n + j;
-            let fm = col.f_mid[q];
-            let mut scale = thr * (1.0 + fm.abs());
-            if h[i] <= floor {
-                scale += JUMP_SLACK * ((col.f[k * n + j] - fm).abs() + (fm - col.f[(k + 1) * n + j]).abs());
+    // Plain loops over the regions' intervals (the iterator form of `Mesh::intervals`
+    // did not optimize into them; this test runs after every Newton step).
+    let mut colloc = true;
+    'regions: for r in 0..mesh.n_regions() {
+        for k in mesh.region_start[r]..mesh.region_start[r + 1] - 1 {
+            let i = k - r;
+            let (hi, narrow) = (h[i], h[i] <= floor);
+            for j in 0..n {
+                let q = i * n + j;
+                let fm = col.f_mid[q];
+                let mut scale = thr * (1.0 + fm.abs());
+                if narrow {
+                    scale += JUMP_SLACK * ((col.f[k * n + j] - fm).abs() + (fm - col.f[(k + 1) * n + j]).abs());
+                }
+                let within = col.res[q].abs() <= scale * hi + ulp * (1.0 + col.y_mid[q].abs());
+                if !within {
+                    // (a NaN residual fails too)
+                    colloc = false;
+                    break 'regions;
+                }
             }
-            col.res[q].abs() <= scale * h[i] + ulp * (1.0 + col.y_mid[q].abs())
-        })
-    });
+        }
+    }
     let bc = col.res[n_int * n..].iter().all(|v| v.abs() <= settings.bc_tol);
     (colloc, bc)
 }
