@@ -416,3 +416,28 @@ fn bvp_definition_unknown_symbol() {
     let text = bvp_with("[variables]", "[definitions]\nsource = \"exp(yy)\"\n\n[variables]").replacen("yp = \"-exp(y)\"", "yp = \"-source\"", 1);
     insta::assert_snapshot!(error_of(&text));
 }
+
+/// A problem in the formulas of a two-sided constraint `lo <= h <= hi` (its two sides share
+/// them) is reported once, under the constraint's own name, not once per side.
+#[test]
+fn two_sided_constraint_reports_a_problem_once() {
+    let soft = format!("{BASE}\n[[mixed_constraint]]\nname = \"box\"\nconstraint = \"-1 <= u + x <= 2\"\nsoftness = \"-0.5\"\n");
+    let unknown = format!("{BASE}\n[[mixed_constraint]]\nname = \"box\"\nconstraint = \"-1 <= u + y <= 2\"\n");
+    let state = format!("{BASE}\n[[state_constraint]]\nname = \"speed\"\nconstraint = \"-1 <= v + w <= 1\"\nmethod = \"fda\"\ndt = 0.01\n");
+    for (text, what, name) in [
+        (&soft, "the softness = -0.5 must be >= 0", "mixed constraint `box`"),
+        (&unknown, "unknown symbol `y`", "mixed constraint `box`"),
+        (&state, "unknown symbol `w`", "state constraint `speed`"),
+    ] {
+        let err = error_of(text);
+        assert_eq!(err.matches(what).count(), 1, "{err}");
+        assert!(err.contains(name) && !err.contains("_lower") && !err.contains("_upper"), "{err}");
+        // One error, so no "N problems found" summary line.
+        assert!(!err.contains("problems found"), "{err}");
+    }
+    // Two different problems on the two sides are both reported, each under its side.
+    let both = format!("{BASE}\n[[mixed_constraint]]\nname = \"box\"\nconstraint = \"-1 + y <= u + x <= 2 + z\"\n");
+    let err = error_of(&both);
+    assert!(err.contains("unknown symbol `y` in the mixed constraint `box_lower`"), "{err}");
+    assert!(err.contains("unknown symbol `z` in the mixed constraint `box_upper`"), "{err}");
+}

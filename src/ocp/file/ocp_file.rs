@@ -204,8 +204,19 @@ pub(crate) fn convert(r: &mut Reader<'_>, raw: &RawOcpFile) -> Option<Ocp> {
     match b.build() {
         Ok(ocp) => Some(ocp),
         Err(errs) => {
+            let mut diags: Vec<Diagnostic> = Vec::new();
             for e in &errs.0 {
                 let d = r.model_diagnostic(e);
+                if let Some(lower) = diags.iter_mut().find(|l| is_upper_twin(l, &d)) {
+                    // The two sides of `lo <= h <= hi` share their formulas, so a problem in
+                    // them is found once per side at the same place: report it once, under
+                    // the constraint's own name.
+                    lower.message = lower.message.replace("_lower`", "`");
+                    continue;
+                }
+                diags.push(d);
+            }
+            for d in diags {
                 r.error(d);
             }
             None
@@ -245,6 +256,14 @@ fn definitions(r: &mut Reader<'_>, raw: &RawOcpFile) {
 }
 
 /// `name`, or `name_lower`/`name_upper` for the two halves of a two-sided constraint.
+/// Whether `upper` is the same problem as `lower` found again on the upper side of a
+/// two-sided constraint (names from [`side_name`]): the same place and text but for the side.
+fn is_upper_twin(lower: &Diagnostic, upper: &Diagnostic) -> bool {
+    lower.span.is_some()
+        && lower.message.contains("_lower`")
+        && Diagnostic { message: lower.message.replace("_lower`", "_upper`"), ..lower.clone() } == *upper
+}
+
 fn side_name(name: &str, j: usize, count: usize) -> String {
     match (count, j) {
         (1, _) => name.to_string(),
