@@ -356,14 +356,15 @@ struct Step {
     /// Offset of the panel, `m x n` row-major after elimination: `U` on and above the
     /// diagonal of the first `n` rows, the multipliers `L` below it (LAPACK `getrf` storage).
     panel: usize,
-    /// Offset of the trailing part of the `n` pivot rows, `n x w`, `[next | live slots | p]`
-    /// (only `[next]` when the pivot rows are zero beyond `next`).
+    /// Offset of the trailing part of the `n` pivot rows, `n x w`: `[next | stored slots |
+    /// p]`, where the stored slots are the live slots in which some pivot row is nonzero
+    /// (`slots` lists them) and `p` is there when some pivot row is nonzero beyond `next`.
     upper: usize,
     /// Width of the stored trailing part.
     w: usize,
-    /// First live slot at this step.
-    live: usize,
-    /// Whether the slots and `p` part is stored.
+    /// The stored slots: `slot_list[slots.0..slots.1]` (ascending).
+    slots: (usize, usize),
+    /// Whether the `p` part is stored.
     has_tail: bool,
 }
 
@@ -376,6 +377,8 @@ pub struct AbdFactor {
     ipivs: Vec<usize>,
     panels: Vec<f64>,
     uppers: Vec<f64>,
+    /// The stored slots of all steps (see [`Step::slots`]).
+    slot_list: Vec<usize>,
     /// bc rows in the order in which they enter the elimination.
     bc_order: Vec<usize>,
     /// `bc_enter[k]..bc_enter[k + 1]` indexes the rows of `bc_order` entering at step `k`
@@ -436,6 +439,7 @@ impl AbdFactor {
             ipivs: Vec::new(),
             panels: Vec::new(),
             uppers: Vec::new(),
+            slot_list: Vec::new(),
             bc_order: Vec::new(),
             bc_enter: Vec::new(),
             last_ipiv: Vec::new(),
@@ -524,10 +528,12 @@ impl AbdFactor {
         cand.clear();
         pivots.clear();
         let (steps, ipivs, panels, uppers) = (&mut self.steps, &mut self.ipivs, &mut self.panels, &mut self.uppers);
+        let slot_list = &mut self.slot_list;
         steps.clear();
         ipivs.clear();
         panels.clear();
         uppers.clear();
+        slot_list.clear();
         // Upper bounds (at most n_bc + n candidate rows per step): no regrowth while filling.
         panels.reserve(mm * (n_bc + n) * n);
         uppers.reserve(mm * n * stride);
@@ -587,7 +593,7 @@ impl AbdFactor {
                 return Ok(Err(early(pivots, amax, k * n + cand.len())));
             }
             let live = layout.first_live_slot(k);
-            let out = (&mut *ipivs, &mut *panels, &mut *uppers, &mut *pivots);
+            let out = (&mut *ipivs, &mut *panels, &mut *uppers, &mut *pivots, &mut *slot_list);
             match eliminate(layout, pool.data(), cand, live, tiny, out) {
                 Ok(step) => steps.push(step),
                 Err(j) => return Ok(Err(SingularMatrix { column: k * n + j })),
@@ -692,7 +698,7 @@ impl AbdFactor {
                 }
                 if st.has_tail {
                     let mut c = n;
-                    for slot in st.live..lay.slot_node.len() {
+                    for &slot in &self.slot_list[st.slots.0..st.slots.1] {
                         let node = lay.slot_node[slot];
                         s += dot(&u[c..c + n], &x[node * n..(node + 1) * n]);
                         c += n;
@@ -741,8 +747,10 @@ fn shift_slots_into(lay: &Layout, data: &mut [f64], rows: &[usize], k: usize) {
     }
 }
 
-/// Output buffers of [`eliminate`]: interchanges, panels, trailing rows, pivot magnitudes.
-type StepBuffers<'a> = (&'a mut Vec<usize>, &'a mut Vec<f64>, &'a mut Vec<f64>, &'a mut Vec<f64>);
+/// Output buffers of [`eliminate`]: interchanges, panels, trailing rows, pivot magnitudes,
+/// stored slots.
+type StepBuffers<'a> =
+    (&'a mut Vec<usize>, &'a mut Vec<f64>, &'a mut Vec<f64>, &'a mut Vec<f64>, &'a mut Vec<usize>);
 
 /// Partial LU with row pivoting of the first `n` columns of the candidate rows `cand` (pool
 /// indices into `data`, in candidate order; interchanges swap the indices), updating the
@@ -809,7 +817,7 @@ fn eliminate_impl<const FMA: bool>(
     tiny: Option<f64>,
     out: StepBuffers<'_>,
 ) -> Result<Step, usize> {
-    let (ipivs, panels, uppers, pivots) = out;
+    let (ipivs, panels, uppers, pivots, slot_list) = out;
     let (n, stride, m) = (lay.n, lay.stride(), cand.len());
     let t0 = lay.tail_start();
     let tail0 = lay.slot_col(live); // live slots and p are contiguous from here
@@ -874,17 +882,35 @@ fn eliminate_impl<const FMA: bool>(
             }
         }
     }
-    // Pivot rows after row j's elimination never change, so `any_tail` covers them all.
+    // Pivot rows after row j's elimination never change, so `any_tail` covers them all. Of
+    // the live slots only those in which a pivot row is nonzero are stored (a slot of a
+    // region end whose conditions have not entered yet is zero in every pivot row: its
+    // products in the back substitution would all be zero).
     let upper = uppers.len();
-    let w = if any_tail { n + (end - tail0) } else { n };
+    let first_slot = slot_list.len();
+    if any_tail {
+        for s in live..lay.slot_node.len() {
+            let c0 = lay.slot_col(s);
+            if cand[..n].iter().any(|&b| data[b * stride + c0..b * stride + c0 + n].iter().any(|&v| v != 0.0)) {
+                slot_list.push(s);
+            }
+        }
+    }
+    let stored = &slot_list[first_slot..];
+    let w = if any_tail { n + stored.len() * n + lay.n_p } else { n };
+    let pc = lay.p_col();
     for &b in &cand[..n] {
         let row = &data[b * stride..(b + 1) * stride];
         uppers.extend_from_slice(&row[n..2 * n]);
         if any_tail {
-            uppers.extend_from_slice(&row[tail0..end]);
+            for &s in stored {
+                let c0 = lay.slot_col(s);
+                uppers.extend_from_slice(&row[c0..c0 + n]);
+            }
+            uppers.extend_from_slice(&row[pc..end]);
         }
     }
-    Ok(Step { m, ipiv: ipiv0, panel, upper, w, live, has_tail: any_tail })
+    Ok(Step { m, ipiv: ipiv0, panel, upper, w, slots: (first_slot, slot_list.len()), has_tail: any_tail })
 }
 /// Dense LU with partial pivoting of an `np x np` row-major block, in place; returns the
 /// interchanges or the column of a zero pivot.
@@ -1029,6 +1055,47 @@ mod tests {
             for j in 0..d {
                 assert!((r[j] - b[j]).abs() < 1e-11, "residual {j}");
             }
+        }
+    }
+
+    /// Separated conditions (each bc row touches one region end only) with parameters: the
+    /// slots of the region ends that no entered row touches are zero in the pivot rows and
+    /// are not stored (`Step::slots`); the solve must still match dense LU, and the stored
+    /// trailing parts must be narrower than `[next | all live slots | p]`.
+    #[test]
+    fn abd_with_separated_conditions_skips_zero_slots() {
+        for (n, np, rs, seed) in [(3, 1, vec![0, 7], 21u64), (4, 2, vec![0, 4, 9], 22), (8, 1, vec![0, 12], 23)] {
+            let mut m = random(n, np, &rs, seed);
+            let rr = rs.len() - 1;
+            // Bc row q touches region end `q mod 2R` only (slot order: ya of region 0, yb of
+            // region 0, ya of region 1, ...).
+            for q in 0..m.n_bc() {
+                let end = q % (2 * rr);
+                for r in 0..rr {
+                    for j in 0..n {
+                        if end != 2 * r {
+                            m.bc_ya[q * rr * n + r * n + j] = 0.0;
+                        }
+                        if end != 2 * r + 1 {
+                            m.bc_yb[q * rr * n + r * n + j] = 0.0;
+                        }
+                    }
+                }
+            }
+            let d = m.dim();
+            let mut s = seed + 100;
+            let b: Vec<f64> = (0..d).map(|_| rng(&mut s)).collect();
+            let xd = dense_solve(&m.to_dense(), &b);
+            let f = AbdFactor::new(&m).expect("nonsingular");
+            let mut x = b.clone();
+            f.solve_in_place(&mut x);
+            for j in 0..d {
+                assert!((x[j] - xd[j]).abs() < 1e-9 * (1.0 + xd[j].abs()), "n={n} j={j}: {} vs {}", x[j], xd[j]);
+            }
+            // Width with every live slot of step k stored.
+            let full = |k: usize| n + (f.layout.slot_node.len() - f.layout.first_live_slot(k)) * n + np;
+            let skipped = f.steps.iter().enumerate().filter(|(k, st)| st.has_tail && st.w < full(*k)).count();
+            assert!(skipped > 0, "no step skipped a zero slot");
         }
     }
 
