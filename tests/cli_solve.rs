@@ -176,6 +176,33 @@ fn a_first_step_that_fails_is_a_readable_error() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A Hamiltonian that is not convex in an unbounded control (here `-u^2` in the cost): the
+/// run fails at once with the law's diagnosis (where, and what to add), printed as the run's
+/// message, and the plots that would have no finite data are left out (a stale one of an
+/// earlier run is removed), not reported instead of it.
+#[test]
+fn a_nonconvex_hamiltonian_is_reported_with_its_place() {
+    let dir = out_dir("nonconvex");
+    let out_path = dir.join("out");
+    std::fs::create_dir_all(&out_path).unwrap();
+    std::fs::write(out_path.join("states.svg"), "<svg>stale</svg>").unwrap();
+    let file = dir.join("nonconvex.toml");
+    let text = "[ocp]\nname = \"nonconvex\"\ntf = 1.0\n\n[states]\nx = { initial = 0.0, final = 1.0 }\n\n\
+                [controls]\nu = {}\n\n[dynamics]\nx = \"u\"\n\n[cost]\nrunning = \"x^2 - u^2\"\n";
+    std::fs::write(&file, text).unwrap();
+    let out = bin().args(["solve", "--out"]).arg(&out_path).arg(&file).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("nonconvex: value_failed"), "{err}");
+    assert!(err.contains("at t = 0: the Hamiltonian is not strictly convex in the controls"), "{err}");
+    assert!(err.contains("Add the regularization"), "{err}");
+    assert!(!err.contains("no finite data"), "{err}");
+    assert_eq!(read_json(&out_path.join("summary.json"))["status"], "value_failed");
+    assert!(!out_path.join("states.svg").exists(), "a stale plot was left in place");
+    assert!(out_path.join("solution.csv").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn unknown_schedule_is_a_clear_error() {
     let out = bin()

@@ -366,10 +366,13 @@ fn panels(
         .collect()
 }
 
-/// Writes states.svg, controls.svg, costates.svg and phase.svg into `dir`; returns the paths.
+/// Writes states.svg, controls.svg, costates.svg and phase.svg into `dir`; returns the paths
+/// of those written. A plot with no finite value to draw (a run that failed before any step
+/// converged reports a solution of NaN) is left out, so that the run's own message is what
+/// the user sees.
 ///
 /// # Errors
-/// [`SolveReportError::Plot`].
+/// [`SolveReportError::Plot`] when a plot cannot be drawn.
 pub fn write_solve_plots(
     dir: &Path,
     ocp: &Ocp,
@@ -394,8 +397,7 @@ pub fn write_solve_plots(
         "",
     );
     let p = dir.join("states.svg");
-    write_panels(&p, &format!("{}: states{grey_note}", ocp.name), &state_panels)?;
-    paths.push(p);
+    keep_drawn(write_panels(&p, &format!("{}: states{grey_note}", ocp.name), &state_panels), p, &mut paths)?;
     if !fin.control_names.is_empty() {
         let control_panels = panels(
             fin,
@@ -415,19 +417,37 @@ pub fn write_solve_plots(
             "",
         );
         let p = dir.join("controls.svg");
-        write_panels(&p, &format!("{}: controls{grey_note}", ocp.name), &control_panels)?;
-        paths.push(p);
+        keep_drawn(write_panels(&p, &format!("{}: controls{grey_note}", ocp.name), &control_panels), p, &mut paths)?;
     }
     let costate_panels = panels(fin, inter, &fin.state_names, &|s| &s.costates, &|_| Vec::new(), "lambda_");
     let p = dir.join("costates.svg");
-    write_panels(&p, &format!("{}: costates{grey_note}", ocp.name), &costate_panels)?;
-    paths.push(p);
+    keep_drawn(write_panels(&p, &format!("{}: costates{grey_note}", ocp.name), &costate_panels), p, &mut paths)?;
     if fin.state_names.len() >= 2 {
         let p = dir.join("phase.svg");
-        write_phase(&p, ocp, fin, inter, &sb)?;
-        paths.push(p);
+        keep_drawn(write_phase(&p, ocp, fin, inter, &sb), p, &mut paths)?;
     }
     Ok(paths)
+}
+
+/// Adds `path` to `paths` if its plot was drawn; a plot without finite data is skipped (and
+/// a file of that name from an earlier run removed).
+fn keep_drawn<E: Into<SolveReportError>>(
+    drawn: Result<(), E>,
+    path: PathBuf,
+    paths: &mut Vec<PathBuf>,
+) -> Result<(), SolveReportError> {
+    match drawn.map_err(Into::into) {
+        Ok(()) => {
+            paths.push(path);
+            Ok(())
+        }
+        Err(SolveReportError::Plot(PlotError::Empty { .. })) => {
+            // No stale plot of an earlier run in its place.
+            let _ = std::fs::remove_file(&path);
+            Ok(())
+        }
+        Err(e) => Err(e),
+    }
 }
 
 /// The phase portrait `x2` against `x1` (the first two states), with the bounds on either
