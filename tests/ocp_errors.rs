@@ -441,3 +441,20 @@ fn two_sided_constraint_reports_a_problem_once() {
     assert!(err.contains("unknown symbol `y` in the mixed constraint `box_lower`"), "{err}");
     assert!(err.contains("unknown symbol `z` in the mixed constraint `box_upper`"), "{err}");
 }
+
+/// A control that appears in no dynamics, cost or mixed/integral constraint: the minimum
+/// condition cannot determine it, so the file is refused at the control's declaration.
+#[test]
+fn unused_control_is_an_error_at_its_declaration() {
+    let text = with("u = { lower = -1.0, upper = 1.0 }", "u = { lower = -1.0, upper = 1.0 }\nw = {}");
+    let err = error_of(&text);
+    assert!(err.contains("the control `w` is used nowhere"), "{err}");
+    let line = text.lines().position(|l| l.starts_with("w = {}")).unwrap() + 1;
+    assert!(err.contains(&format!("problem.toml:{line}:1")), "{err}");
+    assert!(!err.contains("`u` is used nowhere"), "{err}");
+    // A control in a mixed constraint only passes this check (the constraint is part of the
+    // Lagrangian); whether Lag_uu is then definite is the control law's test at run time.
+    let text = format!("{}\n[[mixed_constraint]]\nconstraint = \"u + w <= 1\"\n", text);
+    let parsed = parse_problem("problem.toml", &text);
+    assert!(parsed.is_ok(), "{:?}", parsed.err().map(|e| e.to_string()));
+}

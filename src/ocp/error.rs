@@ -188,6 +188,8 @@ pub enum ModelErrorKind {
     },
     #[error("no control appears")]
     MixedWithoutControl,
+    #[error("the control `{name}` is used nowhere: not in the dynamics, the running cost or a mixed or integral constraint")]
+    UnusedControl { name: String },
     #[error("`{name}` is neither `c` nor a declared constant")]
     UnknownStageParameter {
         name: String,
@@ -252,6 +254,10 @@ impl ModelErrorKind {
                 "declare `{name}` as a state, control, parameter or constant"
             )),
             E::SymbolNotAllowed { kind, place, name } => Some(not_allowed_help(name, *kind, *place)),
+            E::UnusedControl { .. } => Some(
+                "the Hamiltonian does not depend on it, so the minimum condition cannot determine it; remove it, or let the dynamics or the cost use it"
+                    .into(),
+            ),
             E::MixedWithoutControl => Some(
                 "a constraint on states only is a state constraint: declare it in [[state_constraint]] with a method (e.g. method = \"fda\")"
                     .into(),

@@ -407,6 +407,24 @@ impl<'a> Checker<'a> {
         }
     }
 
+    /// Every control must enter the Hamiltonian `L + lambda^T f + mu^T h` (or an integral
+    /// constraint's integrand, a state of the Hamiltonian too): the minimum condition cannot
+    /// determine a control it does not depend on (the law would fail at every point with a
+    /// singular `Lag_uu`). State constraints and boundary conditions take no controls.
+    fn controls_used(&mut self) {
+        let ocp = self.ocp;
+        for (i, u) in ocp.controls.iter().enumerate() {
+            let sym = Expr::symbol(&u.name);
+            let used = ocp.dynamics.iter().any(|f| f.depends_on(&sym))
+                || ocp.running_cost.depends_on(&sym)
+                || ocp.mixed_constraints.iter().any(|m| m.h.depends_on(&sym))
+                || ocp.integral_constraints.iter().any(|k| k.integrand.depends_on(&sym));
+            if !used {
+                self.push(ModelErrorKind::UnusedControl { name: u.name.clone() }, Item::Control(i), "");
+            }
+        }
+    }
+
     fn equations(&mut self) {
         let ocp = self.ocp;
         for (s, f) in ocp.states.iter().zip(&ocp.dynamics) {
@@ -676,6 +694,7 @@ impl Ocp {
         ch.horizon();
         ch.variables();
         ch.equations();
+        ch.controls_used();
         ch.homotopy();
         if ch.errors.is_empty() {
             Ok(())
