@@ -458,3 +458,8 @@ fn unused_control_is_an_error_at_its_declaration() {
     let parsed = parse_problem("problem.toml", &text);
     assert!(parsed.is_ok(), "{:?}", parsed.err().map(|e| e.to_string()));
 }
+
+#[test]
+fn unused_control() {
+    insta::assert_snapshot!(error_of(&with("u = { lower = -1.0, upper = 1.0 }", "u = { lower = -1.0, upper = 1.0 }\nw = {}")));
+}
