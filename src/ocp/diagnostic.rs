@@ -142,10 +142,23 @@ impl SourceFile {
         let line_end = self.text[start..].find('\n').map_or(self.text.len(), |i| start + i);
         let line_text = self.text[line_start..line_end].trim_end_matches('\r');
         let end = floor_char_boundary(&self.text, span.end.clamp(start, line_end));
-        let width = self.text[start..end].chars().count().max(1);
-        let pad: String = self.text[line_start..start]
+        let mut width = self.text[start..end].chars().count().max(1);
+        let chars: Vec<char> = line_text.chars().collect();
+        // The span's first character, as an index into the line's characters.
+        let c0 = self.text[line_start..start].chars().count().min(chars.len());
+        let (lo, hi) = if chars.len() > SNIPPET_MAX_CHARS {
+            (c0.saturating_sub(SNIPPET_CONTEXT), (c0 + width + SNIPPET_CONTEXT).min(chars.len()))
+        } else {
+            (0, chars.len())
+        };
+        width = width.min(hi.saturating_sub(c0)).max(1);
+        let cut_left = if lo > 0 { CUT } else { "" };
+        let cut_right = if hi < chars.len() { CUT } else { "" };
+        let line_text: String = cut_left.chars().chain(chars[lo..hi].iter().copied()).chain(cut_right.chars()).collect();
+        let pad: String = cut_left
             .chars()
-            .map(|ch| if ch == '\t' { '\t' } else { ' ' })
+            .map(|_| ' ')
+            .chain(chars[lo..c0].iter().map(|&ch| if ch == '\t' { '\t' } else { ' ' }))
             .collect();
         let num = format!("{line:<w$}", w = gutter.len());
         let label = if label.is_empty() { String::new() } else { format!(" {label}") };
@@ -156,6 +169,15 @@ impl SourceFile {
         out
     }
 }
+
+/// Longest source line a snippet shows whole. A longer one (a generated formula can run to
+/// thousands of characters) is cut to [`SNIPPET_CONTEXT`] characters either side of the
+/// span, the cuts marked with [`CUT`].
+const SNIPPET_MAX_CHARS: usize = 120;
+/// See [`SNIPPET_MAX_CHARS`].
+const SNIPPET_CONTEXT: usize = 50;
+/// Marks where a long line was cut.
+const CUT: &str = "...";
 
 fn floor_char_boundary(s: &str, mut i: usize) -> usize {
     while i > 0 && !s.is_char_boundary(i) {
@@ -213,5 +235,29 @@ mod tests {
             text,
             "error: unknown symbol `x3`\n --> a.toml:2:12\n  |\n2 | x2 = \"x1 + x3\"\n  |            ^^ not declared\n  |\n  = help: did you mean `x2`?\n"
         );
+    }
+
+    /// A line longer than SNIPPET_MAX_CHARS is shown as a window around the span, cut on
+    /// both sides with `...`, the carets still under the span; the column is the real one.
+    #[test]
+    fn long_line_is_cut_around_the_span() {
+        let formula = format!("{} + y + {}", vec!["x"; 1000].join(" + "), vec!["x"; 1000].join(" + "));
+        let text = format!("[dynamics]\nx = \"{formula}\"\n");
+        let start = text.find(" y ").unwrap() + 1;
+        let src = SourceFile::new("a.toml", &text);
+        let out = src.render(&Diagnostic::new("unknown symbol `y`").at(start..start + 1, "not declared"));
+        let lines: Vec<&str> = out.lines().collect();
+        let col = start - text.find('x').unwrap() + 1;
+        assert_eq!(lines[1], format!(" --> a.toml:2:{col}"));
+        let (shown, carets) = (lines[3], lines[4]);
+        assert!(shown.len() < 2 * SNIPPET_CONTEXT + 20, "{shown}");
+        assert!(shown.starts_with("2 | ...") && shown.ends_with("..."), "{shown}");
+        let at = carets.find('^').unwrap();
+        assert_eq!(&shown[at..at + 1], "y", "{shown}\n{carets}");
+        assert!(carets.ends_with("^ not declared"), "{carets}");
+        // A short line is shown whole.
+        let src = SourceFile::new("b.toml", "x = \"y\"\n");
+        let out = src.render(&Diagnostic::new("unknown symbol `y`").at(5..6, "not declared"));
+        assert!(out.contains("1 | x = \"y\"\n") && !out.contains(CUT), "{out}");
     }
 }
