@@ -67,17 +67,17 @@ enum Command {
         /// Homotopy schedule [default: the problem's first].
         #[arg(long)]
         schedule: Option<String>,
-        #[arg(long, help = cli::scop_tol_help())]
+        #[arg(long, allow_hyphen_values = true, help = cli::scop_tol_help())]
         scop_tol: Option<f64>,
         #[arg(long, value_enum, help = cli::method_help())]
         method: Option<cli::compare::StateMethodArg>,
         /// Penalty eps (eq 33) for constraints switched to the penalty by --method.
-        #[arg(long, default_value_t = cli::compare::DEFAULT_PENALTY_EPS)]
+        #[arg(long, allow_hyphen_values = true, default_value_t = cli::compare::DEFAULT_PENALTY_EPS)]
         penalty_eps: f64,
         /// Every FDA / Taylor row and mixed constraint with this softness rho >= 0 instead of
         /// the file's (rows enforced as h - rho mu = 0 where active; 0: hard; stages moving
         /// a constant used only by the replaced softness are dropped).
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         softness: Option<f64>,
         #[command(flatten)]
         solver: cli::SolverArgs,
@@ -142,9 +142,9 @@ enum Command {
         #[arg(long)]
         schedule: Option<String>,
         /// Penalty eps (eq 33) for constraints the file declares with another method.
-        #[arg(long, default_value_t = cli::compare::DEFAULT_PENALTY_EPS)]
+        #[arg(long, allow_hyphen_values = true, default_value_t = cli::compare::DEFAULT_PENALTY_EPS)]
         eps: f64,
-        #[arg(long, help = cli::scop_tol_help())]
+        #[arg(long, allow_hyphen_values = true, help = cli::scop_tol_help())]
         scop_tol: Option<f64>,
         /// Uniform mesh intervals of the direct solve.
         #[arg(long, default_value_t = cli::verify::DEFAULT_INTERVALS)]

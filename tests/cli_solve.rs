@@ -358,3 +358,20 @@ fn jump_width_flag_is_checked_and_applied() {
     let cost = f(&summary(&dir), "cost");
     assert!((cost - ONE_LINK_FDA).abs() <= 1e-5, "J = {cost}");
 }
+
+/// A negative number given to a numeric flag reaches the flag's own check (not clap's
+/// "unexpected argument '-1'").
+#[test]
+fn negative_flag_values_get_the_flags_own_message() {
+    for (flag, value, expected) in [
+        ("--tol", "-1", "`tol` must be in (0, 1)"),
+        ("--jump-width", "-0.5", "`jump_width` must be finite and >= 0"),
+        ("--softness", "-1e-3", "--softness must be finite and >= 0"),
+        ("--penalty-eps", "-1", "--penalty-eps must be positive"),
+    ] {
+        let out = bin().args(["solve", flag, value, "--out"]).arg(out_dir("negative")).arg(example("one_link.toml")).output().unwrap();
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(expected) && !err.contains("unexpected argument"), "{flag} {value}: {err}");
+    }
+}

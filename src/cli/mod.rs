@@ -94,13 +94,15 @@ fn bvp_defaults() -> pontryagin::bvp::BvpSettings {
 
 /// The solver options on the command line of `solve`, `verify` and `compare`; each one
 /// given wins over the same key of the file's `[solver]` table (docs/problem-format.md).
-/// The help texts show the defaults of [`IndirectSettings`] and [`StepSettings`].
+/// The help texts show the defaults of [`IndirectSettings`] and [`StepSettings`]. Numeric
+/// flags accept values that start with `-` (`allow_hyphen_values`; clap's negative-number
+/// test refuses `-1e-3`), so that a negative value gets the flag's own message.
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct SolverArgs {
-    #[arg(long, help_heading = SOLVER_HEADING,
+    #[arg(long, allow_hyphen_values = true, help_heading = SOLVER_HEADING,
           help = solver_help("BVP residual tolerance", "tol of the file", format!("{:e}", bvp_defaults().tol)))]
     pub tol: Option<f64>,
-    #[arg(long, help_heading = SOLVER_HEADING,
+    #[arg(long, allow_hyphen_values = true, help_heading = SOLVER_HEADING,
           help = solver_help("BVP boundary-condition tolerance", "bc_tol", "the tolerance"))]
     pub bc_tol: Option<f64>,
     #[arg(long, help_heading = SOLVER_HEADING,
@@ -112,17 +114,17 @@ pub struct SolverArgs {
     #[arg(long, help_heading = SOLVER_HEADING,
           help = solver_help("Meshes on which Newton may fail before a BVP solve gives up", "max_newton_failures", bvp_defaults().max_newton_failures))]
     pub max_newton_failures: Option<usize>,
-    #[arg(long, help_heading = SOLVER_HEADING,
+    #[arg(long, allow_hyphen_values = true, help_heading = SOLVER_HEADING,
           help = solver_help("Intervals narrower than this times tol (b - a) count as resolved (jumps of the right-hand side)", "jump_width", bvp_defaults().jump_width))]
     pub jump_width: Option<f64>,
-    #[arg(long, help_heading = SOLVER_HEADING,
+    #[arg(long, allow_hyphen_values = true, help_heading = SOLVER_HEADING,
           help = solver_help("First homotopy step, fraction of a stage", "initial_step", StepSettings::default().initial_step))]
     pub initial_step: Option<f64>,
     // Shown as 1/8192 (1/DEFAULT_MIN_STEP).
-    #[arg(long, help_heading = SOLVER_HEADING,
+    #[arg(long, allow_hyphen_values = true, help_heading = SOLVER_HEADING,
           help = solver_help("Smallest homotopy step", "min_step", format!("1/{}", 1.0 / StepSettings::default().min_step)))]
     pub min_step: Option<f64>,
-    #[arg(long, help_heading = SOLVER_HEADING,
+    #[arg(long, allow_hyphen_values = true, help_heading = SOLVER_HEADING,
           help = solver_help("Largest homotopy step", "max_step", StepSettings::default().max_step))]
     pub max_step: Option<f64>,
     #[arg(long, help_heading = SOLVER_HEADING,
