@@ -197,6 +197,7 @@ fn a_nonconvex_hamiltonian_is_reported_with_its_place() {
     assert!(err.contains("at t = 0: the Hamiltonian is not strictly convex in the controls"), "{err}");
     assert!(err.contains("Add the regularization"), "{err}");
     assert!(!err.contains("no finite data"), "{err}");
+    assert!(err.contains("(no step converged: the values above are those of the last iterate)"), "{err}");
     assert_eq!(read_json(&out_path.join("summary.json"))["status"], "value_failed");
     assert!(!out_path.join("states.svg").exists(), "a stale plot was left in place");
     assert!(out_path.join("solution.csv").exists());
@@ -374,4 +375,30 @@ fn negative_flag_values_get_the_flags_own_message() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains(expected) && !err.contains("unexpected argument"), "{flag} {value}: {err}");
     }
+}
+
+/// A problem without homotopy is one solve at c = 1, recorded as the run's one step (its
+/// step file written, `homotopy_steps` 1). The problem has a closed form: min int u^2 with
+/// x' = u, x(0) = 0, x(1) = 1 and int x dt = 0.3 gives x = 1.2 t^2 - 0.2 t, J = 1.48.
+#[test]
+fn a_problem_without_homotopy_is_one_recorded_step() {
+    let dir = out_dir("direct-solve");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("integral.toml");
+    let text = "[ocp]\nname = \"integral\"\ntf = 1.0\n\n[states]\nx = { initial = 0.0, final = 1.0 }\n\n\
+                [controls]\nu = {}\n\n[dynamics]\nx = \"u\"\n\n[cost]\nrunning = \"u^2\"\n\n\
+                [[integral_constraint]]\nname = \"mean\"\nintegrand = \"x\"\nvalue = 0.3\n";
+    std::fs::write(&file, text).unwrap();
+    let out = bin().args(["solve", "--quiet", "--out"]).arg(dir.join("out")).arg(&file).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let s = summary(&dir.join("out"));
+    assert_eq!(s["status"], "converged");
+    assert!((f(&s, "cost") - 1.48).abs() < 1e-8, "J = {}", s["cost"]);
+    assert_eq!((s["homotopy_steps"].as_u64(), s["homotopy_attempts"].as_u64()), (Some(1), Some(1)));
+    let steps: Vec<String> = std::fs::read_dir(dir.join("out").join("homotopy"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(steps.iter().any(|n| n.starts_with("step_000_c_1")), "{steps:?}");
+    let _ = std::fs::remove_dir_all(&dir);
 }

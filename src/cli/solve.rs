@@ -206,6 +206,9 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
             summary.mesh_nodes,
             summary.wall_time_s
         );
+        if !ok && summary.homotopy_steps == 0 {
+            text.push_str("  (no step converged: the values above are those of the last iterate)\n");
+        }
         for c in summary.constraints.iter().filter(|c| !c.active_arcs.is_empty()) {
             if c.active_arcs.iter().all(|[a, b]| a == b) {
                 // Touch points (SCOP's interior points), not arcs.

@@ -299,6 +299,8 @@ pub(crate) fn run_stages(
             .map_err(|super::SolveError::Bvp(e)| e)?;
         let ok = run.bvp.status.is_converged();
         let status = if ok {
+            // The one solve is the run's one step (at c = 1), as a schedule's last would be.
+            on_step(ind, 0, "c", 1.0, &run.bvp);
             RunStatus::Solved
         } else {
             RunStatus::Stopped {
