@@ -1024,6 +1024,21 @@ mod tests {
         x
     }
 
+    /// Factors `m`, solves a pseudo-random right-hand side `b` (from `seed`) and checks the
+    /// solution `x` against dense LU to `rtol` (relative, plus 1); returns the factors, `b`, `x`.
+    fn solve_against_dense(m: &AbdMatrix, seed: u64, rtol: f64) -> (AbdFactor, Vec<f64>, Vec<f64>) {
+        let mut s = seed + 100;
+        let b: Vec<f64> = (0..m.dim()).map(|_| rng(&mut s)).collect();
+        let xd = dense_solve(&m.to_dense(), &b);
+        let f = AbdFactor::new(m).expect("nonsingular");
+        let mut x = b.clone();
+        f.solve_in_place(&mut x);
+        for (j, (v, e)) in x.iter().zip(&xd).enumerate() {
+            assert!((v - e).abs() < rtol * (1.0 + e.abs()), "n={} np={} j={j}: {v} vs {e}", m.n, m.n_p);
+        }
+        (f, b, x)
+    }
+
     #[test]
     fn abd_matches_dense_lu_two_point_and_multipoint() {
         for (n, np, rs, seed) in [
@@ -1040,16 +1055,8 @@ mod tests {
             (9, 1, vec![0, 3, 8], 10),
         ] {
             let m = random(n, np, &rs, seed);
+            let (_, b, x) = solve_against_dense(&m, seed, 1e-10);
             let d = m.dim();
-            let mut s = seed + 100;
-            let b: Vec<f64> = (0..d).map(|_| rng(&mut s)).collect();
-            let xd = dense_solve(&m.to_dense(), &b);
-            let f = AbdFactor::new(&m).expect("nonsingular");
-            let mut x = b.clone();
-            f.solve_in_place(&mut x);
-            for j in 0..d {
-                assert!((x[j] - xd[j]).abs() < 1e-10 * (1.0 + xd[j].abs()), "n={n} np={np} j={j}: {} vs {}", x[j], xd[j]);
-            }
             // And the residual.
             let r = m.mul_vec(&x);
             for j in 0..d {
@@ -1082,16 +1089,7 @@ mod tests {
                     }
                 }
             }
-            let d = m.dim();
-            let mut s = seed + 100;
-            let b: Vec<f64> = (0..d).map(|_| rng(&mut s)).collect();
-            let xd = dense_solve(&m.to_dense(), &b);
-            let f = AbdFactor::new(&m).expect("nonsingular");
-            let mut x = b.clone();
-            f.solve_in_place(&mut x);
-            for j in 0..d {
-                assert!((x[j] - xd[j]).abs() < 1e-9 * (1.0 + xd[j].abs()), "n={n} j={j}: {} vs {}", x[j], xd[j]);
-            }
+            let (f, _, _) = solve_against_dense(&m, seed, 1e-9);
             // Width with every live slot of step k stored.
             let full = |k: usize| n + (f.layout.slot_node.len() - f.layout.first_live_slot(k)) * n + np;
             let skipped = f.steps.iter().enumerate().filter(|(k, st)| st.has_tail && st.w < full(*k)).count();
