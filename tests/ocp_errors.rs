@@ -463,3 +463,27 @@ fn unused_control_is_an_error_at_its_declaration() {
 fn unused_control() {
     insta::assert_snapshot!(error_of(&with("u = { lower = -1.0, upper = 1.0 }", "u = { lower = -1.0, upper = 1.0 }\nw = {}")));
 }
+
+/// A state constraint that the fixed initial or final values violate is refused, naming the
+/// end, the constraint and its g, at the constraint; one met with equality is accepted (at
+/// rounding level too), and one that cannot be evaluated at an end (a parameter, or `t` at
+/// a free final time) is left to the solve.
+#[test]
+fn state_constraint_violated_at_a_fixed_end_is_an_error() {
+    let sc = |g: &str| format!("{BASE}\n[[state_constraint]]\nname = \"s\"\nconstraint = \"{g}\"\nmethod = \"fda\"\ndt = 0.01\n");
+    // BASE: x from 0 to 1, v from 0 to 0, tf = 1.
+    let err = error_of(&sc("x <= 0.5"));
+    assert!(err.contains("the final values violate the state constraint `s`: g = 0.5 > 0"), "{err}");
+    assert!(!err.contains("initial values"), "{err}");
+    let line = sc("x <= 0.5").lines().position(|l| l.starts_with("constraint =")).unwrap() + 1;
+    assert!(err.contains(&format!("problem.toml:{line}:14")), "{err}");
+    let err = error_of(&sc("x - t <= -0.5"));
+    assert!(err.contains("the initial values violate the state constraint `s`: g = 0.5 > 0"), "{err}");
+    assert!(err.contains("the final values violate"), "{err}");
+    for ok in ["x <= 1", "x^2 + v^2 <= 1", "(x - 0.1)^2 + (v - 0.3)^2 <= 0.9^2 + 0.3^2"] {
+        let text = sc(ok);
+        assert!(parse_problem("problem.toml", &text).is_ok(), "{ok}: {}", error_of(&text));
+    }
+    let free = sc("x + t <= 1.5").replace("tf = 1.0", "tf = { guess = 1.0 }");
+    assert!(parse_problem("problem.toml", &free).is_ok(), "{}", error_of(&free));
+}

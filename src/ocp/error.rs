@@ -188,6 +188,8 @@ pub enum ModelErrorKind {
     },
     #[error("no control appears")]
     MixedWithoutControl,
+    #[error("the {end} values violate the state constraint `{name}`: g = {value} > 0")]
+    ConstraintViolatedAtEnd { end: &'static str, name: String, value: f64 },
     #[error("the control `{name}` is used nowhere: not in the dynamics, the running cost or a mixed or integral constraint")]
     UnusedControl { name: String },
     #[error("`{name}` is neither `c` nor a declared constant")]
@@ -254,6 +256,9 @@ impl ModelErrorKind {
                 "declare `{name}` as a state, control, parameter or constant"
             )),
             E::SymbolNotAllowed { kind, place, name } => Some(not_allowed_help(name, *kind, *place)),
+            E::ConstraintViolatedAtEnd { end, .. } => Some(format!(
+                "no trajectory can start or end outside the constraint: change the {end} values or the constraint"
+            )),
             E::UnusedControl { .. } => Some(
                 "the Hamiltonian does not depend on it, so the minimum condition cannot determine it; remove it, or let the dynamics or the cost use it"
                     .into(),

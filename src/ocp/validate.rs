@@ -8,6 +8,10 @@ use super::model::*;
 use super::suggest::suggest;
 use crate::expr::Expr;
 
+/// Largest `g` at a fixed end that still counts as on a state constraint `g <= 0` (the
+/// rounding of evaluating `g`, e.g. `x^2 + y^2 - 1` at a point of the circle).
+pub const END_VIOLATION_SLACK: f64 = 1e-9;
+
 /// Function names of the expression language; reserved as variable names.
 pub const FUNCTION_NAMES: &[&str] = &[
     "sqrt", "exp", "ln", "log", "sin", "cos", "tan", "atan", "atan2", "sinh", "cosh", "tanh",
@@ -425,6 +429,41 @@ impl<'a> Checker<'a> {
         }
     }
 
+    /// A state constraint `g <= 0` that the fixed initial (or final) values violate makes
+    /// the problem infeasible: checked where `g` can be evaluated there at c = 1 (every
+    /// state in it fixed at that end, `t` at a fixed `t0` / `tf`, no parameters). A value
+    /// up to [`END_VIOLATION_SLACK`] counts as on the constraint (rounding of `g`).
+    fn state_constraints_at_the_ends(&mut self) {
+        let ocp = self.ocp;
+        let tf = match ocp.horizon.tf {
+            FinalTime::Fixed(tf) => Some(tf),
+            FinalTime::Free { .. } => None,
+        };
+        for (end, t_end) in [("initial", Some(ocp.horizon.t0)), ("final", tf)] {
+            let lookup = |name: &str| -> Option<f64> {
+                match name {
+                    HOMOTOPY => Some(1.0),
+                    TIME => t_end,
+                    INITIAL_TIME => Some(ocp.horizon.t0),
+                    FINAL_TIME => tf,
+                    _ => ocp.constant_value(name).or_else(|| {
+                        let s = ocp.states.iter().find(|s| s.name == name)?;
+                        let fixed = if end == "initial" { s.initial.value() } else { s.terminal.value() };
+                        ocp.eval_value(fixed?, 1.0).ok()
+                    }),
+                }
+            };
+            for (i, sc) in ocp.state_constraints.iter().enumerate() {
+                if let Ok(value) = sc.g.eval(&lookup) {
+                    if value > END_VIOLATION_SLACK {
+                        let name = sc.name.clone();
+                        self.push(ModelErrorKind::ConstraintViolatedAtEnd { end, name, value }, Item::StateConstraint(i), "");
+                    }
+                }
+            }
+        }
+    }
+
     fn equations(&mut self) {
         let ocp = self.ocp;
         for (s, f) in ocp.states.iter().zip(&ocp.dynamics) {
@@ -695,6 +734,7 @@ impl Ocp {
         ch.variables();
         ch.equations();
         ch.controls_used();
+        ch.state_constraints_at_the_ends();
         ch.homotopy();
         if ch.errors.is_empty() {
             Ok(())
