@@ -372,6 +372,29 @@ fn bvp_guess_table_size_mismatch() {
     insta::assert_snapshot!(error_of(&text));
 }
 
+/// The guess table's mesh must span the interval and not decrease, else the solve would
+/// run on another interval or refuse the mesh without a place: each is an error at `t`.
+#[test]
+fn bvp_guess_table_mesh_must_span_the_interval_in_order() {
+    for (t, expected) in [
+        ("[0.0, 0.5, 2.0]", "the guess mesh `t` runs from 0 to 2, but the interval is [0, 1]"),
+        ("[0.2, 0.5, 1.0]", "the guess mesh `t` runs from 0.2 to 1, but the interval is [0, 1]"),
+        ("[0.0, 0.7, 0.5, 1.0]", "the guess mesh `t` must increase: t[2] = 0.5 follows t[1] = 0.7"),
+        ("[1.0]", "the guess mesh `t` needs at least 2 values, found 1"),
+    ] {
+        let n = t.matches(',').count() + 1;
+        let y = vec!["0.0"; n].join(", ");
+        let text = format!("{BVP}\n[guess_table]\nt = {t}\ny = [{y}]\n");
+        let err = error_of(&text);
+        assert!(err.contains(expected), "{t}: {err}");
+        let line = text.lines().position(|l| l.starts_with("t = ")).unwrap() + 1;
+        assert!(err.contains(&format!("problem.toml:{line}:5")), "{t}: {err}");
+    }
+    // With an interior point, which appears twice.
+    let text = format!("{}\n[guess_table]\nt = [0.0, 0.5, 0.5, 1.0]\ny = [0.0, 0.1, 0.1, 0.0]\n", bvp_with("interval = [0.0, 1.0]", "interval = [0.0, 1.0]\ninterior = [0.5]"));
+    assert!(parse_problem("problem.toml", &text).is_ok(), "{}", error_of(&text));
+}
+
 #[test]
 fn bvp_ode_for_undeclared_variable() {
     insta::assert_snapshot!(error_of(&bvp_with("yp = \"-exp(y)\"", "yp = \"-exp(y)\"\nz = \"y\"")));

@@ -215,7 +215,7 @@ pub(crate) fn convert(r: &mut Reader<'_>, raw: &RawBvpFile) -> Option<BvpFile> {
         None => DEFAULT_GUESS_NODES,
     };
     let guess = if let Some(tab) = &raw.guess_table {
-        guess_table(r, tab, &variables)
+        guess_table(r, tab, &variables, interval)
     } else {
         let mut values = Vec::new();
         for (key, v) in &raw.variables.get_ref().0 {
@@ -298,13 +298,33 @@ fn definitions(r: &mut Reader<'_>, raw: &RawBvpFile, table: &HashMap<String, (Bv
     r.read_definitions(&raw.definitions, &known, &reserved);
 }
 
-fn guess_table(r: &mut Reader<'_>, tab: &toml::Spanned<RawGuessTable>, variables: &[String]) -> Option<GuessSpec> {
+fn guess_table(
+    r: &mut Reader<'_>,
+    tab: &toml::Spanned<RawGuessTable>,
+    variables: &[String],
+    [a, b]: [f64; 2],
+) -> Option<GuessSpec> {
     let cols = &tab.get_ref().0 .0;
-    let Some((_, t)) = cols.iter().find(|(k, _)| k.get_ref() == TIME) else {
+    let Some((_, t_col)) = cols.iter().find(|(k, _)| k.get_ref() == TIME) else {
         r.error(Diagnostic::new("[guess_table] needs a column `t` with the mesh").at(tab.span(), "no `t` column"));
         return None;
     };
-    let t = t.get_ref().clone();
+    let t = t_col.get_ref().clone();
+    // The mesh must span the interval and must not decrease (an interior point appears
+    // twice; the solver checks those); otherwise the solve would run on another interval.
+    let mesh_error = if t.len() < 2 {
+        Some(format!("the guess mesh `t` needs at least 2 values, found {}", t.len()))
+    } else if let Some(k) = (1..t.len()).find(|&k| !(t[k] >= t[k - 1])) {
+        Some(format!("the guess mesh `t` must increase: t[{k}] = {} follows t[{}] = {}", t[k], k - 1, t[k - 1]))
+    } else if t[0] != a || t[t.len() - 1] != b {
+        Some(format!("the guess mesh `t` runs from {} to {}, but the interval is [{a}, {b}]", t[0], t[t.len() - 1]))
+    } else {
+        None
+    };
+    if let Some(m) = mesh_error {
+        r.error(Diagnostic::new(m).at(t_col.span(), "the guess mesh"));
+        return None;
+    }
     let mut columns = vec![vec![0.0; t.len()]; variables.len()];
     for (key, col) in cols {
         if key.get_ref() == TIME {
