@@ -381,6 +381,7 @@ fn bvp_guess_table_mesh_must_span_the_interval_in_order() {
         ("[0.2, 0.5, 1.0]", "the guess mesh `t` runs from 0.2 to 1, but the interval is [0, 1]"),
         ("[0.0, 0.7, 0.5, 1.0]", "the guess mesh `t` must increase: t[2] = 0.5 follows t[1] = 0.7"),
         ("[1.0]", "the guess mesh `t` needs at least 2 values, found 1"),
+        ("[0.0, nan, 1.0]", "the guess mesh `t` has a value that is not a finite number: t[1] = NaN"),
     ] {
         let n = t.matches(',').count() + 1;
         let y = vec!["0.0"; n].join(", ");

@@ -314,7 +314,9 @@ fn guess_table(
     // twice; the solver checks those); otherwise the solve would run on another interval.
     let mesh_error = if t.len() < 2 {
         Some(format!("the guess mesh `t` needs at least 2 values, found {}", t.len()))
-    } else if let Some(k) = (1..t.len()).find(|&k| !(t[k] >= t[k - 1])) {
+    } else if let Some(k) = t.iter().position(|v| !v.is_finite()) {
+        Some(format!("the guess mesh `t` has a value that is not a finite number: t[{k}] = {}", t[k]))
+    } else if let Some(k) = (1..t.len()).find(|&k| t[k] < t[k - 1]) {
         Some(format!("the guess mesh `t` must increase: t[{k}] = {} follows t[{}] = {}", t[k], k - 1, t[k - 1]))
     } else if t[0] != a || t[t.len() - 1] != b {
         Some(format!("the guess mesh `t` runs from {} to {}, but the interval is [{a}, {b}]", t[0], t[t.len() - 1]))
