@@ -488,26 +488,41 @@ fn unused_control() {
     insta::assert_snapshot!(error_of(&with("u = { lower = -1.0, upper = 1.0 }", "u = { lower = -1.0, upper = 1.0 }\nw = {}")));
 }
 
-/// A state constraint that the fixed initial or final values violate is refused, naming the
-/// end, the constraint and its g, at the constraint; one met with equality is accepted (at
-/// rounding level too), and one that cannot be evaluated at an end (a parameter, or `t` at
-/// a free final time) is left to the solve.
+/// A hard state constraint that the fixed end values violate is refused, naming the end,
+/// the constraint and g, at the constraint: SCOP at both ends, hard FDA rows at the final
+/// end (a start outside can be left by the control). Accepted: equality (at rounding level,
+/// also on a large scale), the penalty and soft rows (they allow violation), an FDA start
+/// outside, and a g that cannot be evaluated at an end (`t` at a free final time).
 #[test]
 fn state_constraint_violated_at_a_fixed_end_is_an_error() {
-    let sc = |g: &str| format!("{BASE}\n[[state_constraint]]\nname = \"s\"\nconstraint = \"{g}\"\nmethod = \"fda\"\ndt = 0.01\n");
+    let sc = |g: &str, method: &str| format!("{BASE}\n[[state_constraint]]\nname = \"s\"\nconstraint = \"{g}\"\n{method}\n");
+    let (fda, scop) = ("method = \"fda\"\ndt = 0.01", "method = \"scop\"");
     // BASE: x from 0 to 1, v from 0 to 0, tf = 1.
-    let err = error_of(&sc("x <= 0.5"));
+    let err = error_of(&sc("x <= 0.5", fda));
     assert!(err.contains("the final values violate the state constraint `s`: g = 0.5 > 0"), "{err}");
     assert!(!err.contains("initial values"), "{err}");
-    let line = sc("x <= 0.5").lines().position(|l| l.starts_with("constraint =")).unwrap() + 1;
+    let line = sc("x <= 0.5", fda).lines().position(|l| l.starts_with("constraint =")).unwrap() + 1;
     assert!(err.contains(&format!("problem.toml:{line}:14")), "{err}");
-    let err = error_of(&sc("x - t <= -0.5"));
+    let err = error_of(&sc("x - t <= -0.5", scop));
     assert!(err.contains("the initial values violate the state constraint `s`: g = 0.5 > 0"), "{err}");
     assert!(err.contains("the final values violate"), "{err}");
-    for ok in ["x <= 1", "x^2 + v^2 <= 1", "(x - 0.1)^2 + (v - 0.3)^2 <= 0.9^2 + 0.3^2"] {
-        let text = sc(ok);
-        assert!(parse_problem("problem.toml", &text).is_ok(), "{ok}: {}", error_of(&text));
+    // On a circle of radius 1e4 at both ends: g is 1.5e-8 from rounding, not a violation.
+    let circle = format!(
+        "[ocp]\nname = \"circle\"\ntf = 1.0\n[constants]\nR = 10000.0\nth = 0.5\n[states]\n\
+         x = {{ initial = \"R*cos(th)\", final = \"R*cos(th)\" }}\ny = {{ initial = \"R*sin(th)\", final = \"R*sin(th)\" }}\n\
+         [controls]\nu = {{}}\n[dynamics]\nx = \"-y*u\"\ny = \"x*u\"\n[cost]\nrunning = \"u^2\"\n\
+         [[state_constraint]]\nconstraint = \"x^2 + y^2 <= R^2\"\n{scop}\n"
+    );
+    for ok in [
+        sc("x <= 1", fda),
+        sc("x^2 + v^2 <= 1", scop),
+        sc("(x - 0.1)^2 + (v - 0.3)^2 <= 0.9^2 + 0.3^2", fda),
+        sc("x <= 0.5", "method = \"penalty\"\neps = 0.01"),
+        sc("x <= 0.5", "method = \"fda\"\ndt = 0.01\nsoftness = \"1e-4\""),
+        sc("x >= 0.5", fda),
+        sc("x + t <= 1.5", fda).replace("tf = 1.0", "tf = { guess = 1.0 }"),
+        circle,
+    ] {
+        assert!(parse_problem("problem.toml", &ok).is_ok(), "{ok}: {}", error_of(&ok));
     }
-    let free = sc("x + t <= 1.5").replace("tf = 1.0", "tf = { guess = 1.0 }");
-    assert!(parse_problem("problem.toml", &free).is_ok(), "{}", error_of(&free));
 }

@@ -147,7 +147,9 @@ impl SourceFile {
         // The span's first character, as an index into the line's characters.
         let c0 = self.text[line_start..start].chars().count().min(chars.len());
         let (lo, hi) = if chars.len() > SNIPPET_MAX_CHARS {
-            (c0.saturating_sub(SNIPPET_CONTEXT), (c0 + width + SNIPPET_CONTEXT).min(chars.len()))
+            // A span longer than the window shows its first 2 SNIPPET_CONTEXT characters.
+            let shown = if width > 2 * SNIPPET_CONTEXT { 2 * SNIPPET_CONTEXT } else { width + SNIPPET_CONTEXT };
+            (c0.saturating_sub(SNIPPET_CONTEXT), (c0 + shown).min(chars.len()))
         } else {
             (0, chars.len())
         };
@@ -255,6 +257,11 @@ mod tests {
         let at = carets.find('^').unwrap();
         assert_eq!(&shown[at..at + 1], "y", "{shown}\n{carets}");
         assert!(carets.ends_with("^ not declared"), "{carets}");
+        // A span longer than the window (a whole long formula) shows its start, cut.
+        let out = src.render(&Diagnostic::new("no control appears").at(text.find('x').unwrap()..text.len() - 2, "here"));
+        let lines: Vec<&str> = out.lines().collect();
+        assert!(lines[3].len() < 2 * SNIPPET_CONTEXT + 30 && lines[3].ends_with(CUT), "{}", lines[3]);
+        assert_eq!(lines[4].matches('^').count(), 2 * SNIPPET_CONTEXT, "{}", lines[4]);
         // A short line is shown whole.
         let src = SourceFile::new("b.toml", "x = \"y\"\n");
         let out = src.render(&Diagnostic::new("unknown symbol `y`").at(5..6, "not declared"));

@@ -6,11 +6,23 @@ use std::collections::HashMap;
 use super::error::{Item, ModelError, ModelErrorKind, ModelErrors, Place, SymbolKind};
 use super::model::*;
 use super::suggest::suggest;
-use crate::expr::Expr;
+use crate::expr::{Expr, Node};
 
-/// Largest `g` at a fixed end that still counts as on a state constraint `g <= 0` (the
-/// rounding of evaluating `g`, e.g. `x^2 + y^2 - 1` at a point of the circle).
-pub const END_VIOLATION_SLACK: f64 = 1e-9;
+/// Largest `g`, relative to `1 +` the sum of the magnitudes of its additive terms, that
+/// still counts as on a state constraint `g <= 0` at a fixed end: far above the rounding of
+/// `g` (`x^2 + y^2 - R^2` on a circle of radius 1e4 gives 1.5e-8 absolute); a violation
+/// this small is left to the solver.
+pub const END_VIOLATION_SLACK: f64 = 1e-6;
+
+/// `sum |t_j|` over the additive terms `t_j` of `e` (through `+`, `-` and negation), each
+/// evaluated with `lookup`; `None` if one cannot be.
+fn additive_scale(e: &Expr, lookup: &dyn Fn(&str) -> Option<f64>) -> Option<f64> {
+    match e.node() {
+        Node::Add(a, b) | Node::Sub(a, b) => Some(additive_scale(a, lookup)? + additive_scale(b, lookup)?),
+        Node::Neg(a) => additive_scale(a, lookup),
+        _ => e.eval(lookup).ok().map(f64::abs),
+    }
+}
 
 /// Function names of the expression language; reserved as variable names.
 pub const FUNCTION_NAMES: &[&str] = &[
@@ -429,16 +441,22 @@ impl<'a> Checker<'a> {
         }
     }
 
-    /// A state constraint `g <= 0` that the fixed initial (or final) values violate makes
-    /// the problem infeasible: checked where `g` can be evaluated there at c = 1 (every
-    /// state in it fixed at that end, `t` at a fixed `t0` / `tf`, no parameters). A value
-    /// up to [`END_VIOLATION_SLACK`] counts as on the constraint (rounding of `g`).
+    /// A hard state constraint `g <= 0` that fixed end values violate makes the problem
+    /// infeasible: checked at c = 1 where `g` can be evaluated at that end (every state in
+    /// it fixed there, `t` at a fixed `t0` / `tf`, no parameters), with the slack
+    /// [`END_VIOLATION_SLACK`] relative to the size of `g`'s terms. Which ends, by method:
+    /// - SCOP: both (its interior conditions `g = 0` cannot move a fixed end);
+    /// - hard FDA / Taylor rows: the final end only (the row at `t` bounds `g` at
+    ///   `t + dt`, so a start outside can be left by the control; an end outside cannot be
+    ///   reached from inside);
+    /// - the penalty and soft rows (softness > 0 at c = 1) allow violation: not checked.
     fn state_constraints_at_the_ends(&mut self) {
         let ocp = self.ocp;
         let tf = match ocp.horizon.tf {
             FinalTime::Fixed(tf) => Some(tf),
             FinalTime::Free { .. } => None,
         };
+        let soft = |e: &Expr| !ocp.eval_value(e, 1.0).is_ok_and(|v| v == 0.0);
         for (end, t_end) in [("initial", Some(ocp.horizon.t0)), ("final", tf)] {
             let lookup = |name: &str| -> Option<f64> {
                 match name {
@@ -454,11 +472,19 @@ impl<'a> Checker<'a> {
                 }
             };
             for (i, sc) in ocp.state_constraints.iter().enumerate() {
-                if let Ok(value) = sc.g.eval(&lookup) {
-                    if value > END_VIOLATION_SLACK {
-                        let name = sc.name.clone();
-                        self.push(ModelErrorKind::ConstraintViolatedAtEnd { end, name, value }, Item::StateConstraint(i), "");
+                let checked = match &sc.method {
+                    StateConstraintMethod::Scop => true,
+                    StateConstraintMethod::Fda { softness, .. } | StateConstraintMethod::Taylor { softness, .. } => {
+                        end == "final" && !soft(softness)
                     }
+                    StateConstraintMethod::Penalty { .. } => false,
+                };
+                let (Ok(value), Some(scale)) = (sc.g.eval(&lookup), additive_scale(&sc.g, &lookup)) else {
+                    continue;
+                };
+                if checked && value > END_VIOLATION_SLACK * (1.0 + scale) {
+                    let name = sc.name.clone();
+                    self.push(ModelErrorKind::ConstraintViolatedAtEnd { end, name, value }, Item::StateConstraint(i), "");
                 }
             }
         }

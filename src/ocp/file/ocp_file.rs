@@ -255,7 +255,6 @@ fn definitions(r: &mut Reader<'_>, raw: &RawOcpFile) {
     r.read_definitions(&raw.definitions, &known, &reserved_meaning);
 }
 
-/// `name`, or `name_lower`/`name_upper` for the two halves of a two-sided constraint.
 /// Whether `upper` is the same problem as `lower` found again on the upper side of a
 /// two-sided constraint (names from [`side_name`]): the same place and text but for the side.
 fn is_upper_twin(lower: &Diagnostic, upper: &Diagnostic) -> bool {
@@ -264,6 +263,7 @@ fn is_upper_twin(lower: &Diagnostic, upper: &Diagnostic) -> bool {
         && Diagnostic { message: lower.message.replace("_lower`", "_upper`"), ..lower.clone() } == *upper
 }
 
+/// `name`, or `name_lower`/`name_upper` for the two halves of a two-sided constraint.
 fn side_name(name: &str, j: usize, count: usize) -> String {
     match (count, j) {
         (1, _) => name.to_string(),
