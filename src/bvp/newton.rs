@@ -47,8 +47,9 @@ pub fn converged(col: &Collocation, mesh: &Mesh, h: &[f64], n: usize, settings: 
     let ulp = ROUNDOFF_FLOOR * f64::EPSILON;
     let floor = mesh.jump_floor(settings);
     let n_int = h.len();
-    // Plain loops over the regions' intervals (the iterator form of `Mesh::intervals`
-    // did not optimize into them; this test runs after every Newton step).
+    // Plain loops over the regions' intervals: this test runs after every Newton step, and
+    // even the `Mesh::intervals` cursor costs 1.3 % more instructions per shock-layer solve
+    // (callgrind, `BVP_BENCH_COUNT=3 bvp_bench shock`) than these loops.
     let mut colloc = true;
     'regions: for r in 0..mesh.n_regions() {
         for k in mesh.region_start[r]..mesh.region_start[r + 1] - 1 {

@@ -479,10 +479,13 @@ impl<'a> Checker<'a> {
                     }
                     StateConstraintMethod::Penalty { .. } => false,
                 };
+                if !checked {
+                    continue;
+                }
                 let (Ok(value), Some(scale)) = (sc.g.eval(&lookup), additive_scale(&sc.g, &lookup)) else {
                     continue;
                 };
-                if checked && value > END_VIOLATION_SLACK * (1.0 + scale) {
+                if value > END_VIOLATION_SLACK * (1.0 + scale) {
                     let name = sc.name.clone();
                     self.push(ModelErrorKind::ConstraintViolatedAtEnd { end, name, value }, Item::StateConstraint(i), "");
                 }
