@@ -11,9 +11,7 @@
 
 use std::time::Instant;
 
-use pontryagin::bvp::abd::AbdFactor;
-use pontryagin::bvp::collocation::{assemble_and_factor, BcJacobian, Collocation, Counters, JacobianWork};
-use pontryagin::bvp::mesh::Mesh;
+use pontryagin::bvp::bench::{assemble_and_factor, AbdFactor, BcJacobian, Collocation, Counters, JacobianWork, Mesh};
 use pontryagin::bvp::models::{max_node_error, Bratu, ClosedForm, LinearChain, Periodic, ShockLayer, SturmLiouville};
 use pontryagin::bvp::{solve, BvpGuess, BvpObserver, BvpProblem, BvpSettings, BvpSolution, MeshInfo, NewtonInfo};
 

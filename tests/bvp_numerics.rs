@@ -4,9 +4,7 @@
 
 use faer::prelude::*;
 use faer::sparse::{SparseColMat, Triplet};
-use pontryagin::bvp::abd::{AbdFactor, AbdMatrix};
-use pontryagin::bvp::collocation::{assemble_jacobian, Collocation, Counters, JacobianWork};
-use pontryagin::bvp::mesh::Mesh;
+use pontryagin::bvp::bench::{assemble_jacobian, AbdFactor, AbdMatrix, Collocation, Counters, JacobianWork, Mesh};
 use pontryagin::bvp::models::{max_node_error, Bratu, ClosedForm, Exponential, ShockLayer, SturmLiouville, TwoRegion};
 use pontryagin::bvp::{solve, BvpGuess, BvpProblem, BvpSettings, BvpStatus, MeshControl};
 

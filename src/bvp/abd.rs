@@ -57,6 +57,7 @@ pub struct AbdMatrix {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 #[error("singular Newton matrix (zero pivot in unknown {column})")]
 pub struct SingularMatrix {
+    /// Global unknown index of the zero pivot (`k * n + i` for node `k`, then the parameters).
     pub column: usize,
 }
 

@@ -27,16 +27,22 @@ use super::{BvpProblem, EvalSource};
 /// A non-finite model value: where and in which function.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NonFiniteAt {
+    /// Time of the evaluation (`a` for the boundary conditions).
     pub t: f64,
+    /// Index of the first non-finite entry of the value written.
     pub component: usize,
+    /// The model function that wrote it.
     pub source: EvalSource,
 }
 
 /// Work counters filled by the evaluation routines.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Counters {
+    /// Calls of `BvpProblem::rhs`.
     pub rhs: usize,
+    /// Calls of `BvpProblem::rhs_jac` that returned `true`.
     pub rhs_jac: usize,
+    /// Calls of `BvpProblem::bc`.
     pub bc: usize,
 }
 
@@ -59,8 +65,9 @@ pub struct Collocation {
     pub f_mid: Vec<f64>,
     /// Residual in the global row order: `Phi_i` interval by interval, then `bc` (`n_bc`).
     pub res: Vec<f64>,
-    /// `ya`, `yb` gathered from the iterate (`R n` each).
+    /// `ya[r] = y(tau_r^+)` gathered from the iterate, region-major (`R n`).
     pub ya: Vec<f64>,
+    /// `yb[r] = y(tau_{r+1}^-)` gathered from the iterate, region-major (`R n`).
     pub yb: Vec<f64>,
 }
 

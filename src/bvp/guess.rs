@@ -13,8 +13,11 @@ use super::{BvpProblem, BvpSolution};
 /// `solve` validates all of this and returns a `BvpSetupError` naming the bad entry.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BvpGuess {
+    /// Node times, increasing, interfaces twice.
     pub mesh: Vec<f64>,
+    /// Node-major values: `y[k * n + i]` is component `i` at node `k`.
     pub y: Vec<f64>,
+    /// Guesses of the `n_p` unknown parameters.
     pub p: Vec<f64>,
 }
 

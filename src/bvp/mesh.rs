@@ -9,7 +9,9 @@ use super::{BvpProblem, BvpSettings, EvalSource};
 /// of region `r + 1`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mesh {
+    /// Node times `t_0 <= ... <= t_{M-1}` (equal only at an interface).
     pub t: Vec<f64>,
+    /// `region_start[r]` is the first node of region `r` (`R + 1` entries).
     pub region_start: Vec<usize>,
 }
 
@@ -214,9 +216,13 @@ pub enum NodeOrigin {
 /// The new mesh and what changed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Refinement {
+    /// The new mesh.
     pub mesh: Mesh,
+    /// Old intervals that received one node (the midpoint).
     pub refined_once: usize,
+    /// Old intervals that received two nodes (at their thirds).
     pub refined_twice: usize,
+    /// Old nodes removed by coarsening.
     pub removed: usize,
     /// Origin of every new node (`mesh.t.len()` entries).
     pub origin: Vec<NodeOrigin>,
@@ -292,9 +298,13 @@ fn removed_allowed(new_t: &[f64], tk: f64) -> bool {
 /// intervals (`f_mid`, where `mid_known`).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct KnownValues {
+    /// `F` at the new nodes, node-major (`M n`); meaningful where `node_known`.
     pub f: Vec<f64>,
+    /// Per new node: `f` holds its carried-over `F`.
     pub node_known: Vec<bool>,
+    /// `f_m` of the new intervals (`(M - R) n`); meaningful where `mid_known`.
     pub f_mid: Vec<f64>,
+    /// Per new interval: `f_mid` holds its carried-over `f_m`.
     pub mid_known: Vec<bool>,
 }
 

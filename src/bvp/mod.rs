@@ -4,14 +4,15 @@
 //! This layer knows nothing of optimal control. Method (DESIGN.md 3.5; Kierzenka and
 //! Shampine, "A BVP solver based on residual control and the MATLAB PSE", ACM TOMS 27, 2001;
 //! the documentation of scipy's `solve_bvp`):
-//! - 3-stage Lobatto IIIA (Simpson) collocation, 4th order, with the C1 cubic interpolant
-//!   ([`collocation`]);
+//! - 3-stage Lobatto IIIA (Simpson) collocation, 4th order, with the C1 cubic interpolant;
 //! - damped Newton with the affine-invariant natural-level test, Armijo backtracking and
-//!   Jacobian reuse ([`newton`]);
+//!   Jacobian reuse;
 //! - an almost-block-diagonal linear solver, block elimination with partial pivoting,
-//!   `O(N n^3)` ([`abd`]);
-//! - residual control of the continuous extension with node insertion and coarsening
-//!   ([`mesh`]).
+//!   `O(N n^3)`;
+//! - residual control of the continuous extension with node insertion and coarsening.
+//!
+//! The public entry point is [`solve`]: a [`BvpProblem`], a [`BvpGuess`] and
+//! [`BvpSettings`] in, a [`BvpSolution`] out, an optional [`BvpObserver`] watching.
 //!
 //! ```no_run
 //! use pontryagin::bvp::{solve, BvpGuess, BvpProblem, BvpSettings};
@@ -32,14 +33,15 @@
 //! assert!(sol.status.is_converged());
 //! ```
 
-pub mod abd;
-pub mod collocation;
+pub(crate) mod abd;
+pub(crate) mod collocation;
 mod error;
 mod guess;
 mod kernels;
-pub mod mesh;
+pub(crate) mod mesh;
+#[doc(hidden)]
 pub mod models;
-pub mod newton;
+pub(crate) mod newton;
 mod observer;
 mod problem;
 mod settings;
@@ -53,3 +55,15 @@ pub use problem::{n_bc, BvpProblem};
 pub use settings::{BvpSettings, MeshControl};
 pub use solution::{BvpSolution, BvpStats, BvpStatus, EvalSource};
 pub use solver::solve;
+
+/// The assembly and factorization internals, for the factor-only timing of
+/// `examples/bvp_bench.rs` and the Jacobian and ABD checks of `tests/bvp_numerics.rs`;
+/// not part of the API.
+#[doc(hidden)]
+pub mod bench {
+    pub use super::abd::{AbdFactor, AbdMatrix};
+    pub use super::collocation::{
+        assemble_and_factor, assemble_jacobian, BcJacobian, Collocation, Counters, JacobianWork,
+    };
+    pub use super::mesh::Mesh;
+}

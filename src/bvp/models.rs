@@ -68,7 +68,10 @@ fn put(out: &mut [f64], v: &[f64]) {
 /// `y'' = k^2 y`, `y(0) = 0`, `y(1) = sinh k`; `y = sinh(k t)`. State `(y, y')`.
 #[derive(Debug, Clone)]
 pub struct Exponential {
+    /// The rate `k` of `y = sinh(k t)`.
     pub k: f64,
+    /// Whether `rhs_jac`/`bc_jac` report their analytic Jacobians (`false`: the solver
+    /// falls back to finite differences on the same problem).
     pub analytic: bool,
 }
 
@@ -111,10 +114,16 @@ impl ClosedForm for Exponential {
 /// `q_j = sin(w_j t + j)`, `w_j = omega (1 + j/m)`; Dirichlet conditions `q(0)`, `q(T)`.
 #[derive(Debug, Clone)]
 pub struct LinearChain {
+    /// Number of masses `m` (the state has `n = 2m` components, `q` then `v`).
     pub m: usize,
+    /// Base frequency `omega` of the exact solution `q_j = sin(w_j t + j)`.
     pub omega: f64,
+    /// End time `T` of the interval `[0, T]`.
     pub t_end: f64,
+    /// `true`: the dense coupling matrix `K`; `false`: the tridiagonal chain.
     pub dense: bool,
+    /// Whether `rhs_jac`/`bc_jac` report their analytic Jacobians (`false`: the solver
+    /// falls back to finite differences on the same problem).
     pub analytic: bool,
     /// `K`, row-major `m x m` (built by [`LinearChain::new`]).
     k: Vec<f64>,
@@ -216,6 +225,8 @@ impl ClosedForm for LinearChain {
 pub struct SturmLiouville {
     /// The eigenvalue index used by [`ClosedForm::exact`] (`lambda = k^2`).
     pub k: u32,
+    /// Whether `rhs_jac`/`bc_jac` report their analytic Jacobians (`false`: the solver
+    /// falls back to finite differences on the same problem).
     pub analytic: bool,
 }
 
@@ -262,7 +273,10 @@ impl ClosedForm for SturmLiouville {
 /// `y = erf(t / sqrt(2 eps)) / erf(1 / sqrt(2 eps))`. State `(y, y')`.
 #[derive(Debug, Clone)]
 pub struct ShockLayer {
+    /// The layer parameter `eps > 0`; the layer at `t = 0` has width `~ sqrt(2 eps)`.
     pub eps: f64,
+    /// Whether `rhs_jac`/`bc_jac` report their analytic Jacobians (`false`: the solver
+    /// falls back to finite differences on the same problem).
     pub analytic: bool,
 }
 
@@ -305,9 +319,12 @@ impl ClosedForm for ShockLayer {
 /// cosh(theta/4)`; for `lambda < 3.51...` two roots, the lower (`upper = false`) and the upper.
 #[derive(Debug, Clone)]
 pub struct Bratu {
+    /// The parameter `lambda` of `y'' + lambda e^y = 0` (no solution above `3.51...`).
     pub lambda: f64,
     /// Which branch [`ClosedForm::exact`] refers to.
     pub upper: bool,
+    /// Whether `rhs_jac`/`bc_jac` report their analytic Jacobians (`false`: the solver
+    /// falls back to finite differences on the same problem).
     pub analytic: bool,
 }
 
@@ -381,6 +398,8 @@ impl ClosedForm for Bratu {
 /// `y = cos t + sin(2t)/2` (unique: `y'' = y` has no periodic solution).
 #[derive(Debug, Clone)]
 pub struct Periodic {
+    /// Whether `rhs_jac`/`bc_jac` report their analytic Jacobians (`false`: the solver
+    /// falls back to finite differences on the same problem).
     pub analytic: bool,
 }
 
@@ -422,6 +441,8 @@ impl ClosedForm for Periodic {
 /// `A = (1 - sinh 1)/(sin 1 cosh 1 + cos 1 sinh 1)`, `B = A sin 1`, `C = A cos 1 + 1`.
 #[derive(Debug, Clone)]
 pub struct TwoRegion {
+    /// Whether `rhs_jac`/`bc_jac` report their analytic Jacobians (`false`: the solver
+    /// falls back to finite differences on the same problem).
     pub analytic: bool,
 }
 

@@ -102,14 +102,23 @@ impl Default for NewtonWork {
 
 /// Newton state shared with the caller.
 pub struct NewtonRun<'a, 'o> {
+    /// The model.
     pub problem: &'a dyn BvpProblem,
+    /// The mesh the collocation equations are solved on.
     pub mesh: &'a Mesh,
+    /// Tolerances, iteration limits and line-search constants.
     pub settings: &'a BvpSettings,
+    /// Index of `mesh` in the run (0 for the guess mesh), reported to the observer.
     pub mesh_index: usize,
+    /// Model-call counters of the whole run, incremented here.
     pub counters: &'a mut Counters,
+    /// Newton iterations of the whole run, incremented here.
     pub iterations: &'a mut usize,
+    /// Jacobian assemblies (= ABD factorizations) of the whole run, incremented here.
     pub factorizations: &'a mut usize,
+    /// Receives one `NewtonInfo` per iteration.
     pub observer: Option<&'a mut (dyn BvpObserver + 'o)>,
+    /// Buffers reused across iterations and meshes.
     pub work: &'a mut NewtonWork,
     /// Model values at the starting iterate already known from the previous mesh.
     pub known: Option<&'a KnownValues>,

@@ -27,13 +27,15 @@ pub struct NewtonInfo {
 pub struct MeshInfo {
     /// Index of the new mesh.
     pub mesh_index: usize,
-    /// Nodes before / after.
+    /// Nodes of the old mesh.
     pub nodes_before: usize,
+    /// Nodes of the new mesh.
     pub nodes_after: usize,
     /// Max relative rms residual on the old mesh (the reason for the change).
     pub max_residual: f64,
-    /// Intervals that received one / two new nodes.
+    /// Intervals that received one new node (at the midpoint).
     pub refined_once: usize,
+    /// Intervals that received two new nodes (at a third and two thirds).
     pub refined_twice: usize,
     /// Nodes removed by coarsening.
     pub removed: usize,

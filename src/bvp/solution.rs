@@ -30,8 +30,11 @@ pub enum BvpStatus {
     /// The model returned NaN or infinity at time `t` in component `component` (of the
     /// derivative, or of the bc residual for `EvalSource::Bc*`, where `t` is `a`).
     NonFinite {
+        /// Time of the evaluation (`a` for the boundary conditions).
         t: f64,
+        /// Component of the derivative, or row of the bc residual.
         component: usize,
+        /// The model function that produced it.
         source: EvalSource,
     },
     /// The collocation equations were solved, but the boundary conditions could not be
