@@ -34,7 +34,7 @@ use super::kernels::{axpy_lanes, dot, have_fma};
 pub struct AbdMatrix {
     /// Components per node.
     pub n: usize,
-    /// Parameters.
+    /// Number of unknown parameters `n_p` (the last `n_p` columns).
     pub n_p: usize,
     /// `region_start[r]` = first node of region `r`, `region_start[R]` = number of nodes `M`.
     pub region_start: Vec<usize>,

@@ -614,7 +614,7 @@ impl BlockSource for ModelBlocks<'_> {
 }
 
 /// [`assemble_jacobian`] and [`AbdFactor::refactor`] in one pass: each interval's blocks are
-/// formed straight into the elimination's working rows just before their elimination step (the same values, the same factorization; see [`AbdFactor::factor_with`]),
+/// formed straight into the elimination's working rows just before their elimination step (the same values, the same factorization; see `AbdFactor::factor_with`),
 /// so that the `2 (M - R) n^2` block entries are never written out and read back.
 ///
 /// `Err` if the model returns a non-finite value (the first in the order: node and midpoint

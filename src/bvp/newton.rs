@@ -102,7 +102,7 @@ impl Default for NewtonWork {
 
 /// Newton state shared with the caller.
 pub struct NewtonRun<'a, 'o> {
-    /// The model.
+    /// The BVP being solved.
     pub problem: &'a dyn BvpProblem,
     /// The mesh the collocation equations are solved on.
     pub mesh: &'a Mesh,

@@ -85,7 +85,7 @@ pub struct BvpSolution {
     pub y: Vec<f64>,
     /// Derivatives `F(t_k, y_k, p)` at the nodes, node-major.
     pub yp: Vec<f64>,
-    /// Parameters.
+    /// The unknown parameters `p` (`n_p` values).
     pub p: Vec<f64>,
     /// Relative rms residual of each interval, in mesh order, skipping the zero-length
     /// interface gaps (`mesh.len() - R` entries). Empty if the run stopped before they were

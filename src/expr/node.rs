@@ -108,7 +108,7 @@ impl Func1 {
 /// `sign(x)`: -1 for x < 0, 0 for x == 0 (either zero), 1 for x > 0, NaN for NaN.
 #[inline]
 #[must_use]
-pub fn sign(x: f64) -> f64 {
+pub(crate) fn sign(x: f64) -> f64 {
     if x > 0.0 {
         1.0
     } else if x < 0.0 {
@@ -158,7 +158,7 @@ impl Func2 {
 /// `select(c, t, f)`: `t` where `c >= 0`, else `f` (also `f` when `c` is NaN).
 #[inline]
 #[must_use]
-pub fn select(c: f64, t: f64, f: f64) -> f64 {
+pub(crate) fn select(c: f64, t: f64, f: f64) -> f64 {
     if c >= 0.0 {
         t
     } else {

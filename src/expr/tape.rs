@@ -31,7 +31,7 @@ pub enum CompileError {
     /// An output uses a symbol that is not among the inputs.
     #[error("symbol `{name}` is used by output {output} but is not an input")]
     UnboundSymbol {
-        /// The symbol.
+        /// The symbol's name.
         name: String,
         /// Index of the first output using it.
         output: usize,
@@ -47,7 +47,7 @@ pub enum CompileError {
     /// The same symbol is given twice as input.
     #[error("input `{name}` is given twice")]
     DuplicateInput {
-        /// The symbol.
+        /// The symbol's name.
         name: String,
     },
 }

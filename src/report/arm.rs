@@ -21,7 +21,7 @@ const PANEL_PIXELS: u32 = 560;
 /// Height of the figure's title strip in pixels.
 const TITLE_HEIGHT: u32 = 40;
 /// Stroke width of a link (also identifies link segments in the SVG, see the test).
-pub const LINK_STROKE: u32 = 3;
+pub(crate) const LINK_STROKE: u32 = 3;
 /// Stroke width of a legend line (differs from LINK_STROKE so links stay countable).
 const LEGEND_STROKE: u32 = 4;
 /// Stroke width of the tip path.
@@ -69,7 +69,7 @@ pub struct StroboSummary {
 
 /// Joint positions `p_0 .. p_n` of a planar arm (module formula).
 #[must_use]
-pub fn joint_positions(link_lengths: &[f64], angles: &[f64]) -> Vec<(f64, f64)> {
+pub(crate) fn joint_positions(link_lengths: &[f64], angles: &[f64]) -> Vec<(f64, f64)> {
     let mut p = vec![(0.0, 0.0)];
     let (mut x, mut y, mut phi) = (0.0, 0.0, 0.0);
     for (l, q) in link_lengths.iter().zip(angles) {

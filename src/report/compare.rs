@@ -78,7 +78,9 @@ pub enum RowStatus {
 /// One row of the comparison.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct MethodRow {
+    /// The state-constraint method of this row.
     pub method: CompareMethod,
+    /// How its run ended; the measures below are of its last good solution.
     pub status: RowStatus,
     /// Details (the stop reason, the penalty eps, SCOP points, ...).
     pub message: String,
@@ -95,6 +97,7 @@ pub struct MethodRow {
     pub scop_iterations: Option<usize>,
     /// Mesh nodes of the final solution (direct: collocation points).
     pub nodes: Option<usize>,
+    /// Wall time of the method's whole run, in seconds.
     pub wall_time_s: f64,
     /// `cost - cost_direct`.
     pub cost_minus_direct: Option<f64>,
@@ -105,14 +108,17 @@ pub struct MethodRow {
 /// `compare.json`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CompareSummary {
+    /// The problem's name (`Ocp::name`).
     pub problem: String,
     /// Intervals of the direct solve.
     pub direct_intervals: usize,
+    /// One row per method, in the order requested.
     pub rows: Vec<MethodRow>,
 }
 
 /// A solution as states over time, for measuring and plotting.
 pub struct Trajectory<'a> {
+    /// The method that produced it (`Direct` is the reference of the difference plot).
     pub method: CompareMethod,
     /// Legend label.
     pub label: String,
@@ -125,8 +131,17 @@ pub struct Trajectory<'a> {
 /// Errors of the comparison measures and plots.
 #[derive(Debug, thiserror::Error)]
 pub enum CompareError {
+    /// A state constraint's `g` does not evaluate on a trajectory (e.g. a NaN state).
     #[error("state constraint `{name}` does not evaluate at t = {t}: {reason}")]
-    Eval { name: String, t: f64, reason: String },
+    Eval {
+        /// The constraint's name.
+        name: String,
+        /// The sample time.
+        t: f64,
+        /// Why it did not evaluate.
+        reason: String,
+    },
+    /// A comparison plot could not be drawn or written.
     #[error(transparent)]
     Plot(#[from] PlotError),
 }

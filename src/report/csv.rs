@@ -12,6 +12,7 @@ use std::path::Path;
 /// A numeric table with named columns.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Table {
+    /// Column names, the header row.
     pub columns: Vec<String>,
     /// Row-major values; every row has `columns.len()` entries.
     pub rows: Vec<Vec<f64>>,
@@ -59,6 +60,7 @@ impl Table {
 /// line number in the file (for messages of the form `file:line`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct CsvText {
+    /// Column names from the header line, unquoted.
     pub columns: Vec<String>,
     /// `(line, cells)`; every row has `columns.len()` cells.
     pub rows: Vec<(usize, Vec<String>)>,
@@ -70,13 +72,38 @@ pub enum CsvReadError {
     /// The file cannot be read (`reason`: the OS error as text, so that the message
     /// carries it once whether or not a caller prints error sources).
     #[error("cannot read {path}: {reason}")]
-    Io { path: String, reason: String },
+    Io {
+        /// The file as given.
+        path: String,
+        /// The OS error, as text.
+        reason: String,
+    },
+    /// The file has no non-blank line, so no header.
     #[error("{path}: empty file (no header line)")]
-    Empty { path: String },
+    Empty {
+        /// The file as given.
+        path: String,
+    },
+    /// A data row has a different number of fields than the header.
     #[error("{path}:{line}: {found} fields, but the header has {expected} columns")]
-    Ragged { path: String, line: usize, found: usize, expected: usize },
+    Ragged {
+        /// The file as given.
+        path: String,
+        /// 1-based line number of the row.
+        line: usize,
+        /// Fields in that row.
+        found: usize,
+        /// Columns of the header.
+        expected: usize,
+    },
+    /// A quoted field is not closed before the end of its line.
     #[error("{path}:{line}: unterminated quoted field")]
-    Quote { path: String, line: usize },
+    Quote {
+        /// The file as given.
+        path: String,
+        /// 1-based line number of the field.
+        line: usize,
+    },
 }
 
 /// Reads a CSV file (see [`parse_csv`]).

@@ -30,7 +30,7 @@ pub fn bvp_status_name(status: &BvpStatus) -> &'static str {
 
 /// A sentence explaining a status (for `message` and the terminal).
 #[must_use]
-pub fn bvp_status_message(status: &BvpStatus, variables: &[String]) -> String {
+pub(crate) fn bvp_status_message(status: &BvpStatus, variables: &[String]) -> String {
     match status {
         BvpStatus::Converged => "converged: residual and boundary conditions within tolerance".into(),
         BvpStatus::MaxNodes => "the mesh needed more than max_nodes nodes to meet the tolerance (raise max_nodes, or loosen tolerance)".into(),
@@ -56,10 +56,13 @@ pub fn bvp_status_message(status: &BvpStatus, variables: &[String]) -> String {
 /// `summary.json` of `pontryagin bvp`.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct BvpSummary {
+    /// The problem's name (the BVP model's `name`).
     pub problem: String,
     /// See [`bvp_status_name`].
     pub status: String,
+    /// The status in words, naming the variable or condition at fault.
     pub message: String,
+    /// Mesh nodes of the final solution (interfaces counted twice).
     pub nodes: usize,
     /// Largest relative rms residual of the continuous extension over the intervals.
     pub max_residual: f64,
@@ -70,8 +73,11 @@ pub struct BvpSummary {
     pub jumps: Vec<f64>,
     /// Unknown parameters by name.
     pub parameters: BTreeMap<String, f64>,
+    /// Newton iterations over all meshes.
     pub newton_iterations: usize,
+    /// Mesh changes (refinement and/or coarsening).
     pub mesh_refinements: usize,
+    /// Wall time of the solve, in seconds.
     pub wall_time_s: f64,
 }
 

@@ -3,7 +3,7 @@
 pub mod arm;
 pub mod compare;
 pub mod csv;
-pub mod json;
+mod json;
 pub mod overlay;
 pub mod plot;
 pub mod solve;

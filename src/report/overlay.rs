@@ -20,21 +20,27 @@ pub const DEG_PER_RAD: f64 = 180.0 / std::f64::consts::PI;
 /// One input file and the name of its solution in the legend.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OverlayInput {
+    /// The CSV file.
     pub path: PathBuf,
+    /// Its legend name (prefixed to the split values when the file holds several series).
     pub label: String,
 }
 
 /// A column's values are multiplied by `factor` and shown in `unit`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scale {
+    /// Finite, non-zero multiplier, e.g. [`DEG_PER_RAD`].
     pub factor: f64,
+    /// Unit of the scaled values, shown in the axis caption; `None` keeps the column name.
     pub unit: Option<String>,
 }
 
 /// Bounds of a column, in the plotted (scaled) units; drawn as dashed horizontal lines.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Bound {
+    /// Lower bound, if any.
     pub lower: Option<f64>,
+    /// Upper bound, if any.
     pub upper: Option<f64>,
 }
 
@@ -79,6 +85,7 @@ pub struct Series {
     pub label: String,
     /// The file it came from.
     pub source: String,
+    /// The abscissa column's values (`OverlaySpec::x`), non-decreasing.
     pub x: Vec<f64>,
     /// Column names and values (the selected columns, or every numeric one).
     pub columns: Vec<(String, Vec<f64>)>,
@@ -104,26 +111,94 @@ pub struct OverlaySummary {
 /// Errors of the overlay: every one names the file (and line and column where there is one).
 #[derive(Debug, thiserror::Error)]
 pub enum OverlayError {
+    /// An input file cannot be read or is not a well-formed CSV table.
     #[error(transparent)]
     Csv(#[from] CsvReadError),
+    /// The list of input files is empty.
     #[error("nothing to plot: no input file")]
     NoInput,
+    /// A requested column (abscissa, split, panel) is not in a file.
     #[error("{path}: no column `{column}` (the file has: {available})")]
-    MissingColumn { path: String, column: String, available: String },
+    MissingColumn {
+        /// The file as given.
+        path: String,
+        /// The column asked for.
+        column: String,
+        /// The file's columns, comma separated.
+        available: String,
+    },
+    /// A cell of a plotted column does not parse as a number.
     #[error("{path}:{line}: column `{column}`: `{cell}` is not a number{hint}")]
-    NotNumber { path: String, line: usize, column: String, cell: String, hint: String },
+    NotNumber {
+        /// The file as given.
+        path: String,
+        /// 1-based line number in the file.
+        line: usize,
+        /// The column name.
+        column: String,
+        /// The cell's text.
+        cell: String,
+        /// A suggestion appended to the message (`--split` when none was given), or empty.
+        hint: String,
+    },
+    /// A cell is NaN or infinite.
     #[error("{path}:{line}: column `{column}` is {cell} (only finite values can be drawn)")]
-    NotFinite { path: String, line: usize, column: String, cell: String },
+    NotFinite {
+        /// The file as given.
+        path: String,
+        /// 1-based line number in the file.
+        line: usize,
+        /// The column name.
+        column: String,
+        /// The cell's text.
+        cell: String,
+    },
+    /// The abscissa decreases within a series.
     #[error("{path}:{line}: `{column}` decreases ({value} after {previous}); the rows must be in time order")]
-    Decreasing { path: String, line: usize, column: String, value: f64, previous: f64 },
+    Decreasing {
+        /// The file as given.
+        path: String,
+        /// 1-based line number in the file.
+        line: usize,
+        /// The abscissa column.
+        column: String,
+        /// The value on this line.
+        value: f64,
+        /// The value on the series' previous row.
+        previous: f64,
+    },
+    /// A series has fewer than 2 rows.
     #[error("{path}: series `{label}` has {rows} row(s); at least 2 are needed to draw a line")]
-    TooFewRows { path: String, label: String, rows: usize },
+    TooFewRows {
+        /// The file as given.
+        path: String,
+        /// The series' legend name.
+        label: String,
+        /// Its number of rows.
+        rows: usize,
+    },
+    /// No panels were given and the series share no column besides the abscissa.
     #[error("the inputs have no column in common besides `{x}` (columns: {columns})")]
-    NoCommonColumn { x: String, columns: String },
+    NoCommonColumn {
+        /// The abscissa column.
+        x: String,
+        /// The columns of the inputs, listed.
+        columns: String,
+    },
+    /// A `--scale` or `--bounds` entry names a column that no panel plots.
     #[error("--{option} names column `{column}`, which is not plotted (plotted: {plotted})")]
-    UnusedName { option: &'static str, column: String, plotted: String },
+    UnusedName {
+        /// `"scale"` or `"bounds"`.
+        option: &'static str,
+        /// The column named.
+        column: String,
+        /// The plotted columns, comma separated.
+        plotted: String,
+    },
+    /// A row of `OverlaySpec::panels` is empty.
     #[error("--panels: empty list of columns")]
     EmptyPanel,
+    /// The figure could not be drawn or written.
     #[error(transparent)]
     Plot(#[from] PlotError),
 }
@@ -333,7 +408,7 @@ fn series_of_file(
 ///
 /// # Errors
 /// [`OverlayError::NoCommonColumn`], [`OverlayError::EmptyPanel`].
-pub fn panel_rows(series: &[Series], spec: &OverlaySpec) -> Result<Vec<Vec<String>>, OverlayError> {
+pub(crate) fn panel_rows(series: &[Series], spec: &OverlaySpec) -> Result<Vec<Vec<String>>, OverlayError> {
     if !spec.panels.is_empty() {
         if spec.panels.iter().any(Vec::is_empty) {
             return Err(OverlayError::EmptyPanel);
@@ -363,14 +438,15 @@ fn with_unit(name: &str, scale: Option<&Scale>) -> String {
     }
 }
 
-/// The figure: one panel per column of each row of [`panel_rows`], in each panel one curve
+/// The figure: one panel per column of each row of `spec.panels` (empty: one row per
+/// column every series has, in the order of the first series), in each panel one curve
 /// per series (`x * scale(x)`, `column * scale(column)`, colour = the series' index, so a
 /// solution has one colour throughout), the column's bounds dashed; the legend names the
 /// series.
 ///
 /// # Errors
-/// [`OverlayError::UnusedName`] for a scale or bound of a column that is not plotted, and
-/// those of [`panel_rows`].
+/// [`OverlayError::UnusedName`] for a scale or bound of a column that is not plotted,
+/// [`OverlayError::NoCommonColumn`], [`OverlayError::EmptyPanel`].
 pub fn build_figure(series: &[Series], spec: &OverlaySpec) -> Result<Figure, OverlayError> {
     let rows = panel_rows(series, spec)?;
     let plotted: Vec<&String> = rows.iter().flatten().collect();

@@ -54,21 +54,29 @@ pub enum CurveRole {
     Series(usize),
 }
 
-/// One curve: points (x[k], y[k]); non-finite points are skipped.
+/// One curve: points `(x[k], y[k])`; non-finite points are skipped.
 #[derive(Debug, Clone)]
 pub struct Curve {
+    /// Abscissae, e.g. the time grid.
     pub x: Vec<f64>,
+    /// Ordinates, `y.len() == x.len()`.
     pub y: Vec<f64>,
+    /// Entry of the panel's own legend; empty for none.
     pub label: String,
+    /// How the curve is drawn (colour, width, layer).
     pub role: CurveRole,
 }
 
 /// One panel: curves on common axes, with optional horizontal bounds (dashed).
 #[derive(Debug, Clone, Default)]
 pub struct Panel {
+    /// Caption above the panel.
     pub title: String,
+    /// Caption of the horizontal axis, with its unit, e.g. `t [s]`.
     pub x_label: String,
+    /// Caption of the vertical axis.
     pub y_label: String,
+    /// The curves, drawn in order (later ones on top).
     pub curves: Vec<Curve>,
     /// Horizontal lines y = value, e.g. a state or control bound, with a label.
     pub bounds: Vec<(f64, String)>,
@@ -77,6 +85,7 @@ pub struct Panel {
 /// Panels in a grid under one title and one legend.
 #[derive(Debug, Clone, Default)]
 pub struct Figure {
+    /// Caption above the whole grid.
     pub title: String,
     /// Rows of panels, top to bottom; a row shorter than the longest leaves its right cells
     /// empty.
@@ -101,10 +110,20 @@ pub fn palette(k: usize) -> RGBColor {
 /// Errors while writing a plot.
 #[derive(Debug, thiserror::Error)]
 pub enum PlotError {
+    /// The drawing backend failed (e.g. the file cannot be created).
     #[error("cannot draw plot {path}: {message}")]
-    Draw { path: String, message: String },
+    Draw {
+        /// The SVG file as given.
+        path: String,
+        /// The backend's error, as text.
+        message: String,
+    },
+    /// No panel of the plot has a finite point to draw.
     #[error("plot {path} has no finite data to draw")]
-    Empty { path: String },
+    Empty {
+        /// The SVG file as given.
+        path: String,
+    },
 }
 
 /// Writes `panels` stacked vertically into one SVG file at `path`, under `title`.
@@ -132,7 +151,7 @@ pub fn write_panels(path: &Path, title: &str, panels: &[Panel]) -> Result<(), Pl
 }
 
 /// Writes `figure` into one SVG file at `path`: the title, the legend strip, then the rows
-/// of panels ([`PANEL_SIZE`] each in a one-column figure, else [`GRID_CELL_SIZE`]).
+/// of panels (`PANEL_SIZE` each in a one-column figure, else `GRID_CELL_SIZE`).
 ///
 /// # Errors
 /// [`PlotError::Empty`] when no panel has a finite point, [`PlotError::Draw`].

@@ -34,7 +34,12 @@ const PHASE_PADDING: f64 = 0.06;
 pub enum SolveReportError {
     /// A file could not be written.
     #[error("cannot write {path}: {source}")]
-    Io { path: String, source: std::io::Error },
+    Io {
+        /// The file, as shown.
+        path: String,
+        /// The OS error.
+        source: std::io::Error,
+    },
     /// A plot could not be drawn.
     #[error(transparent)]
     Plot(#[from] PlotError),
@@ -54,10 +59,11 @@ pub struct ScopSummary {
     pub tol: f64,
     /// Re-solves with new interior points.
     pub iterations: usize,
-    /// Interior points `t_k`, increasing, with the name of each point's constraint and its
-    /// multiplier `nu_k`.
+    /// Interior points `t_k`, increasing.
     pub points: Vec<f64>,
+    /// Name of the state constraint touched at each point (`points.len()` entries).
     pub point_constraints: Vec<String>,
+    /// Multiplier `nu_k` of each point's interior point condition.
     pub nu: Vec<f64>,
     /// `max(0, max g)` of the unconstrained solution, then after every iteration.
     pub violation_history: Vec<f64>,
@@ -68,6 +74,7 @@ pub struct ScopSummary {
 /// One constraint in `summary.json`.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct ConstraintSummary {
+    /// The constraint's name in the problem.
     pub name: String,
     /// `control_lower`, `control_upper`, `mixed`, `state`, `integral`.
     pub kind: &'static str,
@@ -97,6 +104,7 @@ pub struct Reached {
 /// `summary.json` of `pontryagin solve`.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct SolveSummary {
+    /// The problem's name (`Ocp::name`).
     pub problem: String,
     /// `converged`, or the failure: `step_below_minimum`, `max_steps`, `value_failed`.
     pub status: &'static str,
@@ -113,12 +121,15 @@ pub struct SolveSummary {
     /// `int sum_j exp(g_j / (1 - c + eps_j)) dt` on the solution.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub penalty_integral: Option<f64>,
+    /// `t0` of the solution.
     pub initial_time: f64,
+    /// `tf` of the solution (an unknown of a free-final-time problem).
     pub final_time: f64,
     /// The user's parameters by name.
     pub parameters: BTreeMap<String, f64>,
     /// Largest violation of any constraint on the fine grid.
     pub max_violation: f64,
+    /// Each constraint's kind, violation and active arcs.
     pub constraints: Vec<ConstraintSummary>,
     /// The homotopy parameter `c` of the reported solution.
     pub c: f64,
@@ -131,9 +142,11 @@ pub struct SolveSummary {
     /// Where a failed continuation stopped.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reached: Option<Reached>,
+    /// Mesh nodes of the final BVP solution (interfaces counted twice).
     pub mesh_nodes: usize,
-    /// Max-abs boundary-condition residual and max rms collocation residual.
+    /// Max-abs boundary-condition residual.
     pub bc_residual: f64,
+    /// Largest relative rms residual of the collocation interpolant over the intervals.
     pub max_residual: f64,
     /// Physical times where the right-hand side jumps ([`OcpSolution::jumps`]); the
     /// narrow intervals holding them are excluded from `tol` but not from `max_residual`.
@@ -147,7 +160,7 @@ pub struct SolveSummary {
 
 /// Stable name of a stop reason, as written in `summary.json`'s `status`.
 #[must_use]
-pub fn stop_reason_name(reason: &StopReason) -> &'static str {
+pub(crate) fn stop_reason_name(reason: &StopReason) -> &'static str {
     match reason {
         StopReason::ValueFailed => "value_failed",
         StopReason::StepBelowMinimum { .. } => "step_below_minimum",
@@ -373,7 +386,7 @@ fn panels(
 ///
 /// # Errors
 /// [`SolveReportError::Plot`] when a plot cannot be drawn.
-pub fn write_solve_plots(
+pub(crate) fn write_solve_plots(
     dir: &Path,
     ocp: &Ocp,
     fin: &OcpSolution,
@@ -555,7 +568,7 @@ fn write_phase(
 
 /// File name of converged step `k` in `homotopy/`: `step_<k>_<parameter>_<value>.csv`.
 #[must_use]
-pub fn step_file_name(k: usize, parameter: &str, value: f64) -> String {
+pub(crate) fn step_file_name(k: usize, parameter: &str, value: f64) -> String {
     format!("step_{k:03}_{parameter}_{value:.6e}.csv")
 }
 

@@ -21,7 +21,7 @@ pub const ERROR_CURVE_SAMPLES_PER_INTERVAL: usize = 8;
 /// The log10 panel of `sq_error.svg` shows this many decades below the peak: values
 /// below `peak * LOG_PLOT_FLOOR` (e.g. the exact zeros at fixed end points) are drawn at
 /// that floor so they do not squash the axis.
-pub const LOG_PLOT_FLOOR: f64 = 1e-8;
+pub(crate) const LOG_PLOT_FLOOR: f64 = 1e-8;
 
 /// How the indirect run ended, as written in `verify.json` (`"solved"` / `"stopped"`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -38,24 +38,31 @@ pub enum IndirectOutcome {
 pub struct VerifySummary {
     /// Problem name.
     pub problem: String,
-    /// Indirect run: outcome, explanation, cost `J` (Simpson on the fine grid), the BVP
-    /// mesh size, the largest constraint violation and the wall time of the whole
-    /// continuation.
+    /// How the indirect continuation ended.
     pub indirect_status: IndirectOutcome,
+    /// The indirect outcome in words (the stop reason when stopped).
     pub indirect_message: String,
+    /// Indirect cost `J` (Simpson on the fine grid).
     pub indirect_cost: f64,
+    /// Mesh nodes of the indirect BVP solution.
     pub indirect_nodes: usize,
+    /// Largest constraint violation of the indirect solution.
     pub indirect_max_violation: f64,
+    /// Wall time of the whole indirect continuation, in seconds.
     pub indirect_wall_time_s: f64,
-    /// Direct run: IPOPT status, NLP objective, largest NLP constraint/bound violation,
-    /// IPOPT iterations and the wall time of transcription + solve.
+    /// IPOPT's status of the direct run.
     pub direct_status: NlpStatus,
+    /// The NLP objective at the direct solution.
     pub direct_cost: f64,
+    /// Largest NLP constraint or bound violation of the direct solution.
     pub direct_max_violation: f64,
+    /// IPOPT iterations.
     pub direct_iterations: usize,
+    /// Wall time of transcription and NLP solve, in seconds.
     pub direct_wall_time_s: f64,
-    /// Collocation scheme and number of uniform mesh intervals `N`.
+    /// Collocation scheme of the direct transcription.
     pub scheme: Scheme,
+    /// Number `N` of uniform direct mesh intervals.
     pub intervals: usize,
     /// Collocation points of the direct solution (nodes and midpoints).
     pub direct_points: usize,
@@ -73,8 +80,11 @@ pub enum VerifyError {
     /// A state equation does not evaluate at an indirect node.
     #[error("cannot evaluate the dynamics of `{state}` at t = {t}: {source}")]
     Dynamics {
+        /// The state whose `f` failed.
         state: String,
+        /// Time of the node.
         t: f64,
+        /// Why it did not evaluate.
         #[source]
         source: EvalError,
     },
