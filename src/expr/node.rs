@@ -392,7 +392,7 @@ impl Expr {
 
     /// `-a`, simplified.
     #[must_use]
-    pub fn neg_(a: &Expr) -> Expr {
+    pub(crate) fn neg_(a: &Expr) -> Expr {
         match a.node() {
             Node::Const(v) => Expr::constant(-v),
             Node::Neg(x) => x.clone(),
@@ -404,7 +404,7 @@ impl Expr {
 
     /// `a + b`, simplified.
     #[must_use]
-    pub fn add_(a: &Expr, b: &Expr) -> Expr {
+    pub(crate) fn add_(a: &Expr, b: &Expr) -> Expr {
         match (a.as_constant(), b.as_constant()) {
             (Some(x), Some(y)) => Expr::constant(x + y),
             (Some(0.0), _) => b.clone(),
@@ -419,7 +419,7 @@ impl Expr {
 
     /// `a - b`, simplified.
     #[must_use]
-    pub fn sub_(a: &Expr, b: &Expr) -> Expr {
+    pub(crate) fn sub_(a: &Expr, b: &Expr) -> Expr {
         match (a.as_constant(), b.as_constant()) {
             (Some(x), Some(y)) => Expr::constant(x - y),
             (Some(0.0), _) => Expr::neg_(b),
@@ -434,7 +434,7 @@ impl Expr {
 
     /// `a * b`, simplified.
     #[must_use]
-    pub fn mul_(a: &Expr, b: &Expr) -> Expr {
+    pub(crate) fn mul_(a: &Expr, b: &Expr) -> Expr {
         match (a.as_constant(), b.as_constant()) {
             (Some(x), Some(y)) => Expr::constant(x * y),
             (Some(0.0), _) => Expr::zero(),
@@ -459,7 +459,7 @@ impl Expr {
 
     /// `a / b`, simplified.
     #[must_use]
-    pub fn div_(a: &Expr, b: &Expr) -> Expr {
+    pub(crate) fn div_(a: &Expr, b: &Expr) -> Expr {
         match (a.as_constant(), b.as_constant()) {
             (Some(x), Some(y)) => Expr::constant(x / y),
             (_, Some(1.0)) => a.clone(),
