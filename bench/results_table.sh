@@ -40,8 +40,9 @@ print(f"{name:32s} " + " ".join(f"{k}={fmt(v)}" for k, v in fields if v is not N
 PY
 done
 for p in shock bratu_lower bratu_upper chain20 dense20 sturm periodic; do
-    BVP_BENCH_MIN=0 target/release/examples/bvp_bench "$p" 1e-3 0 | python3 -c '
+    target/release/examples/bvp_bench "$p" 1e-3 0 | python3 -c '
 import json, sys
 s = json.loads(sys.stdin.read())
-print(f"bvp_bench {s[\"problem\"]:22s} status={s[\"status\"]} nodes={s[\"nodes\"]} newton={s[\"newton_iterations\"]} max_error={s[\"max_error\"]:.6e} p={s[\"p\"]}")'
+print("bvp_bench {:22s} status={} nodes={} newton={} max_error={:.6e} p={}".format(
+    s["problem"], s["status"], s["nodes"], s["newton_iterations"], s["max_error"], s["p"]))'
 done
