@@ -14,7 +14,12 @@
 use std::time::Instant;
 
 use pontryagin::direct::{NlpSettings, Scheme, Transcription};
-use pontryagin::ocp::models::one_link;
+use pontryagin::test_models::one_link;
+
+/// The one-link problem, with the speed limit `x2 <= 0.4` (FDA, dt = 0.001) or without.
+fn one_link_model(constrained: bool) -> pontryagin::ocp::Ocp {
+    one_link(constrained.then(|| pontryagin::ocp::StateConstraintMethod::fda(1e-3)))
+}
 
 /// Repetitions; the best time is reported (as in bench/casadi_one_link.py).
 const REPEATS: usize = 5;
@@ -37,7 +42,7 @@ fn main() {
     // `cargo bench` passes `--bench`; the first argument that is a number is N.
     let intervals = std::env::args().skip(1).find_map(|a| a.parse::<usize>().ok()).unwrap_or(INTERVALS);
     for (name, constrained) in [("one_link_unconstrained", false), ("one_link", true)] {
-        let ocp = one_link(constrained);
+        let ocp = one_link_model(constrained);
         let (mut best_total, mut best_build, mut best_solve) = (f64::MAX, f64::MAX, f64::MAX);
         let mut last = None;
         for _ in 0..REPEATS {

@@ -1,5 +1,5 @@
 //! Tape evaluation of the two-link manipulator's dynamics and their Jacobian against the
-//! same functions written by hand (`pontryagin::expr::models::two_link`).
+//! same functions written by hand (`pontryagin::test_models::two_link`).
 //!
 //! Run: `cargo bench --bench expr_tape`. Target (issue 3): the tape within 3x of the
 //! hand-written code.
@@ -18,7 +18,7 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, Criterion, Throughput};
-use pontryagin::expr::models::two_link;
+use pontryagin::test_models::two_link;
 use pontryagin::expr::{jacobian, Expr, Tape};
 
 /// A fixed point (x, u) away from singular configurations.

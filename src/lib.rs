@@ -13,3 +13,5 @@ pub mod homotopy;
 pub mod indirect;
 pub mod ocp;
 pub mod report;
+#[doc(hidden)]
+pub mod test_models;

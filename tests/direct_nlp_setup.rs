@@ -1,6 +1,6 @@
 //! Setup errors of the NLP layer (in every build) and the error of a build without IPOPT.
 
-use pontryagin::direct::test_models::Hs071;
+use pontryagin::test_models::Hs071;
 use pontryagin::direct::{solve_nlp, DirectError, HessianMode, Nlp, NlpSettings, WarmStart};
 
 #[cfg(not(feature = "ipopt"))]

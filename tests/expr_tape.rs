@@ -4,7 +4,7 @@
 mod expr_common;
 
 use expr_common::{any_constant, arb_expr, eval_at, nice_constant, vars};
-use pontryagin::expr::models::two_link;
+use pontryagin::test_models::two_link;
 use pontryagin::expr::{
     cos, dag_size, hessian, jacobian, sin, tree_size, CompileError, Expr, Tape,
 };

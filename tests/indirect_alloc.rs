@@ -6,14 +6,14 @@ mod alloc_common;
 use alloc_common::count_allocations;
 
 use pontryagin::bvp::BvpProblem;
-use pontryagin::indirect::models::one_link;
-use pontryagin::indirect::normal::SvicMethod;
+use pontryagin::test_models::one_link;
+use pontryagin::ocp::StateConstraintMethod;
 use pontryagin::indirect::{Indirect, IndirectSettings};
 
 #[test]
 fn callbacks_do_not_allocate() {
-    let ind = Indirect::new(
-        &one_link(Some(SvicMethod::Fda { dt: 1e-3.into() })),
+    let ind = Indirect::from_ocp(
+        &one_link(Some(StateConstraintMethod::fda(1e-3))),
         &IndirectSettings::default(),
     )
     .unwrap();

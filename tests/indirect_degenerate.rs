@@ -11,12 +11,8 @@ use alloc_common::count_allocations;
 
 use pontryagin::bvp::BvpProblem;
 use pontryagin::expr::Expr;
-use pontryagin::indirect::normal::{BoundaryValue, NormalOcp};
 use pontryagin::indirect::{Indirect, IndirectSettings, InfeasiblePolicy, LawSettings};
-
-fn fixed(v: f64) -> BoundaryValue {
-    BoundaryValue::Fixed(Expr::constant(v))
-}
+use pontryagin::ocp::{Inequality, Ocp};
 
 fn law(
     h: impl Fn(&Expr, &Expr) -> Expr,
@@ -24,15 +20,23 @@ fn law(
     policy: InfeasiblePolicy,
     enumerate_dependent: bool,
 ) -> Indirect {
-    let mut p = NormalOcp::new("degenerate vertex");
-    let x1 = p.state("x1", fixed(0.0), BoundaryValue::Free);
-    let x2 = p.state("x2", fixed(0.0), BoundaryValue::Free);
-    let u1 = p.control("u1", lo, 1.0);
-    let u2 = p.control("u2", lo, 1.0);
-    p.set_dynamics(&x1, u1.clone());
-    p.set_dynamics(&x2, u2.clone());
-    p.running_cost = 0.5 * (u1.powi(2) + u2.powi(2));
-    p.mixed_constraint("h", h(&u1, &u2));
+    let mut p = Ocp::builder("degenerate vertex");
+    let x1 = p.state("x1");
+    let x2 = p.state("x2");
+    let u1 = p.control("u1");
+    let u2 = p.control("u2");
+    for u in [&u1, &u2] {
+        p.upper_bound(u, 1.0);
+        if lo.is_finite() {
+            p.lower_bound(u, lo);
+        }
+    }
+    p.initial(&x1, 0.0).initial(&x2, 0.0);
+    p.dynamics(&x1, u1.clone());
+    p.dynamics(&x2, u2.clone());
+    p.running_cost(0.5 * (u1.powi(2) + u2.powi(2)));
+    p.mixed_constraint("h", Inequality { g: h(&u1, &u2) });
+    let p = p.build().unwrap();
     let s = IndirectSettings {
         law: LawSettings {
             infeasible: policy,
@@ -41,7 +45,7 @@ fn law(
         },
         ..Default::default()
     };
-    Indirect::new(&p, &s).unwrap()
+    Indirect::from_ocp(&p, &s).unwrap()
 }
 
 /// Costates giving the unconstrained minimum u = (3, 3).

@@ -9,7 +9,7 @@ use std::collections::HashMap;
 
 use pontryagin::expr::{parse, Expr};
 use pontryagin::indirect::derive::{derive_report_ocp, DeriveOptions, DerivedReport, Family};
-use pontryagin::indirect::{derive_conditions, run_chain, ChainOptions, MultiplierHomotopy, NormalOcp};
+use pontryagin::indirect::{Indirect, IndirectSettings};
 use pontryagin::ocp::{read_ocp_file, Ocp};
 
 fn one_link() -> Ocp {
@@ -112,8 +112,9 @@ fn homotopy_family_prints_the_solvers_conditions() {
         },
     )
     .unwrap();
-    let chain = run_chain(&NormalOcp::from_ocp(&ocp).unwrap(), ChainOptions::default()).unwrap();
-    let cond = derive_conditions(&chain.transformed, MultiplierHomotopy::None);
+    // The solver's conditions (default chain, no multiplier homotopy).
+    let ind = Indirect::from_ocp(&ocp, &IndirectSettings::default()).unwrap();
+    let cond = &ind.bvp.conditions;
     let pairs = [
         ("H", cond.hamiltonian.clone()),
         ("Lag", cond.lagrangian.clone()),

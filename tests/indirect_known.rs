@@ -2,35 +2,50 @@
 
 use pontryagin::bvp::BvpGuess;
 use pontryagin::expr::Expr;
-use pontryagin::indirect::normal::{BoundaryValue, BoundaryValue::*, End, Horizon, NormalOcp, ParamBound};
 use pontryagin::indirect::{Indirect, IndirectRun, IndirectSettings, OcpSolution};
+use pontryagin::ocp::{final_time, OcpBuilder};
 
-const INF: f64 = f64::INFINITY;
+/// A free end (no boundary value).
+const FREE: Option<f64> = None;
 
-fn fixed(v: f64) -> BoundaryValue {
-    Fixed(Expr::constant(v))
+/// A fixed end value.
+fn fixed(v: f64) -> Option<f64> {
+    Some(v)
 }
 
-/// The double integrator x'' = u (x' = v, v' = u, u unbounded) with the boundary values
-/// `(x(t0), x(tf))`, `(v(t0), v(tf))`; no cost yet. Returns the problem and x, v, u.
+/// Adds the state `name` with its end values (`None`: free) to `b`.
+fn state(b: &mut OcpBuilder, name: &str, ends: (Option<f64>, Option<f64>)) -> Expr {
+    let x = b.state(name);
+    if let Some(v) = ends.0 {
+        b.initial(&x, v);
+    }
+    if let Some(v) = ends.1 {
+        b.terminal(&x, v);
+    }
+    x
+}
+
+/// The double integrator x'' = u (x' = v, v' = u, u unbounded) on [0, 1] with the boundary
+/// values `(x(t0), x(tf))`, `(v(t0), v(tf))`; no cost yet. Returns the builder and x, v, u.
 fn double_integrator(
     name: &str,
-    x_ends: (BoundaryValue, BoundaryValue),
-    v_ends: (BoundaryValue, BoundaryValue),
-) -> (NormalOcp, Expr, Expr, Expr) {
-    let mut p = NormalOcp::new(name);
-    let x = p.state("x", x_ends.0, x_ends.1);
-    let v = p.state("v", v_ends.0, v_ends.1);
-    let u = p.control("u", -INF, INF);
-    p.set_dynamics(&x, v.clone());
-    p.set_dynamics(&v, u.clone());
-    (p, x, v, u)
+    x_ends: (Option<f64>, Option<f64>),
+    v_ends: (Option<f64>, Option<f64>),
+) -> (OcpBuilder, Expr, Expr, Expr) {
+    let mut b = OcpBuilder::new(name);
+    let x = state(&mut b, "x", x_ends);
+    let v = state(&mut b, "v", v_ends);
+    let u = b.control("u");
+    b.dynamics(&x, v.clone());
+    b.dynamics(&v, u.clone());
+    (b, x, v, u)
 }
 
-/// Solves `p` (default settings) from `guess(&indirect)`, asserting that the BVP
-/// converged: the run and its solution in the user's variables.
-fn solve(p: &NormalOcp, guess: impl FnOnce(&Indirect) -> BvpGuess) -> (IndirectRun, OcpSolution) {
-    let ind = Indirect::new(p, &IndirectSettings::default()).unwrap();
+/// Builds `b` and solves it (default settings) from `guess(&indirect)`, asserting that the
+/// BVP converged: the run and its solution in the user's variables.
+fn solve(b: OcpBuilder, guess: impl FnOnce(&Indirect) -> BvpGuess) -> (IndirectRun, OcpSolution) {
+    let p = b.build().unwrap();
+    let ind = Indirect::from_ocp(&p, &IndirectSettings::default()).unwrap();
     let run = ind.solve(&guess(&ind), None).unwrap();
     assert!(run.bvp.status.is_converged(), "{}: {:?} {:?}", p.name, run.bvp.status, run.diagnostic);
     let sol = ind.solution(&run.bvp);
@@ -58,8 +73,8 @@ fn moving_guess(ind: &Indirect) -> BvpGuess {
 #[test]
 fn double_integrator_rest_to_rest() {
     let (mut p, _, _, u) = double_integrator("double integrator", (fixed(0.0), fixed(1.0)), (fixed(0.0), fixed(0.0)));
-    p.running_cost = 0.5 * u.powi(2);
-    let (_, s) = solve(&p, zero_guess);
+    p.running_cost(0.5 * u.powi(2));
+    let (_, s) = solve(p, zero_guess);
     assert!((s.cost - 6.0).abs() < 1e-8, "J = {}", s.cost);
     for k in 0..s.t.len() {
         let t = s.t[k];
@@ -76,14 +91,14 @@ fn double_integrator_rest_to_rest() {
 #[test]
 fn scalar_lq_matches_riccati() {
     let (a, b, q, r, s, tf, x0) = (0.5, 1.0, 1.0, 0.5, 2.0, 2.0, 1.0);
-    let mut p = NormalOcp::new("lq");
-    let x = p.state("x", fixed(x0), Free);
-    let u = p.control("u", -INF, INF);
-    p.set_dynamics(&x, a * &x + b * &u);
-    p.running_cost = 0.5 * (q * x.powi(2) + r * u.powi(2));
-    p.terminal_cost = 0.5 * s * x.powi(2);
-    p.horizon = Horizon::Fixed { t0: 0.0, tf };
-    let (_, sol) = solve(&p, zero_guess);
+    let mut p = OcpBuilder::new("lq");
+    let x = state(&mut p, "x", (fixed(x0), FREE));
+    let u = p.control("u");
+    p.dynamics(&x, a * &x + b * &u);
+    p.running_cost(0.5 * (q * x.powi(2) + r * u.powi(2)));
+    p.terminal_cost(0.5 * s * x.powi(2));
+    p.horizon(0.0, tf);
+    let (_, sol) = solve(p, zero_guess);
     // Reference: RK4 backward for P, then forward for x with the feedback.
     let steps = 20000;
     let h = tf / steps as f64;
@@ -143,19 +158,11 @@ fn scalar_lq_matches_riccati() {
 #[test]
 fn free_final_time_double_integrator() {
     // Also with bounds on tf (eq 29 applied to T = tf - t0 after the time scaling).
-    for bound in [
-        ParamBound::None,
-        ParamBound::Interval { lo: 1.0, hi: 4.0 },
-        ParamBound::Lower(0.5),
-    ] {
+    for bound in [(None, None), (Some(1.0), Some(4.0)), (Some(0.5), None)] {
         let (mut p, _, _, u) = double_integrator("min time + energy", (fixed(0.0), fixed(1.0)), (fixed(0.0), fixed(0.0)));
-        p.running_cost = 1.0 + 0.5 * u.powi(2);
-        p.horizon = Horizon::FreeFinal {
-            t0: 0.0,
-            tf_guess: 1.5,
-        };
-        p.final_time_bound = bound;
-        let (_, s) = solve(&p, moving_guess);
+        p.running_cost(1.0 + 0.5 * u.powi(2));
+        p.free_final_time(0.0, 1.5, bound.0, bound.1);
+        let (_, s) = solve(p, moving_guess);
         let tf = 18f64.powf(0.25);
         assert!(
             (s.final_time - tf).abs() < 1e-7,
@@ -176,10 +183,11 @@ fn free_final_time_double_integrator() {
 /// J = 3/14; lambda(1) = psi_x^T nu gives lambda_v = nu (2 - t), nu = -3/7.
 #[test]
 fn general_terminal_equation_with_multiplier() {
-    let (mut p, x, v, u) = double_integrator("psi terminal", (fixed(0.0), Free), (fixed(0.0), Free));
-    p.running_cost = 0.5 * u.powi(2);
-    p.boundary_equation("sum", End::Terminal, &x + &v - 1.0);
-    let (run, s) = solve(&p, zero_guess);
+    let (mut p, x, v, u) = double_integrator("psi terminal", (fixed(0.0), FREE), (fixed(0.0), FREE));
+    p.running_cost(0.5 * u.powi(2));
+    let psi = p.at_end(&x) + p.at_end(&v) - 1.0;
+    p.boundary_equation("sum", psi);
+    let (run, s) = solve(p, zero_guess);
     assert!((s.cost - 3.0 / 14.0).abs() < 1e-9, "J = {}", s.cost);
     assert!(
         (run.bvp.p[0] + 3.0 / 7.0).abs() < 1e-9,
@@ -198,10 +206,11 @@ fn general_terminal_equation_with_multiplier() {
 /// lambda_v(0), hence u = 3 (1 - t), x(0) = 1.5, v(0) = -1.5, J = 1.5.
 #[test]
 fn general_initial_equation_with_multiplier() {
-    let (mut p, x, v, u) = double_integrator("psi initial", (Free, fixed(1.0)), (Free, fixed(0.0)));
-    p.running_cost = 0.5 * u.powi(2);
-    p.boundary_equation("start", End::Initial, &x + &v);
-    let (_, s) = solve(&p, zero_guess);
+    let (mut p, x, v, u) = double_integrator("psi initial", (FREE, fixed(1.0)), (FREE, fixed(0.0)));
+    p.running_cost(0.5 * u.powi(2));
+    let psi = p.at_start(&x) + p.at_start(&v);
+    p.boundary_equation("start", psi);
+    let (_, s) = solve(p, zero_guess);
     assert!((s.cost - 1.5).abs() < 1e-9, "J = {}", s.cost);
     assert!((s.states[0][0] - 1.5).abs() < 1e-9 && (s.states[0][1] + 1.5).abs() < 1e-9);
     for k in 0..s.t.len() {
@@ -214,13 +223,10 @@ fn general_initial_equation_with_multiplier() {
 #[test]
 fn free_final_time_with_terminal_time_cost() {
     let (mut p, _, _, u) = double_integrator("tf in phi", (fixed(0.0), fixed(1.0)), (fixed(0.0), fixed(0.0)));
-    p.running_cost = 0.5 * u.powi(2);
-    p.terminal_cost = p.time.clone(); // the time symbol means tf in phi
-    p.horizon = Horizon::FreeFinal {
-        t0: 0.0,
-        tf_guess: 1.5,
-    };
-    let (_, s) = solve(&p, moving_guess);
+    p.running_cost(0.5 * u.powi(2));
+    p.terminal_cost(final_time());
+    p.free_final_time(0.0, 1.5, None, None);
+    let (_, s) = solve(p, moving_guess);
     let tf = 18f64.powf(0.25);
     assert!((s.final_time - tf).abs() < 1e-7, "tf = {}", s.final_time);
     assert!((s.cost - 4.0 * tf / 3.0).abs() < 1e-7, "J = {}", s.cost);
@@ -234,21 +240,18 @@ fn free_final_time_with_terminal_time_cost() {
 #[test]
 fn brachistochrone_minimal_time() {
     let g = 9.81;
-    let mut p = NormalOcp::new("brachistochrone");
-    let x = p.state("x", fixed(0.0), fixed(std::f64::consts::FRAC_PI_2 - 1.0));
-    let y = p.state("y", fixed(0.0), fixed(-1.0));
-    let v = p.state("v", fixed(0.0), Free);
-    let th = p.control("theta", -INF, INF);
-    p.set_dynamics(&x, &v * pontryagin::expr::sin(&th));
-    p.set_dynamics(&y, -(&v * pontryagin::expr::cos(&th)));
-    p.set_dynamics(&v, g * pontryagin::expr::cos(&th));
-    p.running_cost = Expr::one();
-    p.horizon = Horizon::FreeFinal {
-        t0: 0.0,
-        tf_guess: 0.6,
-    };
+    let mut p = OcpBuilder::new("brachistochrone");
+    let x = state(&mut p, "x", (fixed(0.0), fixed(std::f64::consts::FRAC_PI_2 - 1.0)));
+    let y = state(&mut p, "y", (fixed(0.0), fixed(-1.0)));
+    let v = state(&mut p, "v", (fixed(0.0), FREE));
+    let th = p.control("theta");
+    p.dynamics(&x, &v * pontryagin::expr::sin(&th));
+    p.dynamics(&y, -(&v * pontryagin::expr::cos(&th)));
+    p.dynamics(&v, g * pontryagin::expr::cos(&th));
+    p.running_cost(Expr::one());
+    p.free_final_time(0.0, 0.6, None, None);
     // A guess with motion and with costates making H locally convex in theta.
-    let (_, s) = solve(&p, |ind| {
+    let (_, s) = solve(p, |ind| {
         BvpGuess::from_fn(&ind.bvp, 0.0, 1.0, 21, &ind.param_guess(), |t, _, yv| {
             yv.fill(0.0);
             yv[0] = 0.57 * t;

@@ -5,8 +5,8 @@
 
 use pontryagin::bvp::BvpSolution;
 use pontryagin::homotopy::{run, Continuation, ContinuationStatus, FixedSchedule};
-use pontryagin::indirect::models::{one_link, van_der_pol};
-use pontryagin::indirect::normal::SvicMethod;
+use pontryagin::test_models::{one_link, van_der_pol};
+use pontryagin::ocp::StateConstraintMethod;
 use pontryagin::indirect::{Indirect, IndirectSettings, MultiplierHomotopy, OcpSolution};
 
 /// direct_reference.json "one_link_fda".best_cost (error estimate 4.5e-10): the direct
@@ -52,12 +52,12 @@ fn report(sol: &OcpSolution, last: &BvpSolution) {
 /// (as the paper's appendix: nn = 15).
 #[test]
 fn one_link_fda_paper_schedule_from_zero() {
-    let p = one_link(Some(SvicMethod::Fda { dt: 1e-3.into() }));
+    let p = one_link(Some(StateConstraintMethod::fda(1e-3)));
     let settings = IndirectSettings {
         multiplier_homotopy: MultiplierHomotopy::FactorC,
         ..Default::default()
     };
-    let mut ind = Indirect::new(&p, &settings).unwrap();
+    let mut ind = Indirect::from_ocp(&p, &settings).unwrap();
     let cont = continue_paper(&mut ind, 15);
     for s in &cont.steps {
         eprintln!(
@@ -99,7 +99,7 @@ fn one_link_fda_paper_schedule_from_zero() {
 /// Without the state constraint (|u| <= 10 only), solved directly at c = 1 from zero.
 #[test]
 fn one_link_unconstrained_matches_direct() {
-    let ind = Indirect::new(&one_link(None), &IndirectSettings::default()).unwrap();
+    let ind = Indirect::from_ocp(&one_link(None), &IndirectSettings::default()).unwrap();
     let run = ind.solve(&ind.zero_guess(15), None).unwrap();
     assert!(run.bvp.status.is_converged(), "{:?}", run.bvp.status);
     let sol = ind.solution(&run.bvp);
@@ -115,7 +115,7 @@ fn one_link_unconstrained_matches_direct() {
 /// Van der Pol with -0.3 <= u <= 1 (the lower bound is active on an arc), free x(5).
 #[test]
 fn van_der_pol_unconstrained_matches_direct() {
-    let ind = Indirect::new(&van_der_pol(None), &IndirectSettings::default()).unwrap();
+    let ind = Indirect::from_ocp(&van_der_pol(None), &IndirectSettings::default()).unwrap();
     let run = ind.solve(&ind.zero_guess(15), None).unwrap();
     assert!(run.bvp.status.is_converged(), "{:?}", run.bvp.status);
     let sol = ind.solution(&run.bvp);

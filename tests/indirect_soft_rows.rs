@@ -17,12 +17,8 @@
 
 use pontryagin::bvp::BvpProblem;
 use pontryagin::expr::Expr;
-use pontryagin::indirect::normal::{BoundaryValue, NormalOcp};
 use pontryagin::indirect::{Indirect, IndirectSettings};
-
-fn fixed(v: f64) -> BoundaryValue {
-    BoundaryValue::Fixed(Expr::constant(v))
-}
+use pontryagin::ocp::{Inequality, Ocp};
 
 /// The law with row `u1 + 2 u2 - b` of softness `rho`.
 fn law(b: f64, rho: Expr) -> Indirect {
@@ -32,17 +28,18 @@ fn law(b: f64, rho: Expr) -> Indirect {
 /// The law with row `u1 + 2 u2 + a x1 - b` (at x1 = 0 the same pointwise problem; with
 /// `a != 0` the row depends on the state, so the costate lambda1' = -a mu does too).
 fn law_with_x(b: f64, rho: Expr, a: f64) -> Indirect {
-    let mut p = NormalOcp::new("soft row at a vertex");
-    let x1 = p.state("x1", fixed(0.0), BoundaryValue::Free);
-    let x2 = p.state("x2", fixed(0.0), BoundaryValue::Free);
-    let u1 = p.control("u1", f64::NEG_INFINITY, 1.0);
-    let u2 = p.control("u2", f64::NEG_INFINITY, 1.0);
-    p.set_dynamics(&x1, u1.clone());
-    p.set_dynamics(&x2, u2.clone());
-    p.running_cost = 0.5 * (u1.powi(2) + u2.powi(2));
-    p.mixed_constraint("h", u1 + 2.0 * u2 + a * x1.clone() - b);
-    p.mixed.last_mut().expect("the row").softness = rho;
-    Indirect::new(&p, &IndirectSettings::default()).unwrap()
+    let mut p = Ocp::builder("soft row at a vertex");
+    let x1 = p.state("x1");
+    let x2 = p.state("x2");
+    let u1 = p.control("u1");
+    let u2 = p.control("u2");
+    p.upper_bound(&u1, 1.0).upper_bound(&u2, 1.0);
+    p.initial(&x1, 0.0).initial(&x2, 0.0);
+    p.dynamics(&x1, u1.clone());
+    p.dynamics(&x2, u2.clone());
+    p.running_cost(0.5 * (u1.powi(2) + u2.powi(2)));
+    p.soft_mixed_constraint("h", Inequality { g: u1 + 2.0 * u2 + a * x1.clone() - b }, rho);
+    Indirect::from_ocp(&p.build().unwrap(), &IndirectSettings::default()).unwrap()
 }
 
 /// Costates giving the unconstrained minimum u = (3, 3).
@@ -137,14 +134,14 @@ fn soft_row_jacobian_matches_finite_differences() {
 /// A softness that depends on the state is refused with the row's name.
 #[test]
 fn softness_depending_on_the_state_is_an_error() {
-    let mut p = NormalOcp::new("bad softness");
-    let x1 = p.state("x1", fixed(0.0), BoundaryValue::Free);
-    let u1 = p.control("u1", -1.0, 1.0);
-    p.set_dynamics(&x1, u1.clone());
-    p.running_cost = 0.5 * u1.powi(2);
-    p.mixed_constraint("speed", u1 - 0.5);
-    p.mixed.last_mut().expect("the row").softness = 1e-3 * x1.clone();
-    let err = Indirect::new(&p, &IndirectSettings::default()).unwrap_err().to_string();
+    let mut p = Ocp::builder("bad softness");
+    let x1 = p.state("x1");
+    let u1 = p.control("u1");
+    p.bounds(&u1, -1.0, 1.0).initial(&x1, 0.0);
+    p.dynamics(&x1, u1.clone());
+    p.running_cost(0.5 * u1.powi(2));
+    p.soft_mixed_constraint("speed", Inequality { g: u1 - 0.5 }, 1e-3 * x1.clone());
+    let err = p.build().unwrap_err().to_string();
     assert!(err.contains("speed") && err.contains("x1"), "{err}");
 }
 

@@ -9,7 +9,12 @@ use pontryagin::direct::{
     check_derivatives, DirectSolution, NlpSettings, NlpStatus, Scheme, Transcription,
 };
 use pontryagin::expr::{sin, Expr};
-use pontryagin::ocp::models::one_link;
+use pontryagin::test_models::one_link;
+
+/// The one-link problem, with the speed limit `x2 <= 0.4` (FDA, dt = 0.001) or without.
+fn one_link_model(constrained: bool) -> pontryagin::ocp::Ocp {
+    one_link(constrained.then(|| pontryagin::ocp::StateConstraintMethod::fda(1e-3)))
+}
 use pontryagin::ocp::{Compare, Ocp};
 
 fn tight() -> NlpSettings {
@@ -48,7 +53,7 @@ fn lq_costate(t: f64) -> f64 {
 #[test]
 fn transcription_derivatives_match_finite_differences() {
     for scheme in [Scheme::HermiteSimpson, Scheme::Trapezoidal] {
-        let ocp = one_link(true);
+        let ocp = one_link_model(true);
         let tr = Transcription::uniform(&ocp, 4, scheme, 1.0).unwrap();
         let nlp = tr.nlp();
         let (n, m) = (nlp.n_vars(), nlp.n_cons());
@@ -162,7 +167,7 @@ fn lq_trapezoidal_is_second_order() {
 
 #[test]
 fn one_link_unconstrained_converges_with_order_four() {
-    let ocp = one_link(false);
+    let ocp = one_link_model(false);
     let costs: Vec<f64> = [10, 20, 40, 80].iter().map(|&n| solve(&ocp, n, Scheme::HermiteSimpson).cost).collect();
     eprintln!("one-link unconstrained HS costs {costs:?}");
     let order = observed_order(&costs[1..]);
@@ -172,10 +177,10 @@ fn one_link_unconstrained_converges_with_order_four() {
 
 #[test]
 fn one_link_with_state_constraint() {
-    let free = solve(&one_link(false), 40, Scheme::HermiteSimpson);
+    let free = solve(&one_link_model(false), 40, Scheme::HermiteSimpson);
     let max_free = free.states.iter().map(|x| x[1]).fold(f64::MIN, f64::max);
     let sols: Vec<DirectSolution> =
-        [20, 40, 80].iter().map(|&n| solve(&one_link(true), n, Scheme::HermiteSimpson)).collect();
+        [20, 40, 80].iter().map(|&n| solve(&one_link_model(true), n, Scheme::HermiteSimpson)).collect();
     let costs: Vec<f64> = sols.iter().map(|s| s.cost).collect();
     eprintln!("unconstrained max x2 {max_free}, cost {}; constrained costs {costs:?}", free.cost);
     // The constraint is active: without it x2 exceeds 0.4, with it the cost is higher.
@@ -263,7 +268,7 @@ fn bad_mesh_is_a_setup_error() {
 
 #[test]
 fn nlp_status_is_passed_through() {
-    let tr = Transcription::uniform(&one_link(false), 10, Scheme::HermiteSimpson, 1.0).unwrap();
+    let tr = Transcription::uniform(&one_link_model(false), 10, Scheme::HermiteSimpson, 1.0).unwrap();
     let s = tr.solve(&NlpSettings { max_iter: 2, ..NlpSettings::default() }).unwrap();
     assert_eq!(s.status, NlpStatus::MaxIterations);
     assert_eq!(s.states.len(), 21);

@@ -4,11 +4,16 @@
 
 use pontryagin::direct::{NlpSettings, Scheme, Transcription};
 use pontryagin::indirect::{solve_ocp, IndirectSettings, RunStatus};
-use pontryagin::ocp::models::one_link;
+use pontryagin::test_models::one_link;
+
+/// The one-link problem, with the speed limit `x2 <= 0.4` (FDA, dt = 0.001) or without.
+fn one_link_model(constrained: bool) -> pontryagin::ocp::Ocp {
+    one_link(constrained.then(|| pontryagin::ocp::StateConstraintMethod::fda(1e-3)))
+}
 
 #[test]
 fn one_link_direct_costates_match_indirect() {
-    let ocp = one_link(false);
+    let ocp = one_link_model(false);
     let run = solve_ocp(&ocp, &IndirectSettings::default(), None, None).unwrap();
     assert!(matches!(run.status, RunStatus::Solved), "indirect: {:?}", run.status);
     let ind = run.solution.unwrap();

@@ -3,7 +3,7 @@
 #![cfg(feature = "ipopt")]
 
 use approx::assert_relative_eq;
-use pontryagin::direct::test_models::Hs071;
+use pontryagin::test_models::Hs071;
 use pontryagin::direct::{
     check_derivatives, solve_nlp, solve_nlp_observed, HessianMode, IterationInfo, Nlp,
     NlpObserver, NlpSettings, NlpStatus, ObserverAction, WarmStart,

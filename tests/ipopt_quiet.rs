@@ -7,7 +7,7 @@ use std::ffi::{c_int, c_void};
 use std::io::{Read, Seek, SeekFrom};
 use std::os::fd::AsRawFd;
 
-use pontryagin::direct::test_models::Hs071;
+use pontryagin::test_models::Hs071;
 use pontryagin::direct::{solve_nlp, NlpSettings, NlpStatus};
 
 extern "C" {

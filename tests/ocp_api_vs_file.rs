@@ -34,7 +34,7 @@ fn one_link_api() -> Ocp {
         name: "auto".into(),
         stages: vec![Stage {
             parameter: ContinuationParameter::Homotopy,
-            path: StagePath::Automatic { from: 0.0, to: 1.0, scale: StepScale::Linear },
+            path: StagePath::Automatic { from: 0.0, to: 1.0, spacing: Spacing::Linear },
         }],
     });
     b.schedule(Schedule {
@@ -294,6 +294,6 @@ paper = [ { parameter = "c", values = [0, 0.0415, 0.071, 0.12, 0.194, 0.3999, 1]
     assert_eq!(h.schedules.len(), 2);
     assert_eq!(
         h.schedules[0].stages[1].path,
-        StagePath::Automatic { from: 0.1, to: 0.001, scale: StepScale::Logarithmic }
+        StagePath::Automatic { from: 0.1, to: 0.001, spacing: Spacing::Logarithmic }
     );
 }

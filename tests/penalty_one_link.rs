@@ -2,7 +2,6 @@
 //! constraint x2 <= 0.4 as exp((x2 - 0.4)/(1 - c + eps)) added to L, continued in c with
 //! the problem's automatic schedule, eps = 1e-3.
 
-use pontryagin::indirect::scop::with_state_constraint_method;
 use pontryagin::indirect::{solve_ocp, ConstraintKind, IndirectSettings, RunStatus};
 use pontryagin::ocp::{read_problem_file, Ocp, Problem, StateConstraintMethod};
 
@@ -27,7 +26,7 @@ fn one_link() -> Ocp {
 #[test]
 fn penalty_one_link_offset() {
     let eps = 1e-3;
-    let ocp = with_state_constraint_method(&one_link(), &StateConstraintMethod::penalty(eps));
+    let ocp = one_link().with_state_constraint_method(&StateConstraintMethod::penalty(eps));
     let run = solve_ocp(&ocp, &IndirectSettings::default(), None, None).unwrap();
     assert_eq!(run.status, RunStatus::Solved);
     let sol = run.solution.unwrap();

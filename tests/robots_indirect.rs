@@ -10,7 +10,7 @@ mod common;
 
 use pontryagin::bvp::BvpStatus;
 use pontryagin::indirect::{solve_ocp, IndirectSettings, OcpRun, OcpSolution, RunStatus};
-use pontryagin::ocp::{ContinuationParameter, Ocp, Stage, StagePath, StepScale};
+use pontryagin::ocp::{ContinuationParameter, Ocp, Stage, StagePath, Spacing};
 
 /// Case A at eps = 1e-3: direct minimum time and cost, N = 800 (docs/robots.md sec. 1).
 const TF_A: f64 = 1.254467869;
@@ -121,7 +121,7 @@ fn case_a_eps_stage_reaches_the_bang_bang_time() {
     common::set_constant(&mut ocp, "eps", 1e-5);
     ocp.homotopy.schedules[0].stages.push(Stage {
         parameter: ContinuationParameter::Constant("eps".into()),
-        path: StagePath::Automatic { from: 1e-3, to: 1e-5, scale: StepScale::Logarithmic },
+        path: StagePath::Automatic { from: 1e-3, to: 1e-5, spacing: Spacing::Logarithmic },
     });
     let mut settings = IndirectSettings::default();
     settings.bvp = settings.bvp.with_tol(1e-5);
@@ -177,10 +177,9 @@ fn case_b_constrained_by_the_fda_reaches_minimum_time() {
 /// 1.0953716 s (B, +0.16 ms over 1.0952116 s); peak |w2| = 3 - 0.0056 (A), w2 <= 3 (B).
 #[test]
 fn constrained_files_by_the_penalty_reach_minimum_time() {
-    use pontryagin::indirect::scop::map_state_constraint_methods;
     use pontryagin::ocp::StateConstraintMethod;
     for (file, tf_direct) in [("two_link_tocp_constrained.toml", TF_A_CONSTRAINED), ("two_link_tocp_b_constrained.toml", TF_B_CONSTRAINED)] {
-        let ocp = map_state_constraint_methods(&common::load(file), |_| StateConstraintMethod::penalty(PENALTY_EPS));
+        let ocp = common::load(file).map_state_constraint_methods(|_| StateConstraintMethod::penalty(PENALTY_EPS));
         let (run, sol) = solve(&ocp, &IndirectSettings::default());
         assert_eq!(run.status, RunStatus::Solved, "{file}: {:?}", run.status);
         assert_eq!(sol.c, 1.0, "{file}");

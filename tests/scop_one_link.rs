@@ -2,7 +2,7 @@
 //! x2 <= 0.4: interior point conditions at the farthest violation points, re-solved until
 //! max g <= tol.
 
-use pontryagin::indirect::scop::{solve_scop, with_state_constraint_method, PointRule, ScopSettings, ScopStatus};
+use pontryagin::indirect::scop::{solve_scop, PointRule, ScopSettings, ScopStatus};
 use pontryagin::indirect::{ConstraintKind, IndirectSettings};
 use pontryagin::ocp::{read_problem_file, Ocp, Problem, StateConstraintMethod};
 
@@ -27,7 +27,7 @@ fn one_link() -> Ocp {
 /// is the bulges over the bound between the points: measured J - J_opt = -3.28e-3.
 #[test]
 fn scop_one_link_reaches_tol() {
-    let ocp = with_state_constraint_method(&one_link(), &StateConstraintMethod::Scop);
+    let ocp = one_link().with_state_constraint_method(&StateConstraintMethod::Scop);
     let settings = ScopSettings::default();
     assert_eq!(settings.tol, 1e-3);
     let run = solve_scop(&ocp, &IndirectSettings::default(), &settings, None).unwrap();
@@ -77,7 +77,7 @@ fn scop_one_link_reaches_tol() {
 /// stops at the limit.
 #[test]
 fn scop_farthest_rule_hits_iteration_limit() {
-    let ocp = with_state_constraint_method(&one_link(), &StateConstraintMethod::Scop);
+    let ocp = one_link().with_state_constraint_method(&StateConstraintMethod::Scop);
     let settings = ScopSettings {
         rule: PointRule::Farthest,
         max_iterations: 4,

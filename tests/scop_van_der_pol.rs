@@ -2,7 +2,7 @@
 //! the direct optimum measured by `pontryagin compare` (Hermite-Simpson, N = 200):
 //! J_direct = 2.9538777990 (docs/compare.md).
 
-use pontryagin::indirect::scop::{solve_scop, with_state_constraint_method, ScopSettings, ScopStatus};
+use pontryagin::indirect::scop::{solve_scop, ScopSettings, ScopStatus};
 use pontryagin::indirect::{solve_ocp, IndirectSettings, RunStatus};
 use pontryagin::ocp::{read_problem_file, Ocp, Problem, StateConstraintMethod};
 
@@ -22,7 +22,7 @@ fn van_der_pol() -> Ocp {
 /// 0.00095, J = 2.9534714 (4.1e-4 below the optimum: a relaxation, see scop_one_link.rs).
 #[test]
 fn scop_van_der_pol_reaches_tol() {
-    let ocp = with_state_constraint_method(&van_der_pol(), &StateConstraintMethod::Scop);
+    let ocp = van_der_pol().with_state_constraint_method(&StateConstraintMethod::Scop);
     // The FDA dt stage is dropped: no expression uses dt any more.
     assert!(ocp.homotopy.default_schedule().unwrap().stages.len() == 1);
     let run = solve_scop(&ocp, &IndirectSettings::default(), &ScopSettings::default(), None).unwrap();
@@ -42,7 +42,7 @@ fn scop_van_der_pol_reaches_tol() {
 /// asserted), the penalty integral reported beside it is 1.884e-3 (+-10 %).
 #[test]
 fn penalty_van_der_pol_offset() {
-    let ocp = with_state_constraint_method(&van_der_pol(), &StateConstraintMethod::penalty(1e-3));
+    let ocp = van_der_pol().with_state_constraint_method(&StateConstraintMethod::penalty(1e-3));
     let run = solve_ocp(&ocp, &IndirectSettings::default(), None, None).unwrap();
     assert_eq!(run.status, RunStatus::Solved);
     let sol = run.solution.unwrap();

@@ -12,7 +12,7 @@ use clap::ValueEnum;
 
 use pontryagin::direct::{solve_direct, DirectSettings, Scheme};
 use pontryagin::indirect::pipeline::solve_ocp_with;
-use pontryagin::indirect::scop::{map_state_constraint_methods, solve_scop_with, ScopStatus};
+use pontryagin::indirect::scop::{solve_scop_with, ScopStatus};
 use pontryagin::indirect::{OcpSolution, RunStatus};
 
 use super::RunSettings;
@@ -270,7 +270,7 @@ fn run_direct(ocp: &Ocp, intervals: usize) -> Outcome {
 /// The problem with every state constraint by `method`, keeping the file's own settings
 /// where the file already uses that method.
 pub(super) fn variant(ocp: &Ocp, method: CompareMethod, eps: f64) -> Ocp {
-    map_state_constraint_methods(ocp, |m| match (method, m) {
+    ocp.map_state_constraint_methods(|m| match (method, m) {
         (CompareMethod::Fda, StateConstraintMethod::Fda { .. } | StateConstraintMethod::Taylor { .. }) => m.clone(),
         (CompareMethod::Fda, _) => StateConstraintMethod::fda(DEFAULT_FDA_DT),
         (CompareMethod::Penalty, StateConstraintMethod::Penalty { .. }) => m.clone(),

@@ -18,8 +18,6 @@ use pontryagin::homotopy::StepReport;
 use pontryagin::indirect::pipeline::solve_ocp_with;
 use pontryagin::indirect::scop::solve_scop_with;
 use pontryagin::indirect::SolveObserver;
-use pontryagin::expr::Expr;
-use pontryagin::indirect::scop::map_state_constraint_methods;
 use pontryagin::ocp::{Ocp, StateConstraintMethod};
 use pontryagin::report::bvp_status_name;
 use super::RunSettings;
@@ -147,16 +145,6 @@ fn solve_by_scop(opts: &SolveOptions, ocp: &Ocp, run_settings: &RunSettings, out
     write_scop_outputs(out, ocp, &run, run_settings.scop.tol, wall).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))
 }
 
-/// `ocp` with every FDA / Taylor row and mixed constraint at softness `rho`; continuation
-/// stages in a constant that no expression uses any more are dropped (as for `--method`).
-fn with_softness(ocp: &Ocp, rho: f64) -> Ocp {
-    let mut o = ocp.clone();
-    for m in &mut o.mixed_constraints {
-        m.softness = Expr::constant(rho);
-    }
-    map_state_constraint_methods(&o, |m| m.clone().with_softness(rho))
-}
-
 /// Solves, writes the folder, prints a short report (or summary.json with `--json`).
 pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
     let file = &opts.file;
@@ -172,7 +160,7 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
     };
     let ocp = match opts.softness {
         Some(rho) if !(rho >= 0.0 && rho.is_finite()) => anyhow::bail!("--softness must be finite and >= 0 (got {rho})"),
-        Some(rho) => with_softness(&ocp, rho),
+        Some(rho) => ocp.with_softness(rho),
         None => ocp,
     };
     let settings = super::run_settings(&opts.solver.options(opts.scop_tol), &file_solver)?;

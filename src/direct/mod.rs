@@ -15,7 +15,6 @@
 
 mod blocks;
 pub mod nlp;
-pub mod test_models;
 pub mod transcription;
 
 #[cfg(feature = "ipopt")]

@@ -25,8 +25,6 @@
 //! LaTeX), `parse` (recursive descent with spans), `tape` (compiled evaluation).
 
 pub mod calculus;
-#[doc(hidden)]
-pub mod models;
 pub mod node;
 mod parse;
 mod print;

@@ -146,15 +146,8 @@ impl Schedule for FixedSchedule {
     }
 }
 
-/// Spacing of a [`StepControl`] schedule.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Spacing {
-    /// Steps in the value.
-    #[default]
-    Linear,
-    /// Steps in `ln(value)` (both ends > 0), e.g. an FDA `dt` over decades.
-    Logarithmic,
-}
+/// Spacing of a [`StepControl`] schedule (declared with the model's stages).
+pub use crate::ocp::Spacing;
 
 /// First step, as a fraction of the stage length. 0.2: measured on the one-link and Van der
 /// Pol examples (0.1 costs 2-3 more steps; both take 0.25 from c = 0 as well).

@@ -12,7 +12,7 @@
 //! `lambda_i(t0) = -sum_k nu_k psi_k,x_i` (initial equations); `m(t0) = 0`,
 //! `m(tf) = phi_b + sum_k nu_k psi_k,b`; and `psi_k = 0`.
 
-use super::normal::{sym_name, BoundaryValue, End, NormalOcp};
+use super::normal::{sym_name, EndCondition, End, NormalOcp};
 use crate::expr::{hessian, Expr};
 
 /// Whether the multiplier terms of the costate equations carry the homotopy factor `c`.
@@ -163,7 +163,7 @@ pub struct Conditions {
     pub lagrangian: Expr,
     /// `h` (mixed constraints).
     pub h: Vec<Expr>,
-    /// Softness `rho_k >= 0` of each mixed row ([`super::normal::MixedConstraint::softness`]).
+    /// Softness `rho_k >= 0` of each mixed row (a mixed constraint's softness, [`crate::ocp::MixedConstraint::softness`]).
     pub softness: Vec<Expr>,
     /// `F = (f, -(H_x + w mu^T h_x), -(H_b + w mu^T h_b))`.
     pub rhs: Vec<Expr>,
@@ -209,7 +209,7 @@ fn dot(a: &[Expr], b: &[Expr]) -> Expr {
 /// If the problem still has integrals, state constraints or a free horizon (run
 /// [`super::steps::run_chain`] first; a programming error).
 #[must_use]
-pub fn derive_conditions(ocp: &NormalOcp, homotopy: MultiplierHomotopy) -> Conditions {
+pub(crate) fn derive_conditions(ocp: &NormalOcp, homotopy: MultiplierHomotopy) -> Conditions {
     assert!(
         ocp.integrals.is_empty() && ocp.state_constraints.is_empty(),
         "run the chain first"
@@ -329,11 +329,11 @@ fn boundary_conditions(
     for (i, st) in ocp.states.iter().enumerate() {
         let name = sym_name(&st.symbol);
         bcs.push(match &st.initial {
-            BoundaryValue::Fixed(v) => BoundaryCondition {
+            EndCondition::Fixed(v) => BoundaryCondition {
                 label: format!("{name}(t0) = {v}"),
                 residual: &ya[i] - v.substitute(&at_a),
             },
-            BoundaryValue::Free => {
+            EndCondition::Free => {
                 let d = psi_a.diff(&l.x[i]).substitute(&at_a);
                 BoundaryCondition {
                     label: format!("lambda_{name}(t0) = {}", -&d),
@@ -342,11 +342,11 @@ fn boundary_conditions(
             }
         });
         bcs.push(match &st.terminal {
-            BoundaryValue::Fixed(v) => BoundaryCondition {
+            EndCondition::Fixed(v) => BoundaryCondition {
                 label: format!("{name}(tf) = {v}"),
                 residual: &yb[i] - v.substitute(&at_b),
             },
-            BoundaryValue::Free => {
+            EndCondition::Free => {
                 let d = g_b.diff(&l.x[i]).substitute(&at_b);
                 BoundaryCondition {
                     label: format!("lambda_{name}(tf) = {d}"),

@@ -465,7 +465,7 @@ fn step_text(ocp: &NormalOcp, r: &StepRecord) -> String {
 ///
 /// # Errors
 /// From the chain ([`IndirectError`]).
-pub fn derive_report_with(
+pub(crate) fn derive_report_with(
     ocp: &NormalOcp,
     chain: ChainOptions,
     homotopy: MultiplierHomotopy,
@@ -721,19 +721,6 @@ fn boundary_section(bld: &Builder, c: &Conditions) -> DerivedSection {
         "Boundary conditions (fixed ends, transversality)",
         lines,
     )
-}
-
-/// The report of a normal-form problem with the given chain options and multiplier
-/// homotopy, at `c = 1` (see [`derive_report_with`]).
-///
-/// # Errors
-/// From the chain ([`IndirectError`]).
-pub fn derive_report_normal(
-    ocp: &NormalOcp,
-    chain: ChainOptions,
-    homotopy: MultiplierHomotopy,
-) -> Result<DerivedReport, IndirectError> {
-    derive_report_with(ocp, chain, homotopy, DeriveOptions::default())
 }
 
 /// The report of an [`crate::ocp::Ocp`] with the default options (target problem, `c = 1`).

@@ -4,7 +4,7 @@
 //! the parameter pull `(1 - c^n_b) |b - b0|^2` added to `L`).
 
 use super::error::IndirectError;
-use super::normal::{BoundaryValue, End, Horizon, NormalOcp, ParamBound, SvicMethod};
+use super::normal::{End, Horizon, NormalOcp, ParamBound, SvicMethod};
 use crate::expr::Expr;
 use crate::ocp::{self, EndCondition, FinalTime, Ocp, StateConstraintMethod};
 
@@ -66,12 +66,12 @@ impl NormalOcp {
         let fix = |e: &Expr, _place: &str| -> Result<Expr, IndirectError> {
             Ok(e.substitute(&time_pairs))
         };
-        let bv = |e: &EndCondition, aux: Option<&Option<Expr>>| -> BoundaryValue {
+        let bv = |e: &EndCondition, aux: Option<&Option<Expr>>| -> EndCondition {
             match e {
-                EndCondition::Free => BoundaryValue::Free,
+                EndCondition::Free => EndCondition::Free,
                 EndCondition::Fixed(v) => match aux.and_then(Option::as_ref) {
-                    Some(v0) => BoundaryValue::Fixed(blend(&c, pw.boundary, v, v0)),
-                    None => BoundaryValue::Fixed(v.clone()),
+                    Some(v0) => EndCondition::Fixed(blend(&c, pw.boundary, v, v0)),
+                    None => EndCondition::Fixed(v.clone()),
                 },
             }
         };

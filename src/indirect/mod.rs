@@ -1,16 +1,16 @@
 //! The indirect method: from an optimal control problem to the BVP of Pontryagin's
 //! necessary conditions, solved by [`crate::bvp`] and mapped back (DESIGN.md 3.2-3.3).
 //!
-//! The pipeline is a chain of named steps on the normal form [`NormalOcp`] (built by hand,
-//! or from an [`crate::ocp::Ocp`] by [`NormalOcp::from_ocp`], which also applies the
-//! declared homotopy blends of eqs 15-19):
-//! 1. [`steps::integrals_to_states`] (eq 26; optional cost state, eqs 27-28);
-//! 2. [`steps::scale_time`] (free final time, eqs 51-52, 59), before the bounds so that a
+//! [`Indirect::from_ocp`] takes an [`crate::ocp::Ocp`] through a chain of named steps on an
+//! internal normal form (built from the `Ocp`, which also applies the declared homotopy
+//! blends of eqs 15-19; `pontryagin derive` prints each step):
+//! 1. `steps::integrals_to_states` (eq 26; optional cost state, eqs 27-28);
+//! 2. `steps::scale_time` (free final time, eqs 51-52, 59), before the bounds so that a
 //!    bound on `tf` becomes a bound on the parameter `T = tf - t0`;
-//! 3. [`steps::substitute_param_bounds`] (eq 29);
-//! 4. [`steps::convert_state_constraints`] (FDA eq 25, or the Taylor form), after the time
+//! 3. `steps::substitute_param_bounds` (eq 29);
+//! 4. `steps::convert_state_constraints` (FDA eq 25, or the Taylor form), after the time
 //!    scaling: it divides `f` by `T`, so its `dt` stays physical time;
-//! 5. [`conditions::derive_conditions`] (H, costates eq 9, adjoints eq 13, transversality);
+//! 5. `conditions::derive_conditions` (H, costates eq 9, adjoints eq 13, transversality);
 //! 6. [`problem::IndirectBvp`]: the control law (eqs 10, 20-22) by a pointwise active-set
 //!    Newton method (closed form where exact), with the implicit-function-theorem
 //!    Jacobian, as a `BvpProblem`.
@@ -30,17 +30,17 @@
 //!   or use the paper's `(1 - c)(tf - tf0)^2` embedding.
 //!
 //! ```
-//! use pontryagin::indirect::{normal::{BoundaryValue::*, NormalOcp}, Indirect, IndirectSettings};
-//! use pontryagin::expr::Expr;
+//! use pontryagin::indirect::{Indirect, IndirectSettings};
+//! use pontryagin::ocp::Ocp;
 //! // Minimum energy double integrator, rest to rest in 1 s.
-//! let mut p = NormalOcp::new("double integrator");
-//! let x = p.state("x", Fixed(0.0.into()), Fixed(1.0.into()));
-//! let v = p.state("v", Fixed(0.0.into()), Fixed(0.0.into()));
-//! let u = p.control("u", f64::NEG_INFINITY, f64::INFINITY);
-//! p.set_dynamics(&x, v.clone());
-//! p.set_dynamics(&v, u.clone());
-//! p.running_cost = 0.5 * u.powi(2);
-//! let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
+//! let mut b = Ocp::builder("double integrator");
+//! let x = b.state("x");
+//! let v = b.state("v");
+//! let u = b.control("u");
+//! b.dynamics(&x, v.clone()).dynamics(&v, u.clone());
+//! b.running_cost(0.5 * u.powi(2));
+//! b.horizon(0.0, 1.0).initial_state([0.0, 0.0]).final_state([1.0, 0.0]);
+//! let ind = Indirect::from_ocp(&b.build().unwrap(), &IndirectSettings::default()).unwrap();
 //! let run = ind.solve(&ind.zero_guess(11), None).unwrap();
 //! let sol = ind.solution(&run.bvp);
 //! assert!((sol.cost - 6.0).abs() < 1e-6);
@@ -51,25 +51,26 @@ pub mod derive;
 mod error;
 mod from_ocp;
 pub mod linalg;
-#[doc(hidden)]
-pub mod models;
-pub mod normal;
+pub(crate) mod normal;
 pub mod pipeline;
 pub mod problem;
 pub mod scop;
 pub mod solution;
 pub mod steps;
 
-pub use conditions::{derive_conditions, Conditions, Layout, MultiplierHomotopy};
-pub use derive::{derive_report, derive_report_normal, DerivedReport};
+pub use conditions::{Conditions, Layout, MultiplierHomotopy};
+pub use derive::{derive_report, DerivedReport};
 pub use error::{IndirectError, PointDiagnostic};
-pub use normal::NormalOcp;
 pub use pipeline::{
     solve_ocp, ConstantFamily, HomotopyStep, OcpRun, RunStatus, SolveObserver, SolveOcpError,
 };
 pub use problem::{IndirectBvp, InfeasiblePolicy, JacobianMode, LawSettings, PointSolution, Row};
 pub use solution::{ConstraintKind, ConstraintReport, OcpSolution};
-pub use steps::{run_chain, Chain, ChainOptions, StepRecord};
+pub use steps::{Chain, ChainOptions, StepRecord};
+
+use conditions::derive_conditions;
+use normal::NormalOcp;
+use steps::run_chain;
 
 use crate::bvp::{
     solve as bvp_solve, BvpGuess, BvpObserver, BvpSettings, BvpSetupError, BvpSolution,
@@ -162,11 +163,11 @@ pub struct Indirect {
 }
 
 impl Indirect {
-    /// Runs steps 1-6 and compiles everything.
+    /// Runs steps 1-6 on the normal form and compiles everything.
     ///
     /// # Errors
     /// Any [`IndirectError`] of the steps.
-    pub fn new(ocp: &NormalOcp, settings: &IndirectSettings) -> Result<Self, IndirectError> {
+    pub(crate) fn new(ocp: &NormalOcp, settings: &IndirectSettings) -> Result<Self, IndirectError> {
         let chain = run_chain(ocp, settings.chain)?;
         let conditions = derive_conditions(&chain.transformed, settings.multiplier_homotopy);
         let values: Vec<f64> = chain
@@ -185,7 +186,8 @@ impl Indirect {
         })
     }
 
-    /// [`Indirect::new`] for an [`crate::ocp::Ocp`] (through [`NormalOcp::from_ocp`]).
+    /// The compiled indirect problem of `ocp`: its normal form (with the declared homotopy
+    /// blends), steps 1-6, the BVP and the output tapes.
     ///
     /// # Errors
     /// Any [`IndirectError`] of the conversion or the steps.
@@ -290,4 +292,11 @@ impl Indirect {
     pub fn solution(&self, bvp: &BvpSolution) -> OcpSolution {
         solution::map_back(self, bvp)
     }
+}
+
+/// Tests of the chain's steps and the derivation that read the internal normal form.
+#[cfg(test)]
+mod tests {
+    mod derivation;
+    mod steps;
 }

@@ -1,5 +1,11 @@
 //! The internal normal form of an optimal control problem (DESIGN.md 3.1), on which every
-//! step of the transformation chain operates.
+//! step of the transformation chain operates. Built only from an [`crate::ocp::Ocp`]
+//! (`NormalOcp::from_ocp`); users see the `Ocp`. End conditions are the model's
+//! [`EndCondition`]; the types kept here differ from the model's on purpose: [`Horizon`]
+//! (no `tf` bounds: they become the parameter bound [`NormalOcp::final_time_bound`], and after
+//! time scaling the horizon is `[0, 1]`), [`SvicMethod`] (only the methods that become mixed
+//! rows: the penalty is already in `L` and SCOP is refused before), [`ParamBound`] (bounds as
+//! numbers for the substitution of eq 29).
 //!
 //! ```text
 //!   minimize  J = phi(x(tf), b, tf) + int_{t0}^{tf} L(x, u, b, t) dt
@@ -14,15 +20,7 @@
 //! time symbol means `tf`.
 
 use crate::expr::{exp, Expr};
-
-/// A boundary value of one state at one end.
-#[derive(Debug, Clone, PartialEq)]
-pub enum BoundaryValue {
-    /// `x_i(end) = value` (the value may use constants and `c`).
-    Fixed(Expr),
-    /// Not prescribed: transversality gives the costate at that end.
-    Free,
-}
+pub(crate) use crate::ocp::EndCondition;
 
 /// An end of the horizon.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -39,9 +37,9 @@ pub struct State {
     /// The symbol (its name is the state's name).
     pub symbol: Expr,
     /// `x_i(t0)`.
-    pub initial: BoundaryValue,
+    pub initial: EndCondition,
     /// `x_i(tf)`.
-    pub terminal: BoundaryValue,
+    pub terminal: EndCondition,
 }
 
 /// A control with its box `lo <= u <= hi` (infinite bounds allowed).
@@ -79,7 +77,9 @@ pub struct Parameter {
     pub bound: ParamBound,
 }
 
-/// How a state constraint `g(x, b, t) <= 0` is turned into a mixed one (DESIGN.md 3.2, 4).
+/// How a state constraint `g(x, b, t) <= 0` is turned into a mixed one (DESIGN.md 3.2, 4):
+/// the conversions of [`crate::ocp::StateConstraintMethod`] that the chain performs (its
+/// `kappa` and `softness` are fields of [`StateConstraint`], the same for both).
 #[derive(Debug, Clone, PartialEq)]
 pub enum SvicMethod {
     /// First-order finite difference approximation (eq 25):
@@ -168,7 +168,8 @@ pub struct BoundaryEquation {
     pub psi: Expr,
 }
 
-/// The horizon `[t0, tf]`.
+/// The horizon `[t0, tf]` of the normal form: unlike [`crate::ocp::Horizon`] a free `tf`
+/// carries no bounds here (see [`NormalOcp::final_time_bound`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Horizon {
     /// Both ends fixed.
@@ -200,8 +201,8 @@ pub struct Penalty {
     pub term: Expr,
 }
 
-/// The normal form. Build with [`NormalOcp::new`] and the builder methods, or from an
-/// [`crate::ocp::Ocp`] with `NormalOcp::from_ocp`.
+/// The normal form, built from an [`crate::ocp::Ocp`] by `NormalOcp::from_ocp` (with the
+/// builder methods below, which only that conversion and the chain's unit tests use).
 #[derive(Debug, Clone, PartialEq)]
 pub struct NormalOcp {
     /// Problem name.
@@ -276,8 +277,8 @@ impl NormalOcp {
         }
     }
 
-    /// Adds a state with dynamics `f` (may be set later with [`NormalOcp::set_dynamics`]).
-    pub fn state(&mut self, name: &str, initial: BoundaryValue, terminal: BoundaryValue) -> Expr {
+    /// Adds a state with dynamics `0` (set `dynamics[i]` after).
+    pub fn state(&mut self, name: &str, initial: EndCondition, terminal: EndCondition) -> Expr {
         let symbol = Expr::symbol(name);
         self.states.push(State {
             symbol: symbol.clone(),
@@ -286,15 +287,6 @@ impl NormalOcp {
         });
         self.dynamics.push(Expr::zero());
         symbol
-    }
-
-    /// Sets `x_i' = f` for the state `x`.
-    ///
-    /// # Panics
-    /// If `x` is not a state of this problem (a programming error of the caller).
-    pub fn set_dynamics(&mut self, x: &Expr, f: Expr) {
-        let i = self.state_index(x).expect("set_dynamics: not a state");
-        self.dynamics[i] = f;
     }
 
     /// Adds a control with bounds `lo <= u <= hi`.
@@ -373,12 +365,6 @@ impl NormalOcp {
         });
     }
 
-    /// Index of a state symbol.
-    #[must_use]
-    pub fn state_index(&self, x: &Expr) -> Option<usize> {
-        self.states.iter().position(|s| &s.symbol == x)
-    }
-
     /// State symbols in order.
     #[must_use]
     pub fn state_symbols(&self) -> Vec<Expr> {
@@ -423,15 +409,6 @@ impl NormalOcp {
         name
     }
 
-    /// `(t0, tf)` of the independent variable (with the guess for a free `tf`).
-    #[must_use]
-    pub fn interval(&self) -> (f64, f64) {
-        match self.horizon {
-            Horizon::Fixed { t0, tf } => (t0, tf),
-            Horizon::FreeFinal { t0, tf_guess } => (t0, tf_guess),
-        }
-    }
-
     /// Applies a simultaneous substitution to every expression of the problem.
     pub fn substitute_all(&mut self, pairs: &[(Expr, Expr)]) {
         let s = |e: &Expr| e.substitute(pairs);
@@ -458,7 +435,7 @@ impl NormalOcp {
         }
         for st in &mut self.states {
             for bv in [&mut st.initial, &mut st.terminal] {
-                if let BoundaryValue::Fixed(v) = bv {
+                if let EndCondition::Fixed(v) = bv {
                     *v = s(v);
                 }
             }

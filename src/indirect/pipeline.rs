@@ -7,7 +7,7 @@ use crate::homotopy::{
     self, ContinuationObserver, Family, FixedSchedule, Schedule, Spacing, StepControl, StepReport,
     StepSettings, StopReason,
 };
-use crate::ocp::{self, ContinuationParameter, Ocp, Stage, StagePath, StepScale};
+use crate::ocp::{self, ContinuationParameter, Ocp, Stage, StagePath};
 
 /// Nodes of the zero guess (the paper's appendix uses 15).
 pub const ZERO_GUESS_NODES: usize = 15;
@@ -217,7 +217,7 @@ pub fn default_schedule() -> ocp::Schedule {
             path: StagePath::Automatic {
                 from: 0.0,
                 to: 1.0,
-                scale: StepScale::Linear,
+                spacing: Spacing::Linear,
             },
         }],
     }
@@ -337,13 +337,10 @@ pub(crate) fn run_stages(
     for (k, st) in sched.stages.iter().enumerate() {
         let mut schedule: Box<dyn Schedule> = match &st.path {
             StagePath::Values(v) => Box::new(FixedSchedule::new(v)),
-            StagePath::Automatic { from, to, scale } => Box::new(StepControl::with_settings(
+            StagePath::Automatic { from, to, spacing } => Box::new(StepControl::with_settings(
                 *from,
                 *to,
-                match scale {
-                    StepScale::Linear => Spacing::Linear,
-                    StepScale::Logarithmic => Spacing::Logarithmic,
-                },
+                *spacing,
                 *step_settings,
             )),
         };

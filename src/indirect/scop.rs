@@ -35,7 +35,7 @@ use crate::homotopy::{self, Family, FixedSchedule, StepSettings};
 /// Steps of the `s`-continuation of a new point's target (step 4), tried in turn: at once,
 /// then in 4 and 16 equal steps (one-link needs 1).
 const S_SUBDIVISIONS: [usize; 3] = [1, 4, 16];
-use crate::ocp::{self, ContinuationParameter, FinalTime, Ocp, StateConstraintMethod};
+use crate::ocp::{self, FinalTime, Ocp, StateConstraintMethod};
 
 /// How many points an iteration adds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -152,90 +152,6 @@ pub enum ScopError {
     NoScopConstraint,
     #[error("the problem has no homotopy schedule named `{0}`")]
     UnknownSchedule(String),
-}
-
-/// `ocp` with every state constraint's method replaced by `method` (see
-/// [`map_state_constraint_methods`]).
-#[must_use]
-pub fn with_state_constraint_method(ocp: &Ocp, method: &StateConstraintMethod) -> Ocp {
-    map_state_constraint_methods(ocp, |_| method.clone())
-}
-
-/// `ocp` with each state constraint's method `m` replaced by `f(m)`, and the continuation
-/// stages in a constant that no expression uses any more dropped (e.g. van_der_pol's FDA
-/// `dt` stage when the constraint becomes a penalty).
-#[must_use]
-pub fn map_state_constraint_methods(ocp: &Ocp, f: impl Fn(&StateConstraintMethod) -> StateConstraintMethod) -> Ocp {
-    let mut o = ocp.clone();
-    for s in &mut o.state_constraints {
-        s.method = f(&s.method);
-    }
-    drop_unused_stages(&mut o);
-    o
-}
-
-fn method_exprs(m: &StateConstraintMethod) -> Vec<&Expr> {
-    match m {
-        StateConstraintMethod::Fda { dt, kappa, softness } => vec![dt, kappa, softness],
-        StateConstraintMethod::Taylor { dt, kappa, softness, .. } => vec![dt, kappa, softness],
-        StateConstraintMethod::Penalty { eps } => vec![eps],
-        StateConstraintMethod::Scop => vec![],
-    }
-}
-
-/// Whether any expression of `o` uses the symbol `name`.
-fn uses_symbol(o: &Ocp, name: &str) -> bool {
-    let s = Expr::symbol(name);
-    let aux = &o.homotopy.aux;
-    let mut all: Vec<&Expr> = o.dynamics.iter().collect();
-    all.extend([&o.running_cost, &o.terminal_cost]);
-    all.extend(o.mixed_constraints.iter().flat_map(|m| [&m.h, &m.softness]));
-    for sc in &o.state_constraints {
-        all.push(&sc.g);
-        all.extend(method_exprs(&sc.method));
-    }
-    all.extend(o.integral_constraints.iter().flat_map(|k| [&k.integrand, &k.value]));
-    all.extend(o.boundary_equations.iter().map(|b| &b.psi));
-    all.extend(
-        o.states
-            .iter()
-            .flat_map(|x| [x.initial.value(), x.terminal.value()])
-            .flatten(),
-    );
-    all.extend(aux.dynamics.iter().flatten());
-    all.extend(aux.running_cost.iter().chain(aux.terminal_cost.iter()));
-    all.extend(
-        aux.initial
-            .iter()
-            .chain(aux.terminal.iter())
-            .chain(aux.boundary_equations.iter())
-            .flatten(),
-    );
-    if let Some(m) = &o.homotopy.multiplier_scale {
-        all.push(m);
-    }
-    all.iter().any(|e| e.depends_on(&s))
-}
-
-fn drop_unused_stages(o: &mut Ocp) {
-    let keep: Vec<Vec<bool>> = o
-        .homotopy
-        .schedules
-        .iter()
-        .map(|sch| {
-            sch.stages
-                .iter()
-                .map(|st| match &st.parameter {
-                    ContinuationParameter::Homotopy => true,
-                    ContinuationParameter::Constant(n) => uses_symbol(o, n),
-                })
-                .collect()
-        })
-        .collect();
-    for (sch, k) in o.homotopy.schedules.iter_mut().zip(keep) {
-        let mut it = k.into_iter();
-        sch.stages.retain(|_| it.next().unwrap_or(true));
-    }
 }
 
 /// One interior point: BVP time, SCOP constraint index, offset target `g0` (step 4).
@@ -664,7 +580,7 @@ pub fn solve_scop_with(
     if scops.is_empty() {
         return Err(ScopError::NoScopConstraint);
     }
-    drop_unused_stages(&mut free);
+    free.drop_unused_stages();
     let mut ind = Indirect::from_ocp(&free, settings)?;
     // g with t0 and a fixed tf as numbers (as the normal form does).
     let mut pairs = vec![(ocp::initial_time(), Expr::constant(ocp.horizon.t0))];

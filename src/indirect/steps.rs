@@ -4,7 +4,7 @@
 
 use super::error::IndirectError;
 use super::normal::{
-    sym_name, BoundaryValue, ConstraintOrigin, End, Horizon, MixedConstraint, NormalOcp,
+    sym_name, EndCondition, ConstraintOrigin, End, Horizon, MixedConstraint, NormalOcp,
     ParamBound, State, SvicMethod, TimeScale,
 };
 use crate::expr::{sin, Expr};
@@ -43,7 +43,7 @@ pub enum StepRecord {
 /// # Errors
 /// [`IndirectError::DynamicsCount`], [`IndirectError::UndeclaredSymbol`] naming the place,
 /// [`IndirectError::Invalid`] for inverted bounds.
-pub fn validate(ocp: &NormalOcp) -> Result<(), IndirectError> {
+pub(crate) fn validate(ocp: &NormalOcp) -> Result<(), IndirectError> {
     if ocp.dynamics.len() != ocp.states.len() {
         return Err(IndirectError::DynamicsCount {
             states: ocp.states.len(),
@@ -104,7 +104,7 @@ pub fn validate(ocp: &NormalOcp) -> Result<(), IndirectError> {
 /// state `J` with `J' = L`, `J(t0) = 0`, free `J(tf)`, and `phi <- phi + J(tf)`, `L <- 0`
 /// (Mayer form, eqs 27-28).
 #[must_use]
-pub fn integrals_to_states(ocp: &NormalOcp, cost_state: bool) -> (NormalOcp, Vec<StepRecord>) {
+pub(crate) fn integrals_to_states(ocp: &NormalOcp, cost_state: bool) -> (NormalOcp, Vec<StepRecord>) {
     let mut out = ocp.clone();
     let mut records = Vec::new();
     let first = out.states.len();
@@ -114,8 +114,8 @@ pub fn integrals_to_states(ocp: &NormalOcp, cost_state: bool) -> (NormalOcp, Vec
         let q = Expr::symbol(&name);
         out.states.push(State {
             symbol: q,
-            initial: BoundaryValue::Fixed(Expr::zero()),
-            terminal: BoundaryValue::Fixed(k.value.clone()),
+            initial: EndCondition::Fixed(Expr::zero()),
+            terminal: EndCondition::Fixed(k.value.clone()),
         });
         out.dynamics.push(k.k.clone());
     }
@@ -130,8 +130,8 @@ pub fn integrals_to_states(ocp: &NormalOcp, cost_state: bool) -> (NormalOcp, Vec
         let j = Expr::symbol(&name);
         out.states.push(State {
             symbol: j.clone(),
-            initial: BoundaryValue::Fixed(Expr::zero()),
-            terminal: BoundaryValue::Free,
+            initial: EndCondition::Fixed(Expr::zero()),
+            terminal: EndCondition::Free,
         });
         out.dynamics.push(out.running_cost.clone());
         out.running_cost = Expr::zero();
@@ -147,7 +147,7 @@ pub fn integrals_to_states(ocp: &NormalOcp, cost_state: bool) -> (NormalOcp, Vec
 /// `b = lo + (hi - lo)(1 + sin b')/2`, `b = lo + b'^2` or `b = hi - b'^2`. The guess of `b'`
 /// inverts the map (`asin`, `sqrt`), moved off the stationary points `b' = +-pi/2, 0`.
 #[must_use]
-pub fn substitute_param_bounds(ocp: &NormalOcp) -> (NormalOcp, Vec<StepRecord>) {
+pub(crate) fn substitute_param_bounds(ocp: &NormalOcp) -> (NormalOcp, Vec<StepRecord>) {
     /// Fraction of the range kept between the guess and a bound (the map is stationary there).
     const GUESS_MARGIN: f64 = 1e-3;
     let mut out = ocp.clone();
@@ -195,7 +195,7 @@ pub fn substitute_param_bounds(ocp: &NormalOcp) -> (NormalOcp, Vec<StepRecord>) 
 /// the adjoint of `T`).
 /// A fixed horizon is left as it is (no record).
 #[must_use]
-pub fn scale_time(ocp: &NormalOcp) -> (NormalOcp, Vec<StepRecord>) {
+pub(crate) fn scale_time(ocp: &NormalOcp) -> (NormalOcp, Vec<StepRecord>) {
     let Horizon::FreeFinal { t0, tf_guess } = ocp.horizon else {
         return (ocp.clone(), Vec::new());
     };
@@ -325,7 +325,7 @@ fn taylor_form(ocp: &NormalOcp, g: &Expr, kappa: &Expr, dt: &Expr, k: usize) -> 
 /// # Errors
 /// [`IndirectError::HigherOrderConstraint`] when the FDA form has no control,
 /// [`IndirectError::UncontrollableConstraint`] when no control appears up to order n.
-pub fn convert_state_constraints(
+pub(crate) fn convert_state_constraints(
     ocp: &NormalOcp,
 ) -> Result<(NormalOcp, Vec<StepRecord>), IndirectError> {
     let mut out = ocp.clone();
@@ -387,13 +387,14 @@ pub struct ChainOptions {
     pub cost_state: bool,
 }
 
-/// The problem as given, the transformed problem and the records of every step.
+/// The chain of steps 1-4 as run: the normal form before and after (internal) and the
+/// records of every step, which map a solution back to the problem as given.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Chain {
     /// Before any step.
-    pub original: NormalOcp,
+    pub(crate) original: NormalOcp,
     /// After steps 1-4: no integrals, no parameter bounds, fixed horizon, no state constraints.
-    pub transformed: NormalOcp,
+    pub(crate) transformed: NormalOcp,
     /// Records in the order applied.
     pub records: Vec<StepRecord>,
 }
@@ -403,7 +404,7 @@ pub struct Chain {
 ///
 /// # Errors
 /// From [`validate`] and [`convert_state_constraints`].
-pub fn run_chain(ocp: &NormalOcp, options: ChainOptions) -> Result<Chain, IndirectError> {
+pub(crate) fn run_chain(ocp: &NormalOcp, options: ChainOptions) -> Result<Chain, IndirectError> {
     validate(ocp)?;
     let mut records = Vec::new();
     let (p, r) = integrals_to_states(ocp, options.cost_state);

@@ -36,9 +36,9 @@ fn method_text(m: &StateConstraintMethod) -> String {
 fn stage_text(s: &Stage) -> String {
     let p = s.parameter.name();
     match &s.path {
-        StagePath::Automatic { from, to, scale } => format!(
+        StagePath::Automatic { from, to, spacing } => format!(
             "{p}: {from} -> {to} (automatic steps{})",
-            if *scale == StepScale::Logarithmic { ", log scale" } else { "" }
+            if *spacing == Spacing::Logarithmic { ", log scale" } else { "" }
         ),
         StagePath::Values(v) => format!(
             "{p}: values [{}]",

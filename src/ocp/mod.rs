@@ -14,9 +14,10 @@ pub mod diagnostic;
 mod error;
 pub mod file;
 mod model;
-pub mod models;
+mod rewrite;
 pub mod suggest;
 mod validate;
+mod visit;
 
 pub use builder::OcpBuilder;
 pub use bvp_model::{BvpModel, GuessSpec};
@@ -28,3 +29,4 @@ pub use file::{
 };
 pub use model::*;
 pub use validate::{is_identifier, reserved_meaning, FUNCTION_NAMES};
+pub use visit::{ExprRole, ExprSite};

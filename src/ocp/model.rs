@@ -407,9 +407,10 @@ impl ContinuationParameter {
     }
 }
 
-/// How the step is spaced in an automatic stage.
+/// How the steps of an automatic continuation stage are spaced: the coordinate in which
+/// [`crate::homotopy::StepControl`] measures its steps (the homotopy layer uses this type).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum StepScale {
+pub enum Spacing {
     /// Steps in the value itself.
     #[default]
     Linear,
@@ -421,7 +422,7 @@ pub enum StepScale {
 #[derive(Debug, Clone, PartialEq)]
 pub enum StagePath {
     /// From `from` to `to` with automatic step control.
-    Automatic { from: f64, to: f64, scale: StepScale },
+    Automatic { from: f64, to: f64, spacing: Spacing },
     /// Exactly these values in order (reproduces a hand-picked "zero path").
     Values(Vec<f64>),
 }

@@ -6,6 +6,7 @@ use std::collections::HashMap;
 use super::error::{Item, ModelError, ModelErrorKind, ModelErrors, Place, SymbolKind};
 use super::model::*;
 use super::suggest::suggest;
+use super::visit::ExprRole;
 use crate::expr::{Expr, Node};
 
 /// Largest `g`, relative to `1 +` the sum of the magnitudes of its additive terms, that
@@ -196,26 +197,6 @@ impl<'a> Checker<'a> {
         Some(out)
     }
 
-    fn bounds(&mut self, lower: Option<&Expr>, upper: Option<&Expr>, item: Item, context: &str) {
-        let lo = lower.and_then(|e| self.value(e, &item, context));
-        let hi = upper.and_then(|e| self.value(e, &item, context));
-        if let (Some(lo), Some(hi)) = (lo, hi) {
-            for k in 0..2 {
-                if lo[k] > hi[k] {
-                    self.push(
-                        ModelErrorKind::BoundsReversed {
-                            lower: lo[k],
-                            upper: hi[k],
-                        },
-                        item,
-                        context,
-                    );
-                    return;
-                }
-            }
-        }
-    }
-
     fn positive(&mut self, e: &Expr, what: &str, item: &Item, context: &str) {
         if let Some(v) = self.value(e, item, context) {
             if v[1] <= 0.0 {
@@ -402,25 +383,85 @@ impl<'a> Checker<'a> {
         }
     }
 
-    fn variables(&mut self) {
+    fn parameter_guesses(&mut self) {
         let ocp = self.ocp;
-        for (i, u) in ocp.controls.iter().enumerate() {
-            let ctx = format!("the bounds of control `{}`", u.name);
-            self.bounds(u.lower.as_ref(), u.upper.as_ref(), Item::ControlBounds(i), &ctx);
-        }
         for (i, b) in ocp.parameters.iter().enumerate() {
-            let ctx = format!("the bounds of parameter `{}`", b.name);
-            self.bounds(b.lower.as_ref(), b.upper.as_ref(), Item::ParameterBounds(i), &ctx);
             self.finite(b.guess, "the guess", Item::ParameterGuess(i), &format!("parameter `{}`", b.name));
         }
-        for (i, s) in ocp.states.iter().enumerate() {
-            if let Some(v) = s.initial.value() {
-                self.value(v, &Item::InitialValue(i), &format!("the initial value of `{}`", s.name));
+    }
+
+    /// Every expression of the model, through [`Ocp::for_each_expr`]: its symbols against
+    /// its [`Place`]; values (constants and `c`) evaluated at c = 0 and 1, with the checks
+    /// of their role (bounds ordered, `dt` and `eps` positive, softness non-negative).
+    fn expressions(&mut self) {
+        let ocp = self.ocp;
+        let controls = ocp.control_symbols();
+        // The lower bound of the item whose upper bound may follow.
+        let mut lower: Option<(Item, Option<[f64; 2]>)> = None;
+        ocp.for_each_expr(|site, e| {
+            let (item, ctx) = (&site.item, site.context.as_str());
+            if site.place != Place::Value {
+                let before = self.errors.len();
+                self.symbols(e, site.place, item, ctx);
+                if let Item::MixedConstraint(_) = item {
+                    if self.errors.len() == before && !controls.iter().any(|u| e.depends_on(u)) {
+                        self.push(ModelErrorKind::MixedWithoutControl, item.clone(), ctx);
+                    }
+                }
+                return;
             }
-            if let Some(v) = s.terminal.value() {
-                self.value(v, &Item::FinalValue(i), &format!("the final value of `{}`", s.name));
+            match (item, site.role) {
+                (_, ExprRole::Lower) => lower = Some((item.clone(), self.value(e, item, ctx))),
+                (_, ExprRole::Upper) => {
+                    let hi = self.value(e, item, ctx);
+                    let lo = match lower.take() {
+                        Some((it, lo)) if &it == item => lo,
+                        _ => None,
+                    };
+                    if let (Some(lo), Some(hi)) = (lo, hi) {
+                        if let Some(k) = (0..2).find(|&k| lo[k] > hi[k]) {
+                            self.push(ModelErrorKind::BoundsReversed { lower: lo[k], upper: hi[k] }, item.clone(), ctx);
+                        }
+                    }
+                }
+                (Item::StateConstraintMethod(i), ExprRole::Dt) => {
+                    let what = match ocp.state_constraints[*i].method {
+                        StateConstraintMethod::Taylor { .. } => "the Taylor step dt",
+                        _ => "the FDA step dt",
+                    };
+                    self.positive(e, what, item, ctx);
+                }
+                (_, ExprRole::Eps) => self.positive(e, "the penalty eps", item, ctx),
+                (_, ExprRole::Softness) => {
+                    self.non_negative(e, "the softness", item, ctx);
+                    if let Item::StateConstraintSoftness(i) = item {
+                        if let StateConstraintMethod::Taylor { order: 0, .. } = ocp.state_constraints[*i].method {
+                            self.push(
+                                ModelErrorKind::InvalidValue {
+                                    what: "the Taylor order".into(),
+                                    value: 0.0,
+                                    requirement: "must be >= 1".into(),
+                                },
+                                Item::StateConstraintMethod(*i),
+                                ctx,
+                            );
+                        }
+                    }
+                }
+                (Item::AuxInitialValue(name) | Item::AuxFinalValue(name), _) => {
+                    let initial = matches!(item, Item::AuxInitialValue(_));
+                    let fixed = ocp.states.iter().find(|s| &s.name == name).map(|s| if initial { &s.initial } else { &s.terminal });
+                    if fixed.is_some_and(|f| f.value().is_none()) {
+                        let end = if initial { "initial" } else { "final" };
+                        self.push(ModelErrorKind::AuxForFreeEnd { state: name.clone(), end }, item.clone(), "");
+                    }
+                    self.value(e, item, ctx);
+                }
+                _ => {
+                    self.value(e, item, ctx);
+                }
             }
-        }
+        });
     }
 
     /// Every control must enter the Hamiltonian `L + lambda^T f + mu^T h` (or an integral
@@ -493,64 +534,8 @@ impl<'a> Checker<'a> {
         }
     }
 
-    fn equations(&mut self) {
+    fn constraint_names(&mut self) {
         let ocp = self.ocp;
-        for (s, f) in ocp.states.iter().zip(&ocp.dynamics) {
-            self.symbols(f, Place::Path, &Item::Dynamics(s.name.clone()), &format!("the dynamics of `{}`", s.name));
-        }
-        self.symbols(&ocp.running_cost, Place::Path, &Item::RunningCost, "the running cost");
-        self.symbols(&ocp.terminal_cost, Place::Terminal, &Item::TerminalCost, "the terminal cost");
-        let controls = ocp.control_symbols();
-        for (i, m) in ocp.mixed_constraints.iter().enumerate() {
-            let ctx = format!("the mixed constraint `{}`", m.name);
-            let before = self.errors.len();
-            self.symbols(&m.h, Place::Path, &Item::MixedConstraint(i), &ctx);
-            if self.errors.len() == before && !controls.iter().any(|u| m.h.depends_on(u)) {
-                self.push(ModelErrorKind::MixedWithoutControl, Item::MixedConstraint(i), ctx.clone());
-            }
-            self.non_negative(&m.softness, "the softness", &Item::MixedConstraintSoftness(i), &ctx);
-        }
-        for (i, s) in ocp.state_constraints.iter().enumerate() {
-            let ctx = format!("the state constraint `{}`", s.name);
-            self.symbols(&s.g, Place::StateConstraint, &Item::StateConstraint(i), &ctx);
-            let item = Item::StateConstraintMethod(i);
-            match &s.method {
-                StateConstraintMethod::Fda { dt, kappa, softness } => {
-                    self.positive(dt, "the FDA step dt", &item, &ctx);
-                    self.value(kappa, &item, &ctx);
-                    self.non_negative(softness, "the softness", &Item::StateConstraintSoftness(i), &ctx);
-                }
-                StateConstraintMethod::Taylor { dt, order, kappa, softness } => {
-                    self.positive(dt, "the Taylor step dt", &item, &ctx);
-                    self.value(kappa, &item, &ctx);
-                    self.non_negative(softness, "the softness", &Item::StateConstraintSoftness(i), &ctx);
-                    if *order == 0 {
-                        self.push(
-                            ModelErrorKind::InvalidValue {
-                                what: "the Taylor order".into(),
-                                value: 0.0,
-                                requirement: "must be >= 1".into(),
-                            },
-                            item,
-                            ctx,
-                        );
-                    }
-                }
-                StateConstraintMethod::Penalty { eps } => {
-                    self.positive(eps, "the penalty eps", &item, &ctx);
-                }
-                StateConstraintMethod::Scop => {}
-            }
-        }
-        for (i, k) in ocp.integral_constraints.iter().enumerate() {
-            let ctx = format!("the integral constraint `{}`", k.name);
-            self.symbols(&k.integrand, Place::Path, &Item::IntegralConstraint(i), &ctx);
-            self.value(&k.value, &Item::IntegralValue(i), &ctx);
-        }
-        for (i, b) in ocp.boundary_equations.iter().enumerate() {
-            let ctx = format!("the boundary equation `{}`", b.name);
-            self.symbols(&b.psi, Place::Boundary, &Item::BoundaryEquation(i), &ctx);
-        }
         // constraint names label report columns: they must be unique
         let named: Vec<(&str, Item)> = ocp
             .mixed_constraints
@@ -571,44 +556,6 @@ impl<'a> Checker<'a> {
     fn homotopy(&mut self) {
         let ocp = self.ocp;
         let h = &ocp.homotopy;
-        for (i, f) in h.aux.dynamics.iter().enumerate() {
-            if let (Some(f), Some(s)) = (f, ocp.states.get(i)) {
-                self.symbols(f, Place::Path, &Item::AuxDynamics(s.name.clone()), &format!("the auxiliary dynamics of `{}`", s.name));
-            }
-        }
-        if let Some(l) = &h.aux.running_cost {
-            self.symbols(l, Place::Path, &Item::AuxRunningCost, "the auxiliary running cost");
-        }
-        if let Some(p) = &h.aux.terminal_cost {
-            self.symbols(p, Place::Terminal, &Item::AuxTerminalCost, "the auxiliary terminal cost");
-        }
-        for (end, values) in [("initial", &h.aux.initial), ("final", &h.aux.terminal)] {
-            for (i, v) in values.iter().enumerate() {
-                let (Some(v), Some(s)) = (v, ocp.states.get(i)) else { continue };
-                let item = if end == "initial" {
-                    Item::AuxInitialValue(s.name.clone())
-                } else {
-                    Item::AuxFinalValue(s.name.clone())
-                };
-                let fixed = if end == "initial" { &s.initial } else { &s.terminal };
-                if fixed.value().is_none() {
-                    self.push(
-                        ModelErrorKind::AuxForFreeEnd {
-                            state: s.name.clone(),
-                            end,
-                        },
-                        item.clone(),
-                        "",
-                    );
-                }
-                self.value(v, &item, &format!("the auxiliary {end} value of `{}`", s.name));
-            }
-        }
-        for (i, e) in h.aux.boundary_equations.iter().enumerate() {
-            if let Some(e) = e {
-                self.symbols(e, Place::Boundary, &Item::AuxBoundaryEquation(i), "an auxiliary boundary equation");
-            }
-        }
         for (i, b0) in h.aux.parameter_start.iter().enumerate() {
             if let (Some(b0), Some(p)) = (b0, ocp.parameters.get(i)) {
                 self.finite(*b0, "the start value", Item::AuxParameterStart(p.name.clone()), &format!("parameter `{}`", p.name));
@@ -632,9 +579,6 @@ impl<'a> Checker<'a> {
                     "",
                 );
             }
-        }
-        if let Some(s) = &h.multiplier_scale {
-            self.value(s, &Item::MultiplierScale, "the multiplier scale");
         }
         for (k, sched) in h.schedules.iter().enumerate() {
             if h.schedules[..k].iter().any(|s| s.name == sched.name) {
@@ -675,7 +619,7 @@ impl<'a> Checker<'a> {
                 }
             }
             let values: Vec<f64> = match &stage.path {
-                StagePath::Automatic { from, to, scale } => {
+                StagePath::Automatic { from, to, spacing } => {
                     if from == to {
                         self.push(
                             ModelErrorKind::InvalidStage {
@@ -685,7 +629,7 @@ impl<'a> Checker<'a> {
                             ctx.clone(),
                         );
                     }
-                    if *scale == StepScale::Logarithmic && !(*from > 0.0 && *to > 0.0) {
+                    if *spacing == Spacing::Logarithmic && !(*from > 0.0 && *to > 0.0) {
                         self.push(
                             ModelErrorKind::InvalidStage {
                                 reason: format!(
@@ -760,8 +704,9 @@ impl Ocp {
             return Err(ModelErrors(ch.errors));
         }
         ch.horizon();
-        ch.variables();
-        ch.equations();
+        ch.expressions();
+        ch.parameter_guesses();
+        ch.constraint_names();
         ch.controls_used();
         ch.state_constraints_at_the_ends();
         ch.homotopy();

@@ -494,8 +494,8 @@ fn stage(r: &mut Reader<'_>, st: &Spanned<RawStage>) -> Option<Stage> {
         ContinuationParameter::Constant(name.clone())
     };
     let scale = match s.scale.as_ref().map(|v| (v.get_ref().as_str(), v.span())) {
-        None | Some(("linear", _)) => StepScale::Linear,
-        Some(("log", _)) => StepScale::Logarithmic,
+        None | Some(("linear", _)) => Spacing::Linear,
+        Some(("log", _)) => Spacing::Logarithmic,
         Some((other, span)) => {
             r.error(
                 Diagnostic::new(format!("unknown stage scale `{other}`"))
@@ -508,7 +508,7 @@ fn stage(r: &mut Reader<'_>, st: &Spanned<RawStage>) -> Option<Stage> {
         (Some(from), Some(to), None) => StagePath::Automatic {
             from: *from.get_ref(),
             to: *to.get_ref(),
-            scale,
+            spacing: scale,
         },
         (None, None, Some(values)) => {
             if let Some(sc) = &s.scale {

@@ -1,7 +1,7 @@
 //! Small NLPs with known solutions, shared by the tests and benchmarks (diffsol's pattern:
 //! a model together with its reference solution).
 
-use super::nlp::Nlp;
+use crate::direct::nlp::Nlp;
 
 /// Hock–Schittkowski problem 71 (Hock and Schittkowski 1981, problem 71):
 /// ```text

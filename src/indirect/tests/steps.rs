@@ -1,20 +1,28 @@
 //! The transformation steps with known answers, the errors and diagnostics, the Ocp route
 //! (problem file) and the derive report.
 
-use pontryagin::bvp::BvpStatus;
-use pontryagin::expr::Expr;
-use pontryagin::homotopy::{run, ContinuationStatus, FixedSchedule};
-use pontryagin::indirect::models::one_link;
-use pontryagin::indirect::normal::{BoundaryValue::*, Horizon, NormalOcp, ParamBound, SvicMethod};
-use pontryagin::indirect::{
-    derive_report, run_chain, steps, ChainOptions, Indirect, IndirectError, IndirectSettings,
-    InfeasiblePolicy, LawSettings, PointDiagnostic,
+use crate::bvp::BvpStatus;
+use crate::expr::Expr;
+use crate::homotopy::{run, ContinuationStatus, FixedSchedule};
+use crate::indirect::normal::NormalOcp;
+use crate::indirect::steps::{self, run_chain};
+use crate::indirect::{
+    derive_report, ChainOptions, Indirect, IndirectError, IndirectSettings, InfeasiblePolicy, LawSettings,
+    PointDiagnostic,
 };
+use crate::ocp::{FinalTime, Ocp, StateConstraint, StateConstraintMethod};
+use crate::test_models::one_link;
 
-const INF: f64 = f64::INFINITY;
-
-fn fixed(v: f64) -> pontryagin::indirect::normal::BoundaryValue {
-    Fixed(Expr::constant(v))
+/// The one-link problem with the state constraint `x1 <= 0.5` (of order 2) by `method`,
+/// through its normal form and the chain.
+fn one_link_x1_chain(method: StateConstraintMethod) -> Result<steps::Chain, IndirectError> {
+    let mut o = one_link(None);
+    o.state_constraints.push(StateConstraint {
+        name: "x1 <= 0.5".into(),
+        g: Expr::symbol("x1") - 0.5,
+        method,
+    });
+    run_chain(&NormalOcp::from_ocp(&o)?, ChainOptions::default())
 }
 
 /// min 1/2 int u^2, x' = u, x(0) = x(1) = 0, int_0^1 x dt = 1 (eq 26): x = 6 t (1 - t),
@@ -22,17 +30,18 @@ fn fixed(v: f64) -> pontryagin::indirect::normal::BoundaryValue {
 #[test]
 fn integral_constraint_becomes_a_state() {
     for cost_state in [false, true] {
-        let mut p = NormalOcp::new("isoperimetric");
-        let x = p.state("x", fixed(0.0), fixed(0.0));
-        let u = p.control("u", -INF, INF);
-        p.set_dynamics(&x, u.clone());
-        p.running_cost = 0.5 * u.powi(2);
+        let mut p = Ocp::builder("isoperimetric");
+        let x = p.state("x");
+        let u = p.control("u");
+        p.initial_state([0.0]).final_state([0.0]);
+        p.dynamics(&x, u.clone());
+        p.running_cost(0.5 * u.powi(2));
         p.integral_constraint("area", x.clone(), Expr::constant(1.0));
         let s = IndirectSettings {
             chain: ChainOptions { cost_state },
             ..Default::default()
         };
-        let ind = Indirect::new(&p, &s).unwrap();
+        let ind = Indirect::from_ocp(&p.build().unwrap(), &s).unwrap();
         assert_eq!(
             ind.chain.transformed.states.len(),
             if cost_state { 3 } else { 2 }
@@ -60,19 +69,22 @@ fn integral_constraint_becomes_a_state() {
 /// b >= -1 (square substitution) the same interior optimum is recovered.
 #[test]
 fn parameter_with_bounds_by_substitution() {
-    for bound in [
-        ParamBound::None,
-        ParamBound::Interval { lo: 0.0, hi: 1.0 },
-        ParamBound::Lower(-1.0),
-    ] {
-        let mut p = NormalOcp::new("parameter");
-        let x = p.state("x", fixed(0.0), fixed(1.0));
-        let u = p.control("u", -INF, INF);
-        let b = p.parameter("b", 0.2, bound);
-        p.set_dynamics(&x, &b + &u);
-        p.running_cost = 0.5 * u.powi(2);
-        p.terminal_cost = 0.5 * b.powi(2);
-        let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
+    for bound in [(None, None), (Some(0.0), Some(1.0)), (Some(-1.0), None)] {
+        let mut p = Ocp::builder("parameter");
+        let x = p.state("x");
+        let u = p.control("u");
+        let b = p.parameter("b", 0.2);
+        if let Some(lo) = bound.0 {
+            p.lower_bound(&b, lo);
+        }
+        if let Some(hi) = bound.1 {
+            p.upper_bound(&b, hi);
+        }
+        p.initial_state([0.0]).final_state([1.0]);
+        p.dynamics(&x, &b + &u);
+        p.running_cost(0.5 * u.powi(2));
+        p.terminal_cost(0.5 * b.powi(2));
+        let ind = Indirect::from_ocp(&p.build().unwrap(), &IndirectSettings::default()).unwrap();
         let run = ind.solve(&ind.zero_guess(11), None).unwrap();
         assert!(
             run.bvp.status.is_converged(),
@@ -97,13 +109,7 @@ fn parameter_with_bounds_by_substitution() {
 /// error; the Taylor form of order 2 is x1 + x2 dt + f2 dt^2 / 2 - 0.5.
 #[test]
 fn higher_order_constraint_error_and_taylor_form() {
-    let mut p = one_link(None);
-    p.state_constraint(
-        "x1 <= 0.5",
-        Expr::symbol("x1") - 0.5,
-        SvicMethod::Fda { dt: 0.01.into() },
-    );
-    let err = run_chain(&p, ChainOptions::default()).unwrap_err();
+    let err = one_link_x1_chain(StateConstraintMethod::fda(0.01)).unwrap_err();
     assert_eq!(
         err,
         IndirectError::HigherOrderConstraint {
@@ -116,16 +122,7 @@ fn higher_order_constraint_error_and_taylor_form() {
         msg.contains("higher order") && msg.contains("Taylor"),
         "{msg}"
     );
-    let mut p = one_link(None);
-    p.state_constraint(
-        "x1 <= 0.5",
-        Expr::symbol("x1") - 0.5,
-        SvicMethod::Taylor {
-            dt: 0.01.into(),
-            order: 0,
-        },
-    );
-    let ch = run_chain(&p, ChainOptions::default()).unwrap();
+    let ch = one_link_x1_chain(StateConstraintMethod::taylor(0.01, 2)).unwrap();
     let h = &ch.transformed.mixed[0].h;
     let (x1, x2, u, dt) = (0.3, -0.2, 4.0, 0.01);
     let f2 = -9.8 * f64::sin(x1) - 3.0 * x2 + 0.5 * u;
@@ -147,12 +144,9 @@ fn higher_order_constraint_error_and_taylor_form() {
 /// x2 + (f2_scaled / T) dt - 0.4 with f2_scaled = T f2.
 #[test]
 fn fda_under_time_scaling_uses_physical_time() {
-    let mut p = one_link(Some(SvicMethod::Fda { dt: 0.001.into() }));
-    p.horizon = Horizon::FreeFinal {
-        t0: 0.0,
-        tf_guess: 2.0,
-    };
-    let ch = run_chain(&p, ChainOptions::default()).unwrap();
+    let mut p = one_link(Some(StateConstraintMethod::fda(0.001)));
+    p.horizon.tf = FinalTime::Free { guess: 2.0, lower: None, upper: None };
+    let ch = run_chain(&NormalOcp::from_ocp(&p).unwrap(), ChainOptions::default()).unwrap();
     let h = &ch.transformed.mixed[0].h;
     let (x1, x2, u) = (0.3, 0.1, 4.0);
     let f2 = -9.8 * f64::sin(x1) - 3.0 * x2 + 0.5 * u;
@@ -177,12 +171,13 @@ fn fda_under_time_scaling_uses_physical_time() {
 /// the epsilon regularization of eq 56; the BVP ends with NonFinite.
 #[test]
 fn non_convex_hamiltonian_is_diagnosed() {
-    let mut p = NormalOcp::new("bang-bang");
-    let x = p.state("x", fixed(1.0), Free);
-    let u = p.control("u", -1.0, 1.0);
-    p.set_dynamics(&x, u.clone());
-    p.running_cost = x.powi(2);
-    let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
+    let mut p = Ocp::builder("bang-bang");
+    let x = p.state("x");
+    let u = p.control("u");
+    p.bounds(&u, -1.0, 1.0).initial_state([1.0]);
+    p.dynamics(&x, u.clone());
+    p.running_cost(x.powi(2));
+    let ind = Indirect::from_ocp(&p.build().unwrap(), &IndirectSettings::default()).unwrap();
     let run = ind.solve(&ind.zero_guess(11), None).unwrap();
     assert!(
         matches!(run.bvp.status, BvpStatus::NonFinite { .. }),
@@ -203,7 +198,7 @@ fn non_convex_hamiltonian_is_diagnosed() {
 /// the FDA bound wins (as in the paper's code).
 #[test]
 fn infeasible_point_is_diagnosed_or_resolved_by_policy() {
-    let p = one_link(Some(SvicMethod::Fda { dt: 1e-3.into() }));
+    let p = one_link(Some(StateConstraintMethod::fda(1e-3)));
     let y = [0.0, 0.5, 0.0, 0.0];
     let s = IndirectSettings {
         law: LawSettings {
@@ -212,7 +207,7 @@ fn infeasible_point_is_diagnosed_or_resolved_by_policy() {
         },
         ..Default::default()
     };
-    let ind = Indirect::new(&p, &s).unwrap();
+    let ind = Indirect::from_ocp(&p, &s).unwrap();
     match ind.bvp.point(0.25, &y, &[]) {
         Err(PointDiagnostic::Infeasible { t, constraints }) => {
             assert_eq!(t, 0.25);
@@ -227,7 +222,7 @@ fn infeasible_point_is_diagnosed_or_resolved_by_policy() {
         }
         other => panic!("expected Infeasible, got {other:?}"),
     }
-    let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
+    let ind = Indirect::from_ocp(&p, &IndirectSettings::default()).unwrap();
     let pt = ind.bvp.point(0.25, &y, &[]).unwrap();
     let bound = 2.0 * ((0.4 - 0.5) / 1e-3 + 3.0 * 0.5);
     assert!((pt.u[0] - bound).abs() < 1e-9, "u = {}", pt.u[0]);
@@ -244,7 +239,7 @@ fn infeasible_point_is_diagnosed_or_resolved_by_policy() {
 #[test]
 fn one_link_problem_file_with_paper_schedule() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/one_link.toml");
-    let ocp = pontryagin::ocp::read_ocp_file(path).unwrap();
+    let ocp = crate::ocp::read_ocp_file(path).unwrap();
     let mut ind = Indirect::from_ocp(&ocp, &IndirectSettings::default()).unwrap();
     let guess = ind.zero_guess(15);
     let bs = ind.settings.bvp.clone();
@@ -278,7 +273,7 @@ fn one_link_problem_file_with_paper_schedule() {
 #[test]
 fn derive_report_of_the_one_link_file() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/one_link.toml");
-    let ocp = pontryagin::ocp::read_ocp_file(path).unwrap();
+    let ocp = crate::ocp::read_ocp_file(path).unwrap();
     let r = derive_report(&ocp).unwrap();
     let text = r.to_string();
     for needle in [

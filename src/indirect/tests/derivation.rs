@@ -2,15 +2,15 @@
 //! the analytic BVP Jacobians (implicit function theorem on the active set) against finite
 //! differences away from kinks, and the FD-Jacobian fallback against the analytic one.
 
-use pontryagin::bvp::{BvpGuess, BvpProblem, BvpSolution};
-use pontryagin::expr::{sin, Expr};
-use pontryagin::homotopy::{run, FixedSchedule};
-use pontryagin::indirect::models::{one_link, van_der_pol};
-use pontryagin::indirect::normal::{BoundaryValue, Horizon, NormalOcp, SvicMethod};
-use pontryagin::indirect::{
-    derive_conditions, run_chain, ChainOptions, Indirect, IndirectSettings, JacobianMode,
-    LawSettings, MultiplierHomotopy,
-};
+use crate::bvp::{BvpGuess, BvpProblem, BvpSolution};
+use crate::expr::{sin, Expr};
+use crate::homotopy::{run, FixedSchedule};
+use crate::indirect::conditions::derive_conditions;
+use crate::indirect::normal::NormalOcp;
+use crate::indirect::steps::run_chain;
+use crate::indirect::{ChainOptions, Indirect, IndirectSettings, JacobianMode, LawSettings, MultiplierHomotopy};
+use crate::ocp::{Ocp, Parameter, StateConstraintMethod};
+use crate::test_models::{one_link, van_der_pol};
 
 /// Deterministic pseudo-random numbers in [-1, 1] (a linear congruential generator).
 fn lcg(state: &mut u64) -> f64 {
@@ -24,12 +24,12 @@ fn lcg(state: &mut u64) -> f64 {
 /// H + c mu^T h, evaluated with the reference evaluator at random points.
 #[test]
 fn costate_rhs_matches_finite_differences_of_the_lagrangian() {
-    let mut p = one_link(Some(SvicMethod::Fda { dt: 1e-3.into() }));
+    let mut p = one_link(Some(StateConstraintMethod::fda(1e-3)));
     // A parameter so that m' = -Lag_b is exercised too: a drag coefficient b on x2.
-    let b = p.parameter("b", 0.1, pontryagin::indirect::normal::ParamBound::None);
-    let x2 = Expr::symbol("x2");
+    p.parameters.push(Parameter { name: "b".into(), guess: 0.1, lower: None, upper: None });
+    let (b, x2) = (Expr::symbol("b"), Expr::symbol("x2"));
     p.dynamics[1] = &p.dynamics[1] - &b * x2.powi(3);
-    let chain = run_chain(&p, ChainOptions::default()).unwrap();
+    let chain = run_chain(&NormalOcp::from_ocp(&p).unwrap(), ChainOptions::default()).unwrap();
     let c = derive_conditions(&chain.transformed, MultiplierHomotopy::FactorC);
     let l = &c.layout;
     let lag = &c.hamiltonian + &l.c * c.h.iter().zip(&l.mu).map(|(h, m)| h * m).sum::<Expr>();
@@ -181,12 +181,12 @@ fn check_jacobians(ind: &Indirect, sol: &BvpSolution, times: &[f64]) {
 /// FDA bound and mu > 0 (the IFT terms matter).
 #[test]
 fn analytic_jacobian_matches_fd_one_link_fda() {
-    let p = one_link(Some(SvicMethod::Fda { dt: 1e-3.into() }));
+    let p = one_link(Some(StateConstraintMethod::fda(1e-3)));
     let settings = IndirectSettings {
         multiplier_homotopy: MultiplierHomotopy::FactorC,
         ..Default::default()
     };
-    let mut ind = Indirect::new(&p, &settings).unwrap();
+    let mut ind = Indirect::from_ocp(&p, &settings).unwrap();
     let guess = ind.zero_guess(15);
     let bs = ind.settings.bvp.clone();
     let cont = run(
@@ -211,7 +211,7 @@ fn analytic_jacobian_matches_fd_one_link_fda() {
 /// Van der Pol: on the arcs of the lower / upper bound (t = 0.02, 1.2) and off them.
 #[test]
 fn analytic_jacobian_matches_fd_van_der_pol() {
-    let ind = Indirect::new(&van_der_pol(None), &IndirectSettings::default()).unwrap();
+    let ind = Indirect::from_ocp(&van_der_pol(None), &IndirectSettings::default()).unwrap();
     let run = ind.solve(&ind.zero_guess(15), None).unwrap();
     assert!(run.bvp.status.is_converged());
     check_jacobians(&ind, &run.bvp, &[0.02, 0.5, 1.2, 3.0]);
@@ -220,23 +220,18 @@ fn analytic_jacobian_matches_fd_van_der_pol() {
 /// Free final time with a parameter: dF/dp (the T column) is exercised.
 #[test]
 fn analytic_jacobian_matches_fd_free_time_with_nonlinear_control() {
-    let mut p = NormalOcp::new("zermelo-like");
-    let x = p.state(
-        "x",
-        BoundaryValue::Fixed(0.0.into()),
-        BoundaryValue::Fixed(1.0.into()),
-    );
-    let y = p.state("y", BoundaryValue::Fixed(0.0.into()), BoundaryValue::Free);
-    let th = p.control("theta", -1.0, 1.0);
+    let mut p = Ocp::builder("zermelo-like");
+    let x = p.state("x");
+    let y = p.state("y");
+    let th = p.control("theta");
+    p.bounds(&th, -1.0, 1.0);
+    p.initial(&x, 0.0).terminal(&x, 1.0).initial(&y, 0.0);
     // H is not quadratic in theta: Newton iterations inside the control law.
-    p.set_dynamics(&x, sin(&th) + 0.5 * &y);
-    p.set_dynamics(&y, th.clone() + 0.2 * th.powi(3));
-    p.running_cost = 1.0 + th.powi(2) + 0.1 * th.powi(4);
-    p.horizon = Horizon::FreeFinal {
-        t0: 0.0,
-        tf_guess: 1.0,
-    };
-    let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
+    p.dynamics(&x, sin(&th) + 0.5 * &y);
+    p.dynamics(&y, th.clone() + 0.2 * th.powi(3));
+    p.running_cost(1.0 + th.powi(2) + 0.1 * th.powi(4));
+    p.free_final_time(0.0, 1.0, None, None);
+    let ind = Indirect::from_ocp(&p.build().unwrap(), &IndirectSettings::default()).unwrap();
     let guess = BvpGuess::from_fn(&ind.bvp, 0.0, 1.0, 11, &ind.param_guess(), |t, _, y| {
         y.fill(0.0);
         y[0] = t;
@@ -250,7 +245,7 @@ fn analytic_jacobian_matches_fd_free_time_with_nonlinear_control() {
 /// The finite-difference fallback converges to the same solution as the analytic Jacobian.
 #[test]
 fn fd_jacobian_fallback_gives_the_same_solution() {
-    let analytic = Indirect::new(&van_der_pol(None), &IndirectSettings::default()).unwrap();
+    let analytic = Indirect::from_ocp(&van_der_pol(None), &IndirectSettings::default()).unwrap();
     let s = IndirectSettings {
         law: LawSettings {
             jacobian: JacobianMode::FiniteDifference,
@@ -258,7 +253,7 @@ fn fd_jacobian_fallback_gives_the_same_solution() {
         },
         ..Default::default()
     };
-    let fd = Indirect::new(&van_der_pol(None), &s).unwrap();
+    let fd = Indirect::from_ocp(&van_der_pol(None), &s).unwrap();
     let ra = analytic.solve(&analytic.zero_guess(15), None).unwrap();
     let rf = fd.solve(&fd.zero_guess(15), None).unwrap();
     assert!(ra.bvp.status.is_converged() && rf.bvp.status.is_converged());
@@ -273,7 +268,7 @@ fn fd_jacobian_fallback_gives_the_same_solution() {
 /// where it is exact.
 #[test]
 fn closed_form_and_active_set_agree() {
-    let closed = Indirect::new(&van_der_pol(None), &IndirectSettings::default()).unwrap();
+    let closed = Indirect::from_ocp(&van_der_pol(None), &IndirectSettings::default()).unwrap();
     assert!(closed.bvp.uses_closed_form());
     let s = IndirectSettings {
         law: LawSettings {
@@ -282,10 +277,10 @@ fn closed_form_and_active_set_agree() {
         },
         ..Default::default()
     };
-    let general = Indirect::new(&van_der_pol(None), &s).unwrap();
+    let general = Indirect::from_ocp(&van_der_pol(None), &s).unwrap();
     assert!(!general.bvp.uses_closed_form());
-    let fda = Indirect::new(
-        &one_link(Some(SvicMethod::Fda { dt: 1e-3.into() })),
+    let fda = Indirect::from_ocp(
+        &one_link(Some(StateConstraintMethod::fda(1e-3))),
         &IndirectSettings::default(),
     )
     .unwrap();

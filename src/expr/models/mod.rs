@@ -1,3 +1,0 @@
-//! Shared test/benchmark models (not part of the public API).
-
-pub mod two_link;
