@@ -202,7 +202,7 @@ mod tests {
         b.terminal_cost(&k * x.powi(2));
         b.horizon(0.0, 1.0);
         b.initial(&x, k.clone()).terminal(&x, 1.0 + &k);
-        b.initial(&y, 0.0);
+        b.initial(&y, 0.5 * &k);
         b.soft_mixed_constraint("h", (&u + &x).at_most(&k + 3.0), 0.1 * &k);
         b.state_constraint(
             "g1",
@@ -230,9 +230,9 @@ mod tests {
         let o = marked();
         let k = Expr::symbol("k");
         let mut count = 0;
-        o.for_each_expr(|_, e| {
+        o.for_each_expr(|s, e| {
             count += 1;
-            assert!(e.depends_on(&k), "{e} does not use the marker");
+            assert!(e.depends_on(&k), "{}: {e} does not use the marker", s.context);
         });
         // 3 fixed ends, 4 bounds, 2 dynamics, 2 costs, 2 mixed, 3 + 1 + 2 state-constraint,
         // 2 integral, 1 boundary, 6 aux parts, 1 multiplier scale.
