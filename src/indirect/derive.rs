@@ -24,7 +24,7 @@ pub enum Family {
     Homotopy,
 }
 
-/// Options of [`derive_report_with`].
+/// Options of [`derive_report_ocp`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct DeriveOptions {
     /// Target problem (default) or the `c`-family.
