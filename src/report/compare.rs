@@ -7,11 +7,14 @@
 //! [`VIOLATION_SAMPLES`] equally spaced times, and the squared difference to the direct
 //! solution is `int |x(t) - x_direct(t)|^2 dt` (the paper's Fig. 7).
 
+#[cfg(feature = "plot")]
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use super::plot::{write_panels, Curve, CurveRole, Panel, PlotError};
+use super::plot::PlotError;
+#[cfg(feature = "plot")]
+use super::plot::{write_panels, Curve, CurveRole, Panel};
 use crate::expr::Expr;
 use crate::ocp::{Ocp, FINAL_TIME, HOMOTOPY, INITIAL_TIME, TIME};
 
@@ -23,15 +26,19 @@ pub const VIOLATION_SAMPLES: usize = 16_385;
 /// Samples of the plotted curves.
 pub const PLOT_SAMPLES: usize = 2_001;
 
+#[cfg(feature = "plot")]
 /// Floor of the log10 squared-difference plot, relative to the largest value plotted (8
 /// decades, as the `verify` plot).
 const LOG_PLOT_FLOOR: f64 = 1e-8;
 
+#[cfg(feature = "plot")]
 /// The `g(t)` panel shows `g > -window`, `window = G_WINDOW_FACTOR * max_m |max g_m|`
 /// clamped to `[G_WINDOW_MIN, G_WINDOW_MAX]`: wide enough to show every method's
 /// violation or offset, narrow enough to resolve them (one_link: 0.01).
 const G_WINDOW_FACTOR: f64 = 3.0;
+#[cfg(feature = "plot")]
 const G_WINDOW_MIN: f64 = 2e-3;
+#[cfg(feature = "plot")]
 const G_WINDOW_MAX: f64 = 0.05;
 
 /// A method of `pontryagin compare`.
@@ -183,6 +190,7 @@ pub fn state_max_g_each(ocp: &Ocp, traj: &Trajectory<'_>, tf: f64) -> Result<Vec
     Ok(worst)
 }
 
+#[cfg(feature = "plot")]
 /// The phase-plane axes `(x index, y index)` and the bound line: a state constraint on a
 /// single state goes on the y axis, with its bound `g = 0` (for `g` linear in that state).
 fn phase_axes(ocp: &Ocp) -> (usize, usize, Option<(f64, String)>) {
@@ -213,6 +221,7 @@ fn phase_axes(ocp: &Ocp) -> (usize, usize, Option<(f64, String)>) {
     (other, i, bound)
 }
 
+#[cfg(feature = "plot")]
 /// Writes `compare_phase.svg` (the phase trajectories of all methods, the paper's Fig. 6,
 /// and the state constraint `g(t)` of each near the bound) and, if a direct trajectory is
 /// given, `compare_sq_error.svg` (`log10 |x - x_direct|^2` of each over time, Fig. 7).

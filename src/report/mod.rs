@@ -1,5 +1,7 @@
-//! Output files: CSV tables, JSON summaries and SVG plots.
+//! Output files: CSV tables, JSON summaries and SVG plots (the plots with the `plot`
+//! feature, which `cli` enables).
 
+#[cfg(feature = "plot")]
 pub mod arm;
 pub mod compare;
 pub mod csv;
@@ -11,4 +13,6 @@ pub mod verify;
 
 pub use csv::Table;
 pub use json::{bvp_status_name, write_json, BvpSummary};
-pub use plot::{write_figure, write_panels, Curve, CurveRole, Figure, Panel, PlotError};
+pub use plot::{Curve, CurveRole, Figure, Panel, PlotError};
+#[cfg(feature = "plot")]
+pub use plot::{write_figure, write_panels};

@@ -9,10 +9,14 @@
 //! [`Figure`]), [`write_overlay`] (both, then the SVG).
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+#[cfg(feature = "plot")]
+use std::path::Path;
+use std::path::PathBuf;
 
 use super::csv::{read_csv_file, CsvReadError, CsvText};
-use super::plot::{write_figure, Curve, CurveRole, Figure, Panel, PlotError};
+#[cfg(feature = "plot")]
+use super::plot::write_figure;
+use super::plot::{Curve, CurveRole, Figure, Panel, PlotError};
 
 /// Degrees per radian, the factor the scale keyword `deg` stands for.
 pub const DEG_PER_RAD: f64 = 180.0 / std::f64::consts::PI;
@@ -429,6 +433,7 @@ pub fn build_figure(series: &[Series], spec: &OverlaySpec) -> Result<Figure, Ove
     })
 }
 
+#[cfg(feature = "plot")]
 /// Reads the inputs, builds the figure and writes it as SVG to `path`.
 ///
 /// # Errors

@@ -7,25 +7,36 @@
 //! Plots are drawn with `plotters`' SVG backend (no font files needed: the SVG names a
 //! generic font family and the viewer renders the text).
 
+#[cfg(feature = "plot")]
 use std::path::Path;
 
+#[cfg(feature = "plot")]
 use plotters::element::DashedPathElement;
+#[cfg(feature = "plot")]
 use plotters::prelude::*;
 
+#[cfg(feature = "plot")]
 /// Size of one panel in pixels (width, height).
 const PANEL_SIZE: (u32, u32) = (900, 260);
+#[cfg(feature = "plot")]
 /// Size of one panel of a grid with more than one column, in pixels (width, height).
 const GRID_CELL_SIZE: (u32, u32) = (540, 300);
+#[cfg(feature = "plot")]
 /// Height of the figure's title strip in pixels.
 const TITLE_HEIGHT: u32 = 40;
+#[cfg(feature = "plot")]
 /// Height of the figure legend strip under the title, in pixels.
 const LEGEND_HEIGHT: u32 = 30;
+#[cfg(feature = "plot")]
 /// Length of a line sample in the figure legend, pixels.
 const LEGEND_SAMPLE: i32 = 28;
+#[cfg(feature = "plot")]
 /// Fraction of the data range added above and below so curves do not touch the frame.
 const RANGE_PADDING: f64 = 0.06;
+#[cfg(feature = "plot")]
 /// Light grey of the intermediate homotopy solutions (the paper's "faintly gray lines").
 const INTERMEDIATE_GREY: RGBColor = RGBColor(200, 200, 200);
+#[cfg(feature = "plot")]
 /// Colours of the final curves in a panel, in order.
 const PALETTE: [RGBColor; 6] = [
     RGBColor(31, 119, 180),
@@ -35,10 +46,12 @@ const PALETTE: [RGBColor; 6] = [
     RGBColor(255, 127, 14),
     RGBColor(23, 190, 207),
 ];
+#[cfg(feature = "plot")]
 /// Stroke widths of [`CurveRole::Series`] curves 0, 1, 2 and later, pixels: decreasing, so
 /// that where two solutions coincide (an indirect solution over its direct reference) the
 /// earlier one still shows as a rim around the later one.
 const SERIES_WIDTHS: [u32; 3] = [4, 3, 2];
+#[cfg(feature = "plot")]
 /// Colour of constraint bounds.
 const BOUND_COLOUR: RGBColor = RGBColor(120, 0, 0);
 
@@ -87,11 +100,13 @@ pub struct Figure {
     pub legend: Vec<String>,
 }
 
+#[cfg(feature = "plot")]
 /// Stroke width of series `k` ([`SERIES_WIDTHS`], the last for all later ones).
 fn series_width(k: usize) -> u32 {
     SERIES_WIDTHS[k.min(SERIES_WIDTHS.len() - 1)]
 }
 
+#[cfg(feature = "plot")]
 /// Colour `k` of the palette (cycling).
 #[must_use]
 pub fn palette(k: usize) -> RGBColor {
@@ -107,6 +122,7 @@ pub enum PlotError {
     Empty { path: String },
 }
 
+#[cfg(feature = "plot")]
 /// Writes `panels` stacked vertically into one SVG file at `path`, under `title`.
 pub fn write_panels(path: &Path, title: &str, panels: &[Panel]) -> Result<(), PlotError> {
     let shown = path.display().to_string();
@@ -131,6 +147,7 @@ pub fn write_panels(path: &Path, title: &str, panels: &[Panel]) -> Result<(), Pl
     Ok(())
 }
 
+#[cfg(feature = "plot")]
 /// Writes `figure` into one SVG file at `path`: the title, the legend strip, then the rows
 /// of panels ([`PANEL_SIZE`] each in a one-column figure, else [`GRID_CELL_SIZE`]).
 ///
@@ -171,6 +188,7 @@ pub fn write_figure(path: &Path, figure: &Figure) -> Result<(), PlotError> {
     Ok(())
 }
 
+#[cfg(feature = "plot")]
 /// The legend strip of a figure: a filled swatch and the name of each palette colour, then
 /// a dashed sample for "bound" if `bounds`; centred.
 fn draw_figure_legend(area: &Area<'_>, names: &[String], bounds: bool) -> Result<(), Box<dyn std::error::Error>> {
@@ -211,8 +229,10 @@ fn draw_figure_legend(area: &Area<'_>, names: &[String], bounds: bool) -> Result
     Ok(())
 }
 
+#[cfg(feature = "plot")]
 type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
 
+#[cfg(feature = "plot")]
 /// Draws one panel: grey intermediates first, then bounds, then the final curves; its own
 /// legend (upper right) if `own_legend` and some curve or bound has a label.
 fn draw_panel(area: &Area<'_>, panel: &Panel, own_legend: bool) -> Result<(), Box<dyn std::error::Error>> {
@@ -275,6 +295,7 @@ fn draw_panel(area: &Area<'_>, panel: &Panel, own_legend: bool) -> Result<(), Bo
     Ok(())
 }
 
+#[cfg(feature = "plot")]
 /// A tick label: `v` with at most [`TICK_DIGITS`] significant digits, without trailing zeros
 /// (`8000`, `0.25`, `-1.5e-5`); exponent form outside 1e-3 ..= 1e6.
 fn tick_label(v: f64) -> String {
@@ -299,6 +320,7 @@ fn tick_label(v: f64) -> String {
     }
 }
 
+#[cfg(feature = "plot")]
 /// The finite points of a curve, in order.
 fn finite_points(curve: &Curve) -> Vec<(f64, f64)> {
     curve
@@ -310,6 +332,7 @@ fn finite_points(curve: &Curve) -> Vec<(f64, f64)> {
         .collect()
 }
 
+#[cfg(feature = "plot")]
 /// ((x_min, x_max), (y_min, y_max)) over all finite points and bounds, padded by
 /// RANGE_PADDING on y; None when the panel has no finite point.
 fn data_range(panel: &Panel) -> Option<((f64, f64), (f64, f64))> {
@@ -331,6 +354,7 @@ fn data_range(panel: &Panel) -> Option<((f64, f64), (f64, f64))> {
     Some(((x0, x1), widen((y0, y1), RANGE_PADDING)))
 }
 
+#[cfg(feature = "plot")]
 /// Pads (lo, hi) by `fraction` of its width; a degenerate range becomes lo-1 .. hi+1
 /// scaled to the magnitude, so that the axis is never empty.
 fn widen((lo, hi): (f64, f64), fraction: f64) -> (f64, f64) {
@@ -342,7 +366,7 @@ fn widen((lo, hi): (f64, f64), fraction: f64) -> (f64, f64) {
     (lo - fraction * width, hi + fraction * width)
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "plot"))]
 mod tests {
     use super::*;
 

@@ -7,25 +7,35 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+#[cfg(feature = "plot")]
 use plotters::prelude::*;
 use serde::Serialize;
 
 use super::csv::Table;
 use super::json::{bvp_status_message, bvp_status_name, write_json};
-use super::plot::{write_panels, Curve, CurveRole, Panel, PlotError};
+use super::plot::PlotError;
+#[cfg(feature = "plot")]
+use super::plot::{write_panels, Curve, CurveRole, Panel};
 use crate::homotopy::StopReason;
 use crate::indirect::scop::{ScopRun, ScopStatus};
 use crate::indirect::{ConstraintKind, OcpRun, OcpSolution, RunStatus};
-use crate::ocp::{Ocp, HOMOTOPY, TIME};
+#[cfg(feature = "plot")]
+use crate::ocp::HOMOTOPY;
+use crate::ocp::{Ocp, TIME};
 
+#[cfg(feature = "plot")]
 /// Size of the phase portrait in pixels.
 const PHASE_SIZE: (u32, u32) = (760, 640);
+#[cfg(feature = "plot")]
 /// Light grey of intermediate homotopy solutions (as in [`super::plot`]).
 const GREY: RGBColor = RGBColor(200, 200, 200);
+#[cfg(feature = "plot")]
 /// Colour of the final phase trajectory.
 const FINAL_COLOUR: RGBColor = RGBColor(31, 119, 180);
+#[cfg(feature = "plot")]
 /// Colour of constraint bounds (as in [`super::plot`]).
 const BOUND_COLOUR: RGBColor = RGBColor(120, 0, 0);
+#[cfg(feature = "plot")]
 /// Fraction of the data range added around the phase portrait.
 const PHASE_PADDING: f64 = 0.06;
 
@@ -268,6 +278,7 @@ pub fn solution_table(sol: &OcpSolution) -> Table {
     table
 }
 
+#[cfg(feature = "plot")]
 /// Which side of a bound a state lies on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Side {
@@ -275,6 +286,7 @@ enum Side {
     Above,
 }
 
+#[cfg(feature = "plot")]
 /// Bounds `x_i <= v` / `x_i >= v` read from the state constraints `g <= 0` that are affine
 /// in exactly one state (`g = a (x_i - v)`, tested by evaluating `g` at `0`, `e_i`, `2 e_i`
 /// with the constants, `c = 1`, `t = t0`): `(state index, v, side)`.
@@ -317,15 +329,18 @@ fn state_bounds(ocp: &Ocp) -> Vec<(usize, f64, Side)> {
     out
 }
 
+#[cfg(feature = "plot")]
 fn bound_label(name: &str, v: f64, side: Side) -> String {
     let rel = if side == Side::Below { "<=" } else { ">=" };
     format!("{name} {rel} {v}")
 }
 
+#[cfg(feature = "plot")]
 fn column(rows: &[Vec<f64>], i: usize) -> Vec<f64> {
     rows.iter().map(|r| r.get(i).copied().unwrap_or(f64::NAN)).collect()
 }
 
+#[cfg(feature = "plot")]
 /// One panel per column `i < count` of `pick(solution)`: the intermediate solutions grey,
 /// the final one coloured, bounds from `bounds(i)`.
 fn panels(
@@ -366,6 +381,7 @@ fn panels(
         .collect()
 }
 
+#[cfg(feature = "plot")]
 /// Writes states.svg, controls.svg, costates.svg and phase.svg into `dir`; returns the paths
 /// of those written. A plot with no finite value to draw (a run that failed before any step
 /// converged reports a solution of NaN) is left out, so that the run's own message is what
@@ -429,6 +445,7 @@ pub fn write_solve_plots(
     Ok(paths)
 }
 
+#[cfg(feature = "plot")]
 /// Adds `path` to `paths` if its plot was drawn; a plot without finite data is skipped (and
 /// a file of that name from an earlier run removed).
 fn keep_drawn<E: Into<SolveReportError>>(
@@ -450,6 +467,7 @@ fn keep_drawn<E: Into<SolveReportError>>(
     }
 }
 
+#[cfg(feature = "plot")]
 /// The phase portrait `x2` against `x1` (the first two states), with the bounds on either
 /// as dashed lines (vertical for `x1`, horizontal for `x2`) and the start and end points.
 fn write_phase(
@@ -693,6 +711,7 @@ pub fn write_scop_outputs(
 
 /// Writes summary.json, solution.csv, homotopy/ and the plots of `run` (reported solution
 /// `sol`) into `dir`; returns the paths.
+#[cfg_attr(not(feature = "plot"), allow(unused_variables))]
 fn write_folder(
     dir: &Path,
     ocp: &Ocp,
@@ -739,10 +758,13 @@ fn write_folder(
     let p = hdir.join("steps.csv");
     index.write_file(&p).map_err(io(&p))?;
     paths.push(hdir);
-    // Grey curves: every converged step but the reported one.
-    let n_inter = run.steps.len().saturating_sub(1);
-    let inter: Vec<&OcpSolution> = run.steps[..n_inter].iter().map(|s| &s.solution).collect();
-    paths.extend(write_solve_plots(dir, ocp, sol, &inter)?);
+    #[cfg(feature = "plot")]
+    {
+        // Grey curves: every converged step but the reported one.
+        let n_inter = run.steps.len().saturating_sub(1);
+        let inter: Vec<&OcpSolution> = run.steps[..n_inter].iter().map(|s| &s.solution).collect();
+        paths.extend(write_solve_plots(dir, ocp, sol, &inter)?);
+    }
     Ok(paths)
 }
 

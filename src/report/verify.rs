@@ -2,6 +2,7 @@
 //! problem (DESIGN.md 3.4, the paper's Fig. 7): `verify.json`, the squared state error
 //! over time and the plots of both trajectories.
 
+#[cfg(feature = "plot")]
 use std::path::Path;
 
 use serde::Serialize;
@@ -12,7 +13,9 @@ use crate::indirect::OcpSolution;
 use crate::ocp::{Ocp, FINAL_TIME, HOMOTOPY, INITIAL_TIME, TIME};
 
 use super::csv::Table;
-use super::plot::{write_panels, Curve, CurveRole, Panel, PlotError};
+use super::plot::PlotError;
+#[cfg(feature = "plot")]
+use super::plot::{write_panels, Curve, CurveRole, Panel};
 
 /// Samples per direct mesh interval of the squared-error curve that is plotted (the
 /// integral itself is [`DirectSolution::trajectory_sq_error`]).
@@ -217,6 +220,7 @@ pub fn direct_table(ocp: &Ocp, direct: &DirectSolution) -> Table {
     table
 }
 
+#[cfg(feature = "plot")]
 /// Writes `sq_error.svg` (the squared state error over time) and `trajectories.svg` (each state and control, indirect
 /// and direct) into `dir`; returns their paths.
 ///
