@@ -1,6 +1,9 @@
 //! `pontryagin bvp` and `pontryagin check` end to end: run the binary, read its files,
 //! compare with closed-form solutions.
 
+// The binary these tests run needs the `cli` feature.
+#![cfg(feature = "cli")]
+
 mod cli_common;
 
 use std::path::{Path, PathBuf};

@@ -1,6 +1,9 @@
 //! `pontryagin check` output for every shipped example (snapshots: the printed model is
 //! what users read to confirm the file means what they think).
 
+// The binary these tests run needs the `cli` feature.
+#![cfg(feature = "cli")]
+
 mod cli_common;
 
 fn check(name: &str) -> String {

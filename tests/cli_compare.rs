@@ -5,6 +5,9 @@
 //! x2 <= 0.4: J_opt = 2.1212365605905; with the FDA (dt = 1e-3): 2.1212368823308.
 //! The numbers asserted below are those measured (docs/compare.md, "Method comparison").
 
+// The binary these tests run needs the `cli` feature.
+#![cfg(feature = "cli")]
+
 mod cli_common;
 
 use std::path::{Path, PathBuf};

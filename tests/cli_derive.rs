@@ -1,6 +1,9 @@
 //! `pontryagin derive FILE [--latex] [--homotopy]`: the printed necessary conditions (snapshots: a change
 //! in the derivation shows as a diff to review) and the error paths.
 
+// The binary these tests run needs the `cli` feature.
+#![cfg(feature = "cli")]
+
 mod cli_common;
 
 use cli_common::run;

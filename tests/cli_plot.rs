@@ -3,6 +3,9 @@
 //! positions proportional to the data; the scaled values of the library's figure; the
 //! errors (file:line and column, no panic, no SVG).
 
+// The binary these tests run needs the `cli` feature.
+#![cfg(feature = "cli")]
+
 mod cli_common;
 
 use std::path::{Path, PathBuf};

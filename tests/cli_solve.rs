@@ -2,6 +2,9 @@
 //! bench/reference/direct_reference.json), the output folder, --json/--quiet, and a
 //! continuation that cannot reach c = 1.
 
+// The binary these tests run needs the `cli` feature.
+#![cfg(feature = "cli")]
+
 mod cli_common;
 
 use std::path::Path;

@@ -8,6 +8,9 @@
 //! (at every collocation point), so on one_link their costs differ by the direct
 //! discretization error minus that offset.
 
+// The binary these tests run needs the `cli` feature.
+#![cfg(feature = "cli")]
+
 mod cli_common;
 
 use std::path::{Path, PathBuf};

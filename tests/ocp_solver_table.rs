@@ -2,6 +2,9 @@
 //! problem, the tolerance and step limits a solve actually uses, command-line flags over
 //! the file, and the errors (insta snapshots, a public interface like tests/ocp_errors.rs).
 
+// The binary these tests run needs the `cli` feature.
+#![cfg(feature = "cli")]
+
 mod cli_common;
 
 use std::path::{Path, PathBuf};
