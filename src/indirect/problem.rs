@@ -29,7 +29,7 @@ use super::linalg::{lu_factor, lu_solve, positive_definite};
 use crate::bvp::BvpProblem;
 use crate::expr::{jacobian, Expr, Tape, TapeScratch};
 
-/// Most active sets [`IndirectBvp::enumerate_active_sets`] tries at one point (a bound on
+/// Most active sets `IndirectBvp::enumerate_active_sets` tries at one point (a bound on
 /// the cost of the fallback; a point has a few rows, e.g. 2 controls and 6 rows give 22).
 pub const MAX_ENUMERATED_SETS: usize = 4096;
 
@@ -104,7 +104,7 @@ pub struct LawSettings {
     pub closed_form: bool,
     /// When a row to be added is linearly dependent on the active rows (singular KKT
     /// matrix), first look for a KKT point on an independent active set of at most `r`
-    /// rows ([`IndirectBvp::enumerate_active_sets`]) and apply [`InfeasiblePolicy`] only if
+    /// rows (`IndirectBvp::enumerate_active_sets`) and apply [`InfeasiblePolicy`] only if
     /// there is none. Default true. False declares the point infeasible at once, which is
     /// wrong at a feasible degenerate point: under `MixedOverBoxes` a box then yields
     /// (measured on examples/two_link_tocp_constrained.toml: u2 = 10.02 > 9 at c = 0.875,
@@ -172,7 +172,7 @@ struct Work {
     bc_in: Vec<f64>,
     bc_out: Vec<f64>,
     active: Vec<usize>,
-    /// Saved active set and multipliers while [`IndirectBvp::enumerate_active_sets`] runs.
+    /// Saved active set and multipliers while `IndirectBvp::enumerate_active_sets` runs.
     active_save: Vec<usize>,
     mu_save: Vec<f64>,
     ignored: Vec<bool>,
