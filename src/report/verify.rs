@@ -21,6 +21,7 @@ use super::plot::{write_panels, Curve, CurveRole, Panel};
 /// integral itself is [`DirectSolution::trajectory_sq_error`]).
 pub const ERROR_CURVE_SAMPLES_PER_INTERVAL: usize = 8;
 
+#[cfg(feature = "plot")]
 /// The log10 panel of `sq_error.svg` shows this many decades below the peak: values
 /// below `peak * LOG_PLOT_FLOOR` (e.g. the exact zeros at fixed end points) are drawn at
 /// that floor so they do not squash the axis.
