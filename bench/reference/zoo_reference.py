@@ -56,6 +56,7 @@ IPOPT_OPTIONS = {
 REL_TOL = 1e-9      # stop refining when two successive meshes agree to this
 N_MAX = 800         # intervals per phase at most
 ERROR_FLOOR = 1e-10  # smallest error claimed (IPOPT tolerance, accumulated)
+STRUCTURE_N = 200   # one-phase mesh that starts a multi-phase problem
 
 
 class Problem:
@@ -66,12 +67,16 @@ class Problem:
     ubounds: [(lo, hi)] per control (None = unbounded), path: [g(x, u, t)] meaning g <= 0,
     integrals: [(k(x, u, t), value)], bc: [psi(x0, xf, tf)] meaning psi = 0,
     phases: [(name, eq(x, u, t) -> list of expressions = 0, duration guess fraction)],
+    junction: [(k, e(x) -> list of expressions = 0 at the end of phase k)] (the entry of a
+    state-constrained arc: the arc itself imposes the control that keeps g = 0, e.g. u = 0
+    for x = l with x'' = u, so that the NLP constraints stay independent; on an arc
+    the control bounds and path constraints are not imposed, only its equalities),
     guess(t_normalized) -> (x list, u list).
     """
 
     def __init__(self, name, nx, nu, f, x0, xf, tf, L=None, phi=None, ubounds=None,
                  path=(), integrals=(), bc=(), phases=None, guess=None, analytic=None,
-                 analytic_note="", n0=50, n_max=N_MAX, statement=""):
+                 analytic_note="", n0=50, n_max=N_MAX, statement="", junction=()):
         self.name, self.nx, self.nu, self.f = name, nx, nu, f
         self.x0, self.xf, self.tf = x0, xf, tf
         self.L, self.phi = L, phi
@@ -82,10 +87,33 @@ class Problem:
         self.analytic, self.analytic_note = analytic, analytic_note
         self.n0, self.n_max = n0, n_max
         self.statement = statement
+        self.junction = list(junction)
+
+
+def one_phase(p):
+    """The problem without its arcs: one phase, every constraint at every point."""
+    q = Problem(p.name, p.nx, p.nu, p.f, p.x0, p.xf, p.tf, p.L, p.phi, p.ubounds, p.path,
+                p.integrals, p.bc, None, p.guess)
+    return q
 
 
 def solve(p, n, warm=None):
-    """One NLP: every phase with n intervals. Returns (J, solution dict)."""
+    """One NLP: every phase with n intervals. Returns (J, solution dict).
+
+    A multi-phase problem without a warm start starts from the one-phase solution on a
+    uniform mesh of STRUCTURE_N intervals (the phases cut at the guessed arc fractions)."""
+    if warm is None and len(p.phases) > 1:
+        _, s1 = solve(one_phase(p), STRUCTURE_N)
+        tau1, X1, U1 = s1["phases"][0]
+        fr = np.array([ph[2] for ph in p.phases], float)
+        fr = fr / fr.sum()
+        edges = np.concatenate([[0.0], np.cumsum(fr)])
+        ph = []
+        for k in range(len(p.phases)):
+            s = edges[k] + (edges[k + 1] - edges[k]) * tau1
+            ph.append((tau1, np.array([np.interp(s, tau1, r) for r in X1]),
+                       np.array([np.interp(s, tau1, r) for r in U1])))
+        warm = {"phases": ph, "T": s1["T"].sum() * fr}
     opti = ca.Opti()
     free_tf = not isinstance(p.tf, (int, float))
     K = len(p.phases)
@@ -135,6 +163,12 @@ def solve(p, n, warm=None):
         pts = [(X[:, i], U[:, i], tt(i)) for i in range(n + 1)] + \
               [(Xm[:, i], Um[:, i], tt(i + 0.5)) for i in range(n)]
         for (x, u, t) in pts:
+            if eq is not None:
+                # an arc: its equalities define it; the bounds and path constraints it
+                # satisfies next to them would be degenerate (active with the equality)
+                for e in eq(x, u, t):
+                    opti.subject_to(e == 0)
+                continue
             for j, (lo, hi) in enumerate(p.ubounds):
                 if lo is not None:
                     opti.subject_to(u[j] >= lo)
@@ -142,10 +176,7 @@ def solve(p, n, warm=None):
                     opti.subject_to(u[j] <= hi)
             for g in p.path:
                 opti.subject_to(g(x, u, t) <= 0)
-            if eq is not None:
-                for e in eq(x, u, t):
-                    opti.subject_to(e == 0)
-        for (kk, fn) in getattr(p, "junction", []):
+        for (kk, fn) in p.junction:
             if kk == k:
                 for e in fn(X[:, -1]):
                     opti.subject_to(e == 0)
@@ -205,9 +236,7 @@ def solve(p, n, warm=None):
 def structure(p, n=400):
     """One-phase solve on a uniform mesh; prints where controls sit on bounds and path
     constraints are active, to read off the arc structure."""
-    q = Problem(p.name, p.nx, p.nu, p.f, p.x0, p.xf, p.tf, p.L, p.phi, p.ubounds, p.path,
-                p.integrals, p.bc, None, p.guess)
-    J, s = solve(q, n)
+    J, s = solve(one_phase(p), n)
     tau, X, U = s["phases"][0]
     t = tau * s["T"].sum()
     print(f"{p.name}: J = {J:.12g}, tf = {s['T'].sum():.10g}")
@@ -286,8 +315,9 @@ def problems():
     l = 1 / 9
     P.append(Problem("bryson_denham_arc", 2, 1, bd_f, [0, 1], [0, -1], 1.0,
                      L=lambda x, u, t: 0.5 * u[0] ** 2, path=[lambda x, u, t, l=l: x[0] - l],
-                     phases=[("free", None, 3 * l), ("x = l", lambda x, u, t, l=l: [x[0] - l], 1 - 6 * l),
+                     phases=[("free", None, 3 * l), ("x = l", lambda x, u, t: [u[0]], 1 - 6 * l),
                              ("free", None, 3 * l)],
+                     junction=[(0, lambda x, l=l: [x[0] - l, x[1]])],
                      guess=bd_guess, analytic=4 / (9 * l), analytic_note="J = 4/(9 l), l = 1/9",
                      statement="x'=v, v'=u, min 1/2 int_0^1 u^2, x(0)=0, v(0)=1, x(1)=0, v(1)=-1, x <= 1/9"))
     l2 = 0.2
@@ -299,7 +329,7 @@ def problems():
                      analytic_note="J = 8 (1 - 6 l + 12 l^2), 1/6 <= l <= 1/4, l = 1/5: 56/25",
                      statement="Bryson-Denham with x <= 1/5 (touch point at t = 1/2)"))
     # the touch point is the junction: x = l at the end of phase 1 (a point condition)
-    P[-1].junction = [(0, lambda x: [x[0] - l2])]
+    P[-1].junction = [(0, lambda x: [x[0] - l2, x[1]])]
     # double integrator, minimum time
     di_f = lambda x, u, t: v(x[1], u[0])
     di_guess = lambda s: ([1 - s, 0.0], [0.0])
@@ -313,10 +343,11 @@ def problems():
                      phi=lambda xf, tf: tf, ubounds=[(-1, 1)],
                      path=[lambda x, u, t: x[1] - vmax, lambda x, u, t: -vmax - x[1]],
                      phases=[("u = -1", lambda x, u, t: [u[0] + 1], 0.2),
-                             ("v = -vmax", lambda x, u, t: [x[1] + vmax], 0.6),
+                             ("v = -vmax", lambda x, u, t: [u[0]], 0.6),
                              ("u = +1", lambda x, u, t: [u[0] - 1], 0.2)],
                      guess=lambda s: ([1 - s, -0.5], [0.0]), analytic=1 / vmax + vmax,
                      analytic_note="tf = x0/vmax + vmax, x0 = 1, vmax = 0.5",
+                     junction=[(0, lambda x: [x[1] + vmax])],
                      statement="min tf, x'=v, v'=u, |u|<=1, |v|<=0.5, (1,0) -> (0,0)"))
     # minimum fuel: u = up - um, |u| = up + um at the optimum
     P.append(Problem("double_integrator_min_fuel", 2, 2, lambda x, u, t: v(x[1], u[0] - u[1]),
@@ -343,8 +374,9 @@ def problems():
     P.append(Problem("brachistochrone_constrained", 3, 1, br_f, [0, 0, 0], [1, 0.6, None], (1.0, 0.01, 10.0),
                      phi=lambda xf, tf: tf, ubounds=[(-math.pi / 2, math.pi / 2)],
                      path=[lambda x, u, t: x[1] - x[0] / 2 - c0],
-                     phases=[("free", None, 0.334), ("y = x/2 + c0", lambda x, u, t: [x[1] - x[0] / 2 - c0], 0.098),
-                             ("free", None, 0.137)],
+                     # one phase: the three-phase form (free, on y = x/2 + c0 with
+                     # tan(theta) = 1/2, free) converged to a worse local point (0.5754);
+                     # uniform meshes, so the error estimate is the spread of the last two
                      guess=br_guess,
                      statement="brachistochrone with y <= x/2 + 0.2"))
     P.append(Problem("zermelo", 2, 1, lambda x, u, t: v(ca.cos(u[0]) - x[1], ca.sin(u[0])),
