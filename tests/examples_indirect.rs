@@ -354,7 +354,10 @@ const COVERED_BY_ROBOTS_INDIRECT: [&str; 4] = [
 
 /// Every examples/*.toml is named, as a string literal `"file.toml"`, in some test file
 /// (tests/*.rs and the helper folders), so a new example without a test fails; the
-/// two-link files must be named in tests/robots_indirect.rs.
+/// two-link files must be named in tests/robots_indirect.rs. Only the top level of
+/// examples/ is scanned: the problem zoo in examples/zoo/ (plain statements without a
+/// `[homotopy]` table, most of which do not solve today) gets its own test with the
+/// automatic continuation strategy of issue #15.
 #[test]
 fn every_example_file_has_a_test() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));

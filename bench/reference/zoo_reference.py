@@ -47,6 +47,7 @@ OUT = os.path.join(HERE, "zoo_reference.json")
 IPOPT_OPTIONS = {
     "tol": 1e-12,
     "acceptable_iter": 0,
+    "acceptable_tol": 1e-12,
     "bound_relax_factor": 0.0,
     "constr_viol_tol": 1e-12,
     "max_iter": 3000,
@@ -54,7 +55,8 @@ IPOPT_OPTIONS = {
     "sb": "yes",
 }
 REL_TOL = 1e-9      # stop refining when two successive meshes agree to this
-N_MAX = 800         # intervals per phase at most
+N_MAX = 400         # intervals per phase at most (one phase)
+N_MAX_PHASES = 200  # intervals per phase at most (several phases: junctions are nodes)
 ERROR_FLOOR = 1e-10  # smallest error claimed (IPOPT tolerance, accumulated)
 STRUCTURE_N = 200   # one-phase mesh that starts a multi-phase problem
 
@@ -76,7 +78,7 @@ class Problem:
 
     def __init__(self, name, nx, nu, f, x0, xf, tf, L=None, phi=None, ubounds=None,
                  path=(), integrals=(), bc=(), phases=None, guess=None, analytic=None,
-                 analytic_note="", n0=50, n_max=N_MAX, statement="", junction=()):
+                 analytic_note="", n0=25, n_max=None, statement="", junction=()):
         self.name, self.nx, self.nu, self.f = name, nx, nu, f
         self.x0, self.xf, self.tf = x0, xf, tf
         self.L, self.phi = L, phi
@@ -85,7 +87,11 @@ class Problem:
         self.phases = phases or [("free", None, 1.0)]
         self.guess = guess
         self.analytic, self.analytic_note = analytic, analytic_note
-        self.n0, self.n_max = n0, n_max
+        self.n0 = n0
+        # an analytic value is the reference: the direct method only cross-checks it,
+        # on two meshes (catches a typo in a file, not a 1e-9 discrepancy)
+        self.n_max = n_max or (2 * n0 if analytic is not None else
+                               N_MAX_PHASES if phases and len(phases) > 1 else N_MAX)
         self.statement = statement
         self.junction = list(junction)
 
@@ -377,7 +383,7 @@ def problems():
                      # one phase: the three-phase form (free, on y = x/2 + c0 with
                      # tan(theta) = 1/2, free) converged to a worse local point (0.5754);
                      # uniform meshes, so the error estimate is the spread of the last two
-                     guess=br_guess,
+                     guess=br_guess, n0=50, n_max=800,
                      statement="brachistochrone with y <= x/2 + 0.2"))
     P.append(Problem("zermelo", 2, 1, lambda x, u, t: v(ca.cos(u[0]) - x[1], ca.sin(u[0])),
                      [3.66, -1.86], [0, 0], (5.0, 0.1, 20.0), phi=lambda xf, tf: tf,
