@@ -24,18 +24,23 @@ out = sys.argv[1]
 ref = json.load(open("bench/reference/zoo_reference.json"))
 # references that are not in zoo_reference.json (examples/zoo/README.md gives the sources)
 other = {
-    "one_link_plain": 2.1212368823307584,              # direct_reference.json one_link_fda
-    "van_der_pol_plain": 2.9538783579199954,           # direct_reference.json van_der_pol_fda
-    "two_link_tocp_plain": 1.254467323,                # docs/robots.md, direct N = 800
-    "two_link_tocp_constrained_plain": 1.327282785,    # docs/robots.md, direct N = 800
+    "one_link_plain": (2.1212368823307584, "direct, direct_reference.json `one_link_fda` (+-4.5e-10)"),
+    "van_der_pol_plain": (2.9538783579199954, "direct, direct_reference.json `van_der_pol_fda` (+-2.1e-10)"),
+    "two_link_tocp_plain": (1.254467323, "direct, docs/robots.md (N = 800, +-1e-6)"),
+    "two_link_tocp_constrained_plain": (1.327282785, "direct, docs/robots.md (N = 800, +-1e-6)"),
 }
-print("| problem | reference | status | value | rel. error | wall (s) | reason |")
-print("|---|---|---|---|---|---|---|")
+print("| problem | reference (source) | J_ref | status today | J today | rel. error | wall (s) | reason |")
+print("|---|---|---|---|---|---|---|---|")
 for f in sorted(os.listdir("examples/zoo")):
     if not f.endswith(".toml"):
         continue
     n = f[:-5]
-    r = ref[n]["analytic"] if n in ref and "analytic" in ref[n] else ref[n]["value"] if n in ref else other.get(n)
+    if n in ref and "analytic" in ref[n]:
+        r, src = ref[n]["analytic"], f"analytic: {ref[n]['analytic_formula']}"
+    elif n in ref:
+        r, src = ref[n]["value"], f"direct, zoo_reference.py (+-{ref[n]['error_estimate']:.1e})"
+    else:
+        r, src = other[n]
     rc, wall = open(f"{out}/{n}.rc").read().split()
     try:
         s = json.load(open(f"{out}/{n}/summary.json"))
@@ -45,6 +50,6 @@ for f in sorted(os.listdir("examples/zoo")):
     err = abs(J - r) / max(1.0, abs(r)) if (J is not None and r is not None) else None
     m = re.search(r"ended with ([a-z_]+): ([^(]*)", open(f"{out}/{n}.stderr").read())
     reason = f"{m.group(1)}: {m.group(2).strip()}" if m and status != "converged" else ""
-    print(f"| {n} | {r:.10g} | {status} | {'' if J is None else f'{J:.10g}'} | "
+    print(f"| {n} | {src} | {r:.10g} | {status} | {'' if J is None else f'{J:.10g}'} | "
           f"{'' if err is None else f'{err:.1e}'} | {float(wall):.2f} | {reason} |")
 PY

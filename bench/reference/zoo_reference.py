@@ -270,8 +270,23 @@ def reference(p):
     """Meshes doubled from n0; Richardson on the last two."""
     rows, warm, n = [], None, p.n0
     t0 = time.time()
+    fallback = None
     while n <= p.n_max:
-        J, warm = solve(p, n, warm)
+        try:
+            J, warm = solve(p, n, warm)
+        except RuntimeError as e:
+            if len(p.phases) == 1 or len(rows) >= 3:
+                raise
+            # the phased NLP failed (IPOPT at its iteration limit near a degenerate
+            # junction): uniform meshes on one phase instead, the error from their spread
+            fallback = f"{len(p.phases)}-phase NLP failed at N = {n} ({str(e).split('is ')[-1]}), one phase instead"
+            print(f"  {p.name}: {fallback}", flush=True)
+            q = one_phase(p)
+            q.n0, q.n_max, q.analytic, q.analytic_note, q.statement = 50, 800, p.analytic, p.analytic_note, p.statement
+            r = reference(q)
+            r["fallback"] = fallback
+            r["phased_meshes"] = [{"intervals_per_phase": a, "value": b} for a, b in rows]
+            return r
         rows.append((n, J))
         print(f"  {p.name}: N = {n:5d} per phase, J = {J:.15g}", flush=True)
         if len(rows) >= 2 and abs(rows[-1][1] - rows[-2][1]) <= REL_TOL * max(1.0, abs(J)):
@@ -284,6 +299,9 @@ def reference(p):
         if order > 0.5:
             best = Js[-1] + (Js[-1] - Js[-2]) / (2 ** order - 1)
             err = abs(best - Js[-1])
+    # conservative: at least the change between the two finest meshes
+    if len(Js) >= 2:
+        err = max(err or 0.0, abs(Js[-1] - Js[-2]))
     err = max(err or 0.0, ERROR_FLOOR * max(1.0, abs(best)))
     out = {
         "problem": p.name,
