@@ -69,7 +69,9 @@ pub fn final_symbol_name(state: &str) -> String {
 /// A named constant: a symbol with a value. It stays a symbol in every expression.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Constant {
+    /// The symbol's name as used in expressions, unique among the problem's symbols.
     pub name: String,
+    /// Its declared value (the value a continuation stage must end at).
     pub value: f64,
 }
 
@@ -97,6 +99,7 @@ impl EndCondition {
 /// A state variable `x_i` with its boundary conditions.
 #[derive(Debug, Clone, PartialEq)]
 pub struct State {
+    /// The state's symbol name as declared, unique among the problem's symbols.
     pub name: String,
     /// Condition on `x_i(t0)`.
     pub initial: EndCondition,
@@ -108,17 +111,24 @@ pub struct State {
 /// and `c`; `None` = unbounded on that side).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Control {
+    /// The control's symbol name as declared, unique among the problem's symbols.
     pub name: String,
+    /// Lower bound `u_lo` (constants and `c`); `None`: unbounded below.
     pub lower: Option<Expr>,
+    /// Upper bound `u_hi` (constants and `c`); `None`: unbounded above.
     pub upper: Option<Expr>,
 }
 
 /// An unknown constant parameter `b_k` with a guess and optional bounds (PIC, eq 6).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Parameter {
+    /// The parameter's symbol name as declared, unique among the problem's symbols.
     pub name: String,
+    /// The starting value of `b_k` for the first solve.
     pub guess: f64,
+    /// Lower bound `b_lo` (constants and `c`); `None`: unbounded below.
     pub lower: Option<Expr>,
+    /// Upper bound `b_hi` (constants and `c`); `None`: unbounded above.
     pub upper: Option<Expr>,
 }
 
@@ -130,8 +140,11 @@ pub enum FinalTime {
     /// `tf` is an unknown (the indirect chain scales time, eqs 51-52), with a guess and
     /// optional bounds.
     Free {
+        /// The starting value of `tf`, greater than `t0` and within the bounds.
         guess: f64,
+        /// Lower bound on `tf`; `None`: none.
         lower: Option<f64>,
+        /// Upper bound on `tf`; `None`: none.
         upper: Option<f64>,
     },
 }
@@ -154,7 +167,9 @@ impl FinalTime {
 /// The time interval `[t0, tf]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Horizon {
+    /// The initial time `t0` (always fixed).
     pub t0: f64,
+    /// The final time `tf`, fixed or free.
     pub tf: FinalTime,
 }
 
@@ -196,12 +211,31 @@ pub enum StateConstraintMethod {
     /// mixed constraint `g(x + f(x, u) dt, t + dt) + kappa <= 0`. `dt` is physical time;
     /// `kappa >= 0` is a homotopic offset that should reach 0 at the end (eq 67).
     /// `softness` (see [`StateConstraintMethod::with_softness`]) is 0 for the hard row.
-    Fda { dt: Expr, kappa: Expr, softness: Expr },
+    Fda {
+        /// The look-ahead step `dt > 0` in physical time (constants and `c`).
+        dt: Expr,
+        /// The offset `kappa >= 0` (constants and `c`); 0 for the real problem.
+        kappa: Expr,
+        /// The softness `rho >= 0` of the converted mixed row (constants and `c`); 0: hard.
+        softness: Expr,
+    },
     /// k-th order Taylor form `sum_{j=0..order} g^(j) dt^j / j! + kappa <= 0` with `g^(j)`
     /// the Lie derivatives along `f` (beyond the paper, for higher-order constraints).
-    Taylor { dt: Expr, order: u32, kappa: Expr, softness: Expr },
+    Taylor {
+        /// The step `dt > 0` in physical time (constants and `c`).
+        dt: Expr,
+        /// The highest Lie derivative `k >= 1` in the sum.
+        order: u32,
+        /// The offset `kappa >= 0` (constants and `c`); 0 for the real problem.
+        kappa: Expr,
+        /// The softness `rho >= 0` of the converted mixed row (constants and `c`); 0: hard.
+        softness: Expr,
+    },
     /// Exponential penalty `exp(g / (1 - c + eps))` added to the running cost (eq 33).
-    Penalty { eps: Expr },
+    Penalty {
+        /// The floor `eps > 0` of the penalty's width `1 - c + eps` (constants and `c`).
+        eps: Expr,
+    },
     /// Sequential constraint-free OCPs: interior boundary conditions at the farthest
     /// violation points, re-solved until feasible (the paper's SCOP baseline).
     Scop,
@@ -294,7 +328,9 @@ impl StateConstraintMethod {
 /// A mixed state-control constraint `h(x, u, b, t) <= 0`.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct MixedConstraint {
+    /// The constraint's name, unique among all constraints (it labels report columns).
     pub name: String,
+    /// The constraint function `h(x, u, b, t)`; the constraint is `h <= 0`.
     pub h: Expr,
     /// Softness `rho >= 0` in the control law (constants and `c`; 0: hard), as for a state
     /// constraint's FDA row ([`StateConstraintMethod::with_softness`]).
@@ -304,15 +340,20 @@ pub struct MixedConstraint {
 /// A pure state constraint `g(x, b, t) <= 0` with its handling method.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StateConstraint {
+    /// The constraint's name, unique among all constraints (it labels report columns).
     pub name: String,
+    /// The constraint function `g(x, b, t)` (no controls); the constraint is `g <= 0`.
     pub g: Expr,
+    /// How the indirect method enforces it.
     pub method: StateConstraintMethod,
 }
 
 /// An integral constraint `int_{t0}^{tf} k(x, u, b, t) dt = value` (eq 5).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct IntegralConstraint {
+    /// The constraint's name, unique among all constraints (it labels report columns).
     pub name: String,
+    /// The integrand `k(x, u, b, t)`.
     pub integrand: Expr,
     /// `k_f`, an expression of constants and `c`.
     pub value: Expr,
@@ -322,7 +363,10 @@ pub struct IntegralConstraint {
 /// [`initial_symbol_name`]), parameters, constants, `c`, `t0` and `tf`.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct BoundaryEquation {
+    /// The equation's name, unique among all constraints (it labels report columns).
     pub name: String,
+    /// The residual `psi(x(t0), x(tf), b, tf)`, in `x_0` / `x_f` symbols; the condition is
+    /// `psi = 0`.
     pub psi: Expr,
 }
 
@@ -422,7 +466,14 @@ pub enum Spacing {
 #[derive(Debug, Clone, PartialEq)]
 pub enum StagePath {
     /// From `from` to `to` with automatic step control.
-    Automatic { from: f64, to: f64, spacing: Spacing },
+    Automatic {
+        /// The value at the start of the stage.
+        from: f64,
+        /// The value at the end of the stage.
+        to: f64,
+        /// The coordinate the step control measures steps in.
+        spacing: Spacing,
+    },
     /// Exactly these values in order (reproduces a hand-picked "zero path").
     Values(Vec<f64>),
 }
@@ -449,7 +500,9 @@ impl StagePath {
 /// One continuation stage: one scalar moved along a path while everything else is held.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Stage {
+    /// The scalar this stage moves (`c` or a named constant).
     pub parameter: ContinuationParameter,
+    /// The values it takes on the way.
     pub path: StagePath,
 }
 
@@ -459,7 +512,10 @@ pub struct Stage {
 /// real one. Scalars no stage moves keep their declared values (c = 1).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Schedule {
+    /// The schedule's name, unique among the problem's schedules (chosen by name when
+    /// solving).
     pub name: String,
+    /// The stages, run in order.
     pub stages: Vec<Stage>,
 }
 
@@ -506,12 +562,19 @@ impl HomotopySpec {
 /// transformation chain, and [`Ocp::validate`] rechecks a hand-made value.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Ocp {
+    /// The problem's name, as titled in reports and plots.
     pub name: String,
+    /// A free-text description of the problem (may be empty).
     pub description: String,
+    /// Named constants, in declaration order.
     pub constants: Vec<Constant>,
+    /// States `x`, in declaration order (the order of `x` in every vector).
     pub states: Vec<State>,
+    /// Controls `u`, in declaration order.
     pub controls: Vec<Control>,
+    /// Unknown constant parameters `b`, in declaration order.
     pub parameters: Vec<Parameter>,
+    /// The time interval `[t0, tf]`.
     pub horizon: Horizon,
     /// `f_i`, indexed like `states`.
     pub dynamics: Vec<Expr>,
@@ -520,10 +583,15 @@ pub struct Ocp {
     /// `phi`, in terms of the state symbols (meaning their values at `tf`), parameters,
     /// constants, `c` and `tf` (0 if none).
     pub terminal_cost: Expr,
+    /// Mixed constraints `h(x, u, b, t) <= 0`.
     pub mixed_constraints: Vec<MixedConstraint>,
+    /// Pure state constraints `g(x, b, t) <= 0`, each with its method.
     pub state_constraints: Vec<StateConstraint>,
+    /// Integral constraints `int k dt = k_f`.
     pub integral_constraints: Vec<IntegralConstraint>,
+    /// General boundary equations `psi = 0`.
     pub boundary_equations: Vec<BoundaryEquation>,
+    /// The homotopy declarations: auxiliary parts, powers, multiplier scale, schedules.
     pub homotopy: HomotopySpec,
 }
 
