@@ -31,15 +31,25 @@ pub enum MultiplierHomotopy {
 /// `V = [t, x, lambda, m, b, nu, u, mu, constants, c]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Layout {
+    /// The independent variable (scaled time `tau` in `[0, 1]` when the chain scaled time).
     pub t: Expr,
+    /// States `x` of the transformed problem (`n` of them, including states the chain added).
     pub x: Vec<Expr>,
+    /// Costates `lambda_{x_i}`, one per state, with `lambda' = -(H_x + w mu^T h_x)`.
     pub lambda: Vec<Expr>,
+    /// Parameter costates `m_{b_k}`, one per parameter, with `m' = -(H_b + w mu^T h_b)`.
     pub m: Vec<Expr>,
+    /// Unknown parameters `b` of the transformed problem (`n_b` of them).
     pub b: Vec<Expr>,
+    /// Multipliers `nu_1..nu_{n_nu}` of the boundary equations `psi = 0` (BVP parameters).
     pub nu: Vec<Expr>,
+    /// Controls `u`, which the control law gives as functions of `(t, x, lambda, b)`.
     pub u: Vec<Expr>,
+    /// Multipliers `mu_1..` of the mixed constraints `h <= 0` (`mu >= 0`, `mu h = 0`).
     pub mu: Vec<Expr>,
+    /// Named constants, kept as symbols so that a continuation can vary them.
     pub constants: Vec<Expr>,
+    /// The homotopy parameter `c`.
     pub c: Expr,
 }
 
@@ -78,39 +88,47 @@ impl Layout {
     pub fn np(&self) -> usize {
         self.b.len() + self.nu.len()
     }
-    /// Offsets in `V`.
+    /// Offset of `x` in `V` (1, after `t`).
     #[must_use]
     pub fn off_x(&self) -> usize {
         1
     }
+    /// Offset of `lambda` in `V`: `1 + n`.
     #[must_use]
     pub fn off_lambda(&self) -> usize {
         1 + self.x.len()
     }
+    /// Offset of `m` in `V`: `1 + 2n`.
     #[must_use]
     pub fn off_m(&self) -> usize {
         1 + 2 * self.x.len()
     }
+    /// Offset of `b` in `V`, after `m`.
     #[must_use]
     pub fn off_b(&self) -> usize {
         self.off_m() + self.m.len()
     }
+    /// Offset of `nu` in `V`, after `b`.
     #[must_use]
     pub fn off_nu(&self) -> usize {
         self.off_b() + self.b.len()
     }
+    /// Offset of `u` in `V`, after `nu`.
     #[must_use]
     pub fn off_u(&self) -> usize {
         self.off_nu() + self.nu.len()
     }
+    /// Offset of `mu` in `V`, after `u`.
     #[must_use]
     pub fn off_mu(&self) -> usize {
         self.off_u() + self.u.len()
     }
+    /// Offset of the constants in `V`, after `mu`.
     #[must_use]
     pub fn off_const(&self) -> usize {
         self.off_mu() + self.mu.len()
     }
+    /// Offset of `c` in `V`: the last entry, after the constants.
     #[must_use]
     pub fn off_c(&self) -> usize {
         self.off_const() + self.constants.len()
@@ -151,11 +169,14 @@ pub struct Conditions {
     pub layout: Layout,
     /// Names of the mixed constraints (`mu` order).
     pub constraint_names: Vec<String>,
-    /// Names of the states, controls, parameters (before the BVP additions).
+    /// Names of the transformed problem's states, in `x` order (before the BVP adds the
+    /// costates).
     pub state_names: Vec<String>,
+    /// Names of the controls, in `u` order.
     pub control_names: Vec<String>,
+    /// Names of the transformed problem's parameters, in `b` order.
     pub param_names: Vec<String>,
-    /// Control boxes.
+    /// Control boxes `(lo, hi)`, `lo <= u_j <= hi`, in `u` order (infinite where unbounded).
     pub boxes: Vec<(f64, f64)>,
     /// `H = L + lambda^T f`.
     pub hamiltonian: Expr,
@@ -173,11 +194,13 @@ pub struct Conditions {
     pub lag_uu: Vec<Vec<Expr>>,
     /// Boundary conditions (`2n + 2 n_b + n_nu` of them).
     pub bcs: Vec<BoundaryCondition>,
-    /// `[x(t0), lambda(t0), m(t0), x(tf), lambda(tf), m(tf), b, nu]` symbols of the BCs.
+    /// Symbols of `ya = [x(t0), lambda(t0), m(t0)]` in the BCs (`x1_t0`, ...; `2n + n_b`).
     pub bc_ya: Vec<Expr>,
+    /// Symbols of `yb = [x(tf), lambda(tf), m(tf)]` in the BCs (`x1_tf`, ...; `2n + n_b`).
     pub bc_yb: Vec<Expr>,
-    /// The interval of the independent variable.
+    /// Start of the interval of the independent variable (0 under time scaling).
     pub t0: f64,
+    /// End of the interval of the independent variable (1 under time scaling).
     pub tf: f64,
     /// The multiplier homotopy used.
     pub multiplier_homotopy: MultiplierHomotopy,

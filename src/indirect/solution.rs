@@ -50,9 +50,12 @@ pub struct OcpSolution {
     pub status: BvpStatus,
     /// The homotopy parameter of this solution.
     pub c: f64,
-    /// Names.
+    /// Names of the user's states, in declaration order (the columns of `states`,
+    /// `costates`).
     pub state_names: Vec<String>,
+    /// Names of the controls, in declaration order (the columns of `controls`).
     pub control_names: Vec<String>,
+    /// Names of the user's parameters, in declaration order (the entries of `parameters`).
     pub param_names: Vec<String>,
     /// Names of the multipliers (control-bound rows, then mixed constraints incl. converted
     /// state constraints).
@@ -77,15 +80,17 @@ pub struct OcpSolution {
     /// on the same fine grid, so that `cost + P` is the penalized cost the BVP minimized
     /// ([`OcpSolution::penalized_cost`]). `None` without penalty constraints.
     pub penalty_integral: Option<f64>,
-    /// `t0`, `tf`.
+    /// Physical initial time `t0` (the first mesh node).
     pub initial_time: f64,
+    /// Physical final time `tf` (the last mesh node; the solved value when `tf` is free).
     pub final_time: f64,
     /// The user's parameters.
     pub parameters: Vec<f64>,
     /// Every constraint: violation and active arcs.
     pub constraints: Vec<ConstraintReport>,
-    /// Max-abs BC residual and max rms collocation residual of the BVP.
+    /// Largest absolute boundary-condition residual of the BVP solution.
     pub bc_residual: f64,
+    /// Largest relative rms collocation residual over the BVP mesh intervals.
     pub max_residual: f64,
     /// Physical times where the BVP's right-hand side jumps ([`BvpSolution::jumps`]: an
     /// interval narrower than the jump floor kept a residual above `tol`): the control law's
@@ -95,8 +100,9 @@ pub struct OcpSolution {
     pub jumps: Vec<f64>,
     /// Fine-grid points at which the control law failed (NaN there; 0 for a good solution).
     pub failed_points: usize,
-    /// BVP work counters and mesh size.
+    /// BVP work counters (Newton iterations, factorizations, evaluations, refinements, time).
     pub stats: BvpStats,
+    /// Number of nodes of the final BVP mesh (the length of `t`).
     pub nodes: usize,
 }
 

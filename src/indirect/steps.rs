@@ -13,27 +13,45 @@ use crate::expr::{sin, Expr};
 #[derive(Debug, Clone, PartialEq)]
 pub enum StepRecord {
     /// Integral constraints became states `first .. first + count` (eq 26).
-    IntegralStates { first: usize, count: usize },
+    IntegralStates {
+        /// Index of the first added state in the new problem's states.
+        first: usize,
+        /// Number of added states, one per integral constraint (in their order).
+        count: usize,
+    },
     /// The running cost became state `index` (Mayer form, eqs 27-28).
-    CostState { index: usize },
+    CostState {
+        /// Index of the cost state `J` (`J' = L`, `J(t0) = 0`) in the new problem's states.
+        index: usize,
+    },
     /// Parameter `index` (symbol `original`) was replaced by `value`, an expression of the
     /// new unconstrained parameter at the same index (eq 29).
     ParamSubstitution {
+        /// Index of the parameter in the problem's parameters (unchanged by the step).
         index: usize,
+        /// The bounded parameter's symbol, which the step removed from every equation.
         original: Expr,
+        /// `b` in terms of the free parameter `b_free`: `lo + (hi - lo)(1 + sin b_free)/2`,
+        /// `lo + b_free^2` or `hi - b_free^2`.
         value: Expr,
     },
     /// Time was scaled (eqs 51-52): `t = t0 + T tau`, `T` the parameter `param` (symbol
     /// `duration`, which a later bound substitution may replace).
     TimeScaling {
+        /// The initial time `t0` of physical time.
         t0: f64,
+        /// Index of the duration `T = tf - t0` in the new problem's parameters (the last one).
         param: usize,
+        /// The symbol of `T`.
         duration: Expr,
     },
     /// State constraint `svic` became mixed constraint `mixed` (Taylor order `order`).
     StateToMixed {
+        /// Index of the state constraint in the old problem's state constraints.
         svic: usize,
+        /// Index of the new row in the new problem's mixed constraints.
         mixed: usize,
+        /// 1 for FDA; for the Taylor form the order used (at least the constraint's order).
         order: usize,
     },
 }
