@@ -177,8 +177,13 @@ impl pontryagin::homotopy::Family for Kinked {
     fn set_c(&mut self, c: f64) {
         self.c = c;
     }
-    fn problem(&self) -> &dyn pontryagin::bvp::BvpProblem {
-        self
+    fn solve(
+        &self,
+        guess: &BvpGuess,
+        settings: &BvpSettings,
+        observer: Option<&mut dyn pontryagin::bvp::BvpObserver>,
+    ) -> Result<pontryagin::homotopy::FamilySolution, pontryagin::bvp::BvpSetupError> {
+        pontryagin::homotopy::solve_problem(self, guess, settings, observer)
     }
 }
 

@@ -72,7 +72,8 @@ fn dependent_row_at_a_feasible_vertex_is_not_infeasible() {
                 policy,
                 true,
             );
-            let pt = ind.bvp.point(0.5, &Y, &[]).unwrap();
+            let session = ind.bvp.session();
+            let pt = session.point(0.5, &Y, &[]).unwrap();
             assert_eq!(pt.u, vec![1.0, 1.0], "b = {b}, {policy:?}");
             assert!(pt.mu_rows.iter().all(|&m| m >= 0.0), "{:?}", pt.mu_rows);
             let res = stationarity(&pt.u, &pt.mu_rows);
@@ -85,7 +86,7 @@ fn dependent_row_at_a_feasible_vertex_is_not_infeasible() {
             if b > 3.0 {
                 assert_eq!(pt.mu_rows, vec![2.0, 2.0, 0.0], "b = {b}");
             }
-            assert_eq!(ind.bvp.yielded_points(), 0);
+            assert_eq!(session.yielded_points(), 0);
         }
     }
     // Without the enumeration at b = 3.2.
@@ -96,7 +97,7 @@ fn dependent_row_at_a_feasible_vertex_is_not_infeasible() {
         InfeasiblePolicy::MixedOverBoxes,
         false,
     );
-    let pt = ind.bvp.point(0.5, &Y, &[]).unwrap();
+    let pt = ind.bvp.session().point(0.5, &Y, &[]).unwrap();
     assert!(
         (pt.u[0] - 1.0).abs() < 1e-12 && (pt.u[1] - 1.1).abs() < 1e-12,
         "{:?}",
@@ -104,7 +105,7 @@ fn dependent_row_at_a_feasible_vertex_is_not_infeasible() {
     );
     let ind = law(h, f64::NEG_INFINITY, InfeasiblePolicy::Fail, false);
     assert!(matches!(
-        ind.bvp.point(0.5, &Y, &[]),
+        ind.bvp.session().point(0.5, &Y, &[]),
         Err(pontryagin::indirect::PointDiagnostic::Infeasible { .. })
     ));
 }
@@ -117,7 +118,7 @@ fn infeasible_point_still_goes_to_the_policy() {
     let h = |u1: &Expr, u2: &Expr| u1.clone() + u2.clone() + 3.0;
     for enumerate in [true, false] {
         let ind = law(h, -1.0, InfeasiblePolicy::Fail, enumerate);
-        match ind.bvp.point(0.5, &Y, &[]) {
+        match ind.bvp.session().point(0.5, &Y, &[]) {
             Err(pontryagin::indirect::PointDiagnostic::Infeasible { t, constraints }) => {
                 assert_eq!(t, 0.5);
                 assert!(
@@ -132,13 +133,14 @@ fn infeasible_point_still_goes_to_the_policy() {
             other => panic!("expected Infeasible, got {other:?}"),
         }
         let ind = law(h, -1.0, InfeasiblePolicy::MixedOverBoxes, enumerate);
-        let pt = ind.bvp.point(0.5, &Y, &[]).unwrap();
+        let session = ind.bvp.session();
+        let pt = session.point(0.5, &Y, &[]).unwrap();
         assert!(
             (pt.u[0] + 1.0).abs() < 1e-12 && (pt.u[1] + 2.0).abs() < 1e-12,
             "{:?}",
             pt.u
         );
-        assert!(ind.bvp.yielded_points() >= 1);
+        assert!(session.yielded_points() >= 1);
         // Rows: u1 >= -1, u1 <= 1, u2 >= -1, u2 <= 1, h. Stationarity with the kept rows:
         // u - (3, 3) - mu_lo1 e1 + mu_h (1, 1) = 0 -> mu_h = 5, mu_lo1 = 1.
         assert!((pt.mu_rows[4] - 5.0).abs() < 1e-12, "{:?}", pt.mu_rows);
@@ -163,19 +165,20 @@ fn enumeration_does_not_allocate() {
         true,
     );
     let (mut dy, mut jy, mut jp) = ([0.0; 4], [0.0; 16], [0.0; 0]);
-    vertex.bvp.rhs(0.0, 0, &Y, &[], &mut dy); // warm up
-    infeasible.bvp.rhs(0.0, 0, &Y, &[], &mut dy);
+    let (vertex, infeasible) = (vertex.bvp.session(), infeasible.bvp.session());
+    vertex.rhs(0.0, 0, &Y, &[], &mut dy); // warm up
+    infeasible.rhs(0.0, 0, &Y, &[], &mut dy);
     let count = count_allocations(|| {
         for k in 0..100 {
             let t = f64::from(k) * 0.01;
-            for prob in [&vertex.bvp, &infeasible.bvp] {
+            for prob in [&vertex, &infeasible] {
                 prob.reset_warm_start();
                 prob.rhs(t, 0, &Y, &[], &mut dy);
                 assert!(prob.rhs_jac(t, 0, &Y, &[], &mut jy, &mut jp));
             }
             // x1' = u1, x2' = u2 at the vertex (1, 1).
-            vertex.bvp.reset_warm_start();
-            vertex.bvp.rhs(t, 0, &Y, &[], &mut dy);
+            vertex.reset_warm_start();
+            vertex.rhs(t, 0, &Y, &[], &mut dy);
             assert_eq!(&dy[..2], &[1.0, 1.0]);
         }
     });

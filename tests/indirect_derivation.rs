@@ -112,7 +112,7 @@ fn fd_rhs_jac(
 
 /// Compares analytic and FD Jacobians of F and of the BCs at the given times of `sol`.
 fn check_jacobians(ind: &Indirect, sol: &BvpSolution, times: &[f64]) {
-    let prob = &ind.bvp;
+    let prob = &ind.bvp.session();
     let (n, np) = (prob.n_states(), prob.n_params());
     let mut y = vec![0.0; n];
     for &t in times {
@@ -202,7 +202,7 @@ fn analytic_jacobian_matches_fd_one_link_fda() {
     // On the arc the constraint row is active:
     let mut y = vec![0.0; 4];
     sol.eval_in_region(0.5, 0, &mut y, false);
-    let pt = ind.bvp.point(0.5, &y, &sol.p).unwrap();
+    let pt = ind.bvp.session().point(0.5, &y, &sol.p).unwrap();
     assert_eq!(pt.active.len(), 1);
     assert!(pt.mu_rows.iter().any(|&m| m > 1.0));
     check_jacobians(&ind, &sol, &[0.1, 0.5, 1.5]);
@@ -237,7 +237,7 @@ fn analytic_jacobian_matches_fd_free_time_with_nonlinear_control() {
         tf_guess: 1.0,
     };
     let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
-    let guess = BvpGuess::from_fn(&ind.bvp, 0.0, 1.0, 11, &ind.param_guess(), |t, _, y| {
+    let guess = BvpGuess::from_fn(&ind.bvp.session(), 0.0, 1.0, 11, &ind.param_guess(), |t, _, y| {
         y.fill(0.0);
         y[0] = t;
         y[2] = -1.0;
@@ -304,11 +304,12 @@ fn closed_form_and_active_set_agree() {
     );
     // Pointwise: the same u*, multipliers and active set at points on and off the bounds.
     let mut y = vec![0.0; 4];
+    let (closed_s, general_s) = (closed.bvp.session(), general.bvp.session());
     for t in [0.02, 0.5, 1.2, 3.0] {
         rc.bvp.eval_in_region(t, 0, &mut y, false);
         let (a, b) = (
-            closed.bvp.point(t, &y, &[]).unwrap(),
-            general.bvp.point(t, &y, &[]).unwrap(),
+            closed_s.point(t, &y, &[]).unwrap(),
+            general_s.point(t, &y, &[]).unwrap(),
         );
         assert!((a.u[0] - b.u[0]).abs() < 1e-12, "t = {t}");
         assert_eq!(a.active, b.active, "t = {t}");

@@ -21,34 +21,46 @@ use crate::bvp::{
     solve, BvpGuess, BvpObserver, BvpProblem, BvpSettings, BvpSetupError, BvpSolution, BvpStatus,
 };
 
-/// A one-parameter family of BVPs `P(c)`.
+/// A one-parameter family of BVPs `P(c)`: the continuation only sets `c` and solves.
 pub trait Family {
     /// Sets `c`.
     fn set_c(&mut self, c: f64);
-    /// The problem at the current `c`.
-    fn problem(&self) -> &dyn BvpProblem;
-    /// Called before each solve (e.g. to clear diagnostics); default nothing.
-    fn before_solve(&self) {}
-    /// A description of why the last solve failed, beyond the BVP status (default none).
-    fn diagnostic(&self) -> Option<String> {
-        None
-    }
+    /// Solves the member at the current `c` from `guess` (each call independent of the
+    /// earlier ones).
+    ///
+    /// # Errors
+    /// A [`BvpSetupError`] (bad guess or settings).
+    fn solve(
+        &self,
+        guess: &BvpGuess,
+        settings: &BvpSettings,
+        observer: Option<&mut dyn BvpObserver>,
+    ) -> Result<FamilySolution, BvpSetupError>;
 }
 
-impl Family for crate::indirect::Indirect {
-    fn set_c(&mut self, c: f64) {
-        crate::indirect::Indirect::set_c(self, c);
-    }
-    fn problem(&self) -> &dyn BvpProblem {
-        &self.bvp
-    }
-    fn before_solve(&self) {
-        self.bvp.clear_diagnostic();
-        self.bvp.reset_warm_start();
-    }
-    fn diagnostic(&self) -> Option<String> {
-        self.bvp.last_diagnostic().map(|d| d.to_string())
-    }
+/// The result of one [`Family::solve`].
+#[derive(Debug, Clone)]
+pub struct FamilySolution {
+    /// The BVP result.
+    pub solution: BvpSolution,
+    /// Why the solve failed beyond the BVP status (e.g. a pointwise diagnostic), if known.
+    pub diagnostic: Option<String>,
+}
+
+/// [`Family::solve`] of a plain [`BvpProblem`]: `bvp::solve`, no diagnostic.
+///
+/// # Errors
+/// A [`BvpSetupError`] (bad guess or settings).
+pub fn solve_problem(
+    problem: &dyn BvpProblem,
+    guess: &BvpGuess,
+    settings: &BvpSettings,
+    observer: Option<&mut dyn BvpObserver>,
+) -> Result<FamilySolution, BvpSetupError> {
+    Ok(FamilySolution {
+        solution: solve(problem, guess, settings, observer)?,
+        diagnostic: None,
+    })
 }
 
 /// The outcome of one attempted step, as a [`Schedule`] sees it.
@@ -570,14 +582,13 @@ pub fn run(
     while let Some(c) = schedule.next(last.as_ref()) {
         family.set_c(c);
         let secant = uses_secant(&steps, schedule);
-        let mut attempt = |g: &BvpGuess| -> Result<(BvpSolution, usize), BvpSetupError> {
+        let mut attempt = |g: &BvpGuess| -> Result<(BvpSolution, usize, Option<String>), BvpSetupError> {
             attempts += 1;
-            family.before_solve();
             let mut counter = FirstMeshCounter {
                 inner: bvp_observer.as_deref_mut(),
                 iterations: 0,
             };
-            let sol = solve(family.problem(), g, settings, Some(&mut counter))?;
+            let FamilySolution { solution: sol, diagnostic } = family.solve(g, settings, Some(&mut counter))?;
             let first = counter.iterations;
             let report = StepReport {
                 value: c,
@@ -591,9 +602,9 @@ pub fn run(
                 o.on_step(c, &sol);
                 o.on_report(&report);
             }
-            Ok((sol, first))
+            Ok((sol, first, diagnostic))
         };
-        let (mut sol, mut first) = attempt(&predict(&steps, guess, c, schedule))?;
+        let (mut sol, mut first, mut diagnostic) = attempt(&predict(&steps, guess, c, schedule))?;
         if !sol.status.is_converged() && secant {
             // The secant extrapolates badly across a kink of the solution path (an active
             // arc that is born or ends between the last two values, where the path is only
@@ -602,7 +613,7 @@ pub fn run(
             // near c = 0.9959: the secant guess fails at every step down to the minimum,
             // the last solution converges at steps of 1e-4 and 5e-4.
             let last_sol = &steps[steps.len() - 1].solution;
-            (sol, first) = attempt(&BvpGuess::from_solution(last_sol))?;
+            (sol, first, diagnostic) = attempt(&BvpGuess::from_solution(last_sol))?;
         }
         let ok = sol.status.is_converged();
         last_status = sol.status;
@@ -615,7 +626,7 @@ pub fn run(
             steps.push(ContinuationStep { c, solution: sol });
             failure = None;
         } else {
-            failure = Some((c, sol.status, family.diagnostic()));
+            failure = Some((c, sol.status, diagnostic));
         }
     }
     if let Some(s) = steps.last() {

@@ -156,7 +156,7 @@ pub struct Conditions {
     pub control_names: Vec<String>,
     pub param_names: Vec<String>,
     /// Control boxes.
-    pub boxes: Vec<(f64, f64)>,
+    pub boxes: Vec<(Option<Expr>, Option<Expr>)>,
     /// `H = L + lambda^T f`.
     pub hamiltonian: Expr,
     /// `Lag = H + mu^T h` (stationarity).
@@ -268,7 +268,7 @@ pub fn derive_conditions(ocp: &NormalOcp, homotopy: MultiplierHomotopy) -> Condi
         state_names: x.iter().map(sym_name).collect(),
         control_names: u.iter().map(sym_name).collect(),
         param_names: b.iter().map(sym_name).collect(),
-        boxes: ocp.controls.iter().map(|c| (c.lo, c.hi)).collect(),
+        boxes: ocp.controls.iter().map(|c| (c.lo.clone(), c.hi.clone())).collect(),
         hamiltonian,
         lagrangian,
         h,

@@ -603,14 +603,16 @@ fn control_law_section(bld: &Builder, c: &Conditions) -> DerivedSection {
             Relation::Eq,
             g,
         ));
-        let (lo, hi) = c.boxes[i];
-        if lo.is_finite() || hi.is_finite() {
-            let lo_e = Expr::constant(lo);
+        let (lo, hi) = &c.boxes[i];
+        if lo.is_some() || hi.is_some() {
+            let lo_e = lo.clone().unwrap_or_else(|| Expr::constant(f64::NEG_INFINITY));
+            let hi_e = hi.clone().unwrap_or_else(|| Expr::constant(f64::INFINITY));
+            let lo_text = lo_e.as_constant().map_or_else(|| lo_e.to_string(), |v| v.to_string());
             lines.push(bld.line(
-                &format!("{lo} <= {un}"),
+                &format!("{lo_text} <= {un}"),
                 &format!("{} \\le {ut}", lo_e.to_latex()),
                 Relation::Le,
-                &Expr::constant(hi),
+                &hi_e,
             ));
         }
     }

@@ -39,6 +39,17 @@ fn eval_const(ocp: &Ocp, what: &str, name: &str, e: &Expr) -> Result<f64, Indire
     })
 }
 
+/// A control bound kept symbolic (the control law evaluates it at every point with the
+/// current constants and `c`); refused with a located error if it does not evaluate with
+/// the declared constants.
+fn control_bound(ocp: &Ocp, what: &str, name: &str, e: &Expr) -> Result<Expr, IndirectError> {
+    ocp.eval_value(e, 1.0).map_err(|err| IndirectError::Eval {
+        what: format!("{what} of `{name}`"),
+        reason: err.to_string(),
+    })?;
+    Ok(e.clone())
+}
+
 impl NormalOcp {
     /// The normal form of a validated [`Ocp`].
     ///
@@ -88,13 +99,9 @@ impl NormalOcp {
             };
         }
         for u in &o.controls {
-            let lo = u.lower.as_ref().map_or(Ok(f64::NEG_INFINITY), |e| {
-                eval_const(o, "lower bound", &u.name, e)
-            })?;
-            let hi = u.upper.as_ref().map_or(Ok(f64::INFINITY), |e| {
-                eval_const(o, "upper bound", &u.name, e)
-            })?;
-            p.control(&u.name, lo, hi);
+            let lo = u.lower.as_ref().map(|e| control_bound(o, "lower bound", &u.name, e)).transpose()?;
+            let hi = u.upper.as_ref().map(|e| control_bound(o, "upper bound", &u.name, e)).transpose()?;
+            p.control_with_bounds(&u.name, lo, hi);
         }
         for b in &o.parameters {
             let lo = b

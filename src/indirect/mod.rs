@@ -11,9 +11,9 @@
 //! 4. [`steps::convert_state_constraints`] (FDA eq 25, or the Taylor form), after the time
 //!    scaling: it divides `f` by `T`, so its `dt` stays physical time;
 //! 5. [`conditions::derive_conditions`] (H, costates eq 9, adjoints eq 13, transversality);
-//! 6. [`problem::IndirectBvp`]: the control law (eqs 10, 20-22) by a pointwise active-set
-//!    Newton method (closed form where exact), with the implicit-function-theorem
-//!    Jacobian, as a `BvpProblem`.
+//! 6. [`problem::IndirectBvp`]: the control law ([`law`], eqs 10, 20-22: a pointwise
+//!    active-set Newton method, closed form where exact) and the implicit-function-theorem
+//!    Jacobian; each BVP solve runs on a fresh [`problem::BvpSession`], the `BvpProblem`.
 //!
 //! [`Indirect`] runs it all; [`Indirect::solution`] maps a `BvpSolution` back to an
 //! [`OcpSolution`] in the user's variables; [`solve_ocp`] adds the problem's continuation
@@ -50,6 +50,7 @@ pub mod conditions;
 pub mod derive;
 mod error;
 mod from_ocp;
+pub mod law;
 pub mod linalg;
 #[doc(hidden)]
 pub mod models;
@@ -67,13 +68,16 @@ pub use normal::NormalOcp;
 pub use pipeline::{
     solve_ocp, ConstantFamily, HomotopyStep, OcpRun, RunStatus, SolveObserver, SolveOcpError,
 };
-pub use problem::{IndirectBvp, InfeasiblePolicy, JacobianMode, LawSettings, PointSolution, Row};
+pub use law::{ControlLaw, InfeasiblePolicy, JacobianMode, LawProblem, LawSettings, Row};
+pub use problem::{BvpSession, IndirectBvp, PointSolution};
 pub use solution::{ConstraintKind, ConstraintReport, OcpSolution};
 pub use steps::{run_chain, Chain, ChainOptions, StepRecord};
 
 use crate::bvp::{
     solve as bvp_solve, BvpGuess, BvpObserver, BvpSettings, BvpSetupError, BvpSolution,
 };
+use crate::expr::Expr;
+use crate::homotopy::{Family, FamilySolution};
 
 /// Newton iterations per mesh in the default BVP settings. The control law is only
 /// piecewise smooth (active-set switches), so Newton is damped more than on smooth BVPs:
@@ -196,6 +200,25 @@ impl Indirect {
         Self::new(&NormalOcp::from_ocp(ocp)?, settings)
     }
 
+    /// Whether the named constant `name` appears in the compiled problem (the BVP's
+    /// right-hand side, boundary conditions, control law or control bounds): only then can
+    /// a continuation stage on it change the solution.
+    #[must_use]
+    pub fn uses_constant(&self, name: &str) -> bool {
+        let c = &self.bvp.conditions;
+        let uses = |e: &Expr| e.free_symbols().iter().any(|s| s == name);
+        let bounds = c.boxes.iter().flat_map(|(lo, hi)| lo.iter().chain(hi));
+        c.rhs
+            .iter()
+            .chain(&c.lag_u)
+            .chain(c.lag_uu.iter().flatten())
+            .chain(&c.h)
+            .chain(&c.softness)
+            .chain(c.bcs.iter().map(|b| &b.residual))
+            .chain(bounds)
+            .any(uses)
+    }
+
     /// Sets the value of the named constant `name` (e.g. the FDA `dt` in a continuation);
     /// returns false if there is no such constant.
     pub fn set_constant(&mut self, name: &str, value: f64) -> bool {
@@ -212,12 +235,6 @@ impl Indirect {
             }
             None => false,
         }
-    }
-
-    /// Clears the control law's diagnostic and warm start (before each solve).
-    pub fn before_solve(&self) {
-        self.bvp.clear_diagnostic();
-        self.bvp.reset_warm_start();
     }
 
     /// Sets the homotopy parameter `c`.
@@ -259,7 +276,7 @@ impl Indirect {
                 y0[n + index] = 1.0;
             }
         }
-        BvpGuess::constant(&self.bvp, a, b, nodes, &y0, &self.param_guess())
+        BvpGuess::constant(&self.bvp.session(), a, b, nodes, &y0, &self.param_guess())
     }
 
     /// Solves the BVP from `guess` at the current `c`.
@@ -271,16 +288,25 @@ impl Indirect {
         guess: &BvpGuess,
         observer: Option<&mut dyn BvpObserver>,
     ) -> Result<IndirectRun, SolveError> {
-        self.bvp.clear_diagnostic();
-        self.bvp.reset_warm_start();
-        let sol = bvp_solve(&self.bvp, guess, &self.settings.bvp, observer)?;
+        Ok(self.solve_with(guess, &self.settings.bvp, observer)?)
+    }
+
+    /// [`Indirect::solve`] with the BVP settings `settings`, on a fresh [`BvpSession`].
+    fn solve_with(
+        &self,
+        guess: &BvpGuess,
+        settings: &BvpSettings,
+        observer: Option<&mut dyn BvpObserver>,
+    ) -> Result<IndirectRun, BvpSetupError> {
+        let session = self.bvp.session();
+        let sol = bvp_solve(&session, guess, settings, observer)?;
         Ok(IndirectRun {
             diagnostic: if sol.status.is_converged() {
                 None
             } else {
-                self.bvp.last_diagnostic()
+                session.last_diagnostic()
             },
-            yielded_points: self.bvp.yielded_points(),
+            yielded_points: session.yielded_points(),
             bvp: sol,
         })
     }
@@ -291,3 +317,36 @@ impl Indirect {
         solution::map_back(self, bvp)
     }
 }
+
+impl From<IndirectRun> for FamilySolution {
+    fn from(run: IndirectRun) -> Self {
+        FamilySolution {
+            solution: run.bvp,
+            diagnostic: run.diagnostic.map(|d| d.to_string()),
+        }
+    }
+}
+
+/// The family in the homotopy parameter `c`.
+impl Family for Indirect {
+    fn set_c(&mut self, c: f64) {
+        Indirect::set_c(self, c);
+    }
+    fn solve(
+        &self,
+        guess: &BvpGuess,
+        settings: &BvpSettings,
+        observer: Option<&mut dyn BvpObserver>,
+    ) -> Result<FamilySolution, BvpSetupError> {
+        Ok(self.solve_with(guess, settings, observer)?.into())
+    }
+}
+
+// The compiled problems can be shared between threads (one session per solve each): a
+// compile-time check.
+const _: () = {
+    const fn send_sync<T: Send + Sync>() {}
+    send_sync::<Indirect>();
+    send_sync::<IndirectBvp>();
+    send_sync::<ControlLaw>();
+};

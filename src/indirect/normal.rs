@@ -44,15 +44,17 @@ pub struct State {
     pub terminal: BoundaryValue,
 }
 
-/// A control with its box `lo <= u <= hi` (infinite bounds allowed).
+/// A control with its box `lo <= u <= hi`. The bounds are expressions of the constants and
+/// `c`, evaluated by the control law at every point with the current values (so that a
+/// continuation stage on a constant in a bound moves the bound).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Control {
     /// The symbol.
     pub symbol: Expr,
-    /// Lower bound (`-inf` for none).
-    pub lo: f64,
-    /// Upper bound (`+inf` for none).
-    pub hi: f64,
+    /// Lower bound (`None` for none).
+    pub lo: Option<Expr>,
+    /// Upper bound (`None` for none).
+    pub hi: Option<Expr>,
 }
 
 /// Bounds of an unknown parameter (PIC, eq 6), removed by substitution (eq 29).
@@ -297,8 +299,15 @@ impl NormalOcp {
         self.dynamics[i] = f;
     }
 
-    /// Adds a control with bounds `lo <= u <= hi`.
+    /// Adds a control with the numeric bounds `lo <= u <= hi` (an infinite bound is none).
     pub fn control(&mut self, name: &str, lo: f64, hi: f64) -> Expr {
+        let finite = |v: f64| (!v.is_infinite()).then(|| Expr::constant(v));
+        self.control_with_bounds(name, finite(lo), finite(hi))
+    }
+
+    /// Adds a control with the bounds `lo <= u <= hi`, expressions of the constants and `c`
+    /// (`None`: no bound).
+    pub fn control_with_bounds(&mut self, name: &str, lo: Option<Expr>, hi: Option<Expr>) -> Expr {
         let symbol = Expr::symbol(name);
         self.controls.push(Control {
             symbol: symbol.clone(),

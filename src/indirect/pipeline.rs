@@ -2,9 +2,9 @@
 //! continuation schedule (stages in `c` or in a named constant), mapping back.
 
 use super::{Indirect, IndirectError, IndirectSettings, OcpSolution};
-use crate::bvp::{BvpGuess, BvpProblem, BvpSettings, BvpSetupError, BvpSolution, BvpStatus};
+use crate::bvp::{BvpGuess, BvpObserver, BvpSettings, BvpSetupError, BvpSolution, BvpStatus};
 use crate::homotopy::{
-    self, ContinuationObserver, Family, FixedSchedule, Schedule, Spacing, StepControl, StepReport,
+    self, ContinuationObserver, Family, FamilySolution, FixedSchedule, Schedule, Spacing, StepControl, StepReport,
     StepSettings, StopReason,
 };
 use crate::ocp::{self, ContinuationParameter, Ocp, Stage, StagePath, StepScale};
@@ -141,6 +141,47 @@ pub enum SolveOcpError {
     /// No schedule of that name.
     #[error("the problem has no homotopy schedule named `{0}`")]
     UnknownSchedule(String),
+    /// A stage on a constant that cannot act.
+    #[error(transparent)]
+    InertStage(#[from] InertStage),
+}
+
+/// A continuation stage on a constant that appears nowhere in the transformed problem (see
+/// [`Indirect::uses_constant`]): it would solve the same problem at every step.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "stage {} of schedule `{schedule}` moves the constant `{constant}`, which appears nowhere \
+     in the transformed problem (dynamics, costs, constraints, bounds, boundary conditions): \
+     the stage would change nothing",
+    stage + 1
+)]
+pub struct InertStage {
+    /// The schedule's name.
+    pub schedule: String,
+    /// The stage's index (from 0; the message counts from 1).
+    pub stage: usize,
+    /// The constant.
+    pub constant: String,
+}
+
+/// Refuses a schedule with a stage on a constant that `ind` does not use.
+///
+/// # Errors
+/// The first such stage.
+pub(crate) fn check_stages(ind: &Indirect, sched: Option<&ocp::Schedule>) -> Result<(), InertStage> {
+    let Some(sched) = sched else { return Ok(()) };
+    for (stage, st) in sched.stages.iter().enumerate() {
+        if let ContinuationParameter::Constant(name) = &st.parameter {
+            if !ind.uses_constant(name) {
+                return Err(InertStage {
+                    schedule: sched.name.clone(),
+                    stage,
+                    constant: name.clone(),
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Continuation in a named constant (e.g. the FDA `dt`): a [`Family`] whose parameter is
@@ -165,14 +206,13 @@ impl Family for ConstantFamily<'_> {
     fn set_c(&mut self, v: f64) {
         self.ind.set_constant(&self.name, v);
     }
-    fn problem(&self) -> &dyn BvpProblem {
-        &self.ind.bvp
-    }
-    fn before_solve(&self) {
-        self.ind.before_solve();
-    }
-    fn diagnostic(&self) -> Option<String> {
-        self.ind.bvp.last_diagnostic().map(|d| d.to_string())
+    fn solve(
+        &self,
+        guess: &BvpGuess,
+        settings: &BvpSettings,
+        observer: Option<&mut dyn BvpObserver>,
+    ) -> Result<FamilySolution, BvpSetupError> {
+        Family::solve(&*self.ind, guess, settings, observer)
     }
 }
 
@@ -442,6 +482,7 @@ pub fn solve_ocp_with(
     let sched = find_schedule(ocp, schedule)
         .map_err(SolveOcpError::UnknownSchedule)?
         .or(has_homotopy.then_some(&fallback));
+    check_stages(&ind, sched)?;
     let mut steps = Vec::new();
     let out = run_stages(
         &mut ind,

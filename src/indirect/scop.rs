@@ -23,14 +23,15 @@
 //! behaviour" of the paper's Fig. 6. Points are in the BVP's independent variable (physical
 //! time for a fixed horizon; `tau` in `[0, 1]` when `tf` is free).
 
-use std::cell::{Cell, RefCell};
+use std::cell::RefCell;
 
-use super::pipeline::{find_schedule, run_stages, RunStatus};
+use super::pipeline::{check_stages, find_schedule, run_stages, InertStage, RunStatus};
+use super::problem::BvpSession;
 use super::steps::StepRecord;
 use super::{Indirect, IndirectError, IndirectSettings, OcpSolution};
-use crate::bvp::{BvpGuess, BvpProblem, BvpSetupError, BvpSolution, BvpStatus};
+use crate::bvp::{BvpGuess, BvpObserver, BvpProblem, BvpSettings, BvpSetupError, BvpSolution, BvpStatus};
 use crate::expr::{gradient, hessian, Expr, Tape, TapeScratch};
-use crate::homotopy::{self, Family, FixedSchedule, StepSettings};
+use crate::homotopy::{self, Family, FamilySolution, FixedSchedule, StepSettings};
 
 /// Steps of the `s`-continuation of a new point's target (step 4), tried in turn: at once,
 /// then in 4 and 16 equal steps (one-link needs 1).
@@ -152,6 +153,9 @@ pub enum ScopError {
     NoScopConstraint,
     #[error("the problem has no homotopy schedule named `{0}`")]
     UnknownSchedule(String),
+    /// A stage of the step 1 schedule on a constant that cannot act.
+    #[error(transparent)]
+    InertStage(#[from] InertStage),
 }
 
 /// `ocp` with every state constraint's method replaced by `method` (see
@@ -340,39 +344,37 @@ impl ConstraintTape {
 /// rows each): `x(t_k-) - x(t_k+)`, `lambda(t_k-) - lambda(t_k+) - nu_k g_x`,
 /// `m(t_k-) - m(t_k+) - nu_k g_b`, `g(t_k-) - (1 - s) g0_k`. Parameters: the inner ones,
 /// then `nu_1..nu_K`.
+/// One solve's view of a [`ScopFamily`] (the indirect BVP's [`BvpSession`] inside).
 struct ScopBvp<'a> {
-    ind: &'a Indirect,
-    g: &'a ConstraintTape,
-    points: Vec<Point>,
-    times: Vec<f64>,
-    s: Cell<f64>,
+    fam: &'a ScopFamily<'a>,
+    session: BvpSession<'a>,
     jac: RefCell<Vec<f64>>,
 }
 
 impl ScopBvp<'_> {
     fn np_inner(&self) -> usize {
-        self.ind.bvp.dims().1
+        self.fam.ind.bvp.dims().1
     }
 }
 
 impl BvpProblem for ScopBvp<'_> {
     fn n_states(&self) -> usize {
-        self.ind.bvp.dims().0
+        self.fam.ind.bvp.dims().0
     }
     fn n_params(&self) -> usize {
-        self.np_inner() + self.points.len()
+        self.np_inner() + self.fam.points.len()
     }
     fn interfaces(&self) -> &[f64] {
-        &self.times
+        &self.fam.times
     }
     fn rhs(&self, t: f64, _region: usize, y: &[f64], p: &[f64], dy: &mut [f64]) {
-        self.ind.bvp.rhs(t, 0, y, &p[..self.np_inner()], dy);
+        self.session.rhs(t, 0, y, &p[..self.np_inner()], dy);
     }
     fn rhs_jac(&self, t: f64, _region: usize, y: &[f64], p: &[f64], dfdy: &mut [f64], dfdp: &mut [f64]) -> bool {
         let (ny, npi, np) = (self.n_states(), self.np_inner(), self.n_params());
         let mut scratch = self.jac.borrow_mut();
         scratch.resize(ny * npi.max(1), 0.0);
-        if !self.ind.bvp.rhs_jac(t, 0, y, &p[..npi], dfdy, &mut scratch[..ny * npi]) {
+        if !self.session.rhs_jac(t, 0, y, &p[..npi], dfdy, &mut scratch[..ny * npi]) {
             return false;
         }
         for i in 0..ny {
@@ -384,22 +386,22 @@ impl BvpProblem for ScopBvp<'_> {
     }
     fn bc(&self, ya: &[f64], yb: &[f64], p: &[f64], res: &mut [f64]) {
         let (ny, npi) = (self.n_states(), self.np_inner());
-        let r_last = self.points.len();
+        let r_last = self.fam.points.len();
         let nbc_inner = ny + npi;
-        self.ind.bvp.bc(
+        self.session.bc(
             &ya[..ny],
             &yb[r_last * ny..(r_last + 1) * ny],
             &p[..npi],
             &mut res[..nbc_inner],
         );
-        let n = self.ind.bvp.conditions.layout.n();
-        let s = self.s.get();
-        for (k, pt) in self.points.iter().enumerate() {
+        let n = self.fam.ind.bvp.conditions.layout.n();
+        let s = self.fam.s;
+        for (k, pt) in self.fam.points.iter().enumerate() {
             let left = &yb[k * ny..(k + 1) * ny];
             let right = &ya[(k + 1) * ny..(k + 2) * ny];
             let nu = p[npi + k];
             let row = &mut res[nbc_inner + k * (ny + 1)..nbc_inner + (k + 1) * (ny + 1)];
-            self.g.eval(self.ind, pt.constraint, pt.t, left, p, |g, gz, _| {
+            self.fam.g.eval(self.fam.ind, pt.constraint, pt.t, left, p, |g, gz, _| {
                 for i in 0..n {
                     row[i] = left[i] - right[i];
                     row[n + i] = left[n + i] - right[n + i] - nu * gz[i];
@@ -413,7 +415,7 @@ impl BvpProblem for ScopBvp<'_> {
     }
     fn bc_jac(&self, ya: &[f64], yb: &[f64], p: &[f64], dya: &mut [f64], dyb: &mut [f64], dp: &mut [f64]) -> bool {
         let (ny, npi, np) = (self.n_states(), self.np_inner(), self.n_params());
-        let rr = self.points.len() + 1;
+        let rr = self.fam.points.len() + 1;
         let cols = rr * ny;
         let nbc_inner = ny + npi;
         let nbc = ny * rr + np;
@@ -427,8 +429,7 @@ impl BvpProblem for ScopBvp<'_> {
             vec![0.0; nbc_inner * npi],
         );
         if !self
-            .ind
-            .bvp
+            .session
             .bc_jac(&ya[..ny], &yb[r_last * ny..], &p[..npi], &mut a, &mut b, &mut q)
         {
             return false;
@@ -442,14 +443,14 @@ impl BvpProblem for ScopBvp<'_> {
                 dp[m * np + k] = q[m * npi + k];
             }
         }
-        let n = self.ind.bvp.conditions.layout.n();
-        let nz = self.g.nz;
+        let n = self.fam.ind.bvp.conditions.layout.n();
+        let nz = self.fam.g.nz;
         // z index -> y index (x: 0..n; b: the adjoint rows use z = n.. for m).
-        for (k, pt) in self.points.iter().enumerate() {
+        for (k, pt) in self.fam.points.iter().enumerate() {
             let left = &yb[k * ny..(k + 1) * ny];
             let nu = p[npi + k];
             let base = nbc_inner + k * (ny + 1);
-            self.g.eval(self.ind, pt.constraint, pt.t, left, p, |_, gz, gzz| {
+            self.fam.g.eval(self.fam.ind, pt.constraint, pt.t, left, p, |_, gz, gzz| {
                 // Rows of x, lambda, m: left - right - nu * (0 | g_x | g_b).
                 for i in 0..ny {
                     let m = base + i;
@@ -485,21 +486,40 @@ impl BvpProblem for ScopBvp<'_> {
     }
 }
 
-/// The `s` family of step 4.
-struct ScopFamily<'a, 'b>(&'b ScopBvp<'a>);
+/// The `s` family of step 4: the point set, the constraint targets `(1 - s) g0_k`.
+struct ScopFamily<'a> {
+    ind: &'a Indirect,
+    g: &'a ConstraintTape,
+    points: Vec<Point>,
+    times: Vec<f64>,
+    s: f64,
+}
 
-impl Family for ScopFamily<'_, '_> {
+impl ScopFamily<'_> {
+    /// A fresh per-solve BVP of the family at the current `s`.
+    fn bvp(&self) -> ScopBvp<'_> {
+        ScopBvp {
+            fam: self,
+            session: self.ind.bvp.session(),
+            jac: RefCell::new(Vec::new()),
+        }
+    }
+}
+
+impl Family for ScopFamily<'_> {
     fn set_c(&mut self, c: f64) {
-        self.0.s.set(c);
+        self.s = c;
     }
-    fn problem(&self) -> &dyn BvpProblem {
-        self.0
-    }
-    fn before_solve(&self) {
-        self.0.ind.before_solve();
-    }
-    fn diagnostic(&self) -> Option<String> {
-        self.0.ind.bvp.last_diagnostic().map(|d| d.to_string())
+    fn solve(
+        &self,
+        guess: &BvpGuess,
+        settings: &BvpSettings,
+        observer: Option<&mut dyn BvpObserver>,
+    ) -> Result<FamilySolution, BvpSetupError> {
+        let problem = self.bvp();
+        let solution = crate::bvp::solve(&problem, guess, settings, observer)?;
+        let diagnostic = problem.session.last_diagnostic().map(|d| d.to_string());
+        Ok(FamilySolution { solution, diagnostic })
     }
 }
 
@@ -623,6 +643,7 @@ fn run_schedule(
     schedule: Option<&str>,
 ) -> Result<(RunStatus, usize, Option<BvpSolution>), ScopError> {
     let sched = find_schedule(ocp, schedule).map_err(ScopError::UnknownSchedule)?;
+    check_stages(ind, sched)?;
     let mut count = 0;
     let out = run_stages(ind, sched, steps, None, &mut |_, _, _, _, _| count += 1)?;
     Ok((out.status, count, out.last))
@@ -740,20 +761,19 @@ pub fn solve_scop_with(
         let pts: Vec<Point> = new_points.iter().map(|x| x.0).collect();
         let times: Vec<f64> = pts.iter().map(|p| p.t).collect();
         let guess = split_guess(&sol, &times, p, gap.min(1e-9 * (b - a)).max(1e-12 * (b - a)));
-        let problem = ScopBvp {
+        let mut family = ScopFamily {
             ind: &ind,
             g: &tape,
             points: pts.clone(),
             times: times.clone(),
-            s: Cell::new(0.0),
-            jac: RefCell::new(Vec::new()),
+            s: 0.0,
         };
         // Step 4: g(t_k) = (1 - s) g0, s: 0 -> 1 in 1, then 4, then 16 equal steps.
         let mut cont = None;
         for m in S_SUBDIVISIONS {
             let values: Vec<f64> = (0..=m).map(|i| i as f64 / m as f64).collect();
             let c = homotopy::run(
-                &mut ScopFamily(&problem),
+                &mut family,
                 &mut FixedSchedule::new(&values),
                 &guess,
                 &ind.settings.bvp,
@@ -860,14 +880,14 @@ mod tests {
                 g0: 0.0,
             },
         ];
-        let problem = ScopBvp {
+        let family = ScopFamily {
             ind: &ind,
             g: &tape,
             times: points.iter().map(|p| p.t).collect(),
             points,
-            s: Cell::new(0.3),
-            jac: RefCell::new(Vec::new()),
+            s: 0.3,
         };
+        let problem = family.bvp();
         let (ny, np) = (problem.n_states(), problem.n_params());
         let rr = 3;
         let nbc = ny * rr + np;

@@ -5,7 +5,7 @@
 use super::conditions::Conditions;
 use super::error::IndirectError;
 use super::normal::sym_name;
-use super::problem::Row;
+use super::problem::{BvpSession, Row};
 use super::steps::{Chain, StepRecord};
 use super::Indirect;
 use crate::bvp::{BvpSolution, BvpStats, BvpStatus};
@@ -251,6 +251,7 @@ struct PointEval {
 
 fn eval_point(
     ind: &Indirect,
+    session: &BvpSession<'_>,
     t: f64,
     y: &[f64],
     p: &[f64],
@@ -258,7 +259,7 @@ fn eval_point(
     scratch: &mut TapeScratch,
 ) -> PointEval {
     let n_out = ind.outputs.tape.n_outputs();
-    match ind.bvp.point(t, y, p) {
+    match session.point(t, y, p) {
         Ok(ps) => {
             buf.resize(n_out, 0.0);
             ind.outputs.tape.eval(&ps.inputs, buf, scratch);
@@ -274,7 +275,7 @@ fn eval_point(
             ok: false,
             out: vec![f64::NAN; n_out],
             u: vec![f64::NAN; ind.bvp.conditions.layout.u.len()],
-            mu: vec![f64::NAN; ind.bvp.rows.len()],
+            mu: vec![f64::NAN; ind.bvp.rows().len()],
             active: Vec::new(),
         },
     }
@@ -295,7 +296,7 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
     let (o_p, o_pg) = (o_k + ot.n_k, o_k + ot.n_k + ot.n_pen);
     let mut buf = Vec::new();
     let mut scratch = ot.tape.scratch();
-    ind.bvp.reset_warm_start();
+    let session = ind.bvp.session();
     // Node values.
     let mut t = Vec::new();
     let mut states = Vec::new();
@@ -305,7 +306,7 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
     let mut hamiltonian = Vec::new();
     for k in 0..sol.n_nodes() {
         let y = sol.y_at(k);
-        let pe = eval_point(ind, sol.mesh[k], y, p, &mut buf, &mut scratch);
+        let pe = eval_point(ind, &session, sol.mesh[k], y, p, &mut buf, &mut scratch);
         let big_t = pe.out[1];
         t.push(pe.out[0]);
         states.push(y[..n_user].to_vec());
@@ -320,7 +321,7 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
     let mut fine: Vec<PointEval> = Vec::new();
     let mut weights = Vec::new();
     let mut yv = vec![0.0; sol.n];
-    ind.bvp.reset_warm_start();
+    session.reset_warm_start();
     for r in 0..sol.n_regions() {
         let (lo, hi) = (sol.region_start[r], sol.region_start[r + 1] - 1);
         for k in lo..hi {
@@ -334,7 +335,7 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
                 }
                 let s = a + j as f64 * h;
                 sol.eval_in_region(s, r, &mut yv, false);
-                fine.push(eval_point(ind, s, &yv, p, &mut buf, &mut scratch));
+                fine.push(eval_point(ind, &session, s, &yv, p, &mut buf, &mut scratch));
                 ft.push(s);
                 let w = if j == 0 || j == sub {
                     1.0
@@ -375,14 +376,16 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
     // Constraint reports.
     let mut constraints = Vec::new();
     let max_of = |vals: &mut dyn Iterator<Item = f64>| vals.fold(f64::NEG_INFINITY, f64::max);
-    for (j, row) in ind.bvp.rows.iter().enumerate() {
+    let bounds = ind.bvp.row_bounds();
+    for (j, row) in ind.bvp.rows().iter().enumerate() {
+        let bound = bounds[j];
         let (name, kind, vals): (String, ConstraintKind, Vec<f64>) = match *row {
-            Row::Lower { control, bound } => (
+            Row::Lower { control } => (
                 format!("{} >= {bound}", cond.control_names[control]),
                 ConstraintKind::ControlLower,
                 fine.iter().map(|e| bound - e.u[control]).collect(),
             ),
-            Row::Upper { control, bound } => (
+            Row::Upper { control } => (
                 format!("{} <= {bound}", cond.control_names[control]),
                 ConstraintKind::ControlUpper,
                 fine.iter().map(|e| e.u[control] - bound).collect(),
@@ -410,7 +413,7 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
         let row = ind.chain.records.iter().find_map(|r| match r {
             StepRecord::StateToMixed { svic, mixed, .. } if *svic == q => ind
                 .bvp
-                .rows
+                .rows()
                 .iter()
                 .position(|row| *row == Row::Mixed { index: *mixed }),
             _ => None,
@@ -447,12 +450,12 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
         });
     }
     let mut multiplier_names: Vec<String> = Vec::new();
-    for row in &ind.bvp.rows {
+    for (row, bound) in ind.bvp.rows().iter().zip(&bounds) {
         multiplier_names.push(match *row {
-            Row::Lower { control, bound } => {
+            Row::Lower { control } => {
                 format!("mu[{} >= {bound}]", cond.control_names[control])
             }
-            Row::Upper { control, bound } => {
+            Row::Upper { control } => {
                 format!("mu[{} <= {bound}]", cond.control_names[control])
             }
             Row::Mixed { index } => format!("mu[{}]", cond.constraint_names[index]),

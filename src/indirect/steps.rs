@@ -76,13 +76,23 @@ pub fn validate(ocp: &NormalOcp) -> Result<(), IndirectError> {
     for b in &ocp.boundary_equations {
         check(format!("boundary equation `{}`", b.name), &b.psi)?;
     }
+    // Control bounds at the constants' values and c = 1 (a continuation moves them later).
+    let value = |name: &str| {
+        if ocp.homotopy.as_symbol() == Some(name) {
+            return Some(1.0);
+        }
+        ocp.constants.iter().find(|(s, _)| s.as_symbol() == Some(name)).map(|(_, v)| *v)
+    };
     for c in &ocp.controls {
-        if c.lo.is_nan() || c.hi.is_nan() || c.lo > c.hi {
-            return Err(IndirectError::Invalid {
-                what: "control bounds",
-                name: sym_name(&c.symbol),
-                reason: format!("lo = {} > hi = {}", c.lo, c.hi),
-            });
+        let bound = |e: &Option<Expr>, none: f64| e.as_ref().map_or(Ok(none), |e| e.eval(&value));
+        if let (Ok(lo), Ok(hi)) = (bound(&c.lo, f64::NEG_INFINITY), bound(&c.hi, f64::INFINITY)) {
+            if lo.is_nan() || hi.is_nan() || lo > hi {
+                return Err(IndirectError::Invalid {
+                    what: "control bounds",
+                    name: sym_name(&c.symbol),
+                    reason: format!("lo = {lo} > hi = {hi}"),
+                });
+            }
         }
     }
     for p in &ocp.params {

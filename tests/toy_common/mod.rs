@@ -2,8 +2,8 @@
 //! tests/indirect_homotopy.rs): a BVP with a known answer for every c, unsolvable above a
 //! threshold.
 
-use pontryagin::bvp::BvpProblem;
-use pontryagin::homotopy::Family;
+use pontryagin::bvp::{BvpGuess, BvpObserver, BvpProblem, BvpSettings, BvpSetupError};
+use pontryagin::homotopy::{solve_problem, Family, FamilySolution};
 
 /// y1' = y2, y2' = 0, y1(0) = 0, y1(1) = c: the solution y1 = c t, y2 = c is linear in c.
 /// The right-hand side is NaN for c > `fail_above` (an unsolvable member); the family's
@@ -31,10 +31,14 @@ impl Family for Toy {
     fn set_c(&mut self, c: f64) {
         self.c = c;
     }
-    fn problem(&self) -> &dyn BvpProblem {
-        self
-    }
-    fn diagnostic(&self) -> Option<String> {
-        Some(format!("toy fails at c = {}", self.c))
+    fn solve(
+        &self,
+        guess: &BvpGuess,
+        settings: &BvpSettings,
+        observer: Option<&mut dyn BvpObserver>,
+    ) -> Result<FamilySolution, BvpSetupError> {
+        let mut out = solve_problem(self, guess, settings, observer)?;
+        out.diagnostic = Some(format!("toy fails at c = {}", self.c));
+        Ok(out)
     }
 }
