@@ -17,8 +17,11 @@ fn settings(closed_form: bool) -> LawSettings {
     }
 }
 
-/// Solves at the parameter values `params` from a cold start: `(u, mu, active)`.
-fn solve(law: &ControlLaw, params: &[f64]) -> Result<(Vec<f64>, Vec<f64>, Vec<usize>), PointDiagnostic> {
+/// `(u, mu, active)` of a solve.
+type Point = (Vec<f64>, Vec<f64>, Vec<usize>);
+
+/// Solves at the parameter values `params` from a cold start.
+fn solve(law: &ControlLaw, params: &[f64]) -> Result<Point, PointDiagnostic> {
     let mut ws = law.workspace();
     let mut warm = WarmStart::new(law);
     ws.inputs_mut()[..params.len()].copy_from_slice(params);
