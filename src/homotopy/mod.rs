@@ -1,5 +1,5 @@
 //! Continuation in a scalar parameter (the homotopy `c`, or any named constant such as the
-//! FDA `dt`), DESIGN.md 3.6. This module only calls `bvp::solve` on a family `P(c)`.
+//! FDA `dt`), DESIGN.md 3.6. This module only calls [`Family::solve`] on a family `P(c)`.
 //!
 //! Two schedules decide the values of the parameter:
 //! - [`FixedSchedule`]: the paper's hand-picked list (appendix: `c = 0, 0.0415, ..., 1`),
