@@ -176,8 +176,9 @@ pub struct Conditions {
     pub control_names: Vec<String>,
     /// Names of the transformed problem's parameters, in `b` order.
     pub param_names: Vec<String>,
-    /// Control boxes `(lo, hi)`, `lo <= u_j <= hi`, in `u` order (infinite where unbounded).
-    pub boxes: Vec<(f64, f64)>,
+    /// Control boxes `(lo, hi)`, `lo <= u_j <= hi`, in `u` order: expressions of constants
+    /// and `c` (`None`: unbounded on that side).
+    pub boxes: Vec<(Option<Expr>, Option<Expr>)>,
     /// `H = L + lambda^T f`.
     pub hamiltonian: Expr,
     /// `Lag = H + mu^T h` (stationarity).
@@ -291,7 +292,7 @@ pub(crate) fn derive_conditions(ocp: &NormalOcp, homotopy: MultiplierHomotopy) -
         state_names: x.iter().map(sym_name).collect(),
         control_names: u.iter().map(sym_name).collect(),
         param_names: b.iter().map(sym_name).collect(),
-        boxes: ocp.controls.iter().map(|c| (c.lo, c.hi)).collect(),
+        boxes: ocp.controls.iter().map(|c| (c.lo.clone(), c.hi.clone())).collect(),
         hamiltonian,
         lagrangian,
         h,
