@@ -7,9 +7,11 @@
 //! - [`direct`]: direct transcription and NLP solution (verification).
 
 pub mod bvp;
+pub mod compare;
 pub mod direct;
 pub mod expr;
 pub mod homotopy;
 pub mod indirect;
 pub mod ocp;
+pub mod problem_file;
 pub mod report;

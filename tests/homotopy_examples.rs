@@ -5,7 +5,7 @@
 use pontryagin::bvp::BvpSolution;
 use pontryagin::homotopy::StepReport;
 use pontryagin::indirect::{solve_ocp, IndirectSettings, RunStatus, SolveObserver};
-use pontryagin::ocp::{read_problem_file, Problem};
+use pontryagin::problem_file::{read_problem_file, Problem};
 
 /// direct_reference.json "one_link_fda".best_cost.
 const ONE_LINK_FDA: f64 = 2.1212368823308;

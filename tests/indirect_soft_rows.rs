@@ -152,7 +152,7 @@ fn softness_depending_on_the_state_is_an_error() {
 /// constraint and the derived conditions; a negative one is an error at its place.
 #[test]
 fn mixed_constraint_softness_from_a_problem_file() {
-    use pontryagin::ocp::{parse_problem, Problem};
+    use pontryagin::problem_file::{parse_problem, Problem};
     let file = |soft: &str| {
         format!(
             "[ocp]\nname = \"soft\"\ntf = 1.0\n[constants]\nrho = 1e-3\n[states]\nx = {{ initial = 0.0, final = 1.0 }}\n\

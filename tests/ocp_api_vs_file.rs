@@ -3,6 +3,7 @@
 
 use pontryagin::expr::{sin, Expr};
 use pontryagin::ocp::*;
+use pontryagin::problem_file::{parse_problem, read_problem_file, Problem};
 
 fn example(name: &str) -> String {
     format!("{}/examples/{name}", env!("CARGO_MANIFEST_DIR"))

@@ -2,7 +2,7 @@
 //! problems through interior points, tabulated guesses.
 
 use pontryagin::bvp::{self, BvpProblem};
-use pontryagin::ocp::{parse_problem, BvpFile, Problem};
+use pontryagin::problem_file::{parse_problem, BvpFile, Problem};
 
 fn bvp_file(text: &str) -> BvpFile {
     match parse_problem("t.toml", text).unwrap_or_else(|e| panic!("{e}")) {

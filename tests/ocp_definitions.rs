@@ -6,7 +6,8 @@ use proptest::prelude::*;
 
 use pontryagin::indirect::derive::{derive_report_ocp, DeriveOptions, Family};
 use pontryagin::indirect::{solve_ocp, IndirectSettings, RunStatus};
-use pontryagin::ocp::{parse_problem, BvpFile, Ocp, Problem};
+use pontryagin::ocp::Ocp;
+use pontryagin::problem_file::{parse_problem, BvpFile, Problem};
 
 fn example(name: &str) -> String {
     let path = format!("{}/examples/{name}", env!("CARGO_MANIFEST_DIR"));

@@ -2,7 +2,7 @@
 //! The rendered messages are insta snapshots (tests/snapshots/); they are a public
 //! interface, review changes to them like changes to an API.
 
-use pontryagin::ocp::parse_problem;
+use pontryagin::problem_file::parse_problem;
 
 /// A valid one-state OCP to which each test applies one defect.
 const BASE: &str = r#"[ocp]
@@ -424,7 +424,7 @@ fn no_states() {
 
 #[test]
 fn unreadable_file() {
-    let err = pontryagin::ocp::read_problem_file("/nonexistent/problem.toml").unwrap_err().to_string();
+    let err = pontryagin::problem_file::read_problem_file("/nonexistent/problem.toml").unwrap_err().to_string();
     assert!(err.starts_with("error: cannot read the file:"), "{err}");
     assert!(err.contains("--> /nonexistent/problem.toml"), "{err}");
 }

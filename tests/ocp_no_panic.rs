@@ -30,7 +30,7 @@ proptest! {
         let mut end = (start + len).min(text.len());
         while !text.is_char_boundary(end) { end -= 1; }
         let edited = format!("{}{}{}", &text[..start], insert, &text[end..]);
-        if let Err(e) = pontryagin::ocp::parse_problem("edited.toml", &edited) {
+        if let Err(e) = pontryagin::problem_file::parse_problem("edited.toml", &edited) {
             let msg = e.to_string();
             prop_assert!(msg.starts_with("error: "), "{msg}");
         }
@@ -58,7 +58,7 @@ proptest! {
         let table: String = defs.iter().map(|(name, terms)| format!("{} = \"{}\"\n", NAMES[*name], formula(terms))).collect();
         let use_formula = use_site.iter().map(|n| NAMES[*n]).collect::<Vec<_>>().join(" + ");
         let text = DEFS.replace("@DEFS@", &table).replace("@USE@", &use_formula).replace("@STAGE@", NAMES[stage]);
-        if let Err(e) = pontryagin::ocp::parse_problem("defs.toml", &text) {
+        if let Err(e) = pontryagin::problem_file::parse_problem("defs.toml", &text) {
             let msg = e.to_string();
             prop_assert!(msg.starts_with("error: "), "{msg}");
         }

@@ -9,7 +9,8 @@ use std::path::{Path, PathBuf};
 use cli_common::{bin, example, num, read_json, stderr};
 use pontryagin::bvp::BvpSettings;
 use pontryagin::homotopy::StepSettings;
-use pontryagin::ocp::{parse_problem, parse_problem_with_solver, SolverOptions};
+use pontryagin::ocp::SolverOptions;
+use pontryagin::problem_file::{parse_problem, parse_problem_with_solver};
 
 /// bench/reference/direct_reference.json "van_der_pol_unconstrained".best_cost.
 const VDP_UNCONSTRAINED: f64 = 2.867261045221875;

@@ -7,7 +7,8 @@
 #[path = "robots_common/mod.rs"]
 mod common;
 
-use pontryagin::ocp::{read_problem_file, FinalTime, Ocp, Problem};
+use pontryagin::ocp::{FinalTime, Ocp};
+use pontryagin::problem_file::{read_problem_file, Problem};
 
 /// Case A unconstrained minimum time, N = 800, the files' eps = 1e-3 (docs/robots.md).
 const TF_A: f64 = 1.254467869;

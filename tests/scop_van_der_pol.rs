@@ -4,7 +4,8 @@
 
 use pontryagin::indirect::scop::{solve_scop, with_state_constraint_method, ScopSettings, ScopStatus};
 use pontryagin::indirect::{solve_ocp, IndirectSettings, RunStatus};
-use pontryagin::ocp::{read_problem_file, Ocp, Problem, StateConstraintMethod};
+use pontryagin::ocp::{Ocp, StateConstraintMethod};
+use pontryagin::problem_file::{read_problem_file, Problem};
 
 const J_DIRECT: f64 = 2.9538777990;
 

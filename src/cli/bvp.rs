@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 
 use pontryagin::bvp;
-use pontryagin::ocp::{BvpFile, Problem};
+use pontryagin::problem_file::{BvpFile, Problem};
 use pontryagin::report::{BvpSummary, Table};
 
 /// Solves the BVP of `file` and writes the output folder.

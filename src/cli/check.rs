@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 
-use pontryagin::ocp::{GuessSpec, Problem};
+use pontryagin::problem_file::{GuessSpec, Problem};
 
 /// Prints the model of a valid file (and, for a BVP, its solver settings).
 pub fn run(file: &Path) -> Result<ExitCode> {

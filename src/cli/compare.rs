@@ -5,32 +5,16 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 
-use pontryagin::direct::{solve_direct, DirectSettings, Scheme};
-use pontryagin::indirect::pipeline::solve_ocp_with;
-use pontryagin::indirect::scop::{map_state_constraint_methods, solve_scop_with, ScopStatus};
-use pontryagin::indirect::{OcpSolution, RunStatus};
-
-use super::RunSettings;
-use pontryagin::ocp::{Ocp, StateConstraintMethod};
-use pontryagin::report::compare::{
-    state_max_g, write_compare_plots, CompareMethod, CompareSummary, MethodRow, RowStatus, Trajectory,
-};
-use pontryagin::report::verify::IndirectStates;
+use pontryagin::compare::{compare, CompareError, CompareSettings};
+use pontryagin::direct::{DirectSettings, Scheme};
+use pontryagin::report::compare::{write_compare_plots, CompareMethod, CompareSummary, RowStatus, Trajectory};
 use pontryagin::report::write_json;
 
-/// FDA step for a constraint the file declares with another method: the paper's
-/// `dt = 0.001` (sec. 4, eq 36).
-pub const DEFAULT_FDA_DT: f64 = 1e-3;
-
-/// Penalty `eps` for a constraint the file declares with another method (eq 33): 1e-3,
-/// small enough that the penalty is negligible 1% of the bound away (`exp(-10) = 4.5e-5`
-/// at `g = -0.01`).
-pub const DEFAULT_PENALTY_EPS: f64 = 1e-3;
+pub use pontryagin::compare::{variant, DEFAULT_FDA_DT, DEFAULT_PENALTY_EPS};
 
 /// A method on the command line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -88,198 +72,6 @@ pub struct CompareOptions {
     pub solver: super::SolverArgs,
 }
 
-/// One finished method: its row and, if it has one, its solution as states over time.
-struct Outcome {
-    row: MethodRow,
-    states: Option<Box<dyn Fn(f64) -> Vec<f64>>>,
-    parameters: Vec<f64>,
-    tf: f64,
-}
-
-fn row(method: CompareMethod, status: RowStatus, message: String, wall: f64) -> MethodRow {
-    MethodRow {
-        method,
-        status,
-        message,
-        cost: None,
-        max_violation: None,
-        max_g: None,
-        homotopy_steps: None,
-        scop_iterations: None,
-        nodes: None,
-        wall_time_s: wall,
-        cost_minus_direct: None,
-        sq_error_to_direct: None,
-    }
-}
-
-fn stop_message(s: &RunStatus) -> String {
-    match s {
-        RunStatus::Solved => "solved".into(),
-        RunStatus::Stopped {
-            stage,
-            parameter,
-            failed_at,
-            reached,
-            status,
-            diagnostic,
-        } => format!(
-            "stage {stage} stopped at {parameter} = {failed_at} ({status:?}); last converged: {}{}",
-            reached.map_or_else(|| "none".to_owned(), |v| format!("{parameter} = {v}")),
-            diagnostic.as_ref().map_or_else(String::new, |d| format!("; {d}"))
-        ),
-    }
-}
-
-/// The indirect solution as an interpolated state trajectory.
-fn indirect_states(ocp: &Ocp, sol: &OcpSolution) -> Result<Box<dyn Fn(f64) -> Vec<f64>>> {
-    let interp = IndirectStates::new(ocp, sol)?;
-    Ok(Box::new(move |t| interp.at(t)))
-}
-
-/// FDA or penalty: the problem's continuation with the overridden methods.
-fn run_continued(ocp: &Ocp, settings: &RunSettings, method: CompareMethod, schedule: Option<&str>, eps: &[Option<f64>]) -> Result<Outcome> {
-    let start = Instant::now();
-    let run = solve_ocp_with(ocp, &settings.indirect, &settings.steps, schedule, None)?;
-    let wall = start.elapsed().as_secs_f64();
-    let Some(sol) = run.solution else {
-        return Ok(Outcome {
-            row: row(method, RowStatus::Failed, stop_message(&run.status), wall),
-            states: None,
-            parameters: Vec::new(),
-            tf: f64::NAN,
-        });
-    };
-    let status = if run.status == RunStatus::Solved {
-        RowStatus::Solved
-    } else {
-        RowStatus::Stopped
-    };
-    let states = indirect_states(ocp, &sol)?;
-    let mut r = row(method, status, stop_message(&run.status), wall);
-    if let Some(p) = sol.penalty_integral {
-        let e: Vec<String> = eps.iter().flatten().map(|e| format!("{e:e}")).collect();
-        r.message = format!(
-            "{}; eps = {}; penalty integral {p:.6e} excluded from the cost",
-            r.message,
-            e.join(", ")
-        );
-    }
-    r.cost = Some(sol.cost);
-    r.homotopy_steps = Some(run.steps.len());
-    r.nodes = Some(sol.nodes);
-    Ok(Outcome {
-        row: r,
-        states: Some(states),
-        parameters: sol.parameters.clone(),
-        tf: sol.final_time,
-    })
-}
-
-fn run_scop(ocp: &Ocp, run_settings: &RunSettings, schedule: Option<&str>) -> Result<Outcome> {
-    let tol = run_settings.scop.tol;
-    let start = Instant::now();
-    let run = solve_scop_with(ocp, &run_settings.indirect, &run_settings.steps, &run_settings.scop, schedule)?;
-    let wall = start.elapsed().as_secs_f64();
-    let status = match (&run.status, &run.solution) {
-        (ScopStatus::Feasible, Some(_)) => RowStatus::Solved,
-        (_, Some(_)) => RowStatus::Stopped,
-        (_, None) => RowStatus::Failed,
-    };
-    let message = format!(
-        "{:?}; tol {tol:e}; {} interior points; violation history {:?}",
-        run.status,
-        run.points.len(),
-        run.violation_history
-            .iter()
-            .map(|v| format!("{v:.2e}"))
-            .collect::<Vec<_>>()
-    );
-    let mut r = row(CompareMethod::Scop, status, message, wall);
-    let Some(sol) = &run.solution else {
-        return Ok(Outcome {
-            row: r,
-            states: None,
-            parameters: Vec::new(),
-            tf: f64::NAN,
-        });
-    };
-    let states = indirect_states(ocp, sol)?;
-    r.cost = Some(sol.cost);
-    r.homotopy_steps = Some(run.unconstrained_steps + run.iterations.iter().map(|i| i.solves).sum::<usize>());
-    r.scop_iterations = Some(run.iterations.len());
-    r.nodes = Some(sol.nodes);
-    Ok(Outcome {
-        row: r,
-        states: Some(states),
-        parameters: sol.parameters.clone(),
-        tf: sol.final_time,
-    })
-}
-
-fn run_direct(ocp: &Ocp, intervals: usize) -> Outcome {
-    let settings = DirectSettings {
-        scheme: Scheme::HermiteSimpson,
-        intervals,
-        homotopy: 1.0,
-        nlp: super::verification_nlp_settings(),
-    };
-    let start = Instant::now();
-    let result = solve_direct(ocp, &settings);
-    let wall = start.elapsed().as_secs_f64();
-    match result {
-        Err(e) => {
-            let msg = e.to_string();
-            let status = if msg.contains("not built") {
-                RowStatus::Unavailable
-            } else {
-                RowStatus::Failed
-            };
-            Outcome {
-                row: row(CompareMethod::Direct, status, msg, wall),
-                states: None,
-                parameters: Vec::new(),
-                tf: f64::NAN,
-            }
-        }
-        Ok(d) => {
-            let status = if d.status.is_success() {
-                RowStatus::Solved
-            } else {
-                RowStatus::Stopped
-            };
-            let mut r = row(
-                CompareMethod::Direct,
-                status,
-                format!("{} (Hermite-Simpson, N = {intervals})", d.status),
-                wall,
-            );
-            r.cost = Some(d.cost);
-            r.nodes = Some(d.t.len());
-            let (parameters, tf) = (d.parameters.clone(), d.final_time);
-            Outcome {
-                row: r,
-                states: Some(Box::new(move |t| d.state_at(t))),
-                parameters,
-                tf,
-            }
-        }
-    }
-}
-
-/// The problem with every state constraint by `method`, keeping the file's own settings
-/// where the file already uses that method.
-pub(super) fn variant(ocp: &Ocp, method: CompareMethod, eps: f64) -> Ocp {
-    map_state_constraint_methods(ocp, |m| match (method, m) {
-        (CompareMethod::Fda, StateConstraintMethod::Fda { .. } | StateConstraintMethod::Taylor { .. }) => m.clone(),
-        (CompareMethod::Fda, _) => StateConstraintMethod::fda(DEFAULT_FDA_DT),
-        (CompareMethod::Penalty, StateConstraintMethod::Penalty { .. }) => m.clone(),
-        (CompareMethod::Penalty, _) => StateConstraintMethod::penalty(eps),
-        (CompareMethod::Scop, _) => StateConstraintMethod::Scop,
-        (CompareMethod::Direct, _) => m.clone(),
-    })
-}
-
 /// Runs every method, writes the output folder, prints the table (or the JSON).
 pub fn run(opts: &CompareOptions) -> Result<ExitCode> {
     let file = &opts.file;
@@ -298,103 +90,53 @@ pub fn run(opts: &CompareOptions) -> Result<ExitCode> {
     if opts.eps.is_nan() || opts.eps <= 0.0 {
         anyhow::bail!("--eps must be positive (got {})", opts.eps);
     }
-    let settings = super::run_settings(&opts.solver.options(opts.scop_tol), &file_solver)?;
-    let mut methods: Vec<CompareMethod> = Vec::new();
-    for m in &opts.methods {
-        let m = CompareMethod::from(*m);
-        if !methods.contains(&m) {
-            methods.push(m);
-        }
-    }
-    let schedule = opts.schedule.as_deref();
-    let mut outcomes = Vec::new();
-    for &m in &methods {
-        let o = variant(&ocp, m, opts.eps);
-        let what = || format!("{}: {} method", file.display(), m.name());
-        let outcome = match m {
-            CompareMethod::Fda => run_continued(&o, &settings, m, schedule, &[]).with_context(what)?,
-            // The penalty and SCOP use the problem's default schedule: a fixed path written
-            // for the FDA (e.g. one_link's `paper`) jumps where 1/(1 - c + eps) grows 1000-fold.
-            CompareMethod::Penalty => {
-                let eps: Vec<Option<f64>> = o
-                    .state_constraints
-                    .iter()
-                    .map(|s| match &s.method {
-                        StateConstraintMethod::Penalty { eps } => o.eval_value(eps, 1.0).ok(),
-                        _ => None,
-                    })
-                    .collect();
-                run_continued(&o, &settings, m, None, &eps).with_context(what)?
-            }
-            CompareMethod::Scop => run_scop(&o, &settings, None).with_context(what)?,
-            CompareMethod::Direct => run_direct(&o, opts.intervals),
-        };
-        outcomes.push(outcome);
-    }
-    // Violations, and differences to the direct solution.
-    for o in &mut outcomes {
-        if let Some(states) = &o.states {
-            let traj = Trajectory {
-                method: o.row.method,
-                label: String::new(),
-                states: &**states,
-                parameters: o.parameters.clone(),
-            };
-            let g = state_max_g(&ocp, &traj, o.tf)?;
-            o.row.max_g = Some(g);
-            o.row.max_violation = Some(g.max(0.0));
-        }
-    }
-    let direct = outcomes
-        .iter()
-        .position(|o| o.row.method == CompareMethod::Direct && o.states.is_some());
-    if let Some(d) = direct {
-        let (dcost, dtf) = (outcomes[d].row.cost, outcomes[d].tf);
-        for k in 0..outcomes.len() {
-            let (Some(a), Some(b)) = (&outcomes[k].states, &outcomes[d].states) else {
-                continue;
-            };
-            let t0 = ocp.horizon.t0;
-            let sq = simpson_sq_diff(&**a, &**b, t0, dtf);
-            let row = &mut outcomes[k].row;
-            row.sq_error_to_direct = Some(sq);
-            row.cost_minus_direct = row.cost.zip(dcost).map(|(c, d)| c - d);
-        }
-    }
-    let summary = CompareSummary {
-        problem: ocp.name.clone(),
-        direct_intervals: opts.intervals,
-        rows: outcomes.iter().map(|o| o.row.clone()).collect(),
+    let run = super::run_settings(&opts.solver.options(opts.scop_tol), &file_solver)?;
+    let settings = CompareSettings {
+        methods: opts.methods.iter().map(|&m| CompareMethod::from(m)).collect(),
+        indirect: run.indirect,
+        steps: run.steps,
+        scop: run.scop,
+        schedule: opts.schedule.clone(),
+        penalty_eps: opts.eps,
+        direct: DirectSettings {
+            scheme: Scheme::HermiteSimpson,
+            intervals: opts.intervals,
+            homotopy: 1.0,
+            nlp: super::verification_nlp_settings(),
+        },
     };
+    let report = compare(&ocp, &settings).map_err(|e| match e {
+        CompareError::Method { method, source } => {
+            anyhow::Error::new(source).context(format!("{}: {} method", file.display(), method.name()))
+        }
+        e => anyhow::Error::new(e),
+    })?;
+    let summary = &report.summary;
     let out = opts.out.clone().unwrap_or_else(|| super::default_out_dir(file));
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let json_path = out.join("compare.json");
-    write_json(&json_path, &summary).with_context(|| format!("cannot write {}", json_path.display()))?;
-    let trajs: Vec<Trajectory<'_>> = outcomes
+    write_json(&json_path, summary).with_context(|| format!("cannot write {}", json_path.display()))?;
+    let curves: Vec<_> = report.solutions.iter().map(|s| move |t: f64| s.states.at(t)).collect();
+    let trajs: Vec<Trajectory<'_>> = report
+        .solutions
         .iter()
-        .filter_map(|o| {
-            o.states.as_ref().map(|s| Trajectory {
-                method: o.row.method,
-                label: o.row.method.name().to_owned(),
-                states: &**s,
-                parameters: o.parameters.clone(),
-            })
+        .zip(&curves)
+        .map(|(s, curve)| Trajectory {
+            method: s.method,
+            label: s.method.name().to_owned(),
+            states: curve,
+            parameters: s.parameters.clone(),
         })
         .collect();
-    let tf = outcomes
-        .iter()
-        .map(|o| o.tf)
-        .find(|t| t.is_finite())
-        .unwrap_or(f64::NAN);
-    let plots = write_compare_plots(&out, &ocp, &trajs, tf)?;
+    let plots = write_compare_plots(&out, &ocp, &trajs, report.final_time())?;
     let ok = summary
         .rows
         .iter()
         .all(|r| matches!(r.status, RowStatus::Solved | RowStatus::Unavailable));
     if opts.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        println!("{}", serde_json::to_string_pretty(summary)?);
     } else if !opts.quiet || !ok {
-        let mut text = table(&summary);
+        let mut text = table(summary);
         let names: Vec<String> = std::iter::once(&json_path)
             .chain(plots.iter())
             .map(|p| p.display().to_string())
@@ -407,30 +149,6 @@ pub fn run(opts: &CompareOptions) -> Result<ExitCode> {
         }
     }
     Ok(if ok { ExitCode::SUCCESS } else { ExitCode::FAILURE })
-}
-
-/// Sub-intervals of the composite Simpson rule for `int |a - b|^2 dt` (even).
-const SQ_DIFF_PANELS: usize = 8_192;
-
-/// `int_{t0}^{tf} |a(t) - b(t)|^2 dt` by composite Simpson on [`SQ_DIFF_PANELS`] panels.
-fn simpson_sq_diff(a: &dyn Fn(f64) -> Vec<f64>, b: &dyn Fn(f64) -> Vec<f64>, t0: f64, tf: f64) -> f64 {
-    let h = (tf - t0) / SQ_DIFF_PANELS as f64;
-    (0..=SQ_DIFF_PANELS)
-        .map(|k| {
-            let t = t0 + h * k as f64;
-            let w = if k == 0 || k == SQ_DIFF_PANELS {
-                1.0
-            } else if k % 2 == 1 {
-                4.0
-            } else {
-                2.0
-            };
-            let d: f64 = a(t).iter().zip(b(t)).map(|(x, y)| (x - y) * (x - y)).sum();
-            w * d
-        })
-        .sum::<f64>()
-        * h
-        / 3.0
 }
 
 fn opt(v: Option<f64>, prec: usize, sci: bool) -> String {

@@ -17,7 +17,8 @@ use pontryagin::direct::NlpSettings;
 use pontryagin::homotopy::StepSettings;
 use pontryagin::indirect::scop::ScopSettings;
 use pontryagin::indirect::IndirectSettings;
-use pontryagin::ocp::{read_problem_file, read_problem_file_with_solver, Ocp, Problem, SolverLimits, SolverOptions};
+use pontryagin::ocp::{Ocp, SolverLimits, SolverOptions};
+use pontryagin::problem_file::{read_problem_file, read_problem_file_with_solver, Problem};
 
 /// IPOPT tolerances of every direct solve the CLI runs (`verify`, `compare`): those of
 /// bench/reference/direct_reference.py (tol = acceptable_tol = constr_viol_tol = 1e-12

@@ -7,19 +7,15 @@
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 
-use pontryagin::direct::{solve_direct, DirectSettings, Scheme};
-use pontryagin::indirect::pipeline::solve_ocp_with;
-use pontryagin::indirect::RunStatus;
+use pontryagin::compare::{verify, VerifySettings};
+use pontryagin::direct::{DirectSettings, Scheme};
 use pontryagin::ocp::Ocp;
 use pontryagin::report::solve::solution_table;
-use pontryagin::report::verify::{
-    direct_table, sq_error_curve, write_verify_plots, IndirectOutcome, IndirectStates, VerifySummary,
-};
+use pontryagin::report::verify::{direct_table, write_verify_plots, IndirectOutcome, VerifySummary};
 use pontryagin::report::write_json;
 
 /// Default number of uniform mesh intervals of the direct solve: with Hermite–Simpson the
@@ -70,84 +66,38 @@ pub fn run(opts: &VerifyOptions) -> Result<ExitCode> {
     if opts.intervals < 2 {
         anyhow::bail!("--nodes must be at least 2 (got {})", opts.intervals);
     }
-    if let Some(name) = &opts.schedule {
-        if ocp.homotopy.schedule(name).is_none() {
-            let known: Vec<&str> = ocp.homotopy.schedules.iter().map(|s| s.name.as_str()).collect();
-            anyhow::bail!(
-                "{}: no homotopy schedule named `{name}` (the file has: {})",
-                file.display(),
-                known.join(", ")
-            );
-        }
-    }
-    // Direct first: without the `ipopt` feature this fails at once, before the indirect run.
-    let settings =
-        DirectSettings { scheme: opts.scheme.into(), intervals: opts.intervals, homotopy: 1.0, nlp: super::verification_nlp_settings() };
-    let start = Instant::now();
-    let direct =
-        solve_direct(&ocp, &settings).map_err(|e| anyhow::anyhow!("{}: direct method: {e}", file.display()))?;
-    let direct_wall = start.elapsed().as_secs_f64();
-
-    let start = Instant::now();
-    let run = solve_ocp_with(&ocp, &solver.indirect, &solver.steps, opts.schedule.as_deref(), None)
-        .map_err(|e| anyhow::anyhow!("{}: indirect method: {e}", file.display()))?;
-    let indirect_wall = start.elapsed().as_secs_f64();
-    let (outcome, message) = match &run.status {
-        RunStatus::Solved => (IndirectOutcome::Solved, format!("solved ({} continuation steps)", run.steps.len())),
-        RunStatus::Stopped { stage, parameter, failed_at, reached, status, diagnostic } => (
-            IndirectOutcome::Stopped,
-            format!(
-                "stage {stage} stopped at {parameter} = {failed_at} ({status:?}); last converged: {}{}",
-                reached.map_or_else(|| "none".to_owned(), |v| format!("{parameter} = {v}")),
-                diagnostic.as_ref().map_or_else(String::new, |d| format!("; {d}"))
-            ),
-        ),
+    let settings = VerifySettings {
+        indirect: solver.indirect,
+        steps: solver.steps,
+        schedule: opts.schedule.clone(),
+        direct: DirectSettings {
+            scheme: opts.scheme.into(),
+            intervals: opts.intervals,
+            homotopy: 1.0,
+            nlp: super::verification_nlp_settings(),
+        },
     };
-    let Some(indirect) = run.solution else {
-        anyhow::bail!("{}: the indirect method found no solution: {message}", file.display());
-    };
-
-    let interp = IndirectStates::new(&ocp, &indirect).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
-    let sq_error = direct.trajectory_sq_error(&|t| interp.at(t));
-    let (curve_t, curve_e, max_dx) = sq_error_curve(&direct, &interp);
-    let summary = VerifySummary {
-        problem: ocp.name.clone(),
-        indirect_status: outcome,
-        indirect_message: message,
-        indirect_cost: indirect.cost,
-        indirect_nodes: indirect.nodes,
-        indirect_max_violation: indirect.max_violation(),
-        indirect_wall_time_s: indirect_wall,
-        direct_status: direct.status,
-        direct_cost: direct.cost,
-        direct_max_violation: direct.max_violation,
-        direct_iterations: direct.nlp.stats.iterations,
-        direct_wall_time_s: direct_wall,
-        scheme: direct.scheme,
-        intervals: opts.intervals,
-        direct_points: direct.t.len(),
-        cost_difference: direct.cost - indirect.cost,
-        trajectory_sq_error: sq_error,
-        max_state_difference: max_dx,
-    };
+    let report = verify(&ocp, &settings).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
+    let (summary, indirect, direct) = (&report.summary, &report.indirect, &report.direct);
+    let (curve_t, curve_e) = &report.error_curve;
 
     let out = opts.out.clone().unwrap_or_else(|| super::default_out_dir(file));
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let json_path = out.join("verify.json");
-    write_json(&json_path, &summary).with_context(|| format!("cannot write {}", json_path.display()))?;
+    write_json(&json_path, summary).with_context(|| format!("cannot write {}", json_path.display()))?;
     let mut files = Vec::new();
-    for (name, table) in [("indirect.csv", solution_table(&indirect)), ("direct.csv", direct_table(&ocp, &direct))] {
+    for (name, table) in [("indirect.csv", solution_table(indirect)), ("direct.csv", direct_table(&ocp, direct))] {
         let p = out.join(name);
         table.write_file(&p).with_context(|| format!("cannot write {}", p.display()))?;
         files.push(p);
     }
-    files.extend(write_verify_plots(&out, &ocp, &indirect, &direct, (&curve_t, &curve_e))?);
+    files.extend(write_verify_plots(&out, &ocp, indirect, direct, (curve_t, curve_e))?);
 
-    let ok = outcome == IndirectOutcome::Solved && direct.status.is_success();
+    let ok = summary.indirect_status == IndirectOutcome::Solved && direct.status.is_success();
     if opts.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        println!("{}", serde_json::to_string_pretty(summary)?);
     } else if !opts.quiet || !ok {
-        print_table(&ocp, &summary, &json_path, &files, ok);
+        print_table(&ocp, summary, &json_path, &files, ok);
     }
     Ok(if ok { ExitCode::SUCCESS } else { ExitCode::FAILURE })
 }

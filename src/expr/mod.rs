@@ -22,7 +22,8 @@
 //!
 //! Layout: [`node`] (nodes, interner, simplifying constructors, operators),
 //! [`calculus`] (derivatives, substitution, reference evaluator), `print` (text and
-//! LaTeX), `parse` (recursive descent with spans), `tape` (compiled evaluation).
+//! LaTeX), `parse` (recursive descent with spans), [`simplify`] (display cleanup, [`tidy`]),
+//! `tape` (compiled evaluation).
 
 pub mod calculus;
 #[doc(hidden)]
@@ -30,6 +31,7 @@ pub mod models;
 pub mod node;
 mod parse;
 mod print;
+pub mod simplify;
 mod tape;
 
 pub use calculus::{dag_size, gradient, hessian, jacobian, postorder, tree_size, EvalError};
@@ -38,4 +40,5 @@ pub use node::{
     smooth_step, sqrt, tan, tanh, Expr, Func1, Func2, Node,
 };
 pub use parse::{parse, parse_with, ParseError, ParseErrorKind};
+pub use simplify::tidy;
 pub use tape::{CompileError, Tape, TapeScratch, LANES};

@@ -831,7 +831,7 @@ pub fn solve_scop_with(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ocp::{read_problem_file, Problem};
+    use crate::ocp::read_ocp_file;
 
     /// The analytic boundary-condition Jacobian of the multipoint SCOP BVP against central
     /// differences, at a point with nonzero `nu` (so the `nu g_xx` terms count; for
@@ -839,10 +839,8 @@ mod tests {
     #[test]
     fn scop_bc_jacobian_matches_differences() {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/one_link.toml");
-        let Ok(Problem::Ocp(o)) = read_problem_file(std::path::Path::new(path)) else {
-            panic!("{path}")
-        };
-        let mut free = (*o).clone();
+        let Ok(o) = read_ocp_file(path) else { panic!("{path}") };
+        let mut free = o.clone();
         free.state_constraints.clear();
         let ind = Indirect::from_ocp(&free, &IndirectSettings::default()).unwrap();
         let (x1, x2) = (Expr::symbol("x1"), Expr::symbol("x2"));

@@ -424,7 +424,7 @@ pub fn run_chain(ocp: &NormalOcp, options: ChainOptions) -> Result<Chain, Indire
 #[cfg(test)]
 mod tests {
     use crate::indirect::{solve_ocp, IndirectSettings, RunStatus};
-    use crate::ocp::{parse_problem, Problem};
+    use crate::ocp::parse_ocp;
 
     /// Rest-to-rest double integrator over distance 1 with free final time and the effort
     /// integrated over normalized time: `J = T + int_t0^tf u^2 dt / T`, `T = tf - t0`.
@@ -463,7 +463,7 @@ auto = [ {{ parameter = "c", from = 0.0, to = 1.0 }} ]
     fn free_tf_in_the_running_cost_gives_the_closed_form_optimum() {
         let t_star = 48f64.powf(0.2);
         for t0 in [0.0, 1.0] {
-            let Ok(Problem::Ocp(ocp)) = parse_problem("di.toml", &double_integrator_over_tau(t0))
+            let Ok(ocp) = parse_ocp("di.toml", &double_integrator_over_tau(t0))
             else {
                 panic!("the test problem parses");
             };

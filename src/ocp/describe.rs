@@ -2,7 +2,6 @@
 
 use std::fmt::{self, Write};
 
-use super::bvp_model::BvpModel;
 use super::model::*;
 use crate::expr::Expr;
 
@@ -15,7 +14,8 @@ fn bound_text(lower: Option<&Expr>, upper: Option<&Expr>) -> String {
     }
 }
 
-fn plural(n: usize, word: &str) -> String {
+/// `n word` or `n words`.
+pub(crate) fn plural(n: usize, word: &str) -> String {
     format!("{n} {word}{}", if n == 1 { "" } else { "s" })
 }
 
@@ -178,49 +178,6 @@ impl fmt::Display for Ocp {
                     writeln!(o, "    {}. {}", j + 1, stage_text(st))?;
                 }
             }
-        }
-        f.write_str(o.trim_end())
-    }
-}
-
-impl fmt::Display for BvpModel {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let mut o = String::new();
-        writeln!(o, "boundary value problem `{}`", self.name)?;
-        if !self.description.is_empty() {
-            writeln!(o, "  {}", self.description.trim())?;
-        }
-        writeln!(
-            o,
-            "sizes: {}, {}, {}, {}",
-            plural(self.variables.len(), "variable"),
-            plural(self.parameters.len(), "parameter"),
-            plural(self.constants.len(), "constant"),
-            plural(self.bc.len(), "boundary condition")
-        )?;
-        writeln!(o, "interval: [{}, {}]", self.interval[0], self.interval[1])?;
-        if !self.interior.is_empty() {
-            writeln!(o, "interior points: {:?}", self.interior)?;
-        }
-        if !self.constants.is_empty() {
-            writeln!(o, "constants:")?;
-            for k in &self.constants {
-                writeln!(o, "  {} = {}", k.name, k.value)?;
-            }
-        }
-        writeln!(o, "equations:")?;
-        for (v, e) in self.variables.iter().zip(&self.rhs) {
-            writeln!(o, "  {v}' = {e}")?;
-        }
-        if !self.parameters.is_empty() {
-            writeln!(o, "parameters:")?;
-            for (p, g) in self.parameters.iter().zip(&self.parameter_guess) {
-                writeln!(o, "  {p} (guess {g})")?;
-            }
-        }
-        writeln!(o, "boundary conditions (= 0):")?;
-        for b in &self.bc {
-            writeln!(o, "  {b}")?;
         }
         f.write_str(o.trim_end())
     }

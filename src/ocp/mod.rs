@@ -1,15 +1,15 @@
-//! The optimal-control model (DESIGN.md 3.1) and the problem-file readers.
+//! The optimal-control model (DESIGN.md 3.1) and the reader of its problem files.
 //!
 //! - [`Ocp`]: states, controls, parameters, horizon, dynamics, costs, constraints with
 //!   their methods, boundary conditions, named constants and the homotopy declarations
 //!   ([`HomotopySpec`]); built with [`OcpBuilder`] or read from a TOML file.
-//! - [`BvpModel`]: a plain BVP from formulas, implementing [`crate::bvp::BvpProblem`].
-//! - [`read_problem_file`]: both file kinds, with errors at file:line:column
-//!   ([`FileError`]).
+//! - [`read_ocp_file`]: an OCP problem file, with errors at file:line:column
+//!   ([`FileError`]). Plain-BVP files and the reader of either kind live a layer up, in
+//!   `crate::problem_file`, since their model implements `bvp::BvpProblem`: `ocp` knows
+//!   only `expr`.
 
 mod builder;
-pub mod bvp_model;
-mod describe;
+pub(crate) mod describe;
 pub mod diagnostic;
 mod error;
 pub mod file;
@@ -19,12 +19,11 @@ pub mod suggest;
 mod validate;
 
 pub use builder::OcpBuilder;
-pub use bvp_model::{BvpModel, GuessSpec};
 pub use diagnostic::{Diagnostic, FileError, SourceFile};
 pub use error::{Item, ModelError, ModelErrorKind, ModelErrors, Place, SymbolKind};
 pub use file::{
-    parse_problem, parse_problem_with_solver, read_ocp_file, read_problem_file, read_problem_file_with_solver, BvpFile, Problem,
-    ProblemFile, SolverLimits, SolverOptions, DEFAULT_SCOP_TOL, SOLVER_KEYS,
+    parse_ocp, parse_ocp_with_solver, read_ocp_file, read_ocp_file_with_solver, OcpFile, SolverLimits, SolverOptions,
+    DEFAULT_SCOP_TOL, SOLVER_KEYS,
 };
 pub use model::*;
 pub use validate::{is_identifier, reserved_meaning, FUNCTION_NAMES};

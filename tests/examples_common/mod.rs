@@ -10,9 +10,8 @@ use std::path::PathBuf;
 use pontryagin::expr::Expr;
 use pontryagin::indirect::pipeline::solve_ocp_with;
 use pontryagin::indirect::{OcpRun, OcpSolution};
-use pontryagin::ocp::{
-    self, read_problem_file, read_problem_file_with_solver, BvpFile, Ocp, Problem, SolverOptions, StateConstraintMethod,
-};
+use pontryagin::ocp::{self, Ocp, SolverOptions, StateConstraintMethod};
+use pontryagin::problem_file::{read_problem_file, read_problem_file_with_solver, BvpFile, Problem};
 
 /// Sub-intervals per mesh interval of the fine grid of [`fine_grid_max_g`] (the library's
 /// own report uses 8, `IndirectSettings::fine_grid_per_interval`; a different grid makes

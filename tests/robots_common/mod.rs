@@ -7,7 +7,8 @@
 use std::path::PathBuf;
 
 use pontryagin::direct::{DirectSolution, NlpSettings, NlpStatus, Scheme, Transcription};
-use pontryagin::ocp::{read_problem_file, FinalTime, Ocp, Problem};
+use pontryagin::ocp::{FinalTime, Ocp};
+use pontryagin::problem_file::{read_problem_file, Problem};
 
 /// Path of a file in `examples/`.
 #[must_use]

@@ -1,16 +1,20 @@
-//! Problem files (TOML; format in docs/problem-format.md): an OCP file has a top-level
-//! `[ocp]` table, a plain-BVP file a `[bvp]` table. Errors point at file:line:column.
+//! OCP problem files (TOML; format in docs/problem-format.md): a top-level `[ocp]` table
+//! into an [`Ocp`], and the optional `[solver]` table into [`SolverOptions`]. Errors point
+//! at file:line:column.
+//!
+//! The pieces every problem file shares (the TOML shapes with spans, the formula reader
+//! with its diagnostics, `[definitions]`) are `pub(crate)` here, so that the reader of
+//! plain-BVP files (`crate::problem_file`, a layer above `bvp`) uses them; `ocp` itself
+//! knows nothing of the BVP file model.
 
-mod bvp_file;
 mod ocp_file;
-mod raw;
-mod reader;
+pub(crate) mod raw;
+pub(crate) mod reader;
 mod solver;
-mod strings;
+pub(crate) mod strings;
 
 use std::path::Path;
 
-pub use bvp_file::{BvpFile, DEFAULT_GUESS_NODES};
 pub use solver::{SolverLimits, SolverOptions, DEFAULT_SCOP_TOL, SOLVER_KEYS};
 pub use strings::StringMap;
 
@@ -18,34 +22,36 @@ use crate::ocp::diagnostic::{Diagnostic, FileError, SourceFile};
 use crate::ocp::model::Ocp;
 use reader::{toml_diagnostic, Reader};
 
-/// What a problem file contains.
+/// An OCP file: the problem, and the solver defaults of its `[solver]` table (all `None`
+/// without one).
 #[derive(Debug)]
-pub enum Problem {
-    /// An optimal control problem (`[ocp]` table).
-    Ocp(Box<Ocp>),
-    /// A plain boundary value problem (`[bvp]` table).
-    Bvp(Box<BvpFile>),
-}
-
-/// A problem file: the problem, and the solver defaults of its `[solver]` table (all
-/// `None` without one; BVP files have none, their `[bvp]` table holds the tolerances).
-#[derive(Debug)]
-pub struct ProblemFile {
-    pub problem: Problem,
+pub struct OcpFile {
+    /// The optimal control problem of the `[ocp]` file.
+    pub ocp: Ocp,
+    /// The `[solver]` table's options.
     pub solver: SolverOptions,
 }
 
-/// Reads and checks a problem file. I/O errors are reported as a [`FileError`] too.
-pub fn read_problem_file(path: impl AsRef<Path>) -> Result<Problem, FileError> {
-    read_problem_file_with_solver(path).map(|f| f.problem)
+/// Which kind of problem a file declares by its top-level table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum FileKind {
+    /// `[ocp]`: an optimal control problem.
+    Ocp,
+    /// `[bvp]`: a plain boundary value problem.
+    Bvp,
 }
 
-/// [`read_problem_file`] with the `[solver]` options.
-pub fn read_problem_file_with_solver(path: impl AsRef<Path>) -> Result<ProblemFile, FileError> {
-    let path = path.as_ref();
+/// A [`FileError`] in `src` with these diagnostics.
+pub(crate) fn file_error(src: &SourceFile, diagnostics: Vec<Diagnostic>) -> FileError {
+    FileError { source_file: src.clone(), diagnostics }
+}
+
+/// The text of the file at `path`, and the name used in error locations; an I/O error is a
+/// [`FileError`] too.
+pub(crate) fn read_text(path: &Path) -> Result<(String, String), FileError> {
     let name = path.display().to_string();
     match std::fs::read_to_string(path) {
-        Ok(text) => parse_problem_with_solver(&name, &text),
+        Ok(text) => Ok((name, text)),
         Err(e) => Err(FileError {
             source_file: SourceFile::new(name, ""),
             diagnostics: vec![Diagnostic::new(format!("cannot read the file: {e}"))],
@@ -53,69 +59,74 @@ pub fn read_problem_file_with_solver(path: impl AsRef<Path>) -> Result<ProblemFi
     }
 }
 
-/// Parses problem-file text; `name` is used in error locations.
-pub fn parse_problem(name: &str, text: &str) -> Result<Problem, FileError> {
-    parse_problem_with_solver(name, text).map(|f| f.problem)
+/// The kind of problem file `text` is: TOML syntax errors, both tables or neither are
+/// errors.
+pub(crate) fn file_kind(src: &SourceFile, text: &str) -> Result<FileKind, FileError> {
+    let table: toml::Table = toml::from_str(text).map_err(|e| file_error(src, vec![toml_diagnostic(&e)]))?;
+    match (table.contains_key("ocp"), table.contains_key("bvp")) {
+        (true, false) => Ok(FileKind::Ocp),
+        (false, true) => Ok(FileKind::Bvp),
+        (true, true) => Err(file_error(
+            src,
+            vec![Diagnostic::new("the file has both an [ocp] and a [bvp] table; a problem file is one or the other")],
+        )),
+        (false, false) => Err(file_error(
+            src,
+            vec![Diagnostic::new("not a problem file: expected a top-level [ocp] table (optimal control problem) or [bvp] table (boundary value problem)")
+                .help("see docs/problem-format.md")],
+        )),
+    }
 }
 
-/// [`parse_problem`] with the `[solver]` options.
-pub fn parse_problem_with_solver(name: &str, text: &str) -> Result<ProblemFile, FileError> {
-    let src = SourceFile::new(name, text);
-    let fail = |src: &SourceFile, diagnostics: Vec<Diagnostic>| FileError {
-        source_file: src.clone(),
-        diagnostics,
-    };
-    let table: toml::Table = toml::from_str(text).map_err(|e| fail(&src, vec![toml_diagnostic(&e)]))?;
-    let (is_ocp, is_bvp) = (table.contains_key("ocp"), table.contains_key("bvp"));
-    let mut r = Reader::new(&src);
-    let mut options = SolverOptions::default();
-    let out = match (is_ocp, is_bvp) {
-        (true, false) => {
-            let raw: raw::RawOcpFile = toml::from_str(text).map_err(|e| fail(&src, vec![toml_diagnostic(&e)]))?;
-            let ocp = ocp_file::convert(&mut r, &raw);
-            // after the problem: the [solver] numbers may use its constants
-            options = solver::convert(&mut r, &raw.solver);
-            ocp.map(|o| Problem::Ocp(Box::new(o)))
-        }
-        (false, true) => {
-            let raw: raw::RawBvpFile = toml::from_str(text).map_err(|e| {
-                let mut d = toml_diagnostic(&e);
-                if e.message().starts_with("unknown field `solver`") {
-                    d = d.help("[solver] is for OCP files; a BVP file sets `tolerance` and `max_nodes` in its [bvp] table");
-                }
-                fail(&src, vec![d])
-            })?;
-            bvp_file::convert(&mut r, &raw).map(|b| Problem::Bvp(Box::new(b)))
-        }
-        (true, true) => {
-            return Err(fail(&src, vec![Diagnostic::new("the file has both an [ocp] and a [bvp] table; a problem file is one or the other")]));
-        }
-        (false, false) => {
-            return Err(fail(
-                &src,
-                vec![Diagnostic::new("not a problem file: expected a top-level [ocp] table (optimal control problem) or [bvp] table (boundary value problem)")
-                    .help("see docs/problem-format.md")],
-            ));
-        }
-    };
+/// The result of a reader: `out` if it gave one and reported nothing, else the reader's
+/// diagnostics in file order.
+pub(crate) fn finish<T>(src: &SourceFile, r: &mut Reader<'_>, out: Option<T>) -> Result<T, FileError> {
     match out {
-        Some(problem) if r.diags.is_empty() => Ok(ProblemFile { problem, solver: options }),
+        Some(v) if r.diags.is_empty() => Ok(v),
         _ => {
             let mut diags = std::mem::take(&mut r.diags);
             diags.sort_by_key(|d| d.span.as_ref().map_or(usize::MAX, |s| s.start));
-            Err(fail(&src, diags))
+            Err(file_error(src, diags))
         }
     }
 }
 
-/// Reads an OCP file (an error if it is a BVP file).
-pub fn read_ocp_file(path: impl AsRef<Path>) -> Result<Ocp, FileError> {
-    let name = path.as_ref().display().to_string();
-    match read_problem_file(path)? {
-        Problem::Ocp(o) => Ok(*o),
-        Problem::Bvp(_) => Err(FileError {
+/// Reads the `[ocp]` file `text` (its kind already checked by [`file_kind`]).
+pub(crate) fn convert_ocp_file(src: &SourceFile, text: &str) -> Result<OcpFile, FileError> {
+    let raw: raw::RawOcpFile = toml::from_str(text).map_err(|e| file_error(src, vec![toml_diagnostic(&e)]))?;
+    let mut r = Reader::new(src);
+    let ocp = ocp_file::convert(&mut r, &raw);
+    // after the problem: the [solver] numbers may use its constants
+    let solver = solver::convert(&mut r, &raw.solver);
+    finish(src, &mut r, ocp.map(|ocp| OcpFile { ocp, solver }))
+}
+
+/// Parses OCP-file text with its `[solver]` options; `name` is used in error locations. A
+/// plain-BVP file is an error here (`crate::problem_file` reads either kind).
+pub fn parse_ocp_with_solver(name: &str, text: &str) -> Result<OcpFile, FileError> {
+    let src = SourceFile::new(name, text);
+    match file_kind(&src, text)? {
+        FileKind::Ocp => convert_ocp_file(&src, text),
+        FileKind::Bvp => Err(FileError {
             source_file: SourceFile::new(name, ""),
             diagnostics: vec![Diagnostic::new("this is a BVP file ([bvp]); an optimal control problem ([ocp]) is needed here")],
         }),
     }
+}
+
+/// [`parse_ocp_with_solver`] without the `[solver]` options.
+pub fn parse_ocp(name: &str, text: &str) -> Result<Ocp, FileError> {
+    parse_ocp_with_solver(name, text).map(|f| f.ocp)
+}
+
+/// Reads and checks an OCP file with its `[solver]` options (an error if it is a BVP
+/// file). I/O errors are reported as a [`FileError`] too.
+pub fn read_ocp_file_with_solver(path: impl AsRef<Path>) -> Result<OcpFile, FileError> {
+    let (name, text) = read_text(path.as_ref())?;
+    parse_ocp_with_solver(&name, &text)
+}
+
+/// Reads and checks an OCP file (an error if it is a BVP file).
+pub fn read_ocp_file(path: impl AsRef<Path>) -> Result<Ocp, FileError> {
+    read_ocp_file_with_solver(path).map(|f| f.ocp)
 }

@@ -1,18 +1,75 @@
-//! The plain-BVP problem file (format: docs/problem-format.md) into a [`BvpModel`].
+//! The plain-BVP problem file (format: docs/problem-format.md): its TOML shapes and their
+//! conversion into a [`BvpModel`], with the shared reader of `ocp::file`.
 
 use std::collections::HashMap;
 use std::ops::Range;
 
-use super::raw::*;
-use super::reader::{name_or, KnownNames, Reader};
+use serde::Deserialize;
+use toml::Spanned;
+
+use super::bvp_model::{boundary_symbols, BvpModel, GuessSpec};
 use crate::bvp::BvpSettings;
 use crate::expr::Expr;
-use crate::ocp::bvp_model::{boundary_symbols, BvpModel, GuessSpec};
-use crate::ocp::diagnostic::Diagnostic;
-use crate::ocp::error::{Item, SymbolKind};
-use crate::ocp::model::{Constant, TIME};
+use crate::ocp::file::raw::{Formula, OrderedMap, RawBoundary};
+use crate::ocp::file::reader::{name_or, KnownNames, Reader};
 use crate::ocp::suggest::suggest;
-use crate::ocp::validate::{is_identifier, FUNCTION_NAMES};
+use crate::ocp::{is_identifier, Constant, Diagnostic, Item, SymbolKind, FUNCTION_NAMES, TIME};
+
+// ---------------------------------------------------------------------------------------
+// The TOML shapes (deserialized by serde with spans, checked in `convert`).
+
+/// The `[bvp]` table.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawBvpHeader {
+    pub name: Option<Spanned<String>>,
+    pub description: Option<String>,
+    pub interval: Spanned<Vec<Spanned<Formula>>>,
+    #[serde(default)]
+    pub interior: Option<Spanned<Vec<Spanned<Formula>>>>,
+    pub continuity: Option<bool>,
+    pub nodes: Option<Spanned<i64>>,
+    pub tolerance: Option<Spanned<f64>>,
+    pub max_nodes: Option<Spanned<i64>>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawBvpVariable {
+    pub guess: Option<Spanned<Formula>>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawBvpParameter {
+    pub guess: Spanned<Formula>,
+}
+
+/// A tabulated guess: `t = [...]` and one column per variable.
+#[derive(Debug, Clone, Deserialize)]
+pub struct RawGuessTable(pub OrderedMap<Spanned<Vec<f64>>>);
+
+/// A whole BVP file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawBvpFile {
+    pub bvp: Spanned<RawBvpHeader>,
+    #[serde(default)]
+    pub constants: OrderedMap<Spanned<Formula>>,
+    /// Named subexpressions, in order.
+    #[serde(default)]
+    pub definitions: OrderedMap<Spanned<Formula>>,
+    pub variables: Spanned<OrderedMap<Spanned<RawBvpVariable>>>,
+    #[serde(default)]
+    pub parameters: OrderedMap<Spanned<RawBvpParameter>>,
+    pub ode: Spanned<OrderedMap<Spanned<Formula>>>,
+    #[serde(default)]
+    pub boundary_condition: Vec<Spanned<RawBoundary>>,
+    pub guess_table: Option<Spanned<RawGuessTable>>,
+}
+
+// ---------------------------------------------------------------------------------------
+// Conversion.
 
 /// Default number of nodes per region of the initial mesh when the file gives none.
 pub const DEFAULT_GUESS_NODES: usize = 11;

@@ -10,10 +10,12 @@
 //! (1-based) `y_l{k}` = y(tau_k-) and `y_r{k}` = y(tau_k+).
 
 use std::cell::RefCell;
+use std::fmt::{self, Write};
 
 use crate::bvp::{BvpGuess, BvpProblem};
 use crate::expr::{jacobian, CompileError, Expr, Tape, TapeScratch};
-use crate::ocp::model::{Constant, TIME};
+use crate::ocp::describe::plural;
+use crate::ocp::{Constant, TIME};
 
 /// Name of `var` at the left end `a`.
 #[must_use]
@@ -284,5 +286,50 @@ impl BvpProblem for BvpModel {
             dbc_dp[m * np..(m + 1) * np].copy_from_slice(&row[2 * rn..]);
         }
         true
+    }
+}
+
+impl fmt::Display for BvpModel {
+    /// Several lines: sizes, interval, constants, equations, parameters and boundary
+    /// conditions (what `pontryagin check` prints).
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut o = String::new();
+        writeln!(o, "boundary value problem `{}`", self.name)?;
+        if !self.description.is_empty() {
+            writeln!(o, "  {}", self.description.trim())?;
+        }
+        writeln!(
+            o,
+            "sizes: {}, {}, {}, {}",
+            plural(self.variables.len(), "variable"),
+            plural(self.parameters.len(), "parameter"),
+            plural(self.constants.len(), "constant"),
+            plural(self.bc.len(), "boundary condition")
+        )?;
+        writeln!(o, "interval: [{}, {}]", self.interval[0], self.interval[1])?;
+        if !self.interior.is_empty() {
+            writeln!(o, "interior points: {:?}", self.interior)?;
+        }
+        if !self.constants.is_empty() {
+            writeln!(o, "constants:")?;
+            for k in &self.constants {
+                writeln!(o, "  {} = {}", k.name, k.value)?;
+            }
+        }
+        writeln!(o, "equations:")?;
+        for (v, e) in self.variables.iter().zip(&self.rhs) {
+            writeln!(o, "  {v}' = {e}")?;
+        }
+        if !self.parameters.is_empty() {
+            writeln!(o, "parameters:")?;
+            for (p, g) in self.parameters.iter().zip(&self.parameter_guess) {
+                writeln!(o, "  {p} (guess {g})")?;
+            }
+        }
+        writeln!(o, "boundary conditions (= 0):")?;
+        for b in &self.bc {
+            writeln!(o, "  {b}")?;
+        }
+        f.write_str(o.trim_end())
     }
 }
