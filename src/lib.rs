@@ -4,7 +4,9 @@
 //! - [`expr`]: symbolic expressions (hash-consed DAG, differentiation, printing, f64 tapes);
 //! - [`ocp`]: the optimal-control model and the problem-file reader;
 //! - [`bvp`]: a two-point boundary value solver that knows nothing of optimal control;
-//! - [`direct`]: direct transcription and NLP solution (verification).
+//! - [`problem_file`]: plain-BVP files and the reader of either kind of problem file;
+//! - [`direct`]: direct transcription and NLP solution (verification);
+//! - [`compare`]: the analyses that run several solvers on one problem.
 
 pub mod bvp;
 pub mod compare;

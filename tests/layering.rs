@@ -43,8 +43,11 @@ const LAYERS: &[(&str, Knows)] = &[
 /// into `indirect`); the integrator drops this entry then.
 const PENDING: &[(&str, &str)] = &[("src/homotopy/mod.rs", "crate::indirect::Indirect")];
 
+/// The sources checked: this crate's `src/`, or the `src/` of the checkout named by the
+/// environment variable `LAYERING_ROOT` (to check another branch without building it).
 fn src_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("src")
+    let root = std::env::var_os("LAYERING_ROOT").map_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")), PathBuf::from);
+    root.join("src")
 }
 
 fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {

@@ -429,6 +429,24 @@ fn unreadable_file() {
     assert!(err.contains("--> /nonexistent/problem.toml"), "{err}");
 }
 
+/// The OCP-only reader of `ocp` gives the dispatcher's errors for an OCP file, the same
+/// `Ocp` for a valid one, and refuses a BVP file without reading its model.
+#[test]
+fn ocp_reader_agrees_with_the_dispatcher() {
+    use pontryagin::ocp::{parse_ocp, read_ocp_file};
+    use pontryagin::problem_file::Problem;
+    let Ok(Problem::Ocp(o)) = parse_problem("problem.toml", BASE) else { panic!("BASE is an OCP") };
+    assert_eq!(parse_ocp("problem.toml", BASE).unwrap(), *o);
+    for bad in [with("x = \"v\"", "x = \"v + w\""), "[ocp]\n[bvp]\n".to_owned(), "x = 1\n".to_owned(), "[ocp\n".to_owned()] {
+        assert_eq!(parse_ocp("problem.toml", &bad).unwrap_err().to_string(), error_of(&bad));
+    }
+    // a broken BVP file: the kind is refused first
+    let err = parse_ocp("problem.toml", &bvp_with("[ode]", "[odes]")).unwrap_err().to_string();
+    assert_eq!(err, "error: this is a BVP file ([bvp]); an optimal control problem ([ocp]) is needed here\n--> problem.toml\n");
+    let err = read_ocp_file("/nonexistent/problem.toml").unwrap_err().to_string();
+    assert!(err.starts_with("error: cannot read the file:"), "{err}");
+}
+
 #[test]
 fn bvp_definition_with_a_variable_in_a_boundary_condition() {
     let text = bvp_with("[variables]", "[definitions]\nslope = \"2*yp\"\n\n[variables]").replacen("equation = \"y_b = 0\"", "equation = \"y_b = slope\"", 1);
