@@ -34,7 +34,7 @@ use super::kernels::{axpy_lanes, dot, have_fma};
 pub struct AbdMatrix {
     /// Components per node.
     pub n: usize,
-    /// Parameters.
+    /// Number of unknown parameters `n_p` (the last `n_p` columns).
     pub n_p: usize,
     /// `region_start[r]` = first node of region `r`, `region_start[R]` = number of nodes `M`.
     pub region_start: Vec<usize>,
@@ -57,6 +57,7 @@ pub struct AbdMatrix {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 #[error("singular Newton matrix (zero pivot in unknown {column})")]
 pub struct SingularMatrix {
+    /// Global unknown index of the zero pivot (`k * n + i` for node `k`, then the parameters).
     pub column: usize,
 }
 

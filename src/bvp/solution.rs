@@ -30,8 +30,11 @@ pub enum BvpStatus {
     /// The model returned NaN or infinity at time `t` in component `component` (of the
     /// derivative, or of the bc residual for `EvalSource::Bc*`, where `t` is `a`).
     NonFinite {
+        /// Time of the evaluation (`a` for the boundary conditions).
         t: f64,
+        /// Component of the derivative, or row of the bc residual.
         component: usize,
+        /// The model function that produced it.
         source: EvalSource,
     },
     /// The collocation equations were solved, but the boundary conditions could not be
@@ -82,7 +85,7 @@ pub struct BvpSolution {
     pub y: Vec<f64>,
     /// Derivatives `F(t_k, y_k, p)` at the nodes, node-major.
     pub yp: Vec<f64>,
-    /// Parameters.
+    /// The unknown parameters `p` (`n_p` values).
     pub p: Vec<f64>,
     /// Relative rms residual of each interval, in mesh order, skipping the zero-length
     /// interface gaps (`mesh.len() - R` entries). Empty if the run stopped before they were
