@@ -77,6 +77,7 @@ pub const DEFAULT_GUESS_NODES: usize = 11;
 /// A BVP file: the model, the initial guess and the solver settings it asks for.
 #[derive(Debug)]
 pub struct BvpFile {
+    /// The problem, compiled.
     pub model: BvpModel,
     /// `BvpSettings::default()` with the file's `tolerance` and `max_nodes`.
     pub settings: BvpSettings,

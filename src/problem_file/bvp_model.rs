@@ -43,9 +43,19 @@ pub fn after_symbol_name(var: &str, k: usize) -> String {
 pub enum GuessSpec {
     /// `y_i(t)` per variable: expressions in `t` and constants, on a uniform mesh with
     /// `nodes` nodes per region.
-    Formulas { values: Vec<Expr>, nodes: usize },
+    Formulas {
+        /// `y_i(t)`, one per variable.
+        values: Vec<Expr>,
+        /// Nodes per region of the initial mesh.
+        nodes: usize,
+    },
     /// Tabulated: mesh `t` and one column per variable.
-    Table { t: Vec<f64>, columns: Vec<Vec<f64>> },
+    Table {
+        /// The mesh, from `a` to `b`.
+        t: Vec<f64>,
+        /// One column of values on `t` per variable, in variable order.
+        columns: Vec<Vec<f64>>,
+    },
 }
 
 struct Tapes {
@@ -66,8 +76,11 @@ struct Scratch {
 
 /// A BVP given by expressions. Fields describe the problem; the compiled tapes are private.
 pub struct BvpModel {
+    /// The problem's name (`bvp` if the file gives none).
     pub name: String,
+    /// Free text from the file.
     pub description: String,
+    /// Named constants (plain numbers), inputs of every tape.
     pub constants: Vec<Constant>,
     /// Names of the components of `y`, in order.
     pub variables: Vec<String>,
