@@ -17,3 +17,5 @@ pub mod indirect;
 pub mod ocp;
 pub mod problem_file;
 pub mod report;
+#[doc(hidden)]
+pub mod test_models;

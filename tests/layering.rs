@@ -41,7 +41,10 @@ const LAYERS: &[(&str, Knows)] = &[
 /// References tolerated until the change that removes them lands: (file, text on the line).
 /// `impl Family for Indirect` in homotopy is removed by the law change (the impl moves
 /// into `indirect`); the integrator drops this entry then.
-const PENDING: &[(&str, &str)] = &[("src/homotopy/mod.rs", "crate::indirect::Indirect")];
+/// `homotopy` also re-exports the model's stage spacing, `ocp::Spacing` (one vocabulary for
+/// both); that one name, not the rest of `ocp`, is known to it.
+const PENDING: &[(&str, &str)] =
+    &[("src/homotopy/mod.rs", "crate::indirect::Indirect"), ("src/homotopy/mod.rs", "pub use crate::ocp::Spacing;")];
 
 /// The sources checked: this crate's `src/`, or the `src/` of the checkout named by the
 /// environment variable `LAYERING_ROOT` (to check another branch without building it).

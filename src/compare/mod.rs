@@ -20,7 +20,7 @@ pub use verify::{verify, VerifyError, VerifyReport, VerifySettings};
 use crate::direct::{solve_direct, DirectError, DirectSettings, DirectSolution};
 use crate::homotopy::StepSettings;
 use crate::indirect::pipeline::{solve_ocp_with, SolveOcpError};
-use crate::indirect::scop::{map_state_constraint_methods, solve_scop_with, ScopError, ScopSettings, ScopStatus};
+use crate::indirect::scop::{solve_scop_with, ScopError, ScopSettings, ScopStatus};
 use crate::indirect::{IndirectSettings, OcpSolution, RunStatus};
 use crate::ocp::{Ocp, StateConstraintMethod};
 pub use crate::report::compare::{CompareMethod, CompareSummary, MethodRow, RowStatus};
@@ -155,7 +155,7 @@ pub enum CompareError {
 /// constraint switched to the FDA gets [`DEFAULT_FDA_DT`], to the penalty `eps`.
 #[must_use]
 pub fn variant(ocp: &Ocp, method: CompareMethod, eps: f64) -> Ocp {
-    map_state_constraint_methods(ocp, |m| match (method, m) {
+    ocp.map_state_constraint_methods(|m| match (method, m) {
         (CompareMethod::Fda, StateConstraintMethod::Fda { .. } | StateConstraintMethod::Taylor { .. }) => m.clone(),
         (CompareMethod::Fda, _) => StateConstraintMethod::fda(DEFAULT_FDA_DT),
         (CompareMethod::Penalty, StateConstraintMethod::Penalty { .. }) => m.clone(),

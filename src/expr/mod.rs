@@ -26,8 +26,6 @@
 //! `tape` (compiled evaluation).
 
 pub mod calculus;
-#[doc(hidden)]
-pub mod models;
 pub mod node;
 mod parse;
 mod print;
