@@ -30,6 +30,8 @@ const LAYERS: &[(&str, Knows)] = &[
     ("indirect", Knows::Before),
     // direct: direct transcription of the same Ocp + IPOPT (verification)
     ("direct", Knows::Before),
+    // test_models: the paper's problems as values, for tests (#[doc(hidden)])
+    ("test_models", Knows::Before),
     // report: output records, CSV/JSON writers, SVG plots
     ("report", Knows::Before),
     // compare: the analyses that run several solvers on one problem (compare, verify)
@@ -37,6 +39,9 @@ const LAYERS: &[(&str, Knows)] = &[
     // cli: the command line (src/cli/, src/main.rs) over the library
     ("cli", Knows::Before),
 ];
+
+/// Fixtures that the tests of any layer may name (their own imports are checked).
+const FIXTURES: &[&str] = &["test_models"];
 
 /// References tolerated until the change that removes them lands: (file, text on the line).
 /// `impl Family for Indirect` in homotopy is removed by the law change (the impl moves
@@ -155,7 +160,7 @@ fn violations(files: &[(String, String)]) -> Vec<String> {
         for (n, line) in text.lines().enumerate() {
             let code = code_of(line);
             for target in referenced(code) {
-                if position(&target).is_none() || may_know(&layer, &target) {
+                if position(&target).is_none() || may_know(&layer, &target) || FIXTURES.contains(&target.as_str()) {
                     continue; // not a layer (e.g. `crate::Error`), or allowed
                 }
                 if PENDING.iter().any(|(f, t)| f == rel && code.contains(t)) {
