@@ -2,7 +2,7 @@
 //! The rendered messages are insta snapshots (tests/snapshots/); they are a public
 //! interface, review changes to them like changes to an API.
 
-use pontryagin::ocp::parse_problem;
+use pontryagin::problem_file::parse_problem;
 
 /// A valid one-state OCP to which each test applies one defect.
 const BASE: &str = r#"[ocp]
@@ -424,9 +424,27 @@ fn no_states() {
 
 #[test]
 fn unreadable_file() {
-    let err = pontryagin::ocp::read_problem_file("/nonexistent/problem.toml").unwrap_err().to_string();
+    let err = pontryagin::problem_file::read_problem_file("/nonexistent/problem.toml").unwrap_err().to_string();
     assert!(err.starts_with("error: cannot read the file:"), "{err}");
     assert!(err.contains("--> /nonexistent/problem.toml"), "{err}");
+}
+
+/// The OCP-only reader of `ocp` gives the dispatcher's errors for an OCP file, the same
+/// `Ocp` for a valid one, and refuses a BVP file without reading its model.
+#[test]
+fn ocp_reader_agrees_with_the_dispatcher() {
+    use pontryagin::ocp::{parse_ocp, read_ocp_file};
+    use pontryagin::problem_file::Problem;
+    let Ok(Problem::Ocp(o)) = parse_problem("problem.toml", BASE) else { panic!("BASE is an OCP") };
+    assert_eq!(parse_ocp("problem.toml", BASE).unwrap(), *o);
+    for bad in [with("x = \"v\"", "x = \"v + w\""), "[ocp]\n[bvp]\n".to_owned(), "x = 1\n".to_owned(), "[ocp\n".to_owned()] {
+        assert_eq!(parse_ocp("problem.toml", &bad).unwrap_err().to_string(), error_of(&bad));
+    }
+    // a broken BVP file: the kind is refused first
+    let err = parse_ocp("problem.toml", &bvp_with("[ode]", "[odes]")).unwrap_err().to_string();
+    assert_eq!(err, "error: this is a BVP file ([bvp]); an optimal control problem ([ocp]) is needed here\n--> problem.toml\n");
+    let err = read_ocp_file("/nonexistent/problem.toml").unwrap_err().to_string();
+    assert!(err.starts_with("error: cannot read the file:"), "{err}");
 }
 
 #[test]

@@ -3,7 +3,8 @@
 //! the problem's automatic schedule, eps = 1e-3.
 
 use pontryagin::indirect::{solve_ocp, ConstraintKind, IndirectSettings, RunStatus};
-use pontryagin::ocp::{read_problem_file, Ocp, Problem, StateConstraintMethod};
+use pontryagin::ocp::{Ocp, StateConstraintMethod};
+use pontryagin::problem_file::{read_problem_file, Problem};
 
 /// The true optimum (bench/reference/direct_reference.json, "one_link").
 const J_OPT: f64 = 2.1212365605905;

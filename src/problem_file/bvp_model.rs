@@ -10,10 +10,12 @@
 //! (1-based) `y_l{k}` = y(tau_k-) and `y_r{k}` = y(tau_k+).
 
 use std::cell::RefCell;
+use std::fmt::{self, Write};
 
 use crate::bvp::{BvpGuess, BvpProblem};
 use crate::expr::{jacobian, CompileError, Expr, Tape, TapeScratch};
-use crate::ocp::model::{Constant, TIME};
+use crate::ocp::describe::plural;
+use crate::ocp::{Constant, TIME};
 
 /// Name of `var` at the left end `a`.
 #[must_use]
@@ -41,9 +43,19 @@ pub fn after_symbol_name(var: &str, k: usize) -> String {
 pub enum GuessSpec {
     /// `y_i(t)` per variable: expressions in `t` and constants, on a uniform mesh with
     /// `nodes` nodes per region.
-    Formulas { values: Vec<Expr>, nodes: usize },
+    Formulas {
+        /// `y_i(t)`, one per variable.
+        values: Vec<Expr>,
+        /// Nodes per region of the initial mesh.
+        nodes: usize,
+    },
     /// Tabulated: mesh `t` and one column per variable.
-    Table { t: Vec<f64>, columns: Vec<Vec<f64>> },
+    Table {
+        /// The mesh, from `a` to `b`.
+        t: Vec<f64>,
+        /// One column of values on `t` per variable, in variable order.
+        columns: Vec<Vec<f64>>,
+    },
 }
 
 struct Tapes {
@@ -64,8 +76,11 @@ struct Scratch {
 
 /// A BVP given by expressions. Fields describe the problem; the compiled tapes are private.
 pub struct BvpModel {
+    /// The problem's name (`bvp` if the file gives none).
     pub name: String,
+    /// Free text from the file.
     pub description: String,
+    /// Named constants (plain numbers), inputs of every tape.
     pub constants: Vec<Constant>,
     /// Names of the components of `y`, in order.
     pub variables: Vec<String>,
@@ -284,5 +299,50 @@ impl BvpProblem for BvpModel {
             dbc_dp[m * np..(m + 1) * np].copy_from_slice(&row[2 * rn..]);
         }
         true
+    }
+}
+
+impl fmt::Display for BvpModel {
+    /// Several lines: sizes, interval, constants, equations, parameters and boundary
+    /// conditions (what `pontryagin check` prints).
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut o = String::new();
+        writeln!(o, "boundary value problem `{}`", self.name)?;
+        if !self.description.is_empty() {
+            writeln!(o, "  {}", self.description.trim())?;
+        }
+        writeln!(
+            o,
+            "sizes: {}, {}, {}, {}",
+            plural(self.variables.len(), "variable"),
+            plural(self.parameters.len(), "parameter"),
+            plural(self.constants.len(), "constant"),
+            plural(self.bc.len(), "boundary condition")
+        )?;
+        writeln!(o, "interval: [{}, {}]", self.interval[0], self.interval[1])?;
+        if !self.interior.is_empty() {
+            writeln!(o, "interior points: {:?}", self.interior)?;
+        }
+        if !self.constants.is_empty() {
+            writeln!(o, "constants:")?;
+            for k in &self.constants {
+                writeln!(o, "  {} = {}", k.name, k.value)?;
+            }
+        }
+        writeln!(o, "equations:")?;
+        for (v, e) in self.variables.iter().zip(&self.rhs) {
+            writeln!(o, "  {v}' = {e}")?;
+        }
+        if !self.parameters.is_empty() {
+            writeln!(o, "parameters:")?;
+            for (p, g) in self.parameters.iter().zip(&self.parameter_guess) {
+                writeln!(o, "  {p} (guess {g})")?;
+            }
+        }
+        writeln!(o, "boundary conditions (= 0):")?;
+        for b in &self.bc {
+            writeln!(o, "  {b}")?;
+        }
+        f.write_str(o.trim_end())
     }
 }
