@@ -6,7 +6,7 @@
 
 use pontryagin::indirect::pipeline::{InertStage, SolveOcpError};
 use pontryagin::indirect::{solve_ocp, IndirectSettings, OcpRun, RunStatus};
-use pontryagin::ocp::file::{parse_problem, Problem};
+use pontryagin::problem_file::{parse_problem, Problem};
 use pontryagin::ocp::Ocp;
 
 /// examples/one_link_unconstrained.toml with the bound `umax` (declared `umax_value`), an

@@ -43,13 +43,10 @@ const LAYERS: &[(&str, Knows)] = &[
 /// Fixtures that the tests of any layer may name (their own imports are checked).
 const FIXTURES: &[&str] = &["test_models"];
 
-/// References tolerated until the change that removes them lands: (file, text on the line).
-/// `impl Family for Indirect` in homotopy is removed by the law change (the impl moves
-/// into `indirect`); the integrator drops this entry then.
-/// `homotopy` also re-exports the model's stage spacing, `ocp::Spacing` (one vocabulary for
-/// both); that one name, not the rest of `ocp`, is known to it.
-const PENDING: &[(&str, &str)] =
-    &[("src/homotopy/mod.rs", "crate::indirect::Indirect"), ("src/homotopy/mod.rs", "pub use crate::ocp::Spacing;")];
+/// Single names a layer may use from a later one: (file, text on the line). `homotopy` uses
+/// the model's stage spacing `ocp::Spacing` (a plain enum: one vocabulary for the file's
+/// stages and the step control), and nothing else of `ocp`.
+const ALLOWED: &[(&str, &str)] = &[("src/homotopy/mod.rs", "pub use crate::ocp::Spacing;")];
 
 /// The sources checked: this crate's `src/`, or the `src/` of the checkout named by the
 /// environment variable `LAYERING_ROOT` (to check another branch without building it).
@@ -163,7 +160,7 @@ fn violations(files: &[(String, String)]) -> Vec<String> {
                 if position(&target).is_none() || may_know(&layer, &target) || FIXTURES.contains(&target.as_str()) {
                     continue; // not a layer (e.g. `crate::Error`), or allowed
                 }
-                if PENDING.iter().any(|(f, t)| f == rel && code.contains(t)) {
+                if ALLOWED.iter().any(|(f, t)| f == rel && code.contains(t)) {
                     continue;
                 }
                 bad.push(format!("{rel}:{}: {layer} imports {target}: {}", n + 1, line.trim()));
