@@ -6,7 +6,7 @@
 
 use std::time::Instant;
 
-use pontryagin::indirect::{solve_ocp, IndirectSettings, RunStatus};
+use pontryagin::indirect::{solve_ocp, SolveSettings, RunStatus};
 
 /// direct_reference.json: "one_link_fda".best_cost and "one_link".best_cost.
 const DIRECT_FDA: f64 = 2.1212368823307584;
@@ -25,7 +25,7 @@ fn main() {
         }
     };
     let start = Instant::now();
-    let run = match solve_ocp(&ocp, &IndirectSettings::default(), Some(&schedule), None) {
+    let run = match solve_ocp(&ocp, &SolveSettings::default(), Some(&schedule), None) {
         Ok(r) => r,
         Err(e) => {
             eprintln!("{e}");

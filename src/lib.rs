@@ -13,3 +13,6 @@ pub mod homotopy;
 pub mod indirect;
 pub mod ocp;
 pub mod report;
+
+pub use indirect::{ScheduleChoice, SolveSettings, Solver};
+pub use ocp::{SettingsError, SettingsOverlay};

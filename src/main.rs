@@ -67,8 +67,6 @@ enum Command {
         /// Homotopy schedule [default: the problem's first].
         #[arg(long)]
         schedule: Option<String>,
-        #[arg(long, allow_hyphen_values = true, help = cli::scop_tol_help())]
-        scop_tol: Option<f64>,
         #[arg(long, value_enum, help = cli::method_help())]
         method: Option<cli::compare::StateMethodArg>,
         /// Penalty eps (eq 33) for constraints switched to the penalty by --method.
@@ -144,8 +142,6 @@ enum Command {
         /// Penalty eps (eq 33) for constraints the file declares with another method.
         #[arg(long, allow_hyphen_values = true, default_value_t = cli::compare::DEFAULT_PENALTY_EPS)]
         eps: f64,
-        #[arg(long, allow_hyphen_values = true, help = cli::scop_tol_help())]
-        scop_tol: Option<f64>,
         /// Uniform mesh intervals of the direct solve.
         #[arg(long, default_value_t = cli::verify::DEFAULT_INTERVALS)]
         nodes: usize,
@@ -199,15 +195,15 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Check { file } => cli::check::run(&file),
         Command::Bvp { file, out, quiet } => cli::bvp::run(&file, out, quiet),
-        Command::Solve { file, out, quiet, json, schedule, scop_tol, method, penalty_eps, softness, solver } => {
-            cli::solve::run(&cli::solve::SolveOptions { file, out, quiet, json, schedule, scop_tol, method, penalty_eps, softness, solver })
+        Command::Solve { file, out, quiet, json, schedule, method, penalty_eps, softness, solver } => {
+            cli::solve::run(&cli::solve::SolveOptions { file, out, quiet, json, schedule, method, penalty_eps, softness, solver })
         }
         Command::Derive { file, latex, homotopy } => cli::derive::run(&file, latex, homotopy),
         Command::Verify { file, out, nodes, scheme, schedule, quiet, json, solver } => {
             cli::verify::run(&cli::verify::VerifyOptions { file, out, intervals: nodes, scheme, schedule, quiet, json, solver })
         }
-        Command::Compare { file, methods, out, json, quiet, schedule, eps, scop_tol, nodes, solver } => {
-            cli::compare::run(&cli::compare::CompareOptions { file, methods, out, json, quiet, schedule, eps, scop_tol, intervals: nodes, solver })
+        Command::Compare { file, methods, out, json, quiet, schedule, eps, nodes, solver } => {
+            cli::compare::run(&cli::compare::CompareOptions { file, methods, out, json, quiet, schedule, eps, intervals: nodes, solver })
         }
         Command::Plot { files, labels, panels, scale, bounds, split, x, title, out, quiet } => {
             cli::plot::run(&cli::plot::PlotOptions {

@@ -22,7 +22,7 @@ use std::collections::HashSet;
 use common::*;
 use pontryagin::bvp;
 use pontryagin::indirect::scop::{solve_scop, ScopSettings, ScopStatus};
-use pontryagin::indirect::{solve_ocp, ConstraintKind, IndirectSettings, OcpSolution, RunStatus};
+use pontryagin::indirect::{solve_ocp, ConstraintKind, SolveSettings, OcpSolution, RunStatus};
 use pontryagin::ocp::{Ocp, StateConstraintMethod};
 
 /// Every constraint of the file appears in the library's report, each violated by at most
@@ -205,10 +205,10 @@ fn one_link_penalty() {
 #[test]
 fn one_link_scop() {
     let ocp = load_ocp("one_link_scop.toml");
-    let err = solve_ocp(&ocp, &IndirectSettings::default(), None, None).unwrap_err();
+    let err = solve_ocp(&ocp, &SolveSettings::default(), None, None).unwrap_err();
     assert!(err.to_string().contains("solve_scop"), "{err}");
     let settings = ScopSettings::default();
-    let run = solve_scop(&ocp, &IndirectSettings::default(), &settings, None).unwrap();
+    let run = solve_scop(&ocp, &SolveSettings::default(), &settings, None).unwrap();
     eprintln!(
         "scop: {:?}, {} iterations, {} points, violation {:?}",
         run.status,

@@ -4,7 +4,7 @@
 
 use pontryagin::bvp::BvpSolution;
 use pontryagin::homotopy::StepReport;
-use pontryagin::indirect::{solve_ocp, IndirectSettings, RunStatus, SolveObserver};
+use pontryagin::indirect::{solve_ocp, SolveSettings, RunStatus, SolveObserver};
 use pontryagin::ocp::{read_problem_file, Problem};
 
 /// direct_reference.json "one_link_fda".best_cost.
@@ -34,7 +34,7 @@ impl SolveObserver for Log {
 #[test]
 fn one_link_automatic_from_zero_guess() {
     let mut log = Log::default();
-    let run = solve_ocp(&example("one_link.toml"), &IndirectSettings::default(), Some("auto"), Some(&mut log)).unwrap();
+    let run = solve_ocp(&example("one_link.toml"), &SolveSettings::default(), Some("auto"), Some(&mut log)).unwrap();
     for l in &log.0 {
         eprintln!("{l:?}");
     }
@@ -55,7 +55,7 @@ fn one_link_automatic_from_zero_guess() {
 #[test]
 fn van_der_pol_automatic_from_zero_guess() {
     let mut log = Log::default();
-    let run = solve_ocp(&example("van_der_pol.toml"), &IndirectSettings::default(), None, Some(&mut log)).unwrap();
+    let run = solve_ocp(&example("van_der_pol.toml"), &SolveSettings::default(), None, Some(&mut log)).unwrap();
     for l in &log.0 {
         eprintln!("{l:?}");
     }

@@ -8,13 +8,13 @@ use alloc_common::count_allocations;
 use pontryagin::bvp::BvpProblem;
 use pontryagin::indirect::models::one_link;
 use pontryagin::indirect::normal::SvicMethod;
-use pontryagin::indirect::{Indirect, IndirectSettings};
+use pontryagin::indirect::{Indirect, SolveSettings};
 
 #[test]
 fn callbacks_do_not_allocate() {
     let ind = Indirect::new(
         &one_link(Some(SvicMethod::Fda { dt: 1e-3.into() })),
-        &IndirectSettings::default(),
+        &SolveSettings::default(),
     )
     .unwrap();
     let prob = &ind.bvp;

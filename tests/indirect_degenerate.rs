@@ -12,7 +12,7 @@ use alloc_common::count_allocations;
 use pontryagin::bvp::BvpProblem;
 use pontryagin::expr::Expr;
 use pontryagin::indirect::normal::{BoundaryValue, NormalOcp};
-use pontryagin::indirect::{Indirect, IndirectSettings, InfeasiblePolicy, LawSettings};
+use pontryagin::indirect::{Indirect, SolveSettings, InfeasiblePolicy, LawSettings};
 
 fn fixed(v: f64) -> BoundaryValue {
     BoundaryValue::Fixed(Expr::constant(v))
@@ -33,7 +33,7 @@ fn law(
     p.set_dynamics(&x2, u2.clone());
     p.running_cost = 0.5 * (u1.powi(2) + u2.powi(2));
     p.mixed_constraint("h", h(&u1, &u2));
-    let s = IndirectSettings {
+    let s = SolveSettings {
         law: LawSettings {
             infeasible: policy,
             enumerate_dependent,

@@ -8,7 +8,7 @@ use pontryagin::homotopy::{run, FixedSchedule};
 use pontryagin::indirect::models::{one_link, van_der_pol};
 use pontryagin::indirect::normal::{BoundaryValue, Horizon, NormalOcp, SvicMethod};
 use pontryagin::indirect::{
-    derive_conditions, run_chain, ChainOptions, Indirect, IndirectSettings, JacobianMode,
+    derive_conditions, run_chain, ChainOptions, Indirect, SolveSettings, JacobianMode,
     LawSettings, MultiplierHomotopy,
 };
 
@@ -182,7 +182,7 @@ fn check_jacobians(ind: &Indirect, sol: &BvpSolution, times: &[f64]) {
 #[test]
 fn analytic_jacobian_matches_fd_one_link_fda() {
     let p = one_link(Some(SvicMethod::Fda { dt: 1e-3.into() }));
-    let settings = IndirectSettings {
+    let settings = SolveSettings {
         multiplier_homotopy: MultiplierHomotopy::FactorC,
         ..Default::default()
     };
@@ -211,7 +211,7 @@ fn analytic_jacobian_matches_fd_one_link_fda() {
 /// Van der Pol: on the arcs of the lower / upper bound (t = 0.02, 1.2) and off them.
 #[test]
 fn analytic_jacobian_matches_fd_van_der_pol() {
-    let ind = Indirect::new(&van_der_pol(None), &IndirectSettings::default()).unwrap();
+    let ind = Indirect::new(&van_der_pol(None), &SolveSettings::default()).unwrap();
     let run = ind.solve(&ind.zero_guess(15), None).unwrap();
     assert!(run.bvp.status.is_converged());
     check_jacobians(&ind, &run.bvp, &[0.02, 0.5, 1.2, 3.0]);
@@ -236,7 +236,7 @@ fn analytic_jacobian_matches_fd_free_time_with_nonlinear_control() {
         t0: 0.0,
         tf_guess: 1.0,
     };
-    let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
+    let ind = Indirect::new(&p, &SolveSettings::default()).unwrap();
     let guess = BvpGuess::from_fn(&ind.bvp, 0.0, 1.0, 11, &ind.param_guess(), |t, _, y| {
         y.fill(0.0);
         y[0] = t;
@@ -250,8 +250,8 @@ fn analytic_jacobian_matches_fd_free_time_with_nonlinear_control() {
 /// The finite-difference fallback converges to the same solution as the analytic Jacobian.
 #[test]
 fn fd_jacobian_fallback_gives_the_same_solution() {
-    let analytic = Indirect::new(&van_der_pol(None), &IndirectSettings::default()).unwrap();
-    let s = IndirectSettings {
+    let analytic = Indirect::new(&van_der_pol(None), &SolveSettings::default()).unwrap();
+    let s = SolveSettings {
         law: LawSettings {
             jacobian: JacobianMode::FiniteDifference,
             ..Default::default()
@@ -273,9 +273,9 @@ fn fd_jacobian_fallback_gives_the_same_solution() {
 /// where it is exact.
 #[test]
 fn closed_form_and_active_set_agree() {
-    let closed = Indirect::new(&van_der_pol(None), &IndirectSettings::default()).unwrap();
+    let closed = Indirect::new(&van_der_pol(None), &SolveSettings::default()).unwrap();
     assert!(closed.bvp.uses_closed_form());
-    let s = IndirectSettings {
+    let s = SolveSettings {
         law: LawSettings {
             closed_form: false,
             ..Default::default()
@@ -286,7 +286,7 @@ fn closed_form_and_active_set_agree() {
     assert!(!general.bvp.uses_closed_form());
     let fda = Indirect::new(
         &one_link(Some(SvicMethod::Fda { dt: 1e-3.into() })),
-        &IndirectSettings::default(),
+        &SolveSettings::default(),
     )
     .unwrap();
     assert!(!fda.bvp.uses_closed_form());

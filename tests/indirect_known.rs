@@ -3,7 +3,7 @@
 use pontryagin::bvp::BvpGuess;
 use pontryagin::expr::Expr;
 use pontryagin::indirect::normal::{BoundaryValue, BoundaryValue::*, End, Horizon, NormalOcp, ParamBound};
-use pontryagin::indirect::{Indirect, IndirectRun, IndirectSettings, OcpSolution};
+use pontryagin::indirect::{Indirect, IndirectRun, SolveSettings, OcpSolution};
 
 const INF: f64 = f64::INFINITY;
 
@@ -30,7 +30,7 @@ fn double_integrator(
 /// Solves `p` (default settings) from `guess(&indirect)`, asserting that the BVP
 /// converged: the run and its solution in the user's variables.
 fn solve(p: &NormalOcp, guess: impl FnOnce(&Indirect) -> BvpGuess) -> (IndirectRun, OcpSolution) {
-    let ind = Indirect::new(p, &IndirectSettings::default()).unwrap();
+    let ind = Indirect::new(p, &SolveSettings::default()).unwrap();
     let run = ind.solve(&guess(&ind), None).unwrap();
     assert!(run.bvp.status.is_converged(), "{}: {:?} {:?}", p.name, run.bvp.status, run.diagnostic);
     let sol = ind.solution(&run.bvp);

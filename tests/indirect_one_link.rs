@@ -7,7 +7,7 @@ use pontryagin::bvp::BvpSolution;
 use pontryagin::homotopy::{run, Continuation, ContinuationStatus, FixedSchedule};
 use pontryagin::indirect::models::{one_link, van_der_pol};
 use pontryagin::indirect::normal::SvicMethod;
-use pontryagin::indirect::{Indirect, IndirectSettings, MultiplierHomotopy, OcpSolution};
+use pontryagin::indirect::{Indirect, SolveSettings, MultiplierHomotopy, OcpSolution};
 
 /// direct_reference.json "one_link_fda".best_cost (error estimate 4.5e-10): the direct
 /// optimum of the FDA problem (mixed constraint x2 + f2 dt <= 0.4, dt = 0.001).
@@ -53,7 +53,7 @@ fn report(sol: &OcpSolution, last: &BvpSolution) {
 #[test]
 fn one_link_fda_paper_schedule_from_zero() {
     let p = one_link(Some(SvicMethod::Fda { dt: 1e-3.into() }));
-    let settings = IndirectSettings {
+    let settings = SolveSettings {
         multiplier_homotopy: MultiplierHomotopy::FactorC,
         ..Default::default()
     };
@@ -99,7 +99,7 @@ fn one_link_fda_paper_schedule_from_zero() {
 /// Without the state constraint (|u| <= 10 only), solved directly at c = 1 from zero.
 #[test]
 fn one_link_unconstrained_matches_direct() {
-    let ind = Indirect::new(&one_link(None), &IndirectSettings::default()).unwrap();
+    let ind = Indirect::new(&one_link(None), &SolveSettings::default()).unwrap();
     let run = ind.solve(&ind.zero_guess(15), None).unwrap();
     assert!(run.bvp.status.is_converged(), "{:?}", run.bvp.status);
     let sol = ind.solution(&run.bvp);
@@ -115,7 +115,7 @@ fn one_link_unconstrained_matches_direct() {
 /// Van der Pol with -0.3 <= u <= 1 (the lower bound is active on an arc), free x(5).
 #[test]
 fn van_der_pol_unconstrained_matches_direct() {
-    let ind = Indirect::new(&van_der_pol(None), &IndirectSettings::default()).unwrap();
+    let ind = Indirect::new(&van_der_pol(None), &SolveSettings::default()).unwrap();
     let run = ind.solve(&ind.zero_guess(15), None).unwrap();
     assert!(run.bvp.status.is_converged(), "{:?}", run.bvp.status);
     let sol = ind.solution(&run.bvp);

@@ -3,7 +3,7 @@
 //! bench/reference/direct_reference.json (best_cost, see tests/indirect_one_link.rs).
 
 use pontryagin::bvp::BvpSolution;
-use pontryagin::indirect::{solve_ocp, IndirectSettings, RunStatus, SolveObserver};
+use pontryagin::indirect::{solve_ocp, SolveSettings, RunStatus, SolveObserver};
 
 fn example(name: &str) -> pontryagin::ocp::Ocp {
     let path = format!("{}/examples/{name}", env!("CARGO_MANIFEST_DIR"));
@@ -29,7 +29,7 @@ fn one_link_file_paper_and_auto_schedules() {
         let mut log = Log(Vec::new());
         let run = solve_ocp(
             &ocp,
-            &IndirectSettings::default(),
+            &SolveSettings::default(),
             Some(schedule),
             Some(&mut log),
         )
@@ -58,7 +58,7 @@ fn unconstrained_files_without_state_constraints() {
         ("one_link_unconstrained.toml", 0.06878271129987919),
         ("van_der_pol_unconstrained.toml", 2.867261045221875),
     ] {
-        let run = solve_ocp(&example(file), &IndirectSettings::default(), None, None).unwrap();
+        let run = solve_ocp(&example(file), &SolveSettings::default(), None, None).unwrap();
         assert_eq!(run.status, RunStatus::Solved, "{file}");
         let sol = run.solution.unwrap();
         assert!(
@@ -77,7 +77,7 @@ fn van_der_pol_file_c_then_dt_continuation() {
     let mut log = Log(Vec::new());
     let run = solve_ocp(
         &example("van_der_pol.toml"),
-        &IndirectSettings::default(),
+        &SolveSettings::default(),
         None,
         Some(&mut log),
     )

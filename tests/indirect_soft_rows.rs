@@ -18,7 +18,7 @@
 use pontryagin::bvp::BvpProblem;
 use pontryagin::expr::Expr;
 use pontryagin::indirect::normal::{BoundaryValue, NormalOcp};
-use pontryagin::indirect::{Indirect, IndirectSettings};
+use pontryagin::indirect::{Indirect, SolveSettings};
 
 fn fixed(v: f64) -> BoundaryValue {
     BoundaryValue::Fixed(Expr::constant(v))
@@ -42,7 +42,7 @@ fn law_with_x(b: f64, rho: Expr, a: f64) -> Indirect {
     p.running_cost = 0.5 * (u1.powi(2) + u2.powi(2));
     p.mixed_constraint("h", u1 + 2.0 * u2 + a * x1.clone() - b);
     p.mixed.last_mut().expect("the row").softness = rho;
-    Indirect::new(&p, &IndirectSettings::default()).unwrap()
+    Indirect::new(&p, &SolveSettings::default()).unwrap()
 }
 
 /// Costates giving the unconstrained minimum u = (3, 3).
@@ -144,7 +144,7 @@ fn softness_depending_on_the_state_is_an_error() {
     p.running_cost = 0.5 * u1.powi(2);
     p.mixed_constraint("speed", u1 - 0.5);
     p.mixed.last_mut().expect("the row").softness = 1e-3 * x1.clone();
-    let err = Indirect::new(&p, &IndirectSettings::default()).unwrap_err().to_string();
+    let err = Indirect::new(&p, &SolveSettings::default()).unwrap_err().to_string();
     assert!(err.contains("speed") && err.contains("x1"), "{err}");
 }
 
@@ -168,7 +168,7 @@ fn mixed_constraint_softness_from_a_problem_file() {
         assert_eq!(ocp.eval_value(&m.softness, 1.0).unwrap(), 1e-3, "{}", m.name);
         assert_eq!(ocp.eval_value(&m.softness, 0.0).unwrap(), 2e-3, "{}", m.name);
     }
-    let ind = Indirect::from_ocp(&ocp, &IndirectSettings::default()).unwrap();
+    let ind = Indirect::from_ocp(&ocp, &SolveSettings::default()).unwrap();
     let soft: Vec<String> = ind.bvp.conditions.softness.iter().map(ToString::to_string).collect();
     assert_eq!(soft.len(), 2);
     assert!(soft.iter().all(|s| s.contains("rho")), "{soft:?}");

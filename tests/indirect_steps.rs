@@ -7,7 +7,7 @@ use pontryagin::homotopy::{run, ContinuationStatus, FixedSchedule};
 use pontryagin::indirect::models::one_link;
 use pontryagin::indirect::normal::{BoundaryValue::*, Horizon, NormalOcp, ParamBound, SvicMethod};
 use pontryagin::indirect::{
-    derive_report, run_chain, steps, ChainOptions, Indirect, IndirectError, IndirectSettings,
+    derive_report, run_chain, steps, ChainOptions, Indirect, IndirectError, SolveSettings,
     InfeasiblePolicy, LawSettings, PointDiagnostic,
 };
 
@@ -28,7 +28,7 @@ fn integral_constraint_becomes_a_state() {
         p.set_dynamics(&x, u.clone());
         p.running_cost = 0.5 * u.powi(2);
         p.integral_constraint("area", x.clone(), Expr::constant(1.0));
-        let s = IndirectSettings {
+        let s = SolveSettings {
             chain: ChainOptions { cost_state },
             ..Default::default()
         };
@@ -72,7 +72,7 @@ fn parameter_with_bounds_by_substitution() {
         p.set_dynamics(&x, &b + &u);
         p.running_cost = 0.5 * u.powi(2);
         p.terminal_cost = 0.5 * b.powi(2);
-        let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
+        let ind = Indirect::new(&p, &SolveSettings::default()).unwrap();
         let run = ind.solve(&ind.zero_guess(11), None).unwrap();
         assert!(
             run.bvp.status.is_converged(),
@@ -182,7 +182,7 @@ fn non_convex_hamiltonian_is_diagnosed() {
     let u = p.control("u", -1.0, 1.0);
     p.set_dynamics(&x, u.clone());
     p.running_cost = x.powi(2);
-    let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
+    let ind = Indirect::new(&p, &SolveSettings::default()).unwrap();
     let run = ind.solve(&ind.zero_guess(11), None).unwrap();
     assert!(
         matches!(run.bvp.status, BvpStatus::NonFinite { .. }),
@@ -205,7 +205,7 @@ fn non_convex_hamiltonian_is_diagnosed() {
 fn infeasible_point_is_diagnosed_or_resolved_by_policy() {
     let p = one_link(Some(SvicMethod::Fda { dt: 1e-3.into() }));
     let y = [0.0, 0.5, 0.0, 0.0];
-    let s = IndirectSettings {
+    let s = SolveSettings {
         law: LawSettings {
             infeasible: InfeasiblePolicy::Fail,
             ..Default::default()
@@ -227,7 +227,7 @@ fn infeasible_point_is_diagnosed_or_resolved_by_policy() {
         }
         other => panic!("expected Infeasible, got {other:?}"),
     }
-    let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
+    let ind = Indirect::new(&p, &SolveSettings::default()).unwrap();
     let pt = ind.bvp.point(0.25, &y, &[]).unwrap();
     let bound = 2.0 * ((0.4 - 0.5) / 1e-3 + 3.0 * 0.5);
     assert!((pt.u[0] - bound).abs() < 1e-9, "u = {}", pt.u[0]);
@@ -245,7 +245,7 @@ fn infeasible_point_is_diagnosed_or_resolved_by_policy() {
 fn one_link_problem_file_with_paper_schedule() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/one_link.toml");
     let ocp = pontryagin::ocp::read_ocp_file(path).unwrap();
-    let mut ind = Indirect::from_ocp(&ocp, &IndirectSettings::default()).unwrap();
+    let mut ind = Indirect::from_ocp(&ocp, &SolveSettings::default()).unwrap();
     let guess = ind.zero_guess(15);
     let bs = ind.settings.bvp.clone();
     let cont = run(

@@ -3,13 +3,13 @@
 #![cfg(feature = "ipopt")]
 
 use pontryagin::direct::{NlpSettings, Scheme, Transcription};
-use pontryagin::indirect::{solve_ocp, IndirectSettings, RunStatus};
+use pontryagin::indirect::{solve_ocp, SolveSettings, RunStatus};
 use pontryagin::ocp::models::one_link;
 
 #[test]
 fn one_link_direct_costates_match_indirect() {
     let ocp = one_link(false);
-    let run = solve_ocp(&ocp, &IndirectSettings::default(), None, None).unwrap();
+    let run = solve_ocp(&ocp, &SolveSettings::default(), None, None).unwrap();
     assert!(matches!(run.status, RunStatus::Solved), "indirect: {:?}", run.status);
     let ind = run.solution.unwrap();
     let settings = NlpSettings { tol: 1e-12, ..NlpSettings::default() };

@@ -5,7 +5,7 @@
 use proptest::prelude::*;
 
 use pontryagin::indirect::derive::{derive_report_ocp, DeriveOptions, Family};
-use pontryagin::indirect::{solve_ocp, IndirectSettings, RunStatus};
+use pontryagin::indirect::{solve_ocp, SolveSettings, RunStatus};
 use pontryagin::ocp::{parse_problem, BvpFile, Ocp, Problem};
 
 fn example(name: &str) -> String {
@@ -155,7 +155,7 @@ fn one_link_with_definitions_is_the_example_and_solves_to_the_same_numbers() {
     assert_eq!(with, example_ocp);
     assert_eq!(with, ocp("written_out.toml", &written_out(&text)));
     assert_eq!(derive_text(&with, Family::Homotopy), derive_text(&example_ocp, Family::Homotopy));
-    let settings = IndirectSettings::default();
+    let settings = SolveSettings::default();
     let a = solve_ocp(&with, &settings, None, None).unwrap();
     let b = solve_ocp(&example_ocp, &settings, None, None).unwrap();
     assert_eq!(a.status, RunStatus::Solved);

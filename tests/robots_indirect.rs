@@ -9,7 +9,7 @@
 mod common;
 
 use pontryagin::bvp::BvpStatus;
-use pontryagin::indirect::{solve_ocp, IndirectSettings, OcpRun, OcpSolution, RunStatus};
+use pontryagin::indirect::{solve_ocp, SolveSettings, OcpRun, OcpSolution, RunStatus};
 use pontryagin::ocp::{ContinuationParameter, Ocp, Stage, StagePath, StepScale};
 
 /// Case A at eps = 1e-3: direct minimum time and cost, N = 800 (docs/robots.md sec. 1).
@@ -44,7 +44,7 @@ const PENALTY_EPS: f64 = 1e-3;
 /// Torque limits, N m (Table I).
 const U_MAX: [f64; 2] = [25.0, 9.0];
 
-fn solve(ocp: &Ocp, settings: &IndirectSettings) -> (OcpRun, OcpSolution) {
+fn solve(ocp: &Ocp, settings: &SolveSettings) -> (OcpRun, OcpSolution) {
     let run = solve_ocp(ocp, settings, None, None).expect("the problem is set up");
     assert_eq!(run.status, RunStatus::Solved, "{}: {:?}", ocp.name, run.status);
     let sol = run.solution.clone().expect("a solution");
@@ -84,7 +84,7 @@ fn min_state(ocp: &Ocp, sol: &OcpSolution, name: &str) -> f64 {
 #[test]
 fn case_a_solves_to_minimum_time_and_matches_the_direct_method() {
     let ocp = common::load("two_link_tocp.toml");
-    let (run, sol) = solve(&ocp, &IndirectSettings::default());
+    let (run, sol) = solve(&ocp, &SolveSettings::default());
     assert!((sol.final_time - TF_A).abs() < TF_TOL, "tf = {} vs direct {TF_A}", sol.final_time);
     assert!((sol.cost - J_A).abs() < J_TOL, "J = {} vs direct {J_A}", sol.cost);
     // u1: -, +, - ; u2: +, -, + (three arcs each, two switches)
@@ -103,7 +103,7 @@ fn case_a_solves_to_minimum_time_and_matches_the_direct_method() {
 #[test]
 fn case_b_solves_to_minimum_time_and_matches_the_direct_method() {
     let ocp = common::load("two_link_tocp_b.toml");
-    let (_, sol) = solve(&ocp, &IndirectSettings::default());
+    let (_, sol) = solve(&ocp, &SolveSettings::default());
     assert!((sol.final_time - TF_B).abs() < TF_TOL, "tf = {} vs direct {TF_B}", sol.final_time);
     assert!((sol.cost - J_B).abs() < J_TOL, "J = {} vs direct {J_B}", sol.cost);
     assert_bang_bang(&sol, [3, 3]);
@@ -123,7 +123,7 @@ fn case_a_eps_stage_reaches_the_bang_bang_time() {
         parameter: ContinuationParameter::Constant("eps".into()),
         path: StagePath::Automatic { from: 1e-3, to: 1e-5, scale: StepScale::Logarithmic },
     });
-    let mut settings = IndirectSettings::default();
+    let mut settings = SolveSettings::default();
     settings.bvp = settings.bvp.with_tol(1e-5);
     let (_, sol) = solve(&ocp, &settings);
     // measured: 1.254467307 s, 1.6e-8 below the direct value
@@ -139,7 +139,7 @@ fn case_a_eps_stage_reaches_the_bang_bang_time() {
 /// their bounds. With hard rows (rho = 0) the same run stops at c = 0.9575 (A) / 0.9978 (B).
 fn assert_constrained_fda(file: &str, tf_direct: f64, min_arc: f64) {
     let ocp = common::load(file);
-    let (_, sol) = solve(&ocp, &IndirectSettings::default());
+    let (_, sol) = solve(&ocp, &SolveSettings::default());
     let tf = sol.final_time;
     assert!((tf - tf_direct).abs() < TF_TOL_CONSTRAINED, "{file}: tf = {tf}, direct {tf_direct}");
     let w2 = common::state_index(&ocp, "w2");
@@ -181,7 +181,7 @@ fn constrained_files_by_the_penalty_reach_minimum_time() {
     use pontryagin::ocp::StateConstraintMethod;
     for (file, tf_direct) in [("two_link_tocp_constrained.toml", TF_A_CONSTRAINED), ("two_link_tocp_b_constrained.toml", TF_B_CONSTRAINED)] {
         let ocp = map_state_constraint_methods(&common::load(file), |_| StateConstraintMethod::penalty(PENALTY_EPS));
-        let (run, sol) = solve(&ocp, &IndirectSettings::default());
+        let (run, sol) = solve(&ocp, &SolveSettings::default());
         assert_eq!(run.status, RunStatus::Solved, "{file}: {:?}", run.status);
         assert_eq!(sol.c, 1.0, "{file}");
         let tf = sol.final_time;

@@ -3,7 +3,7 @@
 //! max g <= tol.
 
 use pontryagin::indirect::scop::{solve_scop, with_state_constraint_method, PointRule, ScopSettings, ScopStatus};
-use pontryagin::indirect::{ConstraintKind, IndirectSettings};
+use pontryagin::indirect::{ConstraintKind, SolveSettings};
 use pontryagin::ocp::{read_problem_file, Ocp, Problem, StateConstraintMethod};
 
 /// The true optimum (bench/reference/direct_reference.json, "one_link").
@@ -30,7 +30,7 @@ fn scop_one_link_reaches_tol() {
     let ocp = with_state_constraint_method(&one_link(), &StateConstraintMethod::Scop);
     let settings = ScopSettings::default();
     assert_eq!(settings.tol, 1e-3);
-    let run = solve_scop(&ocp, &IndirectSettings::default(), &settings, None).unwrap();
+    let run = solve_scop(&ocp, &SolveSettings::default(), &settings, None).unwrap();
     assert_eq!(run.status, ScopStatus::Feasible);
     let h = &run.violation_history;
     assert!((h[0] - 0.2811).abs() < 1e-3, "unconstrained max g = {}", h[0]);
@@ -83,7 +83,7 @@ fn scop_farthest_rule_hits_iteration_limit() {
         max_iterations: 4,
         ..ScopSettings::default()
     };
-    let run = solve_scop(&ocp, &IndirectSettings::default(), &settings, None).unwrap();
+    let run = solve_scop(&ocp, &SolveSettings::default(), &settings, None).unwrap();
     assert_eq!(run.status, ScopStatus::MaxIterations);
     assert_eq!(run.points.len(), 4);
     assert_eq!(run.violation_history.len(), 5);
@@ -100,7 +100,7 @@ fn scop_farthest_rule_hits_iteration_limit() {
 fn scop_needs_a_scop_constraint() {
     let err = solve_scop(
         &one_link(),
-        &IndirectSettings::default(),
+        &SolveSettings::default(),
         &ScopSettings::default(),
         None,
     )

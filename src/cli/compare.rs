@@ -11,11 +11,11 @@ use anyhow::{Context, Result};
 use clap::ValueEnum;
 
 use pontryagin::direct::{solve_direct, DirectSettings, Scheme};
-use pontryagin::indirect::pipeline::solve_ocp_with;
-use pontryagin::indirect::scop::{map_state_constraint_methods, solve_scop_with, ScopStatus};
+use pontryagin::indirect::scop::{map_state_constraint_methods, solve_scop, ScopStatus};
+use pontryagin::indirect::solve_ocp;
+use pontryagin::{ScheduleChoice, SolveSettings};
 use pontryagin::indirect::{OcpSolution, RunStatus};
 
-use super::RunSettings;
 use pontryagin::ocp::{Ocp, StateConstraintMethod};
 use pontryagin::report::compare::{
     state_max_g, write_compare_plots, CompareMethod, CompareSummary, MethodRow, RowStatus, Trajectory,
@@ -81,10 +81,8 @@ pub struct CompareOptions {
     pub quiet: bool,
     pub schedule: Option<String>,
     pub eps: f64,
-    /// SCOP tolerance [default: the file's `[solver] scop_tol`, else `DEFAULT_SCOP_TOL`].
-    pub scop_tol: Option<f64>,
     pub intervals: usize,
-    /// BVP and step-control flags of the indirect solves (over the file's `[solver]`).
+    /// The solver flags of the indirect solves (over the file's `[solver]`).
     pub solver: super::SolverArgs,
 }
 
@@ -138,9 +136,9 @@ fn indirect_states(ocp: &Ocp, sol: &OcpSolution) -> Result<Box<dyn Fn(f64) -> Ve
 }
 
 /// FDA or penalty: the problem's continuation with the overridden methods.
-fn run_continued(ocp: &Ocp, settings: &RunSettings, method: CompareMethod, schedule: Option<&str>, eps: &[Option<f64>]) -> Result<Outcome> {
+fn run_continued(ocp: &Ocp, settings: &SolveSettings, method: CompareMethod, schedule: &ScheduleChoice, eps: &[Option<f64>]) -> Result<Outcome> {
     let start = Instant::now();
-    let run = solve_ocp_with(ocp, &settings.indirect, &settings.steps, schedule, None)?;
+    let run = solve_ocp(ocp, settings, schedule, None)?;
     let wall = start.elapsed().as_secs_f64();
     let Some(sol) = run.solution else {
         return Ok(Outcome {
@@ -176,10 +174,10 @@ fn run_continued(ocp: &Ocp, settings: &RunSettings, method: CompareMethod, sched
     })
 }
 
-fn run_scop(ocp: &Ocp, run_settings: &RunSettings, schedule: Option<&str>) -> Result<Outcome> {
-    let tol = run_settings.scop.tol;
+fn run_scop(ocp: &Ocp, settings: &SolveSettings, schedule: &ScheduleChoice) -> Result<Outcome> {
+    let tol = settings.scop.tol;
     let start = Instant::now();
-    let run = solve_scop_with(ocp, &run_settings.indirect, &run_settings.steps, &run_settings.scop, schedule)?;
+    let run = solve_scop(ocp, settings, schedule)?;
     let wall = start.elapsed().as_secs_f64();
     let status = match (&run.status, &run.solution) {
         (ScopStatus::Feasible, Some(_)) => RowStatus::Solved,
@@ -298,7 +296,7 @@ pub fn run(opts: &CompareOptions) -> Result<ExitCode> {
     if opts.eps.is_nan() || opts.eps <= 0.0 {
         anyhow::bail!("--eps must be positive (got {})", opts.eps);
     }
-    let settings = super::run_settings(&opts.solver.options(opts.scop_tol), &file_solver)?;
+    let settings = super::run_settings(&opts.solver.overlay(), &file_solver)?;
     let mut methods: Vec<CompareMethod> = Vec::new();
     for m in &opts.methods {
         let m = CompareMethod::from(*m);
@@ -306,13 +304,13 @@ pub fn run(opts: &CompareOptions) -> Result<ExitCode> {
             methods.push(m);
         }
     }
-    let schedule = opts.schedule.as_deref();
+    let schedule = ScheduleChoice::from_flag(opts.schedule.as_deref());
     let mut outcomes = Vec::new();
     for &m in &methods {
         let o = variant(&ocp, m, opts.eps);
         let what = || format!("{}: {} method", file.display(), m.name());
         let outcome = match m {
-            CompareMethod::Fda => run_continued(&o, &settings, m, schedule, &[]).with_context(what)?,
+            CompareMethod::Fda => run_continued(&o, &settings, m, &schedule, &[]).with_context(what)?,
             // The penalty and SCOP use the problem's default schedule: a fixed path written
             // for the FDA (e.g. one_link's `paper`) jumps where 1/(1 - c + eps) grows 1000-fold.
             CompareMethod::Penalty => {
@@ -324,9 +322,9 @@ pub fn run(opts: &CompareOptions) -> Result<ExitCode> {
                         _ => None,
                     })
                     .collect();
-                run_continued(&o, &settings, m, None, &eps).with_context(what)?
+                run_continued(&o, &settings, m, &ScheduleChoice::ProblemDefault, &eps).with_context(what)?
             }
-            CompareMethod::Scop => run_scop(&o, &settings, None).with_context(what)?,
+            CompareMethod::Scop => run_scop(&o, &settings, &ScheduleChoice::ProblemDefault).with_context(what)?,
             CompareMethod::Direct => run_direct(&o, opts.intervals),
         };
         outcomes.push(outcome);

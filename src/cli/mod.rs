@@ -14,10 +14,8 @@ use std::path::{Path, PathBuf};
 use anyhow::Result;
 
 use pontryagin::direct::NlpSettings;
-use pontryagin::homotopy::StepSettings;
-use pontryagin::indirect::scop::ScopSettings;
-use pontryagin::indirect::IndirectSettings;
-use pontryagin::ocp::{read_problem_file, read_problem_file_with_solver, Ocp, Problem, SolverLimits, SolverOptions};
+use pontryagin::ocp::{read_problem_file_with_solver, Ocp, Problem, ProblemFile, SettingsOverlay};
+use pontryagin::SolveSettings;
 
 /// IPOPT tolerances of every direct solve the CLI runs (`verify`, `compare`): those of
 /// bench/reference/direct_reference.py (tol = acceptable_tol = constr_viol_tol = 1e-12
@@ -34,16 +32,22 @@ pub fn verification_nlp_settings() -> NlpSettings {
     }
 }
 
-/// Reads a problem file; a bad file prints its diagnostics (no "Error:" prefix: they are
-/// rendered already) and gives `None`.
-pub fn read(file: &Path) -> Result<Option<Problem>> {
-    match read_problem_file(file) {
-        Ok(p) => Ok(Some(p)),
+/// Reads a problem file with its `[solver]` table (checked over the default settings); a
+/// bad file prints its diagnostics (no "Error:" prefix: they are rendered already) and gives
+/// `None`.
+pub fn read_file(file: &Path) -> Option<ProblemFile> {
+    match read_problem_file_with_solver(file, &SolveSettings::check_overlay) {
+        Ok(f) => Some(f),
         Err(e) => {
             eprintln!("{e}");
-            Ok(None)
+            None
         }
     }
+}
+
+/// [`read_file`] without the `[solver]` table.
+pub fn read(file: &Path) -> Result<Option<Problem>> {
+    Ok(read_file(file).map(|f| f.problem))
 }
 
 /// Reads the optimal control problem of `file` for the subcommand `command`: `Ok(None)`
@@ -63,19 +67,72 @@ pub fn read_ocp(file: &Path, command: &str, hint: &str) -> Result<Option<Ocp>> {
 /// The help heading of the solver flags.
 const SOLVER_HEADING: &str = "Solver (override the file's [solver])";
 
-/// `{what} [default: [solver] {key}, else {default}]`: the help text of a solver flag, with
-/// the library's default (so that `--help` cannot drift from it).
-fn solver_help(what: &str, key: &str, default: impl std::fmt::Display) -> String {
-    format!("{what} [default: [solver] {key}, else {default}]")
+/// `{what} [default: [solver] {key}, else {default}]`: the help text of a solver flag, from
+/// the knob's doc line and the library's default (so that `--help` cannot drift from it).
+fn solver_help(doc: &str, key: &str, default: Option<impl DefaultText>) -> String {
+    let default = default.map_or_else(|| "none".to_owned(), |v| v.text());
+    format!("{} [default: [solver] {key}, else {default}]", doc.trim().trim_end_matches('.'))
 }
 
-/// Help of `--scop-tol` (`solve`, `compare`), with the default of `DEFAULT_SCOP_TOL`.
-pub fn scop_tol_help() -> String {
-    solver_help(
-        "SCOP feasibility tolerance on max g (state constraints with method = \"scop\")",
-        "scop_tol",
-        format!("{:e}", pontryagin::ocp::DEFAULT_SCOP_TOL),
-    )
+/// How `--help` shows a knob's default.
+trait DefaultText {
+    /// The text.
+    fn text(&self) -> String;
+}
+
+impl DefaultText for f64 {
+    /// Small values in exponent form (`1e-6`, `1.220703125e-4`), others plainly.
+    fn text(&self) -> String {
+        if *self != 0.0 && self.abs() < 1e-2 {
+            format!("{self:e}")
+        } else {
+            format!("{self}")
+        }
+    }
+}
+
+impl DefaultText for usize {
+    fn text(&self) -> String {
+        self.to_string()
+    }
+}
+
+/// Generates [`SolverArgs`], one flag per knob of `pontryagin::solver_knobs!`.
+macro_rules! solver_args_items {
+    ($( $(#[doc = $doc:literal])* $key:ident : $ty:ty => $($t0:ident $(. $tn:ident)*),+ ; )*) => {
+        /// The solver flags of `solve`, `verify` and `compare`, one per knob of the
+        /// `[solver]` table (the key with `-` for `_`); each one given wins over the same key
+        /// of the file (docs/problem-format.md). The help texts show the defaults of
+        /// [`SolveSettings`]. Numeric flags accept values that start with `-`
+        /// (`allow_hyphen_values`; clap's negative-number test refuses `-1e-3`), so that a
+        /// negative value gets the setting's own message.
+        #[derive(Debug, Clone, Default, clap::Args)]
+        pub struct SolverArgs {
+            $(
+                #[arg(long, allow_hyphen_values = true, help_heading = SOLVER_HEADING,
+                      help = solver_help(concat!($($doc),*), stringify!($key), SolveSettings::default().knob_values().$key))]
+                pub $key: Option<$ty>,
+            )*
+        }
+
+        impl SolverArgs {
+            /// The flags as an overlay of the settings.
+            pub fn overlay(&self) -> SettingsOverlay {
+                SettingsOverlay { $( $key: self.$key, )* }
+            }
+        }
+    };
+}
+
+pontryagin::solver_knobs!(solver_args_items);
+
+/// The settings a run uses: the library defaults, the file's `[solver]`, the flags, in
+/// increasing precedence (key by key); an invalid combination (e.g. a `--max-step` below
+/// the file's `min_step`) is an error naming the keys.
+pub fn run_settings(flags: &SettingsOverlay, file: &SettingsOverlay) -> Result<SolveSettings> {
+    let settings = SolveSettings::default().overlaid(&flags.or(file));
+    settings.validate().map_err(|e| anyhow::anyhow!("invalid solver options (command line over the file's [solver]): {e}"))?;
+    Ok(settings)
 }
 
 /// Help of `solve --method`, with the FDA step of `compare::DEFAULT_FDA_DT`.
@@ -87,103 +144,9 @@ pub fn method_help() -> String {
     )
 }
 
-/// The BVP settings of an indirect solve without options ([`IndirectSettings::default`]).
-fn bvp_defaults() -> pontryagin::bvp::BvpSettings {
-    IndirectSettings::default().bvp
-}
-
-/// The solver options on the command line of `solve`, `verify` and `compare`; each one
-/// given wins over the same key of the file's `[solver]` table (docs/problem-format.md).
-/// The help texts show the defaults of [`IndirectSettings`] and [`StepSettings`]. Numeric
-/// flags accept values that start with `-` (`allow_hyphen_values`; clap's negative-number
-/// test refuses `-1e-3`), so that a negative value gets the flag's own message.
-#[derive(Debug, Clone, Default, clap::Args)]
-pub struct SolverArgs {
-    #[arg(long, allow_hyphen_values = true, help_heading = SOLVER_HEADING,
-          help = solver_help("BVP residual tolerance", "tol of the file", format!("{:e}", bvp_defaults().tol)))]
-    pub tol: Option<f64>,
-    #[arg(long, allow_hyphen_values = true, help_heading = SOLVER_HEADING,
-          help = solver_help("BVP boundary-condition tolerance", "bc_tol", "the tolerance"))]
-    pub bc_tol: Option<f64>,
-    #[arg(long, help_heading = SOLVER_HEADING,
-          help = solver_help("Maximal BVP mesh nodes", "max_nodes", bvp_defaults().max_nodes))]
-    pub max_nodes: Option<usize>,
-    #[arg(long, help_heading = SOLVER_HEADING,
-          help = solver_help("Maximal Newton iterations per BVP mesh", "max_newton_iterations", bvp_defaults().max_newton_iterations))]
-    pub max_newton_iterations: Option<usize>,
-    #[arg(long, help_heading = SOLVER_HEADING,
-          help = solver_help("Meshes on which Newton may fail before a BVP solve gives up", "max_newton_failures", bvp_defaults().max_newton_failures))]
-    pub max_newton_failures: Option<usize>,
-    #[arg(long, allow_hyphen_values = true, help_heading = SOLVER_HEADING,
-          help = solver_help("Intervals narrower than this times tol (b - a) count as resolved (jumps of the right-hand side)", "jump_width", bvp_defaults().jump_width))]
-    pub jump_width: Option<f64>,
-    #[arg(long, allow_hyphen_values = true, help_heading = SOLVER_HEADING,
-          help = solver_help("First homotopy step, fraction of a stage", "initial_step", StepSettings::default().initial_step))]
-    pub initial_step: Option<f64>,
-    // Shown as 1/8192 (1/DEFAULT_MIN_STEP).
-    #[arg(long, allow_hyphen_values = true, help_heading = SOLVER_HEADING,
-          help = solver_help("Smallest homotopy step", "min_step", format!("1/{}", 1.0 / StepSettings::default().min_step)))]
-    pub min_step: Option<f64>,
-    #[arg(long, allow_hyphen_values = true, help_heading = SOLVER_HEADING,
-          help = solver_help("Largest homotopy step", "max_step", StepSettings::default().max_step))]
-    pub max_step: Option<f64>,
-    #[arg(long, help_heading = SOLVER_HEADING,
-          help = solver_help("Attempted homotopy steps per stage before giving up", "max_steps", StepSettings::default().max_steps))]
-    pub max_steps: Option<usize>,
-}
-
-impl SolverArgs {
-    /// The flags as solver options; `scop_tol` is a flag of its own (`solve`, `compare`).
-    pub fn options(&self, scop_tol: Option<f64>) -> SolverOptions {
-        SolverOptions {
-            tol: self.tol,
-            bc_tol: self.bc_tol,
-            max_nodes: self.max_nodes,
-            max_newton_iterations: self.max_newton_iterations,
-            max_newton_failures: self.max_newton_failures,
-            jump_width: self.jump_width,
-            initial_step: self.initial_step,
-            min_step: self.min_step,
-            max_step: self.max_step,
-            max_steps: self.max_steps,
-            scop_tol,
-        }
-    }
-}
-
-/// The settings a run uses: the library defaults, the file's `[solver]`, the flags, in
-/// increasing precedence (key by key).
-#[derive(Debug, Clone)]
-pub struct RunSettings {
-    pub indirect: IndirectSettings,
-    pub steps: StepSettings,
-    /// The SCOP loop's settings: the defaults with `tol` from `scop_tol`.
-    pub scop: ScopSettings,
-}
-
-/// Merges `flags` over `file` (see [`RunSettings`]); an invalid combination (e.g. a
-/// `--max-step` below the file's `min_step`) is an error naming the keys.
-pub fn run_settings(flags: &SolverOptions, file: &SolverOptions) -> Result<RunSettings> {
-    let merged = flags.or(file);
-    let problems = merged.problems(&SolverLimits::SETTINGS);
-    if !problems.is_empty() {
-        let reasons: Vec<String> = problems.into_iter().map(|(_, m)| m).collect();
-        anyhow::bail!("invalid solver options (command line over the file's [solver]): {}", reasons.join("; "));
-    }
-    let (indirect, steps) = merged.settings();
-    let scop = ScopSettings { tol: merged.scop_tol_or_default(), ..ScopSettings::default() };
-    Ok(RunSettings { indirect, steps, scop })
-}
-
-/// [`read_ocp`] with the file's `[solver]` options.
-pub fn read_ocp_with_solver(file: &Path, command: &str, hint: &str) -> Result<Option<(Ocp, SolverOptions)>> {
-    let f = match read_problem_file_with_solver(file) {
-        Ok(f) => f,
-        Err(e) => {
-            eprintln!("{e}");
-            return Ok(None);
-        }
-    };
+/// [`read_ocp`] with the file's `[solver]` table.
+pub fn read_ocp_with_solver(file: &Path, command: &str, hint: &str) -> Result<Option<(Ocp, SettingsOverlay)>> {
+    let Some(f) = read_file(file) else { return Ok(None) };
     match f.problem {
         Problem::Ocp(ocp) => Ok(Some((*ocp, f.solver))),
         Problem::Bvp(_) => anyhow::bail!(

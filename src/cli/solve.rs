@@ -15,14 +15,12 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use pontryagin::bvp::BvpSolution;
 use pontryagin::homotopy::StepReport;
-use pontryagin::indirect::pipeline::solve_ocp_with;
-use pontryagin::indirect::scop::solve_scop_with;
-use pontryagin::indirect::SolveObserver;
+use pontryagin::indirect::{solve_ocp, solve_scop, SolveObserver};
+use pontryagin::{ScheduleChoice, SolveSettings};
 use pontryagin::expr::Expr;
 use pontryagin::indirect::scop::map_state_constraint_methods;
 use pontryagin::ocp::{Ocp, StateConstraintMethod};
 use pontryagin::report::bvp_status_name;
-use super::RunSettings;
 use pontryagin::report::solve::{write_scop_outputs, write_solve_outputs, SolveSummary};
 
 /// Options of `pontryagin solve`.
@@ -33,9 +31,6 @@ pub struct SolveOptions {
     pub quiet: bool,
     pub json: bool,
     pub schedule: Option<String>,
-    /// SCOP feasibility tolerance on `max g` (problems with `method = "scop"`) [default:
-    /// the file's `[solver] scop_tol`, else `DEFAULT_SCOP_TOL`].
-    pub scop_tol: Option<f64>,
     /// Every state constraint by this method instead of the file's (`--method`).
     pub method: Option<super::compare::StateMethodArg>,
     /// Penalty eps for constraints switched to the penalty by `method`.
@@ -43,7 +38,7 @@ pub struct SolveOptions {
     /// Softness of every FDA / Taylor row and mixed constraint instead of the file's
     /// (`--softness`).
     pub softness: Option<f64>,
-    /// BVP and step-control flags (over the file's `[solver]`).
+    /// The solver flags (over the file's `[solver]`).
     pub solver: super::SolverArgs,
 }
 
@@ -123,11 +118,11 @@ impl Drop for Progress {
 
 /// The problem's homotopy (FDA, Taylor or penalty constraints), with the progress bar;
 /// writes the folder `out`.
-fn solve_continued(opts: &SolveOptions, ocp: &Ocp, settings: &RunSettings, out: &std::path::Path) -> Result<(SolveSummary, Vec<PathBuf>)> {
+fn solve_continued(opts: &SolveOptions, ocp: &Ocp, settings: &SolveSettings, out: &std::path::Path) -> Result<(SolveSummary, Vec<PathBuf>)> {
     let file = &opts.file;
     let mut progress = Progress::new(!opts.quiet && !opts.json);
     let start = Instant::now();
-    let run = solve_ocp_with(ocp, &settings.indirect, &settings.steps, opts.schedule.as_deref(), Some(&mut progress))
+    let run = solve_ocp(ocp, settings, &ScheduleChoice::from_flag(opts.schedule.as_deref()), Some(&mut progress))
         .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
     let wall = start.elapsed().as_secs_f64();
     drop(progress);
@@ -137,14 +132,14 @@ fn solve_continued(opts: &SolveOptions, ocp: &Ocp, settings: &RunSettings, out: 
 
 /// SCOP for the `method = "scop"` state constraints (the others keep their methods), with
 /// the schedule `--schedule` for its unconstrained first solve; writes the folder `out`.
-fn solve_by_scop(opts: &SolveOptions, ocp: &Ocp, run_settings: &RunSettings, out: &std::path::Path) -> Result<(SolveSummary, Vec<PathBuf>)> {
+fn solve_by_scop(opts: &SolveOptions, ocp: &Ocp, settings: &SolveSettings, out: &std::path::Path) -> Result<(SolveSummary, Vec<PathBuf>)> {
     let file = &opts.file;
     let start = Instant::now();
-    let run = solve_scop_with(ocp, &run_settings.indirect, &run_settings.steps, &run_settings.scop, opts.schedule.as_deref())
+    let run = solve_scop(ocp, settings, &ScheduleChoice::from_flag(opts.schedule.as_deref()))
         .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
     let wall = start.elapsed().as_secs_f64();
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    write_scop_outputs(out, ocp, &run, run_settings.scop.tol, wall).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))
+    write_scop_outputs(out, ocp, &run, settings.scop.tol, wall).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))
 }
 
 /// `ocp` with every FDA / Taylor row and mixed constraint at softness `rho`; continuation
@@ -175,7 +170,7 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
         Some(rho) => with_softness(&ocp, rho),
         None => ocp,
     };
-    let settings = super::run_settings(&opts.solver.options(opts.scop_tol), &file_solver)?;
+    let settings = super::run_settings(&opts.solver.overlay(), &file_solver)?;
     if let Some(name) = &opts.schedule {
         if ocp.homotopy.schedule(name).is_none() {
             let known: Vec<&str> = ocp.homotopy.schedules.iter().map(|s| s.name.as_str()).collect();

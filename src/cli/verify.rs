@@ -13,7 +13,8 @@ use anyhow::{Context, Result};
 use clap::ValueEnum;
 
 use pontryagin::direct::{solve_direct, DirectSettings, Scheme};
-use pontryagin::indirect::pipeline::solve_ocp_with;
+use pontryagin::indirect::solve_ocp;
+use pontryagin::ScheduleChoice;
 use pontryagin::indirect::RunStatus;
 use pontryagin::ocp::Ocp;
 use pontryagin::report::solve::solution_table;
@@ -56,7 +57,7 @@ pub struct VerifyOptions {
     pub schedule: Option<String>,
     pub quiet: bool,
     pub json: bool,
-    /// BVP and step-control flags of the indirect solve (over the file's `[solver]`).
+    /// The solver flags of the indirect solve (over the file's `[solver]`).
     pub solver: super::SolverArgs,
 }
 
@@ -66,7 +67,7 @@ pub fn run(opts: &VerifyOptions) -> Result<ExitCode> {
     let Some((ocp, file_solver)) = super::read_ocp_with_solver(file, "verify", "")? else {
         return Ok(ExitCode::FAILURE);
     };
-    let solver = super::run_settings(&opts.solver.options(None), &file_solver)?;
+    let solver = super::run_settings(&opts.solver.overlay(), &file_solver)?;
     if opts.intervals < 2 {
         anyhow::bail!("--nodes must be at least 2 (got {})", opts.intervals);
     }
@@ -89,7 +90,7 @@ pub fn run(opts: &VerifyOptions) -> Result<ExitCode> {
     let direct_wall = start.elapsed().as_secs_f64();
 
     let start = Instant::now();
-    let run = solve_ocp_with(&ocp, &solver.indirect, &solver.steps, opts.schedule.as_deref(), None)
+    let run = solve_ocp(&ocp, &solver, &ScheduleChoice::from_flag(opts.schedule.as_deref()), None)
         .map_err(|e| anyhow::anyhow!("{}: indirect method: {e}", file.display()))?;
     let indirect_wall = start.elapsed().as_secs_f64();
     let (outcome, message) = match &run.status {

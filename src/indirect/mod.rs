@@ -30,7 +30,7 @@
 //!   or use the paper's `(1 - c)(tf - tf0)^2` embedding.
 //!
 //! ```
-//! use pontryagin::indirect::{normal::{BoundaryValue::*, NormalOcp}, Indirect, IndirectSettings};
+//! use pontryagin::indirect::{normal::{BoundaryValue::*, NormalOcp}, Indirect, SolveSettings};
 //! use pontryagin::expr::Expr;
 //! // Minimum energy double integrator, rest to rest in 1 s.
 //! let mut p = NormalOcp::new("double integrator");
@@ -40,7 +40,7 @@
 //! p.set_dynamics(&x, v.clone());
 //! p.set_dynamics(&v, u.clone());
 //! p.running_cost = 0.5 * u.powi(2);
-//! let ind = Indirect::new(&p, &IndirectSettings::default()).unwrap();
+//! let ind = Indirect::new(&p, &SolveSettings::default()).unwrap();
 //! let run = ind.solve(&ind.zero_guess(11), None).unwrap();
 //! let sol = ind.solution(&run.bvp);
 //! assert!((sol.cost - 6.0).abs() < 1e-6);
@@ -57,7 +57,9 @@ pub mod normal;
 pub mod pipeline;
 pub mod problem;
 pub mod scop;
+pub mod settings;
 pub mod solution;
+mod solver;
 pub mod steps;
 
 pub use conditions::{derive_conditions, Conditions, Layout, MultiplierHomotopy};
@@ -67,66 +69,18 @@ pub use normal::NormalOcp;
 pub use pipeline::{
     solve_ocp, ConstantFamily, HomotopyStep, OcpRun, RunStatus, SolveObserver, SolveOcpError,
 };
+pub use scop::solve_scop;
+pub use settings::{
+    ScheduleChoice, SolveSettings, DEFAULT_MAX_NEWTON_FAILURES, DEFAULT_MAX_NEWTON_ITERATIONS,
+};
+pub use solver::Solver;
 pub use problem::{IndirectBvp, InfeasiblePolicy, JacobianMode, LawSettings, PointSolution, Row};
 pub use solution::{ConstraintKind, ConstraintReport, OcpSolution};
 pub use steps::{run_chain, Chain, ChainOptions, StepRecord};
 
 use crate::bvp::{
-    solve as bvp_solve, BvpGuess, BvpObserver, BvpSettings, BvpSetupError, BvpSolution,
+    solve as bvp_solve, BvpGuess, BvpObserver, BvpSetupError, BvpSolution,
 };
-
-/// Newton iterations per mesh in the default BVP settings. The control law is only
-/// piecewise smooth (active-set switches), so Newton is damped more than on smooth BVPs:
-/// examples/one_link.toml at c = 0 from a zero guess needs 20 (10, the BVP default, fails).
-pub const DEFAULT_MAX_NEWTON_ITERATIONS: usize = 20;
-
-/// Meshes on which Newton may fail before a BVP solve gives up, in the default BVP settings
-/// (the BVP default is 3). Where the control law's multipliers jump (a change of active set
-/// at a degenerate point, e.g. a state constraint's FDA row entered with both torques at
-/// their bounds) the collocation equations are discontinuous in the unknowns until the
-/// interval holding the jump is narrower than the jump floor (`BvpSettings::jump_width`),
-/// which takes several refinements from a failed iterate. Measured on
-/// examples/two_link_tocp_b_constrained.toml at c = 0.97065 and 0.9708 (from c = 0.9706):
-/// NotConverged with 3, Converged with 10.
-pub const DEFAULT_MAX_NEWTON_FAILURES: usize = 10;
-
-/// Settings of the whole pipeline (the problem is separate). Defaults: BVP `tol = 1e-6`,
-/// `max_nodes = 100000`, `max_newton_iterations = DEFAULT_MAX_NEWTON_ITERATIONS`,
-/// `max_newton_failures = DEFAULT_MAX_NEWTON_FAILURES`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct IndirectSettings {
-    /// Steps 1-4.
-    pub chain: ChainOptions,
-    /// The homotopy factor on the multiplier terms of the costate equations.
-    pub multiplier_homotopy: MultiplierHomotopy,
-    /// The control law.
-    pub law: LawSettings,
-    /// The BVP solver.
-    pub bvp: BvpSettings,
-    /// Sub-intervals per mesh interval of the fine grid on which the cost is integrated
-    /// (composite Simpson) and the constraints are checked. Default 8 (even).
-    pub fine_grid_per_interval: usize,
-    /// A constraint counts as active on the fine grid where its row is in the control law's
-    /// active set; a state constraint also where `g >= -active_tol`. Default 1e-6.
-    pub active_tol: f64,
-}
-
-impl Default for IndirectSettings {
-    fn default() -> Self {
-        IndirectSettings {
-            chain: ChainOptions::default(),
-            multiplier_homotopy: MultiplierHomotopy::None,
-            law: LawSettings::default(),
-            bvp: BvpSettings::default()
-                .with_tol(1e-6)
-                .with_max_nodes(100_000)
-                .with_max_newton_iterations(DEFAULT_MAX_NEWTON_ITERATIONS)
-                .with_max_newton_failures(DEFAULT_MAX_NEWTON_FAILURES),
-            fine_grid_per_interval: 8,
-            active_tol: 1e-6,
-        }
-    }
-}
 
 /// One BVP run of the indirect problem, with the pointwise diagnostic if the control law
 /// failed somewhere (the BVP then reports `NonFinite`).
@@ -157,7 +111,7 @@ pub struct Indirect {
     /// The BVP (steps 5-6).
     pub bvp: IndirectBvp,
     /// Settings.
-    pub settings: IndirectSettings,
+    pub settings: SolveSettings,
     outputs: solution::OutputTapes,
 }
 
@@ -166,7 +120,7 @@ impl Indirect {
     ///
     /// # Errors
     /// Any [`IndirectError`] of the steps.
-    pub fn new(ocp: &NormalOcp, settings: &IndirectSettings) -> Result<Self, IndirectError> {
+    pub fn new(ocp: &NormalOcp, settings: &SolveSettings) -> Result<Self, IndirectError> {
         let chain = run_chain(ocp, settings.chain)?;
         let conditions = derive_conditions(&chain.transformed, settings.multiplier_homotopy);
         let values: Vec<f64> = chain
@@ -191,7 +145,7 @@ impl Indirect {
     /// Any [`IndirectError`] of the conversion or the steps.
     pub fn from_ocp(
         ocp: &crate::ocp::Ocp,
-        settings: &IndirectSettings,
+        settings: &SolveSettings,
     ) -> Result<Self, IndirectError> {
         Self::new(&NormalOcp::from_ocp(ocp)?, settings)
     }

@@ -1,83 +1,18 @@
 //! The whole indirect solve of an [`Ocp`]: normal form, chain, BVP, the problem's
 //! continuation schedule (stages in `c` or in a named constant), mapping back.
 
-use super::{Indirect, IndirectError, IndirectSettings, OcpSolution};
-use crate::bvp::{BvpGuess, BvpProblem, BvpSettings, BvpSetupError, BvpSolution, BvpStatus};
+use super::settings::{ScheduleChoice, SolveSettings};
+use super::{Indirect, IndirectError, OcpSolution};
+use crate::bvp::{BvpGuess, BvpProblem, BvpSetupError, BvpSolution, BvpStatus};
 use crate::homotopy::{
     self, ContinuationObserver, Family, FixedSchedule, Schedule, Spacing, StepControl, StepReport,
-    StepSettings, StopReason,
+    StopReason,
 };
+use crate::ocp::SettingsError;
 use crate::ocp::{self, ContinuationParameter, Ocp, Stage, StagePath, StepScale};
 
 /// Nodes of the zero guess (the paper's appendix uses 15).
 pub const ZERO_GUESS_NODES: usize = 15;
-
-impl ocp::SolverLimits {
-    /// The limits of the settings a solve uses: `max_nodes >= ZERO_GUESS_NODES`, the step
-    /// control's default `min_step` and `max_step` ([`homotopy::DEFAULT_MIN_STEP`],
-    /// [`homotopy::DEFAULT_MAX_STEP`]).
-    pub const SETTINGS: ocp::SolverLimits = ocp::SolverLimits {
-        min_nodes: ZERO_GUESS_NODES,
-        default_min_step: homotopy::DEFAULT_MIN_STEP,
-        default_max_step: homotopy::DEFAULT_MAX_STEP,
-    };
-}
-
-/// Applying the plain options of a `[solver]` table (or of the command line) to the
-/// settings, here beside the settings so that `ocp` names no settings type.
-impl ocp::SolverOptions {
-    /// Sets the given BVP options in `s`; `tol` alone also sets `bc_tol` (as
-    /// [`BvpSettings::with_tol`], scipy's `bc_tol = tol`).
-    pub fn apply_bvp(&self, s: &mut BvpSettings) {
-        if let Some(tol) = self.tol {
-            s.tol = tol;
-            s.bc_tol = tol;
-        }
-        if let Some(v) = self.bc_tol {
-            s.bc_tol = v;
-        }
-        if let Some(v) = self.max_nodes {
-            s.max_nodes = v;
-        }
-        if let Some(v) = self.max_newton_iterations {
-            s.max_newton_iterations = v;
-        }
-        if let Some(v) = self.max_newton_failures {
-            s.max_newton_failures = v;
-        }
-        if let Some(v) = self.jump_width {
-            s.jump_width = v;
-        }
-    }
-
-    /// The default settings of an indirect solve ([`IndirectSettings::default`],
-    /// [`StepSettings::default`]) with these options applied: what `pontryagin solve` runs
-    /// with.
-    #[must_use]
-    pub fn settings(&self) -> (IndirectSettings, StepSettings) {
-        let mut indirect = IndirectSettings::default();
-        self.apply_bvp(&mut indirect.bvp);
-        let mut steps = StepSettings::default();
-        self.apply_steps(&mut steps);
-        (indirect, steps)
-    }
-
-    /// Sets the given step-control options in `s`.
-    pub fn apply_steps(&self, s: &mut StepSettings) {
-        if let Some(v) = self.initial_step {
-            s.initial_step = v;
-        }
-        if let Some(v) = self.min_step {
-            s.min_step = v;
-        }
-        if let Some(v) = self.max_step {
-            s.max_step = v;
-        }
-        if let Some(v) = self.max_steps {
-            s.max_steps = v;
-        }
-    }
-}
 
 /// One converged continuation step in the user's variables.
 #[derive(Debug, Clone)]
@@ -141,6 +76,9 @@ pub enum SolveOcpError {
     /// No schedule of that name.
     #[error("the problem has no homotopy schedule named `{0}`")]
     UnknownSchedule(String),
+    /// The settings are invalid ([`SolveSettings::validate`]).
+    #[error("invalid solver settings: {0}")]
+    Settings(#[from] SettingsError),
 }
 
 /// Continuation in a named constant (e.g. the FDA `dt`): a [`Family`] whose parameter is
@@ -223,38 +161,72 @@ pub fn default_schedule() -> ocp::Schedule {
     }
 }
 
-/// Solves `ocp` by the indirect method: the schedule `schedule` (or the problem's default
-/// one; none declared: [`default_schedule`] when the problem has homotopy parts, else one
-/// solve at `c = 1`), each stage continued from the previous one's last solution, the first
-/// from the zero guess on [`ZERO_GUESS_NODES`] nodes. Before the first stage every
-/// continued scalar holds its first stage's start value; `c` is 1 when no stage moves it.
-/// `Values` stages run exactly those values ([`FixedSchedule`], warm starts as in the
-/// paper); `Automatic` stages use [`StepControl`] with the default [`StepSettings`].
+/// Solves `ocp` by the indirect method with `settings` (validated first): the schedule
+/// `schedule` (see [`ScheduleChoice`]; the problem's default with none declared:
+/// [`default_schedule`] when the problem has homotopy parts, else one solve at `c = 1`), each
+/// stage continued from the previous one's last solution, the first from the zero guess on
+/// [`ZERO_GUESS_NODES`] nodes. Before the first stage every continued scalar holds its first
+/// stage's start value; `c` is 1 when no stage moves it. `Values` stages run exactly those
+/// values ([`FixedSchedule`], warm starts as in the paper); `Automatic` stages use
+/// [`StepControl`] tuned by `settings.steps`. [`crate::Solver`] is the same call as a builder.
 ///
 /// # Errors
-/// [`SolveOcpError`] when the problem or the inputs can never run.
+/// [`SolveOcpError`] when the settings, the problem or the inputs can never run.
 pub fn solve_ocp(
     ocp: &Ocp,
-    settings: &IndirectSettings,
-    schedule: Option<&str>,
+    settings: &SolveSettings,
+    schedule: &ScheduleChoice,
     observer: Option<&mut dyn SolveObserver>,
 ) -> Result<OcpRun, SolveOcpError> {
-    solve_ocp_with(ocp, settings, &StepSettings::default(), schedule, observer)
+    settings.validate()?;
+    let mut ind = Indirect::from_ocp(ocp, settings)?;
+    let fallback = default_schedule();
+    let has_homotopy = !ocp.homotopy.aux.is_empty() || ocp.homotopy.multiplier_scale.is_some();
+    let sched = match schedule {
+        ScheduleChoice::SingleSolve => None,
+        choice => find_schedule(ocp, choice)
+            .map_err(SolveOcpError::UnknownSchedule)?
+            .or(has_homotopy.then_some(&fallback)),
+    };
+    let mut steps = Vec::new();
+    let out = run_stages(
+        &mut ind,
+        sched,
+        observer,
+        &mut |ind, stage, parameter, value, solution| {
+            steps.push(HomotopyStep {
+                stage,
+                parameter: parameter.to_owned(),
+                value,
+                solution: ind.solution(solution),
+            });
+        },
+    )?;
+    Ok(OcpRun {
+        status: out.status,
+        solution: out.last.as_ref().map(|s| ind.solution(s)),
+        steps,
+        schedule: sched.map(|s| s.name.clone()),
+        stop: out.stop,
+        attempts: out.attempts,
+    })
 }
 
-/// The schedule named `name`, or the problem's default one when `name` is `None` (which may
-/// be none). `Err` holds a name the problem does not declare.
+/// The declared schedule that `choice` names: the problem's default one (which may be
+/// none), the named one, or none for a single solve. `Err` holds a name the problem does not
+/// declare.
 pub(crate) fn find_schedule<'a>(
     ocp: &'a Ocp,
-    name: Option<&str>,
+    choice: &ScheduleChoice,
 ) -> Result<Option<&'a ocp::Schedule>, String> {
-    match name {
-        Some(name) => ocp
+    match choice {
+        ScheduleChoice::Named(name) => ocp
             .homotopy
             .schedule(name)
             .map(Some)
             .ok_or_else(|| name.to_owned()),
-        None => Ok(ocp.homotopy.default_schedule()),
+        ScheduleChoice::ProblemDefault => Ok(ocp.homotopy.default_schedule()),
+        ScheduleChoice::SingleSolve => Ok(None),
     }
 }
 
@@ -277,7 +249,7 @@ pub(crate) struct StagesOutcome {
 /// the zero guess on [`ZERO_GUESS_NODES`] nodes, each next one from the previous one's last
 /// solution. Before the first stage every continued scalar holds its first stage's start
 /// value; `c` is 1 when no stage moves it. `Values` stages run exactly those values
-/// ([`FixedSchedule`]); `Automatic` stages use [`StepControl`] tuned by `step_settings`.
+/// ([`FixedSchedule`]); `Automatic` stages use [`StepControl`] tuned by `ind.settings.steps`.
 /// `on_step(ind, stage, parameter, value, solution)` sees every converged step with the
 /// scalar set to `value`; afterwards `ind` holds the last converged value of each stage.
 ///
@@ -286,11 +258,11 @@ pub(crate) struct StagesOutcome {
 pub(crate) fn run_stages(
     ind: &mut Indirect,
     sched: Option<&ocp::Schedule>,
-    step_settings: &StepSettings,
     mut observer: Option<&mut dyn SolveObserver>,
     on_step: &mut dyn FnMut(&Indirect, usize, &str, f64, &BvpSolution),
 ) -> Result<StagesOutcome, BvpSetupError> {
     let bvp_settings = ind.settings.bvp.clone();
+    let step_settings = ind.settings.steps;
     let guess0 = ind.zero_guess(ZERO_GUESS_NODES);
     let Some(sched) = sched else {
         ind.set_c(1.0);
@@ -344,7 +316,7 @@ pub(crate) fn run_stages(
                     StepScale::Linear => Spacing::Linear,
                     StepScale::Logarithmic => Spacing::Logarithmic,
                 },
-                *step_settings,
+                step_settings,
             )),
         };
         if let Some(o) = observer.as_deref_mut() {
@@ -422,48 +394,6 @@ pub(crate) fn run_stages(
         last,
         attempts,
         stop: None,
-    })
-}
-
-/// [`solve_ocp`] with the step control's tuning `steps` for the `Automatic` stages.
-///
-/// # Errors
-/// [`SolveOcpError`] when the problem or the inputs can never run.
-pub fn solve_ocp_with(
-    ocp: &Ocp,
-    settings: &IndirectSettings,
-    steps_settings: &StepSettings,
-    schedule: Option<&str>,
-    observer: Option<&mut dyn SolveObserver>,
-) -> Result<OcpRun, SolveOcpError> {
-    let mut ind = Indirect::from_ocp(ocp, settings)?;
-    let fallback = default_schedule();
-    let has_homotopy = !ocp.homotopy.aux.is_empty() || ocp.homotopy.multiplier_scale.is_some();
-    let sched = find_schedule(ocp, schedule)
-        .map_err(SolveOcpError::UnknownSchedule)?
-        .or(has_homotopy.then_some(&fallback));
-    let mut steps = Vec::new();
-    let out = run_stages(
-        &mut ind,
-        sched,
-        steps_settings,
-        observer,
-        &mut |ind, stage, parameter, value, solution| {
-            steps.push(HomotopyStep {
-                stage,
-                parameter: parameter.to_owned(),
-                value,
-                solution: ind.solution(solution),
-            });
-        },
-    )?;
-    Ok(OcpRun {
-        status: out.status,
-        solution: out.last.as_ref().map(|s| ind.solution(s)),
-        steps,
-        schedule: sched.map(|s| s.name.clone()),
-        stop: out.stop,
-        attempts: out.attempts,
     })
 }
 

@@ -27,10 +27,11 @@ use std::cell::{Cell, RefCell};
 
 use super::pipeline::{find_schedule, run_stages, RunStatus};
 use super::steps::StepRecord;
-use super::{Indirect, IndirectError, IndirectSettings, OcpSolution};
+use super::settings::{ScheduleChoice, SolveSettings};
+use super::{Indirect, IndirectError, OcpSolution};
 use crate::bvp::{BvpGuess, BvpProblem, BvpSetupError, BvpSolution, BvpStatus};
 use crate::expr::{gradient, hessian, Expr, Tape, TapeScratch};
-use crate::homotopy::{self, Family, FixedSchedule, StepSettings};
+use crate::homotopy::{self, Family, FixedSchedule};
 
 /// Steps of the `s`-continuation of a new point's target (step 4), tried in turn: at once,
 /// then in 4 and 16 equal steps (one-link needs 1).
@@ -47,11 +48,15 @@ pub enum PointRule {
     Farthest,
 }
 
-/// Settings of the SCOP loop (the problem and the [`IndirectSettings`] are separate).
+/// Default SCOP feasibility tolerance, `max g <= 1e-3` ([`ScopSettings::tol`], the knob
+/// `scop_tol`).
+pub const DEFAULT_SCOP_TOL: f64 = 1e-3;
+
+/// Settings of the SCOP loop, the part [`SolveSettings::scop`] of the settings.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ScopSettings {
-    /// Feasibility tolerance on `max g`. Default [`crate::ocp::DEFAULT_SCOP_TOL`] (1e-3), the
-    /// default of a problem file's `[solver] scop_tol` and of `--scop-tol`.
+    /// Feasibility tolerance on `max g`. Default [`DEFAULT_SCOP_TOL`] (1e-3); the knob
+    /// `scop_tol` of a problem file's `[solver]` and of `--scop-tol`.
     pub tol: f64,
     /// Iteration limit (re-solves with new points). Default 30.
     pub max_iterations: usize,
@@ -67,7 +72,7 @@ pub struct ScopSettings {
 impl Default for ScopSettings {
     fn default() -> Self {
         ScopSettings {
-            tol: crate::ocp::DEFAULT_SCOP_TOL,
+            tol: DEFAULT_SCOP_TOL,
             max_iterations: 30,
             samples_per_interval: 8,
             min_separation: 1e-3,
@@ -152,6 +157,9 @@ pub enum ScopError {
     NoScopConstraint,
     #[error("the problem has no homotopy schedule named `{0}`")]
     UnknownSchedule(String),
+    /// The settings are invalid ([`SolveSettings::validate`]).
+    #[error("invalid solver settings: {0}")]
+    Settings(#[from] crate::ocp::SettingsError),
 }
 
 /// `ocp` with every state constraint's method replaced by `method` (see
@@ -614,47 +622,35 @@ fn failure(s: homotopy::ContinuationStatus) -> Option<(f64, BvpStatus, Option<St
 }
 
 /// Step 1: the problem's continuation schedule on `ind` (run by [`super::pipeline`]'s shared
-/// stage loop, `Automatic` stages tuned by `steps`), keeping the BVP solutions:
+/// stage loop, `Automatic` stages tuned by `ind.settings.steps`), keeping the BVP solutions:
 /// `(status, converged steps, last solution)`.
 fn run_schedule(
     ind: &mut Indirect,
     ocp: &Ocp,
-    steps: &StepSettings,
-    schedule: Option<&str>,
+    schedule: &ScheduleChoice,
 ) -> Result<(RunStatus, usize, Option<BvpSolution>), ScopError> {
     let sched = find_schedule(ocp, schedule).map_err(ScopError::UnknownSchedule)?;
     let mut count = 0;
-    let out = run_stages(ind, sched, steps, None, &mut |_, _, _, _, _| count += 1)?;
+    let out = run_stages(ind, sched, None, &mut |_, _, _, _, _| count += 1)?;
     Ok((out.status, count, out.last))
 }
 
-/// Solves `ocp` with its `method = "scop"` state constraints by SCOP (module doc); the
-/// other constraints keep their methods. The step 1 schedule's `Automatic` stages use the
-/// default [`StepSettings`] (see [`solve_scop_with`]).
+/// Solves `ocp` with its `method = "scop"` state constraints by SCOP (module doc) with
+/// `settings` (validated first; the loop's own part is `settings.scop`); the other
+/// constraints keep their methods. Step 1 runs the declared schedule that `schedule` picks
+/// (the problem's default: its first declared one, or one solve at `c = 1` when it declares
+/// none), its `Automatic` stages tuned by `settings.steps`.
 ///
 /// # Errors
-/// [`ScopError`] when the problem can never run (no SCOP constraint, setup errors).
+/// [`ScopError`] when the settings or the problem can never run (no SCOP constraint, setup
+/// errors).
 pub fn solve_scop(
     ocp: &Ocp,
-    settings: &IndirectSettings,
-    scop: &ScopSettings,
-    schedule: Option<&str>,
+    settings: &SolveSettings,
+    schedule: &ScheduleChoice,
 ) -> Result<ScopRun, ScopError> {
-    solve_scop_with(ocp, settings, &StepSettings::default(), scop, schedule)
-}
-
-/// [`solve_scop`] with the step control's tuning `steps` for the `Automatic` stages of the
-/// step 1 schedule.
-///
-/// # Errors
-/// [`ScopError`] when the problem can never run (no SCOP constraint, setup errors).
-pub fn solve_scop_with(
-    ocp: &Ocp,
-    settings: &IndirectSettings,
-    steps: &StepSettings,
-    scop: &ScopSettings,
-    schedule: Option<&str>,
-) -> Result<ScopRun, ScopError> {
+    settings.validate()?;
+    let scop = &settings.scop;
     let mut free = ocp.clone();
     let (scops, rest): (Vec<_>, Vec<_>) = free
         .state_constraints
@@ -674,7 +670,7 @@ pub fn solve_scop_with(
     let gs: Vec<Expr> = scops.iter().map(|s| s.g.substitute(&pairs)).collect();
     let names: Vec<String> = scops.iter().map(|s| s.name.clone()).collect();
     let tape = ConstraintTape::new(&ind, &gs)?;
-    let (ustatus, usteps, first) = run_schedule(&mut ind, &free, steps, schedule)?;
+    let (ustatus, usteps, first) = run_schedule(&mut ind, &free, schedule)?;
     let mut run = ScopRun {
         status: ScopStatus::Feasible,
         unconstrained_steps: usteps,
@@ -844,7 +840,7 @@ mod tests {
         };
         let mut free = (*o).clone();
         free.state_constraints.clear();
-        let ind = Indirect::from_ocp(&free, &IndirectSettings::default()).unwrap();
+        let ind = Indirect::from_ocp(&free, &SolveSettings::default()).unwrap();
         let (x1, x2) = (Expr::symbol("x1"), Expr::symbol("x2"));
         let g = &x2 * &x2 + 0.3 * &x1 * &x2 - 0.16;
         let tape = ConstraintTape::new(&ind, &[g]).unwrap();

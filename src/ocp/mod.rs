@@ -24,7 +24,7 @@ pub use diagnostic::{Diagnostic, FileError, SourceFile};
 pub use error::{Item, ModelError, ModelErrorKind, ModelErrors, Place, SymbolKind};
 pub use file::{
     parse_problem, parse_problem_with_solver, read_ocp_file, read_problem_file, read_problem_file_with_solver, BvpFile, Problem,
-    ProblemFile, SolverLimits, SolverOptions, DEFAULT_SCOP_TOL, SOLVER_KEYS,
+    OverlayCheck, ProblemFile, SettingProblem, SettingsError, SettingsOverlay,
 };
 pub use model::*;
 pub use validate::{is_identifier, reserved_meaning, FUNCTION_NAMES};

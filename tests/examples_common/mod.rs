@@ -15,7 +15,7 @@ use pontryagin::ocp::{
 };
 
 /// Sub-intervals per mesh interval of the fine grid of [`fine_grid_max_g`] (the library's
-/// own report uses 8, `IndirectSettings::fine_grid_per_interval`; a different grid makes
+/// own report uses 8, `SolveSettings::fine_grid_per_interval`; a different grid makes
 /// the check independent of it).
 pub const FINE_SUB: usize = 10;
 

@@ -11,7 +11,7 @@ mod strings;
 use std::path::Path;
 
 pub use bvp_file::{BvpFile, DEFAULT_GUESS_NODES};
-pub use solver::{SolverLimits, SolverOptions, DEFAULT_SCOP_TOL, SOLVER_KEYS};
+pub use solver::{OverlayCheck, SettingProblem, SettingsError, SettingsOverlay};
 pub use strings::StringMap;
 
 use crate::ocp::diagnostic::{Diagnostic, FileError, SourceFile};
@@ -27,25 +27,32 @@ pub enum Problem {
     Bvp(Box<BvpFile>),
 }
 
-/// A problem file: the problem, and the solver defaults of its `[solver]` table (all
+/// A problem file: the problem, and the solver settings of its `[solver]` table (all
 /// `None` without one; BVP files have none, their `[bvp]` table holds the tolerances).
 #[derive(Debug)]
 pub struct ProblemFile {
+    /// The problem.
     pub problem: Problem,
-    pub solver: SolverOptions,
+    /// The `[solver]` table.
+    pub solver: SettingsOverlay,
 }
 
-/// Reads and checks a problem file. I/O errors are reported as a [`FileError`] too.
+/// Reads and checks a problem file (the `[solver]` values are read, not range-checked: see
+/// [`read_problem_file_with_solver`]). I/O errors are reported as a [`FileError`] too.
 pub fn read_problem_file(path: impl AsRef<Path>) -> Result<Problem, FileError> {
-    read_problem_file_with_solver(path).map(|f| f.problem)
+    read_file(path.as_ref(), None).map(|f| f.problem)
 }
 
-/// [`read_problem_file`] with the `[solver]` options.
-pub fn read_problem_file_with_solver(path: impl AsRef<Path>) -> Result<ProblemFile, FileError> {
-    let path = path.as_ref();
+/// [`read_problem_file`] with the `[solver]` table, whose values `check` validates (in the
+/// library `indirect::SolveSettings::check_overlay`), each problem located at its key.
+pub fn read_problem_file_with_solver(path: impl AsRef<Path>, check: OverlayCheck<'_>) -> Result<ProblemFile, FileError> {
+    read_file(path.as_ref(), Some(check))
+}
+
+fn read_file(path: &Path, check: Option<OverlayCheck<'_>>) -> Result<ProblemFile, FileError> {
     let name = path.display().to_string();
     match std::fs::read_to_string(path) {
-        Ok(text) => parse_problem_with_solver(&name, &text),
+        Ok(text) => parse(&name, &text, check),
         Err(e) => Err(FileError {
             source_file: SourceFile::new(name, ""),
             diagnostics: vec![Diagnostic::new(format!("cannot read the file: {e}"))],
@@ -53,13 +60,19 @@ pub fn read_problem_file_with_solver(path: impl AsRef<Path>) -> Result<ProblemFi
     }
 }
 
-/// Parses problem-file text; `name` is used in error locations.
+/// Parses problem-file text; `name` is used in error locations (the `[solver]` values are
+/// read, not range-checked: see [`parse_problem_with_solver`]).
 pub fn parse_problem(name: &str, text: &str) -> Result<Problem, FileError> {
-    parse_problem_with_solver(name, text).map(|f| f.problem)
+    parse(name, text, None).map(|f| f.problem)
 }
 
-/// [`parse_problem`] with the `[solver]` options.
-pub fn parse_problem_with_solver(name: &str, text: &str) -> Result<ProblemFile, FileError> {
+/// [`parse_problem`] with the `[solver]` table, whose values `check` validates (see
+/// [`read_problem_file_with_solver`]).
+pub fn parse_problem_with_solver(name: &str, text: &str, check: OverlayCheck<'_>) -> Result<ProblemFile, FileError> {
+    parse(name, text, Some(check))
+}
+
+fn parse(name: &str, text: &str, check: Option<OverlayCheck<'_>>) -> Result<ProblemFile, FileError> {
     let src = SourceFile::new(name, text);
     let fail = |src: &SourceFile, diagnostics: Vec<Diagnostic>| FileError {
         source_file: src.clone(),
@@ -68,13 +81,13 @@ pub fn parse_problem_with_solver(name: &str, text: &str) -> Result<ProblemFile, 
     let table: toml::Table = toml::from_str(text).map_err(|e| fail(&src, vec![toml_diagnostic(&e)]))?;
     let (is_ocp, is_bvp) = (table.contains_key("ocp"), table.contains_key("bvp"));
     let mut r = Reader::new(&src);
-    let mut options = SolverOptions::default();
+    let mut options = SettingsOverlay::default();
     let out = match (is_ocp, is_bvp) {
         (true, false) => {
             let raw: raw::RawOcpFile = toml::from_str(text).map_err(|e| fail(&src, vec![toml_diagnostic(&e)]))?;
             let ocp = ocp_file::convert(&mut r, &raw);
             // after the problem: the [solver] numbers may use its constants
-            options = solver::convert(&mut r, &raw.solver);
+            options = solver::convert(&mut r, &raw.solver, check);
             ocp.map(|o| Problem::Ocp(Box::new(o)))
         }
         (false, true) => {

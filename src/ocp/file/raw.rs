@@ -7,6 +7,8 @@ use serde::de::{self, Deserializer, MapAccess, Visitor};
 use serde::Deserialize;
 use toml::Spanned;
 
+pub(crate) use super::solver::RawSolver;
+
 /// A value that is a number or a formula string.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Formula {
@@ -266,25 +268,8 @@ pub struct RawOcpFile {
     #[serde(default)]
     pub boundary_condition: Vec<Spanned<RawBoundary>>,
     pub homotopy: Option<RawHomotopy>,
-    /// Per-problem solver defaults (`solver::SolverOptions`).
+    /// Per-problem solver settings (`solver::SettingsOverlay`).
     pub solver: Option<Spanned<RawSolver>>,
-}
-
-/// The `[solver]` table of an OCP file (checked in `solver::convert`).
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawSolver {
-    pub tol: Option<Spanned<Formula>>,
-    pub bc_tol: Option<Spanned<Formula>>,
-    pub max_nodes: Option<Spanned<i64>>,
-    pub max_newton_iterations: Option<Spanned<i64>>,
-    pub max_newton_failures: Option<Spanned<i64>>,
-    pub jump_width: Option<Spanned<Formula>>,
-    pub initial_step: Option<Spanned<Formula>>,
-    pub min_step: Option<Spanned<Formula>>,
-    pub max_step: Option<Spanned<Formula>>,
-    pub max_steps: Option<Spanned<i64>>,
-    pub scop_tol: Option<Spanned<Formula>>,
 }
 
 /// The `[bvp]` table.
