@@ -6,7 +6,7 @@
 
 use std::time::Instant;
 
-use pontryagin::indirect::{solve_ocp, SolveSettings, RunStatus};
+use pontryagin::indirect::{solve_ocp, RunStatus, ScheduleChoice, SolveSettings};
 
 /// direct_reference.json: "one_link_fda".best_cost and "one_link".best_cost.
 const DIRECT_FDA: f64 = 2.1212368823307584;
@@ -25,7 +25,7 @@ fn main() {
         }
     };
     let start = Instant::now();
-    let run = match solve_ocp(&ocp, &SolveSettings::default(), Some(&schedule), None) {
+    let run = match solve_ocp(&ocp, &SolveSettings::default(), &ScheduleChoice::named(schedule.as_str()), None) {
         Ok(r) => r,
         Err(e) => {
             eprintln!("{e}");

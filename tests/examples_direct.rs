@@ -27,8 +27,9 @@ mod common;
 
 use common::*;
 use pontryagin::direct::{DirectSolution, NlpSettings, Scheme, Transcription};
-use pontryagin::indirect::scop::{solve_scop, ScopSettings, ScopStatus};
-use pontryagin::indirect::{SolveSettings, RunStatus};
+use pontryagin::indirect::scop::{solve_scop, ScopStatus};
+use pontryagin::indirect::{RunStatus, SolveSettings};
+use pontryagin::ScheduleChoice;
 use pontryagin::ocp::Ocp;
 
 /// The mesh of the reference comparison (the coarsest uniform mesh of direct_reference.json).
@@ -169,7 +170,7 @@ fn one_link_penalty_direct() {
 fn one_link_scop_direct() {
     let ocp = load_ocp("one_link_scop.toml");
     let (j_direct, _) = direct_matches_reference(&ocp, "one_link");
-    let run = solve_scop(&ocp, &SolveSettings::default(), &ScopSettings::default(), None).unwrap();
+    let run = solve_scop(&ocp, &SolveSettings::default(), &ScheduleChoice::ProblemDefault).unwrap();
     assert_eq!(run.status, ScopStatus::Feasible);
     let dj = run.solution.unwrap().cost - j_direct;
     eprintln!("scop: J - J_direct = {dj:.4e}");

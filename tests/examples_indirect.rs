@@ -20,8 +20,9 @@ mod common;
 use std::collections::HashSet;
 
 use common::*;
+use pontryagin::ScheduleChoice;
 use pontryagin::bvp;
-use pontryagin::indirect::scop::{solve_scop, ScopSettings, ScopStatus};
+use pontryagin::indirect::scop::{solve_scop, ScopStatus};
 use pontryagin::indirect::{solve_ocp, ConstraintKind, SolveSettings, OcpSolution, RunStatus};
 use pontryagin::ocp::{Ocp, StateConstraintMethod};
 
@@ -205,10 +206,10 @@ fn one_link_penalty() {
 #[test]
 fn one_link_scop() {
     let ocp = load_ocp("one_link_scop.toml");
-    let err = solve_ocp(&ocp, &SolveSettings::default(), None, None).unwrap_err();
+    let err = solve_ocp(&ocp, &SolveSettings::default(), &ScheduleChoice::ProblemDefault, None).unwrap_err();
     assert!(err.to_string().contains("solve_scop"), "{err}");
-    let settings = ScopSettings::default();
-    let run = solve_scop(&ocp, &SolveSettings::default(), &settings, None).unwrap();
+    let settings = SolveSettings::default();
+    let run = solve_scop(&ocp, &settings, &ScheduleChoice::ProblemDefault).unwrap();
     eprintln!(
         "scop: {:?}, {} iterations, {} points, violation {:?}",
         run.status,
@@ -225,7 +226,7 @@ fn one_link_scop() {
     // The independent fine-grid check of the final solution.
     let g = fine_grid_max_g(&ocp, sol);
     eprintln!("scop: max g on the Hermite fine grid {:.3e}, library {:.3e}", g[0], run.max_violation());
-    assert!(g[0] <= settings.tol && g[0] > 0.1 * settings.tol, "max g = {}", g[0]);
+    assert!(g[0] <= settings.scop.tol && g[0] > 0.1 * settings.scop.tol, "max g = {}", g[0]);
     assert!((g[0] - run.max_violation()).abs() < 1e-4, "fine grids disagree: {} vs {}", g[0], run.max_violation());
     assert!(node_control_violation(&ocp, sol) <= 0.0 && boundary_error(&ocp, sol) < 1e-9);
     let (truth, _) = reference_best("one_link");

@@ -2,6 +2,7 @@
 //! van_der_pol (c: 0 -> 1 at dt = 0.1, then dt: 0.1 -> 0.001 logarithmic). References:
 //! bench/reference/direct_reference.json (CasADi + IPOPT optima of the same FDA problems).
 
+use pontryagin::ScheduleChoice;
 use pontryagin::bvp::BvpSolution;
 use pontryagin::homotopy::StepReport;
 use pontryagin::indirect::{solve_ocp, SolveSettings, RunStatus, SolveObserver};
@@ -34,7 +35,7 @@ impl SolveObserver for Log {
 #[test]
 fn one_link_automatic_from_zero_guess() {
     let mut log = Log::default();
-    let run = solve_ocp(&example("one_link.toml"), &SolveSettings::default(), Some("auto"), Some(&mut log)).unwrap();
+    let run = solve_ocp(&example("one_link.toml"), &SolveSettings::default(), &ScheduleChoice::named("auto"), Some(&mut log)).unwrap();
     for l in &log.0 {
         eprintln!("{l:?}");
     }
@@ -55,7 +56,7 @@ fn one_link_automatic_from_zero_guess() {
 #[test]
 fn van_der_pol_automatic_from_zero_guess() {
     let mut log = Log::default();
-    let run = solve_ocp(&example("van_der_pol.toml"), &SolveSettings::default(), None, Some(&mut log)).unwrap();
+    let run = solve_ocp(&example("van_der_pol.toml"), &SolveSettings::default(), &ScheduleChoice::ProblemDefault, Some(&mut log)).unwrap();
     for l in &log.0 {
         eprintln!("{l:?}");
     }

@@ -2,6 +2,7 @@
 //! minimal step control, a continuation in the FDA dt), against the direct references of
 //! bench/reference/direct_reference.json (best_cost, see tests/indirect_one_link.rs).
 
+use pontryagin::ScheduleChoice;
 use pontryagin::bvp::BvpSolution;
 use pontryagin::indirect::{solve_ocp, SolveSettings, RunStatus, SolveObserver};
 
@@ -30,7 +31,7 @@ fn one_link_file_paper_and_auto_schedules() {
         let run = solve_ocp(
             &ocp,
             &SolveSettings::default(),
-            Some(schedule),
+            &ScheduleChoice::named(schedule),
             Some(&mut log),
         )
         .unwrap();
@@ -58,7 +59,7 @@ fn unconstrained_files_without_state_constraints() {
         ("one_link_unconstrained.toml", 0.06878271129987919),
         ("van_der_pol_unconstrained.toml", 2.867261045221875),
     ] {
-        let run = solve_ocp(&example(file), &SolveSettings::default(), None, None).unwrap();
+        let run = solve_ocp(&example(file), &SolveSettings::default(), &ScheduleChoice::ProblemDefault, None).unwrap();
         assert_eq!(run.status, RunStatus::Solved, "{file}");
         let sol = run.solution.unwrap();
         assert!(
@@ -78,7 +79,7 @@ fn van_der_pol_file_c_then_dt_continuation() {
     let run = solve_ocp(
         &example("van_der_pol.toml"),
         &SolveSettings::default(),
-        None,
+        &ScheduleChoice::ProblemDefault,
         Some(&mut log),
     )
     .unwrap();

@@ -2,6 +2,7 @@
 //! estimates from the NLP multipliers, on problems the indirect method solves at c = 1.
 #![cfg(feature = "ipopt")]
 
+use pontryagin::ScheduleChoice;
 use pontryagin::direct::{NlpSettings, Scheme, Transcription};
 use pontryagin::indirect::{solve_ocp, SolveSettings, RunStatus};
 use pontryagin::ocp::models::one_link;
@@ -9,7 +10,7 @@ use pontryagin::ocp::models::one_link;
 #[test]
 fn one_link_direct_costates_match_indirect() {
     let ocp = one_link(false);
-    let run = solve_ocp(&ocp, &SolveSettings::default(), None, None).unwrap();
+    let run = solve_ocp(&ocp, &SolveSettings::default(), &ScheduleChoice::ProblemDefault, None).unwrap();
     assert!(matches!(run.status, RunStatus::Solved), "indirect: {:?}", run.status);
     let ind = run.solution.unwrap();
     let settings = NlpSettings { tol: 1e-12, ..NlpSettings::default() };

@@ -4,6 +4,7 @@
 
 use proptest::prelude::*;
 
+use pontryagin::ScheduleChoice;
 use pontryagin::indirect::derive::{derive_report_ocp, DeriveOptions, Family};
 use pontryagin::indirect::{solve_ocp, SolveSettings, RunStatus};
 use pontryagin::ocp::{parse_problem, BvpFile, Ocp, Problem};
@@ -156,8 +157,8 @@ fn one_link_with_definitions_is_the_example_and_solves_to_the_same_numbers() {
     assert_eq!(with, ocp("written_out.toml", &written_out(&text)));
     assert_eq!(derive_text(&with, Family::Homotopy), derive_text(&example_ocp, Family::Homotopy));
     let settings = SolveSettings::default();
-    let a = solve_ocp(&with, &settings, None, None).unwrap();
-    let b = solve_ocp(&example_ocp, &settings, None, None).unwrap();
+    let a = solve_ocp(&with, &settings, &ScheduleChoice::ProblemDefault, None).unwrap();
+    let b = solve_ocp(&example_ocp, &settings, &ScheduleChoice::ProblemDefault, None).unwrap();
     assert_eq!(a.status, RunStatus::Solved);
     let (a, b) = (a.solution.unwrap(), b.solution.unwrap());
     // bit for bit: the same model gives the same floating-point operations

@@ -7,9 +7,8 @@ mod cli_common;
 use std::path::{Path, PathBuf};
 
 use cli_common::{bin, example, num, read_json, stderr};
-use pontryagin::bvp::BvpSettings;
-use pontryagin::homotopy::StepSettings;
-use pontryagin::ocp::{parse_problem, parse_problem_with_solver, SolverOptions};
+use pontryagin::ocp::{parse_problem, parse_problem_with_solver, ProblemFile};
+use pontryagin::{SettingsOverlay, SolveSettings};
 
 /// bench/reference/direct_reference.json "van_der_pol_unconstrained".best_cost.
 const VDP_UNCONSTRAINED: f64 = 2.867261045221875;
@@ -36,14 +35,19 @@ fn solve(file: &Path, out: &Path, flags: &[&str]) -> serde_json::Value {
     read_json(&out.join("summary.json"))
 }
 
+/// `text` read with its `[solver]` table checked over the default settings.
+fn read(text: &str) -> ProblemFile {
+    parse_problem_with_solver("vdp.toml", text, &SolveSettings::check_overlay).unwrap()
+}
+
 #[test]
 fn options_are_read_next_to_the_problem() {
     let text = vdp_with(
         "[solver]\ntol = 1e-7\nbc_tol = 1e-8\nmax_nodes = 5000\nmax_newton_iterations = 30\n\
          max_newton_failures = 7\njump_width = 1e-2\ninitial_step = 0.05\nmin_step = 1e-6\nmax_step = 0.5\nmax_steps = 100\nscop_tol = 1e-4\n",
     );
-    let f = parse_problem_with_solver("vdp.toml", &text).unwrap();
-    let want = SolverOptions {
+    let f = read(&text);
+    let want = SettingsOverlay {
         tol: Some(1e-7),
         bc_tol: Some(1e-8),
         max_nodes: Some(5000),
@@ -61,25 +65,26 @@ fn options_are_read_next_to_the_problem() {
     let plain = parse_problem("vdp.toml", &vdp_with("")).unwrap();
     assert_eq!(format!("{:?}", f.problem), format!("{plain:?}"));
     // without the table: nothing set
-    assert_eq!(parse_problem_with_solver("vdp.toml", &vdp_with("")).unwrap().solver, SolverOptions::default());
+    assert_eq!(read(&vdp_with("")).solver, SettingsOverlay::default());
     // applied to the settings
-    let mut bvp = BvpSettings::default();
-    want.apply_bvp(&mut bvp);
+    let s = SolveSettings::default().overlaid(&want);
+    let bvp = &s.bvp;
     assert_eq!((bvp.tol, bvp.bc_tol, bvp.max_nodes, bvp.max_newton_iterations), (1e-7, 1e-8, 5000, 30));
     assert_eq!(bvp.max_newton_failures, 7);
     assert_eq!(bvp.jump_width, 1e-2);
-    let mut steps = StepSettings::default();
-    want.apply_steps(&mut steps);
+    let steps = &s.steps;
     assert_eq!((steps.initial_step, steps.min_step, steps.max_step, steps.max_steps), (0.05, 1e-6, 0.5, 100));
+    assert_eq!(s.scop.tol, 1e-4);
+    // and read back knob by knob
+    assert_eq!(s.knob_values(), want);
 }
 
 #[test]
 fn tol_alone_sets_bc_tol_and_numbers_may_use_constants() {
     let text = vdp_with("[solver]\ntol = \"tight\"\n").replace("[states]", "[constants]\ntight = 1e-7\n\n[states]");
-    let f = parse_problem_with_solver("vdp.toml", &text).unwrap();
+    let f = read(&text);
     assert_eq!(f.solver.tol, Some(1e-7));
-    let mut bvp = BvpSettings::default();
-    f.solver.apply_bvp(&mut bvp);
+    let bvp = SolveSettings::default().overlaid(&f.solver).bvp;
     assert_eq!((bvp.tol, bvp.bc_tol), (1e-7, 1e-7));
 }
 
@@ -134,9 +139,10 @@ fn conflicting_flag_and_file_is_an_error() {
     insta::assert_snapshot!(stderr(&o).trim_end());
 }
 
+/// The error of the file with `solver` appended, its `[solver]` checked over the defaults.
 fn error_of(solver: &str) -> String {
-    match parse_problem("problem.toml", &vdp_with(solver)) {
-        Ok(p) => panic!("expected an error, got {p:?}"),
+    match parse_problem_with_solver("problem.toml", &vdp_with(solver), &SolveSettings::check_overlay) {
+        Ok(p) => panic!("expected an error, got {:?}", p.problem),
         Err(e) => e.to_string(),
     }
 }
@@ -250,4 +256,98 @@ fn max_newton_failures_must_be_at_least_one() {
     let e = error_of("[solver]\nmax_newton_failures = 0\n");
     assert!(e.contains("`max_newton_failures` must be at least 1"), "{e}");
     assert!(e.contains("max_newton_failures = 0"), "the message shows the line: {e}");
+}
+
+/// The defaults of the one settings tree are the numbers the solves always used: BVP
+/// tol = bc_tol = 1e-6, 100000 nodes, 20 Newton iterations, 10 failures, the BVP core's
+/// own defaults otherwise; the control law's, the step control's and SCOP's defaults.
+#[test]
+fn defaults_are_the_old_numbers() {
+    use pontryagin::bvp::MeshControl;
+    use pontryagin::homotopy::Predictor;
+    use pontryagin::indirect::scop::PointRule;
+    use pontryagin::indirect::{InfeasiblePolicy, JacobianMode, MultiplierHomotopy};
+    let s = SolveSettings::default();
+    let b = &s.bvp;
+    assert_eq!((b.tol, b.bc_tol, b.max_nodes, b.max_newton_iterations, b.max_newton_failures), (1e-6, 1e-6, 100_000, 20, 10));
+    assert_eq!((b.newton_tol_fraction, b.armijo_sigma, b.backtrack_factor, b.max_backtracks), (0.05, 0.2, 0.5, 4));
+    assert_eq!((b.jacobian_reuse_contraction, b.coarsen, b.coarsen_fraction), (0.5, true, 0.05));
+    assert_eq!((b.fd_step, b.max_refinements, b.mesh_control, b.jump_width), (f64::EPSILON.sqrt(), 100, MeshControl::Adaptive, 1e-3));
+    let l = &s.law;
+    assert_eq!((l.infeasible, l.jacobian), (InfeasiblePolicy::MixedOverBoxes, JacobianMode::Analytic));
+    assert_eq!((l.max_active_set_changes, l.max_newton_iterations, l.newton_tol), (50, 30, 1e-13));
+    assert_eq!((l.feasibility_tol, l.multiplier_tol, l.closed_form, l.enumerate_dependent), (1e-11, 1e-11, true, true));
+    assert!(!s.chain.cost_state);
+    assert_eq!(s.multiplier_homotopy, MultiplierHomotopy::None);
+    let st = &s.steps;
+    assert_eq!((st.initial_step, st.min_step, st.max_step, st.grow, st.shrink), (0.2, 1.0 / 8192.0, 1.0, 2.0, 0.5));
+    assert_eq!((st.fast_iterations, st.slow_iterations, st.max_steps, st.predictor), (8, 16, 400, Predictor::Secant));
+    let sc = &s.scop;
+    assert_eq!((sc.tol, sc.max_iterations, sc.samples_per_interval, sc.min_separation, sc.rule), (1e-3, 30, 8, 1e-3, PointRule::ArcMaxima));
+    assert_eq!((s.fine_grid_per_interval, s.active_tol), (8, 1e-6));
+    assert_eq!(s.validate(), Ok(()));
+    // every knob reads back its default
+    let k = s.knob_values();
+    assert_eq!((k.tol, k.bc_tol, k.max_nodes, k.scop_tol, k.min_step), (Some(1e-6), Some(1e-6), Some(100_000), Some(1e-3), Some(1.0 / 8192.0)));
+    assert_eq!(k.given(), SettingsOverlay::KEYS);
+}
+
+/// Key by key: a flag over the file, the file over the default; `tol` alone sets `bc_tol`
+/// too, a `bc_tol` of a lower source stays (it is its own key).
+#[test]
+fn precedence_flag_over_file_over_default() {
+    let file = read(&vdp_with("[solver]\ntol = 1e-7\nbc_tol = 1e-9\nmax_step = 0.1\nmax_steps = 50\n")).solver;
+    let flags = SettingsOverlay { tol: Some(1e-5), max_step: Some(0.5), ..SettingsOverlay::default() };
+    let s = SolveSettings::default().overlaid(&flags.or(&file));
+    assert_eq!((s.bvp.tol, s.bvp.bc_tol), (1e-5, 1e-9));
+    assert_eq!((s.steps.max_step, s.steps.max_steps), (0.5, 50));
+    assert_eq!((s.steps.min_step, s.bvp.max_nodes, s.scop.tol), (1.0 / 8192.0, 100_000, 1e-3));
+    // only the file: its values
+    let s = SolveSettings::default().overlaid(&file);
+    assert_eq!((s.bvp.tol, s.bvp.bc_tol, s.steps.max_step), (1e-7, 1e-9, 0.1));
+    // only the flags: tol sets bc_tol
+    let s = SolveSettings::default().overlaid(&flags);
+    assert_eq!((s.bvp.tol, s.bvp.bc_tol), (1e-5, 1e-5));
+}
+
+/// The one validation refuses settings built in Rust too, and the solve checks them first.
+#[test]
+fn invalid_settings_are_refused_by_the_solve() {
+    use pontryagin::indirect::SolveOcpError;
+    let mut s = SolveSettings::default();
+    s.steps.min_step = 0.5;
+    s.steps.max_step = 0.25;
+    s.bvp.max_nodes = 10;
+    let e = s.validate().unwrap_err();
+    let keys: Vec<&str> = e.problems.iter().map(|p| p.keys[0]).collect();
+    assert_eq!(keys, ["max_nodes", "max_step"]);
+    let ocp = match parse_problem("vdp.toml", &vdp_with("")).unwrap() {
+        pontryagin::ocp::Problem::Ocp(o) => *o,
+        pontryagin::ocp::Problem::Bvp(_) => unreachable!(),
+    };
+    match pontryagin::Solver::new(&ocp).settings(s).solve() {
+        Err(SolveOcpError::Settings(err)) => assert_eq!(err, e),
+        other => panic!("expected a settings error, got {other:?}"),
+    }
+    // a BVP setting that is no knob, by its field name
+    let mut s = SolveSettings::default();
+    s.bvp.armijo_sigma = 0.7;
+    let e = s.validate().unwrap_err();
+    assert_eq!(e.problems[0].keys, ["armijo_sigma"]);
+    assert!(e.to_string().contains("`bvp.armijo_sigma` must be in (0, 0.5), got 0.7"), "{e}");
+}
+
+/// Every flag of `solve --help`'s solver heading is a `[solver]` key and every key is a
+/// flag (both come from `pontryagin::solver_knobs!`).
+#[test]
+fn every_key_is_a_flag_and_every_flag_a_key() {
+    let o = bin().args(["solve", "--help"]).output().unwrap();
+    let help = String::from_utf8_lossy(&o.stdout);
+    let section = help.split("Solver (override the file's [solver]):").nth(1).expect("the solver heading");
+    let flags: Vec<String> = section
+        .lines()
+        .filter_map(|l| l.trim_start().strip_prefix("--"))
+        .map(|l| l.split_whitespace().next().unwrap_or("").replace('-', "_"))
+        .collect();
+    assert_eq!(flags, SettingsOverlay::KEYS);
 }

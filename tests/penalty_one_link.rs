@@ -2,6 +2,7 @@
 //! constraint x2 <= 0.4 as exp((x2 - 0.4)/(1 - c + eps)) added to L, continued in c with
 //! the problem's automatic schedule, eps = 1e-3.
 
+use pontryagin::ScheduleChoice;
 use pontryagin::indirect::scop::with_state_constraint_method;
 use pontryagin::indirect::{solve_ocp, ConstraintKind, SolveSettings, RunStatus};
 use pontryagin::ocp::{read_problem_file, Ocp, Problem, StateConstraintMethod};
@@ -28,7 +29,7 @@ fn one_link() -> Ocp {
 fn penalty_one_link_offset() {
     let eps = 1e-3;
     let ocp = with_state_constraint_method(&one_link(), &StateConstraintMethod::penalty(eps));
-    let run = solve_ocp(&ocp, &SolveSettings::default(), None, None).unwrap();
+    let run = solve_ocp(&ocp, &SolveSettings::default(), &ScheduleChoice::ProblemDefault, None).unwrap();
     assert_eq!(run.status, RunStatus::Solved);
     let sol = run.solution.unwrap();
     assert_eq!(sol.c, 1.0);
@@ -74,7 +75,7 @@ const CLI_J: f64 = 2.1829676154;
 fn penalty_file_solution_reports_the_problem_cost() {
     let path = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/one_link_penalty.toml"));
     let Ok(Problem::Ocp(ocp)) = read_problem_file(path) else { panic!("examples/one_link_penalty.toml") };
-    let run = solve_ocp(&ocp, &SolveSettings::default(), None, None).unwrap();
+    let run = solve_ocp(&ocp, &SolveSettings::default(), &ScheduleChoice::ProblemDefault, None).unwrap();
     assert_eq!(run.status, RunStatus::Solved);
     let sol = run.solution.unwrap();
     assert!((sol.cost - CLI_J).abs() < 1e-9, "J = {}", sol.cost);
@@ -88,6 +89,6 @@ fn penalty_file_solution_reports_the_problem_cost() {
     assert_eq!(speed.max_violation, 0.0);
     assert!(speed.active_arcs.is_empty(), "{:?}", speed.active_arcs);
     // Without a penalty constraint: no penalty integral.
-    let fda = solve_ocp(&one_link(), &SolveSettings::default(), None, None).unwrap().solution.unwrap();
+    let fda = solve_ocp(&one_link(), &SolveSettings::default(), &ScheduleChoice::ProblemDefault, None).unwrap().solution.unwrap();
     assert_eq!((fda.penalty_integral, fda.penalized_cost()), (None, None));
 }

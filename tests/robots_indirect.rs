@@ -8,6 +8,7 @@
 #[path = "robots_common/mod.rs"]
 mod common;
 
+use pontryagin::ScheduleChoice;
 use pontryagin::bvp::BvpStatus;
 use pontryagin::indirect::{solve_ocp, SolveSettings, OcpRun, OcpSolution, RunStatus};
 use pontryagin::ocp::{ContinuationParameter, Ocp, Stage, StagePath, StepScale};
@@ -45,7 +46,7 @@ const PENALTY_EPS: f64 = 1e-3;
 const U_MAX: [f64; 2] = [25.0, 9.0];
 
 fn solve(ocp: &Ocp, settings: &SolveSettings) -> (OcpRun, OcpSolution) {
-    let run = solve_ocp(ocp, settings, None, None).expect("the problem is set up");
+    let run = solve_ocp(ocp, settings, &ScheduleChoice::ProblemDefault, None).expect("the problem is set up");
     assert_eq!(run.status, RunStatus::Solved, "{}: {:?}", ocp.name, run.status);
     let sol = run.solution.clone().expect("a solution");
     assert_eq!(sol.status, BvpStatus::Converged);

@@ -4,6 +4,7 @@
 
 use pontryagin::indirect::scop::{solve_scop, with_state_constraint_method, PointRule, ScopSettings, ScopStatus};
 use pontryagin::indirect::{ConstraintKind, SolveSettings};
+use pontryagin::ScheduleChoice;
 use pontryagin::ocp::{read_problem_file, Ocp, Problem, StateConstraintMethod};
 
 /// The true optimum (bench/reference/direct_reference.json, "one_link").
@@ -28,9 +29,9 @@ fn one_link() -> Ocp {
 #[test]
 fn scop_one_link_reaches_tol() {
     let ocp = with_state_constraint_method(&one_link(), &StateConstraintMethod::Scop);
-    let settings = ScopSettings::default();
-    assert_eq!(settings.tol, 1e-3);
-    let run = solve_scop(&ocp, &SolveSettings::default(), &settings, None).unwrap();
+    let settings = SolveSettings::default();
+    assert_eq!(settings.scop.tol, 1e-3);
+    let run = solve_scop(&ocp, &settings, &ScheduleChoice::ProblemDefault).unwrap();
     assert_eq!(run.status, ScopStatus::Feasible);
     let h = &run.violation_history;
     assert!((h[0] - 0.2811).abs() < 1e-3, "unconstrained max g = {}", h[0]);
@@ -39,7 +40,7 @@ fn scop_one_link_reaches_tol() {
         "violation at least halves: {h:?}"
     );
     assert!(
-        run.max_violation() <= settings.tol && run.max_violation() > 1e-4,
+        run.max_violation() <= settings.scop.tol && run.max_violation() > 1e-4,
         "{}",
         run.max_violation()
     );
@@ -78,16 +79,19 @@ fn scop_one_link_reaches_tol() {
 #[test]
 fn scop_farthest_rule_hits_iteration_limit() {
     let ocp = with_state_constraint_method(&one_link(), &StateConstraintMethod::Scop);
-    let settings = ScopSettings {
-        rule: PointRule::Farthest,
-        max_iterations: 4,
-        ..ScopSettings::default()
+    let settings = SolveSettings {
+        scop: ScopSettings {
+            rule: PointRule::Farthest,
+            max_iterations: 4,
+            ..ScopSettings::default()
+        },
+        ..SolveSettings::default()
     };
-    let run = solve_scop(&ocp, &SolveSettings::default(), &settings, None).unwrap();
+    let run = solve_scop(&ocp, &settings, &ScheduleChoice::ProblemDefault).unwrap();
     assert_eq!(run.status, ScopStatus::MaxIterations);
     assert_eq!(run.points.len(), 4);
     assert_eq!(run.violation_history.len(), 5);
-    assert!(run.max_violation() > settings.tol);
+    assert!(run.max_violation() > settings.scop.tol);
     assert!(
         run.violation_history.windows(2).all(|w| w[1] < w[0]),
         "{:?}",
@@ -101,8 +105,7 @@ fn scop_needs_a_scop_constraint() {
     let err = solve_scop(
         &one_link(),
         &SolveSettings::default(),
-        &ScopSettings::default(),
-        None,
+        &ScheduleChoice::ProblemDefault,
     )
     .unwrap_err();
     assert!(err.to_string().contains("scop"), "{err}");

@@ -2,7 +2,8 @@
 //! the direct optimum measured by `pontryagin compare` (Hermite-Simpson, N = 200):
 //! J_direct = 2.9538777990 (docs/compare.md).
 
-use pontryagin::indirect::scop::{solve_scop, with_state_constraint_method, ScopSettings, ScopStatus};
+use pontryagin::ScheduleChoice;
+use pontryagin::indirect::scop::{solve_scop, with_state_constraint_method, ScopStatus};
 use pontryagin::indirect::{solve_ocp, SolveSettings, RunStatus};
 use pontryagin::ocp::{read_problem_file, Ocp, Problem, StateConstraintMethod};
 
@@ -25,7 +26,7 @@ fn scop_van_der_pol_reaches_tol() {
     let ocp = with_state_constraint_method(&van_der_pol(), &StateConstraintMethod::Scop);
     // The FDA dt stage is dropped: no expression uses dt any more.
     assert!(ocp.homotopy.default_schedule().unwrap().stages.len() == 1);
-    let run = solve_scop(&ocp, &SolveSettings::default(), &ScopSettings::default(), None).unwrap();
+    let run = solve_scop(&ocp, &SolveSettings::default(), &ScheduleChoice::ProblemDefault).unwrap();
     assert_eq!(run.status, ScopStatus::Feasible);
     assert_eq!(run.points.len(), 12);
     assert!(
@@ -43,7 +44,7 @@ fn scop_van_der_pol_reaches_tol() {
 #[test]
 fn penalty_van_der_pol_offset() {
     let ocp = with_state_constraint_method(&van_der_pol(), &StateConstraintMethod::penalty(1e-3));
-    let run = solve_ocp(&ocp, &SolveSettings::default(), None, None).unwrap();
+    let run = solve_ocp(&ocp, &SolveSettings::default(), &ScheduleChoice::ProblemDefault, None).unwrap();
     assert_eq!(run.status, RunStatus::Solved);
     let sol = run.solution.unwrap();
     let x1_min = sol.states.iter().map(|x| x[0]).fold(f64::INFINITY, f64::min);

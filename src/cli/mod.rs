@@ -161,3 +161,45 @@ pub fn default_out_dir(file: &Path) -> PathBuf {
     let stem = file.file_stem().map_or_else(|| "problem".into(), |s| s.to_string_lossy().into_owned());
     PathBuf::from("out").join(stem)
 }
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+    use pontryagin::ocp::{parse_problem_with_solver, SettingsOverlay};
+
+    use super::SolverArgs;
+
+    /// The solver flags alone.
+    #[derive(Debug, Parser)]
+    struct Flags {
+        #[command(flatten)]
+        solver: SolverArgs,
+    }
+
+    /// The `[solver]` table of examples/van_der_pol_unconstrained.toml with `table`
+    /// appended, read without range checks.
+    fn file_overlay(table: &str) -> SettingsOverlay {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/van_der_pol_unconstrained.toml");
+        let text = format!("{}\n[solver]\n{table}\n", std::fs::read_to_string(path).unwrap());
+        match parse_problem_with_solver("vdp.toml", &text, &|_| Ok(())) {
+            Ok(f) => f.solver,
+            Err(e) => panic!("{table}: {e}"),
+        }
+    }
+
+    /// Every key set in the file and the same value as its flag fill the same overlay,
+    /// with that one key given; and the flags are exactly the keys.
+    #[test]
+    fn file_and_flags_fill_the_same_overlay() {
+        for key in SettingsOverlay::KEYS {
+            let flag = format!("--{}", key.replace('_', "-"));
+            let by_flag = Flags::try_parse_from(["solve", flag.as_str(), "3"]).unwrap_or_else(|e| panic!("{flag}: {e}"));
+            let by_flag = by_flag.solver.overlay();
+            assert_eq!(by_flag, file_overlay(&format!("{key} = 3")), "{key}");
+            assert_eq!(by_flag.given(), [*key]);
+        }
+        let command = <Flags as clap::CommandFactory>::command();
+        let ids: Vec<&str> = command.get_arguments().map(|a| a.get_id().as_str()).filter(|id| *id != "help").collect();
+        assert_eq!(ids, SettingsOverlay::KEYS);
+    }
+}

@@ -423,7 +423,7 @@ pub fn run_chain(ocp: &NormalOcp, options: ChainOptions) -> Result<Chain, Indire
 
 #[cfg(test)]
 mod tests {
-    use crate::indirect::{solve_ocp, SolveSettings, RunStatus};
+    use crate::indirect::{solve_ocp, RunStatus, ScheduleChoice, SolveSettings};
     use crate::ocp::{parse_problem, Problem};
 
     /// Rest-to-rest double integrator over distance 1 with free final time and the effort
@@ -467,7 +467,7 @@ auto = [ {{ parameter = "c", from = 0.0, to = 1.0 }} ]
             else {
                 panic!("the test problem parses");
             };
-            let run = solve_ocp(&ocp, &SolveSettings::default(), None, None).expect("set up");
+            let run = solve_ocp(&ocp, &SolveSettings::default(), &ScheduleChoice::ProblemDefault, None).expect("set up");
             assert_eq!(run.status, RunStatus::Solved, "t0 = {t0}");
             let sol = run.solution.expect("solution");
             assert!(

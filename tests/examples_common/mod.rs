@@ -8,10 +8,11 @@
 use std::path::PathBuf;
 
 use pontryagin::expr::Expr;
-use pontryagin::indirect::pipeline::solve_ocp_with;
+use pontryagin::indirect::solve_ocp;
 use pontryagin::indirect::{OcpRun, OcpSolution};
+use pontryagin::{ScheduleChoice, SolveSettings};
 use pontryagin::ocp::{
-    self, read_problem_file, read_problem_file_with_solver, BvpFile, Ocp, Problem, SolverOptions, StateConstraintMethod,
+    self, read_problem_file, read_problem_file_with_solver, BvpFile, Ocp, Problem, SettingsOverlay, StateConstraintMethod,
 };
 
 /// Sub-intervals per mesh interval of the fine grid of [`fine_grid_max_g`] (the library's
@@ -45,10 +46,10 @@ pub fn load_bvp(file: &str) -> BvpFile {
     }
 }
 
-/// The `[solver]` options of `examples/<file>` (none given: all `None`).
+/// The `[solver]` table of `examples/<file>` (none given: all `None`).
 #[must_use]
-pub fn solver_options(file: &str) -> SolverOptions {
-    match read_problem_file_with_solver(example_path(file)) {
+pub fn solver_options(file: &str) -> SettingsOverlay {
+    match read_problem_file_with_solver(example_path(file), &SolveSettings::check_overlay) {
         Ok(f) => f.solver,
         Err(e) => panic!("{file} does not parse:\n{e}"),
     }
@@ -61,8 +62,8 @@ pub fn solver_options(file: &str) -> SolverOptions {
 pub fn solve_like_cli(ocp: &Ocp) -> OcpRun {
     let file = format!("{}.toml", ocp.name);
     assert!(example_path(&file).exists(), "{}: no example file {file}", ocp.name);
-    let (settings, steps) = solver_options(&file).settings();
-    solve_ocp_with(ocp, &settings, &steps, None, None)
+    let settings = SolveSettings::default().overlaid(&solver_options(&file));
+    solve_ocp(ocp, &settings, &ScheduleChoice::ProblemDefault, None)
         .unwrap_or_else(|e| panic!("{}: solve_ocp refused the problem: {e}", ocp.name))
 }
 
