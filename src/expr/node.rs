@@ -108,7 +108,7 @@ impl Func1 {
 /// `sign(x)`: -1 for x < 0, 0 for x == 0 (either zero), 1 for x > 0, NaN for NaN.
 #[inline]
 #[must_use]
-pub fn sign(x: f64) -> f64 {
+pub(crate) fn sign(x: f64) -> f64 {
     if x > 0.0 {
         1.0
     } else if x < 0.0 {
@@ -158,7 +158,7 @@ impl Func2 {
 /// `select(c, t, f)`: `t` where `c >= 0`, else `f` (also `f` when `c` is NaN).
 #[inline]
 #[must_use]
-pub fn select(c: f64, t: f64, f: f64) -> f64 {
+pub(crate) fn select(c: f64, t: f64, f: f64) -> f64 {
     if c >= 0.0 {
         t
     } else {
@@ -392,7 +392,7 @@ impl Expr {
 
     /// `-a`, simplified.
     #[must_use]
-    pub fn neg_(a: &Expr) -> Expr {
+    pub(crate) fn neg_(a: &Expr) -> Expr {
         match a.node() {
             Node::Const(v) => Expr::constant(-v),
             Node::Neg(x) => x.clone(),
@@ -404,7 +404,7 @@ impl Expr {
 
     /// `a + b`, simplified.
     #[must_use]
-    pub fn add_(a: &Expr, b: &Expr) -> Expr {
+    pub(crate) fn add_(a: &Expr, b: &Expr) -> Expr {
         match (a.as_constant(), b.as_constant()) {
             (Some(x), Some(y)) => Expr::constant(x + y),
             (Some(0.0), _) => b.clone(),
@@ -419,7 +419,7 @@ impl Expr {
 
     /// `a - b`, simplified.
     #[must_use]
-    pub fn sub_(a: &Expr, b: &Expr) -> Expr {
+    pub(crate) fn sub_(a: &Expr, b: &Expr) -> Expr {
         match (a.as_constant(), b.as_constant()) {
             (Some(x), Some(y)) => Expr::constant(x - y),
             (Some(0.0), _) => Expr::neg_(b),
@@ -434,7 +434,7 @@ impl Expr {
 
     /// `a * b`, simplified.
     #[must_use]
-    pub fn mul_(a: &Expr, b: &Expr) -> Expr {
+    pub(crate) fn mul_(a: &Expr, b: &Expr) -> Expr {
         match (a.as_constant(), b.as_constant()) {
             (Some(x), Some(y)) => Expr::constant(x * y),
             (Some(0.0), _) => Expr::zero(),
@@ -459,7 +459,7 @@ impl Expr {
 
     /// `a / b`, simplified.
     #[must_use]
-    pub fn div_(a: &Expr, b: &Expr) -> Expr {
+    pub(crate) fn div_(a: &Expr, b: &Expr) -> Expr {
         match (a.as_constant(), b.as_constant()) {
             (Some(x), Some(y)) => Expr::constant(x / y),
             (_, Some(1.0)) => a.clone(),
