@@ -176,7 +176,7 @@ pub(crate) fn convert(r: &mut Reader<'_>, raw: &Option<Spanned<RawSolver>>, chec
     let Some(Err(e)) = check.map(|c| c(&overlay)) else { return overlay };
     for p in e.problems {
         let given = |k: &&str| spans.iter().find(|(s, _)| s == k).map(|(_, span)| span.clone());
-        let span = p.keys.iter().find_map(|k| given(k)).unwrap_or_else(|| raw.span());
+        let span = p.keys.iter().find_map(&given).unwrap_or_else(|| raw.span());
         let mut d = Diagnostic::new(format!("invalid [solver] option: {}", p.message)).at(span, "invalid value");
         for k in p.keys.iter().filter(|k| given(k).is_none() && SettingsOverlay::KEYS.contains(k)) {
             d = d.note(format!("`{k}` is not in the table: its value is the default"));
