@@ -19,3 +19,6 @@ pub mod problem_file;
 pub mod report;
 #[doc(hidden)]
 pub mod test_models;
+
+pub use indirect::{ScheduleChoice, SolveSettings, Solver};
+pub use ocp::{SettingsError, SettingsOverlay};

@@ -8,13 +8,13 @@ use alloc_common::count_allocations;
 use pontryagin::bvp::BvpProblem;
 use pontryagin::test_models::one_link;
 use pontryagin::ocp::StateConstraintMethod;
-use pontryagin::indirect::{Indirect, IndirectSettings};
+use pontryagin::indirect::{Indirect, SolveSettings};
 
 #[test]
 fn callbacks_do_not_allocate() {
     let ind = Indirect::from_ocp(
         &one_link(Some(StateConstraintMethod::fda(1e-3))),
-        &IndirectSettings::default(),
+        &SolveSettings::default(),
     )
     .unwrap();
     let prob = &ind.bvp.session();

@@ -4,8 +4,9 @@
 //! constant the transformed problem does not use is refused, naming the stage and the
 //! constant.
 
+use pontryagin::ScheduleChoice;
 use pontryagin::indirect::pipeline::{InertStage, SolveOcpError};
-use pontryagin::indirect::{solve_ocp, IndirectSettings, OcpRun, RunStatus};
+use pontryagin::indirect::{solve_ocp, SolveSettings, OcpRun, RunStatus};
 use pontryagin::problem_file::{parse_problem, Problem};
 use pontryagin::ocp::Ocp;
 
@@ -64,14 +65,14 @@ fn max_u(run: &OcpRun, step: usize) -> f64 {
 #[test]
 fn a_stage_on_a_bound_constant_moves_the_bound() {
     // At a fixed umax = 10 the bound is inactive: max u = 8.346.
-    let fixed = solve_ocp(&one_link(10.0, &format!("paper = [ {C_STAGE} ]")), &IndirectSettings::default(), None, None)
+    let fixed = solve_ocp(&one_link(10.0, &format!("paper = [ {C_STAGE} ]")), &SolveSettings::default(), &ScheduleChoice::ProblemDefault, None)
         .unwrap();
     assert_eq!(fixed.status, RunStatus::Solved);
     let free = max_u(&fixed, fixed.steps.len() - 1);
     assert!((free - 8.346).abs() < 1e-3, "max u = {free}");
     // The same problem as the first umax step (the c stage ran at umax = 10, its start).
     let ocp = one_link(8.0, &format!(r#"staged = [ {C_STAGE}, {{ parameter = "umax", values = [10, 9, 8] }} ]"#));
-    let run = solve_ocp(&ocp, &IndirectSettings::default(), None, None).unwrap();
+    let run = solve_ocp(&ocp, &SolveSettings::default(), &ScheduleChoice::ProblemDefault, None).unwrap();
     assert_eq!(run.status, RunStatus::Solved);
     let umax_steps: Vec<usize> = (0..run.steps.len()).filter(|&k| run.steps[k].parameter == "umax").collect();
     let values: Vec<f64> = umax_steps.iter().map(|&k| run.steps[k].value).collect();
@@ -94,7 +95,7 @@ fn a_stage_on_a_bound_constant_moves_the_bound() {
 #[test]
 fn a_stage_on_an_unused_constant_is_refused() {
     let ocp = one_link(10.0, &format!(r#"inert = [ {C_STAGE}, {{ parameter = "k", values = [4, 3] }} ]"#));
-    let err = solve_ocp(&ocp, &IndirectSettings::default(), None, None).unwrap_err();
+    let err = solve_ocp(&ocp, &SolveSettings::default(), &ScheduleChoice::ProblemDefault, None).unwrap_err();
     let expected = InertStage {
         schedule: "inert".into(),
         stage: 1,

@@ -11,7 +11,7 @@ use alloc_common::count_allocations;
 
 use pontryagin::bvp::BvpProblem;
 use pontryagin::expr::Expr;
-use pontryagin::indirect::{Indirect, IndirectSettings, InfeasiblePolicy, LawSettings};
+use pontryagin::indirect::{Indirect, SolveSettings, InfeasiblePolicy, LawSettings};
 use pontryagin::ocp::{Inequality, Ocp};
 
 fn law(
@@ -37,7 +37,7 @@ fn law(
     p.running_cost(0.5 * (u1.powi(2) + u2.powi(2)));
     p.mixed_constraint("h", Inequality { g: h(&u1, &u2) });
     let p = p.build().unwrap();
-    let s = IndirectSettings {
+    let s = SolveSettings {
         law: LawSettings {
             infeasible: policy,
             enumerate_dependent,

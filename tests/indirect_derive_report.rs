@@ -9,7 +9,7 @@ use std::collections::HashMap;
 
 use pontryagin::expr::{parse, Expr};
 use pontryagin::indirect::derive::{derive_report_ocp, DeriveOptions, DerivedReport, Family};
-use pontryagin::indirect::{Indirect, IndirectSettings};
+use pontryagin::indirect::{Indirect, SolveSettings};
 use pontryagin::ocp::{read_ocp_file, Ocp};
 
 fn one_link() -> Ocp {
@@ -113,7 +113,7 @@ fn homotopy_family_prints_the_solvers_conditions() {
     )
     .unwrap();
     // The solver's conditions (default chain, no multiplier homotopy).
-    let ind = Indirect::from_ocp(&ocp, &IndirectSettings::default()).unwrap();
+    let ind = Indirect::from_ocp(&ocp, &SolveSettings::default()).unwrap();
     let cond = &ind.bvp.conditions;
     let pairs = [
         ("H", cond.hamiltonian.clone()),

@@ -2,7 +2,7 @@
 
 use pontryagin::bvp::BvpGuess;
 use pontryagin::expr::Expr;
-use pontryagin::indirect::{Indirect, IndirectRun, IndirectSettings, OcpSolution};
+use pontryagin::indirect::{Indirect, IndirectRun, SolveSettings, OcpSolution};
 use pontryagin::ocp::{final_time, OcpBuilder};
 
 /// A free end (no boundary value).
@@ -45,7 +45,7 @@ fn double_integrator(
 /// BVP converged: the run and its solution in the user's variables.
 fn solve(b: OcpBuilder, guess: impl FnOnce(&Indirect) -> BvpGuess) -> (IndirectRun, OcpSolution) {
     let p = b.build().unwrap();
-    let ind = Indirect::from_ocp(&p, &IndirectSettings::default()).unwrap();
+    let ind = Indirect::from_ocp(&p, &SolveSettings::default()).unwrap();
     let run = ind.solve(&guess(&ind), None).unwrap();
     assert!(run.bvp.status.is_converged(), "{}: {:?} {:?}", p.name, run.bvp.status, run.diagnostic);
     let sol = ind.solution(&run.bvp);

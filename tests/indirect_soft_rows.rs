@@ -17,7 +17,7 @@
 
 use pontryagin::bvp::BvpProblem;
 use pontryagin::expr::Expr;
-use pontryagin::indirect::{Indirect, IndirectSettings};
+use pontryagin::indirect::{Indirect, SolveSettings};
 use pontryagin::ocp::{Inequality, Ocp};
 
 /// The law with row `u1 + 2 u2 - b` of softness `rho`.
@@ -39,7 +39,7 @@ fn law_with_x(b: f64, rho: Expr, a: f64) -> Indirect {
     p.dynamics(&x2, u2.clone());
     p.running_cost(0.5 * (u1.powi(2) + u2.powi(2)));
     p.soft_mixed_constraint("h", Inequality { g: u1 + 2.0 * u2 + a * x1.clone() - b }, rho);
-    Indirect::from_ocp(&p.build().unwrap(), &IndirectSettings::default()).unwrap()
+    Indirect::from_ocp(&p.build().unwrap(), &SolveSettings::default()).unwrap()
 }
 
 /// Costates giving the unconstrained minimum u = (3, 3).
@@ -165,7 +165,7 @@ fn mixed_constraint_softness_from_a_problem_file() {
         assert_eq!(ocp.eval_value(&m.softness, 1.0).unwrap(), 1e-3, "{}", m.name);
         assert_eq!(ocp.eval_value(&m.softness, 0.0).unwrap(), 2e-3, "{}", m.name);
     }
-    let ind = Indirect::from_ocp(&ocp, &IndirectSettings::default()).unwrap();
+    let ind = Indirect::from_ocp(&ocp, &SolveSettings::default()).unwrap();
     let soft: Vec<String> = ind.bvp.conditions.softness.iter().map(ToString::to_string).collect();
     assert_eq!(soft.len(), 2);
     assert!(soft.iter().all(|s| s.contains("rho")), "{soft:?}");

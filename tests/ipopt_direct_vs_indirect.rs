@@ -2,8 +2,9 @@
 //! estimates from the NLP multipliers, on problems the indirect method solves at c = 1.
 #![cfg(feature = "ipopt")]
 
+use pontryagin::ScheduleChoice;
 use pontryagin::direct::{NlpSettings, Scheme, Transcription};
-use pontryagin::indirect::{solve_ocp, IndirectSettings, RunStatus};
+use pontryagin::indirect::{solve_ocp, SolveSettings, RunStatus};
 use pontryagin::test_models::one_link;
 
 /// The one-link problem, with the speed limit `x2 <= 0.4` (FDA, dt = 0.001) or without.
@@ -14,7 +15,7 @@ fn one_link_model(constrained: bool) -> pontryagin::ocp::Ocp {
 #[test]
 fn one_link_direct_costates_match_indirect() {
     let ocp = one_link_model(false);
-    let run = solve_ocp(&ocp, &IndirectSettings::default(), None, None).unwrap();
+    let run = solve_ocp(&ocp, &SolveSettings::default(), &ScheduleChoice::ProblemDefault, None).unwrap();
     assert!(matches!(run.status, RunStatus::Solved), "indirect: {:?}", run.status);
     let ind = run.solution.unwrap();
     let settings = NlpSettings { tol: 1e-12, ..NlpSettings::default() };

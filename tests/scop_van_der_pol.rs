@@ -2,8 +2,9 @@
 //! the direct optimum measured by `pontryagin compare` (Hermite-Simpson, N = 200):
 //! J_direct = 2.9538777990 (docs/compare.md).
 
-use pontryagin::indirect::scop::{solve_scop, ScopSettings, ScopStatus};
-use pontryagin::indirect::{solve_ocp, IndirectSettings, RunStatus};
+use pontryagin::ScheduleChoice;
+use pontryagin::indirect::scop::{solve_scop, ScopStatus};
+use pontryagin::indirect::{solve_ocp, SolveSettings, RunStatus};
 use pontryagin::ocp::{Ocp, StateConstraintMethod};
 use pontryagin::problem_file::{read_problem_file, Problem};
 
@@ -26,7 +27,7 @@ fn scop_van_der_pol_reaches_tol() {
     let ocp = van_der_pol().with_state_constraint_method(&StateConstraintMethod::Scop);
     // The FDA dt stage is dropped: no expression uses dt any more.
     assert!(ocp.homotopy.default_schedule().unwrap().stages.len() == 1);
-    let run = solve_scop(&ocp, &IndirectSettings::default(), &ScopSettings::default(), None).unwrap();
+    let run = solve_scop(&ocp, &SolveSettings::default(), &ScheduleChoice::ProblemDefault).unwrap();
     assert_eq!(run.status, ScopStatus::Feasible);
     assert_eq!(run.points.len(), 12);
     assert!(
@@ -44,7 +45,7 @@ fn scop_van_der_pol_reaches_tol() {
 #[test]
 fn penalty_van_der_pol_offset() {
     let ocp = van_der_pol().with_state_constraint_method(&StateConstraintMethod::penalty(1e-3));
-    let run = solve_ocp(&ocp, &IndirectSettings::default(), None, None).unwrap();
+    let run = solve_ocp(&ocp, &SolveSettings::default(), &ScheduleChoice::ProblemDefault, None).unwrap();
     assert_eq!(run.status, RunStatus::Solved);
     let sol = run.solution.unwrap();
     let x1_min = sol.states.iter().map(|x| x[0]).fold(f64::INFINITY, f64::min);

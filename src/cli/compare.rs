@@ -12,6 +12,7 @@ use clap::ValueEnum;
 use pontryagin::compare::{compare, CompareError, CompareSettings};
 use pontryagin::direct::{DirectSettings, Scheme};
 use pontryagin::report::compare::{write_compare_plots, CompareMethod, CompareSummary, RowStatus, Trajectory};
+use pontryagin::ScheduleChoice;
 use pontryagin::report::write_json;
 
 pub use pontryagin::compare::{variant, DEFAULT_FDA_DT, DEFAULT_PENALTY_EPS};
@@ -65,10 +66,8 @@ pub struct CompareOptions {
     pub quiet: bool,
     pub schedule: Option<String>,
     pub eps: f64,
-    /// SCOP tolerance [default: the file's `[solver] scop_tol`, else `DEFAULT_SCOP_TOL`].
-    pub scop_tol: Option<f64>,
     pub intervals: usize,
-    /// BVP and step-control flags of the indirect solves (over the file's `[solver]`).
+    /// The solver flags of the indirect solves (over the file's `[solver]`).
     pub solver: super::SolverArgs,
 }
 
@@ -90,13 +89,11 @@ pub fn run(opts: &CompareOptions) -> Result<ExitCode> {
     if opts.eps.is_nan() || opts.eps <= 0.0 {
         anyhow::bail!("--eps must be positive (got {})", opts.eps);
     }
-    let run = super::run_settings(&opts.solver.options(opts.scop_tol), &file_solver)?;
+    let solve = super::run_settings(&opts.solver.overlay(), &file_solver)?;
     let settings = CompareSettings {
         methods: opts.methods.iter().map(|&m| CompareMethod::from(m)).collect(),
-        indirect: run.indirect,
-        steps: run.steps,
-        scop: run.scop,
-        schedule: opts.schedule.clone(),
+        solve,
+        schedule: ScheduleChoice::from_flag(opts.schedule.as_deref()),
         penalty_eps: opts.eps,
         direct: DirectSettings {
             scheme: Scheme::HermiteSimpson,

@@ -13,6 +13,7 @@ use clap::ValueEnum;
 
 use pontryagin::compare::{verify, VerifySettings};
 use pontryagin::direct::{DirectSettings, Scheme};
+use pontryagin::ScheduleChoice;
 use pontryagin::ocp::Ocp;
 use pontryagin::report::solve::solution_table;
 use pontryagin::report::verify::{direct_table, write_verify_plots, IndirectOutcome, VerifySummary};
@@ -52,7 +53,7 @@ pub struct VerifyOptions {
     pub schedule: Option<String>,
     pub quiet: bool,
     pub json: bool,
-    /// BVP and step-control flags of the indirect solve (over the file's `[solver]`).
+    /// The solver flags of the indirect solve (over the file's `[solver]`).
     pub solver: super::SolverArgs,
 }
 
@@ -62,14 +63,13 @@ pub fn run(opts: &VerifyOptions) -> Result<ExitCode> {
     let Some((ocp, file_solver)) = super::read_ocp_with_solver(file, "verify", "")? else {
         return Ok(ExitCode::FAILURE);
     };
-    let solver = super::run_settings(&opts.solver.options(None), &file_solver)?;
+    let solver = super::run_settings(&opts.solver.overlay(), &file_solver)?;
     if opts.intervals < 2 {
         anyhow::bail!("--nodes must be at least 2 (got {})", opts.intervals);
     }
     let settings = VerifySettings {
-        indirect: solver.indirect,
-        steps: solver.steps,
-        schedule: opts.schedule.clone(),
+        solve: solver,
+        schedule: ScheduleChoice::from_flag(opts.schedule.as_deref()),
         direct: DirectSettings {
             scheme: opts.scheme.into(),
             intervals: opts.intervals,

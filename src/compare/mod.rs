@@ -18,10 +18,9 @@ use std::time::Instant;
 pub use verify::{verify, VerifyError, VerifyReport, VerifySettings};
 
 use crate::direct::{solve_direct, DirectError, DirectSettings, DirectSolution};
-use crate::homotopy::StepSettings;
-use crate::indirect::pipeline::{solve_ocp_with, SolveOcpError};
-use crate::indirect::scop::{solve_scop_with, ScopError, ScopSettings, ScopStatus};
-use crate::indirect::{IndirectSettings, OcpSolution, RunStatus};
+use crate::indirect::pipeline::{solve_ocp, SolveOcpError};
+use crate::indirect::scop::{solve_scop, ScopError, ScopStatus};
+use crate::indirect::{OcpSolution, RunStatus, ScheduleChoice, SolveSettings};
 use crate::ocp::{Ocp, StateConstraintMethod};
 pub use crate::report::compare::{CompareMethod, CompareSummary, MethodRow, RowStatus};
 use crate::report::compare::{state_max_g, CompareError as MeasureError, Trajectory};
@@ -42,16 +41,12 @@ pub const DEFAULT_PENALTY_EPS: f64 = 1e-3;
 pub struct CompareSettings {
     /// The methods, in the order of the rows (a repeated method runs once).
     pub methods: Vec<CompareMethod>,
-    /// Settings of every indirect solve (FDA, penalty, SCOP).
-    pub indirect: IndirectSettings,
-    /// Continuation step control of the indirect solves.
-    pub steps: StepSettings,
-    /// The SCOP loop.
-    pub scop: ScopSettings,
-    /// The FDA's homotopy schedule (`None`: the problem's default). The penalty and SCOP
-    /// always use the problem's default: a fixed path written for the FDA (e.g. one_link's
-    /// `paper`) jumps where `1/(1 - c + eps)` grows 1000-fold.
-    pub schedule: Option<String>,
+    /// Settings of every indirect solve (FDA, penalty, SCOP: BVP, continuation, SCOP loop).
+    pub solve: SolveSettings,
+    /// The FDA's homotopy schedule. The penalty and SCOP always use the problem's default:
+    /// a fixed path written for the FDA (e.g. one_link's `paper`) jumps where
+    /// `1/(1 - c + eps)` grows 1000-fold.
+    pub schedule: ScheduleChoice,
     /// Penalty `eps` for constraints the problem declares with another method.
     pub penalty_eps: f64,
     /// The direct solve (the reference of the differences).
@@ -201,7 +196,7 @@ pub fn compare(ocp: &Ocp, settings: &CompareSettings) -> Result<CompareReport, C
     for m in methods {
         let o = variant(ocp, m, settings.penalty_eps);
         let outcome = match m {
-            CompareMethod::Fda => run_continued(&o, settings, m, settings.schedule.as_deref(), &[]),
+            CompareMethod::Fda => run_continued(&o, settings, m, &settings.schedule, &[]),
             CompareMethod::Penalty => {
                 let eps: Vec<Option<f64>> = o
                     .state_constraints
@@ -211,7 +206,7 @@ pub fn compare(ocp: &Ocp, settings: &CompareSettings) -> Result<CompareReport, C
                         _ => None,
                     })
                     .collect();
-                run_continued(&o, settings, m, None, &eps)
+                run_continued(&o, settings, m, &ScheduleChoice::ProblemDefault, &eps)
             }
             CompareMethod::Scop => run_scop(&o, settings),
             CompareMethod::Direct => Ok(run_direct(&o, &settings.direct)),
@@ -296,11 +291,11 @@ fn run_continued(
     ocp: &Ocp,
     settings: &CompareSettings,
     method: CompareMethod,
-    schedule: Option<&str>,
+    schedule: &ScheduleChoice,
     eps: &[Option<f64>],
 ) -> Result<Outcome, MethodError> {
     let start = Instant::now();
-    let run = solve_ocp_with(ocp, &settings.indirect, &settings.steps, schedule, None)?;
+    let run = solve_ocp(ocp, &settings.solve, schedule, None)?;
     let wall = start.elapsed().as_secs_f64();
     let Some(sol) = run.solution else {
         return Ok(Outcome::without_solution(row(method, RowStatus::Failed, run_message(&run.status), wall)));
@@ -323,9 +318,9 @@ fn indirect_outcome(row: MethodRow, states: IndirectStates, sol: &OcpSolution) -
 }
 
 fn run_scop(ocp: &Ocp, settings: &CompareSettings) -> Result<Outcome, MethodError> {
-    let tol = settings.scop.tol;
+    let tol = settings.solve.scop.tol;
     let start = Instant::now();
-    let run = solve_scop_with(ocp, &settings.indirect, &settings.steps, &settings.scop, None)?;
+    let run = solve_scop(ocp, &settings.solve, &ScheduleChoice::ProblemDefault)?;
     let wall = start.elapsed().as_secs_f64();
     let status = match (&run.status, &run.solution) {
         (ScopStatus::Feasible, Some(_)) => RowStatus::Solved,

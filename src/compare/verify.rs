@@ -5,21 +5,18 @@ use std::time::Instant;
 
 use super::run_message;
 use crate::direct::{solve_direct, DirectError, DirectSettings, DirectSolution};
-use crate::homotopy::StepSettings;
-use crate::indirect::pipeline::{solve_ocp_with, SolveOcpError};
-use crate::indirect::{IndirectSettings, OcpSolution, RunStatus};
+use crate::indirect::pipeline::{solve_ocp, SolveOcpError};
+use crate::indirect::{OcpSolution, RunStatus, ScheduleChoice, SolveSettings};
 use crate::ocp::Ocp;
 use crate::report::verify::{sq_error_curve, IndirectOutcome, IndirectStates, VerifyError as StatesError, VerifySummary};
 
 /// What [`verify`] runs.
 #[derive(Debug, Clone)]
 pub struct VerifySettings {
-    /// Settings of the indirect solve.
-    pub indirect: IndirectSettings,
-    /// Its continuation step control.
-    pub steps: StepSettings,
-    /// Its homotopy schedule (`None`: the problem's default).
-    pub schedule: Option<String>,
+    /// Settings of the indirect solve (BVP, control law, continuation).
+    pub solve: SolveSettings,
+    /// Its homotopy schedule.
+    pub schedule: ScheduleChoice,
     /// The direct solve.
     pub direct: DirectSettings,
 }
@@ -72,7 +69,7 @@ pub enum VerifyError {
 /// # Errors
 /// [`VerifyError`].
 pub fn verify(ocp: &Ocp, settings: &VerifySettings) -> Result<VerifyReport, VerifyError> {
-    if let Some(name) = &settings.schedule {
+    if let ScheduleChoice::Named(name) = &settings.schedule {
         if ocp.homotopy.schedule(name).is_none() {
             let known = ocp.homotopy.schedules.iter().map(|s| s.name.clone()).collect();
             return Err(VerifyError::UnknownSchedule { name: name.clone(), known });
@@ -83,7 +80,7 @@ pub fn verify(ocp: &Ocp, settings: &VerifySettings) -> Result<VerifyReport, Veri
     let direct_wall = start.elapsed().as_secs_f64();
 
     let start = Instant::now();
-    let run = solve_ocp_with(ocp, &settings.indirect, &settings.steps, settings.schedule.as_deref(), None)
+    let run = solve_ocp(ocp, &settings.solve, &settings.schedule, None)
         .map_err(VerifyError::Indirect)?;
     let indirect_wall = start.elapsed().as_secs_f64();
     let (outcome, message) = match &run.status {

@@ -30,7 +30,7 @@
 //!   or use the paper's `(1 - c)(tf - tf0)^2` embedding.
 //!
 //! ```
-//! use pontryagin::indirect::{Indirect, IndirectSettings};
+//! use pontryagin::indirect::{Indirect, SolveSettings};
 //! use pontryagin::ocp::Ocp;
 //! // Minimum energy double integrator, rest to rest in 1 s.
 //! let mut b = Ocp::builder("double integrator");
@@ -40,7 +40,7 @@
 //! b.dynamics(&x, v.clone()).dynamics(&v, u.clone());
 //! b.running_cost(0.5 * u.powi(2));
 //! b.horizon(0.0, 1.0).initial_state([0.0, 0.0]).final_state([1.0, 0.0]);
-//! let ind = Indirect::from_ocp(&b.build().unwrap(), &IndirectSettings::default()).unwrap();
+//! let ind = Indirect::from_ocp(&b.build().unwrap(), &SolveSettings::default()).unwrap();
 //! let run = ind.solve(&ind.zero_guess(11), None).unwrap();
 //! let sol = ind.solution(&run.bvp);
 //! assert!((sol.cost - 6.0).abs() < 1e-6);
@@ -56,7 +56,9 @@ pub(crate) mod normal;
 pub mod pipeline;
 pub mod problem;
 pub mod scop;
+pub mod settings;
 pub mod solution;
+mod solver;
 pub mod steps;
 
 pub use conditions::{Conditions, Layout, MultiplierHomotopy};
@@ -67,6 +69,11 @@ pub use pipeline::{
 };
 pub use law::{ControlLaw, InfeasiblePolicy, JacobianMode, LawProblem, LawSettings, Row};
 pub use problem::{BvpSession, IndirectBvp, PointSolution};
+pub use scop::solve_scop;
+pub use settings::{
+    ScheduleChoice, SolveSettings, DEFAULT_MAX_NEWTON_FAILURES, DEFAULT_MAX_NEWTON_ITERATIONS,
+};
+pub use solver::Solver;
 pub use solution::{ConstraintKind, ConstraintReport, OcpSolution};
 pub use steps::{Chain, ChainOptions, StepRecord};
 
@@ -79,59 +86,6 @@ use crate::bvp::{
 };
 use crate::expr::Expr;
 use crate::homotopy::{Family, FamilySolution};
-
-/// Newton iterations per mesh in the default BVP settings. The control law is only
-/// piecewise smooth (active-set switches), so Newton is damped more than on smooth BVPs:
-/// examples/one_link.toml at c = 0 from a zero guess needs 20 (10, the BVP default, fails).
-pub const DEFAULT_MAX_NEWTON_ITERATIONS: usize = 20;
-
-/// Meshes on which Newton may fail before a BVP solve gives up, in the default BVP settings
-/// (the BVP default is 3). Where the control law's multipliers jump (a change of active set
-/// at a degenerate point, e.g. a state constraint's FDA row entered with both torques at
-/// their bounds) the collocation equations are discontinuous in the unknowns until the
-/// interval holding the jump is narrower than the jump floor (`BvpSettings::jump_width`),
-/// which takes several refinements from a failed iterate. Measured on
-/// examples/two_link_tocp_b_constrained.toml at c = 0.97065 and 0.9708 (from c = 0.9706):
-/// NotConverged with 3, Converged with 10.
-pub const DEFAULT_MAX_NEWTON_FAILURES: usize = 10;
-
-/// Settings of the whole pipeline (the problem is separate). Defaults: BVP `tol = 1e-6`,
-/// `max_nodes = 100000`, `max_newton_iterations = DEFAULT_MAX_NEWTON_ITERATIONS`,
-/// `max_newton_failures = DEFAULT_MAX_NEWTON_FAILURES`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct IndirectSettings {
-    /// Steps 1-4.
-    pub chain: ChainOptions,
-    /// The homotopy factor on the multiplier terms of the costate equations.
-    pub multiplier_homotopy: MultiplierHomotopy,
-    /// The control law.
-    pub law: LawSettings,
-    /// The BVP solver.
-    pub bvp: BvpSettings,
-    /// Sub-intervals per mesh interval of the fine grid on which the cost is integrated
-    /// (composite Simpson) and the constraints are checked. Default 8 (even).
-    pub fine_grid_per_interval: usize,
-    /// A constraint counts as active on the fine grid where its row is in the control law's
-    /// active set; a state constraint also where `g >= -active_tol`. Default 1e-6.
-    pub active_tol: f64,
-}
-
-impl Default for IndirectSettings {
-    fn default() -> Self {
-        IndirectSettings {
-            chain: ChainOptions::default(),
-            multiplier_homotopy: MultiplierHomotopy::None,
-            law: LawSettings::default(),
-            bvp: BvpSettings::default()
-                .with_tol(1e-6)
-                .with_max_nodes(100_000)
-                .with_max_newton_iterations(DEFAULT_MAX_NEWTON_ITERATIONS)
-                .with_max_newton_failures(DEFAULT_MAX_NEWTON_FAILURES),
-            fine_grid_per_interval: 8,
-            active_tol: 1e-6,
-        }
-    }
-}
 
 /// One BVP run of the indirect problem, with the pointwise diagnostic if the control law
 /// failed somewhere (the BVP then reports `NonFinite`).
@@ -162,7 +116,7 @@ pub struct Indirect {
     /// The BVP (steps 5-6).
     pub bvp: IndirectBvp,
     /// Settings.
-    pub settings: IndirectSettings,
+    pub settings: SolveSettings,
     outputs: solution::OutputTapes,
 }
 
@@ -171,7 +125,7 @@ impl Indirect {
     ///
     /// # Errors
     /// Any [`IndirectError`] of the steps.
-    pub(crate) fn new(ocp: &NormalOcp, settings: &IndirectSettings) -> Result<Self, IndirectError> {
+    pub(crate) fn new(ocp: &NormalOcp, settings: &SolveSettings) -> Result<Self, IndirectError> {
         let chain = run_chain(ocp, settings.chain)?;
         let conditions = derive_conditions(&chain.transformed, settings.multiplier_homotopy);
         let values: Vec<f64> = chain
@@ -197,7 +151,7 @@ impl Indirect {
     /// Any [`IndirectError`] of the conversion or the steps.
     pub fn from_ocp(
         ocp: &crate::ocp::Ocp,
-        settings: &IndirectSettings,
+        settings: &SolveSettings,
     ) -> Result<Self, IndirectError> {
         Self::new(&NormalOcp::from_ocp(ocp)?, settings)
     }

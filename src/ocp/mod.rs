@@ -23,8 +23,8 @@ pub use builder::OcpBuilder;
 pub use diagnostic::{Diagnostic, FileError, SourceFile};
 pub use error::{Item, ModelError, ModelErrorKind, ModelErrors, Place, SymbolKind};
 pub use file::{
-    parse_ocp, parse_ocp_with_solver, read_ocp_file, read_ocp_file_with_solver, OcpFile, SolverLimits, SolverOptions,
-    DEFAULT_SCOP_TOL, SOLVER_KEYS,
+    parse_ocp, parse_ocp_with_solver, read_ocp_file, read_ocp_file_with_solver, OcpFile, OverlayCheck, SettingProblem,
+    SettingsError, SettingsOverlay,
 };
 pub use model::*;
 pub use validate::{is_identifier, reserved_meaning, FUNCTION_NAMES};

@@ -22,7 +22,7 @@ pub use bvp_model::{BvpModel, GuessSpec};
 
 use crate::ocp::file::reader::{toml_diagnostic, Reader};
 use crate::ocp::file::{convert_ocp_file, file_error, file_kind, finish, read_text, FileKind};
-use crate::ocp::{FileError, Ocp, SolverOptions, SourceFile};
+use crate::ocp::{FileError, Ocp, OverlayCheck, SettingsOverlay, SourceFile};
 
 /// What a problem file contains.
 #[derive(Debug)]
@@ -33,39 +33,48 @@ pub enum Problem {
     Bvp(Box<BvpFile>),
 }
 
-/// A problem file: the problem, and the solver defaults of its `[solver]` table (all
+/// A problem file: the problem, and the solver settings of its `[solver]` table (all
 /// `None` without one; BVP files have none, their `[bvp]` table holds the tolerances).
 #[derive(Debug)]
 pub struct ProblemFile {
     /// The problem the file states.
     pub problem: Problem,
-    /// The `[solver]` table's options.
-    pub solver: SolverOptions,
+    /// The `[solver]` table's settings.
+    pub solver: SettingsOverlay,
 }
 
-/// Reads and checks a problem file of either kind. I/O errors are reported as a
+/// Reads and checks a problem file of either kind (the `[solver]` values are read, not
+/// range-checked: see [`read_problem_file_with_solver`]). I/O errors are reported as a
 /// [`FileError`] too.
 pub fn read_problem_file(path: impl AsRef<Path>) -> Result<Problem, FileError> {
-    read_problem_file_with_solver(path).map(|f| f.problem)
-}
-
-/// [`read_problem_file`] with the `[solver]` options.
-pub fn read_problem_file_with_solver(path: impl AsRef<Path>) -> Result<ProblemFile, FileError> {
     let (name, text) = read_text(path.as_ref())?;
-    parse_problem_with_solver(&name, &text)
+    parse(&name, &text, None).map(|f| f.problem)
 }
 
-/// Parses problem-file text of either kind; `name` is used in error locations.
+/// [`read_problem_file`] with the `[solver]` table, whose values `check` validates (in the
+/// library `indirect::SolveSettings::check_overlay`), each problem located at its key.
+pub fn read_problem_file_with_solver(path: impl AsRef<Path>, check: OverlayCheck<'_>) -> Result<ProblemFile, FileError> {
+    let (name, text) = read_text(path.as_ref())?;
+    parse(&name, &text, Some(check))
+}
+
+/// Parses problem-file text of either kind; `name` is used in error locations (the
+/// `[solver]` values are read, not range-checked).
 pub fn parse_problem(name: &str, text: &str) -> Result<Problem, FileError> {
-    parse_problem_with_solver(name, text).map(|f| f.problem)
+    parse(name, text, None).map(|f| f.problem)
 }
 
-/// [`parse_problem`] with the `[solver]` options.
-pub fn parse_problem_with_solver(name: &str, text: &str) -> Result<ProblemFile, FileError> {
+/// [`parse_problem`] with the `[solver]` table, whose values `check` validates.
+pub fn parse_problem_with_solver(name: &str, text: &str, check: OverlayCheck<'_>) -> Result<ProblemFile, FileError> {
+    parse(name, text, Some(check))
+}
+
+/// Either kind of file, with an optional check of the `[solver]` values.
+fn parse(name: &str, text: &str, check: Option<OverlayCheck<'_>>) -> Result<ProblemFile, FileError> {
     let src = SourceFile::new(name, text);
     match file_kind(&src, text)? {
         FileKind::Ocp => {
-            let f = convert_ocp_file(&src, text)?;
+            let f = convert_ocp_file(&src, text, check)?;
             Ok(ProblemFile { problem: Problem::Ocp(Box::new(f.ocp)), solver: f.solver })
         }
         FileKind::Bvp => {
@@ -79,7 +88,7 @@ pub fn parse_problem_with_solver(name: &str, text: &str) -> Result<ProblemFile, 
             let mut r = Reader::new(&src);
             let bvp = bvp_file::convert(&mut r, &raw);
             let bvp = finish(&src, &mut r, bvp)?;
-            Ok(ProblemFile { problem: Problem::Bvp(Box::new(bvp)), solver: SolverOptions::default() })
+            Ok(ProblemFile { problem: Problem::Bvp(Box::new(bvp)), solver: SettingsOverlay::default() })
         }
     }
 }

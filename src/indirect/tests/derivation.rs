@@ -8,7 +8,7 @@ use crate::homotopy::{run, FixedSchedule};
 use crate::indirect::conditions::derive_conditions;
 use crate::indirect::normal::NormalOcp;
 use crate::indirect::steps::run_chain;
-use crate::indirect::{ChainOptions, Indirect, IndirectSettings, JacobianMode, LawSettings, MultiplierHomotopy};
+use crate::indirect::{ChainOptions, Indirect, SolveSettings, JacobianMode, LawSettings, MultiplierHomotopy};
 use crate::ocp::{Ocp, Parameter, StateConstraintMethod};
 use crate::test_models::{one_link, van_der_pol};
 
@@ -182,7 +182,7 @@ fn check_jacobians(ind: &Indirect, sol: &BvpSolution, times: &[f64]) {
 #[test]
 fn analytic_jacobian_matches_fd_one_link_fda() {
     let p = one_link(Some(StateConstraintMethod::fda(1e-3)));
-    let settings = IndirectSettings {
+    let settings = SolveSettings {
         multiplier_homotopy: MultiplierHomotopy::FactorC,
         ..Default::default()
     };
@@ -211,7 +211,7 @@ fn analytic_jacobian_matches_fd_one_link_fda() {
 /// Van der Pol: on the arcs of the lower / upper bound (t = 0.02, 1.2) and off them.
 #[test]
 fn analytic_jacobian_matches_fd_van_der_pol() {
-    let ind = Indirect::from_ocp(&van_der_pol(None), &IndirectSettings::default()).unwrap();
+    let ind = Indirect::from_ocp(&van_der_pol(None), &SolveSettings::default()).unwrap();
     let run = ind.solve(&ind.zero_guess(15), None).unwrap();
     assert!(run.bvp.status.is_converged());
     check_jacobians(&ind, &run.bvp, &[0.02, 0.5, 1.2, 3.0]);
@@ -231,7 +231,7 @@ fn analytic_jacobian_matches_fd_free_time_with_nonlinear_control() {
     p.dynamics(&y, th.clone() + 0.2 * th.powi(3));
     p.running_cost(1.0 + th.powi(2) + 0.1 * th.powi(4));
     p.free_final_time(0.0, 1.0, None, None);
-    let ind = Indirect::from_ocp(&p.build().unwrap(), &IndirectSettings::default()).unwrap();
+    let ind = Indirect::from_ocp(&p.build().unwrap(), &SolveSettings::default()).unwrap();
     let guess = BvpGuess::from_fn(&ind.bvp.session(), 0.0, 1.0, 11, &ind.param_guess(), |t, _, y| {
         y.fill(0.0);
         y[0] = t;
@@ -245,8 +245,8 @@ fn analytic_jacobian_matches_fd_free_time_with_nonlinear_control() {
 /// The finite-difference fallback converges to the same solution as the analytic Jacobian.
 #[test]
 fn fd_jacobian_fallback_gives_the_same_solution() {
-    let analytic = Indirect::from_ocp(&van_der_pol(None), &IndirectSettings::default()).unwrap();
-    let s = IndirectSettings {
+    let analytic = Indirect::from_ocp(&van_der_pol(None), &SolveSettings::default()).unwrap();
+    let s = SolveSettings {
         law: LawSettings {
             jacobian: JacobianMode::FiniteDifference,
             ..Default::default()
@@ -268,9 +268,9 @@ fn fd_jacobian_fallback_gives_the_same_solution() {
 /// where it is exact.
 #[test]
 fn closed_form_and_active_set_agree() {
-    let closed = Indirect::from_ocp(&van_der_pol(None), &IndirectSettings::default()).unwrap();
+    let closed = Indirect::from_ocp(&van_der_pol(None), &SolveSettings::default()).unwrap();
     assert!(closed.bvp.uses_closed_form());
-    let s = IndirectSettings {
+    let s = SolveSettings {
         law: LawSettings {
             closed_form: false,
             ..Default::default()
@@ -281,7 +281,7 @@ fn closed_form_and_active_set_agree() {
     assert!(!general.bvp.uses_closed_form());
     let fda = Indirect::from_ocp(
         &one_link(Some(StateConstraintMethod::fda(1e-3))),
-        &IndirectSettings::default(),
+        &SolveSettings::default(),
     )
     .unwrap();
     assert!(!fda.bvp.uses_closed_form());

@@ -1,5 +1,5 @@
 //! OCP problem files (TOML; format in docs/problem-format.md): a top-level `[ocp]` table
-//! into an [`Ocp`], and the optional `[solver]` table into [`SolverOptions`]. Errors point
+//! into an [`Ocp`], and the optional `[solver]` table into a [`SettingsOverlay`]. Errors point
 //! at file:line:column.
 //!
 //! The pieces every problem file shares (the TOML shapes with spans, the formula reader
@@ -15,21 +15,21 @@ pub(crate) mod strings;
 
 use std::path::Path;
 
-pub use solver::{SolverLimits, SolverOptions, DEFAULT_SCOP_TOL, SOLVER_KEYS};
+pub use solver::{OverlayCheck, SettingProblem, SettingsError, SettingsOverlay};
 pub use strings::StringMap;
 
 use crate::ocp::diagnostic::{Diagnostic, FileError, SourceFile};
 use crate::ocp::model::Ocp;
 use reader::{toml_diagnostic, Reader};
 
-/// An OCP file: the problem, and the solver defaults of its `[solver]` table (all `None`
+/// An OCP file: the problem, and the solver settings of its `[solver]` table (all `None`
 /// without one).
 #[derive(Debug)]
 pub struct OcpFile {
     /// The optimal control problem of the `[ocp]` file.
     pub ocp: Ocp,
-    /// The `[solver]` table's options.
-    pub solver: SolverOptions,
+    /// The `[solver]` table's settings.
+    pub solver: SettingsOverlay,
 }
 
 /// Which kind of problem a file declares by its top-level table.
@@ -91,22 +91,29 @@ pub(crate) fn finish<T>(src: &SourceFile, r: &mut Reader<'_>, out: Option<T>) ->
     }
 }
 
-/// Reads the `[ocp]` file `text` (its kind already checked by [`file_kind`]).
-pub(crate) fn convert_ocp_file(src: &SourceFile, text: &str) -> Result<OcpFile, FileError> {
+/// Reads the `[ocp]` file `text` (its kind already checked by [`file_kind`]); `check`, if
+/// given, validates the `[solver]` values, each problem located at its key.
+pub(crate) fn convert_ocp_file(src: &SourceFile, text: &str, check: Option<OverlayCheck<'_>>) -> Result<OcpFile, FileError> {
     let raw: raw::RawOcpFile = toml::from_str(text).map_err(|e| file_error(src, vec![toml_diagnostic(&e)]))?;
     let mut r = Reader::new(src);
     let ocp = ocp_file::convert(&mut r, &raw);
     // after the problem: the [solver] numbers may use its constants
-    let solver = solver::convert(&mut r, &raw.solver);
+    let solver = solver::convert(&mut r, &raw.solver, check);
     finish(src, &mut r, ocp.map(|ocp| OcpFile { ocp, solver }))
 }
 
-/// Parses OCP-file text with its `[solver]` options; `name` is used in error locations. A
+/// Parses OCP-file text with its `[solver]` table, whose values `check` validates (in the
+/// library `indirect::SolveSettings::check_overlay`); `name` is used in error locations. A
 /// plain-BVP file is an error here (`crate::problem_file` reads either kind).
-pub fn parse_ocp_with_solver(name: &str, text: &str) -> Result<OcpFile, FileError> {
+pub fn parse_ocp_with_solver(name: &str, text: &str, check: OverlayCheck<'_>) -> Result<OcpFile, FileError> {
+    parse_ocp_file(name, text, Some(check))
+}
+
+/// [`parse_ocp_with_solver`] with an optional check of the `[solver]` values.
+fn parse_ocp_file(name: &str, text: &str, check: Option<OverlayCheck<'_>>) -> Result<OcpFile, FileError> {
     let src = SourceFile::new(name, text);
     match file_kind(&src, text)? {
-        FileKind::Ocp => convert_ocp_file(&src, text),
+        FileKind::Ocp => convert_ocp_file(&src, text, check),
         FileKind::Bvp => Err(FileError {
             source_file: SourceFile::new(name, ""),
             diagnostics: vec![Diagnostic::new("this is a BVP file ([bvp]); an optimal control problem ([ocp]) is needed here")],
@@ -114,19 +121,22 @@ pub fn parse_ocp_with_solver(name: &str, text: &str) -> Result<OcpFile, FileErro
     }
 }
 
-/// [`parse_ocp_with_solver`] without the `[solver]` options.
+/// Parses OCP-file text without its `[solver]` table's values range-checked (they are read;
+/// a solve validates its settings).
 pub fn parse_ocp(name: &str, text: &str) -> Result<Ocp, FileError> {
-    parse_ocp_with_solver(name, text).map(|f| f.ocp)
+    parse_ocp_file(name, text, None).map(|f| f.ocp)
 }
 
-/// Reads and checks an OCP file with its `[solver]` options (an error if it is a BVP
-/// file). I/O errors are reported as a [`FileError`] too.
-pub fn read_ocp_file_with_solver(path: impl AsRef<Path>) -> Result<OcpFile, FileError> {
+/// Reads and checks an OCP file with its `[solver]` table, whose values `check` validates
+/// (an error if it is a BVP file). I/O errors are reported as a [`FileError`] too.
+pub fn read_ocp_file_with_solver(path: impl AsRef<Path>, check: OverlayCheck<'_>) -> Result<OcpFile, FileError> {
     let (name, text) = read_text(path.as_ref())?;
-    parse_ocp_with_solver(&name, &text)
+    parse_ocp_with_solver(&name, &text, check)
 }
 
-/// Reads and checks an OCP file (an error if it is a BVP file).
+/// Reads and checks an OCP file (an error if it is a BVP file; the `[solver]` values are
+/// read, not range-checked).
 pub fn read_ocp_file(path: impl AsRef<Path>) -> Result<Ocp, FileError> {
-    read_ocp_file_with_solver(path).map(|f| f.ocp)
+    let (name, text) = read_text(path.as_ref())?;
+    parse_ocp(&name, &text)
 }
