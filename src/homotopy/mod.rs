@@ -93,9 +93,17 @@ pub enum StopReason {
     ValueFailed,
     /// The automatic step fell below the minimum (`step` and `min_step` in the schedule's
     /// coordinate).
-    StepBelowMinimum { step: f64, min_step: f64 },
+    StepBelowMinimum {
+        /// The step that was to be tried next.
+        step: f64,
+        /// The smallest step allowed ([`StepSettings::min_step`]).
+        min_step: f64,
+    },
     /// [`StepSettings::max_steps`] attempts were made.
-    MaxSteps { attempts: usize },
+    MaxSteps {
+        /// Steps attempted, converged or not.
+        attempts: usize,
+    },
 }
 
 /// Decides the next value of the parameter.
@@ -392,16 +400,23 @@ pub enum ContinuationStatus {
     /// The step at `c` failed with `status` (and the family's diagnostic, if any), and the
     /// fixed schedule (or the start value) leaves no alternative.
     Failed {
+        /// The parameter value of the failed step.
         c: f64,
+        /// How its BVP solve ended.
         status: BvpStatus,
+        /// The family's explanation of the failure (e.g. a control-law diagnostic with t).
         diagnostic: Option<String>,
     },
     /// The automatic step control gave up for `reason`; the last attempt was at `c` and
     /// ended with `status`.
     GaveUp {
+        /// The parameter value of the last attempted step.
         c: f64,
+        /// How its BVP solve ended.
         status: BvpStatus,
+        /// The family's explanation of the failure, if any.
         diagnostic: Option<String>,
+        /// Why the step control stopped.
         reason: StopReason,
     },
 }

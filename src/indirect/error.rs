@@ -20,33 +20,63 @@ pub enum IndirectError {
     },
     /// A Taylor form in which no control appears up to order `n_states`.
     #[error("state constraint `{name}`: no control appears in its time derivatives up to order {max_order}; it cannot be enforced through the control")]
-    UncontrollableConstraint { name: String, max_order: usize },
+    UncontrollableConstraint {
+        /// Constraint name.
+        name: String,
+        /// The highest order searched (the number of states).
+        max_order: usize,
+    },
     /// A method the indirect chain does not handle.
     #[error("state constraint `{name}`: method {method} is not handled by the indirect FDA chain")]
-    UnsupportedMethod { name: String, method: String },
+    UnsupportedMethod {
+        /// Constraint name.
+        name: String,
+        /// The method's keyword (e.g. `scop`).
+        method: String,
+    },
     /// An invalid bound or setting.
     #[error("invalid {what} `{name}`: {reason}")]
     Invalid {
+        /// What kind of item is invalid (e.g. `control bound`).
         what: &'static str,
+        /// The item's name.
         name: String,
+        /// Why it is invalid.
         reason: String,
     },
     /// An expression uses a symbol that is not declared.
     #[error("{place} uses the undeclared symbol `{symbol}`")]
-    UndeclaredSymbol { place: String, symbol: String },
+    UndeclaredSymbol {
+        /// Where the expression is (e.g. `the dynamics of x2`).
+        place: String,
+        /// The undeclared symbol.
+        symbol: String,
+    },
     /// The number of dynamics does not match the states.
     #[error("{states} states but {dynamics} dynamics equations")]
-    DynamicsCount { states: usize, dynamics: usize },
+    DynamicsCount {
+        /// Number of states.
+        states: usize,
+        /// Number of dynamics equations.
+        dynamics: usize,
+    },
     /// Tape compilation failed (an internal inconsistency, reported with its place).
     #[error("compiling {what}: {source}")]
     Compile {
+        /// Which tape (e.g. `the control law`).
         what: &'static str,
+        /// The compiler's error.
         #[source]
         source: CompileError,
     },
     /// A constant or boundary value could not be evaluated.
     #[error("evaluating {what}: {reason}")]
-    Eval { what: String, reason: String },
+    Eval {
+        /// What was evaluated (e.g. `the initial value of x1`).
+        what: String,
+        /// Why it failed (e.g. an unknown symbol or a non-finite value).
+        reason: String,
+    },
 }
 
 /// A failure of the pointwise control law at one time (the BVP then sees NaN).

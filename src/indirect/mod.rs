@@ -51,7 +51,7 @@ pub mod derive;
 mod error;
 mod from_ocp;
 pub mod law;
-pub mod linalg;
+pub(crate) mod linalg;
 pub(crate) mod normal;
 pub mod pipeline;
 pub mod problem;

@@ -19,8 +19,9 @@ pub const ZERO_GUESS_NODES: usize = 15;
 pub struct HomotopyStep {
     /// Index of the stage.
     pub stage: usize,
-    /// The continued scalar (`c` or a constant's name) and its value.
+    /// The continued scalar: `c` or a constant's name.
     pub parameter: String,
+    /// Its value at this step.
     pub value: f64,
     /// The solution at that step.
     pub solution: OcpSolution,
@@ -33,12 +34,15 @@ pub enum RunStatus {
     Solved,
     /// A stage stopped: the solution is the last converged one, at `value` of `parameter`.
     Stopped {
+        /// Index of the stage that stopped.
         stage: usize,
+        /// The scalar that stage continues (`c` or a constant's name).
         parameter: String,
         /// The value that failed.
         failed_at: f64,
         /// The last converged value of this stage, if any.
         reached: Option<f64>,
+        /// How the BVP solve at `failed_at` ended.
         status: BvpStatus,
         /// The control law's diagnostic, if any.
         diagnostic: Option<String>,

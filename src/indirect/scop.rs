@@ -95,8 +95,11 @@ pub enum ScopStatus {
     UnconstrainedStopped(RunStatus),
     /// The re-solve of iteration `iteration` failed (the run keeps the last good solution).
     Failed {
+        /// The SCOP iteration whose re-solve failed (from 0).
         iteration: usize,
+        /// How that BVP solve ended.
         status: BvpStatus,
+        /// The control law's diagnostic, if any.
         diagnostic: Option<String>,
     },
 }
@@ -120,16 +123,19 @@ pub struct ScopIteration {
 #[derive(Debug, Clone)]
 #[must_use]
 pub struct ScopRun {
+    /// How the SCOP loop ended.
     pub status: ScopStatus,
     /// Converged continuation steps of the unconstrained solve (step 1).
     pub unconstrained_steps: usize,
     /// `max(0, max g)` of the unconstrained solution, then after every iteration.
     pub violation_history: Vec<f64>,
+    /// The iterations, in order.
     pub iterations: Vec<ScopIteration>,
-    /// The interior points `t_k` of the final solution, increasing, and their constraint
-    /// index (into the SCOP constraints, in file order) and multiplier `nu_k`.
+    /// The interior points `t_k` of the final solution, increasing.
     pub points: Vec<f64>,
+    /// The constraint of each point: an index into the SCOP constraints, in file order.
     pub point_constraint: Vec<usize>,
+    /// The multiplier `nu_k` of each point's interior condition `g(x(t_k)) = 0`.
     pub nu: Vec<f64>,
     /// Names of the SCOP constraints.
     pub constraint_names: Vec<String>,
@@ -150,12 +156,16 @@ impl ScopRun {
 /// Errors of [`solve_scop`]: the problem can never run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ScopError {
+    /// The derivation of the conditions failed.
     #[error(transparent)]
     Setup(#[from] IndirectError),
+    /// The BVP solver refused its inputs.
     #[error(transparent)]
     Bvp(#[from] BvpSetupError),
+    /// No state constraint has `method = "scop"`.
     #[error("the problem has no state constraint with method = \"scop\"")]
     NoScopConstraint,
+    /// No schedule of that name.
     #[error("the problem has no homotopy schedule named `{0}`")]
     UnknownSchedule(String),
     /// A stage of the step 1 schedule on a constant that cannot act.

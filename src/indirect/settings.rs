@@ -135,7 +135,7 @@ impl SolveSettings {
     }
 
     /// The default settings with `overlay` applied, validated: the check a problem file's
-    /// `[solver]` table gets (`ocp::read_problem_file_with_solver`).
+    /// `[solver]` table gets (`problem_file::read_problem_file_with_solver`).
     ///
     /// # Errors
     /// [`SettingsError`] as [`SolveSettings::validate`].

@@ -558,7 +558,7 @@ impl HomotopySpec {
 }
 
 /// An optimal control problem. Build it with [`Ocp::builder`] (validated) or read it from
-/// a problem file ([`crate::ocp::read_problem_file`]); fields are public for the
+/// a problem file ([`crate::problem_file::read_problem_file`]); fields are public for the
 /// transformation chain, and [`Ocp::validate`] rechecks a hand-made value.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Ocp {

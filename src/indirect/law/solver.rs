@@ -41,11 +41,20 @@ fn next_combination(idx: &mut [usize], n: usize) -> bool {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Row {
     /// `lo - u_i <= 0`.
-    Lower { control: usize },
+    Lower {
+        /// Index of the control in `u`.
+        control: usize,
+    },
     /// `u_i - hi <= 0`.
-    Upper { control: usize },
+    Upper {
+        /// Index of the control in `u`.
+        control: usize,
+    },
     /// `h_k <= 0`.
-    Mixed { index: usize },
+    Mixed {
+        /// Index of the mixed row among the problem's rows `h`.
+        index: usize,
+    },
 }
 
 /// The pointwise problem `min_u H(u) s.t. lo <= u <= hi, h(u) <= 0`, through its
