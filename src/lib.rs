@@ -7,7 +7,7 @@
 //! its multipliers, transversality conditions), turns state constraints into mixed ones by
 //! the finite difference approximation `g(x + f dt) <= 0`, and solves the resulting
 //! boundary value problem by 4th-order collocation, reached from a zero guess by homotopy
-//! continuation. The method is that of the paper in `shared/paper/` (HCM + FDA); the
+//! continuation. The method is that of the paper in the project's `../shared/paper/` (HCM + FDA); the
 //! architecture is in `ARCHITECTURE.md`.
 //!
 //! ## A first solve
@@ -18,8 +18,7 @@
 //! `J = 2 t1^3/3 - t1^2/2` (a = 0.08: `J = -0.0373333`).
 //!
 //! ```
-//! use pontryagin::ocp::Compare;
-//! use pontryagin::{OcpBuilder, ScheduleChoice, Solver, StateConstraintMethod};
+//! use pontryagin::{Compare, OcpBuilder, ScheduleChoice, Solver, StateConstraintMethod};
 //!
 //! let a: f64 = 0.08;
 //! let mut b = OcpBuilder::new("boundary arc");
@@ -30,14 +29,18 @@
 //! let ocp = b.build()?;
 //!
 //! let run = Solver::new(&ocp).schedule(ScheduleChoice::ProblemDefault).solve()?;
-//! let sol = run.solution.expect("a converged solution");
+//! let sol = run.optimum().expect("every stage converged");
 //! let t1 = (2.0 * a).sqrt();
 //! assert!((sol.cost - (2.0 * t1.powi(3) / 3.0 - t1 * t1 / 2.0)).abs() < 1e-6);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
-//! The same problem as a TOML file (`docs/problem-format.md`) is read by
-//! [`problem_file::read_problem_file`] and solved by `pontryagin solve FILE`. Progress goes
+//! The same problem as a TOML file (`docs/problem-format.md`) is solved by
+//! `pontryagin solve FILE`; from Rust, [`problem_file::read_problem_file_with_solver`]
+//! (with [`SolveSettings::check_overlay`]) reads it with its `[solver]` table, and
+//! `SolveSettings::default().overlaid(&file.solver)` gives the settings the command line
+//! uses ([`read_problem_file`] reads the problem alone).
+//! [`OcpRun::optimum`] is the solution only when every stage converged. Progress goes
 //! to a [`indirect::SolveObserver`] given to [`Solver::observer`]; the library prints nothing.
 //! [`SolveSettings`] holds every setting in one tree, and [`SettingsOverlay`] is the partial
 //! set that a file's `[solver]` table and the command-line flags fill.
@@ -82,6 +85,8 @@ pub mod report;
 #[doc(hidden)]
 pub mod test_models;
 
+pub use bvp::BvpSolution;
+pub use homotopy::StepReport;
 pub use indirect::{OcpRun, OcpSolution, RunStatus, ScheduleChoice, SolveObserver, SolveSettings, Solver};
-pub use ocp::{Ocp, OcpBuilder, SettingsError, SettingsOverlay, StateConstraintMethod};
+pub use ocp::{Compare, Ocp, OcpBuilder, SettingsError, SettingsOverlay, StateConstraintMethod};
 pub use problem_file::read_problem_file;

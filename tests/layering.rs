@@ -149,21 +149,62 @@ fn may_know(layer: &str, target: &str) -> bool {
     }
 }
 
-/// The imports that run against the order, as `file:line: layer -> target: text`.
+/// The crate root's re-exports (`pub use layer::{A, B};` in src/lib.rs), name -> layer, so
+/// that `crate::Solver` counts as an import of `indirect`.
+fn root_reexports(files: &[(String, String)]) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    let Some((_, lib)) = files.iter().find(|(rel, _)| rel == "src/lib.rs") else { return out };
+    for stmt in lib.split(';') {
+        let stmt = stmt.trim();
+        let Some(rest) = stmt.strip_prefix("pub use ") else { continue };
+        let Some((layer, names)) = rest.split_once("::") else { continue };
+        let names = names.trim_start_matches('{').trim_end_matches('}');
+        for name in names.split(',') {
+            let name = name.trim().rsplit("::").next().unwrap_or("").trim();
+            if !name.is_empty() {
+                out.push((name.to_owned(), layer.trim().to_owned()));
+            }
+        }
+    }
+    out
+}
+
+/// Whether `code` opens a `crate::{` / `pontryagin::{` group that it does not close.
+fn opens_group(code: &str) -> bool {
+    let opened = ["crate::{", "pontryagin::{"].iter().any(|r| code.contains(r));
+    opened && code.matches('{').count() > code.matches('}').count()
+}
+
+/// The imports that run against the order, as `file:line: layer -> target: text`. A
+/// `use crate::{..}` group over several lines is read as one statement, reported at its
+/// first line.
 fn violations(files: &[(String, String)]) -> Vec<String> {
+    let roots = root_reexports(files);
     let mut bad = Vec::new();
     for (rel, text) in files {
         let Some(layer) = layer_of(Path::new(rel)) else { continue };
-        for (n, line) in text.lines().enumerate() {
-            let code = code_of(line);
-            for target in referenced(code) {
+        let lines: Vec<&str> = text.lines().collect();
+        let mut n = 0;
+        while n < lines.len() {
+            let first = n;
+            let mut code = code_of(lines[n]).to_owned();
+            if opens_group(&code) {
+                while code.matches('{').count() > code.matches('}').count() && n + 1 < lines.len() {
+                    n += 1;
+                    code.push(' ');
+                    code.push_str(code_of(lines[n]));
+                }
+            }
+            n += 1;
+            for name in referenced(&code) {
+                let target = roots.iter().find(|(r, _)| *r == name).map_or(name, |(_, l)| l.clone());
                 if position(&target).is_none() || may_know(&layer, &target) || FIXTURES.contains(&target.as_str()) {
                     continue; // not a layer (e.g. `crate::Error`), or allowed
                 }
                 if ALLOWED.iter().any(|(f, t)| f == rel && code.contains(t)) {
                     continue;
                 }
-                bad.push(format!("{rel}:{}: {layer} imports {target}: {}", n + 1, line.trim()));
+                bad.push(format!("{rel}:{}: {layer} imports {target}: {}", first + 1, lines[first].trim()));
             }
         }
     }
@@ -216,6 +257,9 @@ fn the_checker_finds_each_kind_of_reference() {
         ("src/homotopy/z.rs".to_owned(), "fn f(_: &crate::expr::Expr) {}\nuse crate::bvp::solve;\n".to_owned()),
         ("src/indirect/w.rs".to_owned(), "use crate::{homotopy, ocp::{Ocp, Horizon}};\n".to_owned()),
         ("src/main.rs".to_owned(), "use pontryagin::report::write_json;\n".to_owned()),
+        ("src/expr/v.rs".to_owned(), "use crate::{\n    expr::Expr,\n    ocp::Ocp,\n};\n".to_owned()),
+        ("src/bvp/u.rs".to_owned(), "use crate::Solver;\n".to_owned()),
+        ("src/lib.rs".to_owned(), "pub use indirect::{ScheduleChoice, Solver};\n".to_owned()),
     ];
     let bad = violations(&files);
     assert_eq!(
@@ -224,6 +268,8 @@ fn the_checker_finds_each_kind_of_reference() {
             "src/ocp/x.rs:1: ocp imports bvp: use crate::bvp::BvpProblem;",
             "src/bvp/y.rs:1: bvp imports ocp: use crate::{bvp::Mesh, ocp::Ocp};",
             "src/homotopy/z.rs:1: homotopy imports expr: fn f(_: &crate::expr::Expr) {}",
+            "src/expr/v.rs:1: expr imports ocp: use crate::{",
+            "src/bvp/u.rs:1: bvp imports indirect: use crate::Solver;",
         ]
     );
 }

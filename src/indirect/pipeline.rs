@@ -55,7 +55,9 @@ pub enum RunStatus {
 pub struct OcpRun {
     /// How it ended.
     pub status: RunStatus,
-    /// The final (or last converged) solution; `None` if not even the first step converged.
+    /// The final solution, or the last converged one when a stage stopped; when no step
+    /// converged, the last iterate of the failed solve (a single solve at `c = 1`) or `None`.
+    /// Check [`OcpRun::status`], or use [`OcpRun::optimum`].
     pub solution: Option<OcpSolution>,
     /// Every converged step, in order (the grey lines of the paper's figures).
     pub steps: Vec<HomotopyStep>,
@@ -66,6 +68,16 @@ pub struct OcpRun {
     pub stop: Option<StopReason>,
     /// Attempted continuation steps (converged or not), over all stages.
     pub attempts: usize,
+}
+
+impl OcpRun {
+    /// The solution of the real problem: `Some` only when every stage reached its end
+    /// ([`RunStatus::Solved`]), so a stopped run's last converged step or a failed solve's
+    /// iterate is never taken for the optimum.
+    #[must_use]
+    pub fn optimum(&self) -> Option<&OcpSolution> {
+        self.solution.as_ref().filter(|_| self.status == RunStatus::Solved)
+    }
 }
 
 /// Errors of [`solve_ocp`].
@@ -311,9 +323,15 @@ pub(crate) fn run_stages(
     let guess0 = ind.zero_guess(ZERO_GUESS_NODES);
     let Some(sched) = sched else {
         ind.set_c(1.0);
+        if let Some(o) = observer.as_deref_mut() {
+            o.on_stage(0, "c", 1.0, 1.0);
+        }
         let run = ind
             .solve(&guess0, None)
             .map_err(|super::SolveError::Bvp(e)| e)?;
+        if let Some(o) = observer.as_deref_mut() {
+            o.on_step(0, "c", 1.0, &run.bvp);
+        }
         let ok = run.bvp.status.is_converged();
         let status = if ok {
             // The one solve is the run's one step (at c = 1), as a schedule's last would be.

@@ -16,12 +16,11 @@ use std::cell::RefCell;
 
 use super::conditions::Conditions;
 use super::error::{IndirectError, PointDiagnostic};
-use super::law::{ControlLaw, LawProblem, LawWorkspace, WarmStart};
+use super::law::{ControlLaw, JacobianMode, LawProblem, LawSettings, LawWorkspace, Row, WarmStart, MAX_CONTROLS};
 use super::linalg::{lu_factor, lu_solve};
 use crate::bvp::BvpProblem;
 use crate::expr::{jacobian, Expr, Tape, TapeScratch};
 
-pub use super::law::{InfeasiblePolicy, JacobianMode, LawSettings, Row, MAX_ENUMERATED_SETS};
 
 /// The pointwise result of the control law at one point.
 #[derive(Debug, Clone, PartialEq)]
@@ -85,7 +84,8 @@ impl IndirectBvp {
     /// # Errors
     /// [`IndirectError::Compile`] if an expression uses a symbol outside the layout;
     /// [`IndirectError::Invalid`] for a softness or a control bound that uses more than
-    /// the constants and `c` (the implicit-function Jacobian would miss its derivative).
+    /// the constants and `c` (the implicit-function Jacobian would miss its derivative), or
+    /// for more than [`MAX_CONTROLS`] controls (the control law's fixed workspace).
     pub fn new(
         conditions: Conditions,
         constant_values: Vec<f64>,
@@ -97,6 +97,13 @@ impl IndirectBvp {
         let z = l.z();
         let (nz, ny, np) = (z.len(), l.ny(), l.np());
         let nbc = conditions.bcs.len();
+        if r > MAX_CONTROLS {
+            return Err(IndirectError::Invalid {
+                what: "number of controls",
+                name: format!("{r} controls"),
+                reason: format!("the pointwise control law handles at most {MAX_CONTROLS}"),
+            });
+        }
         let allowed: Vec<&str> = l.constants.iter().chain([&l.c]).filter_map(Expr::as_symbol).collect();
         for (k, rho) in conditions.softness.iter().enumerate() {
             only_constants("softness of the mixed constraint", &conditions.constraint_names[k], rho, &allowed)?;
@@ -228,8 +235,9 @@ impl IndirectBvp {
         self.c
     }
 
-    /// Sets the value of constant `index` (order of the layout).
-    pub fn set_constant(&mut self, index: usize, value: f64) {
+    /// Sets the value of constant `index` (order of the layout; callers go through
+    /// `Indirect::set_constant`, which finds the index by name).
+    pub(crate) fn set_constant(&mut self, index: usize, value: f64) {
         self.constant_values[index] = value;
     }
 

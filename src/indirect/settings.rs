@@ -11,7 +11,7 @@
 
 use super::conditions::MultiplierHomotopy;
 use super::pipeline::ZERO_GUESS_NODES;
-use super::problem::LawSettings;
+use super::law::LawSettings;
 use super::scop::ScopSettings;
 use super::steps::ChainOptions;
 use crate::bvp::{BvpSettings, BvpSetupError};

@@ -5,7 +5,8 @@
 use super::conditions::Conditions;
 use super::error::IndirectError;
 use super::normal::sym_name;
-use super::problem::{BvpSession, Row};
+use super::law::Row;
+use super::problem::BvpSession;
 use super::steps::{Chain, StepRecord};
 use super::Indirect;
 use crate::bvp::{BvpSolution, BvpStats, BvpStatus};

@@ -6,7 +6,7 @@
 //!
 //! The steps are separate so that each can be checked: [`read_series`] (files -> validated
 //! [`Series`]), [`build_figure`] (series + [`OverlaySpec`] -> the scaled curves of a
-//! [`Figure`]), [`write_overlay`] (both, then the SVG).
+//! [`Figure`]), `write_overlay` (both, then the SVG).
 
 use std::collections::BTreeMap;
 #[cfg(feature = "plot")]
@@ -103,7 +103,7 @@ impl Series {
     }
 }
 
-/// What [`write_overlay`] drew.
+/// What `write_overlay` drew.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OverlaySummary {
     /// Panels per row.

@@ -1,7 +1,7 @@
 //! SVG plots of trajectories, in the style of the paper's figures: the final solution in a
 //! strong colour, the intermediate homotopy solutions in light grey behind it, and
-//! constraint bounds as dashed lines. [`write_panels`] stacks panels in one column;
-//! [`write_figure`] lays them out in a grid under one legend (overlays of several
+//! constraint bounds as dashed lines. `write_panels` stacks panels in one column;
+//! `write_figure` lays them out in a grid under one legend (overlays of several
 //! solutions, `pontryagin plot`).
 //!
 //! Plots are drawn with `plotters`' SVG backend (no font files needed: the SVG names a

@@ -27,7 +27,7 @@
 
 mod solver;
 
-pub use solver::{ControlLaw, LawOutcome, LawProblem, LawWorkspace, Row, WarmStart, MAX_ENUMERATED_SETS};
+pub use solver::{ControlLaw, LawOutcome, LawProblem, LawWorkspace, Row, WarmStart, MAX_CONTROLS, MAX_ENUMERATED_SETS};
 
 /// What to do where the boxes and the mixed constraints cannot hold together.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -11,7 +11,7 @@ use crate::indirect::PointDiagnostic;
 pub const MAX_ENUMERATED_SETS: usize = 4096;
 
 /// Most controls of one pointwise problem (the fixed-size stack buffers of the solver).
-const MAX_CONTROLS: usize = 32;
+pub const MAX_CONTROLS: usize = 32;
 
 /// Newton on one active set stops as stalled when a step is at least this fraction of the
 /// previous one (no contraction) ...

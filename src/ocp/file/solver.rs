@@ -30,6 +30,7 @@ use crate::ocp::diagnostic::Diagnostic;
 /// Adding a knob here adds it to the file format, the flags and [`SettingsOverlay`]; its
 /// range check goes to `indirect::SolveSettings::validate` and its doc line to
 /// docs/problem-format.md.
+#[doc(hidden)]
 #[macro_export]
 macro_rules! solver_knobs {
     ($callback:ident) => {
