@@ -152,6 +152,12 @@ impl NormalOcp {
                 l = l + (1.0 - c_pow(&c, pw.parameters)) * (b - *b0).powi(2);
             }
         }
+        // The solver's regularization (DESIGN 7.1): in L, recorded to be left out of J.
+        if let Some(r) = &hs.regularization {
+            let term = fix(&r.term, "the control regularization")?;
+            l = l + &term;
+            p.regularization = Some(term);
+        }
         // phi: tf -> the time symbol (which means tf in the terminal cost).
         let to_t = [
             (ocp::final_time(), p.time.clone()),

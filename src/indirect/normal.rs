@@ -238,6 +238,10 @@ pub struct NormalOcp {
     /// problem's own cost (`L` without them) and each constraint's `max g`. The chain's
     /// steps leave this list as it is: the output reads it from [`crate::indirect::steps::Chain::original`].
     pub penalties: Vec<Penalty>,
+    /// The solver's control regularization `eps * sum_i ((u_i - m_i)/r_i)^2` (DESIGN 7.1),
+    /// already part of `running_cost`; kept, like `penalties`, so that the solution reports
+    /// the problem's own cost without it.
+    pub regularization: Option<Expr>,
     /// General boundary equations.
     pub boundary_equations: Vec<BoundaryEquation>,
     /// The horizon (after time scaling: `Fixed { 0, 1 }`).
@@ -271,6 +275,7 @@ impl NormalOcp {
             state_constraints: Vec::new(),
             integrals: Vec::new(),
             penalties: Vec::new(),
+            regularization: None,
             boundary_equations: Vec::new(),
             horizon: Horizon::Fixed { t0: 0.0, tf: 1.0 },
             time_scale: None,

@@ -80,6 +80,10 @@ pub struct OcpSolution {
     /// on the same fine grid, so that `cost + P` is the penalized cost the BVP minimized
     /// ([`OcpSolution::penalized_cost`]). `None` without penalty constraints.
     pub penalty_integral: Option<f64>,
+    /// With the solver's control regularization (DESIGN 7.1): `R = int eps sum_i ((u_i -
+    /// m_i)/r_i)^2 dt` on the same fine grid, left out of `cost` (the BVP minimized
+    /// `cost + R`, [`OcpSolution::regularized_cost`]). `None` without it.
+    pub regularization_integral: Option<f64>,
     /// Physical initial time `t0` (the first mesh node).
     pub initial_time: f64,
     /// Physical final time `tf` (the last mesh node; the solved value when `tf` is free).
@@ -120,6 +124,13 @@ impl OcpSolution {
         self.penalty_integral.map(|p| self.cost + p)
     }
 
+    /// The regularized cost `J + R` the BVP minimized (with the solver's control
+    /// regularization); `None` without it.
+    #[must_use]
+    pub fn regularized_cost(&self) -> Option<f64> {
+        self.regularization_integral.map(|r| self.cost + r)
+    }
+
     /// Largest violation over all constraints.
     #[must_use]
     pub fn max_violation(&self) -> f64 {
@@ -130,8 +141,8 @@ impl OcpSolution {
 }
 
 /// Tape of the user's quantities as functions of the BVP inputs `V`:
-/// `[t_phys, T, L, phi, H, b_user.., g.., h_user.., k.., penalty term.., penalty g..]`
-/// (`L` with the penalty terms, as the BVP has it).
+/// `[t_phys, T, L, phi, H, b_user.., g.., h_user.., k.., penalty term.., penalty g..,
+/// regularization term?]` (`L` with the penalty and regularization terms, as the BVP has it).
 #[derive(Debug, Clone)]
 pub(crate) struct OutputTapes {
     tape: Tape,
@@ -140,6 +151,8 @@ pub(crate) struct OutputTapes {
     n_h: usize,
     n_k: usize,
     n_pen: usize,
+    /// Whether the last output is the control regularization term.
+    has_reg: bool,
     /// Values `k_f` of the integral constraints.
     k_values: Vec<f64>,
 }
@@ -187,6 +200,7 @@ impl OutputTapes {
         out.extend(orig.integrals.iter().map(|k| s(&k.k)));
         out.extend(orig.penalties.iter().map(|q| s(&q.term)));
         out.extend(orig.penalties.iter().map(|q| s(&q.g)));
+        out.extend(orig.regularization.iter().map(&s));
         let tape = Tape::compile(&out, &l.inputs()).map_err(|source| IndirectError::Compile {
             what: "the output quantities",
             source,
@@ -221,6 +235,7 @@ impl OutputTapes {
             n_h: orig.mixed.len(),
             n_k: orig.integrals.len(),
             n_pen: orig.penalties.len(),
+            has_reg: orig.regularization.is_some(),
             k_values,
         })
     }
@@ -360,6 +375,8 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
     // L) are integrated alike and taken out of J.
     let mut integral = 0.0;
     let mut penalty = 0.0;
+    let mut reg = 0.0;
+    let o_r = o_pg + ot.n_pen;
     let mut kint = vec![0.0; ot.n_k];
     for (e, w) in fine.iter().zip(&weights) {
         integral += w * e.out[2] * e.out[1];
@@ -369,11 +386,15 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
         for q in 0..ot.n_pen {
             penalty += w * e.out[o_p + q] * e.out[1];
         }
+        if ot.has_reg {
+            reg += w * e.out[o_r] * e.out[1];
+        }
     }
     let last = fine.last();
     let phi = last.map_or(f64::NAN, |e| e.out[3]);
-    let cost = phi + (integral - penalty);
+    let cost = phi + (integral - penalty - reg);
     let penalty_integral = (ot.n_pen > 0).then_some(penalty);
+    let regularization_integral = ot.has_reg.then_some(reg);
     let parameters: Vec<f64> = last.map_or(vec![], |e| e.out[o_b..o_b + ot.n_b].to_vec());
     let (initial_time, final_time) = (
         t.first().copied().unwrap_or(f64::NAN),
@@ -483,6 +504,7 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
         hamiltonian,
         cost,
         penalty_integral,
+        regularization_integral,
         initial_time,
         final_time,
         parameters,

@@ -69,6 +69,8 @@ pub enum Item {
     HomotopyPowers,
     /// The factor `s` on the constraint multipliers, `Lag = H + s mu^T h`.
     MultiplierScale,
+    /// The solver's control regularization term (`HomotopySpec::regularization`).
+    ControlRegularization,
     /// `homotopy.schedules[schedule]` as a whole.
     Schedule(usize),
     /// `homotopy.schedules[schedule].stages[stage]`.

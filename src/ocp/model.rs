@@ -530,6 +530,20 @@ impl Schedule {
     }
 }
 
+/// A control regularization added by the solver (DESIGN 7.1, the paper's eq 56):
+/// `term = eps * sum_i ((u_i - m_i) / r_i)^2` with `m_i`, `r_i` the mid-point and half-range
+/// of `u_i`'s box (`m = 0`, `r = 1` where a side is unbounded) and `eps` the named constant
+/// `weight`. The term is part of the running cost the BVP minimizes but not of the problem's
+/// objective: the solution reports `int term dt` apart from the cost (built by
+/// [`Ocp::with_control_regularization`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControlRegularization {
+    /// The name of the constant `eps` (a fresh name, continued towards 0 by a stage).
+    pub weight: String,
+    /// `eps * sum_i ((u_i - m_i) / r_i)^2`.
+    pub term: Expr,
+}
+
 /// Everything the continuation engine reads from the problem (issue 5).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct HomotopySpec {
@@ -542,9 +556,18 @@ pub struct HomotopySpec {
     pub multiplier_scale: Option<Expr>,
     /// Schedules; the first is the default. Empty: the engine chooses.
     pub schedules: Vec<Schedule>,
+    /// A regularization term added to the running cost but excluded from the reported
+    /// objective (`None` in a problem as written; see [`ControlRegularization`]).
+    pub regularization: Option<ControlRegularization>,
 }
 
 impl HomotopySpec {
+    /// Whether the problem declares any homotopy part: auxiliary parts, a multiplier scale
+    /// or a schedule (a file with a `[homotopy]` table that does anything).
+    #[must_use]
+    pub fn is_declared(&self) -> bool {
+        !self.aux.is_empty() || self.multiplier_scale.is_some() || !self.schedules.is_empty()
+    }
     /// The default (first) schedule.
     #[must_use]
     pub fn default_schedule(&self) -> Option<&Schedule> {

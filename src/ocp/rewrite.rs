@@ -1,8 +1,18 @@
 //! Rewrites of a model that keep it a model: a constraint's method switched, every row made
-//! soft. Used by the command line (`--method`, `--softness`, `compare`) and by SCOP.
+//! soft, a control regularization added. Used by the command line (`--method`,
+//! `--softness`, `compare`), by SCOP and by the solver's automatic regularization.
 
-use super::model::{ContinuationParameter, Ocp, StateConstraintMethod};
-use crate::expr::Expr;
+use super::model::{ContinuationParameter, ControlRegularization, Constant, Ocp, StateConstraintMethod};
+use super::validate::reserved_meaning;
+use crate::expr::{hessian, Expr};
+
+/// The name the regularization weight gets when no symbol of the problem has it (else a
+/// number is appended: `eps_reg2`, `eps_reg3`, ...).
+pub const REGULARIZATION_WEIGHT: &str = "eps_reg";
+
+/// Prefix of the costate symbols in [`Ocp::is_strictly_convex_in_controls`] (never a
+/// legal identifier of a problem file, so it collides with nothing).
+const COSTATE_PREFIX: &str = "__lambda_";
 
 impl Ocp {
     /// The problem with every state constraint's method replaced by `method` (see
@@ -37,6 +47,107 @@ impl Ocp {
         o.map_state_constraint_methods(|m| m.clone().with_softness(rho))
     }
 
+    /// Whether `H = L + lambda^T f + nu^T k` (costates `lambda` and integral multipliers `nu`
+    /// as free symbols, `k` the integral constraints' integrands) is strictly convex in the
+    /// controls for every value of the states, costates and parameters: its Hessian in `u`
+    /// is a matrix of constants (named constants and `c = 1` allowed) and positive
+    /// definite. A sufficient test, sound in one direction: `false` whenever `u` enters `H`
+    /// linearly (bang-bang, minimum time), not at all, through `|u|`, or with a curvature
+    /// that depends on a costate or the state (sin/cos of `u`, Dido's `sqrt(1 + u^2)`). A
+    /// problem without controls is convex.
+    #[must_use]
+    pub fn is_strictly_convex_in_controls(&self) -> bool {
+        let u = self.control_symbols();
+        if u.is_empty() {
+            return true;
+        }
+        let mut h = self.running_cost.clone();
+        for (i, f) in self.dynamics.iter().enumerate() {
+            h = h + Expr::symbol(&format!("{COSTATE_PREFIX}{i}")) * f;
+        }
+        for (k, c) in self.integral_constraints.iter().enumerate() {
+            h = h + Expr::symbol(&format!("{COSTATE_PREFIX}int_{k}")) * &c.integrand;
+        }
+        let n = u.len();
+        let mut a = Vec::with_capacity(n * n);
+        for row in hessian(&h, &u) {
+            for e in row {
+                match self.eval_value(&e, 1.0) {
+                    Ok(v) if v.is_finite() => a.push(v),
+                    _ => return false,
+                }
+            }
+        }
+        cholesky_succeeds(&mut a, n)
+    }
+
+    /// A name for a new constant that no symbol of the problem uses: `base`, else `base2`,
+    /// `base3`, ...
+    #[must_use]
+    pub fn fresh_symbol_name(&self, base: &str) -> String {
+        let taken = |n: &str| {
+            reserved_meaning(n).is_some()
+                || self.constants.iter().any(|k| k.name == n)
+                || self.states.iter().any(|k| k.name == n)
+                || self.controls.iter().any(|k| k.name == n)
+                || self.parameters.iter().any(|k| k.name == n)
+                || self.uses_symbol(n)
+        };
+        let mut name = base.to_owned();
+        let mut k = 2;
+        while taken(&name) {
+            name = format!("{base}{k}");
+            k += 1;
+        }
+        name
+    }
+
+    /// The problem with the control regularization of DESIGN 7.1 (the paper's eq 56): the
+    /// term `eps * sum_i ((u_i - m_i) / r_i)^2` added to the running cost, `m_i = (lo + hi)/2`
+    /// and `r_i = (hi - lo)/2` from `u_i`'s box (`m_i = 0`, `r_i = 1` where a side is
+    /// unbounded), and `eps` a new constant of value `weight` under a fresh name
+    /// ([`REGULARIZATION_WEIGHT`]). The term is recorded in
+    /// [`crate::ocp::HomotopySpec::regularization`], so the solution's reported cost leaves it
+    /// out.
+    #[must_use]
+    pub fn with_control_regularization(&self, weight: f64) -> Ocp {
+        let mut o = self.clone();
+        let name = self.fresh_symbol_name(REGULARIZATION_WEIGHT);
+        let mut sum = Expr::zero();
+        for u in &self.controls {
+            let (m, r) = match (&u.lower, &u.upper) {
+                (Some(lo), Some(hi)) => (0.5 * (lo + hi), 0.5 * (hi - lo)),
+                _ => (Expr::zero(), Expr::one()),
+            };
+            sum = sum + ((Expr::symbol(&u.name) - m) / r).powi(2);
+        }
+        let term = Expr::symbol(&name) * sum;
+        o.constants.push(Constant {
+            name: name.clone(),
+            value: weight,
+        });
+        o.homotopy.regularization = Some(ControlRegularization { weight: name, term });
+        o
+    }
+
+    /// The problem with the paper's embedding of a free final time (sec. 5.2): the
+    /// auxiliary terminal cost `phi_hat = (tf - tf_guess)^2` (eq 17: `phi` becomes
+    /// `c phi + (1 - c) phi_hat`), which pins `tf` at its guess at `c = 0` where the zero
+    /// guess makes every `dF/dT` vanish. `None` when `tf` is fixed or the problem already has
+    /// an auxiliary terminal cost.
+    #[must_use]
+    pub fn with_final_time_anchor(&self) -> Option<Ocp> {
+        let super::model::FinalTime::Free { guess, .. } = self.horizon.tf else {
+            return None;
+        };
+        if self.homotopy.aux.terminal_cost.is_some() {
+            return None;
+        }
+        let mut o = self.clone();
+        o.homotopy.aux.terminal_cost = Some((super::model::final_time() - guess).powi(2));
+        Some(o)
+    }
+
     /// Removes the continuation stages in a named constant that no expression uses (a stage
     /// there would move nothing).
     pub fn drop_unused_stages(&mut self) {
@@ -59,6 +170,30 @@ impl Ocp {
             sch.stages.retain(|_| it.next().unwrap_or(true));
         }
     }
+}
+
+/// Whether the symmetric `n x n` matrix `a` (row-major, overwritten) has a Cholesky
+/// factor with positive pivots (is positive definite).
+fn cholesky_succeeds(a: &mut [f64], n: usize) -> bool {
+    for j in 0..n {
+        let mut d = a[j * n + j];
+        for k in 0..j {
+            d -= a[j * n + k] * a[j * n + k];
+        }
+        if d.is_nan() || d <= 0.0 {
+            return false;
+        }
+        let d = d.sqrt();
+        a[j * n + j] = d;
+        for i in j + 1..n {
+            let mut s = a[i * n + j];
+            for k in 0..j {
+                s -= a[i * n + k] * a[j * n + k];
+            }
+            a[i * n + j] = s / d;
+        }
+    }
+    true
 }
 
 #[cfg(test)]

@@ -144,6 +144,10 @@ fn walk_mut(o: &mut Ocp, f: &mut dyn FnMut(&ExprSite, &mut Expr)) {
     if let Some(e) = &mut o.homotopy.multiplier_scale {
         f(&site(Item::MultiplierScale, Place::Value, R::Main, "the multiplier scale".into()), e);
     }
+    if let Some(r) = &mut o.homotopy.regularization {
+        let ctx = "the control regularization".to_owned();
+        f(&site(Item::ControlRegularization, Place::Path, R::Main, ctx), &mut r.term);
+    }
 }
 
 impl Ocp {
