@@ -221,6 +221,20 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
         if let (Some(p), Some(j)) = (summary.penalty_integral, summary.penalized_cost) {
             text.push_str(&format!("  penalty (eq 33): cost with the penalty integral {j:.12}, integral {p:.6e}\n"));
         }
+        if let Some(r) = &summary.regularization {
+            let fmt = |v: Option<f64>, p: usize| v.map_or_else(|| "-".to_owned(), |v| format!("{v:.p$e}"));
+            text.push_str(&format!(
+                "  regularization (no [homotopy], H not strictly convex in u): + {} in L; {} = {} -> {} ({}),                  bias estimate {}, regularized cost {}{}\n",
+                r.term,
+                r.weight,
+                r.start,
+                fmt(r.final_weight, 1),
+                r.end,
+                fmt(r.bias_estimate, 2),
+                r.regularized_cost.map_or_else(|| "-".to_owned(), |v| format!("{v:.12}")),
+                if r.final_time_anchor { "; tf pinned at its guess at c = 0 by (1 - c)(tf - tf_guess)^2" } else { "" },
+            ));
+        }
         if let Some(sc) = &summary.scop {
             let history: Vec<String> = sc.violation_history.iter().map(|v| format!("{v:.2e}")).collect();
             text.push_str(&format!(

@@ -55,6 +55,7 @@ pub mod linalg;
 pub(crate) mod normal;
 pub mod pipeline;
 pub mod problem;
+pub mod regularize;
 pub mod scop;
 pub mod settings;
 pub mod solution;
@@ -68,6 +69,7 @@ pub use pipeline::{
     solve_ocp, ConstantFamily, HomotopyStep, OcpRun, RunStatus, SolveObserver, SolveOcpError,
 };
 pub use law::{ControlLaw, InfeasiblePolicy, JacobianMode, LawProblem, LawSettings, Row};
+pub use regularize::{RegularizationEnd, RegularizationReport};
 pub use problem::{BvpSession, IndirectBvp, PointSolution};
 pub use scop::solve_scop;
 pub use settings::{

@@ -62,6 +62,9 @@ pub struct OcpRun {
     pub stop: Option<StopReason>,
     /// Attempted continuation steps (converged or not), over all stages.
     pub attempts: usize,
+    /// What the solver's automatic regularization did (`None`: the problem's own
+    /// continuation ran; see [`super::regularize`]).
+    pub regularization: Option<super::regularize::RegularizationReport>,
 }
 
 /// Errors of [`solve_ocp`].
@@ -201,7 +204,11 @@ pub fn default_schedule() -> ocp::Schedule {
     }
 }
 
-/// Solves `ocp` by the indirect method with `settings` (validated first): the schedule
+/// Solves `ocp` by the indirect method with `settings` (validated first). A problem that
+/// declares no homotopy part and whose `H` is not strictly convex in `u`, solved with
+/// [`ScheduleChoice::ProblemDefault`], gets the solver's own continuation instead
+/// ([`super::regularize`]: a control regularization continued to a small weight, reported in
+/// [`OcpRun::regularization`]). Otherwise: the schedule
 /// `schedule` (see [`ScheduleChoice`]; the problem's default with none declared:
 /// [`default_schedule`] when the problem has homotopy parts, else one solve at `c = 1`), each
 /// stage continued from the previous one's last solution, the first from the zero guess on
@@ -219,6 +226,9 @@ pub fn solve_ocp(
     observer: Option<&mut dyn SolveObserver>,
 ) -> Result<OcpRun, SolveOcpError> {
     settings.validate()?;
+    if *schedule == ScheduleChoice::ProblemDefault && super::regularize::needs_regularization(ocp) {
+        return super::regularize::solve_regularized(ocp, settings, observer);
+    }
     let mut ind = Indirect::from_ocp(ocp, settings)?;
     let fallback = default_schedule();
     let has_homotopy = !ocp.homotopy.aux.is_empty() || ocp.homotopy.multiplier_scale.is_some();
@@ -233,6 +243,7 @@ pub fn solve_ocp(
     let out = run_stages(
         &mut ind,
         sched,
+        None,
         observer,
         &mut |ind, stage, parameter, value, solution| {
             steps.push(HomotopyStep {
@@ -250,6 +261,7 @@ pub fn solve_ocp(
         schedule: sched.map(|s| s.name.clone()),
         stop: out.stop,
         attempts: out.attempts,
+        regularization: None,
     })
 }
 
@@ -287,7 +299,7 @@ pub(crate) struct StagesOutcome {
 }
 
 /// Runs the stages of `sched` on `ind` (`None`: one solve at `c = 1`): the first stage from
-/// the zero guess on [`ZERO_GUESS_NODES`] nodes, each next one from the previous one's last
+/// `start` (`None`: the zero guess on [`ZERO_GUESS_NODES`] nodes), each next one from the previous one's last
 /// solution. Before the first stage every continued scalar holds its first stage's start
 /// value; `c` is 1 when no stage moves it. `Values` stages run exactly those values
 /// ([`FixedSchedule`]); `Automatic` stages use [`StepControl`] tuned by `ind.settings.steps`.
@@ -299,12 +311,13 @@ pub(crate) struct StagesOutcome {
 pub(crate) fn run_stages(
     ind: &mut Indirect,
     sched: Option<&ocp::Schedule>,
+    start: Option<&BvpGuess>,
     mut observer: Option<&mut dyn SolveObserver>,
     on_step: &mut dyn FnMut(&Indirect, usize, &str, f64, &BvpSolution),
 ) -> Result<StagesOutcome, BvpSetupError> {
     let bvp_settings = ind.settings.bvp.clone();
     let step_settings = ind.settings.steps;
-    let guess0 = ind.zero_guess(ZERO_GUESS_NODES);
+    let guess0 = start.cloned().unwrap_or_else(|| ind.zero_guess(ZERO_GUESS_NODES));
     let Some(sched) = sched else {
         ind.set_c(1.0);
         let run = ind

@@ -568,7 +568,7 @@ fn run_schedule(
     let sched = find_schedule(ocp, schedule).map_err(ScopError::UnknownSchedule)?;
     check_stages(ind, sched)?;
     let mut count = 0;
-    let out = run_stages(ind, sched, None, &mut |_, _, _, _, _| count += 1)?;
+    let out = run_stages(ind, sched, None, None, &mut |_, _, _, _, _| count += 1)?;
     Ok((out.status, count, out.last))
 }
 

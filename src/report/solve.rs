@@ -166,6 +166,61 @@ pub struct SolveSummary {
     /// SCOP details (absent unless a state constraint has `method = "scop"`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub scop: Option<ScopSummary>,
+    /// The solver's automatic control regularization (absent unless `solve` added it to a
+    /// problem without `[homotopy]` whose `H` is not strictly convex in `u`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub regularization: Option<RegularizationSummary>,
+}
+
+/// `summary.json`'s `regularization`: what the automatic regularization of
+/// `indirect::regularize` did. `cost` stays the problem's own objective.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct RegularizationSummary {
+    /// The weight constant's name (`eps_reg`).
+    pub weight: String,
+    /// The term added to `L`, `eps * sum_i ((u_i - m_i)/r_i)^2`, as text.
+    pub term: String,
+    /// The first weight.
+    pub start: f64,
+    /// The last weight with a converged solve (`null`: none).
+    pub final_weight: Option<f64>,
+    /// `settled` (the cost moved less than the threshold over a decade), `floor` (the
+    /// smallest weight reached) or `stalled` (a step failed; see `status`).
+    pub end: &'static str,
+    /// Whether a free `tf` was pinned at its guess at `c = 0` by `(1 - c)(tf - tf_guess)^2`.
+    pub final_time_anchor: bool,
+    /// `cost` plus the regularization integral: what the BVP minimized.
+    pub regularized_cost: Option<f64>,
+    /// `J(final_weight) - J(0)` extrapolated linearly from the last two weights.
+    pub bias_estimate: Option<f64>,
+    /// The stages run, as `parameter: from -> to`.
+    pub stages: Vec<String>,
+}
+
+impl RegularizationSummary {
+    fn new(r: &crate::indirect::RegularizationReport) -> Self {
+        use crate::indirect::RegularizationEnd as E;
+        RegularizationSummary {
+            weight: r.weight.clone(),
+            term: r.term.to_string(),
+            start: r.start,
+            final_weight: r.final_weight,
+            end: match r.end {
+                E::Settled => "settled",
+                E::Floor => "floor",
+                E::Stalled => "stalled",
+            },
+            final_time_anchor: r.final_time_anchor,
+            regularized_cost: r.regularized_cost,
+            bias_estimate: r.bias_estimate,
+            stages: r
+                .schedule
+                .stages
+                .iter()
+                .map(|s| format!("{}: {} -> {}", s.parameter.name(), s.path.start(), s.path.end()))
+                .collect(),
+        }
+    }
 }
 
 /// Stable name of a stop reason, as written in `summary.json`'s `status`.
@@ -263,6 +318,7 @@ impl SolveSummary {
             jumps: sol.jumps.clone(),
             wall_time_s,
             scop: None,
+            regularization: run.regularization.as_ref().map(RegularizationSummary::new),
         }
     }
 }
@@ -660,6 +716,7 @@ pub fn write_scop_outputs(
         schedule: None,
         stop: None,
         attempts: 0,
+        regularization: None,
     };
     let Some(sol) = run.solution.as_ref() else {
         let why = match &scop.status {
