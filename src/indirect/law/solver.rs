@@ -2,7 +2,7 @@
 //! (see the module documentation of [`super`]).
 
 use super::{InfeasiblePolicy, LawSettings};
-use crate::expr::{jacobian, CompileError, Expr, Tape, TapeScratch};
+use crate::expr::{jacobian, CompileError, Expr, Func1, Func2, Node, Tape, TapeScratch};
 use crate::indirect::linalg::{lu_factor, lu_solve, positive_definite, PD_REL};
 use crate::indirect::PointDiagnostic;
 
@@ -216,6 +216,18 @@ pub struct ControlLaw {
     n_inputs: usize,
 }
 
+/// Whether `e` has a kink in `u`: a piecewise function (`abs`, `sign`, `min`, `max`,
+/// `select`) whose argument depends on `u`. Such an `e` is not affine in `u` even where its
+/// symbolic derivative in `u` is constant.
+fn has_kink_in(e: &Expr, u: &Expr) -> bool {
+    e.postorder().iter().any(|n| match n.node() {
+        Node::Call1(Func1::Abs | Func1::Sign, a) => a.depends_on(u),
+        Node::Call2(Func2::Min | Func2::Max, a, b) => a.depends_on(u) || b.depends_on(u),
+        Node::Select(c, ..) => c.depends_on(u),
+        _ => false,
+    })
+}
+
 fn flat(m: Vec<Vec<Expr>>) -> Vec<Expr> {
     m.into_iter().flatten().collect()
 }
@@ -262,13 +274,18 @@ impl ControlLaw {
         law.extend(bounds);
         let tape = Tape::compile(&law, &p.inputs)?;
         let free_of_u = |e: &Expr| !p.u.iter().any(|u| e.depends_on(u));
+        // `Lag_u` affine in u needs more than a u-free `Lag_uu`: a kink in u (`|u|`, whose
+        // derivative `sign(u)` has derivative 0) makes `Lag_u` piecewise.
+        let smooth_in_u = !p.lag_u.iter().any(|e| p.u.iter().any(|u| has_kink_in(e, u)));
         // H quadratic in u with a diagonal Hessian and boxes only: the closed form is exact.
         let closed_form = settings.closed_form
             && nh == 0
+            && smooth_in_u
             && p.lag_uu.iter().enumerate().all(|(i, row)| {
                 row.iter().enumerate().all(|(k, e)| (i == k || e.is_const(0.0)) && free_of_u(e))
             });
-        let linear_quadratic = p.lag_uu.iter().flatten().all(free_of_u) && h_u.iter().flatten().all(free_of_u);
+        let linear_quadratic =
+            smooth_in_u && p.lag_uu.iter().flatten().all(free_of_u) && h_u.iter().flatten().all(free_of_u);
         Ok(ControlLaw {
             rows,
             settings,
