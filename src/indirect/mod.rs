@@ -237,6 +237,47 @@ impl Indirect {
         BvpGuess::constant(&self.bvp.session(), a, b, nodes, &y0, &self.param_guess())
     }
 
+    /// The zero guess with each state of the transformed problem on the straight line
+    /// between its fixed end values (a free end takes the other end's value; both free: 0),
+    /// evaluated with the declared constants at `c = 1`; costates 0 (`lambda_J = 1` for a
+    /// cost state) and the parameters at their guesses, on `nodes` nodes.
+    #[must_use]
+    pub fn line_guess(&self, nodes: usize) -> BvpGuess {
+        let (a, b) = self.interval();
+        let zero = self.zero_guess(nodes);
+        let tr = &self.chain.transformed;
+        let value = |e: &crate::ocp::EndCondition| -> Option<f64> {
+            let v = e.value()?;
+            v.eval(&|name: &str| {
+                if tr.homotopy.as_symbol() == Some(name) {
+                    Some(1.0)
+                } else {
+                    tr.constants.iter().find(|(s, _)| s.as_symbol() == Some(name)).map(|(_, v)| *v)
+                }
+            })
+            .ok()
+            .filter(|v| v.is_finite())
+        };
+        let ends: Vec<(f64, f64)> = tr
+            .states
+            .iter()
+            .map(|s| match (value(&s.initial), value(&s.terminal)) {
+                (Some(x0), Some(x1)) => (x0, x1),
+                (Some(x), None) | (None, Some(x)) => (x, x),
+                (None, None) => (0.0, 0.0),
+            })
+            .collect();
+        let ny = zero.y.len() / zero.mesh.len().max(1);
+        let mut y = zero.y.clone();
+        for (k, &t) in zero.mesh.iter().enumerate() {
+            let s = if b > a { (t - a) / (b - a) } else { 0.0 };
+            for (i, &(x0, x1)) in ends.iter().enumerate().take(ny) {
+                y[k * ny + i] = x0 + s * (x1 - x0);
+            }
+        }
+        BvpGuess::new(zero.mesh, y, zero.p)
+    }
+
     /// Solves the BVP from `guess` at the current `c`.
     ///
     /// # Errors

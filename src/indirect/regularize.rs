@@ -162,7 +162,7 @@ pub(crate) fn solve_regularized(
     let mut run_log: Vec<Stage> = batch.stages.clone();
     let mut steps: Vec<HomotopyStep> = Vec::new();
     let mut attempts = 0;
-    let mut start: Option<BvpGuess> = None;
+    let mut start: Option<BvpGuess> = Some(ind.line_guess(super::pipeline::ZERO_GUESS_NODES));
     let mut last: Option<BvpSolution> = None;
     // (eps, true cost) at the end of each completed decade, and at EPS_START.
     let mut decade_costs: Vec<f64> = Vec::new();
