@@ -198,6 +198,7 @@ fn cholesky_succeeds(a: &mut [f64], n: usize) -> bool {
 
 #[cfg(test)]
 mod tests {
+    use crate::expr::Expr;
     use crate::ocp::{Compare, ContinuationParameter, Ocp, Schedule, Stage, StagePath, StateConstraintMethod};
 
     fn fda_model() -> Ocp {
@@ -243,5 +244,55 @@ mod tests {
         };
         assert_eq!(*softness, 0.25.into());
         assert_eq!(o.homotopy.schedules[0].stages.len(), 2);
+    }
+
+    fn min_time(box_lo: Option<f64>) -> Ocp {
+        let mut b = Ocp::builder("mt");
+        b.constant("eps_reg", 2.0);
+        let x = b.state("x");
+        let u = b.control("u");
+        let w = b.control("w");
+        if let Some(lo) = box_lo {
+            b.bounds(&u, lo, 3.0);
+        }
+        b.dynamics(&x, &u + &w.powi(2));
+        b.running_cost(1.0);
+        b.horizon(0.0, 1.0).initial_state([0.0]).final_state([1.0]);
+        b.build().unwrap()
+    }
+
+    #[test]
+    fn linear_controls_are_not_strictly_convex_and_squares_are() {
+        assert!(!min_time(Some(-1.0)).is_strictly_convex_in_controls());
+        // u^2 in L, nothing else: Hessian 2.
+        assert!(fda_model().is_strictly_convex_in_controls());
+    }
+
+    #[test]
+    fn regularization_is_scaled_by_the_box_under_a_fresh_name() {
+        let o = min_time(Some(-1.0)).with_control_regularization(0.1);
+        let reg = o.homotopy.regularization.as_ref().unwrap();
+        // `eps_reg` is taken by a constant of the problem.
+        assert_eq!(reg.weight, "eps_reg2");
+        assert_eq!(o.constant_value("eps_reg2"), Some(0.1));
+        // u in [-1, 3]: m = 1, r = 2; w unbounded: m = 0, r = 1.
+        let at = |u: f64, w: f64| {
+            reg.term
+                .eval(&|n| match n {
+                    "u" => Some(u),
+                    "w" => Some(w),
+                    _ => o.constant_value(n),
+                })
+                .unwrap()
+        };
+        assert!((at(3.0, 0.0) - 0.1).abs() < 1e-15);
+        assert!((at(1.0, 2.0) - 0.4).abs() < 1e-15);
+        // With the term the running cost is strictly convex in u (the w^2 through f still
+        // depends on the costate, so the whole H is not).
+        assert!(!o.is_strictly_convex_in_controls());
+        let mut l = o.clone();
+        l.running_cost = &l.running_cost + &reg.term;
+        l.dynamics[0] = Expr::symbol("u");
+        assert!(l.is_strictly_convex_in_controls());
     }
 }
