@@ -48,8 +48,13 @@ for f in sorted(os.listdir("examples/zoo")):
     except (OSError, ValueError, KeyError):
         status, J = ("timeout" if rc == "124" else "no summary"), None
     err = abs(J - r) / max(1.0, abs(r)) if (J is not None and r is not None) else None
-    m = re.search(r"ended with ([a-z_]+): ([^(]*)", open(f"{out}/{n}.stderr").read())
+    err_text = open(f"{out}/{n}.stderr").read()
+    m = re.search(r"ended with ([a-z_]+): ([^(]*)", err_text)
+    # a designed continuation whose first solve failed writes no summary, only this line
+    m0 = re.search(r"no continuation step converged: (.*)", err_text)
     reason = f"{m.group(1)}: {m.group(2).strip()}" if m and status != "converged" else ""
+    if not reason and m0 and status != "converged":
+        reason = m0.group(1).strip().replace("|", "/")
     print(f"| {n} | {src} | {r:.10g} | {status} | {'' if J is None else f'{J:.10g}'} | "
           f"{'' if err is None else f'{err:.1e}'} | {float(wall):.2f} | {reason} |")
 PY

@@ -81,21 +81,21 @@ fn min_time_double_integrator_reaches_the_analytic_time() {
 fn one_link_min_time_matches_the_direct_reference() {
     // measured error 6.3e-10
     let (j, e) = zoo_reference("one_link_min_time");
-    check_zoo("one_link_min_time", j, 2e-9 + e);
+    let _ = check_zoo("one_link_min_time", j, 2e-9 + e);
 }
 
 #[test]
 fn goddard_singular_arc_matches_the_direct_reference() {
     // measured 5.9e-7 from the direct value, whose own error estimate is 7.2e-7.
     let (j, e) = zoo_reference("goddard");
-    check_zoo("goddard", j, 3e-7 + e);
+    let _ = check_zoo("goddard", j, 3e-7 + e);
 }
 
 #[test]
 fn two_link_min_time_matches_the_bang_bang_limit() {
     // docs/robots.md: the eps -> 0 limit of the direct solutions, 1.254467323 (+-1e-6);
     // measured error 1.3e-8.
-    check_zoo("two_link_tocp_plain", 1.254_467_323, 1e-6);
+    let _ = check_zoo("two_link_tocp_plain", 1.254_467_323, 1e-6);
 }
 
 #[test]

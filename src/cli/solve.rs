@@ -224,7 +224,8 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
         if let Some(r) = &summary.regularization {
             let fmt = |v: Option<f64>, p: usize| v.map_or_else(|| "-".to_owned(), |v| format!("{v:.p$e}"));
             text.push_str(&format!(
-                "  regularization (no [homotopy], H not strictly convex in u): + {} in L; {} = {} -> {} ({}),                  bias estimate {}, regularized cost {}{}\n",
+                "  regularization (no [homotopy], H not strictly convex in u): + {} in L; {} = {} -> {} ({}), \
+                 bias estimate {}, regularized cost {}{}\n",
                 r.term,
                 r.weight,
                 r.start,
