@@ -25,6 +25,8 @@
 //!   paper's code ([`InfeasiblePolicy`]); the final solution reports box violations.
 //! - `H` must be strictly convex in `u` (`Lag_uu` positive definite); otherwise the point
 //!   fails with [`PointDiagnostic::NonConvex`], which suggests eq 56's regularization.
+//!   [`solve_ocp`] adds that regularization itself, and continues its weight towards 0, for
+//!   a problem without `[homotopy]` ([`regularize`]).
 //! - The zero guess is `y = 0` (and `lambda_J = 1` for a cost state). With a free `tf` it is
 //!   structurally singular (every `dF/dT` vanishes at `y = 0`); give some motion in the guess
 //!   or use the paper's `(1 - c)(tf - tf0)^2` embedding.
