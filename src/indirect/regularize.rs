@@ -12,7 +12,7 @@ use super::settings::SolveSettings;
 use super::Indirect;
 use crate::bvp::{BvpGuess, BvpSolution};
 use crate::homotopy::{Spacing, StepReport};
-use crate::ocp::{self, ContinuationParameter, Ocp, Stage, StagePath};
+use crate::ocp::{self, ContinuationParameter, ControlCurvature, Ocp, Stage, StagePath};
 
 /// The first weight: large enough that `H` is dominated by the regularization at the zero
 /// guess (costates 0), so the first solve is a minimum-effort problem (DESIGN 7.1: a `c`
@@ -68,13 +68,13 @@ pub struct RegularizationReport {
 }
 
 /// Whether `solve` designs the regularization for `ocp`: nothing of `[homotopy]` declared,
-/// no regularization yet, and `H` not strictly convex in `u`
-/// ([`Ocp::is_strictly_convex_in_controls`]).
+/// no regularization yet, and `H_uu` singular or varying ([`Ocp::control_curvature`]; a
+/// constant indefinite `H_uu`, a concave cost, is left to the control law's diagnosis).
 #[must_use]
 pub fn needs_regularization(ocp: &Ocp) -> bool {
     !ocp.homotopy.is_declared()
         && ocp.homotopy.regularization.is_none()
-        && !ocp.is_strictly_convex_in_controls()
+        && matches!(ocp.control_curvature(), ControlCurvature::Singular | ControlCurvature::Varying)
 }
 
 /// Passes the observer's calls on with the stage index shifted by `offset` (each decade is

@@ -27,5 +27,6 @@ pub use file::{
     SettingsError, SettingsOverlay,
 };
 pub use model::*;
+pub use rewrite::{ControlCurvature, REGULARIZATION_WEIGHT};
 pub use validate::{is_identifier, reserved_meaning, FUNCTION_NAMES};
 pub use visit::{ExprRole, ExprSite};

@@ -10,6 +10,25 @@ use crate::expr::{hessian, Expr};
 /// number is appended: `eps_reg2`, `eps_reg3`, ...).
 pub const REGULARIZATION_WEIGHT: &str = "eps_reg";
 
+/// Relative diagonal shift that tells a positive semidefinite Hessian (definite after it)
+/// from an indefinite one in [`Ocp::control_curvature`] (rounding level of the entries).
+const SEMIDEFINITE_SHIFT: f64 = 1e-12;
+
+/// The curvature of the Hamiltonian in the controls ([`Ocp::control_curvature`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ControlCurvature {
+    /// `H_uu` is a constant positive-definite matrix: the control law is well posed.
+    Strict,
+    /// `H_uu` is a constant positive semidefinite, singular matrix (e.g. 0: `u` enters
+    /// linearly): a regularization `eps |u|^2` makes it definite.
+    Singular,
+    /// `H_uu` is a constant matrix with a negative eigenvalue (a concave cost in `u`): no
+    /// small regularization helps; the problem as stated has no minimum condition.
+    Indefinite,
+    /// `H_uu` depends on the states, costates, controls or parameters.
+    Varying,
+}
+
 /// Prefix of the costate symbols in [`Ocp::is_strictly_convex_in_controls`] (never a
 /// legal identifier of a problem file, so it collides with nothing).
 const COSTATE_PREFIX: &str = "__lambda_";
@@ -47,19 +66,25 @@ impl Ocp {
         o.map_state_constraint_methods(|m| m.clone().with_softness(rho))
     }
 
-    /// Whether `H = L + lambda^T f + nu^T k` (costates `lambda` and integral multipliers `nu`
-    /// as free symbols, `k` the integral constraints' integrands) is strictly convex in the
-    /// controls for every value of the states, costates and parameters: its Hessian in `u`
-    /// is a matrix of constants (named constants and `c = 1` allowed) and positive
-    /// definite. A sufficient test, sound in one direction: `false` whenever `u` enters `H`
-    /// linearly (bang-bang, minimum time), not at all, through `|u|`, or with a curvature
-    /// that depends on a costate or the state (sin/cos of `u`, Dido's `sqrt(1 + u^2)`). A
-    /// problem without controls is convex.
+    /// Whether `H = L + lambda^T f + nu^T k` is strictly convex in the controls for every
+    /// value of the states, costates and parameters ([`Ocp::control_curvature`] is
+    /// [`ControlCurvature::Strict`]).
     #[must_use]
     pub fn is_strictly_convex_in_controls(&self) -> bool {
+        self.control_curvature() == ControlCurvature::Strict
+    }
+
+    /// The curvature of `H = L + lambda^T f + nu^T k` in the controls (costates `lambda` and
+    /// integral multipliers `nu` as free symbols, `k` the integral constraints' integrands):
+    /// its Hessian in `u` evaluated with the named constants at `c = 1` where it is a matrix
+    /// of constants ([`ControlCurvature`]). A sufficient test: `u` entering linearly
+    /// (bang-bang, minimum time), not at all or through `|u|` gives `Singular`; sin/cos of
+    /// `u` or Dido's `sqrt(1 + u^2)` give `Varying`. No controls: `Strict`.
+    #[must_use]
+    pub fn control_curvature(&self) -> ControlCurvature {
         let u = self.control_symbols();
         if u.is_empty() {
-            return true;
+            return ControlCurvature::Strict;
         }
         let mut h = self.running_cost.clone();
         for (i, f) in self.dynamics.iter().enumerate() {
@@ -74,11 +99,23 @@ impl Ocp {
             for e in row {
                 match self.eval_value(&e, 1.0) {
                     Ok(v) if v.is_finite() => a.push(v),
-                    _ => return false,
+                    _ => return ControlCurvature::Varying,
                 }
             }
         }
-        cholesky_succeeds(&mut a, n)
+        if cholesky_succeeds(&mut a.clone(), n) {
+            return ControlCurvature::Strict;
+        }
+        // Positive semidefinite: definite after a shift at rounding level.
+        let shift = SEMIDEFINITE_SHIFT * (1.0 + a.iter().fold(0.0_f64, |m, v| m.max(v.abs())));
+        for i in 0..n {
+            a[i * n + i] += shift;
+        }
+        if cholesky_succeeds(&mut a, n) {
+            ControlCurvature::Singular
+        } else {
+            ControlCurvature::Indefinite
+        }
     }
 
     /// A name for a new constant that no symbol of the problem uses: `base`, else `base2`,
@@ -198,6 +235,7 @@ fn cholesky_succeeds(a: &mut [f64], n: usize) -> bool {
 
 #[cfg(test)]
 mod tests {
+    use super::ControlCurvature;
     use crate::expr::Expr;
     use crate::ocp::{Compare, ContinuationParameter, Ocp, Schedule, Stage, StagePath, StateConstraintMethod};
 
@@ -263,7 +301,12 @@ mod tests {
 
     #[test]
     fn linear_controls_are_not_strictly_convex_and_squares_are() {
-        assert!(!min_time(Some(-1.0)).is_strictly_convex_in_controls());
+        assert_eq!(min_time(Some(-1.0)).control_curvature(), ControlCurvature::Varying);
+        let mut linear = min_time(None);
+        linear.dynamics[0] = Expr::symbol("u") + Expr::symbol("w");
+        assert_eq!(linear.control_curvature(), ControlCurvature::Singular);
+        linear.running_cost = -Expr::symbol("u").powi(2);
+        assert_eq!(linear.control_curvature(), ControlCurvature::Indefinite);
         // u^2 in L, nothing else: Hessian 2.
         assert!(fda_model().is_strictly_convex_in_controls());
     }
