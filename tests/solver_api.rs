@@ -37,13 +37,14 @@ fn a_single_solve_reports_to_the_observer_and_is_the_optimum() {
     assert_eq!(count.steps, 1);
 }
 
-/// `H = x^2 + lambda u` is linear in the unbounded control: the one solve fails at the zero
-/// guess, the run keeps its last iterate in `solution`, and `optimum` is `None`.
+/// `H = x^2 - u^2 + lambda u` is concave in the unbounded control (no minimum, and no
+/// regularization is designed for it): the one solve fails, the run keeps its last iterate
+/// in `solution`, and `optimum` is `None`.
 #[test]
 fn a_failed_solve_has_no_optimum() {
-    let mut b = OcpBuilder::new("linear in u");
+    let mut b = OcpBuilder::new("concave in u");
     let (x, u) = (b.state("x"), b.control("u"));
-    b.dynamics(&x, &u).running_cost(x.powi(2));
+    b.dynamics(&x, &u).running_cost(x.powi(2) - u.powi(2));
     b.horizon(0.0, 1.0).initial_state([1.0]).final_state([0.0]);
     let ocp = b.build().unwrap();
     let run = Solver::new(&ocp).solve().unwrap();
