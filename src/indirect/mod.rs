@@ -357,4 +357,15 @@ const _: () = {
 mod tests {
     mod derivation;
     mod steps;
+
+    use super::Indirect;
+    use crate::homotopy::{run, Continuation, FixedSchedule};
+
+    /// The paper's fixed c schedule (eqs 14-19) from the zero guess on 15 nodes, with the
+    /// problem's own BVP settings.
+    fn paper_schedule(ind: &mut Indirect) -> Continuation {
+        let guess = ind.zero_guess(15);
+        let bs = ind.settings.bvp.clone();
+        run(ind, &mut FixedSchedule::paper_one_link(), &guess, &bs, None, None).expect("valid inputs")
+    }
 }

@@ -4,7 +4,6 @@
 
 use crate::bvp::{BvpGuess, BvpProblem, BvpSolution};
 use crate::expr::{sin, Expr};
-use crate::homotopy::{run, FixedSchedule};
 use crate::indirect::conditions::derive_conditions;
 use crate::indirect::normal::NormalOcp;
 use crate::indirect::steps::run_chain;
@@ -187,17 +186,7 @@ fn analytic_jacobian_matches_fd_one_link_fda() {
         ..Default::default()
     };
     let mut ind = Indirect::from_ocp(&p, &settings).unwrap();
-    let guess = ind.zero_guess(15);
-    let bs = ind.settings.bvp.clone();
-    let cont = run(
-        &mut ind,
-        &mut FixedSchedule::paper_one_link(),
-        &guess,
-        &bs,
-        None,
-        None,
-    )
-    .unwrap();
+    let cont = super::paper_schedule(&mut ind);
     let sol = cont.last().unwrap().clone();
     // On the arc the constraint row is active:
     let mut y = vec![0.0; 4];

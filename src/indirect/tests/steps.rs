@@ -3,7 +3,7 @@
 
 use crate::bvp::BvpStatus;
 use crate::expr::Expr;
-use crate::homotopy::{run, ContinuationStatus, FixedSchedule};
+use crate::homotopy::ContinuationStatus;
 use crate::indirect::normal::NormalOcp;
 use crate::indirect::steps::{self, run_chain};
 use crate::indirect::{
@@ -241,17 +241,7 @@ fn one_link_problem_file_with_paper_schedule() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/one_link.toml");
     let ocp = crate::ocp::read_ocp_file(path).unwrap();
     let mut ind = Indirect::from_ocp(&ocp, &SolveSettings::default()).unwrap();
-    let guess = ind.zero_guess(15);
-    let bs = ind.settings.bvp.clone();
-    let cont = run(
-        &mut ind,
-        &mut FixedSchedule::paper_one_link(),
-        &guess,
-        &bs,
-        None,
-        None,
-    )
-    .unwrap();
+    let cont = super::paper_schedule(&mut ind);
     assert_eq!(
         cont.status,
         ContinuationStatus::Completed,
