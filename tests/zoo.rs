@@ -1,0 +1,138 @@
+//! The problem zoo (`examples/zoo/`, issue #15): classic problems written plainly, solved as
+//! `pontryagin solve FILE` does (default settings, no flags), one test per file.
+//!
+//! A file in [`SOLVES`] must end `converged` with its cost within [`ZOO_TOLERANCE`]
+//! (relative to `max(1, |J_ref|)`) of an independent reference: the analytic value where
+//! there is one, else the direct value of `bench/reference/zoo_reference.json`
+//! (`bench/reference/zoo_reference.py`), or the references quoted in [`OTHER_REFERENCES`].
+//! A file in [`PENDING`] does not solve yet; its test asserts the failure is honest (a run
+//! that says `converged` has the reference value), so a wrong optimum fails either way.
+
+use std::path::PathBuf;
+
+use pontryagin::indirect::{solve_ocp, RunStatus, SolveSettings};
+use pontryagin::ocp::Ocp;
+use pontryagin::problem_file::{read_problem_file, Problem};
+use pontryagin::ScheduleChoice;
+
+/// The acceptance tolerance of issue #15 (relative to `max(1, |J_ref|)`).
+const ZOO_TOLERANCE: f64 = 1e-5;
+
+/// References not in zoo_reference.json, with their source.
+const OTHER_REFERENCES: &[(&str, f64, &str)] = &[
+    // bench/reference/direct_reference.json `one_link_fda` (+-4.5e-10), the FDA row as written.
+    ("one_link_plain", 2.121_236_882_330_758_4, "direct_reference.json one_link_fda"),
+    // bench/reference/direct_reference.json `van_der_pol_fda` (+-2.1e-10).
+    ("van_der_pol_plain", 2.953_878_357_919_995_4, "direct_reference.json van_der_pol_fda"),
+    // docs/robots.md "Direct solutions": Hermite-Simpson N = 800, bang-bang limit (+-1e-6 s).
+    ("two_link_tocp_plain", 1.254_467_323, "docs/robots.md"),
+    ("two_link_tocp_constrained_plain", 1.327_282_785, "docs/robots.md"),
+];
+
+fn load(name: &str) -> Ocp {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("examples/zoo/{name}.toml"));
+    match read_problem_file(&path) {
+        Ok(Problem::Ocp(o)) => *o,
+        Ok(Problem::Bvp(_)) => panic!("{name} is a plain BVP file"),
+        Err(e) => panic!("{name} does not parse:\n{e}"),
+    }
+}
+
+/// The reference cost of `name`: the analytic value if the JSON has one, else its direct
+/// value, else [`OTHER_REFERENCES`].
+fn reference(name: &str) -> f64 {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("bench/reference/zoo_reference.json");
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let e = &json[name];
+    if let Some(v) = e["analytic"].as_f64().or_else(|| e["value"].as_f64()) {
+        return v;
+    }
+    OTHER_REFERENCES
+        .iter()
+        .find(|(n, ..)| *n == name)
+        .map(|&(_, v, _)| v)
+        .unwrap_or_else(|| panic!("{name}: no reference"))
+}
+
+/// Solves `name` with the defaults; `(status, cost of the last converged solution, error)`.
+fn solve(name: &str) -> (RunStatus, Option<f64>, Option<f64>) {
+    let ocp = load(name);
+    let run = solve_ocp(&ocp, &SolveSettings::default(), &ScheduleChoice::ProblemDefault, None)
+        .unwrap_or_else(|e| panic!("{name}: refused: {e}"));
+    let r = reference(name);
+    let cost = run.solution.as_ref().map(|s| s.cost);
+    let err = cost.map(|j| (j - r).abs() / r.abs().max(1.0));
+    (run.status, cost, err)
+}
+
+fn assert_solves(name: &str) {
+    let (status, cost, err) = solve(name);
+    assert_eq!(status, RunStatus::Solved, "{name}: {status:?} (J = {cost:?})");
+    let err = err.unwrap();
+    assert!(err <= ZOO_TOLERANCE, "{name}: J = {cost:?} vs {}: relative error {err:e}", reference(name));
+}
+
+fn assert_honest_failure(name: &str) {
+    let (status, cost, err) = solve(name);
+    if status == RunStatus::Solved {
+        let err = err.unwrap();
+        assert!(
+            err > ZOO_TOLERANCE,
+            "{name} now solves (J = {cost:?}, error {err:e}): move it from PENDING to SOLVES"
+        );
+        panic!("{name}: `converged` with a wrong value J = {cost:?} (error {err:e})");
+    }
+}
+
+/// Declares one test per zoo file: `solves` for those that must converge to the reference,
+/// `pending` for those that do not yet (the failure must be honest).
+macro_rules! zoo {
+    (solves: $($s:ident),* ; pending: $($p:ident),* $(,)?) => {
+        /// The zoo files that solve to the reference.
+        const SOLVES: &[&str] = &[$(stringify!($s)),*];
+        /// The zoo files that do not solve yet.
+        const PENDING: &[&str] = &[$(stringify!($p)),*];
+        $( #[test] fn $s() { assert_solves(stringify!($s)); } )*
+        $( #[test] fn $p() { assert_honest_failure(stringify!($p)); } )*
+    };
+}
+
+zoo! {
+    solves:
+        double_integrator_min_time,
+        goddard,
+        one_link_min_time,
+        one_link_plain,
+        rayleigh_bounded,
+        rayleigh_mixed,
+        two_link_tocp_plain;
+    pending:
+        brachistochrone,
+        brachistochrone_constrained,
+        bryson_denham_arc,
+        bryson_denham_touch,
+        double_integrator_min_fuel,
+        double_integrator_speed_limit,
+        isoperimetric_dido,
+        orbit_raising,
+        two_link_tocp_constrained_plain,
+        van_der_pol_plain,
+        zermelo,
+}
+
+#[test]
+fn every_zoo_file_has_a_test() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/zoo");
+    let mut files: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok()?.file_name().to_str()?.strip_suffix(".toml").map(str::to_owned))
+        .collect();
+    files.sort();
+    let mut tested: Vec<String> = SOLVES.iter().chain(PENDING).map(|s| (*s).to_owned()).collect();
+    tested.sort();
+    assert_eq!(files, tested);
+    // Every file has a reference.
+    for f in &files {
+        assert!(reference(f).is_finite(), "{f}");
+    }
+}
