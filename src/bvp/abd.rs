@@ -498,7 +498,7 @@ impl AbdFactor {
         // Entry step of every bc row: its first node with a nonzero coefficient.
         let n_bc = n * rr + np;
         let bc_coeffs = |m: usize, slot: usize| -> &[f64] {
-            let (r, src) = (slot / 2, if slot % 2 == 0 { bc.ya } else { bc.yb });
+            let (r, src) = (slot / 2, if slot.is_multiple_of(2) { bc.ya } else { bc.yb });
             &src[m * rr * n + r * n..m * rr * n + (r + 1) * n]
         };
         let entry: Vec<usize> = (0..n_bc)

@@ -49,4 +49,10 @@ pub trait BvpObserver {
     fn on_mesh_refinement(&mut self, _info: &MeshInfo) {}
     /// Once, with the final solution.
     fn on_finish(&mut self, _solution: &BvpSolution) {}
+    /// Checked after each mesh's Newton run: `true` ends the solve as
+    /// [`BvpStatus::NotConverged`](crate::bvp::BvpStatus::NotConverged) without refining
+    /// further (a caller stopping on a signal).
+    fn interrupted(&self) -> bool {
+        false
+    }
 }

@@ -79,6 +79,9 @@ pub fn solve(
         if newton_ok && (max_rho <= settings.tol || settings.mesh_control == MeshControl::Fixed) {
             break BvpStatus::Converged;
         }
+        if observer.as_deref().is_some_and(BvpObserver::interrupted) {
+            break BvpStatus::NotConverged;
+        }
         if settings.mesh_control == MeshControl::Fixed {
             break failed_status;
         }

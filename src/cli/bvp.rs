@@ -6,6 +6,8 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 
+use super::outdir::OutputFolder;
+
 use pontryagin::bvp;
 use pontryagin::problem_file::{BvpFile, Problem};
 use pontryagin::report::{BvpSummary, Table};
@@ -22,12 +24,13 @@ pub fn run(file: &Path, out: Option<PathBuf>, quiet: bool) -> Result<ExitCode> {
             )
         }
     };
-    let out = out.unwrap_or_else(|| super::default_out_dir(file));
+    let target = out.unwrap_or_else(|| super::default_out_dir(file));
+    let folder = OutputFolder::prepare(&target)?;
+    let out = folder.staging().to_path_buf();
     let guess = model.initial_guess();
     let sol = bvp::solve(&model, &guess, &settings, None)
         .map_err(|e| anyhow::anyhow!("{}: cannot start the solver: {e}", file.display()))?;
 
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let mut columns = vec!["t".to_string()];
     columns.extend(model.variables.iter().cloned());
     columns.extend(model.variables.iter().map(|v| format!("d{v}/dt")));
@@ -44,6 +47,8 @@ pub fn run(file: &Path, out: Option<PathBuf>, quiet: bool) -> Result<ExitCode> {
     let summary = BvpSummary::new(&model.name, &sol, &model.variables, &model.parameters);
     let json = out.join("summary.json");
     pontryagin::report::write_json(&json, &summary).with_context(|| format!("cannot write {}", json.display()))?;
+    let (csv, json) = (folder.final_path(&csv), folder.final_path(&json));
+    folder.commit()?;
 
     let converged = sol.status.is_converged();
     if !quiet || !converged {

@@ -7,6 +7,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
+
+use super::outdir::OutputFolder;
 use clap::ValueEnum;
 
 use pontryagin::compare::{compare, CompareError, CompareSettings};
@@ -102,6 +104,8 @@ pub fn run(opts: &CompareOptions) -> Result<ExitCode> {
             nlp: super::verification_nlp_settings(),
         },
     };
+    let target = opts.out.clone().unwrap_or_else(|| super::default_out_dir(file));
+    let folder = OutputFolder::prepare(&target)?;
     let report = compare(&ocp, &settings).map_err(|e| match e {
         CompareError::Method { method, source } => {
             anyhow::Error::new(source).context(format!("{}: {} method", file.display(), method.name()))
@@ -109,8 +113,7 @@ pub fn run(opts: &CompareOptions) -> Result<ExitCode> {
         e => anyhow::Error::new(e),
     })?;
     let summary = &report.summary;
-    let out = opts.out.clone().unwrap_or_else(|| super::default_out_dir(file));
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    let out = folder.staging().to_path_buf();
     let json_path = out.join("compare.json");
     write_json(&json_path, summary).with_context(|| format!("cannot write {}", json_path.display()))?;
     let curves: Vec<_> = report.solutions.iter().map(|s| move |t: f64| s.states.at(t)).collect();
@@ -126,6 +129,9 @@ pub fn run(opts: &CompareOptions) -> Result<ExitCode> {
         })
         .collect();
     let plots = write_compare_plots(&out, &ocp, &trajs, report.final_time())?;
+    let json_path = folder.final_path(&json_path);
+    let plots: Vec<_> = plots.iter().map(|p| folder.final_path(p)).collect();
+    folder.commit()?;
     let ok = summary
         .rows
         .iter()

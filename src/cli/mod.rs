@@ -5,6 +5,7 @@ pub mod bvp;
 pub mod check;
 pub mod compare;
 pub mod derive;
+pub mod outdir;
 pub mod plot;
 pub mod solve;
 pub mod verify;

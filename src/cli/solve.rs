@@ -7,10 +7,11 @@
 //! `pontryagin compare`), into the same folder.
 
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use pontryagin::bvp::BvpSolution;
@@ -19,7 +20,11 @@ use pontryagin::indirect::{solve_ocp, solve_scop, SolveObserver};
 use pontryagin::{ScheduleChoice, SolveSettings};
 use pontryagin::ocp::{Ocp, StateConstraintMethod};
 use pontryagin::report::bvp_status_name;
-use pontryagin::report::solve::{write_scop_outputs, write_solve_outputs, SolveSummary};
+use pontryagin::report::solve::{
+    write_failure_summary, write_scop_outputs, write_solve_outputs, FailureSummary, SolveSummary,
+};
+
+use super::outdir::OutputFolder;
 
 /// Options of `pontryagin solve`.
 #[derive(Debug, Clone)]
@@ -38,6 +43,27 @@ pub struct SolveOptions {
     pub softness: Option<f64>,
     /// The solver flags (over the file's `[solver]`).
     pub solver: super::SolverArgs,
+}
+
+/// Set by the SIGINT / SIGTERM handler: the continuation stops before its next step and
+/// the last converged solution is written with status `interrupted`.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Exit status of an interrupted run (128 + SIGINT, the shell's convention).
+const EXIT_INTERRUPTED: u8 = 130;
+
+/// Installs the handler once: the first signal asks the continuation to stop, a second one
+/// ends the process at once.
+fn install_interrupt_handler() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        // If a handler cannot be installed (one exists already), signals keep their default.
+        let _ = ctrlc::set_handler(|| {
+            if INTERRUPTED.swap(true, Ordering::SeqCst) {
+                std::process::exit(i32::from(EXIT_INTERRUPTED));
+            }
+        });
+    });
 }
 
 /// Ticks of the progress bar over a stage (the bar shows the fraction of the stage done in
@@ -92,6 +118,10 @@ impl SolveObserver for Progress {
 
     fn on_step(&mut self, _: usize, _: &str, _: f64, _: &BvpSolution) {}
 
+    fn interrupted(&self) -> bool {
+        INTERRUPTED.load(Ordering::SeqCst)
+    }
+
     fn on_report(&mut self, _stage: usize, parameter: &str, r: &StepReport) {
         let Some(bar) = &self.bar else { return };
         let step = r.step.map_or_else(|| "-".to_owned(), |h| format!("{h:.2e}"));
@@ -124,7 +154,6 @@ fn solve_continued(opts: &SolveOptions, ocp: &Ocp, settings: &SolveSettings, out
         .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
     let wall = start.elapsed().as_secs_f64();
     drop(progress);
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     write_solve_outputs(out, ocp, &run, wall).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))
 }
 
@@ -136,7 +165,6 @@ fn solve_by_scop(opts: &SolveOptions, ocp: &Ocp, settings: &SolveSettings, out: 
     let run = solve_scop(ocp, settings, &ScheduleChoice::from_flag(opts.schedule.as_deref()))
         .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
     let wall = start.elapsed().as_secs_f64();
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     write_scop_outputs(out, ocp, &run, settings.scop.tol, wall).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))
 }
 
@@ -171,7 +199,28 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
     }
     let out = opts.out.clone().unwrap_or_else(|| super::default_out_dir(file));
     let scop = ocp.state_constraints.iter().any(|s| s.method == StateConstraintMethod::Scop);
-    let (summary, paths) = if scop { solve_by_scop(opts, &ocp, &settings, &out)? } else { solve_continued(opts, &ocp, &settings, &out)? };
+    // The folder is checked and locked before the solve; the results replace it at the end.
+    let folder = OutputFolder::prepare(&out)?;
+    install_interrupt_handler();
+    let start = Instant::now();
+    let result = if scop {
+        solve_by_scop(opts, &ocp, &settings, folder.staging())
+    } else {
+        solve_continued(opts, &ocp, &settings, folder.staging())
+    };
+    let (summary, paths) = match result {
+        Ok(r) => r,
+        Err(e) => {
+            // A run without any solution still replaces the earlier run's results.
+            let failure = FailureSummary::new(&ocp.name, &format!("{e:#}"), start.elapsed().as_secs_f64());
+            if write_failure_summary(folder.staging(), &failure).is_ok() {
+                folder.commit()?;
+                return Err(e.context(format!("wrote {}", out.join("summary.json").display())));
+            }
+            return Err(e);
+        }
+    };
+    folder.commit()?;
     let ok = summary.status == "converged";
     if opts.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
@@ -257,5 +306,11 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
             eprintln!("{text}");
         }
     }
-    Ok(if ok { ExitCode::SUCCESS } else { ExitCode::FAILURE })
+    Ok(if ok {
+        ExitCode::SUCCESS
+    } else if summary.status == "interrupted" {
+        ExitCode::from(EXIT_INTERRUPTED)
+    } else {
+        ExitCode::FAILURE
+    })
 }

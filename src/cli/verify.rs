@@ -9,6 +9,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
+
+use super::outdir::OutputFolder;
 use clap::ValueEnum;
 
 use pontryagin::compare::{verify, VerifySettings};
@@ -77,12 +79,13 @@ pub fn run(opts: &VerifyOptions) -> Result<ExitCode> {
             nlp: super::verification_nlp_settings(),
         },
     };
+    let target = opts.out.clone().unwrap_or_else(|| super::default_out_dir(file));
+    let folder = OutputFolder::prepare(&target)?;
     let report = verify(&ocp, &settings).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
     let (summary, indirect, direct) = (&report.summary, &report.indirect, &report.direct);
     let (curve_t, curve_e) = &report.error_curve;
 
-    let out = opts.out.clone().unwrap_or_else(|| super::default_out_dir(file));
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    let out = folder.staging().to_path_buf();
     let json_path = out.join("verify.json");
     write_json(&json_path, summary).with_context(|| format!("cannot write {}", json_path.display()))?;
     let mut files = Vec::new();
@@ -92,6 +95,9 @@ pub fn run(opts: &VerifyOptions) -> Result<ExitCode> {
         files.push(p);
     }
     files.extend(write_verify_plots(&out, &ocp, indirect, direct, (curve_t, curve_e))?);
+    let json_path = folder.final_path(&json_path);
+    let files: Vec<PathBuf> = files.iter().map(|p| folder.final_path(p)).collect();
+    folder.commit()?;
 
     let ok = summary.indirect_status == IndirectOutcome::Solved && direct.status.is_success();
     if opts.json {

@@ -104,6 +104,8 @@ pub enum StopReason {
         /// Steps attempted, converged or not.
         attempts: usize,
     },
+    /// The observer asked to stop ([`ContinuationObserver::interrupted`], e.g. on SIGINT).
+    Interrupted,
 }
 
 /// Decides the next value of the parameter.
@@ -478,6 +480,11 @@ pub trait ContinuationObserver {
     fn on_step(&mut self, _c: f64, _solution: &BvpSolution) {}
     /// After each attempted step, with its report.
     fn on_report(&mut self, _report: &StepReport) {}
+    /// Checked before each step: `true` stops the continuation with
+    /// [`StopReason::Interrupted`], keeping the steps converged so far.
+    fn interrupted(&self) -> bool {
+        false
+    }
 }
 
 /// The secant predictor: with converged `(c0, S0)` and `(c1, S1)` (`S1` the later one) and
@@ -539,12 +546,18 @@ fn uses_secant(steps: &[ContinuationStep], schedule: &dyn Schedule) -> bool {
 }
 
 /// Counts the Newton iterations on the first mesh and forwards everything to `inner`.
-struct FirstMeshCounter<'a, 'b> {
+struct FirstMeshCounter<'a, 'b, 'c> {
     inner: Option<&'a mut (dyn BvpObserver + 'b)>,
     iterations: usize,
+    /// The continuation's observer, asked whether to stop.
+    stop: Option<&'a (dyn ContinuationObserver + 'c)>,
 }
 
-impl BvpObserver for FirstMeshCounter<'_, '_> {
+impl BvpObserver for FirstMeshCounter<'_, '_, '_> {
+    fn interrupted(&self) -> bool {
+        self.stop.is_some_and(ContinuationObserver::interrupted)
+            || self.inner.as_deref().is_some_and(BvpObserver::interrupted)
+    }
     fn on_newton_iteration(&mut self, info: &crate::bvp::NewtonInfo) {
         if info.mesh_index == 0 {
             self.iterations = self.iterations.max(info.iteration);
@@ -587,7 +600,12 @@ pub fn run(
     let mut failure: Option<(f64, BvpStatus, Option<String>)> = None;
     let mut last_status = BvpStatus::Converged;
     let mut attempts = 0;
+    let mut interrupted = false;
     while let Some(c) = schedule.next(last.as_ref()) {
+        if observer.as_deref().is_some_and(|o| o.interrupted()) {
+            interrupted = true;
+            break;
+        }
         family.set_c(c);
         let secant = uses_secant(&steps, schedule);
         let mut attempt = |g: &BvpGuess| -> Result<(BvpSolution, usize, Option<String>), BvpSetupError> {
@@ -595,6 +613,7 @@ pub fn run(
             let mut counter = FirstMeshCounter {
                 inner: bvp_observer.as_deref_mut(),
                 iterations: 0,
+                stop: observer.as_deref(),
             };
             let FamilySolution { solution: sol, diagnostic } = family.solve(g, settings, Some(&mut counter))?;
             let first = counter.iterations;
@@ -640,7 +659,8 @@ pub fn run(
     if let Some(s) = steps.last() {
         family.set_c(s.c);
     }
-    let status = match (schedule.stop_reason(), failure) {
+    let reason = if interrupted { Some(StopReason::Interrupted) } else { schedule.stop_reason() };
+    let status = match (reason, failure) {
         (None | Some(StopReason::ValueFailed), None) => ContinuationStatus::Completed,
         (None | Some(StopReason::ValueFailed), Some((c, status, diagnostic))) => {
             ContinuationStatus::Failed {

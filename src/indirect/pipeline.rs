@@ -182,6 +182,12 @@ pub trait SolveObserver {
     /// After each attempted continuation step: value, step size, Newton iterations, nodes,
     /// status.
     fn on_report(&mut self, _stage: usize, _parameter: &str, _report: &StepReport) {}
+    /// Checked before each continuation step: `true` stops the run, which ends `Stopped`
+    /// with [`OcpRun::stop`] = [`StopReason::Interrupted`] and keeps its last converged
+    /// solution (the CLI sets it on SIGINT / SIGTERM).
+    fn interrupted(&self) -> bool {
+        false
+    }
 }
 
 struct StageObserver<'a, 'b> {
@@ -200,6 +206,9 @@ impl ContinuationObserver for StageObserver<'_, '_> {
         if let Some(o) = self.inner.as_deref_mut() {
             o.on_report(self.stage, &self.parameter, report);
         }
+    }
+    fn interrupted(&self) -> bool {
+        self.inner.as_deref().is_some_and(SolveObserver::interrupted)
     }
 }
 

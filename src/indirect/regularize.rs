@@ -100,6 +100,9 @@ impl SolveObserver for Shifted<'_, '_> {
             o.on_report(stage + self.offset, parameter, report);
         }
     }
+    fn interrupted(&self) -> bool {
+        self.inner.as_deref().is_some_and(SolveObserver::interrupted)
+    }
 }
 
 fn eps_stage(name: &str, from: f64, to: f64) -> Stage {

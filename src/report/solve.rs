@@ -230,6 +230,7 @@ pub(crate) fn stop_reason_name(reason: &StopReason) -> &'static str {
         StopReason::ValueFailed => "value_failed",
         StopReason::StepBelowMinimum { .. } => "step_below_minimum",
         StopReason::MaxSteps { .. } => "max_steps",
+        StopReason::Interrupted => "interrupted",
     }
 }
 
@@ -255,6 +256,7 @@ fn failure_message(run: &OcpRun, sol: &OcpSolution) -> Option<(String, Reached)>
             format!("the step was halved to {step:.3e} < minimum {min_step:.3e}")
         }
         Some(StopReason::MaxSteps { attempts }) => format!("{attempts} attempted steps (the maximum)"),
+        Some(StopReason::Interrupted) => "interrupted (SIGINT or SIGTERM)".to_owned(),
         _ => "the schedule has no alternative value".to_owned(),
     };
     let text = format!(
@@ -665,6 +667,43 @@ pub fn write_solve_outputs(
     let summary = SolveSummary::new(ocp, run, sol, wall_time_s);
     let paths = write_folder(dir, ocp, run, sol, &summary)?;
     Ok((summary, paths))
+}
+
+/// `summary.json` of a run that produced no solution at all (refused, or no step
+/// converged): it replaces the earlier run's results, so nothing stale is left.
+#[derive(Debug, Clone, Serialize)]
+pub struct FailureSummary {
+    /// The problem's name.
+    pub problem: String,
+    /// Always `failed`.
+    pub status: &'static str,
+    /// Why (the error message).
+    pub message: String,
+    /// Wall time until the failure, seconds.
+    pub wall_time_s: f64,
+}
+
+impl FailureSummary {
+    /// The summary of a failed run of `problem`.
+    #[must_use]
+    pub fn new(problem: &str, message: &str, wall_time_s: f64) -> Self {
+        FailureSummary {
+            problem: problem.to_owned(),
+            status: "failed",
+            message: message.to_owned(),
+            wall_time_s,
+        }
+    }
+}
+
+/// Writes `dir/summary.json` of a failed run; returns its path.
+///
+/// # Errors
+/// [`SolveReportError::Io`].
+pub fn write_failure_summary(dir: &Path, summary: &FailureSummary) -> Result<PathBuf, SolveReportError> {
+    let p = dir.join("summary.json");
+    write_json(&p, summary).map_err(|source| SolveReportError::Io { path: p.display().to_string(), source })?;
+    Ok(p)
 }
 
 /// Why a run has no solution at all: the stage, value and BVP status of the failed step.
