@@ -222,9 +222,6 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(code) => code,
-        Err(err) => {
-            eprintln!("{err:#}");
-            ExitCode::FAILURE
-        }
+        Err(err) => cli::stream::exit_code(&err),
     }
 }

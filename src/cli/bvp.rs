@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
+use super::stream::{errln, outln};
 
 use super::outdir::OutputFolder;
 
@@ -63,11 +64,11 @@ pub fn run(file: &Path, out: Option<PathBuf>, quiet: bool) -> Result<ExitCode> {
             summary.wall_time_s
         );
         if converged {
-            println!("{line}");
-            println!("wrote {} and {}", csv.display(), json.display());
+            outln!("{line}")?;
+            outln!("wrote {} and {}", csv.display(), json.display())?;
         } else {
-            eprintln!("{line}\n{}", summary.message);
-            eprintln!("wrote the last iterate to {}", csv.display());
+            errln!("{line}\n{}", summary.message)?;
+            errln!("wrote the last iterate to {}", csv.display())?;
         }
     }
     Ok(if converged { ExitCode::SUCCESS } else { ExitCode::FAILURE })

@@ -4,6 +4,7 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use anyhow::Result;
+use super::stream::outln;
 
 use pontryagin::problem_file::{GuessSpec, Problem};
 
@@ -11,19 +12,19 @@ use pontryagin::problem_file::{GuessSpec, Problem};
 pub fn run(file: &Path) -> Result<ExitCode> {
     let Some(problem) = super::read(file)? else { return Ok(ExitCode::FAILURE) };
     match problem {
-        Problem::Ocp(ocp) => println!("{ocp}"),
+        Problem::Ocp(ocp) => outln!("{ocp}")?,
         Problem::Bvp(b) => {
-            println!("{}", b.model);
+            outln!("{}", b.model)?;
             let guess = match &b.model.guess {
                 GuessSpec::Formulas { nodes, .. } => format!("formulas on {nodes} nodes per region"),
                 GuessSpec::Table { t, .. } => format!("table on {} nodes", t.len()),
             };
-            println!(
+            outln!(
                 "solver: tolerance {}, max_nodes {}, initial guess: {guess}",
                 b.settings.tol, b.settings.max_nodes
-            );
+            )?;
         }
     }
-    println!("ok: {} is valid", file.display());
+    outln!("ok: {} is valid", file.display())?;
     Ok(ExitCode::SUCCESS)
 }

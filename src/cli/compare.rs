@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
+use super::stream::{errln, outln};
 
 use super::outdir::OutputFolder;
 use clap::ValueEnum;
@@ -137,7 +138,7 @@ pub fn run(opts: &CompareOptions) -> Result<ExitCode> {
         .iter()
         .all(|r| matches!(r.status, RowStatus::Solved | RowStatus::Unavailable));
     if opts.json {
-        println!("{}", serde_json::to_string_pretty(summary)?);
+        outln!("{}", serde_json::to_string_pretty(summary)?)?;
     } else if !opts.quiet || !ok {
         let mut text = table(summary);
         let names: Vec<String> = std::iter::once(&json_path)
@@ -146,9 +147,9 @@ pub fn run(opts: &CompareOptions) -> Result<ExitCode> {
             .collect();
         text.push_str(&format!("wrote {}", names.join(", ")));
         if ok {
-            println!("{text}");
+            outln!("{text}")?;
         } else {
-            eprintln!("{text}");
+            errln!("{text}")?;
         }
     }
     Ok(if ok { ExitCode::SUCCESS } else { ExitCode::FAILURE })

@@ -21,9 +21,9 @@ pub fn run(file: &Path, latex: bool, homotopy: bool) -> Result<ExitCode> {
     };
     let report = derive_report_ocp(&ocp, options).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
     if latex {
-        print!("{}", report.to_latex());
+        super::stream::out(format_args!("{}", report.to_latex()))?;
     } else {
-        print!("{report}");
+        super::stream::out(format_args!("{report}"))?;
     }
     Ok(ExitCode::SUCCESS)
 }

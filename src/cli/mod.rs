@@ -8,6 +8,7 @@ pub mod derive;
 pub mod outdir;
 pub mod plot;
 pub mod solve;
+pub mod stream;
 pub mod verify;
 
 use std::path::{Path, PathBuf};
@@ -41,7 +42,7 @@ pub fn read_file(file: &Path) -> Option<ProblemFile> {
     match read_problem_file_with_solver(file, &SolveSettings::check_overlay) {
         Ok(f) => Some(f),
         Err(e) => {
-            eprintln!("{e}");
+            let _ = stream::errln!("{e}");
             None
         }
     }

@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
+use super::stream::outln;
 
 use pontryagin::report::overlay::{parse_bound, parse_scale, write_overlay, OverlayInput, OverlaySpec};
 
@@ -120,7 +121,7 @@ pub fn run(opts: &PlotOptions) -> Result<ExitCode> {
     if !opts.quiet {
         let panels: usize = summary.rows.iter().map(Vec::len).sum();
         let series: Vec<String> = summary.series.iter().map(|(l, n)| format!("{l} ({n} points)")).collect();
-        println!("wrote {}: {panels} panels in {} rows; {}", out.display(), summary.rows.len(), series.join(", "));
+        outln!("wrote {}: {panels} panels in {} rows; {}", out.display(), summary.rows.len(), series.join(", "))?;
     }
     Ok(ExitCode::SUCCESS)
 }

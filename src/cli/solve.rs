@@ -12,6 +12,7 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use anyhow::Result;
+use super::stream::{errln, outln};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use pontryagin::bvp::BvpSolution;
@@ -223,7 +224,7 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
     folder.commit()?;
     let ok = summary.status == "converged";
     if opts.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        outln!("{}", serde_json::to_string_pretty(&summary)?)?;
     } else if !opts.quiet || !ok {
         let mut text = format!(
             "{}: {}\n  cost J = {:.12}   final time = {}   max violation = {:.3e}\n  \
@@ -301,9 +302,9 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
         }
         text.push_str(&format!("  wrote {} ({} files and homotopy/)", out.display(), paths.len() - 1));
         if ok {
-            println!("{text}");
+            outln!("{text}")?;
         } else {
-            eprintln!("{text}");
+            errln!("{text}")?;
         }
     }
     Ok(if ok {

@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
+use super::stream::{errln, outln, StreamError};
 
 use super::outdir::OutputFolder;
 use clap::ValueEnum;
@@ -101,15 +102,15 @@ pub fn run(opts: &VerifyOptions) -> Result<ExitCode> {
 
     let ok = summary.indirect_status == IndirectOutcome::Solved && direct.status.is_success();
     if opts.json {
-        println!("{}", serde_json::to_string_pretty(summary)?);
+        outln!("{}", serde_json::to_string_pretty(summary)?)?;
     } else if !opts.quiet || !ok {
-        print_table(&ocp, summary, &json_path, &files, ok);
+        print_table(&ocp, summary, &json_path, &files, ok)?;
     }
     Ok(if ok { ExitCode::SUCCESS } else { ExitCode::FAILURE })
 }
 
 /// The short human-readable comparison (stdout on success, stderr otherwise).
-fn print_table(ocp: &Ocp, s: &VerifySummary, json: &Path, plots: &[PathBuf], ok: bool) {
+fn print_table(ocp: &Ocp, s: &VerifySummary, json: &Path, plots: &[PathBuf], ok: bool) -> Result<(), StreamError> {
     let scheme = match s.scheme {
         Scheme::HermiteSimpson => "Hermite-Simpson",
         Scheme::Trapezoidal => "trapezoidal",
@@ -163,8 +164,8 @@ fn print_table(ocp: &Ocp, s: &VerifySummary, json: &Path, plots: &[PathBuf], ok:
         std::iter::once(json).chain(plots.iter().map(PathBuf::as_path)).map(|p| p.display().to_string()).collect();
     text.push_str(&format!("wrote {}", names.join(", ")));
     if ok {
-        println!("{text}");
+        outln!("{text}")
     } else {
-        eprintln!("{text}");
+        errln!("{text}")
     }
 }
