@@ -49,15 +49,29 @@ pub(crate) fn file_error(src: &SourceFile, diagnostics: Vec<Diagnostic>) -> File
 /// The text of the file at `path`, and the name used in error locations; an I/O error is a
 /// [`FileError`] too.
 pub(crate) fn read_text(path: &Path) -> Result<(String, String), FileError> {
+    use std::io::Read;
     let name = path.display().to_string();
-    match std::fs::read_to_string(path) {
-        Ok(text) => Ok((name, text)),
-        Err(e) => Err(FileError {
-            source_file: SourceFile::new(name, ""),
-            diagnostics: vec![Diagnostic::new(format!("cannot read the file: {e}"))],
-        }),
+    let fail = |message: String| FileError {
+        source_file: SourceFile::new(name.clone(), ""),
+        diagnostics: vec![Diagnostic::new(message)],
+    };
+    let file = std::fs::File::open(path).map_err(|e| fail(format!("cannot read the file: {e}")))?;
+    let mut bytes = Vec::new();
+    // One byte past the limit tells a too-large file (or an endless one, /dev/zero) apart.
+    file.take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| fail(format!("cannot read the file: {e}")))?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(fail(format!("the file is larger than {} MiB, the limit for a problem file", MAX_FILE_BYTES >> 20)));
     }
+    let text = String::from_utf8(bytes).map_err(|e| fail(format!("cannot read the file: not UTF-8 text ({e})")))?;
+    Ok((name, text))
 }
+
+/// The largest problem file read: far above any hand-written or generated model (the
+/// shipped examples are under 10 KB, a [guess_table] of 10^4 rows about 1 MB), and a bound on
+/// the memory a wrong path (`/dev/zero`) can take.
+pub const MAX_FILE_BYTES: u64 = 16 << 20;
 
 /// The kind of problem file `text` is: TOML syntax errors, both tables or neither are
 /// errors.

@@ -13,6 +13,11 @@ use crate::ocp::error::{Item, ModelError, ModelErrorKind};
 use crate::ocp::suggest::suggest;
 use crate::ocp::validate::is_identifier;
 
+/// The largest formula accepted, in terms of its printed form with every definition written
+/// out ([`Expr::tree_size`]): the largest shipped model (the 6-axis ABB arm) prints under
+/// 4 KB, while a chain of 30 doubling definitions reaches 2^30 terms.
+pub const MAX_FORMULA_TERMS: u64 = 1_000_000;
+
 /// Where a formula came from: its token in the file, the decoded text and the offset map.
 #[derive(Debug, Clone)]
 pub(crate) struct FormulaSrc {
@@ -196,6 +201,16 @@ impl<'a> Reader<'a> {
             self.pending_uses.push((name, span));
         }
         match parsed {
+            Ok(e) if e.tree_size() > MAX_FORMULA_TERMS => {
+                let d = Diagnostic::new(format!(
+                    "the formula in {what} has {} terms once its definitions are written out (limit {MAX_FORMULA_TERMS})",
+                    e.tree_size()
+                ))
+                .at(fs.file_span(range), "too large after substituting definitions")
+                .help("a chain of definitions that each use the previous one several times grows exponentially; use a state or fewer uses");
+                self.error(d);
+                None
+            }
             Ok(e) => Some(e),
             Err(err) => {
                 let span = fs.file_span(err.span.start + range.start..err.span.end + range.start);
