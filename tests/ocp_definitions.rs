@@ -349,9 +349,13 @@ proptest! {
         let text = file(&defs, &use_site);
         let with = parse_problem("random.toml", &text);
         let without = parse_problem("written_out.toml", &written_out(&text));
-        // every generated file is valid (only path formulas, which allow every symbol)
+        // every generated file is valid (only path formulas, which allow every symbol),
+        // except where a part on constants only is not finite (e.g. `(-sin(k))^0.5`): then
+        // both forms are refused for it
         match (with, without) {
             (Ok(Problem::Ocp(a)), Ok(Problem::Ocp(b))) => prop_assert_eq!(a, b),
+            (Err(a), Err(b)) if a.to_string().contains("is not a finite number")
+                && b.to_string().contains("is not a finite number") => {}
             (a, b) => prop_assert!(false, "{text}\nwith definitions: {a:?}\nwritten out: {b:?}"),
         }
     }

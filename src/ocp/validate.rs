@@ -230,6 +230,35 @@ impl<'a> Checker<'a> {
         }
     }
 
+    /// Every part of `e` that depends on constants and `c` only (e.g. `ln(0)`, `sqrt(k)`
+    /// with `k = -0.16`) is finite in the real problem (`c = 1`): such a part is the same
+    /// NaN or infinity at every point, so the solver could only fail on it, or drop it.
+    /// (At other `c` a part may be undefined where the schedule never goes.)
+    fn constant_parts_finite(&mut self, e: &Expr, item: &Item, context: &str) {
+        let value_only = |k: Option<&SymbolKind>| matches!(k, Some(SymbolKind::Constant | SymbolKind::Homotopy));
+        let mut constant: HashMap<Expr, bool> = HashMap::new();
+        for sub in e.postorder() {
+            let is_const = match sub.node() {
+                Node::Const(_) => true,
+                Node::Sym(name) => value_only(self.table.kinds.get(name.as_ref())),
+                n => n.children().iter().all(|c| constant[*c]),
+            };
+            constant.insert(sub.clone(), is_const);
+        }
+        for sub in e.postorder() {
+            if !constant[&sub] {
+                continue;
+            }
+            if let Ok(v) = self.ocp.eval_value(&sub, 1.0) {
+                if !v.is_finite() {
+                    let what = if sub == *e { format!("`{e}`") } else { format!("`{sub}` in `{e}`") };
+                    self.push(ModelErrorKind::NotFinite { what, value: v }, item.clone(), context);
+                    return;
+                }
+            }
+        }
+    }
+
     fn finite(&mut self, v: f64, what: &str, item: Item, context: &str) {
         if !v.is_finite() {
             self.push(
@@ -403,6 +432,9 @@ impl<'a> Checker<'a> {
             if site.place != Place::Value {
                 let before = self.errors.len();
                 self.symbols(e, site.place, item, ctx);
+                if self.errors.len() == before {
+                    self.constant_parts_finite(e, item, ctx);
+                }
                 if let Item::MixedConstraint(_) = item {
                     if self.errors.len() == before && !controls.iter().any(|u| e.depends_on(u)) {
                         self.push(ModelErrorKind::MixedWithoutControl, item.clone(), ctx);
