@@ -23,7 +23,7 @@ const TWO_STATES: &str = "[ocp]\nname = \"two\"\ntf = 1.0\n\n[states]\nx = { ini
 /// One state whose dynamics are NaN for every c: the first step of the schedule fails, so
 /// the run has no solution at all.
 const NEVER: &str = "[ocp]\nname = \"never\"\ntf = 1.0\n\n[states]\nx = { initial = 0.0, final = 1.0 }\n\n\
-    [controls]\nu = {}\n\n[dynamics]\nx = \"u + sqrt(-1 - c)\"\n\n[cost]\nrunning = \"u^2\"\n\n\
+    [controls]\nu = {}\n\n[dynamics]\nx = \"u + sqrt(-1 - c - x^2)\"\n\n[cost]\nrunning = \"u^2\"\n\n\
     [homotopy.schedules]\nauto = [ { parameter = \"c\", from = 0.0, to = 1.0 } ]\n";
 
 fn solve(file: &Path, out: &Path) -> std::process::Output {

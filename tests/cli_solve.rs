@@ -104,7 +104,9 @@ fn van_der_pol_from_zero_guess_c_then_dt() {
 }
 
 /// Minimum effort double integrator whose dynamics are NaN beyond c = 0.55 (sqrt of a
-/// negative number): the continuation cannot reach c = 1.
+/// negative number): the continuation cannot reach c = 1. The `1e-300 x^2`, far below
+/// round-off, makes the formula depend on the state, so that `check` cannot see the NaN of
+/// the real problem and only the continuation meets it.
 const UNREACHABLE: &str = r#"
 [ocp]
 name = "unreachable"
@@ -120,7 +122,7 @@ u = {}
 
 [dynamics]
 x = "v"
-v = "u + sqrt(0.55 - c) - sqrt(0.55)"
+v = "u + sqrt(0.55 - c + 1e-300*x^2) - sqrt(0.55)"
 
 [cost]
 running = "0.5*u^2"
@@ -167,7 +169,7 @@ fn a_first_step_that_fails_is_a_readable_error() {
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("never.toml");
     // NaN dynamics for every c: not even c = 0 converges.
-    std::fs::write(&file, UNREACHABLE.replace("sqrt(0.55 - c) - sqrt(0.55)", "sqrt(-1 - c)")).unwrap();
+    std::fs::write(&file, UNREACHABLE.replace("sqrt(0.55 - c + 1e-300*x^2) - sqrt(0.55)", "sqrt(-1 - c - x^2)")).unwrap();
     let out = bin().args(["solve", "--quiet", "--out"]).arg(dir.join("out")).arg(&file).output().unwrap();
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
@@ -175,6 +177,8 @@ fn a_first_step_that_fails_is_a_readable_error() {
         err.contains("no continuation step converged: stage 0 in `c` failed at c = 0 with non_finite"),
         "{err}"
     );
+    // where: the time and the variable
+    assert!(err.contains("with non_finite: the right-hand side is not finite at t = 0 in `v'`"), "{err}");
     assert!(!err.contains("Stopped {"), "a Debug dump: {err}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -167,7 +167,9 @@ pub fn run_message(s: &RunStatus) -> String {
     match s {
         RunStatus::Solved => "solved".into(),
         RunStatus::Stopped { stage, parameter, failed_at, reached, status, diagnostic } => format!(
-            "stage {stage} stopped at {parameter} = {failed_at} ({status:?}); last converged: {}{}",
+            "stage {stage} stopped at {parameter} = {failed_at} ({}: {}); last converged: {}{}",
+            crate::report::bvp_status_name(status),
+            crate::report::bvp_status_message(status, &[]),
             reached.map_or_else(|| "none".to_owned(), |v| format!("{parameter} = {v}")),
             diagnostic.as_ref().map_or_else(String::new, |d| format!("; {d}"))
         ),

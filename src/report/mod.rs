@@ -13,6 +13,7 @@ pub mod verify;
 
 pub use csv::Table;
 pub use json::{bvp_status_name, write_json, BvpSummary};
+pub(crate) use json::bvp_status_message;
 pub use plot::{Curve, CurveRole, Figure, Panel, PlotError};
 #[cfg(feature = "plot")]
 pub use plot::{write_figure, write_panels};

@@ -662,7 +662,7 @@ pub fn write_solve_outputs(
     wall_time_s: f64,
 ) -> Result<(SolveSummary, Vec<PathBuf>), SolveReportError> {
     let Some(sol) = run.solution.as_ref() else {
-        return Err(SolveReportError::NoSolution(no_solution_reason(&run.status)));
+        return Err(SolveReportError::NoSolution(no_solution_reason(&run.status, ocp)));
     };
     let summary = SolveSummary::new(ocp, run, sol, wall_time_s);
     let paths = write_folder(dir, ocp, run, sol, &summary)?;
@@ -706,14 +706,23 @@ pub fn write_failure_summary(dir: &Path, summary: &FailureSummary) -> Result<Pat
     Ok(p)
 }
 
-/// Why a run has no solution at all: the stage, value and BVP status of the failed step.
-fn no_solution_reason(status: &RunStatus) -> String {
+/// Why a run has no solution at all: the stage, value and BVP status of the failed step,
+/// with where (t and the variable) for a non-finite value.
+fn no_solution_reason(status: &RunStatus, ocp: &Ocp) -> String {
     match status {
-        RunStatus::Stopped { stage, parameter, failed_at, status, diagnostic, .. } => format!(
-            "stage {stage} in `{parameter}` failed at {parameter} = {failed_at} with {}{}",
-            bvp_status_name(status),
-            diagnostic.as_ref().map_or_else(String::new, |d| format!(" ({d})"))
-        ),
+        RunStatus::Stopped { stage, parameter, failed_at, status, diagnostic, .. } => {
+            let mut names: Vec<String> = ocp.states.iter().map(|s| s.name.clone()).collect();
+            names.extend(ocp.states.iter().map(|s| format!("lambda_{}", s.name)));
+            let detail = match status {
+                crate::bvp::BvpStatus::NonFinite { .. } => format!(": {}", bvp_status_message(status, &names)),
+                _ => String::new(),
+            };
+            format!(
+                "stage {stage} in `{parameter}` failed at {parameter} = {failed_at} with {}{detail}{}",
+                bvp_status_name(status),
+                diagnostic.as_ref().map_or_else(String::new, |d| format!(" ({d})"))
+            )
+        }
         RunStatus::Solved => "the run kept no solution".to_owned(),
     }
 }
@@ -759,7 +768,7 @@ pub fn write_scop_outputs(
     };
     let Some(sol) = run.solution.as_ref() else {
         let why = match &scop.status {
-            ScopStatus::UnconstrainedStopped(s) => no_solution_reason(s),
+            ScopStatus::UnconstrainedStopped(s) => no_solution_reason(s, ocp),
             other => scop_status_name(other).to_owned(),
         };
         return Err(SolveReportError::NoSolution(format!("SCOP step 1 (the problem without its SCOP constraints): {why}")));
