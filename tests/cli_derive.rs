@@ -102,3 +102,15 @@ fn a_bad_file_gets_the_check_diagnostics() {
     );
     assert_eq!(derive.stderr, check.stderr, "derive renders errors as check does");
 }
+
+/// A SCOP state constraint is not in the BVP: `derive` prints the conditions SCOP solves
+/// between its iterations (no multiplier of the constraint in the Lagrangian) and says what
+/// SCOP adds.
+#[test]
+fn one_link_scop_derives_without_its_scop_constraint() {
+    let text = derive("one_link_scop.toml", &[]);
+    assert!(text.contains("state constraint `speed` (x2 - 0.4 <= 0) by SCOP"), "{text}");
+    assert!(text.contains("lambda(t_k-) = lambda(t_k+) + nu_k g_x"), "{text}");
+    let lag = text.lines().find(|l| l.trim_start().starts_with("Lag =")).unwrap();
+    assert!(!lag.contains("mu"), "{lag}");
+}

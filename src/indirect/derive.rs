@@ -512,13 +512,32 @@ pub fn derive_report(ocp: &crate::ocp::Ocp) -> Result<DerivedReport, IndirectErr
 ///
 /// # Errors
 /// From the conversion and the chain.
+///
+/// State constraints with `method = "scop"` are not part of the BVP: the conditions are those
+/// SCOP solves between its iterations (the problem without them), and a step line names
+/// each one and what SCOP adds.
 pub fn derive_report_ocp(ocp: &crate::ocp::Ocp, options: DeriveOptions) -> Result<DerivedReport, IndirectError> {
-    derive_report_with(
-        &NormalOcp::from_ocp(ocp)?,
+    let mut free = ocp.clone();
+    let (scops, rest): (Vec<_>, Vec<_>) =
+        free.state_constraints.drain(..).partition(|s| s.method == crate::ocp::StateConstraintMethod::Scop);
+    free.state_constraints = rest;
+    if !scops.is_empty() {
+        free.drop_unused_stages();
+    }
+    let mut report = derive_report_with(
+        &NormalOcp::from_ocp(&free)?,
         ChainOptions::default(),
         MultiplierHomotopy::None,
         options,
-    )
+    )?;
+    for s in &scops {
+        report.steps.push(format!(
+            "state constraint `{}` ({} <= 0) by SCOP: not in these conditions; SCOP adds interior points \
+             t_k with g(x(t_k)) = 0 and the costate jump lambda(t_k-) = lambda(t_k+) + nu_k g_x, nu_k >= 0 (indirect::scop)",
+            s.name, s.g
+        ));
+    }
+    Ok(report)
 }
 
 impl DerivedReport {
