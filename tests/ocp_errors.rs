@@ -544,3 +544,15 @@ fn state_constraint_violated_at_a_fixed_end_is_an_error() {
         assert!(parse_problem("problem.toml", &ok).is_ok(), "{ok}: {}", error_of(&ok));
     }
 }
+
+/// A constraint on no state and no control (`1 <= 2`) holds everywhere or nowhere: refused
+/// where it is written, with its value.
+#[test]
+fn constant_state_constraint() {
+    let text = format!("{BASE}\n[[state_constraint]]\nname = \"k\"\nconstraint = \"1 <= 2\"\nmethod = \"fda\"\ndt = 0.01\n");
+    let e = error_of(&text);
+    assert!(e.contains("the constraint uses no state and no control (g = -1 everywhere: always satisfied)"), "{e}");
+    assert!(e.contains("problem.toml:24:14"), "{e}");
+    let e = error_of(&format!("{BASE}\n[[mixed_constraint]]\nname = \"m\"\nconstraint = \"k <= 1\"\n"));
+    assert!(e.contains("g = 1 everywhere: never satisfied"), "{e}");
+}

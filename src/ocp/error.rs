@@ -298,6 +298,15 @@ pub enum ModelErrorKind {
     /// A mixed constraint `h <= 0` uses no control (it is a state constraint).
     #[error("no control appears")]
     MixedWithoutControl,
+    /// A state or mixed constraint uses no state and no control: it holds everywhere or
+    /// nowhere (`g` = `value` at c = 1).
+    #[error("the constraint uses no state and no control (g = {value} everywhere: {verdict})")]
+    ConstantConstraint {
+        /// `g` at c = 1.
+        value: f64,
+        /// `always satisfied` or `never satisfied`.
+        verdict: &'static str,
+    },
     /// Fixed end values violate a hard state constraint `g <= 0` at c = 1 (checked where
     /// `g` can be evaluated there; see the checker for which methods check which end).
     #[error("the {end} values violate the state constraint `{name}`: g = {value} > 0")]
@@ -427,6 +436,9 @@ impl ModelErrorKind {
             E::UnusedControl { .. } => Some(
                 "the Hamiltonian does not depend on it, so the minimum condition cannot determine it; remove it, or let the dynamics or the cost use it"
                     .into(),
+            ),
+            E::ConstantConstraint { .. } => Some(
+                "a constraint must depend on the states (or controls); remove it, or write the quantity it should bound".into(),
             ),
             E::MixedWithoutControl => Some(
                 "a constraint on states only is a state constraint: declare it in [[state_constraint]] with a method (e.g. method = \"fda\")"

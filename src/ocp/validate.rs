@@ -435,6 +435,18 @@ impl<'a> Checker<'a> {
                 if self.errors.len() == before {
                     self.constant_parts_finite(e, item, ctx);
                 }
+                if matches!(item, Item::MixedConstraint(_) | Item::StateConstraint(_))
+                    && self.errors.len() == before
+                    && !e.free_symbols().iter().any(|n| {
+                        matches!(self.table.kinds.get(n), Some(SymbolKind::State | SymbolKind::Control))
+                    })
+                {
+                    if let Ok(v) = self.ocp.eval_value(e, 1.0) {
+                        let verdict = if v <= 0.0 { "always satisfied" } else { "never satisfied" };
+                        self.push(ModelErrorKind::ConstantConstraint { value: v, verdict }, item.clone(), ctx);
+                        return;
+                    }
+                }
                 if let Item::MixedConstraint(_) = item {
                     if self.errors.len() == before && !controls.iter().any(|u| e.depends_on(u)) {
                         self.push(ModelErrorKind::MixedWithoutControl, item.clone(), ctx);
