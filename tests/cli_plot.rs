@@ -256,3 +256,23 @@ fn bad_inputs_are_errors_naming_file_line_and_column() {
     assert!(fails(&dir, &[g, "--x", "time"]).contains("no column `time`"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `--out` naming a folder (existing, or with a trailing `/`) writes `plot.svg` in it, not
+/// `DIR/.svg` or `DIR.svg`; no staging file is left next to it.
+#[test]
+fn out_as_a_folder_gets_the_default_file_name() {
+    let dir = out_dir("cli-plot", "folder");
+    let a = write(&dir, "a.csv", &table(11, 1.0, 1.0, 2.0, false));
+    let existing = dir.join("existing");
+    std::fs::create_dir_all(&existing).unwrap();
+    let fresh = format!("{}/", dir.join("fresh").display());
+    for (out, expect) in [(existing.display().to_string(), existing.join("plot.svg")), (fresh, dir.join("fresh").join("plot.svg"))] {
+        let r = run(["plot".as_ref(), a.as_os_str(), "--out".as_ref(), out.as_ref()]);
+        assert!(r.status.success(), "{}", stderr(&r));
+        assert!(expect.is_file(), "{} missing", expect.display());
+        let left: Vec<_> = std::fs::read_dir(expect.parent().unwrap()).unwrap().flatten().map(|e| e.file_name()).collect();
+        assert_eq!(left.len(), 1, "{left:?}");
+    }
+    assert!(!dir.join("existing.svg").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -62,6 +62,11 @@ fn labels(files: &[PathBuf], labels: &[String]) -> Result<Vec<String>> {
 /// `--out` with `.svg` appended when it has another or no extension.
 fn out_path(out: Option<&Path>) -> PathBuf {
     let p = out.map_or_else(|| PathBuf::from(DEFAULT_OUT), Path::to_path_buf);
+    // A folder (existing, or written with a trailing `/`) gets the default file name in it.
+    let is_dir = p.is_dir() || p.as_os_str().to_string_lossy().ends_with(std::path::MAIN_SEPARATOR);
+    if is_dir {
+        return p.join(Path::new(DEFAULT_OUT).file_name().unwrap_or_default());
+    }
     if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg")) {
         p
     } else {
@@ -117,7 +122,17 @@ pub fn run(opts: &PlotOptions) -> Result<ExitCode> {
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }
-    let summary = write_overlay(&out, &inputs, &spec)?;
+    // Drawn next to its place and renamed in: a reader never sees a half-written figure.
+    let name = out.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let staged = out.with_file_name(format!(".{name}.tmp-{}.svg", std::process::id()));
+    let summary = match write_overlay(&staged, &inputs, &spec) {
+        Ok(s) => s,
+        Err(e) => {
+            let _ = std::fs::remove_file(&staged);
+            return Err(e.into());
+        }
+    };
+    std::fs::rename(&staged, &out).with_context(|| format!("cannot write {}", out.display()))?;
     if !opts.quiet {
         let panels: usize = summary.rows.iter().map(Vec::len).sum();
         let series: Vec<String> = summary.series.iter().map(|(l, n)| format!("{l} ({n} points)")).collect();
