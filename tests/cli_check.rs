@@ -48,3 +48,21 @@ fn bvp_bratu() {
 fn bvp_eigenvalue() {
     insta::assert_snapshot!(check("bvp_eigenvalue.toml"));
 }
+
+/// Large and small numbers print in exponent form (not 300 digits), as in formulas.
+#[test]
+fn huge_constants_print_in_exponent_form() {
+    let dir = cli_common::out_dir("cli-check", "huge");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("huge.toml");
+    std::fs::write(
+        &file,
+        "[ocp]\nname = \"huge\"\ntf = 1e-5\n\n[constants]\nk = 1e300\n\n[states]\nx = { initial = 0.0, final = 1.0 }\n\n\
+         [controls]\nu = {}\n\n[dynamics]\nx = \"u + 1e-300*k*x\"\n\n[cost]\nrunning = \"u^2\"\n",
+    )
+    .unwrap();
+    let out = cli_common::run(["check".as_ref(), file.as_os_str()]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("  k = 1e300\n") && text.contains("horizon: t in [0, 1e-5]"), "{text}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

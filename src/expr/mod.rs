@@ -29,6 +29,7 @@ pub mod calculus;
 pub mod node;
 mod parse;
 mod print;
+pub use print::number_text;
 pub mod simplify;
 mod tape;
 

@@ -35,8 +35,9 @@ fn prec(e: &Expr) -> u8 {
     }
 }
 
-/// Shortest round-trip text of a finite or non-finite constant (`inf`, `-inf`, `nan`).
-fn number_text(v: f64) -> String {
+/// Shortest round-trip text of a finite or non-finite constant (`inf`, `-inf`, `nan`),
+/// with an exponent below 1e-4 and from 1e16 on (never 300 digits).
+pub fn number_text(v: f64) -> String {
     if v.is_nan() {
         "nan".to_owned()
     } else if v.is_infinite() {

@@ -5,6 +5,11 @@ use std::fmt::{self, Write};
 use super::model::*;
 use crate::expr::Expr;
 
+/// A number as the expression printer writes it (exponent form for large and small).
+fn num(v: f64) -> String {
+    crate::expr::number_text(v)
+}
+
 fn bound_text(lower: Option<&Expr>, upper: Option<&Expr>) -> String {
     match (lower, upper) {
         (None, None) => "unbounded".into(),
@@ -65,19 +70,20 @@ impl fmt::Display for Ocp {
             plural(self.constants.len(), "constant")
         )?;
         match &self.horizon.tf {
-            FinalTime::Fixed(tf) => writeln!(o, "horizon: t in [{}, {tf}]", self.horizon.t0)?,
+            FinalTime::Fixed(tf) => writeln!(o, "horizon: t in [{}, {}]", num(self.horizon.t0), num(*tf))?,
             FinalTime::Free { guess, lower, upper } => writeln!(
                 o,
-                "horizon: t in [{}, tf], tf free (guess {guess}{}{})",
-                self.horizon.t0,
-                lower.map_or(String::new(), |l| format!(", >= {l}")),
-                upper.map_or(String::new(), |u| format!(", <= {u}")),
+                "horizon: t in [{}, tf], tf free (guess {}{}{})",
+                num(self.horizon.t0),
+                num(*guess),
+                lower.map_or(String::new(), |l| format!(", >= {}", num(l))),
+                upper.map_or(String::new(), |u| format!(", <= {}", num(u))),
             )?,
         }
         if !self.constants.is_empty() {
             writeln!(o, "constants:")?;
             for k in &self.constants {
-                writeln!(o, "  {} = {}", k.name, k.value)?;
+                writeln!(o, "  {} = {}", k.name, crate::expr::number_text(k.value))?;
             }
         }
         writeln!(o, "states:")?;
@@ -95,7 +101,7 @@ impl fmt::Display for Ocp {
         if !self.parameters.is_empty() {
             writeln!(o, "parameters:")?;
             for b in &self.parameters {
-                writeln!(o, "  {} {} (guess {})", b.name, bound_text(b.lower.as_ref(), b.upper.as_ref()), b.guess)?;
+                writeln!(o, "  {} {} (guess {})", b.name, bound_text(b.lower.as_ref(), b.upper.as_ref()), num(b.guess))?;
             }
         }
         let zero = |e: &Expr| e.as_constant() == Some(0.0);
