@@ -556,3 +556,15 @@ fn constant_state_constraint() {
     let e = error_of(&format!("{BASE}\n[[mixed_constraint]]\nname = \"m\"\nconstraint = \"k <= 1\"\n"));
     assert!(e.contains("g = 1 everywhere: never satisfied"), "{e}");
 }
+
+/// Equal bounds on a parameter or a free tf fix the value: refused by `check` (the solver's
+/// bound substitution has no interior), with the place.
+#[test]
+fn equal_bounds_on_a_parameter_or_tf() {
+    let text = with("[states]", "[parameters]\np = { guess = 1.0, lower = 1.0, upper = 1.0 }\n\n[states]");
+    let e = error_of(&text);
+    assert!(e.contains("lower = upper = 1: the value is fixed, not free in the bounds of parameter `p`"), "{e}");
+    assert!(e.contains("problem.toml:9:5"), "{e}");
+    let e = error_of(&with("tf = 1.0", "tf = { guess = 2.0, lower = 2.0, upper = 2.0 }"));
+    assert!(e.contains("lower = upper = 2: the value is fixed, not free in the final time"), "{e}");
+}

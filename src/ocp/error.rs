@@ -256,6 +256,13 @@ pub enum ModelErrorKind {
         /// The upper bound's value.
         upper: f64,
     },
+    /// The bounds of a parameter or a free final time are equal: the value is fixed, and the
+    /// bound substitution has no interior.
+    #[error("lower = upper = {value}: the value is fixed, not free")]
+    EqualBounds {
+        /// The common value.
+        value: f64,
+    },
     /// A number of the problem (constant, `t0`, `tf`, guess, start or stage value, or a
     /// value expression at c = 0 or 1) is NaN or infinite.
     #[error("{what} is not a finite number ({value})")]
@@ -439,6 +446,9 @@ impl ModelErrorKind {
             ),
             E::ConstantConstraint { .. } => Some(
                 "a constraint must depend on the states (or controls); remove it, or write the quantity it should bound".into(),
+            ),
+            E::EqualBounds { .. } => Some(
+                "write a fixed value instead (a constant in [constants], or `tf = value`), or give a range".into(),
             ),
             E::MixedWithoutControl => Some(
                 "a constraint on states only is a state constraint: declare it in [[state_constraint]] with a method (e.g. method = \"fda\")"

@@ -395,6 +395,8 @@ impl<'a> Checker<'a> {
                         Item::Horizon,
                         "the final time",
                     );
+                } else if lo == hi {
+                    self.push(ModelErrorKind::EqualBounds { value: lo }, Item::Horizon, "the final time");
                 } else if !(lo <= guess && guess <= hi) || guess <= t0 {
                     self.push(
                         ModelErrorKind::InvalidValue {
@@ -465,6 +467,8 @@ impl<'a> Checker<'a> {
                     if let (Some(lo), Some(hi)) = (lo, hi) {
                         if let Some(k) = (0..2).find(|&k| lo[k] > hi[k]) {
                             self.push(ModelErrorKind::BoundsReversed { lower: lo[k], upper: hi[k] }, item.clone(), ctx);
+                        } else if matches!(item, Item::ParameterBounds(_)) && lo[1] == hi[1] {
+                            self.push(ModelErrorKind::EqualBounds { value: lo[1] }, item.clone(), ctx);
                         }
                     }
                 }
