@@ -178,9 +178,13 @@ impl NormalOcp {
             }
         }
         p.running_cost = l;
-        for s in &o.state_constraints {
+        for (i, s) in o.state_constraints.iter().enumerate() {
             let g = fix(&s.g, &format!("state constraint `{}`", s.name))?;
-            let (method, kappa, softness) = match &s.method {
+            let resolved = o.resolved_method(i).map_err(|e| IndirectError::UncontrollableConstraint {
+                name: e.name,
+                max_order: e.max_order,
+            })?;
+            let (method, kappa, softness) = match &resolved {
                 StateConstraintMethod::Fda { dt, kappa, softness } => {
                     (SvicMethod::Fda { dt: dt.clone() }, kappa.clone(), softness.clone())
                 }
@@ -197,6 +201,7 @@ impl NormalOcp {
                     p.penalty(&s.name, g, eps);
                     continue;
                 }
+                StateConstraintMethod::Automatic { .. } => unreachable!("resolved above"),
                 StateConstraintMethod::Scop => {
                     return Err(IndirectError::UnsupportedMethod {
                         name: s.name.clone(),

@@ -49,6 +49,7 @@
 //! ```
 
 pub mod conditions;
+pub mod constraint_phase;
 pub mod derive;
 mod error;
 mod from_ocp;
@@ -56,6 +57,7 @@ pub mod law;
 pub(crate) mod linalg;
 pub(crate) mod normal;
 pub mod pipeline;
+pub mod plan;
 pub mod problem;
 pub mod regularize;
 pub mod scop;
@@ -71,7 +73,8 @@ pub use pipeline::{
     solve_ocp, ConstantFamily, HomotopyStep, OcpRun, RunStatus, SolveObserver, SolveOcpError,
 };
 pub use law::{ControlLaw, InfeasiblePolicy, JacobianMode, LawProblem, LawSettings, Row};
-pub use regularize::{RegularizationEnd, RegularizationReport};
+pub use plan::{designed_continuation, ConstraintPlan, ContinuationPlan, PlannedRegularization};
+pub use regularize::{ConstraintContinuationReport, DesignedReport, RegularizationEnd, RegularizationReport};
 pub use problem::{BvpSession, IndirectBvp, PointSolution};
 pub use scop::solve_scop;
 pub use settings::{

@@ -71,6 +71,9 @@ pub struct OcpRun {
     /// What the solver's automatic regularization did (`None`: the problem's own
     /// continuation ran; see [`super::regularize`]).
     pub regularization: Option<super::regularize::RegularizationReport>,
+    /// What the solver's designed continuation built and ran (`None`: the problem's own
+    /// continuation or a single solve ran; see [`super::plan::designed_continuation`]).
+    pub designed: Option<super::regularize::DesignedReport>,
 }
 
 impl OcpRun {
@@ -242,8 +245,10 @@ pub fn solve_ocp(
     observer: Option<&mut dyn SolveObserver>,
 ) -> Result<OcpRun, SolveOcpError> {
     settings.validate()?;
-    if *schedule == ScheduleChoice::ProblemDefault && super::regularize::needs_regularization(ocp) {
-        return super::regularize::solve_regularized(ocp, settings, observer);
+    if *schedule == ScheduleChoice::ProblemDefault
+        && super::plan::designed_continuation(ocp).is_some_and(|p| p.is_active())
+    {
+        return super::regularize::solve_designed(ocp, settings, observer);
     }
     let mut ind = Indirect::from_ocp(ocp, settings)?;
     let fallback = default_schedule();
@@ -278,6 +283,7 @@ pub fn solve_ocp(
         stop: out.stop,
         attempts: out.attempts,
         regularization: None,
+        designed: None,
     })
 }
 

@@ -1,17 +1,27 @@
-//! The solver's own continuation for a problem stated without `[homotopy]` whose
-//! Hamiltonian is not strictly convex in the controls (DESIGN 7.1, second bullet): the
-//! control regularization `eps * sum_i ((u_i - m_i)/r_i)^2` (paper eq 56,
-//! [`Ocp::with_control_regularization`]) at [`EPS_START`], with a free `tf` first pinned at
-//! its guess by the paper's `(1 - c)(tf - tf_guess)^2` embedding and continued in `c` to 1
-//! ([`Ocp::with_final_time_anchor`]); then `eps` decade by decade (automatic log steps)
-//! until the problem's own cost moves less than [`SETTLE_RELATIVE`] over a decade, or to
-//! [`EPS_FLOOR`].
+//! The solver's own continuation for a problem stated without `[homotopy]` (DESIGN 7.1),
+//! planned by [`super::plan::designed_continuation`] and run here in phases on one run
+//! state ([`solve_designed`]):
+//! 1. **first solve**, from the straight-line guess, with the continued state constraints
+//!    left out; where `H` is not strictly convex in `u`, with the control regularization
+//!    `eps * sum_i ((u_i - m_i)/r_i)^2` (paper eq 56, [`Ocp::with_control_regularization`])
+//!    at [`EPS_START`], and a free `tf` first pinned at its guess by the paper's
+//!    `(1 - c)(tf - tf_guess)^2` embedding and continued in `c` to 1
+//!    ([`Ocp::with_final_time_anchor`]);
+//! 2. **state constraints** (FDA for order 1, Taylor of the constraint's order above): `max g`
+//!    measured along that solution, the model rebuilt with `g - s M <= 0` (`M` above that
+//!    maximum, [`super::constraint_phase`]) at the coarse look-ahead `dt_start`, `s` from 1 to
+//!    0, then `dt` from `dt_start` to the stated value in log steps;
+//! 3. **regularization decades**: `eps` decade by decade (automatic log steps) until the
+//!    problem's own cost moves less than [`SETTLE_RELATIVE`] over a decade, or to
+//!    [`EPS_FLOOR`].
 
+use super::constraint_phase::{self, PhaseNames};
 use super::pipeline::{run_stages, HomotopyStep, OcpRun, RunStatus, SolveObserver, SolveOcpError};
+use super::plan::{designed_continuation, ContinuationPlan};
 use super::settings::SolveSettings;
 use super::Indirect;
 use crate::bvp::{BvpGuess, BvpSolution};
-use crate::homotopy::{Spacing, StepReport};
+use crate::homotopy::{Spacing, StepReport, StopReason};
 use crate::ocp::{self, ContinuationParameter, ControlCurvature, Ocp, Stage, StagePath};
 
 /// The first weight: large enough that `H` is dominated by the regularization at the zero
@@ -29,7 +39,7 @@ pub const DECADE: f64 = 10.0;
 /// bias under a tenth of it (the target is 1e-5 relative).
 pub const SETTLE_RELATIVE: f64 = 1e-7;
 /// The schedule's name as reported by [`OcpRun::schedule`].
-pub const SCHEDULE_NAME: &str = "automatic regularization";
+pub const SCHEDULE_NAME: &str = "designed continuation";
 
 /// How the continuation in `eps` ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -102,78 +112,78 @@ impl SolveObserver for Shifted<'_, '_> {
     }
 }
 
-fn eps_stage(name: &str, from: f64, to: f64) -> Stage {
-    Stage {
-        parameter: ContinuationParameter::Constant(name.to_owned()),
-        path: StagePath::Automatic {
-            from,
-            to,
-            spacing: Spacing::Logarithmic,
-        },
-    }
+
+/// What the state-constraint phase did for one constraint, for the summary.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConstraintContinuationReport {
+    /// The constraint's name.
+    pub name: String,
+    /// Its order ([`Ocp::constraint_order`]).
+    pub order: usize,
+    /// The method solved with (FDA or Taylor, the look-ahead step at its stated value).
+    pub method: ocp::StateConstraintMethod,
+    /// Whether the solver chose the method (the file gave none).
+    pub chosen: bool,
+    /// `max g` along the first solve, without the constraint (`None`: no first solve, or
+    /// `g` did not evaluate).
+    pub max_unconstrained: Option<f64>,
+    /// The relaxation `M` of `g - s M <= 0` at `s = 1`.
+    pub relaxation: f64,
+    /// The look-ahead step of the relaxation stage.
+    pub dt_start: f64,
+    /// The stated look-ahead step (the end of the `dt` stage).
+    pub dt: f64,
+    /// The last `dt` at which a solve converged (`None`: the phase did not reach its `dt`
+    /// stage).
+    pub dt_reached: Option<f64>,
 }
 
-/// Solves `ocp` (for which [`needs_regularization`] holds) with the designed continuation
-/// of the module doc.
-///
-/// # Errors
-/// As [`super::solve_ocp`].
-pub(crate) fn solve_regularized(
-    ocp: &Ocp,
-    settings: &SolveSettings,
-    observer: Option<&mut dyn SolveObserver>,
-) -> Result<OcpRun, SolveOcpError> {
-    let reg = ocp.with_control_regularization(EPS_START);
-    let anchored = reg.with_final_time_anchor();
-    let final_time_anchor = anchored.is_some();
-    let model = anchored.unwrap_or(reg);
-    let (weight, term) = model
-        .homotopy
-        .regularization
-        .as_ref()
-        .map(|r| (r.weight.clone(), r.term.clone()))
-        .unwrap_or_else(|| (String::new(), crate::expr::Expr::zero()));
-    let mut ind = Indirect::from_ocp(&model, settings)?;
-    let mut observer = Shifted {
-        inner: observer,
-        offset: 0,
-    };
-    let mut stages = Vec::new();
-    if final_time_anchor {
-        stages.push(Stage {
-            parameter: ContinuationParameter::Homotopy,
-            path: StagePath::Automatic {
-                from: 0.0,
-                to: 1.0,
-                spacing: Spacing::Linear,
-            },
-        });
-    }
-    // The first solve at EPS_START: a one-value stage (before the c stage, which then
-    // runs at that weight).
-    let first = Stage {
-        parameter: ContinuationParameter::Constant(weight.clone()),
-        path: StagePath::Values(vec![EPS_START]),
-    };
-    let mut batch = ocp::Schedule {
-        name: SCHEDULE_NAME.into(),
-        stages: std::iter::once(first).chain(stages.iter().cloned()).collect(),
-    };
-    let mut run_log: Vec<Stage> = batch.stages.clone();
-    let mut steps: Vec<HomotopyStep> = Vec::new();
-    let mut attempts = 0;
-    let mut start: Option<BvpGuess> = Some(ind.line_guess(super::pipeline::ZERO_GUESS_NODES));
-    let mut last: Option<BvpSolution> = None;
-    // (eps, true cost) at the end of each completed decade, and at EPS_START.
-    let mut decade_costs: Vec<f64> = Vec::new();
-    let mut eps = EPS_START;
-    let (status, stop, end) = loop {
-        let offset = observer.offset;
+/// What the designed continuation built and ran, for the summary.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DesignedReport {
+    /// The plan ([`designed_continuation`]).
+    pub plan: ContinuationPlan,
+    /// The stages run, in order.
+    pub schedule: ocp::Schedule,
+    /// The continued state constraints.
+    pub constraints: Vec<ConstraintContinuationReport>,
+}
+
+/// The run state of the designed continuation: the compiled model, the last converged
+/// solution, every converged step and the log of the stages run.
+struct Run<'a, 'b> {
+    ind: Indirect,
+    settings: SolveSettings,
+    last: Option<BvpSolution>,
+    steps: Vec<HomotopyStep>,
+    attempts: usize,
+    observer: Shifted<'a, 'b>,
+    log: Vec<Stage>,
+}
+
+/// How a batch of stages ended when it did not complete.
+struct Stopped {
+    status: RunStatus,
+    stop: Option<StopReason>,
+}
+
+impl Run<'_, '_> {
+    /// Runs `stages` from the last converged solution (or `start`); `Err(Stopped)` when a
+    /// stage stopped.
+    fn run(&mut self, stages: Vec<Stage>, start: Option<BvpGuess>) -> Result<Result<(), Stopped>, SolveOcpError> {
+        let batch = ocp::Schedule {
+            name: SCHEDULE_NAME.into(),
+            stages,
+        };
+        self.log.extend(batch.stages.iter().cloned());
+        let start = start.or_else(|| self.last.as_ref().map(BvpGuess::from_solution));
+        let offset = self.observer.offset;
+        let steps = &mut self.steps;
         let out = run_stages(
-            &mut ind,
+            &mut self.ind,
             Some(&batch),
             start.as_ref(),
-            Some(&mut observer),
+            Some(&mut self.observer),
             &mut |ind, stage, parameter, value, solution| {
                 steps.push(HomotopyStep {
                     stage: stage + offset,
@@ -183,73 +193,279 @@ pub(crate) fn solve_regularized(
                 });
             },
         )?;
-        attempts += out.attempts;
-        observer.offset += batch.stages.len();
+        self.attempts += out.attempts;
+        self.observer.offset += batch.stages.len();
         if out.last.is_some() {
-            last.clone_from(&out.last);
+            self.last.clone_from(&out.last);
         }
-        if out.status != RunStatus::Solved {
-            break (out.status, out.stop, RegularizationEnd::Stalled);
+        Ok(if out.status == RunStatus::Solved {
+            Ok(())
+        } else {
+            Err(Stopped {
+                status: out.status,
+                stop: out.stop,
+            })
+        })
+    }
+
+    /// Replaces the compiled model by `model` (same BVP dimension: the last solution stays
+    /// the guess), with the weight `weight` (if any) at `eps`.
+    fn rebuild(&mut self, model: &Ocp, weight: Option<(&str, f64)>) -> Result<(), SolveOcpError> {
+        self.ind = Indirect::from_ocp(model, &self.settings)?;
+        if let Some((w, eps)) = weight {
+            self.ind.set_constant(w, eps);
         }
-        if let Some(j) = steps.last().map(|s| s.solution.cost) {
-            decade_costs.push(j);
+        Ok(())
+    }
+
+    /// The cost of the last converged step.
+    fn last_cost(&self) -> Option<f64> {
+        self.steps.last().map(|s| s.solution.cost)
+    }
+}
+
+fn constant_stage(name: &str, from: f64, to: f64, spacing: Spacing) -> Stage {
+    Stage {
+        parameter: ContinuationParameter::Constant(name.to_owned()),
+        path: StagePath::Automatic { from, to, spacing },
+    }
+}
+
+/// Solves `ocp` (no `[homotopy]`, and [`ContinuationPlan::is_active`]) with the designed
+/// continuation of the module doc.
+///
+/// # Errors
+/// As [`super::solve_ocp`].
+pub(crate) fn solve_designed(
+    ocp: &Ocp,
+    settings: &SolveSettings,
+    observer: Option<&mut dyn SolveObserver>,
+) -> Result<OcpRun, SolveOcpError> {
+    let plan = designed_continuation(ocp).unwrap_or(ContinuationPlan {
+        regularization: None,
+        final_time_anchor: false,
+        constraints: Vec::new(),
+    });
+    // The model of every phase: regularized and anchored where planned.
+    let base = if plan.regularization.is_some() {
+        let reg = ocp.with_control_regularization(EPS_START);
+        let anchored = if plan.final_time_anchor { reg.with_final_time_anchor() } else { None };
+        anchored.unwrap_or(reg)
+    } else {
+        ocp.clone()
+    };
+    let (weight, term) = base
+        .homotopy
+        .regularization
+        .as_ref()
+        .map(|r| (r.weight.clone(), r.term.clone()))
+        .unwrap_or_else(|| (String::new(), crate::expr::Expr::zero()));
+    let regularized = plan.regularization.is_some();
+    let final_time_anchor = base.homotopy.aux.terminal_cost.is_some() && plan.final_time_anchor;
+    let first_model = constraint_phase::without_continued(&base, &plan);
+    let ind = Indirect::from_ocp(&first_model, settings)?;
+    let start = ind.line_guess(super::pipeline::ZERO_GUESS_NODES);
+    let mut run = Run {
+        ind,
+        settings: settings.clone(),
+        last: None,
+        steps: Vec::new(),
+        attempts: 0,
+        observer: Shifted {
+            inner: observer,
+            offset: 0,
+        },
+        log: Vec::new(),
+    };
+    let mut constraint_reports: Vec<ConstraintContinuationReport> = Vec::new();
+    // (eps, cost) of the regularized solutions that count for the settle test and the bias.
+    let mut eps_costs: Vec<(f64, f64)> = Vec::new();
+    let outcome = (|| -> Result<Result<RegularizationEnd, Stopped>, SolveOcpError> {
+        // Phase 1: the first solve.
+        let mut first = vec![if regularized {
+            Stage {
+                parameter: ContinuationParameter::Constant(weight.clone()),
+                path: StagePath::Values(vec![EPS_START]),
+            }
+        } else {
+            Stage {
+                parameter: ContinuationParameter::Homotopy,
+                path: StagePath::Values(vec![1.0]),
+            }
+        }];
+        if final_time_anchor {
+            first.push(Stage {
+                parameter: ContinuationParameter::Homotopy,
+                path: StagePath::Automatic {
+                    from: 0.0,
+                    to: 1.0,
+                    spacing: Spacing::Linear,
+                },
+            });
         }
-        if let [.., a, b] = decade_costs[..] {
-            if (a - b).abs() <= SETTLE_RELATIVE * b.abs().max(1.0) {
-                break (RunStatus::Solved, None, RegularizationEnd::Settled);
+        if let Err(s) = run.run(first, Some(start))? {
+            return Ok(Err(s));
+        }
+        // Phase 2: the state constraints.
+        if plan.constraints.iter().any(|c| c.continued) {
+            if let Err(s) = constraint_phase_run(&mut run, &base, &plan, &weight, &mut constraint_reports)? {
+                return Ok(Err(s));
             }
         }
-        if eps <= EPS_FLOOR * (1.0 + 1e-12) {
-            break (RunStatus::Solved, None, RegularizationEnd::Floor);
+        if !regularized {
+            return Ok(Ok(RegularizationEnd::Settled));
         }
-        let next = (eps / DECADE).max(EPS_FLOOR);
-        batch = ocp::Schedule {
-            name: SCHEDULE_NAME.into(),
-            stages: vec![eps_stage(&weight, eps, next)],
-        };
-        run_log.extend(batch.stages.iter().cloned());
-        start = last.as_ref().map(BvpGuess::from_solution);
-        eps = next;
+        // Phase 3: the regularization decades.
+        if let Some(j) = run.last_cost() {
+            eps_costs.push((EPS_START, j));
+        }
+        let mut decade_costs: Vec<f64> = eps_costs.iter().map(|p| p.1).collect();
+        let mut eps = EPS_START;
+        loop {
+            if let [.., a, b] = decade_costs[..] {
+                if (a - b).abs() <= SETTLE_RELATIVE * b.abs().max(1.0) {
+                    return Ok(Ok(RegularizationEnd::Settled));
+                }
+            }
+            if eps <= EPS_FLOOR * (1.0 + 1e-12) {
+                return Ok(Ok(RegularizationEnd::Floor));
+            }
+            let next = (eps / DECADE).max(EPS_FLOOR);
+            let before = run.steps.len();
+            let out = run.run(vec![constant_stage(&weight, eps, next, Spacing::Logarithmic)], None)?;
+            eps_costs.extend(run.steps[before..].iter().map(|s| (s.value, s.solution.cost)));
+            if let Err(s) = out {
+                return Ok(Err(s));
+            }
+            if let Some(j) = run.last_cost() {
+                decade_costs.push(j);
+            }
+            eps = next;
+        }
+    })()?;
+    let (status, stop, end) = match outcome {
+        Ok(end) => (RunStatus::Solved, None, end),
+        Err(s) => (s.status, s.stop, RegularizationEnd::Stalled),
     };
-    let eps_steps: Vec<&HomotopyStep> = steps.iter().filter(|s| s.parameter == weight).collect();
-    let final_weight = eps_steps.last().map(|s| s.value);
-    let bias_estimate = match eps_steps[..] {
-        [.., a, b] if a.value > b.value => {
-            Some((a.solution.cost - b.solution.cost) * b.value / (a.value - b.value))
-        }
+    let final_weight = eps_costs.last().map(|p| p.0).or_else(|| (regularized && !run.steps.is_empty()).then_some(EPS_START));
+    let bias_estimate = match eps_costs[..] {
+        [.., (e1, j1), (e2, j2)] if e1 > e2 => Some((j1 - j2) * e2 / (e1 - e2)),
         _ => None,
     };
-    let final_weight = final_weight.or_else(|| {
-        // Only the c stage converged (at EPS_START).
-        steps.last().map(|_| EPS_START)
-    });
     // The last converged solution, evaluated at the weight it was solved with (a failed
-    // step may have left `ind` at the weight that failed).
+    // step may have left the model at the weight that failed).
     if let Some(w) = final_weight {
-        ind.set_constant(&weight, w);
+        run.ind.set_constant(&weight, w);
     }
-    let solution = last.as_ref().map(|s| ind.solution(s));
-    let report = RegularizationReport {
-        weight,
-        term,
+    let solution = run.last.as_ref().map(|s| run.ind.solution(s));
+    let schedule = ocp::Schedule {
+        name: SCHEDULE_NAME.into(),
+        stages: run.log.clone(),
+    };
+    let regularization = regularized.then(|| RegularizationReport {
+        weight: weight.clone(),
+        term: term.clone(),
         start: EPS_START,
         final_weight,
         final_time_anchor,
         end,
         regularized_cost: solution.as_ref().and_then(super::OcpSolution::regularized_cost),
         bias_estimate,
-        schedule: ocp::Schedule {
-            name: SCHEDULE_NAME.into(),
-            stages: run_log,
-        },
-    };
+        schedule: schedule.clone(),
+    });
     Ok(OcpRun {
         status,
         solution,
-        steps,
+        steps: run.steps,
         schedule: Some(SCHEDULE_NAME.into()),
         stop,
-        attempts,
-        regularization: Some(report),
+        attempts: run.attempts,
+        regularization,
+        designed: Some(DesignedReport {
+            plan,
+            schedule,
+            constraints: constraint_reports,
+        }),
     })
+}
+
+/// Phase 2: measures each continued constraint along the last solution, rebuilds the
+/// model with them relaxed at the coarse look-ahead, and runs `s: 1 -> 0`, then the
+/// look-ahead scale to 1. Fills `reports`.
+fn constraint_phase_run(
+    run: &mut Run<'_, '_>,
+    base: &Ocp,
+    plan: &ContinuationPlan,
+    weight: &str,
+    reports: &mut Vec<ConstraintContinuationReport>,
+) -> Result<Result<(), Stopped>, SolveOcpError> {
+    let first = run.last.as_ref().map(|s| run.ind.solution(s));
+    let ranges: Vec<Option<(f64, f64)>> = base
+        .state_constraints
+        .iter()
+        .zip(&plan.constraints)
+        .map(|(sc, c)| {
+            if c.continued {
+                first.as_ref().and_then(|sol| constraint_phase::range_along(base, &sc.g, sol))
+            } else {
+                None
+            }
+        })
+        .collect();
+    let margins: Vec<f64> = ranges.iter().map(|r| constraint_phase::relaxation_for(*r)).collect();
+    let q0 = plan
+        .constraints
+        .iter()
+        .filter_map(|c| Some(c.dt_start? / c.dt?))
+        .fold(1.0_f64, f64::max);
+    let relax = margins.iter().any(|m| *m > 0.0);
+    let s0 = if relax { 1.0 } else { 0.0 };
+    let (model, PhaseNames { relaxation, dt_scale }) = constraint_phase::relaxed(base, plan, &margins, s0, q0);
+    let eps_now = (!weight.is_empty()).then_some((weight, EPS_START));
+    run.rebuild(&model, eps_now)?;
+    for ((c, m), r) in plan.constraints.iter().zip(&margins).zip(&ranges) {
+        if let (true, Some(order), Some(dt)) = (c.continued, c.order, c.dt) {
+            reports.push(ConstraintContinuationReport {
+                name: c.name.clone(),
+                order,
+                method: c.method.clone(),
+                chosen: c.chosen,
+                max_unconstrained: r.map(|r| r.0),
+                relaxation: *m,
+                dt_start: dt * q0,
+                dt,
+                dt_reached: None,
+            });
+        }
+    }
+    let mut stages = Vec::new();
+    if relax {
+        stages.push(constant_stage(&relaxation, 1.0, 0.0, Spacing::Linear));
+    } else {
+        // Nothing to relax: one solve with the constraints in, at the coarse look-ahead.
+        stages.push(Stage {
+            parameter: ContinuationParameter::Constant(relaxation.clone()),
+            path: StagePath::Values(vec![0.0]),
+        });
+    }
+    if let Err(s) = run.run(stages, None)? {
+        return Ok(Err(s));
+    }
+    let set_reached = |reports: &mut Vec<ConstraintContinuationReport>, q: f64| {
+        for r in reports.iter_mut() {
+            r.dt_reached = Some(r.dt * q);
+        }
+    };
+    set_reached(reports, q0);
+    if q0 > 1.0 {
+        let before = run.steps.len();
+        let out = run.run(vec![constant_stage(&dt_scale, q0, 1.0, Spacing::Logarithmic)], None)?;
+        if let Some(q) = run.steps[before..].last().map(|s| s.value) {
+            set_reached(reports, q);
+        }
+        if let Err(s) = out {
+            return Ok(Err(s));
+        }
+    }
+    Ok(Ok(()))
 }

@@ -30,6 +30,7 @@ fn method_text(m: &StateConstraintMethod) -> String {
         }
         StateConstraintMethod::Penalty { eps } => format!("penalty, eps = {eps}"),
         StateConstraintMethod::Scop => "SCOP".into(),
+        StateConstraintMethod::Automatic { dt } => format!("automatic, dt = {dt}"),
     }
 }
 
@@ -118,7 +119,19 @@ impl fmt::Display for Ocp {
         if !self.state_constraints.is_empty() {
             writeln!(o, "state constraints (g <= 0):")?;
             for s in &self.state_constraints {
-                writeln!(o, "  {}: {} <= 0   [{}]", s.name, s.g, method_text(&s.method))?;
+                let method = match (&s.method, self.constraint_order(&s.g)) {
+                    (StateConstraintMethod::Automatic { dt }, Some(1)) => {
+                        format!("order 1: FDA, dt = {dt} (chosen by the solver)")
+                    }
+                    (StateConstraintMethod::Automatic { dt }, Some(k)) => {
+                        format!("order {k}: Taylor order {k}, dt = {dt} (chosen by the solver)")
+                    }
+                    (StateConstraintMethod::Automatic { .. }, None) => {
+                        format!("no control in its first {} derivatives: cannot be enforced", self.states.len())
+                    }
+                    (m, _) => method_text(m),
+                };
+                writeln!(o, "  {}: {} <= 0   [{method}]", s.name, s.g)?;
             }
         }
         if !self.integral_constraints.is_empty() {

@@ -9,6 +9,7 @@
 //!   only `expr`.
 
 mod builder;
+mod constraint_order;
 pub(crate) mod describe;
 pub mod diagnostic;
 mod error;
@@ -20,6 +21,7 @@ mod validate;
 mod visit;
 
 pub use builder::OcpBuilder;
+pub use constraint_order::UncontrollableConstraint;
 pub use diagnostic::{Diagnostic, FileError, SourceFile};
 pub use error::{Item, ModelError, ModelErrorKind, ModelErrors, Place, SymbolKind};
 pub use file::{

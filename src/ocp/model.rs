@@ -239,7 +239,19 @@ pub enum StateConstraintMethod {
     /// Sequential constraint-free OCPs: interior boundary conditions at the farthest
     /// violation points, re-solved until feasible (the paper's SCOP baseline).
     Scop,
+    /// Chosen by the solver from the constraint's order `k` ([`Ocp::constraint_order`]):
+    /// [`StateConstraintMethod::Fda`] for `k = 1`, [`StateConstraintMethod::Taylor`] of order
+    /// `k` above, with no offset and a hard row ([`Ocp::resolved_method`]).
+    Automatic {
+        /// The look-ahead step `dt > 0` in physical time (constants; default
+        /// [`DEFAULT_LOOKAHEAD_DT`]).
+        dt: Expr,
+    },
 }
+
+/// The look-ahead step of a state constraint stated without `dt` (the docs' and the
+/// paper's FDA step, sec. 5: `dt = 1e-3`).
+pub const DEFAULT_LOOKAHEAD_DT: f64 = 1e-3;
 
 impl StateConstraintMethod {
     /// FDA with step `dt` (a number, or a constant's symbol) and no offset.
@@ -260,6 +272,11 @@ impl StateConstraintMethod {
             kappa: Expr::constant(0.0),
             softness: Expr::constant(0.0),
         }
+    }
+    /// The method chosen by the solver from the constraint's order, with look-ahead `dt`.
+    #[must_use]
+    pub fn automatic(dt: impl Into<Expr>) -> Self {
+        StateConstraintMethod::Automatic { dt: dt.into() }
     }
     /// Exponential penalty with `eps`.
     #[must_use]
@@ -313,7 +330,8 @@ impl StateConstraintMethod {
             other => other,
         }
     }
-    /// Short lowercase name as used in problem files (`fda`, `taylor`, `penalty`, `scop`).
+    /// Short lowercase name as used in problem files (`fda`, `taylor`, `penalty`, `scop`;
+    /// `automatic` when the file gives no method).
     #[must_use]
     pub fn keyword(&self) -> &'static str {
         match self {
@@ -321,6 +339,7 @@ impl StateConstraintMethod {
             StateConstraintMethod::Taylor { .. } => "taylor",
             StateConstraintMethod::Penalty { .. } => "penalty",
             StateConstraintMethod::Scop => "scop",
+            StateConstraintMethod::Automatic { .. } => "automatic",
         }
     }
 }

@@ -518,6 +518,7 @@ impl<'a> Checker<'a> {
                     StateConstraintMethod::Fda { softness, .. } | StateConstraintMethod::Taylor { softness, .. } => {
                         end == "final" && !soft(softness)
                     }
+                    StateConstraintMethod::Automatic { .. } => end == "final",
                     StateConstraintMethod::Penalty { .. } => false,
                 };
                 if !checked {

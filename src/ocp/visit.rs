@@ -98,6 +98,7 @@ fn walk_mut(o: &mut Ocp, f: &mut dyn FnMut(&ExprSite, &mut Expr)) {
                 f(&site(Item::StateConstraintSoftness(i), Place::Value, R::Softness, ctx), softness);
             }
             StateConstraintMethod::Penalty { eps } => f(&site(method, Place::Value, R::Eps, ctx), eps),
+            StateConstraintMethod::Automatic { dt } => f(&site(method, Place::Value, R::Dt, ctx), dt),
             StateConstraintMethod::Scop => {}
         }
     }

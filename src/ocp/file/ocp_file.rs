@@ -308,11 +308,14 @@ fn method(r: &mut Reader<'_>, sc: &RawStateConstraint, k: usize, what: &str) -> 
     let item = &Item::StateConstraintMethod(k);
     // The softness has its own item, so that its errors point at it.
     let soft_item = &Item::StateConstraintSoftness(k);
-    r.locate(item.clone(), sc.method.span());
-    let kw = sc.method.get_ref().as_str();
+    let Some(method_key) = &sc.method else {
+        return automatic_method(r, sc, item, what);
+    };
+    r.locate(item.clone(), method_key.span());
+    let kw = method_key.get_ref().as_str();
     if !METHODS.contains(&kw) {
         let mut d = Diagnostic::new(format!("unknown method `{kw}` for {what}"))
-            .at(sc.method.span(), "unknown method")
+            .at(method_key.span(), "unknown method")
             .note("methods: \"fda\" (finite difference approximation), \"taylor\", \"penalty\", \"scop\"");
         if let Some(s) = suggest(kw, METHODS) {
             d = d.help(format!("did you mean `{s}`?"));
@@ -353,7 +356,7 @@ fn method(r: &mut Reader<'_>, sc: &RawStateConstraint, k: usize, what: &str) -> 
             None => {
                 r.error(
                     Diagnostic::new(format!("method \"{kw}\" needs `{field}` in {what}"))
-                        .at(sc.method.span(), format!("add `{field} = ...`")),
+                        .at(method_key.span(), format!("add `{field} = ...`")),
                 );
                 ok = false;
                 None
@@ -379,7 +382,7 @@ fn method(r: &mut Reader<'_>, sc: &RawStateConstraint, k: usize, what: &str) -> 
                         return None;
                     }
                     None => {
-                        r.error(Diagnostic::new(format!("method \"taylor\" needs `order` in {what}")).at(sc.method.span(), "add `order = ...`"));
+                        r.error(Diagnostic::new(format!("method \"taylor\" needs `order` in {what}")).at(method_key.span(), "add `order = ...`"));
                         return None;
                     }
                 };
@@ -390,6 +393,35 @@ fn method(r: &mut Reader<'_>, sc: &RawStateConstraint, k: usize, what: &str) -> 
         _ => StateConstraintMethod::Scop,
     };
     ok.then_some(method)
+}
+
+/// A state constraint without `method`: the solver picks the method from the constraint's
+/// order ([`StateConstraintMethod::Automatic`]); only `dt` applies (default
+/// [`DEFAULT_LOOKAHEAD_DT`]).
+fn automatic_method(r: &mut Reader<'_>, sc: &RawStateConstraint, item: &Item, what: &str) -> Option<StateConstraintMethod> {
+    r.locate(item.clone(), sc.constraint.span());
+    let given: [(&str, Option<std::ops::Range<usize>>); 4] = [
+        ("order", sc.order.as_ref().map(Spanned::span)),
+        ("kappa", sc.kappa.as_ref().map(Spanned::span)),
+        ("softness", sc.softness.as_ref().map(Spanned::span)),
+        ("eps", sc.eps.as_ref().map(Spanned::span)),
+    ];
+    let mut ok = true;
+    for (field, span) in given {
+        if let Some(span) = span {
+            r.error(
+                Diagnostic::new(format!("`{field}` needs a `method` in {what}"))
+                    .at(span, "applies to a stated method only")
+                    .note("without `method` the solver picks FDA (order 1) or the Taylor form of the constraint's order, and only `dt` may be given"),
+            );
+            ok = false;
+        }
+    }
+    let dt = match &sc.dt {
+        Some(f) => r.formula(f, item, &format!("`dt` of {what}"))?,
+        None => Expr::constant(DEFAULT_LOOKAHEAD_DT),
+    };
+    ok.then(|| StateConstraintMethod::automatic(dt))
 }
 
 fn homotopy(r: &mut Reader<'_>, b: &mut OcpBuilder, h: &RawHomotopy, bc_names: &[String]) {

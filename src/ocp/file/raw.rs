@@ -171,7 +171,7 @@ pub struct RawMixed {
 pub struct RawStateConstraint {
     pub name: Option<Spanned<String>>,
     pub constraint: Spanned<Formula>,
-    pub method: Spanned<String>,
+    pub method: Option<Spanned<String>>,
     pub dt: Option<Spanned<Formula>>,
     pub order: Option<Spanned<i64>>,
     pub kappa: Option<Spanned<Formula>>,
