@@ -11,7 +11,12 @@ use pontryagin::problem_file::{GuessSpec, Problem};
 pub fn run(file: &Path) -> Result<ExitCode> {
     let Some(problem) = super::read(file)? else { return Ok(ExitCode::FAILURE) };
     match problem {
-        Problem::Ocp(ocp) => println!("{ocp}"),
+        Problem::Ocp(ocp) => {
+            println!("{ocp}");
+            if let Some(plan) = pontryagin::indirect::designed_continuation(&ocp).filter(|p| p.is_active()) {
+                print!("{plan}");
+            }
+        }
         Problem::Bvp(b) => {
             println!("{}", b.model);
             let guess = match &b.model.guess {

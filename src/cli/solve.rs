@@ -236,6 +236,23 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
                 if r.final_time_anchor { "; tf pinned at its guess at c = 0 by (1 - c)(tf - tf_guess)^2" } else { "" },
             ));
         }
+        if let Some(d) = &summary.designed_continuation {
+            for c in &d.state_constraints {
+                text.push_str(&format!(
+                    "  state constraint `{}` (no [homotopy]): order {}, {}{}; relaxed by M = {:.3e} (max g without it {}), \
+                     s: 1 -> 0 at dt = {}, dt reached {} of {}\n",
+                    c.name,
+                    c.order,
+                    c.method,
+                    if c.chosen { " (chosen by the solver)" } else { "" },
+                    c.relaxation,
+                    c.max_unconstrained.map_or_else(|| "-".to_owned(), |v| format!("{v:.3e}")),
+                    c.dt_start,
+                    c.dt_reached.map_or_else(|| "-".to_owned(), |v| format!("{v:.3e}")),
+                    c.dt,
+                ));
+            }
+        }
         if let Some(sc) = &summary.scop {
             let history: Vec<String> = sc.violation_history.iter().map(|v| format!("{v:.2e}")).collect();
             text.push_str(&format!(

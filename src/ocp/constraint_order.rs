@@ -111,3 +111,74 @@ impl Ocp {
         self.horizon.tf.value_or_guess() - self.horizon.t0
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::expr::sin;
+    use crate::ocp::Compare;
+
+    /// `x1' = x2, x2' = x3, x3' = u` (a triple integrator) with the constraints `x3 <= 1`,
+    /// `x2 <= 1`, `x1 <= 1` (orders 1, 2, 3), by the automatic method.
+    fn triple_integrator() -> Ocp {
+        let mut b = Ocp::builder("triple");
+        let x1 = b.state("x1");
+        let x2 = b.state("x2");
+        let x3 = b.state("x3");
+        let u = b.control("u");
+        b.dynamics(&x1, x2.clone()).dynamics(&x2, x3.clone()).dynamics(&x3, u.clone());
+        b.running_cost(u.powi(2));
+        b.horizon(0.0, 1.0).initial_state([0.0, 0.0, 0.0]).final_state([0.1, 0.0, 0.0]);
+        for (name, x) in [("a", &x3), ("b", &x2), ("c", &x1)] {
+            b.state_constraint(name, x.at_most(1.0), StateConstraintMethod::automatic(1e-3));
+        }
+        b.build().unwrap()
+    }
+
+    #[test]
+    fn orders_one_two_and_three_on_a_chain_of_integrators() {
+        let o = triple_integrator();
+        assert_eq!(o.state_constraint_orders().unwrap(), vec![1, 2, 3]);
+        assert_eq!(o.resolved_method(0).unwrap(), StateConstraintMethod::fda(1e-3));
+        assert_eq!(o.resolved_method(2).unwrap(), StateConstraintMethod::taylor(1e-3, 3));
+    }
+
+    #[test]
+    fn nonlinear_dynamics_and_time_count() {
+        // One-link-like: x1' = x2, x2' = -sin(x1) + u; g = x1 + t - 2 is of order 2 (dg/dt
+        // = x2 + 1 has no control, its derivative has u).
+        let mut b = Ocp::builder("pendulum");
+        let x1 = b.state("x1");
+        let x2 = b.state("x2");
+        let u = b.control("u");
+        b.dynamics(&x1, x2.clone()).dynamics(&x2, -sin(&x1) + &u);
+        b.running_cost(u.powi(2));
+        b.horizon(0.0, 1.0).initial_state([0.0, 0.0]).final_state([0.1, 0.0]);
+        b.state_constraint("g", (&x1 + time()).at_most(2.0), StateConstraintMethod::automatic(1e-3));
+        let o = b.build().unwrap();
+        assert_eq!(o.constraint_order(&o.state_constraints[0].g), Some(2));
+        let d = o.lie_derivative(&o.state_constraints[0].g);
+        assert_eq!(d, 1.0 + &x2);
+    }
+
+    #[test]
+    fn a_constraint_no_control_reaches_is_named() {
+        // y' = -y is not driven by u: no derivative of y - 1 holds u.
+        let mut b = Ocp::builder("uncontrolled");
+        let x = b.state("x");
+        let y = b.state("y");
+        let u = b.control("u");
+        b.dynamics(&x, u.clone()).dynamics(&y, -&y);
+        b.running_cost(u.powi(2));
+        b.horizon(0.0, 1.0).initial_state([0.0, 1.0]);
+        b.state_constraint("x_cap", x.at_most(1.0), StateConstraintMethod::automatic(1e-3));
+        b.state_constraint("y_cap", y.at_most(2.0), StateConstraintMethod::automatic(1e-3));
+        let o = b.build().unwrap();
+        assert_eq!(o.constraint_order(&o.state_constraints[1].g), None);
+        let e = o.state_constraint_orders().unwrap_err();
+        assert_eq!(e, UncontrollableConstraint { name: "y_cap".into(), max_order: 2 });
+        assert!(e.to_string().contains("`y_cap`"), "{e}");
+        assert!(o.resolved_method(1).is_err());
+        assert_eq!(o.resolved_method(0).unwrap(), StateConstraintMethod::fda(1e-3));
+    }
+}

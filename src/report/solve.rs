@@ -170,6 +170,74 @@ pub struct SolveSummary {
     /// problem without `[homotopy]` whose `H` is not strictly convex in `u`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub regularization: Option<RegularizationSummary>,
+    /// The solver's designed continuation (absent unless `solve` designed one: a problem
+    /// without `[homotopy]` with a regularization or continued state constraints).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub designed_continuation: Option<DesignedSummary>,
+}
+
+/// `summary.json`'s `designed_continuation`: the stages the solver built and, per continued
+/// state constraint, its order, method and look-ahead path.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct DesignedSummary {
+    /// The stages run, as `parameter: from -> to`.
+    pub stages: Vec<String>,
+    /// The continued state constraints.
+    pub state_constraints: Vec<ConstraintContinuationSummary>,
+}
+
+/// One continued state constraint in [`DesignedSummary`].
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct ConstraintContinuationSummary {
+    /// The constraint's name.
+    pub name: String,
+    /// Its order (Lie derivatives until a control appears).
+    pub order: usize,
+    /// `fda` or `taylor`.
+    pub method: &'static str,
+    /// Whether the solver chose the method (the file gave none).
+    pub chosen: bool,
+    /// `max g` along the first solve, without the constraint.
+    pub max_unconstrained: Option<f64>,
+    /// The relaxation `M` of `g - s M <= 0` at `s = 1`.
+    pub relaxation: f64,
+    /// The look-ahead step of the relaxation stage.
+    pub dt_start: f64,
+    /// The stated look-ahead step.
+    pub dt: f64,
+    /// The last look-ahead step with a converged solve.
+    pub dt_reached: Option<f64>,
+}
+
+impl DesignedSummary {
+    fn new(d: &crate::indirect::DesignedReport) -> Self {
+        DesignedSummary {
+            stages: stage_texts(&d.schedule),
+            state_constraints: d
+                .constraints
+                .iter()
+                .map(|c| ConstraintContinuationSummary {
+                    name: c.name.clone(),
+                    order: c.order,
+                    method: c.method.keyword(),
+                    chosen: c.chosen,
+                    max_unconstrained: c.max_unconstrained,
+                    relaxation: c.relaxation,
+                    dt_start: c.dt_start,
+                    dt: c.dt,
+                    dt_reached: c.dt_reached,
+                })
+                .collect(),
+        }
+    }
+}
+
+/// Each stage of `s` as `parameter: from -> to`.
+fn stage_texts(s: &crate::ocp::Schedule) -> Vec<String> {
+    s.stages
+        .iter()
+        .map(|s| format!("{}: {} -> {}", s.parameter.name(), s.path.start(), s.path.end()))
+        .collect()
 }
 
 /// `summary.json`'s `regularization`: what the automatic regularization of
@@ -213,12 +281,7 @@ impl RegularizationSummary {
             final_time_anchor: r.final_time_anchor,
             regularized_cost: r.regularized_cost,
             bias_estimate: r.bias_estimate,
-            stages: r
-                .schedule
-                .stages
-                .iter()
-                .map(|s| format!("{}: {} -> {}", s.parameter.name(), s.path.start(), s.path.end()))
-                .collect(),
+            stages: stage_texts(&r.schedule),
         }
     }
 }
@@ -319,6 +382,7 @@ impl SolveSummary {
             wall_time_s,
             scop: None,
             regularization: run.regularization.as_ref().map(RegularizationSummary::new),
+            designed_continuation: run.designed.as_ref().map(DesignedSummary::new),
         }
     }
 }
