@@ -290,7 +290,7 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
             for c in &d.state_constraints {
                 text.push_str(&format!(
                     "  state constraint `{}` (no [homotopy]): order {}, {}{}; relaxed by M = {:.3e} (max g without it {}), \
-                     s: 1 -> 0 at dt = {}, dt reached {} of {}{}\n",
+                     s: 1 -> 0 at dt = {}, dt reached {} of {}\n",
                     c.name,
                     c.order,
                     c.method,
@@ -300,7 +300,6 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
                     c.dt_start,
                     c.dt_reached.map_or_else(|| "-".to_owned(), |v| format!("{v:.3e}")),
                     c.dt,
-                    c.softness.map_or_else(String::new, |r| format!(", soft rows (stalled hard), softness {r:e}")),
                 ));
             }
         }

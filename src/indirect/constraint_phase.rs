@@ -21,26 +21,13 @@ pub const RELAX_MARGIN: f64 = 0.1;
 /// constraint just inactive still starts with some room).
 pub const RELAX_FLOOR: f64 = 0.01;
 
-/// Base name of the softness of the continued rows in the recovery (a fresh name when
-/// taken).
-pub const SOFTNESS: &str = "rho_soft";
-/// The softness the continued hard rows get when the relaxation or the `dt` stage stalls,
-/// and the value it is continued to (log steps) before the regularization decades: the
-/// schedule of examples/two_link_tocp_constrained.toml (docs/robots.md, rows at torque
-/// corners), where the rows are met to `rho mu`.
-pub const SOFTNESS_START: f64 = 1e-4;
-/// See [`SOFTNESS_START`].
-pub const SOFTNESS_END: f64 = 1e-6;
-
-/// The names of the continued constants in the relaxed model.
+/// The names of the two continued constants in the relaxed model.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub(crate) struct PhaseNames {
     /// The relaxation weight `s`.
     pub relaxation: String,
     /// The look-ahead scale `q`.
     pub dt_scale: String,
-    /// The softness of the continued hard rows (`None`: hard).
-    pub softness: Option<String>,
 }
 
 /// `ocp` without the state constraints that `plan` continues.
@@ -92,17 +79,9 @@ pub(crate) fn relaxation_for(range: Option<(f64, f64)>) -> f64 {
 
 /// `ocp` with each continued constraint `k` (in `plan`'s order) relaxed to
 /// `g_k - s M_k <= 0` (`margins[k]`, ignored for the others), its method resolved and its
-/// `dt` multiplied by `q`; `s` and `q` are new constants of values `s0` and `q0`. With
-/// `soft = Some(rho0)` the continued first-order rows stated hard get the softness `rho`,
-/// a new constant of value `rho0`.
+/// `dt` multiplied by `q`; `s` and `q` are new constants of values `s0` and `q0`.
 #[must_use]
-pub(crate) fn relaxed(
-    ocp: &Ocp,
-    plan: &ContinuationPlan,
-    margins: &[f64],
-    (s0, q0): (f64, f64),
-    soft: Option<f64>,
-) -> (Ocp, PhaseNames) {
+pub(crate) fn relaxed(ocp: &Ocp, plan: &ContinuationPlan, margins: &[f64], s0: f64, q0: f64) -> (Ocp, PhaseNames) {
     let mut o = ocp.clone();
     let relaxation = ocp.fresh_symbol_name(RELAXATION_WEIGHT);
     o.constants.push(Constant {
@@ -114,22 +93,6 @@ pub(crate) fn relaxed(
         name: dt_scale.clone(),
         value: q0,
     });
-    let softness = soft.map(|rho0| {
-        let name = o.fresh_symbol_name(SOFTNESS);
-        o.constants.push(Constant {
-            name: name.clone(),
-            value: rho0,
-        });
-        name
-    });
-    let rho = softness.as_deref().map(Expr::symbol);
-    // Only first-order rows: a Taylor row's multiplier scales like 1/dt^k, so a softness
-    // of the same size lets it exceed 0 by orders more (Bryson-Denham at rho = 1e-6:
-    // x > l by 2.6e-4 and J off by 2e-3).
-    let hard_or = |softness: Expr, order: Option<usize>| match (&rho, softness.as_constant()) {
-        (Some(r), Some(v)) if v == 0.0 && order == Some(1) => r.clone(),
-        _ => softness,
-    };
     let s = Expr::symbol(&relaxation);
     let q = Expr::symbol(&dt_scale);
     for (k, (sc, c)) in o.state_constraints.iter_mut().zip(&plan.constraints).enumerate() {
@@ -144,23 +107,16 @@ pub(crate) fn relaxed(
             StateConstraintMethod::Fda { dt, kappa, softness } => StateConstraintMethod::Fda {
                 dt: dt * &q,
                 kappa,
-                softness: hard_or(softness, c.order),
+                softness,
             },
             StateConstraintMethod::Taylor { dt, order, kappa, softness } => StateConstraintMethod::Taylor {
                 dt: dt * &q,
                 order,
                 kappa,
-                softness: hard_or(softness, c.order),
+                softness,
             },
             other => other,
         };
     }
-    (
-        o,
-        PhaseNames {
-            relaxation,
-            dt_scale,
-            softness,
-        },
-    )
+    (o, PhaseNames { relaxation, dt_scale })
 }

@@ -139,9 +139,6 @@ pub struct ConstraintContinuationReport {
     /// The last `dt` at which a solve converged (`None`: the phase did not reach its `dt`
     /// stage).
     pub dt_reached: Option<f64>,
-    /// The softness of the row at the end (`None`: hard; the stages stalled with hard rows
-    /// and were resumed with soft ones, [`constraint_phase::SOFTNESS_START`]).
-    pub softness: Option<f64>,
 }
 
 /// What the designed continuation built and ran, for the summary.
@@ -397,10 +394,7 @@ pub(crate) fn solve_designed(
 
 /// Phase 2: measures each continued constraint along the last solution, rebuilds the
 /// model with them relaxed at the coarse look-ahead, and runs `s: 1 -> 0`, then the
-/// look-ahead scale to 1. When one of those stages stops, the continued hard rows are made
-/// soft ([`constraint_phase::SOFTNESS_START`]) and the stages resume from the last
-/// converged values, then the softness goes to [`constraint_phase::SOFTNESS_END`]. Fills
-/// `reports`.
+/// look-ahead scale to 1. Fills `reports`.
 fn constraint_phase_run(
     run: &mut Run<'_, '_>,
     base: &Ocp,
@@ -429,8 +423,8 @@ fn constraint_phase_run(
         .fold(1.0_f64, f64::max);
     let relax = margins.iter().any(|m| *m > 0.0);
     let s0 = if relax { 1.0 } else { 0.0 };
+    let (model, PhaseNames { relaxation, dt_scale }) = constraint_phase::relaxed(base, plan, &margins, s0, q0);
     let eps_now = (!weight.is_empty()).then_some((weight, EPS_START));
-    let (model, names) = constraint_phase::relaxed(base, plan, &margins, (s0, q0), None);
     run.rebuild(&model, eps_now)?;
     for ((c, m), r) in plan.constraints.iter().zip(&margins).zip(&ranges) {
         if let (true, Some(order), Some(dt)) = (c.continued, c.order, c.dt) {
@@ -444,94 +438,37 @@ fn constraint_phase_run(
                 dt_start: dt * q0,
                 dt,
                 dt_reached: None,
-                softness: None,
             });
         }
     }
-    // Where the stages stand: (s, q), updated from the converged steps.
-    let mut at = (s0, q0);
-    let first_try = relax_and_refine(run, &names, at, q0, &mut at, reports)?;
-    let Err(stopped) = first_try else {
-        return Ok(Ok(()));
-    };
-    let softens = plan.constraints.iter().any(|c| c.continued && c.order == Some(1) && is_hard(&c.method));
-    if run.last.is_none() || !softens {
-        return Ok(Err(stopped));
-    }
-    // Recovery: soft rows, from the last converged (s, q).
-    let (model, names) = constraint_phase::relaxed(base, plan, &margins, at, Some(constraint_phase::SOFTNESS_START));
-    run.rebuild(&model, eps_now)?;
-    if let Err(s) = relax_and_refine(run, &names, at, q0, &mut at, reports)? {
-        return Ok(Err(s));
-    }
-    let Some(rho) = names.softness.as_deref() else {
-        return Ok(Err(stopped));
-    };
-    let out = run.run(
-        vec![constant_stage(
-            rho,
-            constraint_phase::SOFTNESS_START,
-            constraint_phase::SOFTNESS_END,
-            Spacing::Logarithmic,
-        )],
-        None,
-    )?;
-    let reached = run.steps.last().filter(|s| s.parameter == rho).map(|s| s.value);
-    for r in reports.iter_mut().filter(|r| r.order == 1 && is_hard(&r.method)) {
-        r.softness = reached.or(Some(constraint_phase::SOFTNESS_START));
-    }
-    Ok(out)
-}
-
-/// Whether an FDA / Taylor method's row is stated hard (softness 0).
-fn is_hard(m: &ocp::StateConstraintMethod) -> bool {
-    match m {
-        ocp::StateConstraintMethod::Fda { softness, .. } | ocp::StateConstraintMethod::Taylor { softness, .. } => {
-            softness.as_constant() == Some(0.0)
-        }
-        _ => false,
-    }
-}
-
-/// The stages `s: s -> 0` (if `s > 0`) and `q: q -> 1` (log, if `q > 1`) from `from`;
-/// records in `at` the last converged values and in `reports` the look-ahead reached.
-fn relax_and_refine(
-    run: &mut Run<'_, '_>,
-    names: &PhaseNames,
-    from: (f64, f64),
-    q0: f64,
-    at: &mut (f64, f64),
-    reports: &mut [ConstraintContinuationReport],
-) -> Result<Result<(), Stopped>, SolveOcpError> {
-    let (s, q) = from;
-    // The constants of a rebuilt model hold `from` already; a stage (even one value)
-    // re-solves there.
     let mut stages = Vec::new();
-    if s > 0.0 {
-        stages.push(constant_stage(&names.relaxation, s, 0.0, Spacing::Linear));
+    if relax {
+        stages.push(constant_stage(&relaxation, 1.0, 0.0, Spacing::Linear));
     } else {
+        // Nothing to relax: one solve with the constraints in, at the coarse look-ahead.
         stages.push(Stage {
-            parameter: ContinuationParameter::Constant(names.relaxation.clone()),
+            parameter: ContinuationParameter::Constant(relaxation.clone()),
             path: StagePath::Values(vec![0.0]),
         });
     }
-    if q > 1.0 {
-        stages.push(constant_stage(&names.dt_scale, q, 1.0, Spacing::Logarithmic));
+    if let Err(s) = run.run(stages, None)? {
+        return Ok(Err(s));
     }
-    let before = run.steps.len();
-    let out = run.run(stages, None)?;
-    for step in &run.steps[before..] {
-        if step.parameter == names.relaxation {
-            at.0 = step.value;
-        } else if step.parameter == names.dt_scale {
-            at.1 = step.value;
-        }
-    }
-    // The look-ahead reached: only once the relaxation is gone.
-    if at.0 == 0.0 {
+    let set_reached = |reports: &mut Vec<ConstraintContinuationReport>, q: f64| {
         for r in reports.iter_mut() {
-            r.dt_reached = Some(r.dt_start / q0 * at.1);
+            r.dt_reached = Some(r.dt * q);
+        }
+    };
+    set_reached(reports, q0);
+    if q0 > 1.0 {
+        let before = run.steps.len();
+        let out = run.run(vec![constant_stage(&dt_scale, q0, 1.0, Spacing::Logarithmic)], None)?;
+        if let Some(q) = run.steps[before..].last().map(|s| s.value) {
+            set_reached(reports, q);
+        }
+        if let Err(s) = out {
+            return Ok(Err(s));
         }
     }
-    Ok(out)
+    Ok(Ok(()))
 }

@@ -207,8 +207,6 @@ pub struct ConstraintContinuationSummary {
     pub dt: f64,
     /// The last look-ahead step with a converged solve.
     pub dt_reached: Option<f64>,
-    /// The row's softness at the end (`null`: hard; set when the hard stages stalled).
-    pub softness: Option<f64>,
 }
 
 impl DesignedSummary {
@@ -228,7 +226,6 @@ impl DesignedSummary {
                     dt_start: c.dt_start,
                     dt: c.dt,
                     dt_reached: c.dt_reached,
-                    softness: c.softness,
                 })
                 .collect(),
         }
