@@ -100,23 +100,23 @@ macro_rules! zoo {
 zoo! {
     solves:
         double_integrator_min_time,
+        double_integrator_speed_limit,
         goddard,
         one_link_min_time,
         one_link_plain,
         rayleigh_bounded,
         rayleigh_mixed,
-        two_link_tocp_plain;
+        two_link_tocp_plain,
+        van_der_pol_plain;
     pending:
         brachistochrone,
         brachistochrone_constrained,
         bryson_denham_arc,
         bryson_denham_touch,
         double_integrator_min_fuel,
-        double_integrator_speed_limit,
         isoperimetric_dido,
         orbit_raising,
         two_link_tocp_constrained_plain,
-        van_der_pol_plain,
         zermelo,
 }
 
