@@ -1,6 +1,6 @@
 //! The solver's own continuation for a problem stated without `[homotopy]` (DESIGN 7.1),
 //! planned by [`super::plan::designed_continuation`] and run here in phases on one run
-//! state ([`solve_designed`]):
+//! state (`solve_designed`, called by [`super::solve_ocp`]):
 //! 1. **first solve**, from the straight-line guess, with the continued state constraints
 //!    left out; where `H` is not strictly convex in `u`, with the control regularization
 //!    `eps * sum_i ((u_i - m_i)/r_i)^2` (paper eq 56, [`Ocp::with_control_regularization`])
