@@ -24,6 +24,9 @@ pub fn run(file: &Path, latex: bool, homotopy: bool) -> Result<ExitCode> {
         super::stream::out(format_args!("{}", report.to_latex()))?;
     } else {
         super::stream::out(format_args!("{report}"))?;
+        if let Some(plan) = pontryagin::indirect::designed_continuation(&ocp).filter(|p| p.is_active()) {
+            super::stream::out(format_args!("\n{plan}"))?;
+        }
     }
     Ok(ExitCode::SUCCESS)
 }
