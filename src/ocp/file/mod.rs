@@ -69,7 +69,7 @@ pub(crate) fn read_text(path: &Path) -> Result<(String, String), FileError> {
 }
 
 /// The largest problem file read: far above any hand-written or generated model (the
-/// shipped examples are under 10 KB, a [guess_table] of 10^4 rows about 1 MB), and a bound on
+/// shipped examples are under 10 KB, a `[guess_table]` of 10^4 rows about 1 MB), and a bound on
 /// the memory a wrong path (`/dev/zero`) can take.
 pub const MAX_FILE_BYTES: u64 = 16 << 20;
 
