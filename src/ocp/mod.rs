@@ -15,6 +15,9 @@ mod error;
 pub mod file;
 mod model;
 mod rewrite;
+mod rewrite_nonsmooth;
+mod rewrite_plain;
+mod rewrite_relax;
 pub mod suggest;
 mod validate;
 mod visit;
@@ -28,5 +31,8 @@ pub use file::{
 };
 pub use model::*;
 pub use rewrite::{ControlCurvature, REGULARIZATION_WEIGHT};
+pub use rewrite_nonsmooth::ABS_WEIGHT;
+pub use rewrite_plain::{PlainRewrite, PreparedOcp, RelaxedOrigin};
+pub use rewrite_relax::{relaxation_start, DEGENERACY_TOL, REFERENCE_SAMPLES};
 pub use validate::{is_identifier, reserved_meaning, FUNCTION_NAMES};
 pub use visit::{ExprRole, ExprSite};

@@ -559,6 +559,12 @@ pub struct HomotopySpec {
     /// A regularization term added to the running cost but excluded from the reported
     /// objective (`None` in a problem as written; see [`ControlRegularization`]).
     pub regularization: Option<ControlRegularization>,
+    /// Stages added by the solver's own rewrites of a problem stated without `[homotopy]`
+    /// ([`Ocp::prepare_plain`]): each moves a constant the rewrite introduced from its start
+    /// value to its declared value, at which the rewritten problem is the stated one. The
+    /// solver runs them after its first solve (before the regularization weight decreases).
+    /// Empty in a problem as written; not part of [`HomotopySpec::is_declared`].
+    pub solver_stages: Vec<Stage>,
 }
 
 impl HomotopySpec {
