@@ -58,6 +58,7 @@ pub(crate) mod normal;
 pub mod pipeline;
 pub mod problem;
 pub mod regularize;
+mod rewrites;
 pub mod scop;
 pub mod settings;
 pub mod solution;

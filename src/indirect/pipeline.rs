@@ -71,6 +71,9 @@ pub struct OcpRun {
     /// What the solver's automatic regularization did (`None`: the problem's own
     /// continuation ran; see [`super::regularize`]).
     pub regularization: Option<super::regularize::RegularizationReport>,
+    /// The solver's exact rewrites of the stated problem ([`crate::ocp::Ocp::prepare_plain`];
+    /// empty: solved as stated). The solutions are in the stated problem's variables.
+    pub rewrites: Vec<crate::ocp::PlainRewrite>,
 }
 
 impl OcpRun {
@@ -242,17 +245,24 @@ pub fn solve_ocp(
     observer: Option<&mut dyn SolveObserver>,
 ) -> Result<OcpRun, SolveOcpError> {
     settings.validate()?;
+    if let Some(p) = super::rewrites::prepare(ocp, schedule) { return super::rewrites::solve_prepared(ocp, &p, settings, schedule, observer); }
     if *schedule == ScheduleChoice::ProblemDefault && super::regularize::needs_regularization(ocp) {
         return super::regularize::solve_regularized(ocp, settings, observer);
     }
     let mut ind = Indirect::from_ocp(ocp, settings)?;
     let fallback = default_schedule();
     let has_homotopy = !ocp.homotopy.aux.is_empty() || ocp.homotopy.multiplier_scale.is_some();
+    // The stages of the solver's rewrites (`Ocp::prepare_plain`) when nothing else runs.
+    let rewrite_stages = ocp::Schedule {
+        name: "rewrites".into(),
+        stages: ocp.homotopy.solver_stages.clone(),
+    };
     let sched = match schedule {
         ScheduleChoice::SingleSolve => None,
         choice => find_schedule(ocp, choice)
             .map_err(SolveOcpError::UnknownSchedule)?
-            .or(has_homotopy.then_some(&fallback)),
+            .or(has_homotopy.then_some(&fallback))
+            .or((!rewrite_stages.stages.is_empty()).then_some(&rewrite_stages)),
     };
     check_stages(&ind, sched)?;
     let mut steps = Vec::new();
@@ -278,6 +288,7 @@ pub fn solve_ocp(
         stop: out.stop,
         attempts: out.attempts,
         regularization: None,
+        rewrites: Vec::new(),
     })
 }
 

@@ -149,6 +149,8 @@ pub(crate) fn solve_regularized(
             },
         });
     }
+    // The stages of the solver's rewrites (`Ocp::prepare_plain`), at the first weight.
+    stages.extend(ocp.homotopy.solver_stages.iter().cloned());
     // The first solve at EPS_START: a one-value stage (before the c stage, which then
     // runs at that weight).
     let first = Stage {
@@ -251,5 +253,6 @@ pub(crate) fn solve_regularized(
         stop,
         attempts,
         regularization: Some(report),
+        rewrites: Vec::new(),
     })
 }

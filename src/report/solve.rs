@@ -717,6 +717,7 @@ pub fn write_scop_outputs(
         stop: None,
         attempts: 0,
         regularization: None,
+        rewrites: Vec::new(),
     };
     let Some(sol) = run.solution.as_ref() else {
         let why = match &scop.status {
