@@ -221,6 +221,9 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
         if let (Some(p), Some(j)) = (summary.penalty_integral, summary.penalized_cost) {
             text.push_str(&format!("  penalty (eq 33): cost with the penalty integral {j:.12}, integral {p:.6e}\n"));
         }
+        for r in &summary.rewrites {
+            text.push_str(&format!("  rewritten (no [homotopy]): {r}\n"));
+        }
         if let Some(r) = &summary.regularization {
             let fmt = |v: Option<f64>, p: usize| v.map_or_else(|| "-".to_owned(), |v| format!("{v:.p$e}"));
             text.push_str(&format!(

@@ -170,6 +170,10 @@ pub struct SolveSummary {
     /// problem without `[homotopy]` whose `H` is not strictly convex in `u`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub regularization: Option<RegularizationSummary>,
+    /// The solver's exact rewrites of the stated problem (`Ocp::prepare_plain`: an `abs(u)`
+    /// split, a relaxed degenerate end value), one sentence each (absent when none).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub rewrites: Vec<String>,
 }
 
 /// `summary.json`'s `regularization`: what the automatic regularization of
@@ -319,6 +323,7 @@ impl SolveSummary {
             wall_time_s,
             scop: None,
             regularization: run.regularization.as_ref().map(RegularizationSummary::new),
+            rewrites: run.rewrites.iter().map(ToString::to_string).collect(),
         }
     }
 }
