@@ -99,6 +99,7 @@ macro_rules! zoo {
 
 zoo! {
     solves:
+        double_integrator_min_fuel,
         double_integrator_min_time,
         goddard,
         one_link_min_time,
@@ -111,7 +112,6 @@ zoo! {
         brachistochrone_constrained,
         bryson_denham_arc,
         bryson_denham_touch,
-        double_integrator_min_fuel,
         double_integrator_speed_limit,
         isoperimetric_dido,
         orbit_raising,
