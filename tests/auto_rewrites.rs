@@ -38,7 +38,7 @@ fn solved(run: &OcpRun, reference: f64, tol: f64) -> &OcpSolution {
 #[test]
 fn min_fuel_double_integrator_is_bang_off_bang_in_the_stated_control() {
     // J = tf - sqrt(tf^2 - 4 x0) = 3 - sqrt(5), u = -1 on [0, w], 0, +1 on [3 - w, 3],
-    // w = (3 - sqrt(5))/2; measured error 7.8e-10.
+    // w = (3 - sqrt(5))/2; measured error 6.0e-10.
     let ocp = load("zoo/double_integrator_min_fuel.toml");
     let run = solve(&ocp);
     let sol = solved(&run, 3.0 - 5.0_f64.sqrt(), 1e-5);
