@@ -99,6 +99,7 @@ macro_rules! zoo {
 
 zoo! {
     solves:
+        double_integrator_min_fuel,
         double_integrator_min_time,
         double_integrator_speed_limit,
         goddard,
@@ -113,7 +114,6 @@ zoo! {
         brachistochrone_constrained,
         bryson_denham_arc,
         bryson_denham_touch,
-        double_integrator_min_fuel,
         isoperimetric_dido,
         orbit_raising,
         two_link_tocp_constrained_plain,

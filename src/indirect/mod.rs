@@ -60,6 +60,7 @@ pub mod pipeline;
 pub mod plan;
 pub mod problem;
 pub mod regularize;
+mod rewrites;
 pub mod scop;
 pub mod settings;
 pub mod solution;

@@ -74,6 +74,9 @@ pub struct OcpRun {
     /// What the solver's designed continuation built and ran (`None`: the problem's own
     /// continuation or a single solve ran; see [`super::plan::designed_continuation`]).
     pub designed: Option<super::regularize::DesignedReport>,
+    /// The solver's exact rewrites of the stated problem ([`crate::ocp::Ocp::prepare_plain`];
+    /// empty: solved as stated). The solutions are in the stated problem's variables.
+    pub rewrites: Vec<crate::ocp::PlainRewrite>,
 }
 
 impl OcpRun {
@@ -254,6 +257,9 @@ pub fn solve_ocp(
     observer: Option<&mut dyn SolveObserver>,
 ) -> Result<OcpRun, SolveOcpError> {
     settings.validate()?;
+    if let Some(p) = super::rewrites::prepare(ocp, schedule) {
+        return super::rewrites::solve_prepared(ocp, &p, settings, schedule, observer);
+    }
     if *schedule == ScheduleChoice::ProblemDefault
         && super::plan::designed_continuation(ocp).is_some_and(|p| p.is_active())
     {
@@ -262,11 +268,17 @@ pub fn solve_ocp(
     let mut ind = Indirect::from_ocp(ocp, settings)?;
     let fallback = default_schedule();
     let has_homotopy = !ocp.homotopy.aux.is_empty() || ocp.homotopy.multiplier_scale.is_some();
+    // The stages of the solver's rewrites (`Ocp::prepare_plain`) when nothing else runs.
+    let rewrite_stages = ocp::Schedule {
+        name: "rewrites".into(),
+        stages: ocp.homotopy.solver_stages.clone(),
+    };
     let sched = match schedule {
         ScheduleChoice::SingleSolve => None,
         choice => find_schedule(ocp, choice)
             .map_err(SolveOcpError::UnknownSchedule)?
-            .or(has_homotopy.then_some(&fallback)),
+            .or(has_homotopy.then_some(&fallback))
+            .or((!rewrite_stages.stages.is_empty()).then_some(&rewrite_stages)),
     };
     check_stages(&ind, sched)?;
     let mut steps = Vec::new();
@@ -293,6 +305,7 @@ pub fn solve_ocp(
         attempts: out.attempts,
         regularization: None,
         designed: None,
+        rewrites: Vec::new(),
     })
 }
 

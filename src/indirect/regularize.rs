@@ -306,6 +306,9 @@ pub(crate) fn solve_designed(
                 },
             });
         }
+        // The stages of the solver's exact rewrites (`Ocp::prepare_plain`), at the first
+        // weight: e.g. the L1 weight 0 -> 1, a relaxed end value rho -> 0.
+        first.extend(ocp.homotopy.solver_stages.iter().cloned());
         if let Err(s) = run.run(first, Some(start))? {
             return Ok(Err(s));
         }
@@ -389,6 +392,7 @@ pub(crate) fn solve_designed(
             schedule,
             constraints: constraint_reports,
         }),
+        rewrites: Vec::new(),
     })
 }
 

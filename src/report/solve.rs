@@ -174,6 +174,10 @@ pub struct SolveSummary {
     /// without `[homotopy]` with a regularization or continued state constraints).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub designed_continuation: Option<DesignedSummary>,
+    /// The solver's exact rewrites of the stated problem (`Ocp::prepare_plain`: an `abs(u)`
+    /// split, a relaxed degenerate end value), one sentence each (absent when none).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub rewrites: Vec<String>,
 }
 
 /// `summary.json`'s `designed_continuation`: the stages the solver built and, per continued
@@ -385,6 +389,7 @@ impl SolveSummary {
             scop: None,
             regularization: run.regularization.as_ref().map(RegularizationSummary::new),
             designed_continuation: run.designed.as_ref().map(DesignedSummary::new),
+            rewrites: run.rewrites.iter().map(ToString::to_string).collect(),
         }
     }
 }
@@ -830,6 +835,7 @@ pub fn write_scop_outputs(
         attempts: 0,
         regularization: None,
         designed: None,
+        rewrites: Vec::new(),
     };
     let Some(sol) = run.solution.as_ref() else {
         let why = match &scop.status {
