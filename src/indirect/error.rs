@@ -88,6 +88,13 @@ pub enum PointDiagnostic {
         t: f64,
         /// The smallest pivot of the failed Cholesky factorization.
         pivot: f64,
+        /// Whether the model's running cost is already strictly convex in `u` (a control
+        /// regularization: the solver's, or one written in the file); then the message does
+        /// not suggest adding one.
+        regularized: bool,
+        /// Starts of the globalized minimization of `Lag` over the control set (0: the law
+        /// did not run it, `Lag_uu` being free of `u`).
+        starts: usize,
     },
     /// The active constraints at `t` cannot hold together.
     Infeasible {
@@ -108,13 +115,35 @@ pub enum PointDiagnostic {
 impl std::fmt::Display for PointDiagnostic {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            PointDiagnostic::NonConvex { t, pivot } => write!(
-                f,
-                "at t = {t}: the Hamiltonian is not strictly convex in the controls (Lag_uu not positive \
-                 definite, pivot {pivot:e}); the minimum condition has no unique solution (bang-bang or \
-                 singular arc). Add the regularization (1 - c + eps) |u|^2 to the running cost (paper eq 56) \
-                 and continue in c"
-            ),
+            PointDiagnostic::NonConvex {
+                t,
+                pivot,
+                regularized,
+                starts,
+            } => {
+                write!(f, "at t = {t}: the Hamiltonian is not strictly convex in the controls (Lag_uu not positive definite, pivot {pivot:e})")?;
+                if *starts > 0 {
+                    write!(
+                        f,
+                        "; the globalized minimization of H over the control set from {starts} starts ended at no \
+                         point where Lag_uu (reduced to the controls off their bounds) is positive definite"
+                    )?;
+                }
+                if *regularized {
+                    write!(
+                        f,
+                        "; the running cost is already strictly convex in the controls (a control regularization \
+                         is in the model), so the non-convexity comes from the costate terms at this iterate: a \
+                         larger regularization weight or a better guess of the costates is needed"
+                    )
+                } else {
+                    write!(
+                        f,
+                        "; the minimum condition has no unique solution (bang-bang or singular arc). Add the \
+                         regularization (1 - c + eps) |u|^2 to the running cost (paper eq 56) and continue in c"
+                    )
+                }
+            }
             PointDiagnostic::Infeasible { t, constraints } => write!(
                 f,
                 "at t = {t}: the constraints {} cannot all hold (empty feasible set of the control)",

@@ -117,6 +117,7 @@ impl IndirectBvp {
             inputs: inputs.clone(),
             u: l.u.clone(),
             mu: l.mu.clone(),
+            lag: conditions.lagrangian.clone(),
             lag_u: conditions.lag_u.clone(),
             lag_uu: conditions.lag_uu.clone(),
             h: conditions.h.clone(),
@@ -124,6 +125,7 @@ impl IndirectBvp {
             boxes: conditions.boxes.clone(),
             control_names: conditions.control_names.clone(),
             constraint_names: conditions.constraint_names.clone(),
+            regularized: super::law::running_cost_is_strictly_convex(&conditions, &constant_values),
         };
         let law = ControlLaw::new(&law_problem, settings)
             .map_err(|source| IndirectError::Compile { what: "the control law", source })?;

@@ -27,7 +27,10 @@
 
 mod solver;
 
-pub use solver::{ControlLaw, LawOutcome, LawProblem, LawWorkspace, Row, WarmStart, MAX_CONTROLS, MAX_ENUMERATED_SETS};
+pub use solver::{
+    is_strictly_convex_in, ControlLaw, LawOutcome, LawProblem, LawWorkspace, Row, WarmStart, MAX_CONTROLS,
+    MAX_ENUMERATED_SETS,
+};
 
 /// What to do where the boxes and the mixed constraints cannot hold together.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -102,4 +105,23 @@ impl Default for LawSettings {
             enumerate_dependent: true,
         }
     }
+}
+
+/// Whether the running cost `L = H(lambda = 0)` of `conditions` is strictly convex in the
+/// controls with a constant Hessian at the constants' values and `c = 0`
+/// ([`is_strictly_convex_in`]): the model carries a control regularization (the solver's
+/// `eps sum ((u - m)/r)^2`, or a term such as `(1 - c + eps) |u|^2` written in the file).
+pub(crate) fn running_cost_is_strictly_convex(conditions: &super::conditions::Conditions, constant_values: &[f64]) -> bool {
+    let l = &conditions.layout;
+    let zero: Vec<(crate::expr::Expr, crate::expr::Expr)> =
+        l.lambda.iter().map(|s| (s.clone(), crate::expr::Expr::zero())).collect();
+    let running = conditions.hamiltonian.substitute(&zero);
+    let lookup = |name: &str| {
+        if l.c.as_symbol() == Some(name) {
+            return Some(0.0);
+        }
+        let i = l.constants.iter().position(|s| s.as_symbol() == Some(name))?;
+        constant_values.get(i).copied()
+    };
+    is_strictly_convex_in(&running, &l.u, &lookup)
 }

@@ -6,6 +6,9 @@ use crate::expr::{jacobian, CompileError, Expr, Func1, Func2, Node, Tape, TapeSc
 use crate::indirect::linalg::{lu_factor, lu_solve, positive_definite, PD_REL};
 use crate::indirect::PointDiagnostic;
 
+mod global;
+pub use global::is_strictly_convex_in;
+
 /// Most active sets the enumeration of independent active sets tries at one point (a bound
 /// on the cost of the fallback; a point has a few rows, e.g. 2 controls and 6 rows give 22).
 pub const MAX_ENUMERATED_SETS: usize = 4096;
@@ -68,6 +71,9 @@ pub struct LawProblem {
     pub u: Vec<Expr>,
     /// The multiplier of each row of `h` (`Lag_u` depends on them).
     pub mu: Vec<Expr>,
+    /// `Lag = H + sum_k mu_k h_k` itself: the merit of the line search of the globalized
+    /// minimization (run where `Lag_uu` depends on `u`).
+    pub lag: Expr,
     /// `Lag_u` (one per control).
     pub lag_u: Vec<Expr>,
     /// `Lag_uu` (row-major, `r x r`); positive definite where the law is defined.
@@ -82,6 +88,10 @@ pub struct LawProblem {
     pub control_names: Vec<String>,
     /// Names of the rows of `h` (diagnostics).
     pub constraint_names: Vec<String>,
+    /// The objective already has a running cost strictly convex in `u` (a control
+    /// regularization: [`is_strictly_convex_in`] of `H` at zero costates): a non-convex
+    /// point's diagnostic then does not suggest adding one.
+    pub regularized: bool,
 }
 
 impl LawProblem {
@@ -102,6 +112,7 @@ impl LawProblem {
             lag = lag + m * h;
         }
         let lag_u = crate::expr::gradient(&lag, &u);
+        let regularized = is_strictly_convex_in(hamiltonian, &u, &|_| None);
         let lag_uu = jacobian(&lag_u, &u);
         let mut inputs = params.to_vec();
         inputs.extend(u.iter().cloned());
@@ -110,6 +121,7 @@ impl LawProblem {
             inputs,
             u,
             mu,
+            lag,
             lag_u,
             lag_uu,
             h: rows.iter().map(|(_, h, _)| h.clone()).collect(),
@@ -117,6 +129,7 @@ impl LawProblem {
             boxes: controls.iter().map(|(_, lo, hi)| (lo.clone(), hi.clone())).collect(),
             control_names: controls.iter().map(|(n, _, _)| (*n).to_owned()).collect(),
             constraint_names: rows.iter().map(|(n, _, _)| (*n).to_owned()).collect(),
+            regularized,
         }
     }
 }
@@ -177,6 +190,9 @@ pub struct LawWorkspace {
     pub(crate) mu_rows: Vec<f64>,
     u_prev: Vec<f64>,
     last_added: Option<usize>,
+    /// Output and scratch of the value tape (the globalized minimization's merit).
+    value_out: Vec<f64>,
+    s_value: TapeScratch,
 }
 
 impl LawWorkspace {
@@ -211,6 +227,17 @@ pub struct ControlLaw {
     /// `Lag_uu` and the rows' `u`-gradients do not depend on `u` (H quadratic, rows linear
     /// in u): Newton on an active set is exact in one step.
     linear_quadratic: bool,
+    /// `Lag_uu` depends on `u` (a control entering through sin/cos or another
+    /// non-polynomial term): each solve first runs the globalized minimization
+    /// ([`global`]) and checks `Lag_uu` reduced to the controls off their bounds.
+    curved: bool,
+    /// Per control: it enters `Lag` through a trigonometric function (the global check
+    /// samples one period around the local minimizer of an unbounded such control).
+    trig: Vec<bool>,
+    /// See [`LawProblem::regularized`].
+    regularized: bool,
+    /// Output `[Lag]`, the line search's merit.
+    value_tape: Tape,
     r: usize,
     nh: usize,
     /// Input positions of `u` and of `mu`.
@@ -295,11 +322,18 @@ impl ControlLaw {
             });
         let linear_quadratic =
             smooth_in_u && p.lag_uu.iter().flatten().all(free_of_u) && h_u.iter().flatten().all(free_of_u);
+        let curved = !closed_form && !p.lag_uu.iter().flatten().all(free_of_u);
+        let trig = p.u.iter().map(|ui| global::enters_trigonometrically(&p.lag, ui)).collect();
+        let value_tape = Tape::compile(std::slice::from_ref(&p.lag), &p.inputs)?;
         Ok(ControlLaw {
             rows,
             settings,
             closed_form,
             linear_quadratic,
+            curved,
+            trig,
+            regularized: p.regularized,
+            value_tape,
             r,
             nh,
             u_at,
@@ -333,6 +367,8 @@ impl ControlLaw {
             mu_rows: vec![0.0; nr],
             u_prev: vec![0.0; r],
             last_added: None,
+            value_out: vec![0.0; 1],
+            s_value: self.value_tape.scratch(),
         }
     }
 
@@ -404,7 +440,7 @@ impl ControlLaw {
         for (i, ui) in u.iter_mut().enumerate() {
             let b = w.law_out[r + i * r + i];
             if dmax == 0.0 || b.is_nan() || b <= PD_REL * dmax {
-                return Err(PointDiagnostic::NonConvex { t, pivot: b });
+                return Err(self.non_convex(t, b, 0));
             }
             let (jl, jh) = self.box_rows[i];
             let lo = jl.map_or(f64::NEG_INFINITY, |j| w.law_out[ob + j]);
@@ -537,8 +573,13 @@ impl ControlLaw {
         let mut prev_step = f64::INFINITY;
         for it in 0..s.max_newton_iterations {
             self.eval_law(w, u);
-            if let Err(pivot) = positive_definite(&w.law_out[r..r + r * r], r, &mut w.chol) {
-                return Err(PointDiagnostic::NonConvex { t, pivot });
+            let curvature = if self.curved {
+                self.reduced_positive_definite(w)
+            } else {
+                positive_definite(&w.law_out[r..r + r * r], r, &mut w.chol)
+            };
+            if let Err(pivot) = curvature {
+                return Err(self.non_convex(t, pivot, 0));
             }
             // Scales of the active rows: 1 / ||grad||.
             for q in 0..w.active.len() {
@@ -723,6 +764,12 @@ impl ControlLaw {
         }
         if self.closed_form {
             return self.closed_form_law(w, u, t);
+        }
+        if self.curved {
+            // Globalized start: the global minimizer of Lag over the box (mixed rows aside),
+            // with its binding bounds as the active set; the active-set Newton below then
+            // converges to the KKT point from there.
+            self.global_start(w, t)?;
         }
         u.copy_from_slice(&w.u_prev);
         for v in w.mu_rows.iter_mut() {

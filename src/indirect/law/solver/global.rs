@@ -1,0 +1,419 @@
+//! The globalized pointwise minimization for a law whose `Lag_uu` depends on `u` (a control
+//! entering through sin/cos or another non-polynomial term), where `Lag` has several
+//! stationary points in the control set and Newton from a fixed start can end at a maximum
+//! or an indefinite point.
+//!
+//! Each solve (mixed multipliers at 0, so `Lag = H`):
+//! 1. a descent from the warm start (the neighbouring point's control, projected on the
+//!    box): projected Newton on the free controls (Bertsekas, "Projected Newton methods for
+//!    optimization problems with simple constraints", SIAM J. Control Optim. 20, 1982) with
+//!    the Hessian made positive definite by a multiple of the identity (Nocedal & Wright,
+//!    Numerical Optimization, 2nd ed., 2006, Algorithm 3.3) and a backtracking Armijo line
+//!    search along the projection arc (ibid., Algorithm 3.1 and sec. 16.7);
+//! 2. a global check: `Lag` at the points of a grid over the box (one period around the
+//!    local minimizer for an unbounded control inside sin/cos); a sample below the local
+//!    minimum lies in another basin with a lower minimum, so a second descent starts from
+//!    the best sample and the lower of the two minima is taken. Two minima within
+//!    [`TIE_REL`] of each other in value: the warm start's is kept (the control stays
+//!    continuous in t; a deterministic pick).
+//!
+//! The minimizer found (with `Lag_uu` reduced to the controls off their bounds positive
+//! definite) and its binding bounds start the active-set Newton of [`ControlLaw`], which
+//! converges to the same KKT point as for a convex law and gives the multipliers.
+
+use super::{ControlLaw, LawWorkspace, Row, MAX_CONTROLS};
+use crate::expr::{hessian, Expr, Func1, Node};
+use crate::indirect::linalg::positive_definite;
+use crate::indirect::PointDiagnostic;
+
+/// Most iterations of one descent (from a start inside a basin, modified Newton converges
+/// quadratically in a few; the rest is the damped phase).
+const MAX_DESCENT_ITERATIONS: usize = 60;
+/// Sufficient-decrease constant of the Armijo condition (Nocedal & Wright, sec. 3.1: 1e-4).
+const ARMIJO_C1: f64 = 1e-4;
+/// Most step halvings of one line search (`2^-50` is below rounding of a unit step).
+const MAX_BACKTRACKS: usize = 50;
+/// A descent ends when a full Newton step on a positive definite reduced Hessian is below
+/// `DESCENT_TOL (1 + ||u||_inf)`: the active-set Newton polishes from there.
+const DESCENT_TOL: f64 = 1e-10;
+/// The smallest identity multiple of the modified Cholesky, relative to the largest
+/// diagonal entry (Nocedal & Wright, Algorithm 3.3: beta = 1e-3).
+const SHIFT_MIN_REL: f64 = 1e-3;
+/// Most points of the global check's grid (one `Lag` evaluation each).
+const MAX_SAMPLES: usize = 64;
+/// Most grid points per control (16 over a box, or over one period: 22.5 degrees apart).
+const MAX_SAMPLES_PER_CONTROL: usize = 16;
+/// Two minimizers whose unbounded trigonometric controls differ by whole periods and whose
+/// other controls agree to `SAME_POINT_REL (1 + |u|)` are the same point of the control set.
+const SAME_POINT_REL: f64 = 1e-6;
+/// Longest step of one descent iteration in an unbounded trigonometric control: half a
+/// period (a longer one only lands on a periodic image; the global check compares those).
+const MAX_TRIG_STEP: f64 = std::f64::consts::PI;
+/// Two values of `Lag` within `TIE_REL (1 + |Lag|)` count as equal (rounding of `Lag` at
+/// a minimum is about machine epsilon times its terms).
+const TIE_REL: f64 = 1e-10;
+
+/// Whether `e` is strictly convex in `u` with a constant Hessian: every entry of `e_uu`
+/// evaluates with `lookup` (a symbol it cannot resolve makes the answer false) and the
+/// matrix passes the Cholesky test. Used on `H` at zero costates, the running cost: true
+/// when the model carries a control regularization.
+#[must_use]
+pub fn is_strictly_convex_in(e: &Expr, u: &[Expr], lookup: &dyn Fn(&str) -> Option<f64>) -> bool {
+    let n = u.len();
+    if n == 0 {
+        return false;
+    }
+    let mut a = Vec::with_capacity(n * n);
+    for entry in hessian(e, u).iter().flatten() {
+        match entry.eval(lookup) {
+            Ok(v) if v.is_finite() => a.push(v),
+            _ => return false,
+        }
+    }
+    let mut work = vec![0.0; n * n];
+    positive_definite(&a, n, &mut work).is_ok()
+}
+
+/// Whether `u` occurs in `e` inside a sine, cosine or tangent.
+pub(super) fn enters_trigonometrically(e: &Expr, u: &Expr) -> bool {
+    e.postorder().iter().any(|n| match n.node() {
+        Node::Call1(Func1::Sin | Func1::Cos | Func1::Tan, a) => a.depends_on(u),
+        _ => false,
+    })
+}
+
+/// Solves `L L^T x = b` in place with the lower factor `L` of [`positive_definite`]
+/// (row-major `d x d`).
+fn cholesky_solve(l: &[f64], d: usize, b: &mut [f64]) {
+    for i in 0..d {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[i * d + k] * b[k];
+        }
+        b[i] = s / l[i * d + i];
+    }
+    for i in (0..d).rev() {
+        let mut s = b[i];
+        for k in i + 1..d {
+            s -= l[k * d + i] * b[k];
+        }
+        b[i] = s / l[i * d + i];
+    }
+}
+
+/// The box of the controls, `[-inf, inf]` on a side without a bound.
+struct ControlBox {
+    lo: [f64; MAX_CONTROLS],
+    hi: [f64; MAX_CONTROLS],
+}
+
+impl ControlBox {
+    fn project(&self, u: &mut [f64]) {
+        for (i, ui) in u.iter_mut().enumerate() {
+            *ui = ui.clamp(self.lo[i], self.hi[i]);
+        }
+    }
+}
+
+impl ControlLaw {
+    /// The diagnostic of a point where `Lag_uu` is not positive definite.
+    pub(super) fn non_convex(&self, t: f64, pivot: f64, starts: usize) -> PointDiagnostic {
+        PointDiagnostic::NonConvex {
+            t,
+            pivot,
+            regularized: self.regularized,
+            starts,
+        }
+    }
+
+    /// Cholesky test of `Lag_uu` (at the last evaluation) reduced to the controls that no
+    /// active box row fixes; with an active mixed row, of the whole `Lag_uu`.
+    pub(super) fn reduced_positive_definite(&self, w: &mut LawWorkspace) -> Result<(), f64> {
+        let r = self.r;
+        let mut free = [0_usize; MAX_CONTROLS];
+        let mixed = w.active.iter().any(|&j| matches!(self.rows[j], Row::Mixed { .. }));
+        let mut nf = 0;
+        for i in 0..r {
+            let fixed = !mixed && w.active.iter().any(|&j| match self.rows[j] {
+                Row::Lower { control } | Row::Upper { control } => control == i,
+                Row::Mixed { .. } => false,
+            });
+            if !fixed {
+                free[nf] = i;
+                nf += 1;
+            }
+        }
+        self.free_positive_definite(w, &free[..nf], 0.0)
+    }
+
+    /// Cholesky of `Lag_uu[F, F] + shift I` (the last evaluation) into `w.chol`.
+    fn free_positive_definite(&self, w: &mut LawWorkspace, free: &[usize], shift: f64) -> Result<(), f64> {
+        let (r, nf) = (self.r, free.len());
+        if nf == 0 {
+            return Ok(());
+        }
+        for (a, &i) in free.iter().enumerate() {
+            for (b, &k) in free.iter().enumerate() {
+                let diag = if a == b { shift } else { 0.0 };
+                w.kkt[a * nf + b] = w.law_out[r + i * r + k] + diag;
+            }
+        }
+        let LawWorkspace { kkt, chol, .. } = w;
+        positive_definite(kkt, nf, chol)
+    }
+
+    /// `Lag(u)` (mixed multipliers from `w.mu_rows`).
+    fn lag_value(&self, w: &mut LawWorkspace, u: &[f64]) -> f64 {
+        for (&k, &ui) in self.u_at.iter().zip(u) {
+            w.v[k] = ui;
+        }
+        for (j, row) in self.rows.iter().enumerate() {
+            if let Row::Mixed { index } = row {
+                w.v[self.mu_at[*index]] = w.mu_rows[j];
+            }
+        }
+        let LawWorkspace { v, value_out, s_value, .. } = w;
+        self.value_tape.eval(v, value_out, s_value);
+        value_out[0]
+    }
+
+    /// The box at the last evaluation of the law tape.
+    fn control_box(&self, w: &LawWorkspace) -> ControlBox {
+        let ob = self.off_bounds();
+        let mut b = ControlBox {
+            lo: [f64::NEG_INFINITY; MAX_CONTROLS],
+            hi: [f64::INFINITY; MAX_CONTROLS],
+        };
+        for (i, &(jl, jh)) in self.box_rows.iter().enumerate() {
+            if let Some(j) = jl {
+                b.lo[i] = w.law_out[ob + j];
+            }
+            if let Some(j) = jh {
+                b.hi[i] = w.law_out[ob + j];
+            }
+        }
+        b
+    }
+
+    /// Descent from `u` (in the box) to a local minimizer of `Lag` over the box (module
+    /// documentation, step 1). Returns `Lag` there and the Cholesky test of the reduced
+    /// `Lag_uu` (its smallest pivot when not positive definite).
+    fn descend(&self, w: &mut LawWorkspace, u: &mut [f64], bx: &ControlBox) -> (f64, Result<(), f64>) {
+        let r = self.r;
+        let mut f = self.lag_value(w, u);
+        let mut g = [0.0_f64; MAX_CONTROLS];
+        let mut dir = [0.0_f64; MAX_CONTROLS];
+        let mut trial = [0.0_f64; MAX_CONTROLS];
+        let mut free = [0_usize; MAX_CONTROLS];
+        let mut curvature = Err(f64::NAN);
+        for _ in 0..MAX_DESCENT_ITERATIONS {
+            self.eval_law(w, u);
+            g[..r].copy_from_slice(&w.law_out[..r]);
+            if !f.is_finite() || g[..r].iter().any(|v| !v.is_finite()) {
+                return (f64::NAN, Err(f64::NAN));
+            }
+            // Free controls: off their bounds, or on one with the gradient pointing inside.
+            let mut nf = 0;
+            for i in 0..r {
+                let binding = (u[i] <= bx.lo[i] && g[i] > 0.0) || (u[i] >= bx.hi[i] && g[i] < 0.0);
+                if !binding {
+                    free[nf] = i;
+                    nf += 1;
+                }
+            }
+            let free = &free[..nf];
+            if nf == 0 {
+                // A vertex with the gradient pointing out of the box: a KKT point.
+                return (f, Ok(()));
+            }
+            // Modified Cholesky: Lag_uu[F, F] + tau I positive definite (N&W Alg. 3.3).
+            curvature = self.free_positive_definite(w, free, 0.0);
+            let mut tau = 0.0;
+            if curvature.is_err() {
+                let dmax = free.iter().fold(0.0_f64, |m, &i| m.max(w.law_out[r + i * r + i].abs()));
+                let dmin = free.iter().fold(f64::INFINITY, |m, &i| m.min(w.law_out[r + i * r + i]));
+                let beta = SHIFT_MIN_REL * dmax.max(g[..r].iter().fold(0.0_f64, |m, v| m.max(v.abs()))).max(f64::MIN_POSITIVE);
+                tau = if dmin > 0.0 { beta } else { beta - dmin };
+                while self.free_positive_definite(w, free, tau).is_err() {
+                    tau *= 2.0;
+                    if !tau.is_finite() {
+                        return (f, curvature);
+                    }
+                }
+            }
+            for (a, &i) in free.iter().enumerate() {
+                trial[a] = -g[i];
+            }
+            cholesky_solve(&w.chol, nf, &mut trial[..nf]);
+            dir[..r].fill(0.0);
+            for (a, &i) in free.iter().enumerate() {
+                dir[i] = trial[a];
+            }
+            // Backtracking along the projection arc P(u + alpha d) (Armijo on Lag), from a
+            // step at most MAX_TRIG_STEP long in the unbounded trigonometric controls.
+            let trig_step = (0..r)
+                .filter(|&i| self.trig[i] && !(bx.lo[i].is_finite() && bx.hi[i].is_finite()))
+                .fold(0.0_f64, |m, i| m.max(dir[i].abs()));
+            let mut alpha = if trig_step > MAX_TRIG_STEP { MAX_TRIG_STEP / trig_step } else { 1.0 };
+            let mut accepted = None;
+            for _ in 0..MAX_BACKTRACKS {
+                for i in 0..r {
+                    trial[i] = u[i] + alpha * dir[i];
+                }
+                bx.project(&mut trial[..r]);
+                let decrease: f64 = (0..r).map(|i| g[i] * (trial[i] - u[i])).sum();
+                let ft = self.lag_value(w, &trial[..r]);
+                if ft.is_finite() && decrease <= 0.0 && ft <= f + ARMIJO_C1 * decrease {
+                    accepted = Some(ft);
+                    break;
+                }
+                alpha *= 0.5;
+            }
+            let Some(ft) = accepted else {
+                // No decrease left at rounding level: a stationary point of the box problem.
+                self.eval_law(w, u);
+                return (f, curvature);
+            };
+            let mut step = 0.0_f64;
+            let mut size = 0.0_f64;
+            for i in 0..r {
+                step = step.max((trial[i] - u[i]).abs());
+                size = size.max(trial[i].abs());
+            }
+            u.copy_from_slice(&trial[..r]);
+            f = ft;
+            if tau == 0.0 && step <= DESCENT_TOL * (1.0 + size) {
+                self.eval_law(w, u);
+                return (f, curvature);
+            }
+        }
+        self.eval_law(w, u);
+        (f, curvature)
+    }
+
+    /// The grid point of the global check with the lowest `Lag` (module documentation,
+    /// step 2), around the local minimizer `u`; `None` without a grid (no control to
+    /// sample, or too many controls for [`MAX_SAMPLES`] points).
+    fn best_sample(&self, w: &mut LawWorkspace, u: &[f64], bx: &ControlBox) -> Option<(f64, [f64; MAX_CONTROLS])> {
+        let r = self.r;
+        let bounded = |i: usize| bx.lo[i].is_finite() && bx.hi[i].is_finite() && bx.hi[i] > bx.lo[i];
+        let sampled = |i: usize| bounded(i) || self.trig[i];
+        let d = (0..r).filter(|&i| sampled(i)).count();
+        if d == 0 {
+            return None;
+        }
+        // Largest k with k^d <= MAX_SAMPLES.
+        let mut k = 1_usize;
+        while k < MAX_SAMPLES_PER_CONTROL && (k + 1).checked_pow(d as u32).is_some_and(|n| n <= MAX_SAMPLES) {
+            k += 1;
+        }
+        if k < 2 {
+            return None;
+        }
+        let mut digit = [0_usize; MAX_CONTROLS];
+        let mut point = [0.0_f64; MAX_CONTROLS];
+        let mut best: Option<(f64, [f64; MAX_CONTROLS])> = None;
+        loop {
+            for i in 0..r {
+                point[i] = if bounded(i) {
+                    bx.lo[i] + (bx.hi[i] - bx.lo[i]) * digit[i] as f64 / (k - 1) as f64
+                } else if self.trig[i] {
+                    // One period centred on the local minimizer.
+                    u[i] + std::f64::consts::TAU * (digit[i] as f64 / k as f64 - 0.5)
+                } else {
+                    u[i]
+                };
+            }
+            bx.project(&mut point[..r]);
+            let f = self.lag_value(w, &point[..r]);
+            if f.is_finite() && best.is_none_or(|(b, _)| f < b) {
+                best = Some((f, point));
+            }
+            // Next grid point (mixed radix over the sampled controls).
+            let mut i = 0;
+            loop {
+                while i < r && !sampled(i) {
+                    i += 1;
+                }
+                if i == r {
+                    return best;
+                }
+                digit[i] += 1;
+                if digit[i] < k {
+                    break;
+                }
+                digit[i] = 0;
+                i += 1;
+            }
+        }
+    }
+
+    /// Whether `a` and `b` differ only by whole periods `2 pi k` in the unbounded
+    /// trigonometric controls ([`SAME_POINT_REL`]): the same control direction, so the warm
+    /// start's representative is kept (the control stays continuous in t; a non-periodic
+    /// term such as a regularization `eps u^2` prefers one image by `O(eps)` only).
+    fn same_modulo_period(&self, a: &[f64], b: &[f64], bx: &ControlBox) -> bool {
+        (0..self.r).all(|i| {
+            let tol = SAME_POINT_REL * (1.0 + a[i].abs().max(b[i].abs()));
+            let mut d = b[i] - a[i];
+            if self.trig[i] && !(bx.lo[i].is_finite() && bx.hi[i].is_finite()) {
+                d -= std::f64::consts::TAU * (d / std::f64::consts::TAU).round();
+            }
+            d.abs() <= tol
+        })
+    }
+
+    /// The globalized start of a solve (module documentation): the global minimizer of
+    /// `Lag` over the box into `w.u_prev`, its binding bounds (and the warm start's mixed
+    /// rows) into `w.active`. Mixed multipliers are set to 0.
+    ///
+    /// # Errors
+    /// [`PointDiagnostic::NonConvex`] when no descent ends where the reduced `Lag_uu` is
+    /// positive definite.
+    pub(super) fn global_start(&self, w: &mut LawWorkspace, t: f64) -> Result<(), PointDiagnostic> {
+        let r = self.r;
+        w.mu_rows.fill(0.0);
+        let mut ua = [0.0_f64; MAX_CONTROLS];
+        ua[..r].copy_from_slice(&w.u_prev);
+        self.eval_law(w, &ua[..r]);
+        let bx = self.control_box(w);
+        for i in 0..r {
+            if !ua[i].is_finite() {
+                ua[i] = if bx.lo[i].is_finite() && bx.hi[i].is_finite() { 0.5 * (bx.lo[i] + bx.hi[i]) } else { 0.0 };
+            }
+        }
+        bx.project(&mut ua[..r]);
+        let (fa, ca) = self.descend(w, &mut ua[..r], &bx);
+        let mut starts = 1;
+        let mut chosen = (fa, ca, ua);
+        if let Some((fs, us)) = self.best_sample(w, &ua[..r], &bx) {
+            let tie = TIE_REL * (1.0 + fa.abs());
+            if !fa.is_finite() || ca.is_err() || fs < fa - tie {
+                let mut ub = us;
+                let (fb, cb) = self.descend(w, &mut ub[..r], &bx);
+                starts += 1;
+                let lower = !fa.is_finite() || fb < fa - tie;
+                if cb.is_ok() && (ca.is_err() || (lower && !self.same_modulo_period(&ua[..r], &ub[..r], &bx))) {
+                    chosen = (fb, cb, ub);
+                }
+            }
+        }
+        let (_, curvature, u) = chosen;
+        if let Err(pivot) = curvature {
+            return Err(self.non_convex(t, pivot, starts));
+        }
+        w.u_prev.copy_from_slice(&u[..r]);
+        self.eval_law(w, &u[..r]);
+        w.active.retain(|&j| matches!(self.rows[j], Row::Mixed { .. }));
+        for (i, &(jl, jh)) in self.box_rows.iter().enumerate() {
+            let g = w.law_out[i];
+            if let Some(j) = jl.filter(|_| u[i] <= bx.lo[i] && g > 0.0) {
+                w.active.push(j);
+            }
+            if let Some(j) = jh.filter(|_| u[i] >= bx.hi[i] && g < 0.0) {
+                w.active.push(j);
+            }
+        }
+        Ok(())
+    }
+}
