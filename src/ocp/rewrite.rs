@@ -139,11 +139,36 @@ impl Ocp {
         name
     }
 
+    /// Whether the control `name` occurs in the problem, and only as the argument of sine
+    /// and cosine (`sin(u)`, `cos(u)`): the Hamiltonian is then `2 pi` periodic in it.
+    #[must_use]
+    pub fn enters_periodically(&self, name: &str) -> bool {
+        fn only_in_sin_cos(e: &Expr, u: &Expr) -> bool {
+            if e == u {
+                return false;
+            }
+            if let crate::expr::Node::Call1(crate::expr::Func1::Sin | crate::expr::Func1::Cos, a) = e.node() {
+                if a == u {
+                    return true;
+                }
+            }
+            e.node().children().into_iter().all(|c| only_in_sin_cos(c, u))
+        }
+        let u = Expr::symbol(name);
+        let mut periodic = true;
+        self.for_each_expr(|_, e| periodic = periodic && only_in_sin_cos(e, &u));
+        periodic && self.uses_symbol(name)
+    }
+
     /// The problem with the control regularization of DESIGN 7.1 (the paper's eq 56): the
     /// term `eps * sum_i ((u_i - m_i) / r_i)^2` added to the running cost, `m_i = (lo + hi)/2`
     /// and `r_i = (hi - lo)/2` from `u_i`'s box (`m_i = 0`, `r_i = 1` where a side is
     /// unbounded), and `eps` a new constant of value `weight` under a fresh name
-    /// ([`REGULARIZATION_WEIGHT`]). The term is recorded in
+    /// ([`REGULARIZATION_WEIGHT`]). An unbounded control that enters only through its sine
+    /// and cosine ([`Ocp::enters_periodically`], an angle) gets `2 (1 - cos u_i)` instead:
+    /// the same curvature at 0, and `H` stays one sinusoid in `u_i` with a single minimizer
+    /// per period, where `u_i^2` would make the regularized control jump where the optimal
+    /// direction crosses `u_i = pi`. The term is recorded in
     /// [`crate::ocp::HomotopySpec::regularization`], so the solution's reported cost leaves it
     /// out.
     #[must_use]
@@ -156,6 +181,13 @@ impl Ocp {
                 (Some(lo), Some(hi)) => (0.5 * (lo + hi), 0.5 * (hi - lo)),
                 _ => (Expr::zero(), Expr::one()),
             };
+            let unbounded = u.lower.is_none() && u.upper.is_none();
+            if unbounded && self.enters_periodically(&u.name) {
+                // 2 (1 - cos u): the curvature of u^2 at 0, and H stays 2 pi periodic in u.
+                let cos = Expr::call1(crate::expr::Func1::Cos, &Expr::symbol(&u.name));
+                sum = sum + 2.0 * (1.0 - cos);
+                continue;
+            }
             sum = sum + ((Expr::symbol(&u.name) - m) / r).powi(2);
         }
         let term = Expr::symbol(&name) * sum;
