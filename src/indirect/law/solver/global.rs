@@ -11,11 +11,11 @@
 //!    Numerical Optimization, 2nd ed., 2006, Algorithm 3.3) and a backtracking Armijo line
 //!    search along the projection arc (ibid., Algorithm 3.1 and sec. 16.7);
 //! 2. a global check: `Lag` at the points of a grid over the box (one period around the
-//!    local minimizer for an unbounded control inside sin/cos); a sample below the local
-//!    minimum lies in another basin with a lower minimum, so a second descent starts from
-//!    the best sample and the lower of the two minima is taken. Two minima within
-//!    [`TIE_REL`] of each other in value: the warm start's is kept (the control stays
-//!    continuous in t; a deterministic pick).
+//!    local minimizer for an unbounded control inside sin/cos); a descent starts from each
+//!    of the lowest discrete local minima of the grid outside the first minimizer's cell,
+//!    and the lowest minimum is taken. Two minima within [`TIE_REL`] of each other in
+//!    value, or differing by whole periods of an unbounded angle: the warm start's is kept
+//!    (the control stays continuous in t; a deterministic pick).
 //!
 //! The minimizer found (with `Lag_uu` reduced to the controls off their bounds positive
 //! definite) and its binding bounds start the active-set Newton of [`ControlLaw`], which
@@ -43,6 +43,10 @@ const SHIFT_MIN_REL: f64 = 1e-3;
 const MAX_SAMPLES: usize = 64;
 /// Most grid points per control (16 over a box, or over one period: 22.5 degrees apart).
 const MAX_SAMPLES_PER_CONTROL: usize = 16;
+/// Most extra descents of the global check (from the lowest discrete minima of the grid).
+const MAX_EXTRA_DESCENTS: usize = 3;
+/// A start of the global check: `Lag` and the point.
+type Start = (f64, [f64; MAX_CONTROLS]);
 /// Two minimizers whose unbounded trigonometric controls differ by whole periods and whose
 /// other controls agree to `SAME_POINT_REL (1 + |u|)` are the same point of the control set.
 const SAME_POINT_REL: f64 = 1e-6;
@@ -291,16 +295,18 @@ impl ControlLaw {
         (f, curvature)
     }
 
-    /// The grid point of the global check with the lowest `Lag` (module documentation,
-    /// step 2), around the local minimizer `u`; `None` without a grid (no control to
-    /// sample, or too many controls for [`MAX_SAMPLES`] points).
-    fn best_sample(&self, w: &mut LawWorkspace, u: &[f64], bx: &ControlBox) -> Option<(f64, [f64; MAX_CONTROLS])> {
+    /// The starts of the global check (module documentation, step 2): the points of a grid
+    /// over the box (one period centred on `u` for an unbounded trigonometric control) that
+    /// are discrete local minima of `Lag` (no axis neighbour lower), lowest first, at most
+    /// [`MAX_EXTRA_DESCENTS`], leaving out those within one grid spacing of the local
+    /// minimizer `u` (its own basin). Returns how many were written into `out`.
+    fn grid_starts(&self, w: &mut LawWorkspace, u: &[f64], bx: &ControlBox, out: &mut [Start; MAX_EXTRA_DESCENTS]) -> usize {
         let r = self.r;
         let bounded = |i: usize| bx.lo[i].is_finite() && bx.hi[i].is_finite() && bx.hi[i] > bx.lo[i];
         let sampled = |i: usize| bounded(i) || self.trig[i];
         let d = (0..r).filter(|&i| sampled(i)).count();
         if d == 0 {
-            return None;
+            return 0;
         }
         // Largest k with k^d <= MAX_SAMPLES.
         let mut k = 1_usize;
@@ -308,44 +314,79 @@ impl ControlLaw {
             k += 1;
         }
         if k < 2 {
-            return None;
+            return 0;
         }
-        let mut digit = [0_usize; MAX_CONTROLS];
-        let mut point = [0.0_f64; MAX_CONTROLS];
-        let mut best: Option<(f64, [f64; MAX_CONTROLS])> = None;
-        loop {
+        let spacing = |i: usize| {
+            if bounded(i) {
+                (bx.hi[i] - bx.lo[i]) / (k - 1) as f64
+            } else {
+                std::f64::consts::TAU / k as f64
+            }
+        };
+        let point_at = |index: usize, point: &mut [f64; MAX_CONTROLS]| {
+            let mut rest = index;
             for i in 0..r {
-                point[i] = if bounded(i) {
-                    bx.lo[i] + (bx.hi[i] - bx.lo[i]) * digit[i] as f64 / (k - 1) as f64
-                } else if self.trig[i] {
-                    // One period centred on the local minimizer.
-                    u[i] + std::f64::consts::TAU * (digit[i] as f64 / k as f64 - 0.5)
+                point[i] = if sampled(i) {
+                    let q = rest % k;
+                    rest /= k;
+                    if bounded(i) {
+                        bx.lo[i] + spacing(i) * q as f64
+                    } else {
+                        u[i] + std::f64::consts::TAU * (q as f64 / k as f64 - 0.5)
+                    }
                 } else {
                     u[i]
                 };
             }
             bx.project(&mut point[..r]);
-            let f = self.lag_value(w, &point[..r]);
-            if f.is_finite() && best.is_none_or(|(b, _)| f < b) {
-                best = Some((f, point));
+        };
+        let n = k.pow(d as u32);
+        let mut values = [f64::NAN; MAX_SAMPLES];
+        let mut point = [0.0_f64; MAX_CONTROLS];
+        for (index, v) in values.iter_mut().enumerate().take(n) {
+            point_at(index, &mut point);
+            *v = self.lag_value(w, &point[..r]);
+        }
+        let mut count = 0;
+        for index in 0..n {
+            let v = values[index];
+            if !v.is_finite() {
+                continue;
             }
-            // Next grid point (mixed radix over the sampled controls).
-            let mut i = 0;
-            loop {
-                while i < r && !sampled(i) {
-                    i += 1;
-                }
-                if i == r {
-                    return best;
-                }
-                digit[i] += 1;
-                if digit[i] < k {
+            // A discrete local minimum: no axis neighbour lower (ties: the lower index wins).
+            let mut stride = 1;
+            let mut minimum = true;
+            for _ in 0..d {
+                let q = (index / stride) % k;
+                let lower = |m: usize| values[m] < v || (values[m] == v && m < index);
+                if (q > 0 && lower(index - stride)) || (q + 1 < k && lower(index + stride)) {
+                    minimum = false;
                     break;
                 }
-                digit[i] = 0;
-                i += 1;
+                stride *= k;
+            }
+            if !minimum {
+                continue;
+            }
+            point_at(index, &mut point);
+            if (0..r).all(|i| !sampled(i) || (point[i] - u[i]).abs() <= spacing(i)) {
+                continue;
+            }
+            // Insert sorted by value, keeping the lowest MAX_EXTRA_DESCENTS.
+            let mut pos = count;
+            while pos > 0 && out[pos - 1].0 > v {
+                pos -= 1;
+            }
+            if pos < MAX_EXTRA_DESCENTS {
+                let last = count.min(MAX_EXTRA_DESCENTS - 1);
+                for m in (pos..last).rev() {
+                    out[m + 1] = out[m];
+                }
+                out[pos] = (v, point);
+                count = (count + 1).min(MAX_EXTRA_DESCENTS);
             }
         }
+        count
     }
 
     /// Whether `a` and `b` differ only by whole periods `2 pi k` in the unbounded
@@ -386,16 +427,17 @@ impl ControlLaw {
         let (fa, ca) = self.descend(w, &mut ua[..r], &bx);
         let mut starts = 1;
         let mut chosen = (fa, ca, ua);
-        if let Some((fs, us)) = self.best_sample(w, &ua[..r], &bx) {
-            let tie = TIE_REL * (1.0 + fa.abs());
-            if !fa.is_finite() || ca.is_err() || fs < fa - tie {
-                let mut ub = us;
-                let (fb, cb) = self.descend(w, &mut ub[..r], &bx);
-                starts += 1;
-                let lower = !fa.is_finite() || fb < fa - tie;
-                if cb.is_ok() && (ca.is_err() || (lower && !self.same_modulo_period(&ua[..r], &ub[..r], &bx))) {
-                    chosen = (fb, cb, ub);
-                }
+        let mut grid = [(0.0, [0.0; MAX_CONTROLS]); MAX_EXTRA_DESCENTS];
+        let count = self.grid_starts(w, &ua[..r], &bx, &mut grid);
+        for &(_, start) in &grid[..count] {
+            let mut ub = start;
+            let (fb, cb) = self.descend(w, &mut ub[..r], &bx);
+            starts += 1;
+            let (fc, cc, _) = chosen;
+            let tie = TIE_REL * (1.0 + fc.abs());
+            let lower = !fc.is_finite() || fb < fc - tie;
+            if cb.is_ok() && (cc.is_err() || (lower && !self.same_modulo_period(&ua[..r], &ub[..r], &bx))) {
+                chosen = (fb, cb, ub);
             }
         }
         let (_, curvature, u) = chosen;
