@@ -418,9 +418,9 @@ impl ControlLaw {
         ua[..r].copy_from_slice(&w.u_prev);
         self.eval_law(w, &ua[..r]);
         let bx = self.control_box(w);
-        for i in 0..r {
-            if !ua[i].is_finite() {
-                ua[i] = if bx.lo[i].is_finite() && bx.hi[i].is_finite() { 0.5 * (bx.lo[i] + bx.hi[i]) } else { 0.0 };
+        for (i, ui) in ua[..r].iter_mut().enumerate() {
+            if !ui.is_finite() {
+                *ui = if bx.lo[i].is_finite() && bx.hi[i].is_finite() { 0.5 * (bx.lo[i] + bx.hi[i]) } else { 0.0 };
             }
         }
         bx.project(&mut ua[..r]);
