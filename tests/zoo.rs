@@ -103,9 +103,11 @@ zoo! {
         goddard,
         one_link_min_time,
         one_link_plain,
+        orbit_raising,
         rayleigh_bounded,
         rayleigh_mixed,
-        two_link_tocp_plain;
+        two_link_tocp_plain,
+        zermelo;
     pending:
         brachistochrone,
         brachistochrone_constrained,
@@ -114,10 +116,8 @@ zoo! {
         double_integrator_min_fuel,
         double_integrator_speed_limit,
         isoperimetric_dido,
-        orbit_raising,
         two_link_tocp_constrained_plain,
         van_der_pol_plain,
-        zermelo,
 }
 
 #[test]
