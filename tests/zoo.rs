@@ -99,6 +99,8 @@ macro_rules! zoo {
 
 zoo! {
     solves:
+        brachistochrone,
+        brachistochrone_constrained,
         double_integrator_min_time,
         goddard,
         one_link_min_time,
@@ -109,8 +111,6 @@ zoo! {
         two_link_tocp_plain,
         zermelo;
     pending:
-        brachistochrone,
-        brachistochrone_constrained,
         bryson_denham_arc,
         bryson_denham_touch,
         double_integrator_min_fuel,

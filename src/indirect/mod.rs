@@ -50,6 +50,7 @@
 
 pub mod conditions;
 pub mod derive;
+mod guess;
 mod error;
 mod from_ocp;
 pub mod law;

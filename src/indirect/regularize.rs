@@ -166,6 +166,7 @@ pub(crate) fn solve_regularized(
     let mut steps: Vec<HomotopyStep> = Vec::new();
     let mut attempts = 0;
     let mut start: Option<BvpGuess> = Some(ind.line_guess(super::pipeline::ZERO_GUESS_NODES));
+    let mut simulated = false;
     let mut last: Option<BvpSolution> = None;
     // (eps, true cost) at the end of each completed decade, and at EPS_START.
     let mut decade_costs: Vec<f64> = Vec::new();
@@ -192,6 +193,15 @@ pub(crate) fn solve_regularized(
             last.clone_from(&out.last);
         }
         if out.status != RunStatus::Solved {
+            // Nothing converged from the line guess: once more from the simulated path.
+            if last.is_none() && !simulated {
+                simulated = true;
+                if let Some(g) = ind.simulated_guess(super::pipeline::ZERO_GUESS_NODES) {
+                    observer.offset -= batch.stages.len();
+                    start = Some(g);
+                    continue;
+                }
+            }
             break (out.status, out.stop, RegularizationEnd::Stalled);
         }
         if let Some(j) = steps.last().map(|s| s.solution.cost) {
