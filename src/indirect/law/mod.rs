@@ -21,6 +21,14 @@
 //! only and a diagonal `Lag_uu` free of `u`, the closed form (solve `H_u = 0`, saturate;
 //! eqs 21-22) replaces the iteration.
 //!
+//! Where `Lag_uu` depends on `u` (a control inside sin/cos or another non-polynomial
+//! term: several stationary points, `Lag_uu` indefinite away from the minimizer), each
+//! solve first runs a globalized minimization of `Lag` over the box (projected modified
+//! Newton with an Armijo line search from the warm start, and a grid check with further
+//! descents so that the global minimizer is taken; `solver::global`), and the active-set
+//! method starts from its minimizer, with `Lag_uu` reduced to the controls off their
+//! bounds required positive definite there. A law with `Lag_uu` free of `u` never runs it.
+//!
 //! The problem is compiled once ([`ControlLaw::new`] from a [`LawProblem`]); everything
 //! that changes per call lives in the caller's [`LawWorkspace`] (tape inputs, scratch,
 //! multipliers) and [`WarmStart`], so a [`ControlLaw`] is immutable, `Send` and `Sync`.
