@@ -102,6 +102,7 @@ zoo! {
         brachistochrone,
         brachistochrone_constrained,
         double_integrator_min_time,
+        double_integrator_speed_limit,
         goddard,
         one_link_min_time,
         one_link_plain,
@@ -109,15 +110,14 @@ zoo! {
         rayleigh_bounded,
         rayleigh_mixed,
         two_link_tocp_plain,
+        van_der_pol_plain,
         zermelo;
     pending:
         bryson_denham_arc,
         bryson_denham_touch,
         double_integrator_min_fuel,
-        double_integrator_speed_limit,
         isoperimetric_dido,
         two_link_tocp_constrained_plain,
-        van_der_pol_plain,
 }
 
 #[test]

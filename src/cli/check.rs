@@ -12,7 +12,12 @@ use pontryagin::problem_file::{GuessSpec, Problem};
 pub fn run(file: &Path) -> Result<ExitCode> {
     let Some(problem) = super::read(file)? else { return Ok(ExitCode::FAILURE) };
     match problem {
-        Problem::Ocp(ocp) => outln!("{ocp}")?,
+        Problem::Ocp(ocp) => {
+            outln!("{ocp}")?;
+            if let Some(plan) = pontryagin::indirect::designed_continuation(&ocp).filter(|p| p.is_active()) {
+                outln!("{}", plan.to_string().trim_end())?;
+            }
+        }
         Problem::Bvp(b) => {
             outln!("{}", b.model)?;
             let guess = match &b.model.guess {
