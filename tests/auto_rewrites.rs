@@ -96,8 +96,6 @@ fn an_l1_cost_on_an_unbounded_control_splits_on_either_side() {
 }
 
 #[test]
-#[ignore = "needs the globalized control law (issue #15 item 4, branch `trig`): the plain \
-            active-set Newton of the law cycles on sqrt(1 + u^2) at eps ~ 0.02; passes with it"]
 fn dido_reaches_the_circular_arc_with_the_length_met() {
     // J = -(pi/8 - 1/4), the arc of half-angle pi/4, slope 1 at the ends.
     let ocp = load("zoo/isoperimetric_dido.toml");

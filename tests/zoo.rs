@@ -99,25 +99,25 @@ macro_rules! zoo {
 
 zoo! {
     solves:
+        brachistochrone,
+        brachistochrone_constrained,
         double_integrator_min_fuel,
         double_integrator_min_time,
         double_integrator_speed_limit,
         goddard,
+        isoperimetric_dido,
         one_link_min_time,
         one_link_plain,
+        orbit_raising,
         rayleigh_bounded,
         rayleigh_mixed,
         two_link_tocp_plain,
-        van_der_pol_plain;
+        van_der_pol_plain,
+        zermelo;
     pending:
-        brachistochrone,
-        brachistochrone_constrained,
         bryson_denham_arc,
         bryson_denham_touch,
-        isoperimetric_dido,
-        orbit_raising,
         two_link_tocp_constrained_plain,
-        zermelo,
 }
 
 #[test]

@@ -51,6 +51,7 @@
 pub mod conditions;
 pub mod constraint_phase;
 pub mod derive;
+mod guess;
 mod error;
 mod from_ocp;
 pub mod law;

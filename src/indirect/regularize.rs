@@ -309,8 +309,16 @@ pub(crate) fn solve_designed(
         // The stages of the solver's exact rewrites (`Ocp::prepare_plain`), at the first
         // weight: e.g. the L1 weight 0 -> 1, a relaxed end value rho -> 0.
         first.extend(ocp.homotopy.solver_stages.iter().cloned());
-        if let Err(s) = run.run(first, Some(start))? {
-            return Ok(Err(s));
+        if let Err(s) = run.run(first.clone(), Some(start))? {
+            // Nothing converged from the line guess: once more from the simulated path.
+            let retry = run.last.is_none().then(|| run.ind.simulated_guess(super::pipeline::ZERO_GUESS_NODES));
+            let Some(guess) = retry.flatten() else {
+                return Ok(Err(s));
+            };
+            run.observer.offset -= first.len();
+            if let Err(s) = run.run(first, Some(guess))? {
+                return Ok(Err(s));
+            }
         }
         // Phase 2: the state constraints.
         if plan.constraints.iter().any(|c| c.continued) {

@@ -21,13 +21,24 @@
 //! only and a diagonal `Lag_uu` free of `u`, the closed form (solve `H_u = 0`, saturate;
 //! eqs 21-22) replaces the iteration.
 //!
+//! Where `Lag_uu` depends on `u` (a control inside sin/cos or another non-polynomial
+//! term: several stationary points, `Lag_uu` indefinite away from the minimizer), each
+//! solve first runs a globalized minimization of `Lag` over the box (projected modified
+//! Newton with an Armijo line search from the warm start, and a grid check with further
+//! descents so that the global minimizer is taken; `solver::global`), and the active-set
+//! method starts from its minimizer, with `Lag_uu` reduced to the controls off their
+//! bounds required positive definite there. A law with `Lag_uu` free of `u` never runs it.
+//!
 //! The problem is compiled once ([`ControlLaw::new`] from a [`LawProblem`]); everything
 //! that changes per call lives in the caller's [`LawWorkspace`] (tape inputs, scratch,
 //! multipliers) and [`WarmStart`], so a [`ControlLaw`] is immutable, `Send` and `Sync`.
 
 mod solver;
 
-pub use solver::{ControlLaw, LawOutcome, LawProblem, LawWorkspace, Row, WarmStart, MAX_CONTROLS, MAX_ENUMERATED_SETS};
+pub use solver::{
+    is_strictly_convex_in, ControlLaw, LawOutcome, LawProblem, LawWorkspace, Row, WarmStart, MAX_CONTROLS,
+    MAX_ENUMERATED_SETS,
+};
 
 /// What to do where the boxes and the mixed constraints cannot hold together.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -102,4 +113,23 @@ impl Default for LawSettings {
             enumerate_dependent: true,
         }
     }
+}
+
+/// Whether the running cost `L = H(lambda = 0)` of `conditions` is strictly convex in the
+/// controls with a constant Hessian at the constants' values and `c = 0`
+/// ([`is_strictly_convex_in`]): the model carries a control regularization (the solver's
+/// `eps sum ((u - m)/r)^2`, or a term such as `(1 - c + eps) |u|^2` written in the file).
+pub(crate) fn running_cost_is_strictly_convex(conditions: &super::conditions::Conditions, constant_values: &[f64]) -> bool {
+    let l = &conditions.layout;
+    let zero: Vec<(crate::expr::Expr, crate::expr::Expr)> =
+        l.lambda.iter().map(|s| (s.clone(), crate::expr::Expr::zero())).collect();
+    let running = conditions.hamiltonian.substitute(&zero);
+    let lookup = |name: &str| {
+        if l.c.as_symbol() == Some(name) {
+            return Some(0.0);
+        }
+        let i = l.constants.iter().position(|s| s.as_symbol() == Some(name))?;
+        constant_values.get(i).copied()
+    };
+    is_strictly_convex_in(&running, &l.u, &lookup)
 }
