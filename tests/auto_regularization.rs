@@ -6,33 +6,15 @@
 //! the reference's own error estimate. A file with `[homotopy]`, and a plain problem whose
 //! H is strictly convex in u, get no regularization.
 
-use std::path::PathBuf;
+mod zoo_common;
 
 use pontryagin::indirect::regularize::{needs_regularization, EPS_FLOOR, EPS_START};
-use pontryagin::indirect::{solve_ocp, OcpRun, RegularizationEnd, RunStatus, SolveSettings};
-use pontryagin::ocp::Ocp;
-use pontryagin::problem_file::{read_problem_file, Problem};
-use pontryagin::ScheduleChoice;
-
-fn load(rel: &str) -> Ocp {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples").join(rel);
-    match read_problem_file(&path) {
-        Ok(Problem::Ocp(o)) => *o,
-        Ok(Problem::Bvp(_)) => panic!("{rel} is a plain BVP file"),
-        Err(e) => panic!("{rel} does not parse:\n{e}"),
-    }
-}
-
-fn solve(ocp: &Ocp) -> OcpRun {
-    solve_ocp(ocp, &SolveSettings::default(), &ScheduleChoice::ProblemDefault, None)
-        .unwrap_or_else(|e| panic!("{}: refused: {e}", ocp.name))
-}
+use pontryagin::indirect::{OcpRun, RegularizationEnd, RunStatus};
+use zoo_common::{load, solve, zoo_entry};
 
 /// `(value, error estimate)` of `name` in bench/reference/zoo_reference.json.
 fn zoo_reference(name: &str) -> (f64, f64) {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("bench/reference/zoo_reference.json");
-    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    let e = &json[name];
+    let e = zoo_entry(name);
     (e["value"].as_f64().unwrap(), e["error_estimate"].as_f64().unwrap())
 }
 

@@ -3,27 +3,12 @@
 //! solved as `pontryagin solve FILE` does (default settings, the problem's default
 //! schedule) against closed forms, with the solution in the stated variables.
 
-use std::path::PathBuf;
+mod zoo_common;
 
 use pontryagin::expr::abs;
-use pontryagin::indirect::{solve_ocp, OcpRun, OcpSolution, RunStatus, SolveSettings};
+use pontryagin::indirect::{OcpRun, OcpSolution, RunStatus};
 use pontryagin::ocp::{Ocp, PlainRewrite, RelaxedOrigin};
-use pontryagin::problem_file::{read_problem_file, Problem};
-use pontryagin::ScheduleChoice;
-
-fn load(rel: &str) -> Ocp {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples").join(rel);
-    match read_problem_file(&path) {
-        Ok(Problem::Ocp(o)) => *o,
-        Ok(Problem::Bvp(_)) => panic!("{rel} is a plain BVP file"),
-        Err(e) => panic!("{rel} does not parse:\n{e}"),
-    }
-}
-
-fn solve(ocp: &Ocp) -> OcpRun {
-    solve_ocp(ocp, &SolveSettings::default(), &ScheduleChoice::ProblemDefault, None)
-        .unwrap_or_else(|e| panic!("{}: refused: {e}", ocp.name))
-}
+use zoo_common::{load, solve};
 
 /// Asserts a solved run whose cost is within `tol` (relative to `max(1, |J|)`) of
 /// `reference` and returns its solution.

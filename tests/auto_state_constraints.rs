@@ -5,26 +5,11 @@
 //! Zoo files solved as `pontryagin solve FILE` does, against their references; tolerances
 //! about 3x the error measured on 2 shared cores.
 
-use std::path::PathBuf;
+mod zoo_common;
 
-use pontryagin::indirect::{designed_continuation, solve_ocp, OcpRun, RunStatus, SolveSettings};
-use pontryagin::ocp::{parse_ocp, Ocp, StateConstraintMethod, DEFAULT_LOOKAHEAD_DT};
-use pontryagin::problem_file::{read_problem_file, Problem};
-use pontryagin::ScheduleChoice;
-
-fn load(rel: &str) -> Ocp {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples").join(rel);
-    match read_problem_file(&path) {
-        Ok(Problem::Ocp(o)) => *o,
-        Ok(Problem::Bvp(_)) => panic!("{rel} is a plain BVP file"),
-        Err(e) => panic!("{rel} does not parse:\n{e}"),
-    }
-}
-
-fn solve(ocp: &Ocp) -> OcpRun {
-    solve_ocp(ocp, &SolveSettings::default(), &ScheduleChoice::ProblemDefault, None)
-        .unwrap_or_else(|e| panic!("{}: refused: {e}", ocp.name))
-}
+use pontryagin::indirect::{designed_continuation, OcpRun, RunStatus};
+use pontryagin::ocp::{parse_ocp, StateConstraintMethod, DEFAULT_LOOKAHEAD_DT};
+use zoo_common::{load, solve};
 
 /// Solves the zoo file `name`, asserts a converged run with every continued constraint at
 /// its stated `dt` and a cost within `tol` (relative to `max(1, |J_ref|)`) of `reference`.

@@ -8,12 +8,12 @@
 //! A file in [`PENDING`] does not solve yet; its test asserts the failure is honest (a run
 //! that says `converged` has the reference value), so a wrong optimum fails either way.
 
+mod zoo_common;
+
 use std::path::PathBuf;
 
-use pontryagin::indirect::{solve_ocp, RunStatus, SolveSettings};
-use pontryagin::ocp::Ocp;
-use pontryagin::problem_file::{read_problem_file, Problem};
-use pontryagin::ScheduleChoice;
+use pontryagin::indirect::RunStatus;
+use zoo_common::{load, zoo_entry};
 
 /// The acceptance tolerance of issue #15 (relative to `max(1, |J_ref|)`).
 const ZOO_TOLERANCE: f64 = 1e-5;
@@ -29,21 +29,10 @@ const OTHER_REFERENCES: &[(&str, f64, &str)] = &[
     ("two_link_tocp_constrained_plain", 1.327_282_785, "docs/robots.md"),
 ];
 
-fn load(name: &str) -> Ocp {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("examples/zoo/{name}.toml"));
-    match read_problem_file(&path) {
-        Ok(Problem::Ocp(o)) => *o,
-        Ok(Problem::Bvp(_)) => panic!("{name} is a plain BVP file"),
-        Err(e) => panic!("{name} does not parse:\n{e}"),
-    }
-}
-
 /// The reference cost of `name`: the analytic value if the JSON has one, else its direct
 /// value, else [`OTHER_REFERENCES`].
 fn reference(name: &str) -> f64 {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("bench/reference/zoo_reference.json");
-    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    let e = &json[name];
+    let e = zoo_entry(name);
     if let Some(v) = e["analytic"].as_f64().or_else(|| e["value"].as_f64()) {
         return v;
     }
@@ -56,9 +45,7 @@ fn reference(name: &str) -> f64 {
 
 /// Solves `name` with the defaults; `(status, cost of the last converged solution, error)`.
 fn solve(name: &str) -> (RunStatus, Option<f64>, Option<f64>) {
-    let ocp = load(name);
-    let run = solve_ocp(&ocp, &SolveSettings::default(), &ScheduleChoice::ProblemDefault, None)
-        .unwrap_or_else(|e| panic!("{name}: refused: {e}"));
+    let run = zoo_common::solve(&load(&format!("zoo/{name}.toml")));
     let r = reference(name);
     let cost = run.solution.as_ref().map(|s| s.cost);
     let err = cost.map(|j| (j - r).abs() / r.abs().max(1.0));

@@ -130,13 +130,7 @@ impl Ocp {
                 || self.parameters.iter().any(|k| k.name == n)
                 || self.uses_symbol(n)
         };
-        let mut name = base.to_owned();
-        let mut k = 2;
-        while taken(&name) {
-            name = format!("{base}{k}");
-            k += 1;
-        }
-        name
+        first_free_name(base, taken)
     }
 
     /// Whether the control `name` occurs in the problem, and only as the argument of sine
@@ -263,6 +257,17 @@ fn cholesky_succeeds(a: &mut [f64], n: usize) -> bool {
         }
     }
     true
+}
+
+/// `base`, else `base2`, `base3`, ...: the first that `taken` refuses.
+pub(crate) fn first_free_name(base: &str, taken: impl Fn(&str) -> bool) -> String {
+    let mut name = base.to_owned();
+    let mut k = 2;
+    while taken(&name) {
+        name = format!("{base}{k}");
+        k += 1;
+    }
+    name
 }
 
 #[cfg(test)]

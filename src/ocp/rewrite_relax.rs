@@ -193,13 +193,7 @@ impl Ocp {
                 || self.integral_constraints.iter().any(|c| c.name == n)
                 || self.boundary_equations.iter().any(|c| c.name == n)
         };
-        let mut name = base.to_owned();
-        let mut k = 2;
-        while taken(&name) {
-            name = format!("{base}{k}");
-            k += 1;
-        }
-        name
+        super::rewrite::first_free_name(base, taken)
     }
 }
 
