@@ -116,7 +116,8 @@ pub struct Reached {
 pub struct SolveSummary {
     /// The problem's name (`Ocp::name`).
     pub problem: String,
-    /// `converged`, or the failure: `step_below_minimum`, `max_steps`, `value_failed`.
+    /// `converged`, or the failure: `step_below_minimum`, `max_steps`, `value_failed`, or
+    /// `interrupted` (SIGINT/SIGTERM; see [`StopReason::Interrupted`]).
     pub status: &'static str,
     /// Why it failed (absent when converged).
     #[serde(skip_serializing_if = "Option::is_none")]
