@@ -41,3 +41,22 @@ fn a_nan_from_a_constant_in_a_constraint_is_located() {
 fn finite_constant_parts_pass() {
     assert_eq!(check("ok", "u^2 + ln(2) + x*sqrt(-k)", Some("x <= 2 - sqrt(-k)")), "");
 }
+
+/// A constraint that is NaN along the solution (here `sqrt(v - 5)` with `v` near 0) is an
+/// error of the control law naming it, not a row silently ignored (NaN never compares as
+/// violated) and a `converged` run.
+#[test]
+fn a_constraint_nan_along_the_path_stops_the_solve_naming_it() {
+    use pontryagin::indirect::{solve_ocp, RunStatus, SolveSettings};
+    use pontryagin::problem_file::{parse_problem, Problem};
+    use pontryagin::ScheduleChoice;
+    let text = "[ocp]\nname = \"nanrow\"\ntf = 1.0\n\n[states]\nx = { initial = 0.0, final = 1.0 }\n\
+                v = { initial = 0.0, final = 0.0 }\n\n[controls]\nu = {}\n\n[dynamics]\nx = \"v\"\nv = \"u\"\n\n\
+                [cost]\nrunning = \"u^2\"\n\n[[state_constraint]]\nname = \"ceiling\"\nconstraint = \"x <= sqrt(v - 5)\"\n";
+    let Ok(Problem::Ocp(ocp)) = parse_problem("nanrow.toml", text) else { panic!("parses") };
+    let run = solve_ocp(&ocp, &SolveSettings::default(), &ScheduleChoice::ProblemDefault, None).unwrap();
+    let RunStatus::Stopped { diagnostic, .. } = &run.status else { panic!("converged: {:?}", run.status) };
+    let d = diagnostic.as_deref().unwrap_or_default();
+    assert!(d.contains("the constraint `ceiling`") && d.contains("is not finite (NaN)"), "{d}");
+    assert!(run.optimum().is_none());
+}

@@ -103,6 +103,16 @@ pub enum PointDiagnostic {
         /// Names of the conflicting constraints.
         constraints: Vec<String>,
     },
+    /// A constraint row of the law is not finite at the minimizer (e.g. `sqrt` of a negative
+    /// state expression).
+    NonFiniteRow {
+        /// Time.
+        t: f64,
+        /// The constraint's name.
+        constraint: String,
+        /// Its value (NaN or infinite).
+        value: f64,
+    },
     /// The active-set iteration did not settle.
     NoConvergence {
         /// Time.
@@ -148,6 +158,10 @@ impl std::fmt::Display for PointDiagnostic {
                 f,
                 "at t = {t}: the constraints {} cannot all hold (empty feasible set of the control)",
                 constraints.join(", ")
+            ),
+            PointDiagnostic::NonFiniteRow { t, constraint, value } => write!(
+                f,
+                "at t = {t}: the constraint {constraint} is not finite ({value}) at the control law's minimizer"
             ),
             PointDiagnostic::NoConvergence { t, iterations } => write!(
                 f,

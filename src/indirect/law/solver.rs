@@ -440,7 +440,7 @@ impl ControlLaw {
         for (i, ui) in u.iter_mut().enumerate() {
             let b = w.law_out[r + i * r + i];
             if dmax == 0.0 || b.is_nan() || b <= PD_REL * dmax {
-                return Err(self.non_convex(t, b, 0));
+                return Err(self.non_convex(w, t, b, 0));
             }
             let (jl, jh) = self.box_rows[i];
             let lo = jl.map_or(f64::NEG_INFINITY, |j| w.law_out[ob + j]);
@@ -579,7 +579,7 @@ impl ControlLaw {
                 positive_definite(&w.law_out[r..r + r * r], r, &mut w.chol)
             };
             if let Err(pivot) = curvature {
-                return Err(self.non_convex(t, pivot, 0));
+                return Err(self.non_convex(w, t, pivot, 0));
             }
             // Scales of the active rows: 1 / ||grad||.
             for q in 0..w.active.len() {
@@ -839,6 +839,15 @@ impl ControlLaw {
                 w.active.push(j);
                 w.last_added = Some(j);
                 continue;
+            }
+            // A row that is NaN or infinite at the minimizer was never seen as violated (NaN
+            // compares false): it is an error here, not a constraint silently dropped.
+            if let Some(j) = (0..self.rows.len()).find(|&j| !w.ignored[j] && !self.row_value(w, j).is_finite()) {
+                return Err(PointDiagnostic::NonFiniteRow {
+                    t,
+                    constraint: self.row_name(w, j),
+                    value: self.row_value(w, j),
+                });
             }
             w.u_prev.copy_from_slice(u);
             return Ok(LawOutcome { yielded });

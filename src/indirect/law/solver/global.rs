@@ -120,8 +120,18 @@ impl ControlBox {
 }
 
 impl ControlLaw {
-    /// The diagnostic of a point where `Lag_uu` is not positive definite.
-    pub(super) fn non_convex(&self, t: f64, pivot: f64, starts: usize) -> PointDiagnostic {
+    /// The diagnostic of a point where `Lag_uu` is not positive definite; where the pivot
+    /// is NaN because a constraint row is not finite, that row's diagnostic.
+    pub(super) fn non_convex(&self, w: &LawWorkspace, t: f64, pivot: f64, starts: usize) -> PointDiagnostic {
+        if !pivot.is_finite() {
+            if let Some(j) = (0..self.rows.len()).find(|&j| !self.row_value(w, j).is_finite()) {
+                return PointDiagnostic::NonFiniteRow {
+                    t,
+                    constraint: self.row_name(w, j),
+                    value: self.row_value(w, j),
+                };
+            }
+        }
         PointDiagnostic::NonConvex {
             t,
             pivot,
@@ -442,7 +452,7 @@ impl ControlLaw {
         }
         let (_, curvature, u) = chosen;
         if let Err(pivot) = curvature {
-            return Err(self.non_convex(t, pivot, starts));
+            return Err(self.non_convex(w, t, pivot, starts));
         }
         w.u_prev.copy_from_slice(&u[..r]);
         self.eval_law(w, &u[..r]);
