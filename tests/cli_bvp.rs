@@ -159,3 +159,27 @@ fn bvp_refuses_an_ocp_file() {
     assert!(!output.status.success());
     assert!(String::from_utf8_lossy(&output.stderr).contains("optimal control problem"));
 }
+
+/// A boundary condition that is NaN at the guess: `non_finite` naming the condition, and the
+/// bc residual NaN (null in JSON), not the largest of the finite ones.
+#[test]
+fn a_nan_boundary_condition_is_no_small_residual() {
+    let dir = out_dir("nan-bc");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("nanbc.toml");
+    std::fs::write(
+        &file,
+        "[bvp]\nname = \"nanbc\"\ninterval = [0.0, 1.0]\n\n[variables]\ny = { guess = 0.0 }\nyp = { guess = 0.0 }\n\n\
+         [ode]\ny = \"yp\"\nyp = \"-y\"\n\n[[boundary_condition]]\nequation = \"y_a = sqrt(-1 - yp_a^2)\"\n\n\
+         [[boundary_condition]]\nequation = \"y_b = 1\"\n",
+    )
+    .unwrap();
+    let out = bin().args(["bvp", "--out"]).arg(dir.join("out")).arg(&file).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bc residual NaN") && err.contains("the boundary condition is not finite at t = 0 in condition 1"), "{err}");
+    let s = read_json(&dir.join("out").join("summary.json"));
+    assert_eq!(s["status"], "non_finite");
+    assert!(s["bc_residual"].is_null(), "{s}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

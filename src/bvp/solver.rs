@@ -127,7 +127,12 @@ pub fn solve(
     let mut yp = col.f.clone();
     yp.resize(mm * n, f64::NAN);
     let n_int = mesh.n_intervals();
-    let bc_residual = col.res.get(n_int * n..).map_or(f64::NAN, |r| r.iter().fold(0.0_f64, |m, v| m.max(v.abs())));
+    // NaN-propagating (`f64::max` drops a NaN): a condition that did not evaluate is no
+    // small residual.
+    let bc_residual = col
+        .res
+        .get(n_int * n..)
+        .map_or(f64::NAN, |r| r.iter().fold(0.0_f64, |m, v| if v.is_nan() || m.is_nan() { f64::NAN } else { m.max(v.abs()) }));
     let max_residual = rho.iter().fold(if rho.is_empty() { f64::NAN } else { 0.0 }, |m, &v| m.max(v));
     stats.wall_time = start.elapsed();
     let sol = BvpSolution {

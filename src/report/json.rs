@@ -40,8 +40,8 @@ pub(crate) fn bvp_status_message(status: &BvpStatus, variables: &[String]) -> St
             let what = match source {
                 EvalSource::Rhs => "the right-hand side",
                 EvalSource::RhsJacobian => "the Jacobian of the right-hand side",
-                EvalSource::Bc => "the boundary conditions",
-                EvalSource::BcJacobian => "the Jacobian of the boundary conditions",
+                EvalSource::Bc => "the boundary condition",
+                EvalSource::BcJacobian => "the Jacobian of the boundary condition",
             };
             let name = match source {
                 EvalSource::Rhs | EvalSource::RhsJacobian => variables.get(*component).map_or_else(|| format!("component {component}"), |v| format!("`{v}'`")),
