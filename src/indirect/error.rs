@@ -142,8 +142,8 @@ impl std::fmt::Display for PointDiagnostic {
                 if *regularized {
                     write!(
                         f,
-                        "; the running cost is already strictly convex in the controls (a control regularization \
-                         is in the model), so the non-convexity comes from the costate terms at this iterate: a \
+                        "; the running cost is already strictly convex in the controls (a quadratic control cost \
+                         or a regularization), so the non-convexity comes from the costate terms at this iterate: a \
                          larger regularization weight or a better guess of the costates is needed"
                     )
                 } else {
