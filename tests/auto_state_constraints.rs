@@ -133,17 +133,31 @@ order = 2
 }
 
 #[test]
-fn second_order_constraints_stop_honestly_short_of_the_stated_dt() {
-    // Bryson-Denham (x <= l, x'' = u): the designed continuation reaches dt of about
-    // 3.4e-3 (arc) and 3.6e-3 (touch) and stops there (the Taylor row's degenerate
-    // junctions, docs/problem-format.md); the run says so and never claims the optimum.
-    for name in ["bryson_denham_arc", "bryson_denham_touch"] {
+fn second_order_constraints_reach_the_stated_dt() {
+    // Bryson-Denham (x <= l, x'' = u): the Taylor row of order 2 has the gain 4/dt^4 in the
+    // costate equation, so at dt = 1e-3 the collocation residual carries the rounding of x
+    // times 4e12 (the BVP core's rounding floor) and the elimination sees entries of 1e9 next
+    // to pivots of 1e-5 (its column-relative pivot test). The designed continuation reaches
+    // the stated dt = 1e-3 and the analytic optimum: J = 4/(9 l) = 4 (arc, l = 1/9) and
+    // 8 (1 - 6 l + 12 l^2) = 2.24 (touch, l = 1/5), within the O(dt^2) look-ahead bias.
+    for (name, exact) in [("bryson_denham_arc", 4.0), ("bryson_denham_touch", 2.24)] {
         let run = solve(&load(&format!("zoo/{name}.toml")));
-        assert!(matches!(run.status, RunStatus::Stopped { .. }), "{name}: {:?}", run.status);
-        assert!(run.optimum().is_none());
+        assert!(matches!(run.status, RunStatus::Solved), "{name}: {:?}", run.status);
         let c = &run.designed.as_ref().unwrap().constraints[0];
         assert_eq!(c.order, 2);
         let reached = c.dt_reached.unwrap();
-        assert!(reached > c.dt && reached < c.dt_start, "{name}: dt reached {reached}");
+        assert!((reached - c.dt).abs() <= 1e-12 * c.dt && c.dt == 1e-3, "{name}: dt reached {reached} of {}", c.dt);
+        let cost = run.optimum().unwrap().cost;
+        assert!((cost - exact).abs() <= 1e-6 * exact, "{name}: J = {cost}, exact {exact}");
     }
+}
+
+#[test]
+fn softness_applies_to_a_constraint_without_method() {
+    // `--softness` on a plain file: the constraint gets the method the solver chooses, soft.
+    let ocp = load("zoo/bryson_denham_arc.toml").with_softness(1e-4);
+    assert_eq!(
+        ocp.state_constraints[0].method,
+        StateConstraintMethod::taylor(DEFAULT_LOOKAHEAD_DT, 2).with_softness(1e-4)
+    );
 }

@@ -87,6 +87,8 @@ macro_rules! zoo {
 zoo! {
     solves:
         brachistochrone,
+        bryson_denham_arc,
+        bryson_denham_touch,
         brachistochrone_constrained,
         double_integrator_min_fuel,
         double_integrator_min_time,
@@ -102,8 +104,6 @@ zoo! {
         van_der_pol_plain,
         zermelo;
     pending:
-        bryson_denham_arc,
-        bryson_denham_touch,
         two_link_tocp_constrained_plain,
 }
 

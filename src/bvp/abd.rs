@@ -63,7 +63,11 @@ pub struct SingularMatrix {
 
 /// A pivot `|u_jj| <= PIVOT_RTOL * max|a_ij|` counts as zero. `64 eps` is a few rounding
 /// errors of the largest entry (the usual LAPACK-style "exactly singular to working
-/// precision" test, relaxed to catch rank deficiency that rounding hides).
+/// precision" test, relaxed to catch rank deficiency that rounding hides). In the fused
+/// factorization `max|a_ij|` is the smaller of the largest entry of the pivot's column and
+/// of the pivot row (as formed, before elimination): invariant under row and column
+/// scaling, so a block with a large gain elsewhere on the mesh (`h J` next to a stiff
+/// node) says nothing about a pivot whose own row and column are of order 1.
 pub const PIVOT_RTOL: f64 = 64.0 * f64::EPSILON;
 
 impl AbdMatrix {
@@ -393,6 +397,13 @@ pub struct AbdFactor {
     cand: Vec<usize>,
     /// `|pivot|` of every column, for the deferred singularity test.
     pivots: Vec<f64>,
+    /// `max|entry|` of every node column (`k n + j`), for the deferred singularity test;
+    /// then the smaller of that and the pivot row's `max|entry|`.
+    col_max: Vec<f64>,
+    /// `max|entry|` of the row in each pool slot, as formed.
+    row_max: Vec<f64>,
+    /// `max|entry|` of every bc row.
+    bc_row_max: Vec<f64>,
 }
 
 /// `max_i |v_i|` (0 for an empty slice), in a form that vectorizes.
@@ -448,6 +459,9 @@ impl AbdFactor {
             pool: RowPool::default(),
             cand: Vec::new(),
             pivots: Vec::new(),
+            col_max: Vec::new(),
+            row_max: Vec::new(),
+            bc_row_max: Vec::new(),
         }
     }
 
@@ -525,6 +539,28 @@ impl AbdFactor {
         }
 
         let (pool, cand, pivots) = (&mut self.pool, &mut self.cand, &mut self.pivots);
+        let (col_max, row_max, bc_row_max) = (&mut self.col_max, &mut self.row_max, &mut self.bc_row_max);
+        col_max.clear();
+        col_max.resize(mm * n, 0.0);
+        row_max.clear();
+        bc_row_max.clear();
+        bc_row_max.resize(n_bc, 0.0);
+        for (m, rm) in bc_row_max.iter_mut().enumerate() {
+            for sl in 0..2 * rr {
+                let node = layout.slot_node[sl];
+                for (j, v) in bc_coeffs(m, sl).iter().enumerate() {
+                    col_max[node * n + j] = col_max[node * n + j].max(v.abs());
+                    *rm = rm.max(v.abs());
+                }
+            }
+            *rm = rm.max(max_abs(&bc.p[m * np..(m + 1) * np]));
+        }
+        let set_row_max = |row_max: &mut Vec<f64>, b: usize, v: f64| {
+            if row_max.len() <= b {
+                row_max.resize(b + 1, 0.0);
+            }
+            row_max[b] = v;
+        };
         pool.reset(stride);
         cand.clear();
         pivots.clear();
@@ -573,6 +609,7 @@ impl AbdFactor {
             for &m in &bc_order[bc_enter[k]..bc_enter[k + 1]] {
                 let b = pool.alloc();
                 write_bc(&mut pool.data()[b * stride..(b + 1) * stride], m, k);
+                set_row_max(row_max, b, bc_row_max[m]);
                 cand.push(b);
             }
             while k >= region_start[r + 1] {
@@ -589,6 +626,15 @@ impl AbdFactor {
                 let mut rows =
                     IntervalRows { data: pool.data(), idx: &cand[first..], stride, n, p_col: layout.p_col(), n_p: np };
                 amax = amax.max(src.fill(k - r, k, r, &mut rows)?);
+                let data = pool.data();
+                for &b in &cand[first..] {
+                    let row = &data[b * stride..b * stride + 2 * n];
+                    for (c, v) in row.iter().enumerate() {
+                        col_max[k * n + c] = col_max[k * n + c].max(v.abs());
+                    }
+                    let p_col = layout.p_col();
+                    set_row_max(row_max, b, max_abs(row).max(max_abs(&data[b * stride + p_col..b * stride + p_col + np])));
+                }
             }
             if cand.len() < n {
                 return Ok(Err(early(pivots, amax, k * n + cand.len())));
@@ -598,6 +644,10 @@ impl AbdFactor {
             match eliminate(layout, pool.data(), cand, live, tiny, out) {
                 Ok(step) => steps.push(step),
                 Err(j) => return Ok(Err(SingularMatrix { column: k * n + j })),
+            }
+            // `cand[j]` is now the pivot row of column `k n + j`.
+            for j in 0..n {
+                col_max[k * n + j] = col_max[k * n + j].min(row_max[cand[j]]);
             }
             // The pivot rows are stored: free them; the leftover rows move on to step k + 1.
             for &b in &cand[..n] {
@@ -611,10 +661,14 @@ impl AbdFactor {
             write_bc(&mut pool.data()[b * stride..(b + 1) * stride], m, mm);
             cand.push(b);
         }
-        let tiny = tiny.unwrap_or(PIVOT_RTOL * amax);
-        if let Some(column) = first_small_pivot(pivots, tiny) {
+        let small = match tiny {
+            Some(t) => first_small_pivot(pivots, t),
+            None => pivots.iter().zip(col_max.iter()).position(|(&v, &m)| v.is_nan() || v <= PIVOT_RTOL * m),
+        };
+        if let Some(column) = small {
             return Ok(Err(SingularMatrix { column }));
         }
+        let tiny = tiny.unwrap_or(PIVOT_RTOL * amax);
         // Final block: the p columns of the n_p remaining rows.
         if cand.len() != np {
             return Ok(Err(SingularMatrix { column: mm * n }));
@@ -1096,6 +1150,47 @@ mod tests {
             let skipped = f.steps.iter().enumerate().filter(|(k, st)| st.has_tail && st.w < full(*k)).count();
             assert!(skipped > 0, "no step skipped a zero slot");
         }
+    }
+
+    /// One interval's rows scaled by 1e15 (a row scaling: the matrix stays as regular as it
+    /// was): against the largest entry of the whole matrix (the stored path) the pivots of
+    /// the other columns look like zeros; against their own columns (the fused path) they
+    /// do not, and the solve matches dense LU of the scaled system.
+    #[test]
+    fn fused_pivot_test_is_relative_to_the_column() {
+        let (n, rs) = (2, vec![0, 6]);
+        let mut m = random(n, 0, &rs, 31);
+        let big = 1e15;
+        let nn = n * n;
+        for v in [&mut m.a[..nn], &mut m.b[..nn]] {
+            v.iter_mut().for_each(|x| *x *= big);
+        }
+        assert!(AbdFactor::new(&m).is_err(), "global threshold");
+        let mut f = AbdFactor::empty();
+        let bc = BcBlocks { ya: &m.bc_ya, yb: &m.bc_yb, p: &m.bc_p };
+        let r = f.factor_with(n, 0, &rs, bc, None, &mut StoredBlocks(&m));
+        assert!(matches!(r, Ok(Ok(()))), "column threshold: {r:?}");
+        let mut s = 77;
+        let b: Vec<f64> = (0..m.dim()).map(|_| rng(&mut s)).collect();
+        let xd = dense_solve(&m.to_dense(), &b);
+        let mut x = b.clone();
+        f.solve_in_place(&mut x);
+        for (v, e) in x.iter().zip(&xd) {
+            assert!((v - e).abs() < 1e-9 * (1.0 + e.abs()), "{v} vs {e}");
+        }
+        // A zero column is still singular in the fused path.
+        let mut z = random(n, 0, &rs, 31);
+        for i in 0..z.n_intervals() {
+            z.a[i * nn] = 0.0;
+            z.a[i * nn + n] = 0.0;
+            z.b[i * nn] = 0.0;
+            z.b[i * nn + n] = 0.0;
+        }
+        z.bc_ya.iter_mut().step_by(n).for_each(|x| *x = 0.0);
+        z.bc_yb.iter_mut().step_by(n).for_each(|x| *x = 0.0);
+        let bc = BcBlocks { ya: &z.bc_ya, yb: &z.bc_yb, p: &z.bc_p };
+        let r = f.factor_with(n, 0, &rs, bc, None, &mut StoredBlocks(&z));
+        assert!(matches!(r, Ok(Err(_))), "zero column: {r:?}");
     }
 
     #[test]

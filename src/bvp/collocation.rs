@@ -290,6 +290,42 @@ pub struct JacobianWork {
     mid: Vec<f64>,
 }
 
+impl JacobianWork {
+    /// The first-order rounding scale of `F` at every node from the node Jacobians of the
+    /// last assembly: `s_k,i = sum_j |dF_i/dy_j| |y_k,j| + sum_q |dF_i/dp_q| |p_q|`, so that
+    /// rounding `y` and `p` to working precision moves `F_i` by up to `eps s_k,i` (the
+    /// componentwise condition of evaluating `F`; Higham, "Accuracy and Stability of
+    /// Numerical Algorithms", 2002, sec. 1.6). `x` is the assembled iterate; `out` gets
+    /// `M n` values, or is left empty when no Jacobian of this mesh is stored.
+    pub fn rounding_scale(&self, n: usize, x: &[f64], out: &mut Vec<f64>) {
+        out.clear();
+        let nn = n * n;
+        if n == 0 || self.jn.len() % nn != 0 {
+            return;
+        }
+        let mm = self.jn.len() / nn;
+        if x.len() < mm * n {
+            return;
+        }
+        let p = &x[mm * n..];
+        let np = p.len();
+        if self.kn.len() != mm * n * np {
+            return;
+        }
+        out.reserve(mm * n);
+        for k in 0..mm {
+            let y = &x[k * n..(k + 1) * n];
+            for i in 0..n {
+                let row = &self.jn[k * nn + i * n..k * nn + (i + 1) * n];
+                let mut s: f64 = row.iter().zip(y).map(|(a, b)| (a * b).abs()).sum();
+                let krow = &self.kn[(k * n + i) * np..(k * n + i + 1) * np];
+                s += krow.iter().zip(p).map(|(a, b)| (a * b).abs()).sum::<f64>();
+                out.push(s);
+            }
+        }
+    }
+}
+
 /// The node Jacobians `J_k = dF/dy (t_k, y_k, p)` and `K_k = dF/dp (t_k, y_k, p)` of every
 /// node, region by region, into `work.jn` (`M n^2`) and `work.kn` (`M n n_p`); analytic, or by
 /// finite differences of step `fd_step` (see [`rhs_jacobian`]). `x` holds the nodes' states

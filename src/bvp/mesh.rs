@@ -163,7 +163,9 @@ pub fn rms_residuals(
 ///   values with weights of size `1.5 / h_i`, so it carries an error of about
 ///   `ROUNDOFF_FLOOR eps (|y_i,j| + |y_i+1,j|) / h_i` whatever the solution; relative to
 ///   `1 + |f_m,ij|`, the largest over `j` is the level below which refinement cannot reduce
-///   `rho_i` (reached on intervals of about `1e-9` where `|y|` is O(1)); or
+///   `rho_i` (reached on intervals of about `1e-9` where `|y|` is O(1)), plus
+///   `ROUNDOFF_FLOOR eps s_ij` with `s` the rounding scale of `F` (`rounding`, see
+///   [`super::newton::converged`]; empty: 0); or
 /// - it is no wider than `settings.jump_floor(a, b)` (see [`BvpSettings::jump_width`]);
 ///   if its residual (above the round-off level) exceeds `tol` there, its midpoint is a
 ///   jump of the right-hand side, returned in the second vector.
@@ -175,16 +177,19 @@ pub fn resolved_residuals(
     col: &Collocation,
     rho: &[f64],
     settings: &BvpSettings,
+    rounding: &[f64],
 ) -> (Vec<f64>, Vec<f64>) {
     let (tol, floor) = (settings.tol, mesh.jump_floor(settings));
     let ulp = super::newton::ROUNDOFF_FLOOR * f64::EPSILON;
+    let rounding = if rounding.len() == mesh.n_nodes() * n { rounding } else { &[] };
     let mut out = rho.to_vec();
     let mut jumps = Vec::new();
     for (i, k, _) in mesh.intervals() {
         let h = mesh.t[k + 1] - mesh.t[k];
         let level = (0..n).fold(0.0_f64, |m, j| {
             let size = x[k * n + j].abs() + x[(k + 1) * n + j].abs();
-            m.max(ulp * size / (h * (1.0 + col.f_mid[i * n + j].abs())))
+            let gain = rounding.get(k * n + j).map_or(0.0, |&a| a.max(rounding[(k + 1) * n + j]));
+            m.max(ulp * (size / h + gain) / (1.0 + col.f_mid[i * n + j].abs()))
         });
         if out[i] > level && out[i] > tol && h <= floor {
             jumps.push(0.5 * (mesh.t[k] + mesh.t[k + 1]));

@@ -32,8 +32,12 @@ pub const ROUNDOFF_FLOOR: f64 = 32.0;
 pub const JUMP_SLACK: f64 = 2.0 / 3.0;
 
 /// Stopping test on the iterate evaluated in `col`:
-/// `|Phi_ij| <= fraction * tol * h_i * (1 + |f_m,ij|) + ROUNDOFF_FLOOR * eps * (1 + |y_m,ij|)`
-/// for every interval `i` and component `j`, and `|bc_m| <= bc_tol`. On an interval no
+/// `|Phi_ij| <= fraction * tol * h_i * (1 + |f_m,ij|) + ROUNDOFF_FLOOR * eps * (1 + |y_m,ij| + h_i s_ij)`
+/// for every interval `i` and component `j`, and `|bc_m| <= bc_tol`, with `s_ij` the larger
+/// rounding scale of `F_j` at the interval's nodes (`rounding`, from
+/// `JacobianWork::rounding_scale`; empty: 0): where `F` has a gain `G` on a state of size
+/// `Y` (a look-ahead row at a small `dt`: `4/dt^4`), `h F` carries rounding `eps h G Y`
+/// that no iterate removes. On an interval no
 /// wider than `mesh.jump_floor(settings)` (see `BvpSettings::jump_width`: where `F` may
 /// jump) the first term gets `+ JUMP_SLACK h_i (|f_i,j - f_m,ij| + |f_m,ij - f_i+1,j|)`:
 /// where `F` jumps by `J` inside the interval, Simpson's rule misses the integral by up to
@@ -42,11 +46,19 @@ pub const JUMP_SLACK: f64 = 2.0 / 3.0;
 /// `O(h_i^2)`.
 /// Returns `(collocation_ok, bc_ok)`.
 #[must_use]
-pub fn converged(col: &Collocation, mesh: &Mesh, h: &[f64], n: usize, settings: &BvpSettings) -> (bool, bool) {
+pub fn converged(
+    col: &Collocation,
+    mesh: &Mesh,
+    h: &[f64],
+    n: usize,
+    settings: &BvpSettings,
+    rounding: &[f64],
+) -> (bool, bool) {
     let thr = settings.newton_tol_fraction * settings.tol;
     let ulp = ROUNDOFF_FLOOR * f64::EPSILON;
     let floor = mesh.jump_floor(settings);
     let n_int = h.len();
+    let rounding = if rounding.len() == mesh.n_nodes() * n { rounding } else { &[] };
     // Plain loops over the regions' intervals: this test runs after every Newton step, and
     // even the `Mesh::intervals` cursor costs 1.3 % more instructions per shock-layer solve
     // (callgrind, `BVP_BENCH_COUNT=3 bvp_bench shock`) than these loops.
@@ -62,7 +74,12 @@ pub fn converged(col: &Collocation, mesh: &Mesh, h: &[f64], n: usize, settings: 
                 if narrow {
                     scale += JUMP_SLACK * ((col.f[k * n + j] - fm).abs() + (fm - col.f[(k + 1) * n + j]).abs());
                 }
-                let within = col.res[q].abs() <= scale * hi + ulp * (1.0 + col.y_mid[q].abs());
+                let noise = if rounding.is_empty() {
+                    0.0
+                } else {
+                    hi * rounding[k * n + j].max(rounding[(k + 1) * n + j])
+                };
+                let within = col.res[q].abs() <= scale * hi + ulp * (1.0 + col.y_mid[q].abs() + noise);
                 if !within {
                     // (a NaN residual fails too)
                     colloc = false;
@@ -87,6 +104,17 @@ pub struct NewtonWork {
     factor: AbdFactor,
     jac: JacobianWork,
     trial: Collocation,
+    /// `JacobianWork::rounding_scale` at the last assembly (per node and component).
+    rounding: Vec<f64>,
+}
+
+impl NewtonWork {
+    /// The rounding scale of `F` at the nodes of the last assembled mesh (see
+    /// [`converged`]); its length is `M n` for that mesh, else it is empty.
+    #[must_use]
+    pub fn rounding(&self) -> &[f64] {
+        &self.rounding
+    }
 }
 
 impl Default for NewtonWork {
@@ -96,6 +124,7 @@ impl Default for NewtonWork {
             factor: AbdFactor::empty(),
             jac: JacobianWork::default(),
             trial: Collocation::default(),
+            rounding: Vec::new(),
         }
     }
 }
@@ -133,12 +162,16 @@ impl NewtonRun<'_, '_> {
         if let Err(e) = col.evaluate_reusing(self.problem, self.mesh, x, self.known, self.counters) {
             return NewtonEnd::NonFinite(e);
         }
-        let NewtonWork { bc, factor, jac: jwork, trial } = &mut *self.work;
+        let NewtonWork { bc, factor, jac: jwork, trial, rounding } = &mut *self.work;
+        // A scale of another mesh does not apply here.
+        if rounding.len() != self.mesh.n_nodes() * n {
+            rounding.clear();
+        }
         // A simplified-Newton correction computed with a kept factorization.
         let mut reuse_step: Option<Vec<f64>> = None;
         let mut it = 0;
         while it < s.max_newton_iterations {
-            let (c_ok, b_ok) = converged(col, self.mesh, &h, n, s);
+            let (c_ok, b_ok) = converged(col, self.mesh, &h, n, s, rounding);
             if c_ok && b_ok {
                 return NewtonEnd::Converged;
             }
@@ -165,7 +198,10 @@ impl NewtonRun<'_, '_> {
                             *self.factorizations += 1;
                             return NewtonEnd::Singular;
                         }
-                        Ok(Ok(())) => *self.factorizations += 1,
+                        Ok(Ok(())) => {
+                            *self.factorizations += 1;
+                            jwork.rounding_scale(n, x, rounding);
+                        }
                     }
                     let mut d = col.res.clone();
                     factor.solve_in_place(&mut d);
@@ -186,7 +222,7 @@ impl NewtonRun<'_, '_> {
                 let xt: Vec<f64> = x.iter().zip(&dx).map(|(xi, di)| xi + alpha * di).collect();
                 match trial.evaluate(self.problem, self.mesh, &xt, self.counters) {
                     Ok(()) => {
-                        if converged(trial, self.mesh, &h, n, s) == (true, true) {
+                        if converged(trial, self.mesh, &h, n, s, rounding) == (true, true) {
                             // The trial point passes the stopping test: accept it without the
                             // simplified-Newton solve of the Armijo test.
                             accepted = Some((xt, vec![0.0; dx.len()], 0.0));
@@ -244,11 +280,72 @@ impl NewtonRun<'_, '_> {
                 });
             }
         }
-        let (c_ok, b_ok) = converged(col, self.mesh, &h, n, s);
+        let (c_ok, b_ok) = converged(col, self.mesh, &h, n, s, rounding);
         if c_ok && b_ok {
             NewtonEnd::Converged
         } else {
             NewtonEnd::MaxIterations
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bvp::collocation::Counters;
+
+    /// `y0' = 0`, `y1' = G (y0 - c)`: a gain `G` on a state of size `c`, without stiffness
+    /// (the Jacobian is nilpotent).
+    struct Gain;
+    const G: f64 = 1e12;
+    const C: f64 = 0.1;
+    impl BvpProblem for Gain {
+        fn n_states(&self) -> usize {
+            2
+        }
+        fn rhs(&self, _t: f64, _r: usize, y: &[f64], _p: &[f64], dy: &mut [f64]) {
+            dy[0] = 0.0;
+            dy[1] = G * (y[0] - C);
+        }
+        fn bc(&self, ya: &[f64], _yb: &[f64], _p: &[f64], res: &mut [f64]) {
+            res[0] = ya[0] - C;
+            res[1] = ya[1];
+        }
+    }
+
+    /// The iterate `y0 = c (1 + delta eps)`, `y1 = 0` on 11 nodes: collocation residuals
+    /// of the rounding level `h G c eps` in `y1`, far above `tol h (1 + |f|)`.
+    fn residuals_at(delta: f64) -> (Collocation, Mesh, Vec<f64>) {
+        let mesh = Mesh { t: (0..=10).map(|k| f64::from(k) / 10.0).collect(), region_start: vec![0, 11] };
+        let x: Vec<f64> = (0..11)
+            .flat_map(|_| [C * (1.0 + delta * f64::EPSILON), 0.0])
+            .collect();
+        let mut col = Collocation::default();
+        col.evaluate(&Gain, &mesh, &x, &mut Counters::default()).unwrap();
+        (col, mesh, x)
+    }
+
+    /// The stopping test accepts residuals at the rounding level of `F` (the Jacobian's
+    /// `sum_j |J_ij| |y_j|`) and refuses ten times more than the floor allows.
+    #[test]
+    fn stopping_test_has_the_rounding_floor_of_a_high_gain_rhs() {
+        let s = BvpSettings::default().with_tol(1e-6);
+        let (col, mesh, x) = residuals_at(1.0);
+        let h = mesh.widths();
+        let (mut bc, mut work, mut f) = (BcJacobian::default(), JacobianWork::default(), AbdFactor::empty());
+        let mut cnt = Counters::default();
+        assert!(assemble_and_factor(&Gain, &mesh, &x, &col, 1e-7, &mut bc, &mut f, &mut work, &mut cnt).unwrap().is_ok());
+        let mut rounding = Vec::new();
+        work.rounding_scale(2, &x, &mut rounding);
+        // s_k,1 = |G| |y0| (the finite-difference Jacobian of G (y0 - c)).
+        assert!((rounding[1] - G * C).abs() <= 1e-5 * G * C, "{}", rounding[1]);
+        assert_eq!(converged(&col, &mesh, &h, 2, &s, &[]), (false, true), "without the floor");
+        assert_eq!(converged(&col, &mesh, &h, 2, &s, &rounding), (true, true), "with the floor");
+        // A scale of another mesh is ignored.
+        assert_eq!(converged(&col, &mesh, &h, 2, &s, &rounding[..4]), (false, true));
+        // 10 x ROUNDOFF_FLOOR ulps is an error, not rounding.
+        let (col, mesh, x) = residuals_at(10.0 * ROUNDOFF_FLOOR);
+        work.rounding_scale(2, &x, &mut rounding);
+        assert_eq!(converged(&col, &mesh, &h, 2, &s, &rounding), (false, true));
     }
 }

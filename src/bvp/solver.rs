@@ -70,11 +70,11 @@ pub fn solve(
         };
         // `rho` as the mesh decisions see it: intervals at their round-off level or
         // narrower than the jump floor meet tol.
-        let (rho_dec, found) = resolved_residuals(&mesh, n, &x, &col, &rho, settings);
+        let (rho_dec, found) = resolved_residuals(&mesh, n, &x, &col, &rho, settings, work.rounding());
         jumps = found;
         let max_rho = rho_dec.iter().fold(0.0_f64, |m, &v| m.max(v));
         let newton_ok = end == NewtonEnd::Converged;
-        let (c_ok, b_ok) = converged(&col, &mesh, &mesh.widths(), n, settings);
+        let (c_ok, b_ok) = converged(&col, &mesh, &mesh.widths(), n, settings, work.rounding());
         let failed_status = if c_ok && !b_ok { BvpStatus::BcNotMet } else { BvpStatus::NotConverged };
         if newton_ok && (max_rho <= settings.tol || settings.mesh_control == MeshControl::Fixed) {
             break BvpStatus::Converged;

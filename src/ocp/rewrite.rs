@@ -55,13 +55,20 @@ impl Ocp {
     }
 
     /// The problem with every mixed constraint and every FDA / Taylor row at softness
-    /// `rho` ([`StateConstraintMethod::with_softness`]); stages in a constant no expression
-    /// uses any more are dropped, as in [`Ocp::map_state_constraint_methods`].
+    /// `rho` ([`StateConstraintMethod::with_softness`]); a constraint without a method
+    /// gets the method the solver would choose ([`Ocp::resolved_method`]) with that
+    /// softness. Stages in a constant no expression uses any more are dropped, as in
+    /// [`Ocp::map_state_constraint_methods`].
     #[must_use]
     pub fn with_softness(&self, rho: f64) -> Ocp {
         let mut o = self.clone();
         for m in &mut o.mixed_constraints {
             m.softness = Expr::constant(rho);
+        }
+        for i in 0..o.state_constraints.len() {
+            if let Ok(m) = self.resolved_method(i) {
+                o.state_constraints[i].method = m;
+            }
         }
         o.map_state_constraint_methods(|m| m.clone().with_softness(rho))
     }
