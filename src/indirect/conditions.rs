@@ -1,5 +1,5 @@
-//! Step 5: Pontryagin's necessary conditions of a transformed problem (no integrals, no
-//! parameter bounds, fixed horizon, no state constraints), as symbolic expressions.
+//! Step 5: Pontryagin's necessary conditions of a transformed problem (no integrals, fixed
+//! horizon, no state constraints), as symbolic expressions.
 //!
 //! ```text
 //!   H   = L + lambda^T f                                    (eq 8 without mu)
@@ -10,10 +10,11 @@
 //! Boundary conditions per state: fixed value, or transversality
 //! `lambda_i(tf) = phi_{x_i} + sum_k nu_k psi_k,x_i` (terminal equations) and
 //! `lambda_i(t0) = -sum_k nu_k psi_k,x_i` (initial equations); `m(t0) = 0`,
-//! `m(tf) = phi_b + sum_k nu_k psi_k,b`; and `psi_k = 0`.
+//! `m(tf) = phi_b + sum_k nu_k psi_k,b` (for a bounded `b` its projected form, see
+//! `param_stationarity`); and `psi_k = 0`.
 
-use super::normal::{sym_name, EndCondition, End, NormalOcp};
-use crate::expr::{hessian, Expr};
+use super::normal::{sym_name, EndCondition, End, NormalOcp, ParamBound};
+use crate::expr::{hessian, max, min, sat, Expr};
 
 /// Whether the multiplier terms of the costate equations carry the homotopy factor `c`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -286,17 +287,28 @@ pub(crate) fn derive_conditions(ocp: &NormalOcp, homotopy: MultiplierHomotopy) -
     let lag_u: Vec<Expr> = u.iter().map(|ui| lagrangian.diff(ui)).collect();
     let lag_uu = hessian(&lagrangian, &u);
     let (bc_ya, bc_yb, bcs) = boundary_conditions(ocp, &layout, t0, tf);
+    // A bounded parameter enters every equation as `sat(b, lo, hi)`, after differentiation
+    // (the values are those at the clamped point; a Newton iterate outside the bounds sees
+    // the bound, e.g. no `p u` with `p = 0` where `p >= 0.5`). At a solution `b` is inside
+    // (its projected row), so this changes nothing there.
+    let clamp = clamped_params(ocp);
+    let cl = |e: Expr| if clamp.is_empty() { e } else { e.substitute(&clamp) };
+    let (hamiltonian, lagrangian) = (cl(hamiltonian), cl(lagrangian));
+    let h: Vec<Expr> = h.into_iter().map(cl).collect();
+    let rhs: Vec<Expr> = rhs.into_iter().map(cl).collect();
+    let lag_u: Vec<Expr> = lag_u.into_iter().map(cl).collect();
+    let lag_uu: Vec<Vec<Expr>> = lag_uu.into_iter().map(|r| r.into_iter().map(cl).collect()).collect();
     Conditions {
         layout,
         constraint_names: ocp.mixed.iter().map(|m| m.name.clone()).collect(),
         state_names: x.iter().map(sym_name).collect(),
         control_names: u.iter().map(sym_name).collect(),
         param_names: b.iter().map(sym_name).collect(),
-        boxes: ocp.controls.iter().map(|c| (c.lo.clone(), c.hi.clone())).collect(),
+        boxes: ocp.controls.iter().map(|c| (c.lo.clone().map(cl), c.hi.clone().map(cl))).collect(),
         hamiltonian,
         lagrangian,
         h,
-        softness: ocp.mixed.iter().map(|m| m.softness.clone()).collect(),
+        softness: ocp.mixed.iter().map(|m| cl(m.softness.clone())).collect(),
         rhs,
         lag_u,
         lag_uu,
@@ -306,6 +318,57 @@ pub(crate) fn derive_conditions(ocp: &NormalOcp, homotopy: MultiplierHomotopy) -
         t0,
         tf,
         multiplier_homotopy: homotopy,
+    }
+}
+
+/// `(b, sat(b, lo, hi))` for every bounded parameter (one-sided: `max(b, lo)`,
+/// `min(b, hi)`; the variable first, so that at the bound the derivative is the variable's).
+fn clamped_params(ocp: &NormalOcp) -> Vec<(Expr, Expr)> {
+    ocp.params
+        .iter()
+        .filter_map(|p| {
+            let b = &p.symbol;
+            let v = match p.bound {
+                ParamBound::None => return None,
+                ParamBound::Interval { lo, hi } => sat(b, lo, hi),
+                ParamBound::Lower(lo) => max(b, lo),
+                ParamBound::Upper(hi) => min(b, hi),
+            };
+            Some((b.clone(), v))
+        })
+        .collect()
+}
+
+/// The stationarity condition of parameter `b` (costate end value `m_f = m_b(tf)`, `d` the
+/// derivative of `phi + nu^T psi` in `b`): `dJ/db = d - m_f` (as `m(t0) = 0`,
+/// `m' = -H_b`). Unbounded: `m_f = d`. Bounded: the projected-gradient form
+/// `b = sat(sat(b) - (d - m_f), lo, hi)` (the KKT conditions of `min J` over the bounds:
+/// `dJ/db = 0` inside, `>= 0` at `lo`, `<= 0` at `hi`; Bertsekas, "Nonlinear Programming",
+/// 1999, sec. 2.3), a semismooth row that Newton solves piecewise.
+fn param_stationarity(name: &str, b: &Expr, m_f: &Expr, d: Expr, bound: ParamBound) -> BoundaryCondition {
+    // `b` itself clamped inside the step: outside the bounds the row's derivative in `b`
+    // is 1 (the equations see the clamped value, whose derivative there is 0).
+    let inner = match bound {
+        ParamBound::None => b.clone(),
+        ParamBound::Interval { lo, hi } => sat(b, lo, hi),
+        ParamBound::Lower(lo) => max(b, lo),
+        ParamBound::Upper(hi) => min(b, hi),
+    };
+    let step = || &inner - (&d - m_f);
+    let (label, projected) = match bound {
+        ParamBound::None => {
+            return BoundaryCondition {
+                label: format!("m_{name}(tf) = {d}"),
+                residual: m_f - &d,
+            }
+        }
+        ParamBound::Interval { lo, hi } => (format!("{name} = sat({name} - dJ/d{name}, {lo}, {hi})"), sat(step(), lo, hi)),
+        ParamBound::Lower(lo) => (format!("{name} = max({name} - dJ/d{name}, {lo})"), max(step(), lo)),
+        ParamBound::Upper(hi) => (format!("{name} = min({name} - dJ/d{name}, {hi})"), min(step(), hi)),
+    };
+    BoundaryCondition {
+        label: format!("{label}, dJ/d{name} = {d} - m_{name}(tf)"),
+        residual: b - projected,
     }
 }
 
@@ -380,24 +443,26 @@ fn boundary_conditions(
         });
     }
     let all_psi_b = psi_a.substitute(&at_a) + g_b.substitute(&at_b);
+    let clamp = clamped_params(ocp);
+    let cl = |e: Expr| if clamp.is_empty() { e } else { e.substitute(&clamp) };
+    for bc in &mut bcs {
+        bc.residual = cl(bc.residual.clone());
+    }
     for k in 0..nb {
         let name = sym_name(&l.b[k]);
         bcs.push(BoundaryCondition {
             label: format!("m_{name}(t0) = 0"),
             residual: ya[2 * n + k].clone(),
         });
-        let d = all_psi_b.diff(&l.b[k]);
-        bcs.push(BoundaryCondition {
-            label: format!("m_{name}(tf) = {d}"),
-            residual: &yb[2 * n + k] - d,
-        });
+        let d = cl(all_psi_b.diff(&l.b[k]));
+        bcs.push(param_stationarity(&name, &l.b[k], &yb[2 * n + k], d, ocp.params[k].bound));
     }
     for e in &ocp.boundary_equations {
         let sub = match e.at {
             End::Initial => &at_a,
             End::Terminal => &at_b,
         };
-        let r = e.psi.substitute(sub);
+        let r = cl(e.psi.substitute(sub));
         bcs.push(BoundaryCondition {
             label: format!("{}: {} = 0", e.name, r),
             residual: r,

@@ -7,7 +7,9 @@
 //! 1. `steps::integrals_to_states` (eq 26; optional cost state, eqs 27-28);
 //! 2. `steps::scale_time` (free final time, eqs 51-52, 59), before the bounds so that a
 //!    bound on `tf` becomes a bound on the parameter `T = tf - t0`;
-//! 3. `steps::substitute_param_bounds` (eq 29);
+//! 3. `steps::substitute_param_bounds` (eq 29, for a bounded free final time) and
+//!    `steps::clamp_param_guesses` (other bounded parameters stay parameters; their
+//!    stationarity becomes the projected row `b = sat(b - dJ/db, lo, hi)` in step 5);
 //! 4. `steps::convert_state_constraints` (FDA eq 25, or the Taylor form), after the time
 //!    scaling: it divides `f` by `T`, so its `dt` stays physical time;
 //! 5. `conditions::derive_conditions` (H, costates eq 9, adjoints eq 13, transversality);

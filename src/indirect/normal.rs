@@ -5,7 +5,7 @@
 //! (no `tf` bounds: they become the parameter bound [`NormalOcp::final_time_bound`], and after
 //! time scaling the horizon is `[0, 1]`), [`SvicMethod`] (only the methods that become mixed
 //! rows: the penalty is already in `L` and SCOP is refused before), [`ParamBound`] (bounds as
-//! numbers for the substitution of eq 29).
+//! numbers: eq 29's substitution for a free final time, the projected row otherwise).
 //!
 //! ```text
 //!   minimize  J = phi(x(tf), b, tf) + int_{t0}^{tf} L(x, u, b, t) dt
@@ -55,7 +55,8 @@ pub struct Control {
     pub hi: Option<Expr>,
 }
 
-/// Bounds of an unknown parameter (PIC, eq 6), removed by substitution (eq 29).
+/// Bounds of an unknown parameter (PIC, eq 6): eq 29's substitution for the duration of a
+/// free final time, else kept to the conditions (projected stationarity).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ParamBound {
     /// Unbounded.

@@ -58,11 +58,11 @@ pub struct ContinuationPlan {
 }
 
 impl ContinuationPlan {
-    /// Whether the solver runs this plan instead of a single solve: some regularization or
-    /// some continued state constraint.
+    /// Whether the solver runs this plan instead of a single solve: some regularization, a
+    /// free final time to anchor, or some continued state constraint.
     #[must_use]
     pub fn is_active(&self) -> bool {
-        self.regularization.is_some() || self.constraints.iter().any(|c| c.continued)
+        self.regularization.is_some() || self.final_time_anchor || self.constraints.iter().any(|c| c.continued)
     }
 }
 
@@ -95,8 +95,7 @@ pub fn designed_continuation(ocp: &Ocp) -> Option<ContinuationPlan> {
             start: EPS_START,
         }
     });
-    let final_time_anchor = regularization.is_some()
-        && matches!(ocp.horizon.tf, FinalTime::Free { .. })
+    let final_time_anchor = matches!(ocp.horizon.tf, FinalTime::Free { .. })
         && ocp.homotopy.aux.terminal_cost.is_none();
     let coarse = DT_START_FRACTION * ocp.horizon_length_guess();
     let constraints = ocp

@@ -4,9 +4,9 @@
 //! 1. **first solve**, from the straight-line guess, with the continued state constraints
 //!    left out; where `H` is not strictly convex in `u`, with the control regularization
 //!    `eps * sum_i ((u_i - m_i)/r_i)^2` (paper eq 56, [`Ocp::with_control_regularization`])
-//!    at [`EPS_START`], and a free `tf` first pinned at its guess by the paper's
-//!    `(1 - c)(tf - tf_guess)^2` embedding and continued in `c` to 1
-//!    ([`Ocp::with_final_time_anchor`]);
+//!    at [`EPS_START`]; a free `tf` (regularized or not) first pinned at its guess by the
+//!    paper's `(1 - c)(tf - tf_guess)^2` embedding and continued in `c` to 1
+//!    ([`Ocp::with_final_time_anchor`]: from the zero guess every `dF/dT` vanishes);
 //! 2. **state constraints** (FDA for order 1, Taylor of the constraint's order above): `max g`
 //!    measured along that solution, the model rebuilt with `g - s M <= 0` (`M` above that
 //!    maximum, [`super::constraint_phase`]) at the coarse look-ahead `dt_start`, `s` from 1 to
@@ -250,12 +250,10 @@ pub(crate) fn solve_designed(
         constraints: Vec::new(),
     });
     // The model of every phase: regularized and anchored where planned.
-    let base = if plan.regularization.is_some() {
-        let reg = ocp.with_control_regularization(EPS_START);
+    let base = {
+        let reg = if plan.regularization.is_some() { ocp.with_control_regularization(EPS_START) } else { ocp.clone() };
         let anchored = if plan.final_time_anchor { reg.with_final_time_anchor() } else { None };
         anchored.unwrap_or(reg)
-    } else {
-        ocp.clone()
     };
     let (weight, term) = base
         .homotopy
@@ -291,9 +289,10 @@ pub(crate) fn solve_designed(
                 path: StagePath::Values(vec![EPS_START]),
             }
         } else {
+            // At c = 0 when anchored (c then runs to 1 below), else the problem itself.
             Stage {
                 parameter: ContinuationParameter::Homotopy,
-                path: StagePath::Values(vec![1.0]),
+                path: StagePath::Values(vec![if final_time_anchor { 0.0 } else { 1.0 }]),
             }
         }];
         if final_time_anchor {

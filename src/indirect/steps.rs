@@ -24,8 +24,8 @@ pub enum StepRecord {
         /// Index of the cost state `J` (`J' = L`, `J(t0) = 0`) in the new problem's states.
         index: usize,
     },
-    /// Parameter `index` (symbol `original`) was replaced by `value`, an expression of the
-    /// new unconstrained parameter at the same index (eq 29).
+    /// Parameter `index` (symbol `original`, the duration of a free final time) was replaced
+    /// by `value`, an expression of the new unconstrained parameter at the same index (eq 29).
     ParamSubstitution {
         /// Index of the parameter in the problem's parameters (unchanged by the step).
         index: usize,
@@ -171,17 +171,22 @@ pub(crate) fn integrals_to_states(ocp: &NormalOcp, cost_state: bool) -> (NormalO
     (out, records)
 }
 
-/// Step 2 (eq 29): each bounded parameter `b` is replaced by an unconstrained `b'`:
-/// `b = lo + (hi - lo)(1 + sin b')/2`, `b = lo + b'^2` or `b = hi - b'^2`. The guess of `b'`
-/// inverts the map (`asin`, `sqrt`), moved off the stationary points `b' = +-pi/2, 0`.
+/// Step 2a (eq 29), for the duration `T` of a free final time only (`index`): a bounded
+/// `T` is replaced by an unconstrained `b'`: `T = lo + (hi - lo)(1 + sin b')/2`,
+/// `lo + b'^2` or `hi - b'^2`. The guess of `b'` inverts the map (`asin`, `sqrt`), moved off
+/// the stationary points `b' = +-pi/2, 0`. (The map keeps every Newton iterate's `T` inside
+/// its bounds, on which the tuned minimum-time continuations rely; but its stationary points
+/// make both bounds solutions, so an active `tf` bound is not certified. Other parameters
+/// keep their bounds: [`clamp_param_guesses`].)
 #[must_use]
-pub(crate) fn substitute_param_bounds(ocp: &NormalOcp) -> (NormalOcp, Vec<StepRecord>) {
+pub(crate) fn substitute_param_bounds(ocp: &NormalOcp, index: Option<usize>) -> (NormalOcp, Vec<StepRecord>) {
     /// Fraction of the range kept between the guess and a bound (the map is stationary there).
     const GUESS_MARGIN: f64 = 1e-3;
     let mut out = ocp.clone();
     let mut records = Vec::new();
     let mut pairs = Vec::new();
-    for index in 0..out.params.len() {
+    let n_params = out.params.len();
+    for index in index.into_iter().filter(|&i| i < n_params) {
         let p = out.params[index].clone();
         if matches!(p.bound, ParamBound::None) {
             continue;
@@ -212,6 +217,26 @@ pub(crate) fn substitute_param_bounds(ocp: &NormalOcp) -> (NormalOcp, Vec<StepRe
         out.substitute_all(&pairs);
     }
     (out, records)
+}
+
+/// Step 2b: the other bounded parameters stay parameters with their bounds; the conditions
+/// replace their stationarity `dJ/db = 0` by the projected form
+/// `b = sat(sat(b) - dJ/db, lo, hi)` and evaluate every equation at `sat(b, lo, hi)`
+/// ([`super::conditions`]). Only the guess is moved into the bounds here. (Eq 29's
+/// substitution would make both bounds stationary points of any cost: a run could end
+/// `converged` at a bound the cost points away from.)
+#[must_use]
+pub(crate) fn clamp_param_guesses(ocp: &NormalOcp) -> NormalOcp {
+    let mut out = ocp.clone();
+    for p in &mut out.params {
+        p.guess = match p.bound {
+            ParamBound::None => p.guess,
+            ParamBound::Interval { lo, hi } => p.guess.clamp(lo, hi),
+            ParamBound::Lower(lo) => p.guess.max(lo),
+            ParamBound::Upper(hi) => p.guess.min(hi),
+        };
+    }
+    out
 }
 
 /// Step 3 (eqs 51-52, 59; run before the parameter bounds so that bounds on `tf` become
@@ -438,9 +463,14 @@ pub(crate) fn run_chain(ocp: &NormalOcp, options: ChainOptions) -> Result<Chain,
     let (p, r) = integrals_to_states(ocp, options.cost_state);
     records.extend(r);
     let (p, r) = scale_time(&p);
+    let duration = r.iter().find_map(|rec| match rec {
+        StepRecord::TimeScaling { param, .. } => Some(*param),
+        _ => None,
+    });
     records.extend(r);
-    let (p, r) = substitute_param_bounds(&p);
+    let (p, r) = substitute_param_bounds(&p, duration);
     records.extend(r);
+    let p = clamp_param_guesses(&p);
     let (p, r) = convert_state_constraints(&p)?;
     records.extend(r);
     Ok(Chain {

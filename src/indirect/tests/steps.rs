@@ -64,44 +64,46 @@ fn integral_constraint_becomes_a_state() {
     }
 }
 
-/// x' = b + u, x(0) = 0, x(1) = 1, J = 1/2 int u^2 + 1/2 b^2: m' = -lambda, m(1) = b, so
-/// b = u = 1/2, J = 1/4. With the bound 0 <= b <= 1 (sine substitution, eq 29) and with
-/// b >= -1 (square substitution) the same interior optimum is recovered.
+/// x' = b + u, x(0) = 0, x(1) = 1, J = 1/2 int u^2 + 1/2 b^2: for a fixed b, u = 1 - b and
+/// J(b) = (1 - b)^2/2 + b^2/2, minimal at b = u = 1/2, J = 1/4. Bounds that contain 1/2
+/// leave that optimum; [0, 0.3] and b >= 0.7 make the nearer bound active (b = 0.3 or 0.7,
+/// J = 0.29). Each from several guesses, inside and outside the bounds (issue #16: the sine
+/// substitution of eq 29 returned the bound the guess was nearest as `converged`).
 #[test]
-fn parameter_with_bounds_by_substitution() {
-    for bound in [(None, None), (Some(0.0), Some(1.0)), (Some(-1.0), None)] {
-        let mut p = Ocp::builder("parameter");
-        let x = p.state("x");
-        let u = p.control("u");
-        let b = p.parameter("b", 0.2);
-        if let Some(lo) = bound.0 {
-            p.lower_bound(&b, lo);
+fn parameter_bounds_interior_and_active_from_several_guesses() {
+    type Case = (Option<f64>, Option<f64>, f64, f64);
+    let cases: [Case; 6] = [
+        (None, None, 0.5, 0.25),
+        (Some(0.0), Some(1.0), 0.5, 0.25),
+        (Some(-1.0), None, 0.5, 0.25),
+        (None, Some(2.0), 0.5, 0.25),
+        (Some(0.0), Some(0.3), 0.3, 0.29),
+        (Some(0.7), None, 0.7, 0.29),
+    ];
+    for (lo, hi, b_opt, j_opt) in cases {
+        for guess in [0.05, 0.2, 0.9, 1.5] {
+            let mut p = Ocp::builder("parameter");
+            let x = p.state("x");
+            let u = p.control("u");
+            let b = p.parameter("b", guess);
+            if let Some(lo) = lo {
+                p.lower_bound(&b, lo);
+            }
+            if let Some(hi) = hi {
+                p.upper_bound(&b, hi);
+            }
+            p.initial_state([0.0]).final_state([1.0]);
+            p.dynamics(&x, &b + &u);
+            p.running_cost(0.5 * u.powi(2));
+            p.terminal_cost(0.5 * b.powi(2));
+            let ind = Indirect::from_ocp(&p.build().unwrap(), &SolveSettings::default()).unwrap();
+            let run = ind.solve(&ind.zero_guess(11), None).unwrap();
+            let at = format!("bounds {lo:?}..{hi:?}, guess {guess}");
+            assert!(run.bvp.status.is_converged(), "{at}: {:?}", run.bvp.status);
+            let sol = ind.solution(&run.bvp);
+            assert!((sol.parameters[0] - b_opt).abs() < 1e-6, "{at}: b = {}", sol.parameters[0]);
+            assert!((sol.cost - j_opt).abs() < 1e-7, "{at}: J = {}", sol.cost);
         }
-        if let Some(hi) = bound.1 {
-            p.upper_bound(&b, hi);
-        }
-        p.initial_state([0.0]).final_state([1.0]);
-        p.dynamics(&x, &b + &u);
-        p.running_cost(0.5 * u.powi(2));
-        p.terminal_cost(0.5 * b.powi(2));
-        let ind = Indirect::from_ocp(&p.build().unwrap(), &SolveSettings::default()).unwrap();
-        let run = ind.solve(&ind.zero_guess(11), None).unwrap();
-        assert!(
-            run.bvp.status.is_converged(),
-            "{bound:?}: {:?}",
-            run.bvp.status
-        );
-        let sol = ind.solution(&run.bvp);
-        assert!(
-            (sol.parameters[0] - 0.5).abs() < 1e-6,
-            "{bound:?}: b = {}",
-            sol.parameters[0]
-        );
-        assert!(
-            (sol.cost - 0.25).abs() < 1e-7,
-            "{bound:?}: J = {}",
-            sol.cost
-        );
     }
 }
 
