@@ -87,14 +87,16 @@ macro_rules! zoo {
 zoo! {
     solves:
         brachistochrone,
+        brachistochrone_constrained,
         bryson_denham_arc,
         bryson_denham_touch,
-        brachistochrone_constrained,
+        cartpole_swing_up,
         double_integrator_min_fuel,
         double_integrator_min_time,
         double_integrator_speed_limit,
         goddard,
         isoperimetric_dido,
+        moon_landing,
         one_link_min_time,
         one_link_plain,
         orbit_raising,

@@ -448,6 +448,27 @@ def problems():
                      phases=[("u = +10", lambda x, u, t: [u[0] - 10], 0.54), ("u = -10", lambda x, u, t: [u[0] + 10], 0.08)],
                      guess=lambda s: ([0.4 * s, 0.5], [0.0]),
                      statement="one-link, min tf, |u|<=10, (0,0) -> (0.4,0)"))
+    # moon landing (Meditch): free fall, then full thrust; the analytic value is
+    # bench/reference/moon_landing.py, cross-checked here
+    ml_f = lambda x, u, t: v(x[1], -1.0 + u[0] / x[2], -0.5 * u[0])
+    P.append(Problem("moon_landing", 3, 1, ml_f, [10, -2, 1], [0, 0, None], (4.0, 0.1, 20.0),
+                     L=lambda x, u, t: u[0], ubounds=[(0, 3)],
+                     phases=[("u = 0", lambda x, u, t: [u[0]], 0.8), ("u = umax", lambda x, u, t: [u[0] - 3], 0.2)],
+                     guess=lambda s: ([10 * (1 - s), -2 * (1 - s), 1 - 0.6 * s], [1.0]),
+                     analytic=1.843186282376407, analytic_note="bang-bang, 2 x 2 root: bench/reference/moon_landing.py",
+                     statement="min int u, h'=v, v'=-1+u/m, m'=-u/2, 0<=u<=3, (10,-2,1) -> (0,0,free), tf free"))
+    # cart-pole swing-up, minimum effort (a smooth problem: one phase)
+    mc, mp, lp, g = 1.0, 0.3, 0.5, 9.81
+
+    def cp_f(x, u, t):
+        s, c = ca.sin(x[1]), ca.cos(x[1])
+        return v(x[2], x[3],
+                 (lp * mp * s * x[3] ** 2 + u[0] + mp * g * c * s) / (mc + mp * (1 - c ** 2)),
+                 -(lp * mp * c * s * x[3] ** 2 + u[0] * c + (mc + mp) * g * s) / (lp * mc + lp * mp * (1 - c ** 2)))
+    P.append(Problem("cartpole_swing_up", 4, 1, cp_f, [0, 0, 0, 0], [0, math.pi, 0, 0], 2.0,
+                     L=lambda x, u, t: u[0] ** 2, ubounds=[(-20, 20)],
+                     guess=lambda s: ([0.0, math.pi * s, 0.0, math.pi / 2], [0.0]),
+                     statement="cart-pole swing-up, min int_0^2 u^2, |u| <= 20, (0,0,0,0) -> (0,pi,0,0)"))
     return P
 
 

@@ -300,7 +300,7 @@ impl JacobianWork {
     pub fn rounding_scale(&self, n: usize, x: &[f64], out: &mut Vec<f64>) {
         out.clear();
         let nn = n * n;
-        if n == 0 || self.jn.len() % nn != 0 {
+        if n == 0 || !self.jn.len().is_multiple_of(nn) {
             return;
         }
         let mm = self.jn.len() / nn;

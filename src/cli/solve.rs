@@ -290,6 +290,9 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
             ));
         }
         if let Some(d) = &summary.designed_continuation {
+            if d.first_solve.len() > 1 {
+                text.push_str(&format!("  first solve (no [homotopy]) tried: {}\n", d.first_solve.join("; ")));
+            }
             for c in &d.state_constraints {
                 text.push_str(&format!(
                     "  state constraint `{}` (no [homotopy]): order {}, {}{}; relaxed by M = {:.3e} (max g without it {}), \

@@ -8,7 +8,8 @@
 //! the box, takes the one whose displacement of the fixed-end states points most nearly
 //! where they must go, and blends the simulation linearly into the fixed final values:
 //! `x_ref(t) = sim(t) + s (x_f - sim(tf))`, `s = (t - t0)/(tf - t0)`, on the states with a
-//! fixed final value, `sim(t)` on the others.
+//! fixed final value, `sim(t)` on the others. [`Indirect::drift_guess`] simulates under the
+//! resting controls and keeps the path as it is, with where it ends.
 
 use std::collections::HashMap;
 
@@ -25,20 +26,39 @@ const MAX_CANDIDATES: usize = 25;
 /// Classical Runge-Kutta steps per interval of the guess mesh.
 const RK4_SUBSTEPS: usize = 8;
 
+/// The pieces of a forward simulation of the transformed dynamics on the line-guess mesh.
+struct Simulator {
+    line: BvpGuess,
+    tape: Tape,
+    /// The tape's inputs `[t, x, u, b, constants, c]` (controls set per candidate).
+    v: Vec<f64>,
+    n: usize,
+    /// The constant controls tried per control (see [`CONTROL_SAMPLES`]).
+    samples: Vec<Vec<f64>>,
+    /// The fixed final value of each state, if any.
+    fixed_final: Vec<Option<f64>>,
+}
+
+impl Simulator {
+    /// The states on the mesh under the constant controls `u` (`None` if not finite).
+    fn run(&mut self, u: &[f64]) -> Option<Vec<f64>> {
+        let n = self.n;
+        self.v[1 + n..1 + n + u.len()].copy_from_slice(u);
+        let x0: Vec<f64> = self.line.y[..n].to_vec();
+        let mut scratch = self.tape.scratch();
+        simulate(&self.tape, &mut scratch, &mut self.v, &self.line.mesh, &x0, n)
+    }
+}
+
 impl Indirect {
-    /// The simulated reference path of the module documentation, on the mesh of
-    /// [`Indirect::line_guess`] with its costates and parameters; `None` when no candidate
-    /// control moves the fixed-end states or the simulation is not finite.
-    #[must_use]
-    pub fn simulated_guess(&self, nodes: usize) -> Option<BvpGuess> {
+    /// The simulator of the transformed problem on the mesh of [`Indirect::line_guess`].
+    fn simulator(&self, nodes: usize) -> Option<Simulator> {
         let line = self.line_guess(nodes);
         let tr = &self.chain.transformed;
         let n = tr.states.len();
-        let m = line.mesh.len();
-        if m < 2 || n == 0 {
+        if line.mesh.len() < 2 || n == 0 {
             return None;
         }
-        let ny = line.y.len() / m;
         // Tape of f(t, x, u) with parameters, constants and c as further inputs.
         let mut inputs: Vec<Expr> = vec![tr.time.clone()];
         inputs.extend(tr.states.iter().map(|s| s.symbol.clone()));
@@ -47,7 +67,6 @@ impl Indirect {
         inputs.extend(tr.constants.iter().map(|(s, _)| s.clone()));
         inputs.push(tr.homotopy.clone());
         let tape = Tape::compile(&tr.dynamics, &inputs).ok()?;
-        let mut scratch = tape.scratch();
         let nu = tr.controls.len();
         let mut v = vec![0.0; inputs.len()];
         for (k, b) in tr.params.iter().enumerate() {
@@ -78,18 +97,28 @@ impl Indirect {
             })
             .collect();
         let fixed_final: Vec<Option<f64>> = tr.states.iter().map(|s| s.terminal.value().and_then(eval)).collect();
-        let x0: Vec<f64> = (0..n).map(|i| line.y[i]).collect();
+        Some(Simulator { line, tape, v, n, samples, fixed_final })
+    }
+
+    /// The simulated reference path of the module documentation, on the mesh of
+    /// [`Indirect::line_guess`] with its costates and parameters; `None` when no candidate
+    /// control moves the fixed-end states or the simulation is not finite.
+    #[must_use]
+    pub fn simulated_guess(&self, nodes: usize) -> Option<BvpGuess> {
+        let mut sim = self.simulator(nodes)?;
+        let (n, m) = (sim.n, sim.line.mesh.len());
+        let ny = sim.line.y.len() / m;
+        let nu = sim.samples.len();
+        let x0: Vec<f64> = sim.line.y[..n].to_vec();
         let mut best: Option<(f64, Vec<f64>)> = None;
         let mut digit = vec![0_usize; nu];
         for _ in 0..MAX_CANDIDATES {
-            for (i, d) in digit.iter().enumerate() {
-                v[1 + n + i] = samples[i][*d];
-            }
-            if let Some(path) = simulate(&tape, &mut scratch, &mut v, &line.mesh, &x0, n) {
+            let u: Vec<f64> = digit.iter().enumerate().map(|(i, d)| sim.samples[i][*d]).collect();
+            if let Some(path) = sim.run(&u) {
                 // Cosine between the simulated and the required displacement of the
                 // fixed-end states (free of the scale a tf guess sets).
                 let (mut dot, mut ns, mut nr) = (0.0, 0.0, 0.0);
-                for (i, xf) in fixed_final.iter().enumerate() {
+                for (i, xf) in sim.fixed_final.iter().enumerate() {
                     if let Some(xf) = xf {
                         let s = path[(m - 1) * n + i] - x0[i];
                         let r = xf - x0[i];
@@ -107,7 +136,7 @@ impl Indirect {
             let mut i = 0;
             while i < nu {
                 digit[i] += 1;
-                if digit[i] < samples[i].len() {
+                if digit[i] < sim.samples[i].len() {
                     break;
                 }
                 digit[i] = 0;
@@ -118,16 +147,49 @@ impl Indirect {
             }
         }
         let (_, path) = best?;
-        let (a, b) = (line.mesh[0], line.mesh[m - 1]);
-        let mut y = line.y.clone();
-        for (k, &t) in line.mesh.iter().enumerate() {
+        let (a, b) = (sim.line.mesh[0], sim.line.mesh[m - 1]);
+        let mut y = sim.line.y.clone();
+        for (k, &t) in sim.line.mesh.iter().enumerate() {
             let s = if b > a { (t - a) / (b - a) } else { 0.0 };
             for i in 0..n.min(ny) {
-                let end = fixed_final[i].map_or(0.0, |xf| xf - path[(m - 1) * n + i]);
+                let end = sim.fixed_final[i].map_or(0.0, |xf| xf - path[(m - 1) * n + i]);
                 y[k * ny + i] = path[k * n + i] + s * end;
             }
         }
-        Some(BvpGuess::new(line.mesh, y, line.p))
+        Some(BvpGuess::new(sim.line.mesh, y, sim.line.p))
+    }
+
+    /// The drift path: the dynamics from the initial state under the resting controls (0, or
+    /// the nearer bound where 0 is outside the box), with costates 0, on the mesh of
+    /// [`Indirect::line_guess`]; and where it ends, per state of the transformed problem
+    /// (`None` when the simulation is not finite). With the fixed final values moved to
+    /// those ends it solves the problem exactly when the running cost is minimal at rest
+    /// (a minimum-effort cost), which makes it the `c = 0` end of a continuation of the
+    /// final values (paper eq 18).
+    #[must_use]
+    pub fn drift_guess(&self, nodes: usize) -> Option<(BvpGuess, Vec<f64>)> {
+        let mut sim = self.simulator(nodes)?;
+        let tr = &self.chain.transformed;
+        let known: HashMap<&str, f64> = tr.constants.iter().filter_map(|(s, c)| Some((s.as_symbol()?, *c))).collect();
+        let eval = |e: &Expr| e.eval(&|name: &str| known.get(name).copied()).ok().filter(|x| x.is_finite());
+        let rest: Vec<f64> = tr
+            .controls
+            .iter()
+            .map(|u| {
+                let lo = u.lo.as_ref().and_then(eval).unwrap_or(f64::NEG_INFINITY);
+                let hi = u.hi.as_ref().and_then(eval).unwrap_or(f64::INFINITY);
+                0.0_f64.clamp(lo, hi.max(lo))
+            })
+            .collect();
+        let path = sim.run(&rest)?;
+        let (n, m) = (sim.n, sim.line.mesh.len());
+        let ny = sim.line.y.len() / m;
+        let mut y = sim.line.y.clone();
+        for k in 0..m {
+            y[k * ny..k * ny + n].copy_from_slice(&path[k * n..(k + 1) * n]);
+        }
+        let ends = path[(m - 1) * n..].to_vec();
+        Some((BvpGuess::new(sim.line.mesh, y, sim.line.p), ends))
     }
 }
 

@@ -281,12 +281,14 @@ pub fn solve_ocp(
             .or((!rewrite_stages.stages.is_empty()).then_some(&rewrite_stages)),
     };
     check_stages(&ind, sched)?;
+    // Owned by a forwarder so that the drift start below can have it after this run.
+    let mut forward = Forward(observer);
     let mut steps = Vec::new();
     let out = run_stages(
         &mut ind,
         sched,
         None,
-        observer,
+        Some(&mut forward),
         &mut |ind, stage, parameter, value, solution| {
             steps.push(HomotopyStep {
                 stage,
@@ -296,6 +298,21 @@ pub fn solve_ocp(
             });
         },
     )?;
+    // A plain problem that the single solve from the straight line did not solve: once
+    // more from the drift path, continuing the final values (`regularize::solve_from_drift`).
+    if let RunStatus::Stopped { status, .. } = &out.status {
+        if sched.is_none() && *schedule == ScheduleChoice::ProblemDefault && !ocp.homotopy.is_declared() {
+            let first = super::regularize::FirstSolveAttempt {
+                start: "line guess".into(),
+                failed: Some(*status),
+            };
+            if let Some(run) = super::regularize::solve_from_drift(ocp, settings, forward.0, first)? {
+                if run.status == RunStatus::Solved {
+                    return Ok(run);
+                }
+            }
+        }
+    }
     Ok(OcpRun {
         status: out.status,
         solution: out.last.as_ref().map(|s| ind.solution(s)),
@@ -307,6 +324,30 @@ pub fn solve_ocp(
         designed: None,
         rewrites: Vec::new(),
     })
+}
+
+/// A [`SolveObserver`] that forwards to the one it holds, if any.
+struct Forward<'a>(Option<&'a mut dyn SolveObserver>);
+
+impl SolveObserver for Forward<'_> {
+    fn on_stage(&mut self, stage: usize, parameter: &str, from: f64, to: f64) {
+        if let Some(o) = self.0.as_deref_mut() {
+            o.on_stage(stage, parameter, from, to);
+        }
+    }
+    fn on_step(&mut self, stage: usize, parameter: &str, value: f64, bvp: &BvpSolution) {
+        if let Some(o) = self.0.as_deref_mut() {
+            o.on_step(stage, parameter, value, bvp);
+        }
+    }
+    fn on_report(&mut self, stage: usize, parameter: &str, report: &StepReport) {
+        if let Some(o) = self.0.as_deref_mut() {
+            o.on_report(stage, parameter, report);
+        }
+    }
+    fn interrupted(&self) -> bool {
+        self.0.as_deref().is_some_and(SolveObserver::interrupted)
+    }
 }
 
 /// The declared schedule that `choice` names: the problem's default one (which may be

@@ -150,7 +150,25 @@ pub struct DesignedReport {
     pub schedule: ocp::Schedule,
     /// The continued state constraints.
     pub constraints: Vec<ConstraintContinuationReport>,
+    /// The starts of the first solve that were tried, in order.
+    pub first_solve: Vec<FirstSolveAttempt>,
 }
+
+/// One start of the designed continuation's first solve and how it ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FirstSolveAttempt {
+    /// The start: `line guess` or `simulated path`, with the first weight where regularized.
+    pub start: String,
+    /// `None`: the first phase converged from it; else the BVP status that stopped it.
+    pub failed: Option<crate::bvp::BvpStatus>,
+}
+
+/// The larger first weights tried when nothing converges at [`EPS_START`]: a cost linear in
+/// a bounded control (fuel `int u dt` with `0 <= u`) puts the regularized minimizer on a
+/// bound at the zero guess, where `u` does not move with the costates and the Newton matrix
+/// is singular; the minimizer of `eps ((u - m)/r)^2 + g u` is inside the box for
+/// `eps >= |g| r / 2`.
+pub const EPS_RECOVERY: [f64; 2] = [1.0, 10.0];
 
 /// The run state of the designed continuation: the compiled model, the last converged
 /// solution, every converged step and the log of the stages run.
@@ -281,6 +299,8 @@ pub(crate) fn solve_designed(
     let mut constraint_reports: Vec<ConstraintContinuationReport> = Vec::new();
     // (eps, cost) of the regularized solutions that count for the settle test and the bias.
     let mut eps_costs: Vec<(f64, f64)> = Vec::new();
+    let mut first_solve: Vec<FirstSolveAttempt> = Vec::new();
+    let mut eps_start = EPS_START;
     let outcome = (|| -> Result<Result<RegularizationEnd, Stopped>, SolveOcpError> {
         // Phase 1: the first solve.
         let mut first = vec![if regularized {
@@ -308,20 +328,54 @@ pub(crate) fn solve_designed(
         // The stages of the solver's exact rewrites (`Ocp::prepare_plain`), at the first
         // weight: e.g. the L1 weight 0 -> 1, a relaxed end value rho -> 0.
         first.extend(ocp.homotopy.solver_stages.iter().cloned());
-        if let Err(s) = run.run(first.clone(), Some(start))? {
-            // Nothing converged from the line guess: once more from the simulated path.
-            let retry = run.last.is_none().then(|| run.ind.simulated_guess(super::pipeline::ZERO_GUESS_NODES));
-            let Some(guess) = retry.flatten() else {
-                return Ok(Err(s));
-            };
-            run.observer.offset -= first.len();
-            if let Err(s) = run.run(first, Some(guess))? {
-                return Ok(Err(s));
+        // The starts, in order: the straight line, the simulated path (where it exists),
+        // then the line at larger first weights (regularized problems only).
+        let mut starts: Vec<(String, f64, BvpGuess)> = vec![(format!("line guess{}", at_eps(regularized, EPS_START)), EPS_START, start)];
+        if let Some(g) = run.ind.simulated_guess(super::pipeline::ZERO_GUESS_NODES) {
+            starts.push((format!("simulated path{}", at_eps(regularized, EPS_START)), EPS_START, g));
+        }
+        if regularized {
+            for e in EPS_RECOVERY {
+                starts.push((format!("line guess{}", at_eps(true, e)), e, run.ind.line_guess(super::pipeline::ZERO_GUESS_NODES)));
             }
+        }
+        let mut stopped = None;
+        for (k, (what, e, guess)) in starts.into_iter().enumerate() {
+            if k > 0 {
+                run.observer.offset -= first.len();
+            }
+            let mut stages = first.clone();
+            if regularized {
+                stages[0].path = StagePath::Values(vec![e]);
+            }
+            match run.run(stages, Some(guess))? {
+                Ok(()) => {
+                    first_solve.push(FirstSolveAttempt { start: what, failed: None });
+                    eps_start = e;
+                    stopped = None;
+                    break;
+                }
+                Err(s) => {
+                    let failed = match &s.status {
+                        RunStatus::Stopped { status, .. } => Some(*status),
+                        RunStatus::Solved => None,
+                    };
+                    first_solve.push(FirstSolveAttempt { start: what, failed });
+                    stopped = Some(s);
+                    // A later stage of the first phase failed after a converged start: the
+                    // start was not the problem.
+                    if run.last.is_some() {
+                        break;
+                    }
+                }
+            }
+        }
+        if let Some(s) = stopped {
+            return Ok(Err(s));
         }
         // Phase 2: the state constraints.
         if plan.constraints.iter().any(|c| c.continued) {
-            if let Err(s) = constraint_phase_run(&mut run, &base, &plan, &weight, &mut constraint_reports)? {
+            if let Err(s) = constraint_phase_run(&mut run, &base, &plan, &weight, eps_start, &mut constraint_reports)? {
                 return Ok(Err(s));
             }
         }
@@ -330,10 +384,10 @@ pub(crate) fn solve_designed(
         }
         // Phase 3: the regularization decades.
         if let Some(j) = run.last_cost() {
-            eps_costs.push((EPS_START, j));
+            eps_costs.push((eps_start, j));
         }
         let mut decade_costs: Vec<f64> = eps_costs.iter().map(|p| p.1).collect();
-        let mut eps = EPS_START;
+        let mut eps = eps_start;
         loop {
             if let [.., a, b] = decade_costs[..] {
                 if (a - b).abs() <= SETTLE_RELATIVE * b.abs().max(1.0) {
@@ -360,7 +414,7 @@ pub(crate) fn solve_designed(
         Ok(end) => (RunStatus::Solved, None, end),
         Err(s) => (s.status, s.stop, RegularizationEnd::Stalled),
     };
-    let final_weight = eps_costs.last().map(|p| p.0).or_else(|| (regularized && !run.steps.is_empty()).then_some(EPS_START));
+    let final_weight = eps_costs.last().map(|p| p.0).or_else(|| (regularized && !run.steps.is_empty()).then_some(eps_start));
     let bias_estimate = match eps_costs[..] {
         [.., (e1, j1), (e2, j2)] if e1 > e2 => Some((j1 - j2) * e2 / (e1 - e2)),
         _ => None,
@@ -378,7 +432,7 @@ pub(crate) fn solve_designed(
     let regularization = regularized.then(|| RegularizationReport {
         weight: weight.clone(),
         term: term.clone(),
-        start: EPS_START,
+        start: eps_start,
         final_weight,
         final_time_anchor,
         end,
@@ -398,9 +452,113 @@ pub(crate) fn solve_designed(
             plan,
             schedule,
             constraints: constraint_reports,
+            first_solve,
         }),
         rewrites: Vec::new(),
     })
+}
+
+/// The last start of a plain problem that a single solve did not solve (no `[homotopy]`,
+/// no designed phase): the fixed final values continued from where the drift path ends
+/// ([`Indirect::drift_guess`]) to their stated values in `c` (paper eq 18), from that path;
+/// with a free `tf` also pinned at its guess at `c = 0`. `None` when there is no drift path
+/// or no fixed final value to move; else the run, its first solve recording `first`
+/// (the single solve's failure) before the drift start.
+pub(crate) fn solve_from_drift(
+    ocp: &Ocp,
+    settings: &SolveSettings,
+    observer: Option<&mut dyn SolveObserver>,
+    first: FirstSolveAttempt,
+) -> Result<Option<OcpRun>, SolveOcpError> {
+    let ind = Indirect::from_ocp(ocp, settings)?;
+    let Some((guess, ends)) = ind.drift_guess(super::pipeline::ZERO_GUESS_NODES) else {
+        return Ok(None);
+    };
+    let names: Vec<String> = ind.chain.transformed.states.iter().map(|s| super::normal::sym_name(&s.symbol)).collect();
+    let mut model = ocp.with_final_time_anchor().unwrap_or_else(|| ocp.clone());
+    let mut moved = false;
+    model.homotopy.aux.terminal.resize(ocp.states.len(), None);
+    for (j, st) in ocp.states.iter().enumerate() {
+        let end = names.iter().position(|n| *n == st.name).map(|i| ends[i]);
+        if let (ocp::EndCondition::Fixed(_), Some(e)) = (&st.terminal, end) {
+            model.homotopy.aux.terminal[j] = Some(crate::expr::Expr::constant(e));
+            moved = true;
+        }
+    }
+    if !moved {
+        return Ok(None);
+    }
+    let mut run = Run {
+        ind: Indirect::from_ocp(&model, settings)?,
+        settings: settings.clone(),
+        last: None,
+        steps: Vec::new(),
+        attempts: 0,
+        observer: Shifted { inner: observer, offset: 0 },
+        log: Vec::new(),
+    };
+    let stages = vec![
+        Stage {
+            parameter: ContinuationParameter::Homotopy,
+            path: StagePath::Values(vec![0.0]),
+        },
+        Stage {
+            parameter: ContinuationParameter::Homotopy,
+            path: StagePath::Automatic {
+                from: 0.0,
+                to: 1.0,
+                spacing: Spacing::Linear,
+            },
+        },
+    ];
+    let out = run.run(stages, Some(guess))?;
+    let drift = FirstSolveAttempt {
+        start: "drift path, final values continued from its end".into(),
+        failed: match &out {
+            Ok(()) => None,
+            Err(Stopped { status: RunStatus::Stopped { status, .. }, .. }) => Some(*status),
+            Err(_) => None,
+        },
+    };
+    let (status, stop) = match out {
+        Ok(()) => (RunStatus::Solved, None),
+        Err(s) => (s.status, s.stop),
+    };
+    let solution = run.last.as_ref().map(|s| run.ind.solution(s));
+    let schedule = ocp::Schedule {
+        name: SCHEDULE_NAME.into(),
+        stages: run.log.clone(),
+    };
+    let plan = designed_continuation(ocp).unwrap_or(ContinuationPlan {
+        regularization: None,
+        final_time_anchor: false,
+        constraints: Vec::new(),
+    });
+    Ok(Some(OcpRun {
+        status,
+        solution,
+        steps: run.steps,
+        schedule: Some(SCHEDULE_NAME.into()),
+        stop,
+        attempts: run.attempts + 1,
+        regularization: None,
+        designed: Some(DesignedReport {
+            plan,
+            schedule,
+            constraints: Vec::new(),
+            first_solve: vec![first, drift],
+        }),
+        rewrites: Vec::new(),
+    }))
+}
+
+/// ` at eps = E` for a regularized first solve, else nothing.
+fn at_eps(regularized: bool, eps: f64) -> String {
+    if regularized {
+        format!(" at eps = {eps}")
+    } else {
+        String::new()
+    }
 }
 
 /// Phase 2: measures each continued constraint along the last solution, rebuilds the
@@ -411,6 +569,7 @@ fn constraint_phase_run(
     base: &Ocp,
     plan: &ContinuationPlan,
     weight: &str,
+    eps_start: f64,
     reports: &mut Vec<ConstraintContinuationReport>,
 ) -> Result<Result<(), Stopped>, SolveOcpError> {
     let first = run.last.as_ref().map(|s| run.ind.solution(s));
@@ -435,7 +594,7 @@ fn constraint_phase_run(
     let relax = margins.iter().any(|m| *m > 0.0);
     let s0 = if relax { 1.0 } else { 0.0 };
     let (model, PhaseNames { relaxation, dt_scale }) = constraint_phase::relaxed(base, plan, &margins, s0, q0);
-    let eps_now = (!weight.is_empty()).then_some((weight, EPS_START));
+    let eps_now = (!weight.is_empty()).then_some((weight, eps_start));
     run.rebuild(&model, eps_now)?;
     for ((c, m), r) in plan.constraints.iter().zip(&margins).zip(&ranges) {
         if let (true, Some(order), Some(dt)) = (c.continued, c.order, c.dt) {

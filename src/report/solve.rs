@@ -189,6 +189,9 @@ pub struct DesignedSummary {
     pub stages: Vec<String>,
     /// The continued state constraints.
     pub state_constraints: Vec<ConstraintContinuationSummary>,
+    /// The starts of the first solve tried, in order, as `start: status` (`converged` for the
+    /// one that worked).
+    pub first_solve: Vec<String>,
 }
 
 /// One continued state constraint in [`DesignedSummary`].
@@ -232,6 +235,11 @@ impl DesignedSummary {
                     dt: c.dt,
                     dt_reached: c.dt_reached,
                 })
+                .collect(),
+            first_solve: d
+                .first_solve
+                .iter()
+                .map(|a| format!("{}: {}", a.start, a.failed.as_ref().map_or("converged", super::json::bvp_status_name)))
                 .collect(),
         }
     }
