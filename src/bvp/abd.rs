@@ -626,14 +626,19 @@ impl AbdFactor {
                 let mut rows =
                     IntervalRows { data: pool.data(), idx: &cand[first..], stride, n, p_col: layout.p_col(), n_p: np };
                 amax = amax.max(src.fill(k - r, k, r, &mut rows)?);
+                // Column and row magnitudes of the block just formed (branch-free maxima, as
+                // in `max_abs`, so that the loops vectorize).
                 let data = pool.data();
+                let p_col = layout.p_col();
+                let cm = &mut col_max[k * n..(k + 2) * n];
                 for &b in &cand[first..] {
                     let row = &data[b * stride..b * stride + 2 * n];
-                    for (c, v) in row.iter().enumerate() {
-                        col_max[k * n + c] = col_max[k * n + c].max(v.abs());
+                    for (c, v) in cm.iter_mut().zip(row) {
+                        let a = v.abs();
+                        *c = if a > *c { a } else { *c };
                     }
-                    let p_col = layout.p_col();
-                    set_row_max(row_max, b, max_abs(row).max(max_abs(&data[b * stride + p_col..b * stride + p_col + np])));
+                    let rm = max_abs(row).max(max_abs(&data[b * stride + p_col..b * stride + p_col + np]));
+                    set_row_max(row_max, b, rm);
                 }
             }
             if cand.len() < n {

@@ -74,12 +74,10 @@ pub fn converged(
                 if narrow {
                     scale += JUMP_SLACK * ((col.f[k * n + j] - fm).abs() + (fm - col.f[(k + 1) * n + j]).abs());
                 }
-                let noise = if rounding.is_empty() {
-                    0.0
-                } else {
-                    hi * rounding[k * n + j].max(rounding[(k + 1) * n + j])
-                };
-                let within = col.res[q].abs() <= scale * hi + ulp * (1.0 + col.y_mid[q].abs() + noise);
+                let (r, base) = (col.res[q].abs(), scale * hi + ulp * (1.0 + col.y_mid[q].abs()));
+                // The rounding floor only where the plain test fails (the common case skips it).
+                let within = r <= base
+                    || (!rounding.is_empty() && r <= base + ulp * hi * rounding[k * n + j].max(rounding[(k + 1) * n + j]));
                 if !within {
                     // (a NaN residual fails too)
                     colloc = false;
