@@ -28,6 +28,7 @@ other = {
     "van_der_pol_plain": (2.9538783579199954, "direct, direct_reference.json `van_der_pol_fda` (+-2.1e-10)"),
     "two_link_tocp_plain": (1.254467323, "direct, docs/robots.md (N = 800, +-1e-6)"),
     "two_link_tocp_constrained_plain": (1.327282785, "direct, docs/robots.md (N = 800, +-1e-6)"),
+    "lotka_volterra_fishing": (1.34408, "literature: Sager 2005/2012, relaxed (6 digits)"),
 }
 print("| problem | reference (source) | J_ref | status today | J today | rel. error | wall (s) | reason |")
 print("|---|---|---|---|---|---|---|---|")

@@ -27,6 +27,9 @@ const OTHER_REFERENCES: &[(&str, f64, &str)] = &[
     // docs/robots.md "Direct solutions": Hermite-Simpson N = 800, bang-bang limit (+-1e-6 s).
     ("two_link_tocp_plain", 1.254_467_323, "docs/robots.md"),
     ("two_link_tocp_constrained_plain", 1.327_282_785, "docs/robots.md"),
+    // Sager et al., benchmark library of mixed-integer OCPs (2012): the relaxed optimum
+    // to the six digits given (examples/zoo/lotka_volterra_fishing.toml).
+    ("lotka_volterra_fishing", 1.344_08, "Sager 2005/2012"),
 ];
 
 /// The reference cost of `name`: the analytic value if the JSON has one, else its direct
@@ -96,6 +99,7 @@ zoo! {
         double_integrator_speed_limit,
         goddard,
         isoperimetric_dido,
+        lotka_volterra_fishing,
         moon_landing,
         one_link_min_time,
         one_link_plain,
