@@ -102,7 +102,8 @@ pub struct NewtonWork {
     factor: AbdFactor,
     jac: JacobianWork,
     trial: Collocation,
-    /// `JacobianWork::rounding_scale` at the last assembly (per node and component).
+    /// `JacobianWork::rounding_scale` at the last assembly of the current Newton run (per
+    /// node and component; empty before it).
     rounding: Vec<f64>,
 }
 
@@ -161,10 +162,8 @@ impl NewtonRun<'_, '_> {
             return NewtonEnd::NonFinite(e);
         }
         let NewtonWork { bc, factor, jac: jwork, trial, rounding } = &mut *self.work;
-        // A scale of another mesh does not apply here.
-        if rounding.len() != self.mesh.n_nodes() * n {
-            rounding.clear();
-        }
+        // A scale of another mesh (or solve) does not apply here, even of the same length.
+        rounding.clear();
         // A simplified-Newton correction computed with a kept factorization.
         let mut reuse_step: Option<Vec<f64>> = None;
         let mut it = 0;

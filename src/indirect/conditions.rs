@@ -286,13 +286,14 @@ pub(crate) fn derive_conditions(ocp: &NormalOcp, homotopy: MultiplierHomotopy) -
     rhs.extend(b.iter().map(|bi| -lag_costate.diff(bi)));
     let lag_u: Vec<Expr> = u.iter().map(|ui| lagrangian.diff(ui)).collect();
     let lag_uu = hessian(&lagrangian, &u);
-    let (bc_ya, bc_yb, bcs) = boundary_conditions(ocp, &layout, t0, tf);
     // A bounded parameter enters every equation as `sat(b, lo, hi)`, after differentiation
     // (the values are those at the clamped point; a Newton iterate outside the bounds sees
     // the bound, e.g. no `p u` with `p = 0` where `p >= 0.5`). At a solution `b` is inside
     // (its projected row), so this changes nothing there.
-    let clamp = clamped_params(ocp);
+    let clamp: Vec<(Expr, Expr)> =
+        ocp.params.iter().filter_map(|p| Some((p.symbol.clone(), clamped(&p.symbol, p.bound)?))).collect();
     let cl = |e: Expr| if clamp.is_empty() { e } else { e.substitute(&clamp) };
+    let (bc_ya, bc_yb, bcs) = boundary_conditions(ocp, &layout, t0, tf, &cl);
     let (hamiltonian, lagrangian) = (cl(hamiltonian), cl(lagrangian));
     let h: Vec<Expr> = h.into_iter().map(cl).collect();
     let rhs: Vec<Expr> = rhs.into_iter().map(cl).collect();
@@ -321,22 +322,15 @@ pub(crate) fn derive_conditions(ocp: &NormalOcp, homotopy: MultiplierHomotopy) -
     }
 }
 
-/// `(b, sat(b, lo, hi))` for every bounded parameter (one-sided: `max(b, lo)`,
-/// `min(b, hi)`; the variable first, so that at the bound the derivative is the variable's).
-fn clamped_params(ocp: &NormalOcp) -> Vec<(Expr, Expr)> {
-    ocp.params
-        .iter()
-        .filter_map(|p| {
-            let b = &p.symbol;
-            let v = match p.bound {
-                ParamBound::None => return None,
-                ParamBound::Interval { lo, hi } => sat(b, lo, hi),
-                ParamBound::Lower(lo) => max(b, lo),
-                ParamBound::Upper(hi) => min(b, hi),
-            };
-            Some((b.clone(), v))
-        })
-        .collect()
+/// `e` held in the bounds: `sat(e, lo, hi)`, `max(e, lo)` or `min(e, hi)` (the argument
+/// first, so that at the bound the derivative is the argument's); `None` when unbounded.
+fn clamped(e: &Expr, bound: ParamBound) -> Option<Expr> {
+    match bound {
+        ParamBound::None => None,
+        ParamBound::Interval { lo, hi } => Some(sat(e, lo, hi)),
+        ParamBound::Lower(lo) => Some(max(e, lo)),
+        ParamBound::Upper(hi) => Some(min(e, hi)),
+    }
 }
 
 /// The stationarity condition of parameter `b` (costate end value `m_f = m_b(tf)`, `d` the
@@ -348,23 +342,18 @@ fn clamped_params(ocp: &NormalOcp) -> Vec<(Expr, Expr)> {
 fn param_stationarity(name: &str, b: &Expr, m_f: &Expr, d: Expr, bound: ParamBound) -> BoundaryCondition {
     // `b` itself clamped inside the step: outside the bounds the row's derivative in `b`
     // is 1 (the equations see the clamped value, whose derivative there is 0).
-    let inner = match bound {
-        ParamBound::None => b.clone(),
-        ParamBound::Interval { lo, hi } => sat(b, lo, hi),
-        ParamBound::Lower(lo) => max(b, lo),
-        ParamBound::Upper(hi) => min(b, hi),
+    let Some(inner) = clamped(b, bound) else {
+        return BoundaryCondition {
+            label: format!("m_{name}(tf) = {d}"),
+            residual: m_f - &d,
+        };
     };
-    let step = || &inner - (&d - m_f);
-    let (label, projected) = match bound {
-        ParamBound::None => {
-            return BoundaryCondition {
-                label: format!("m_{name}(tf) = {d}"),
-                residual: m_f - &d,
-            }
-        }
-        ParamBound::Interval { lo, hi } => (format!("{name} = sat({name} - dJ/d{name}, {lo}, {hi})"), sat(step(), lo, hi)),
-        ParamBound::Lower(lo) => (format!("{name} = max({name} - dJ/d{name}, {lo})"), max(step(), lo)),
-        ParamBound::Upper(hi) => (format!("{name} = min({name} - dJ/d{name}, {hi})"), min(step(), hi)),
+    let projected = clamped(&(inner - (&d - m_f)), bound).expect("bounded");
+    let label = match bound {
+        ParamBound::Interval { lo, hi } => format!("{name} = sat({name} - dJ/d{name}, {lo}, {hi})"),
+        ParamBound::Lower(lo) => format!("{name} = max({name} - dJ/d{name}, {lo})"),
+        ParamBound::Upper(hi) => format!("{name} = min({name} - dJ/d{name}, {hi})"),
+        ParamBound::None => unreachable!("handled above"),
     };
     BoundaryCondition {
         label: format!("{label}, dJ/d{name} = {d} - m_{name}(tf)"),
@@ -373,11 +362,14 @@ fn param_stationarity(name: &str, b: &Expr, m_f: &Expr, d: Expr, bound: ParamBou
 }
 
 /// The boundary conditions and the symbols of `y(t0)`, `y(tf)`.
+/// `cl` holds the bounded parameters in their bounds (every condition but a bounded
+/// parameter's own row sees the clamped value).
 fn boundary_conditions(
     ocp: &NormalOcp,
     l: &Layout,
     t0: f64,
     tf: f64,
+    cl: &dyn Fn(Expr) -> Expr,
 ) -> (Vec<Expr>, Vec<Expr>, Vec<BoundaryCondition>) {
     let end_syms = |suffix: &str| -> Vec<Expr> {
         l.x.iter()
@@ -443,8 +435,6 @@ fn boundary_conditions(
         });
     }
     let all_psi_b = psi_a.substitute(&at_a) + g_b.substitute(&at_b);
-    let clamp = clamped_params(ocp);
-    let cl = |e: Expr| if clamp.is_empty() { e } else { e.substitute(&clamp) };
     for bc in &mut bcs {
         bc.residual = cl(bc.residual.clone());
     }

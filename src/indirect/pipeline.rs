@@ -282,7 +282,7 @@ pub fn solve_ocp(
     };
     check_stages(&ind, sched)?;
     // Owned by a forwarder so that the drift start below can have it after this run.
-    let mut forward = Forward(observer);
+    let mut forward = super::regularize::Shifted { inner: observer, offset: 0 };
     let mut steps = Vec::new();
     let out = run_stages(
         &mut ind,
@@ -306,7 +306,7 @@ pub fn solve_ocp(
                 start: "line guess".into(),
                 failed: Some(*status),
             };
-            if let Some(run) = super::regularize::solve_from_drift(ocp, settings, forward.0, first)? {
+            if let Some(run) = super::regularize::solve_from_drift(ocp, settings, forward.inner, first)? {
                 if run.status == RunStatus::Solved {
                     return Ok(run);
                 }
@@ -324,30 +324,6 @@ pub fn solve_ocp(
         designed: None,
         rewrites: Vec::new(),
     })
-}
-
-/// A [`SolveObserver`] that forwards to the one it holds, if any.
-struct Forward<'a>(Option<&'a mut dyn SolveObserver>);
-
-impl SolveObserver for Forward<'_> {
-    fn on_stage(&mut self, stage: usize, parameter: &str, from: f64, to: f64) {
-        if let Some(o) = self.0.as_deref_mut() {
-            o.on_stage(stage, parameter, from, to);
-        }
-    }
-    fn on_step(&mut self, stage: usize, parameter: &str, value: f64, bvp: &BvpSolution) {
-        if let Some(o) = self.0.as_deref_mut() {
-            o.on_step(stage, parameter, value, bvp);
-        }
-    }
-    fn on_report(&mut self, stage: usize, parameter: &str, report: &StepReport) {
-        if let Some(o) = self.0.as_deref_mut() {
-            o.on_report(stage, parameter, report);
-        }
-    }
-    fn interrupted(&self) -> bool {
-        self.0.as_deref().is_some_and(SolveObserver::interrupted)
-    }
 }
 
 /// The declared schedule that `choice` names: the problem's default one (which may be

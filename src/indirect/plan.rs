@@ -45,8 +45,9 @@ pub struct ConstraintPlan {
     pub dt: Option<f64>,
 }
 
-/// What the designed continuation builds ([`designed_continuation`]).
-#[derive(Debug, Clone, PartialEq)]
+/// What the designed continuation builds ([`designed_continuation`]); the default builds
+/// nothing.
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct ContinuationPlan {
     /// The regularization, when `H` is not strictly convex in `u`.
     pub regularization: Option<PlannedRegularization>,

@@ -89,9 +89,9 @@ pub fn needs_regularization(ocp: &Ocp) -> bool {
 
 /// Passes the observer's calls on with the stage index shifted by `offset` (each decade is
 /// a separate [`run_stages`] call).
-struct Shifted<'a, 'b> {
-    inner: Option<&'a mut (dyn SolveObserver + 'b)>,
-    offset: usize,
+pub(super) struct Shifted<'a, 'b> {
+    pub(super) inner: Option<&'a mut (dyn SolveObserver + 'b)>,
+    pub(super) offset: usize,
 }
 
 impl SolveObserver for Shifted<'_, '_> {
@@ -188,6 +188,16 @@ struct Stopped {
     stop: Option<StopReason>,
 }
 
+impl Stopped {
+    /// The BVP status of the solve that stopped the stage.
+    fn bvp_status(&self) -> Option<crate::bvp::BvpStatus> {
+        match &self.status {
+            RunStatus::Stopped { status, .. } => Some(*status),
+            RunStatus::Solved => None,
+        }
+    }
+}
+
 impl Run<'_, '_> {
     /// Runs `stages` from the last converged solution (or `start`); `Err(Stopped)` when a
     /// stage stopped.
@@ -262,11 +272,7 @@ pub(crate) fn solve_designed(
     settings: &SolveSettings,
     observer: Option<&mut dyn SolveObserver>,
 ) -> Result<OcpRun, SolveOcpError> {
-    let plan = designed_continuation(ocp).unwrap_or(ContinuationPlan {
-        regularization: None,
-        final_time_anchor: false,
-        constraints: Vec::new(),
-    });
+    let plan = designed_continuation(ocp).unwrap_or_default();
     // The model of every phase: regularized and anchored where planned.
     let base = {
         let reg = if plan.regularization.is_some() { ocp.with_control_regularization(EPS_START) } else { ocp.clone() };
@@ -330,17 +336,26 @@ pub(crate) fn solve_designed(
         first.extend(ocp.homotopy.solver_stages.iter().cloned());
         // The starts, in order: the straight line, the simulated path (where it exists),
         // then the line at larger first weights (regularized problems only).
-        let mut starts: Vec<(String, f64, BvpGuess)> = vec![(format!("line guess{}", at_eps(regularized, EPS_START)), EPS_START, start)];
-        if let Some(g) = run.ind.simulated_guess(super::pipeline::ZERO_GUESS_NODES) {
-            starts.push((format!("simulated path{}", at_eps(regularized, EPS_START)), EPS_START, g));
-        }
+        // Each guess is built only when its turn comes (the simulation costs RK4 runs).
+        let mut starts: Vec<(String, f64, bool)> = vec![
+            (format!("line guess{}", at_eps(regularized, EPS_START)), EPS_START, false),
+            (format!("simulated path{}", at_eps(regularized, EPS_START)), EPS_START, true),
+        ];
         if regularized {
-            for e in EPS_RECOVERY {
-                starts.push((format!("line guess{}", at_eps(true, e)), e, run.ind.line_guess(super::pipeline::ZERO_GUESS_NODES)));
-            }
+            starts.extend(EPS_RECOVERY.iter().map(|&e| (format!("line guess{}", at_eps(true, e)), e, false)));
         }
+        let mut line = Some(start);
         let mut stopped = None;
-        for (k, (what, e, guess)) in starts.into_iter().enumerate() {
+        for (k, (what, e, simulated)) in starts.into_iter().enumerate() {
+            let nodes = super::pipeline::ZERO_GUESS_NODES;
+            let guess = if simulated {
+                match run.ind.simulated_guess(nodes) {
+                    Some(g) => g,
+                    None => continue,
+                }
+            } else {
+                line.take().unwrap_or_else(|| run.ind.line_guess(nodes))
+            };
             if k > 0 {
                 run.observer.offset -= first.len();
             }
@@ -356,11 +371,7 @@ pub(crate) fn solve_designed(
                     break;
                 }
                 Err(s) => {
-                    let failed = match &s.status {
-                        RunStatus::Stopped { status, .. } => Some(*status),
-                        RunStatus::Solved => None,
-                    };
-                    first_solve.push(FirstSolveAttempt { start: what, failed });
+                    first_solve.push(FirstSolveAttempt { start: what, failed: s.bvp_status() });
                     stopped = Some(s);
                     // A later stage of the first phase failed after a converged start: the
                     // start was not the problem.
@@ -514,11 +525,7 @@ pub(crate) fn solve_from_drift(
     let out = run.run(stages, Some(guess))?;
     let drift = FirstSolveAttempt {
         start: "drift path, final values continued from its end".into(),
-        failed: match &out {
-            Ok(()) => None,
-            Err(Stopped { status: RunStatus::Stopped { status, .. }, .. }) => Some(*status),
-            Err(_) => None,
-        },
+        failed: out.as_ref().err().and_then(Stopped::bvp_status),
     };
     let (status, stop) = match out {
         Ok(()) => (RunStatus::Solved, None),
@@ -529,11 +536,7 @@ pub(crate) fn solve_from_drift(
         name: SCHEDULE_NAME.into(),
         stages: run.log.clone(),
     };
-    let plan = designed_continuation(ocp).unwrap_or(ContinuationPlan {
-        regularization: None,
-        final_time_anchor: false,
-        constraints: Vec::new(),
-    });
+    let plan = designed_continuation(ocp).unwrap_or_default();
     Ok(Some(OcpRun {
         status,
         solution,
