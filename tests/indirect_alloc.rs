@@ -17,7 +17,7 @@ fn callbacks_do_not_allocate() {
         &SolveSettings::default(),
     )
     .unwrap();
-    let prob = &ind.bvp.session();
+    let prob = &ind.bvp.solve_view();
     let mut dy = [0.0; 4];
     let (mut jy, mut jp) = ([0.0; 16], [0.0; 0]);
     let (mut res, mut da, mut db) = ([0.0; 4], [0.0; 16], [0.0; 16]);

@@ -76,8 +76,8 @@ fn dependent_row_at_a_feasible_vertex_is_not_infeasible() {
                 policy,
                 true,
             );
-            let session = ind.bvp.session();
-            let pt = session.point(0.5, &Y, &[]).unwrap();
+            let view = ind.bvp.solve_view();
+            let pt = view.point(0.5, &Y, &[]).unwrap();
             assert_eq!(pt.u, vec![1.0, 1.0], "b = {b}, {policy:?}");
             assert!(pt.mu_rows.iter().all(|&m| m >= 0.0), "{:?}", pt.mu_rows);
             let res = stationarity(&pt.u, &pt.mu_rows);
@@ -90,7 +90,7 @@ fn dependent_row_at_a_feasible_vertex_is_not_infeasible() {
             if b > 3.0 {
                 assert_eq!(pt.mu_rows, vec![2.0, 2.0, 0.0], "b = {b}");
             }
-            assert_eq!(session.yielded_points(), 0);
+            assert_eq!(view.yielded_points(), 0);
         }
     }
     // Without the enumeration at b = 3.2.
@@ -101,7 +101,7 @@ fn dependent_row_at_a_feasible_vertex_is_not_infeasible() {
         InfeasiblePolicy::MixedOverBoxes,
         false,
     );
-    let pt = ind.bvp.session().point(0.5, &Y, &[]).unwrap();
+    let pt = ind.bvp.solve_view().point(0.5, &Y, &[]).unwrap();
     assert!(
         (pt.u[0] - 1.0).abs() < 1e-12 && (pt.u[1] - 1.1).abs() < 1e-12,
         "{:?}",
@@ -109,7 +109,7 @@ fn dependent_row_at_a_feasible_vertex_is_not_infeasible() {
     );
     let ind = law(h, f64::NEG_INFINITY, InfeasiblePolicy::Fail, false);
     assert!(matches!(
-        ind.bvp.session().point(0.5, &Y, &[]),
+        ind.bvp.solve_view().point(0.5, &Y, &[]),
         Err(pontryagin::indirect::PointDiagnostic::Infeasible { .. })
     ));
 }
@@ -122,7 +122,7 @@ fn infeasible_point_still_goes_to_the_policy() {
     let h = |u1: &Expr, u2: &Expr| u1.clone() + u2.clone() + 3.0;
     for enumerate in [true, false] {
         let ind = law(h, -1.0, InfeasiblePolicy::Fail, enumerate);
-        match ind.bvp.session().point(0.5, &Y, &[]) {
+        match ind.bvp.solve_view().point(0.5, &Y, &[]) {
             Err(pontryagin::indirect::PointDiagnostic::Infeasible { t, constraints }) => {
                 assert_eq!(t, 0.5);
                 assert!(
@@ -137,14 +137,14 @@ fn infeasible_point_still_goes_to_the_policy() {
             other => panic!("expected Infeasible, got {other:?}"),
         }
         let ind = law(h, -1.0, InfeasiblePolicy::MixedOverBoxes, enumerate);
-        let session = ind.bvp.session();
-        let pt = session.point(0.5, &Y, &[]).unwrap();
+        let view = ind.bvp.solve_view();
+        let pt = view.point(0.5, &Y, &[]).unwrap();
         assert!(
             (pt.u[0] + 1.0).abs() < 1e-12 && (pt.u[1] + 2.0).abs() < 1e-12,
             "{:?}",
             pt.u
         );
-        assert!(session.yielded_points() >= 1);
+        assert!(view.yielded_points() >= 1);
         // Rows: u1 >= -1, u1 <= 1, u2 >= -1, u2 <= 1, h. Stationarity with the kept rows:
         // u - (3, 3) - mu_lo1 e1 + mu_h (1, 1) = 0 -> mu_h = 5, mu_lo1 = 1.
         assert!((pt.mu_rows[4] - 5.0).abs() < 1e-12, "{:?}", pt.mu_rows);
@@ -169,7 +169,7 @@ fn enumeration_does_not_allocate() {
         true,
     );
     let (mut dy, mut jy, mut jp) = ([0.0; 4], [0.0; 16], [0.0; 0]);
-    let (vertex, infeasible) = (vertex.bvp.session(), infeasible.bvp.session());
+    let (vertex, infeasible) = (vertex.bvp.solve_view(), infeasible.bvp.solve_view());
     vertex.rhs(0.0, 0, &Y, &[], &mut dy); // warm up
     infeasible.rhs(0.0, 0, &Y, &[], &mut dy);
     let count = count_allocations(|| {

@@ -61,7 +61,7 @@ fn zero_guess(ind: &Indirect) -> BvpGuess {
 /// structurally singular (with x = v = lambda = 0 every partial derivative of F with
 /// respect to T vanishes): x = tau, v = 1 on 11 nodes.
 fn moving_guess(ind: &Indirect) -> BvpGuess {
-    BvpGuess::from_fn(&ind.bvp.session(), 0.0, 1.0, 11, &ind.param_guess(), |t, _, y| {
+    BvpGuess::from_fn(&ind.bvp.solve_view(), 0.0, 1.0, 11, &ind.param_guess(), |t, _, y| {
         y.fill(0.0);
         y[0] = t;
         y[1] = 1.0;
@@ -252,7 +252,7 @@ fn brachistochrone_minimal_time() {
     p.free_final_time(0.0, 0.6, None, None);
     // A guess with motion and with costates making H locally convex in theta.
     let (_, s) = solve(p, |ind| {
-        BvpGuess::from_fn(&ind.bvp.session(), 0.0, 1.0, 21, &ind.param_guess(), |t, _, yv| {
+        BvpGuess::from_fn(&ind.bvp.solve_view(), 0.0, 1.0, 21, &ind.param_guess(), |t, _, yv| {
             yv.fill(0.0);
             yv[0] = 0.57 * t;
             yv[1] = -t;

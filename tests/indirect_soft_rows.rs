@@ -63,7 +63,7 @@ fn soft_row_matches_the_penalty_closed_form() {
     let rho = 0.01;
     for b in [3.5, 3.001, 3.0, 2.9995, 2.995, 2.99, 2.98, 2.5] {
         let ind = law(b, Expr::constant(rho));
-        let pt = ind.bvp.session().point(0.5, &Y, &[]).unwrap();
+        let pt = ind.bvp.solve_view().point(0.5, &Y, &[]).unwrap();
         let (u, mu) = soft_closed_form(b, rho);
         for k in 0..2 {
             assert!((pt.u[k] - u[k]).abs() < 1e-12, "b = {b}: u = {:?}, expected {u:?}", pt.u);
@@ -80,7 +80,7 @@ fn soft_row_matches_the_penalty_closed_form() {
 /// changes by at most `delta_b / rho` between neighbouring b.
 #[test]
 fn soft_multiplier_is_continuous_where_the_hard_one_jumps() {
-    let mu_at = |b: f64, rho: f64| law(b, Expr::constant(rho)).bvp.session().point(0.5, &Y, &[]).unwrap().mu_rows[H];
+    let mu_at = |b: f64, rho: f64| law(b, Expr::constant(rho)).bvp.solve_view().point(0.5, &Y, &[]).unwrap().mu_rows[H];
     let jump = mu_at(3.0 - 1e-9, 0.0) - mu_at(3.0 + 1e-9, 0.0);
     assert!((jump - 1.0).abs() < 1e-6, "hard jump {jump}");
     let rho = 0.01;
@@ -104,7 +104,7 @@ fn soft_multiplier_is_continuous_where_the_hard_one_jumps() {
 fn soft_row_jacobian_matches_finite_differences() {
     for b in [2.9, 2.998] {
         let ind = law_with_x(b, Expr::constant(0.01), 1.0);
-        let bvp = &ind.bvp.session();
+        let bvp = &ind.bvp.solve_view();
         let (mut jy, mut jp) = ([0.0; 16], [0.0; 0]);
         assert!(bvp.rhs_jac(0.5, 0, &Y, &[], &mut jy, &mut jp));
         let d = 1e-6;

@@ -15,7 +15,7 @@
 //! 5. `conditions::derive_conditions` (H, costates eq 9, adjoints eq 13, transversality);
 //! 6. [`problem::IndirectBvp`]: the control law ([`law`], eqs 10, 20-22: a pointwise
 //!    active-set Newton method, closed form where exact) and the implicit-function-theorem
-//!    Jacobian; each BVP solve runs on a fresh [`problem::BvpSession`], the `BvpProblem`.
+//!    Jacobian; each BVP solve runs on a fresh [`problem::SolveView`], the `BvpProblem`.
 //!
 //! [`Indirect`] runs it all; [`Indirect::solution`] maps a `BvpSolution` back to an
 //! [`OcpSolution`] in the user's variables; [`solve_ocp`] adds the problem's continuation
@@ -79,7 +79,7 @@ pub use pipeline::{
 pub use law::{ControlLaw, InfeasiblePolicy, JacobianMode, LawProblem, LawSettings, Row};
 pub use plan::{designed_continuation, ConstraintPlan, ContinuationPlan, PlannedRegularization};
 pub use regularize::{ConstraintContinuationReport, DesignedReport, FirstSolveAttempt, RegularizationEnd, RegularizationReport};
-pub use problem::{BvpSession, IndirectBvp, PointSolution};
+pub use problem::{SolveView, IndirectBvp, PointSolution};
 pub use scop::solve_scop;
 pub use settings::{
     ScheduleChoice, SolveSettings, DEFAULT_MAX_NEWTON_FAILURES, DEFAULT_MAX_NEWTON_ITERATIONS,
@@ -243,7 +243,7 @@ impl Indirect {
                 y0[n + index] = 1.0;
             }
         }
-        BvpGuess::constant(&self.bvp.session(), a, b, nodes, &y0, &self.param_guess())
+        BvpGuess::constant(&self.bvp.solve_view(), a, b, nodes, &y0, &self.param_guess())
     }
 
     /// The zero guess with each state of the transformed problem on the straight line
@@ -299,22 +299,22 @@ impl Indirect {
         Ok(self.solve_with(guess, &self.settings.bvp, observer)?)
     }
 
-    /// [`Indirect::solve`] with the BVP settings `settings`, on a fresh [`BvpSession`].
+    /// [`Indirect::solve`] with the BVP settings `settings`, on a fresh [`SolveView`].
     fn solve_with(
         &self,
         guess: &BvpGuess,
         settings: &BvpSettings,
         observer: Option<&mut dyn BvpObserver>,
     ) -> Result<IndirectRun, BvpSetupError> {
-        let session = self.bvp.session();
-        let sol = bvp_solve(&session, guess, settings, observer)?;
+        let view = self.bvp.solve_view();
+        let sol = bvp_solve(&view, guess, settings, observer)?;
         Ok(IndirectRun {
             diagnostic: if sol.status.is_converged() {
                 None
             } else {
-                session.last_diagnostic()
+                view.last_diagnostic()
             },
-            yielded_points: session.yielded_points(),
+            yielded_points: view.yielded_points(),
             bvp: sol,
         })
     }
@@ -350,7 +350,7 @@ impl Family for Indirect {
     }
 }
 
-// The compiled problems can be shared between threads (one session per solve each): a
+// The compiled problems can be shared between threads (one solve view per solve each): a
 // compile-time check.
 const _: () = {
     const fn send_sync<T: Send + Sync>() {}

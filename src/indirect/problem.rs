@@ -2,10 +2,10 @@
 //! `p = (b, nu)` and analytic Jacobians, around the control law of [`super::law`].
 //!
 //! [`IndirectBvp`] is the compiled problem: tapes, the [`ControlLaw`], the constants and
-//! `c`; it is immutable during a solve (`Send + Sync`). [`BvpSession`] is one solve's view
+//! `c`; it is immutable during a solve (`Send + Sync`). [`SolveView`] is one solve's view
 //! of it: the per-point scratch, the control law's warm start (the previous point's active
 //! set and control), the last pointwise diagnostic and the count of yielded box bounds. It
-//! implements [`BvpProblem`]; a fresh session per BVP solve makes each solve independent
+//! implements [`BvpProblem`]; a fresh view per BVP solve makes each solve independent
 //! of earlier ones.
 //!
 //! The Jacobian: by the implicit function theorem on the active set,
@@ -168,14 +168,14 @@ impl IndirectBvp {
 
     /// A fresh per-solve view (cold warm start, no diagnostic), the [`BvpProblem`] to solve.
     #[must_use]
-    pub fn session(&self) -> BvpSession<'_> {
+    pub fn solve_view(&self) -> SolveView<'_> {
         let mut law = self.law.workspace();
         let oc = self.conditions.layout.off_const();
         law.inputs_mut()[oc..oc + self.constant_values.len()].copy_from_slice(&self.constant_values);
         let nbc_in = 2 * self.ny + self.np + self.constant_values.len() + 1;
-        BvpSession {
+        SolveView {
             bvp: self,
-            state: RefCell::new(SessionState {
+            state: RefCell::new(SolveState {
                 warm: WarmStart::new(&self.law),
                 law,
                 jac_out: vec![0.0; self.t_jac.n_outputs()],
@@ -273,7 +273,7 @@ impl IndirectBvp {
         v[l.off_c()] = self.c;
     }
 
-    fn load_bc(&self, w: &mut SessionState, ya: &[f64], yb: &[f64], p: &[f64]) {
+    fn load_bc(&self, w: &mut SolveState, ya: &[f64], yb: &[f64], p: &[f64]) {
         let (ny, np) = (self.ny, self.np);
         w.bc_in[..ny].copy_from_slice(&ya[..ny]);
         w.bc_in[ny..2 * ny].copy_from_slice(&yb[..ny]);
@@ -284,9 +284,9 @@ impl IndirectBvp {
     }
 }
 
-/// The mutable part of one solve (see [`BvpSession`]).
+/// The mutable part of one solve (see [`SolveView`]).
 #[derive(Debug)]
-struct SessionState {
+struct SolveState {
     law: LawWorkspace,
     warm: WarmStart,
     jac_out: Vec<f64>,
@@ -302,21 +302,21 @@ struct SessionState {
 
 /// One BVP solve's view of an [`IndirectBvp`]: scratch, the control law's warm start, the
 /// last pointwise diagnostic and the yielded-point count (interior mutability: the
-/// [`BvpProblem`] trait takes `&self`). Create one per solve with [`IndirectBvp::session`].
+/// [`BvpProblem`] trait takes `&self`). Create one per solve with [`IndirectBvp::solve_view`].
 #[derive(Debug)]
-pub struct BvpSession<'a> {
+pub struct SolveView<'a> {
     bvp: &'a IndirectBvp,
-    state: RefCell<SessionState>,
+    state: RefCell<SolveState>,
 }
 
-impl BvpSession<'_> {
+impl SolveView<'_> {
     /// The compiled problem.
     #[must_use]
     pub fn problem(&self) -> &IndirectBvp {
         self.bvp
     }
 
-    /// The last pointwise failure of this session.
+    /// The last pointwise failure of this solve view.
     #[must_use]
     pub fn last_diagnostic(&self) -> Option<PointDiagnostic> {
         self.state.borrow().diagnostic.clone()
@@ -333,7 +333,7 @@ impl BvpSession<'_> {
         self.state.borrow_mut().warm.reset();
     }
 
-    /// The control law at one point, from the session's warm start: `u*`, the row
+    /// The control law at one point, from the view's warm start: `u*`, the row
     /// multipliers and the active set.
     ///
     /// # Errors
@@ -356,7 +356,7 @@ impl BvpSession<'_> {
 
     /// Runs the control law at `(t, y, p)`; on failure stores the diagnostic, resets the
     /// warm start (the next point starts afresh) and returns false.
-    fn law_at(&self, w: &mut SessionState, t: f64, y: &[f64], p: &[f64]) -> bool {
+    fn law_at(&self, w: &mut SolveState, t: f64, y: &[f64], p: &[f64]) -> bool {
         let b = self.bvp;
         b.load(&mut w.law, t, y, p);
         if y[..b.ny].iter().chain(&p[..b.np]).any(|v| !v.is_finite()) {
@@ -378,7 +378,7 @@ impl BvpSession<'_> {
     }
 }
 
-impl BvpProblem for BvpSession<'_> {
+impl BvpProblem for SolveView<'_> {
     fn n_states(&self) -> usize {
         self.bvp.ny
     }
@@ -393,14 +393,14 @@ impl BvpProblem for BvpSession<'_> {
             dy[..self.bvp.ny].fill(f64::NAN);
             return;
         }
-        let SessionState { law, s_rhs, .. } = &mut *w;
+        let SolveState { law, s_rhs, .. } = &mut *w;
         self.bvp.t_rhs.eval(law.inputs(), &mut dy[..self.bvp.ny], s_rhs);
     }
 
     fn bc(&self, ya: &[f64], yb: &[f64], p: &[f64], res: &mut [f64]) {
         let mut w = self.state.borrow_mut();
         self.bvp.load_bc(&mut w, ya, yb, p);
-        let SessionState { bc_in, s_bc, .. } = &mut *w;
+        let SolveState { bc_in, s_bc, .. } = &mut *w;
         self.bvp.t_bc.eval(bc_in, &mut res[..self.bvp.nbc], s_bc);
     }
 
@@ -426,7 +426,7 @@ impl BvpProblem for BvpSession<'_> {
             return true;
         }
         {
-            let SessionState {
+            let SolveState {
                 law, jac_out, s_jac, ..
             } = &mut *w;
             b.t_jac.eval(law.inputs(), jac_out, s_jac);
@@ -454,7 +454,7 @@ impl BvpProblem for BvpSession<'_> {
                 }
             };
             if have_ift {
-                let SessionState { law, jac_out, .. } = &mut *w;
+                let SolveState { law, jac_out, .. } = &mut *w;
                 for i in 0..r {
                     law.rhs[i] = -jac_out[o_luz + i * nz + k];
                 }
@@ -499,7 +499,7 @@ impl BvpProblem for BvpSession<'_> {
         let (ny, np, nbc) = (self.bvp.ny, self.bvp.np, self.bvp.nbc);
         let mut w = self.state.borrow_mut();
         self.bvp.load_bc(&mut w, ya, yb, p);
-        let SessionState {
+        let SolveState {
             bc_in,
             bc_out,
             s_bcj,

@@ -26,7 +26,7 @@
 use std::cell::RefCell;
 
 use super::pipeline::{check_stages, find_schedule, run_stages, InertStage, RunStatus};
-use super::problem::BvpSession;
+use super::problem::SolveView;
 use super::steps::StepRecord;
 use super::settings::{ScheduleChoice, SolveSettings};
 use super::{Indirect, IndirectError, OcpSolution};
@@ -278,10 +278,10 @@ impl ConstraintTape {
 /// rows each): `x(t_k-) - x(t_k+)`, `lambda(t_k-) - lambda(t_k+) - nu_k g_x`,
 /// `m(t_k-) - m(t_k+) - nu_k g_b`, `g(t_k-) - (1 - s) g0_k`. Parameters: the inner ones,
 /// then `nu_1..nu_K`.
-/// One solve's view of a [`ScopFamily`] (the indirect BVP's [`BvpSession`] inside).
+/// One solve's view of a [`ScopFamily`] (the indirect BVP's [`SolveView`] inside).
 struct ScopBvp<'a> {
     fam: &'a ScopFamily<'a>,
-    session: BvpSession<'a>,
+    view: SolveView<'a>,
     jac: RefCell<Vec<f64>>,
 }
 
@@ -302,13 +302,13 @@ impl BvpProblem for ScopBvp<'_> {
         &self.fam.times
     }
     fn rhs(&self, t: f64, _region: usize, y: &[f64], p: &[f64], dy: &mut [f64]) {
-        self.session.rhs(t, 0, y, &p[..self.np_inner()], dy);
+        self.view.rhs(t, 0, y, &p[..self.np_inner()], dy);
     }
     fn rhs_jac(&self, t: f64, _region: usize, y: &[f64], p: &[f64], dfdy: &mut [f64], dfdp: &mut [f64]) -> bool {
         let (ny, npi, np) = (self.n_states(), self.np_inner(), self.n_params());
         let mut scratch = self.jac.borrow_mut();
         scratch.resize(ny * npi.max(1), 0.0);
-        if !self.session.rhs_jac(t, 0, y, &p[..npi], dfdy, &mut scratch[..ny * npi]) {
+        if !self.view.rhs_jac(t, 0, y, &p[..npi], dfdy, &mut scratch[..ny * npi]) {
             return false;
         }
         for i in 0..ny {
@@ -322,7 +322,7 @@ impl BvpProblem for ScopBvp<'_> {
         let (ny, npi) = (self.n_states(), self.np_inner());
         let r_last = self.fam.points.len();
         let nbc_inner = ny + npi;
-        self.session.bc(
+        self.view.bc(
             &ya[..ny],
             &yb[r_last * ny..(r_last + 1) * ny],
             &p[..npi],
@@ -363,7 +363,7 @@ impl BvpProblem for ScopBvp<'_> {
             vec![0.0; nbc_inner * npi],
         );
         if !self
-            .session
+            .view
             .bc_jac(&ya[..ny], &yb[r_last * ny..], &p[..npi], &mut a, &mut b, &mut q)
         {
             return false;
@@ -434,7 +434,7 @@ impl ScopFamily<'_> {
     fn bvp(&self) -> ScopBvp<'_> {
         ScopBvp {
             fam: self,
-            session: self.ind.bvp.session(),
+            view: self.ind.bvp.solve_view(),
             jac: RefCell::new(Vec::new()),
         }
     }
@@ -452,7 +452,7 @@ impl Family for ScopFamily<'_> {
     ) -> Result<FamilySolution, BvpSetupError> {
         let problem = self.bvp();
         let solution = crate::bvp::solve(&problem, guess, settings, observer)?;
-        let diagnostic = problem.session.last_diagnostic().map(|d| d.to_string());
+        let diagnostic = problem.view.last_diagnostic().map(|d| d.to_string());
         Ok(FamilySolution { solution, diagnostic })
     }
 }

@@ -6,7 +6,7 @@ use super::conditions::Conditions;
 use super::error::IndirectError;
 use super::normal::sym_name;
 use super::law::Row;
-use super::problem::BvpSession;
+use super::problem::SolveView;
 use super::steps::{Chain, StepRecord};
 use super::Indirect;
 use crate::bvp::{BvpSolution, BvpStats, BvpStatus};
@@ -273,7 +273,7 @@ struct PointEval {
 
 fn eval_point(
     ind: &Indirect,
-    session: &BvpSession<'_>,
+    view: &SolveView<'_>,
     t: f64,
     y: &[f64],
     p: &[f64],
@@ -281,7 +281,7 @@ fn eval_point(
     scratch: &mut TapeScratch,
 ) -> PointEval {
     let n_out = ind.outputs.tape.n_outputs();
-    match session.point(t, y, p) {
+    match view.point(t, y, p) {
         Ok(ps) => {
             buf.resize(n_out, 0.0);
             ind.outputs.tape.eval(&ps.inputs, buf, scratch);
@@ -318,7 +318,7 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
     let (o_p, o_pg) = (o_k + ot.n_k, o_k + ot.n_k + ot.n_pen);
     let mut buf = Vec::new();
     let mut scratch = ot.tape.scratch();
-    let session = ind.bvp.session();
+    let view = ind.bvp.solve_view();
     // Node values.
     let mut t = Vec::new();
     let mut states = Vec::new();
@@ -328,7 +328,7 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
     let mut hamiltonian = Vec::new();
     for k in 0..sol.n_nodes() {
         let y = sol.y_at(k);
-        let pe = eval_point(ind, &session, sol.mesh[k], y, p, &mut buf, &mut scratch);
+        let pe = eval_point(ind, &view, sol.mesh[k], y, p, &mut buf, &mut scratch);
         let big_t = pe.out[1];
         t.push(pe.out[0]);
         states.push(y[..n_user].to_vec());
@@ -343,7 +343,7 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
     let mut fine: Vec<PointEval> = Vec::new();
     let mut weights = Vec::new();
     let mut yv = vec![0.0; sol.n];
-    session.reset_warm_start();
+    view.reset_warm_start();
     for r in 0..sol.n_regions() {
         let (lo, hi) = (sol.region_start[r], sol.region_start[r + 1] - 1);
         for k in lo..hi {
@@ -357,7 +357,7 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
                 }
                 let s = a + j as f64 * h;
                 sol.eval_in_region(s, r, &mut yv, false);
-                fine.push(eval_point(ind, &session, s, &yv, p, &mut buf, &mut scratch));
+                fine.push(eval_point(ind, &view, s, &yv, p, &mut buf, &mut scratch));
                 ft.push(s);
                 let w = if j == 0 || j == sub {
                     1.0

@@ -111,7 +111,7 @@ fn fd_rhs_jac(
 
 /// Compares analytic and FD Jacobians of F and of the BCs at the given times of `sol`.
 fn check_jacobians(ind: &Indirect, sol: &BvpSolution, times: &[f64]) {
-    let prob = &ind.bvp.session();
+    let prob = &ind.bvp.solve_view();
     let (n, np) = (prob.n_states(), prob.n_params());
     let mut y = vec![0.0; n];
     for &t in times {
@@ -191,7 +191,7 @@ fn analytic_jacobian_matches_fd_one_link_fda() {
     // On the arc the constraint row is active:
     let mut y = vec![0.0; 4];
     sol.eval_in_region(0.5, 0, &mut y, false);
-    let pt = ind.bvp.session().point(0.5, &y, &sol.p).unwrap();
+    let pt = ind.bvp.solve_view().point(0.5, &y, &sol.p).unwrap();
     assert_eq!(pt.active.len(), 1);
     assert!(pt.mu_rows.iter().any(|&m| m > 1.0));
     check_jacobians(&ind, &sol, &[0.1, 0.5, 1.5]);
@@ -221,7 +221,7 @@ fn analytic_jacobian_matches_fd_free_time_with_nonlinear_control() {
     p.running_cost(1.0 + th.powi(2) + 0.1 * th.powi(4));
     p.free_final_time(0.0, 1.0, None, None);
     let ind = Indirect::from_ocp(&p.build().unwrap(), &SolveSettings::default()).unwrap();
-    let guess = BvpGuess::from_fn(&ind.bvp.session(), 0.0, 1.0, 11, &ind.param_guess(), |t, _, y| {
+    let guess = BvpGuess::from_fn(&ind.bvp.solve_view(), 0.0, 1.0, 11, &ind.param_guess(), |t, _, y| {
         y.fill(0.0);
         y[0] = t;
         y[2] = -1.0;
@@ -288,7 +288,7 @@ fn closed_form_and_active_set_agree() {
     );
     // Pointwise: the same u*, multipliers and active set at points on and off the bounds.
     let mut y = vec![0.0; 4];
-    let (closed_s, general_s) = (closed.bvp.session(), general.bvp.session());
+    let (closed_s, general_s) = (closed.bvp.solve_view(), general.bvp.solve_view());
     for t in [0.02, 0.5, 1.2, 3.0] {
         rc.bvp.eval_in_region(t, 0, &mut y, false);
         let (a, b) = (

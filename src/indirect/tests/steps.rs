@@ -210,7 +210,7 @@ fn infeasible_point_is_diagnosed_or_resolved_by_policy() {
         ..Default::default()
     };
     let ind = Indirect::from_ocp(&p, &s).unwrap();
-    match ind.bvp.session().point(0.25, &y, &[]) {
+    match ind.bvp.solve_view().point(0.25, &y, &[]) {
         Err(PointDiagnostic::Infeasible { t, constraints }) => {
             assert_eq!(t, 0.25);
             assert!(
@@ -225,7 +225,7 @@ fn infeasible_point_is_diagnosed_or_resolved_by_policy() {
         other => panic!("expected Infeasible, got {other:?}"),
     }
     let ind = Indirect::from_ocp(&p, &SolveSettings::default()).unwrap();
-    let pt = ind.bvp.session().point(0.25, &y, &[]).unwrap();
+    let pt = ind.bvp.solve_view().point(0.25, &y, &[]).unwrap();
     let bound = 2.0 * ((0.4 - 0.5) / 1e-3 + 3.0 * 0.5);
     assert!((pt.u[0] - bound).abs() < 1e-9, "u = {}", pt.u[0]);
     // Unconstrained minimum 7.63 - 0.5 lambda2 = 7.63 > bound: mu = 2 (7.63 - u) / dt > 0.
