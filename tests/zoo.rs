@@ -5,8 +5,6 @@
 //! (relative to `max(1, |J_ref|)`) of an independent reference: the analytic value where
 //! there is one, else the direct value of `bench/reference/zoo_reference.json`
 //! (`bench/reference/zoo_reference.py`), or the references quoted in [`OTHER_REFERENCES`].
-//! A file in [`PENDING`] does not solve yet; its test asserts the failure is honest (a run
-//! that says `converged` has the reference value), so a wrong optimum fails either way.
 
 mod zoo_common;
 
@@ -62,28 +60,12 @@ fn assert_solves(name: &str) {
     assert!(err <= ZOO_TOLERANCE, "{name}: J = {cost:?} vs {}: relative error {err:e}", reference(name));
 }
 
-fn assert_honest_failure(name: &str) {
-    let (status, cost, err) = solve(name);
-    if status == RunStatus::Solved {
-        let err = err.unwrap();
-        assert!(
-            err > ZOO_TOLERANCE,
-            "{name} now solves (J = {cost:?}, error {err:e}): move it from PENDING to SOLVES"
-        );
-        panic!("{name}: `converged` with a wrong value J = {cost:?} (error {err:e})");
-    }
-}
-
-/// Declares one test per zoo file: `solves` for those that must converge to the reference,
-/// `pending` for those that do not yet (the failure must be honest).
+/// Declares one test per zoo file: each must converge to its reference.
 macro_rules! zoo {
-    (solves: $($s:ident),* ; pending: $($p:ident),* $(,)?) => {
-        /// The zoo files that solve to the reference.
+    (solves: $($s:ident),* $(,)?) => {
+        /// The zoo files, each solved to its reference.
         const SOLVES: &[&str] = &[$(stringify!($s)),*];
-        /// The zoo files that do not solve yet.
-        const PENDING: &[&str] = &[$(stringify!($p)),*];
         $( #[test] fn $s() { assert_solves(stringify!($s)); } )*
-        $( #[test] fn $p() { assert_honest_failure(stringify!($p)); } )*
     };
 }
 
@@ -106,11 +88,10 @@ zoo! {
         orbit_raising,
         rayleigh_bounded,
         rayleigh_mixed,
+        two_link_tocp_constrained_plain,
         two_link_tocp_plain,
         van_der_pol_plain,
-        zermelo;
-    pending:
-        two_link_tocp_constrained_plain,
+        zermelo,
 }
 
 #[test]
@@ -121,7 +102,7 @@ fn every_zoo_file_has_a_test() {
         .filter_map(|e| e.ok()?.file_name().to_str()?.strip_suffix(".toml").map(str::to_owned))
         .collect();
     files.sort();
-    let mut tested: Vec<String> = SOLVES.iter().chain(PENDING).map(|s| (*s).to_owned()).collect();
+    let mut tested: Vec<String> = SOLVES.iter().map(|s| (*s).to_owned()).collect();
     tested.sort();
     assert_eq!(files, tested);
     // Every file has a reference.

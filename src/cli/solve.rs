@@ -260,7 +260,8 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
                  intervals are below the jump floor and kept out of the residual test)\n",
                 at.join(", ")
             ));
-            if !ok {
+            let soft_tried = summary.designed_continuation.as_ref().is_some_and(|d| d.soft_rows.is_some());
+            if !ok && !soft_tried {
                 text.push_str(
                     "  hint: where a mixed (or FDA) row meets active control bounds its multiplier jumps, and \
                      Newton may stall there; a `softness` on that constraint makes it continuous \
@@ -292,6 +293,17 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
         if let Some(d) = &summary.designed_continuation {
             if d.first_solve.len() > 1 {
                 text.push_str(&format!("  first solve (no [homotopy]) tried: {}\n", d.first_solve.join("; ")));
+            }
+            if let Some(r) = &d.soft_rows {
+                text.push_str(&format!(
+                    "  soft rows (the stage at {} failed with hard rows): the continued state constraints met as \
+                     h - rho mu <= 0, rho = {:.3e} -> {:.3e}, reached {}, bias estimate {}\n",
+                    r.after,
+                    r.start,
+                    r.end,
+                    r.reached.map_or_else(|| "-".to_owned(), |v| format!("{v:.3e}")),
+                    r.bias_estimate.map_or_else(|| "-".to_owned(), |v| format!("{v:.2e}")),
+                ));
             }
             for c in &d.state_constraints {
                 text.push_str(&format!(

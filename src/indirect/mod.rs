@@ -78,7 +78,7 @@ pub use pipeline::{
 };
 pub use law::{ControlLaw, InfeasiblePolicy, JacobianMode, LawProblem, LawSettings, Row};
 pub use plan::{designed_continuation, ConstraintPlan, ContinuationPlan, PlannedRegularization};
-pub use regularize::{ConstraintContinuationReport, DesignedReport, FirstSolveAttempt, RegularizationEnd, RegularizationReport};
+pub use regularize::{ConstraintContinuationReport, DesignedReport, FirstSolveAttempt, RegularizationEnd, RegularizationReport, SoftRowsReport};
 pub use problem::{SolveView, IndirectBvp, PointSolution};
 pub use scop::solve_scop;
 pub use settings::{

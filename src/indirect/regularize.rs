@@ -152,6 +152,8 @@ pub struct DesignedReport {
     pub constraints: Vec<ConstraintContinuationReport>,
     /// The starts of the first solve that were tried, in order.
     pub first_solve: Vec<FirstSolveAttempt>,
+    /// The soft-row recovery, when a stage failed with hard rows.
+    pub soft_rows: Option<SoftRowsReport>,
 }
 
 /// One start of the designed continuation's first solve and how it ended.
@@ -307,6 +309,7 @@ pub(crate) fn solve_designed(
     let mut eps_costs: Vec<(f64, f64)> = Vec::new();
     let mut first_solve: Vec<FirstSolveAttempt> = Vec::new();
     let mut eps_start = EPS_START;
+    let mut phase: Option<PhaseState> = None;
     let outcome = (|| -> Result<Result<RegularizationEnd, Stopped>, SolveOcpError> {
         // Phase 1: the first solve.
         let mut first = vec![if regularized {
@@ -386,7 +389,9 @@ pub(crate) fn solve_designed(
         }
         // Phase 2: the state constraints.
         if plan.constraints.iter().any(|c| c.continued) {
-            if let Err(s) = constraint_phase_run(&mut run, &base, &plan, &weight, eps_start, &mut constraint_reports)? {
+            let (p, out) = constraint_phase_run(&mut run, &base, &plan, &weight, eps_start, &mut constraint_reports)?;
+            phase = Some(p);
+            if let Err(s) = out {
                 return Ok(Err(s));
             }
         }
@@ -409,11 +414,23 @@ pub(crate) fn solve_designed(
                 return Ok(Ok(RegularizationEnd::Floor));
             }
             let next = (eps / DECADE).max(EPS_FLOOR);
-            let before = run.steps.len();
-            let out = run.run(vec![constant_stage(&weight, eps, next, Spacing::Logarithmic)], None)?;
-            eps_costs.extend(run.steps[before..].iter().map(|s| (s.value, s.solution.cost)));
-            if let Err(s) = out {
-                return Ok(Err(s));
+            let mut from = eps;
+            loop {
+                let before = run.steps.len();
+                let decade = vec![constant_stage(&weight, from, next, Spacing::Logarithmic)];
+                let recoverable = phase.as_ref().is_some_and(|p| p.soft.is_none());
+                let out = if recoverable { run.run_with_min_step(decade, STALL_MIN_STEP)? } else { run.run(decade, None)? };
+                eps_costs.extend(run.steps[before..].iter().map(|s| (s.value, s.solution.cost)));
+                let Err(s) = out else { break };
+                // Once more from the last converged weight with soft rows, if any.
+                let softened = match phase.as_mut() {
+                    Some(p) => soften(&mut run, &base, &plan, p, &weight)?,
+                    None => false,
+                };
+                if !softened {
+                    return Ok(Err(s));
+                }
+                from = eps_costs.last().map_or(eps, |e| e.0);
             }
             if let Some(j) = run.last_cost() {
                 decade_costs.push(j);
@@ -421,6 +438,12 @@ pub(crate) fn solve_designed(
             eps = next;
         }
     })()?;
+    // The soft rows' last stage, once everything else converged.
+    let outcome = match (outcome, phase.as_mut()) {
+        (Ok(end), Some(p)) => soft_end_stage(&mut run, p)?.map(|()| end),
+        (outcome, _) => outcome,
+    };
+    let soft_rows = phase.as_ref().and_then(|p| p.soft_report(run.steps.len()));
     let (status, stop, end) = match outcome {
         Ok(end) => (RunStatus::Solved, None, end),
         Err(s) => (s.status, s.stop, RegularizationEnd::Stalled),
@@ -464,6 +487,7 @@ pub(crate) fn solve_designed(
             schedule,
             constraints: constraint_reports,
             first_solve,
+            soft_rows,
         }),
         rewrites: Vec::new(),
     })
@@ -550,6 +574,7 @@ pub(crate) fn solve_from_drift(
             schedule,
             constraints: Vec::new(),
             first_solve: vec![first, drift],
+            soft_rows: None,
         }),
         rewrites: Vec::new(),
     }))
@@ -564,9 +589,86 @@ fn at_eps(regularized: bool, eps: f64) -> String {
     }
 }
 
+/// Phase 2's model data, kept for the soft-row recovery ([`soften`]) and the last `rho`
+/// stage.
+struct PhaseState {
+    /// `(max g, min g)` of each constraint along the first solution (`plan` order).
+    ranges: Vec<Option<(f64, f64)>>,
+    /// The relaxation `M` of each constraint.
+    margins: Vec<f64>,
+    /// The first look-ahead scale `q0 = dt_start / dt`.
+    q0: f64,
+    /// Whether the phase relaxes (`s: 1 -> 0`) or solves once at `s = 0`.
+    relax: bool,
+    /// The names of the continued constants.
+    names: PhaseNames,
+    /// Index in `Run::steps` where the phase began.
+    first_step: usize,
+    /// The soft-row recovery, when it ran.
+    soft: Option<SoftRowsReport>,
+    /// Index in `Run::steps` where the soft rows began.
+    soft_step: usize,
+}
+
+impl PhaseState {
+    /// The soft-row report, with `reached` at least `rho0` once a soft solve converged.
+    fn soft_report(&self, steps: usize) -> Option<SoftRowsReport> {
+        let mut r = self.soft.clone()?;
+        if r.reached.is_none() && steps > self.soft_step {
+            r.reached = Some(r.start);
+        }
+        Some(r)
+    }
+}
+
+/// The soft-row recovery of the designed continuation: after a failed stage of the
+/// constraint phase or of the regularization, the continued rows are made soft
+/// (`h - rho mu <= 0`, [`constraint_phase::soft_start`]) and the stage is run again; the
+/// last stage takes `rho` down by [`constraint_phase::SOFT_END_RATIO`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SoftRowsReport {
+    /// The stage whose failure started it: `parameter = value` at its last converged step.
+    pub after: String,
+    /// The first softness `rho0`.
+    pub start: f64,
+    /// The planned last softness.
+    pub end: f64,
+    /// The last softness with a converged solve (`None`: no soft solve converged).
+    pub reached: Option<f64>,
+    /// The cost's bias from the softness, by linear extrapolation in `rho` over the last
+    /// stage: `(J(rho_a) - J(rho_b)) rho_b / (rho_a - rho_b)` at its two ends.
+    pub bias_estimate: Option<f64>,
+}
+
+/// Smallest step (a fraction of the stage) of a stage that the soft-row recovery can still
+/// follow: below it the stage counts as stalled and the recovery takes over. Measured on
+/// the zoo: the two-link elbow limit's hard `dt` stage crawls at steps of 2e-4 to 1e-3
+/// for a minute before it fails; the smallest step of a stage that completes is 6e-3 (the
+/// Bryson-Denham touch point; bench/README.md).
+pub const STALL_MIN_STEP: f64 = 2e-3;
+
+impl Run<'_, '_> {
+    /// [`Run::run`] with the stage's smallest step raised to `min_step` (at least the
+    /// settings' own).
+    fn run_with_min_step(&mut self, stages: Vec<Stage>, min_step: f64) -> Result<Result<(), Stopped>, SolveOcpError> {
+        let own = self.ind.settings.steps.min_step;
+        self.ind.settings.steps.min_step = own.max(min_step);
+        let out = self.run(stages, None);
+        self.ind.settings.steps.min_step = own;
+        out
+    }
+
+    /// The value of the continued constant `name` at the last converged step from
+    /// `steps[from..]`.
+    fn last_value(&self, name: &str, from: usize) -> Option<f64> {
+        self.steps.get(from..)?.iter().rev().find(|s| s.parameter == name).map(|s| s.value)
+    }
+}
+
 /// Phase 2: measures each continued constraint along the last solution, rebuilds the
 /// model with them relaxed at the coarse look-ahead, and runs `s: 1 -> 0`, then the
-/// look-ahead scale to 1. Fills `reports`.
+/// look-ahead scale to 1; a stage that fails is run again once with soft rows
+/// ([`soften`]). Fills `reports`.
 fn constraint_phase_run(
     run: &mut Run<'_, '_>,
     base: &Ocp,
@@ -574,7 +676,7 @@ fn constraint_phase_run(
     weight: &str,
     eps_start: f64,
     reports: &mut Vec<ConstraintContinuationReport>,
-) -> Result<Result<(), Stopped>, SolveOcpError> {
+) -> Result<(PhaseState, Result<(), Stopped>), SolveOcpError> {
     let first = run.last.as_ref().map(|s| run.ind.solution(s));
     let ranges: Vec<Option<(f64, f64)>> = base
         .state_constraints
@@ -596,7 +698,7 @@ fn constraint_phase_run(
         .fold(1.0_f64, f64::max);
     let relax = margins.iter().any(|m| *m > 0.0);
     let s0 = if relax { 1.0 } else { 0.0 };
-    let (model, PhaseNames { relaxation, dt_scale }) = constraint_phase::relaxed(base, plan, &margins, s0, q0);
+    let (model, names) = constraint_phase::relaxed(base, plan, &margins, s0, q0, None);
     let eps_now = (!weight.is_empty()).then_some((weight, eps_start));
     run.rebuild(&model, eps_now)?;
     for ((c, m), r) in plan.constraints.iter().zip(&margins).zip(&ranges) {
@@ -614,34 +716,115 @@ fn constraint_phase_run(
             });
         }
     }
-    let mut stages = Vec::new();
-    if relax {
-        stages.push(constant_stage(&relaxation, 1.0, 0.0, Spacing::Linear));
-    } else {
-        // Nothing to relax: one solve with the constraints in, at the coarse look-ahead.
-        stages.push(Stage {
-            parameter: ContinuationParameter::Constant(relaxation.clone()),
-            path: StagePath::Values(vec![0.0]),
-        });
-    }
-    if let Err(s) = run.run(stages, None)? {
-        return Ok(Err(s));
-    }
-    let set_reached = |reports: &mut Vec<ConstraintContinuationReport>, q: f64| {
-        for r in reports.iter_mut() {
-            r.dt_reached = Some(r.dt * q);
-        }
+    let mut phase = PhaseState {
+        ranges,
+        margins,
+        q0,
+        relax,
+        names,
+        first_step: run.steps.len(),
+        soft: None,
+        soft_step: 0,
     };
-    set_reached(reports, q0);
-    if q0 > 1.0 {
-        let before = run.steps.len();
-        let out = run.run(vec![constant_stage(&dt_scale, q0, 1.0, Spacing::Logarithmic)], None)?;
-        if let Some(q) = run.steps[before..].last().map(|s| s.value) {
-            set_reached(reports, q);
+    loop {
+        let (relaxation, dt_scale) = (phase.names.relaxation.clone(), phase.names.dt_scale.clone());
+        let s_now = run.last_value(&relaxation, phase.first_step);
+        let q_now = run.last_value(&dt_scale, phase.first_step).unwrap_or(q0);
+        let mut stages = Vec::new();
+        match s_now {
+            // Nothing to relax: one solve with the constraints in, at the coarse look-ahead.
+            None if !relax => stages.push(Stage {
+                parameter: ContinuationParameter::Constant(relaxation.clone()),
+                path: StagePath::Values(vec![0.0]),
+            }),
+            None => stages.push(constant_stage(&relaxation, 1.0, 0.0, Spacing::Linear)),
+            Some(s) if s > 0.0 => stages.push(constant_stage(&relaxation, s, 0.0, Spacing::Linear)),
+            Some(_) => {}
         }
-        if let Err(s) = out {
-            return Ok(Err(s));
+        if q_now > 1.0 {
+            stages.push(constant_stage(&dt_scale, q_now, 1.0, Spacing::Logarithmic));
+        }
+        if stages.is_empty() {
+            return Ok((phase, Ok(())));
+        }
+        let out = if phase.soft.is_none() { run.run_with_min_step(stages, STALL_MIN_STEP)? } else { run.run(stages, None)? };
+        if run.last_value(&relaxation, phase.first_step) == Some(0.0) {
+            let q = run.last_value(&dt_scale, phase.first_step).unwrap_or(q0);
+            for r in reports.iter_mut() {
+                r.dt_reached = Some(r.dt * q);
+            }
+        }
+        if let Err(stop) = out {
+            if !soften(run, base, plan, &mut phase, weight)? {
+                return Ok((phase, Err(stop)));
+            }
         }
     }
-    Ok(Ok(()))
+}
+
+/// The soft-row recovery after a failed stage: at the last converged values of `s`, `q`
+/// and the weight, rebuilds the relaxed model with soft rows at
+/// `rho0` ([`constraint_phase::soft_start`], from that solution's multipliers). `false`
+/// (nothing done) when the rows are soft already, nothing converged, or no continued row
+/// is active.
+fn soften(
+    run: &mut Run<'_, '_>,
+    base: &Ocp,
+    plan: &ContinuationPlan,
+    phase: &mut PhaseState,
+    weight: &str,
+) -> Result<bool, SolveOcpError> {
+    if phase.soft.is_some() || run.last.is_none() {
+        return Ok(false);
+    }
+    let names = &phase.names;
+    let s_now = run
+        .last_value(&names.relaxation, phase.first_step)
+        .unwrap_or(if phase.relax { 1.0 } else { 0.0 });
+    let q_now = run.last_value(&names.dt_scale, phase.first_step).unwrap_or(phase.q0);
+    let eps_now = (!weight.is_empty()).then(|| run.last_value(weight, 0)).flatten();
+    run.ind.set_constant(&names.relaxation, s_now);
+    run.ind.set_constant(&names.dt_scale, q_now);
+    if let Some(e) = eps_now {
+        run.ind.set_constant(weight, e);
+    }
+    let Some(sol) = run.last.as_ref().map(|s| run.ind.solution(s)) else {
+        return Ok(false);
+    };
+    let Some(rho0) = constraint_phase::soft_start(plan, &phase.ranges, &sol, q_now) else {
+        return Ok(false);
+    };
+    let after = match run.steps.last() {
+        Some(s) => format!("{} = {}", s.parameter, s.value),
+        None => String::new(),
+    };
+    let (model, names) = constraint_phase::relaxed(base, plan, &phase.margins, s_now, q_now, Some(rho0));
+    run.rebuild(&model, eps_now.map(|e| (weight, e)))?;
+    phase.names = names;
+    phase.soft_step = run.steps.len();
+    phase.soft = Some(SoftRowsReport {
+        after,
+        start: rho0,
+        end: rho0 * constraint_phase::SOFT_END_RATIO,
+        reached: None,
+        bias_estimate: None,
+    });
+    Ok(true)
+}
+
+/// The last stage of a soft-row recovery: `rho` from its first value down to its planned
+/// end (log steps); records the last `rho` reached.
+fn soft_end_stage(run: &mut Run<'_, '_>, phase: &mut PhaseState) -> Result<Result<(), Stopped>, SolveOcpError> {
+    let (Some(soft), Some(name)) = (phase.soft.as_mut(), phase.names.softness.as_deref()) else {
+        return Ok(Ok(()));
+    };
+    let before = run.steps.len();
+    let first_cost = run.last_cost();
+    let out = run.run(vec![constant_stage(name, soft.start, soft.end, Spacing::Logarithmic)], None)?;
+    soft.reached = run.last_value(name, before);
+    if let (Some(ja), Some(jb), Some(rb)) = (first_cost, run.last_cost(), soft.reached) {
+        let ra = soft.start;
+        soft.bias_estimate = (ra > rb).then(|| (ja - jb) * rb / (ra - rb));
+    }
+    Ok(out)
 }

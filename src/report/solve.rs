@@ -192,6 +192,24 @@ pub struct DesignedSummary {
     /// The starts of the first solve tried, in order, as `start: status` (`converged` for the
     /// one that worked).
     pub first_solve: Vec<String>,
+    /// The soft-row recovery (absent unless a stage failed with hard rows).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub soft_rows: Option<SoftRowsSummary>,
+}
+
+/// The soft-row recovery in [`DesignedSummary`]: the continued rows met as `h - rho mu <= 0`.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct SoftRowsSummary {
+    /// The failed stage that started it, as `parameter = value` at its last converged step.
+    pub after: String,
+    /// The first softness.
+    pub start: f64,
+    /// The planned last softness.
+    pub end: f64,
+    /// The last softness with a converged solve.
+    pub reached: Option<f64>,
+    /// The cost's bias from the softness (linear extrapolation over the last stage).
+    pub bias_estimate: Option<f64>,
 }
 
 /// One continued state constraint in [`DesignedSummary`].
@@ -241,6 +259,13 @@ impl DesignedSummary {
                 .iter()
                 .map(|a| format!("{}: {}", a.start, a.failed.as_ref().map_or("converged", super::json::bvp_status_name)))
                 .collect(),
+            soft_rows: d.soft_rows.as_ref().map(|r| SoftRowsSummary {
+                after: r.after.clone(),
+                start: r.start,
+                end: r.end,
+                reached: r.reached,
+                bias_estimate: r.bias_estimate,
+            }),
         }
     }
 }
