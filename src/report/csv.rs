@@ -138,6 +138,8 @@ pub fn read_csv_file(path: &Path) -> Result<CsvText, CsvReadError> {
 /// # Errors
 /// [`CsvReadError::Empty`], [`CsvReadError::Ragged`], [`CsvReadError::Quote`].
 pub fn parse_csv(text: &str, path: &str) -> Result<CsvText, CsvReadError> {
+    // A UTF-8 byte order mark (spreadsheet exports write one) is no part of the first cell.
+    let text = text.strip_prefix('\u{FEFF}').unwrap_or(text);
     // Untrimmed, so that a line break inside a field stays visible (see `cells`).
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(false)
@@ -251,6 +253,13 @@ mod tests {
             back.rows,
             vec![(2, vec!["0.0".into(), "0.5".into(), "-1.0".into()]), (5, vec!["1.0".into(), "2.5".into(), "3.0".into()])]
         );
+    }
+
+    #[test]
+    fn a_byte_order_mark_is_not_part_of_the_first_column() {
+        let back = parse_csv("\u{FEFF}t,x\n0,1\n", "bom.csv").unwrap();
+        assert_eq!(back.columns, vec!["t", "x"]);
+        assert_eq!(back.rows, vec![(2, vec!["0".into(), "1".into()])]);
     }
 
     #[test]
