@@ -98,6 +98,10 @@ mod with_ipopt {
         assert!(num(&v, "cost_difference").abs() < 5e-9, "{v}");
         assert!(num(&v, "trajectory_sq_error") < 1e-13, "{v}");
         assert!(num(&v, "max_state_difference") < 1e-6, "{v}");
+        // The verdict: the direct cost on N = 100 moves by about 1e-9 (Hermite-Simpson,
+        // order 4), so the bound is the 1e-7 floor.
+        assert_eq!(v["verdict"], "agree", "{v}");
+        assert!(num(&v, "direct_mesh_error") < 1e-8, "{v}");
         let _ = std::fs::remove_dir_all(out);
     }
 
@@ -152,6 +156,62 @@ mod with_ipopt {
         let ratio = diffs[0] / diffs[1];
         assert!(diffs[1] > 1e-5 && diffs[1] < 1e-4, "{diffs:?}");
         assert!((3.5..4.5).contains(&ratio), "order 2 expected: {diffs:?}");
+    }
+
+    #[test]
+    fn the_verdict_agrees_within_the_direct_mesh_error_and_reports_the_parameters() {
+        // The issue's bounded parameter: x' = p u, x(0) = 0, x(1) = 1, min int u^2 + p^2 dt,
+        // 0.5 <= p <= 2: p = 1, J = 2 (a guess of 0.6 once gave p = 0.5, J = 4.25 and exit 0).
+        let dir = out_dir("param-file");
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("scaled_control.toml");
+        std::fs::write(
+            &file,
+            "[ocp]\nname = \"scaled_control\"\nt0 = 0.0\ntf = 1.0\n[parameters]\np = { guess = 0.6, lower = 0.5, upper = 2.0 }\n\
+             [states]\nx = { initial = 0.0, final = 1.0 }\n[controls]\nu = {}\n[dynamics]\nx = \"p*u\"\n\
+             [cost]\nrunning = \"u^2 + p^2\"\n",
+        )
+        .unwrap();
+        let out = out_dir("param");
+        let o = verify(file.to_str().unwrap(), &out, &["--quiet"]);
+        assert!(o.status.success(), "{}", cli_common::stderr(&o));
+        let v = cli_common::read_json(&out.join("verify.json"));
+        assert_eq!(v["verdict"], "agree", "{v}");
+        assert!((v["indirect_parameters"]["p"].as_f64().unwrap() - 1.0).abs() < 1e-7, "{v}");
+        assert!((v["direct_parameters"]["p"].as_f64().unwrap() - 1.0).abs() < 1e-6, "{v}");
+        // (the BVP tolerance 1e-6 puts J within about 2e-8)
+        assert!((num(&v, "indirect_cost") - 2.0).abs() < 5e-8, "{v}");
+        // The bound: twice |J_N - J_N/2| plus 1e-6 (1 + |J|) (no regularization here).
+        let bound = 2.0 * num(&v, "direct_mesh_error") + 1e-6 * (1.0 + num(&v, "direct_cost").abs());
+        assert!((num(&v, "agreement_bound") - bound).abs() <= 1e-15, "{v}");
+        assert!(num(&v, "cost_difference").abs() <= bound, "{v}");
+        let _ = std::fs::remove_dir_all(out);
+        let _ = std::fs::remove_dir_all(dir);
+    }
+
+    #[test]
+    fn a_refuted_indirect_result_is_inconclusive_and_exits_non_zero() {
+        // tests/certificate.rs: the BVP converges at u = 0, which is no minimum of H (a
+        // narrow deeper well at u ~ 0.93); the direct method finds the well.
+        let dir = out_dir("well-file");
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("narrow_well.toml");
+        std::fs::write(
+            &file,
+            "[ocp]\nname = \"narrow_well\"\nt0 = 0.0\ntf = 1.0\n[states]\nx = { initial = 0.0 }\n\
+             [controls]\nu = { lower = -1.0, upper = 1.0 }\n[dynamics]\nx = \"u\"\n\
+             [cost]\nrunning = \"u^2 - 2*exp(-((u - 0.93)/0.01)^2)\"\n",
+        )
+        .unwrap();
+        let out = out_dir("well");
+        let o = verify(file.to_str().unwrap(), &out, &[]);
+        assert!(!o.status.success());
+        let v = cli_common::read_json(&out.join("verify.json"));
+        assert_eq!(v["verdict"], "inconclusive", "{v}");
+        assert!(v["verdict_reason"].as_str().unwrap().contains("certificate"), "{v}");
+        assert!(cli_common::stderr(&o).contains("verdict: INCONCLUSIVE"), "{}", cli_common::stderr(&o));
+        let _ = std::fs::remove_dir_all(out);
+        let _ = std::fs::remove_dir_all(dir);
     }
 
     #[test]

@@ -73,3 +73,35 @@ fn the_global_minimizer_is_taken_over_a_local_one() {
         assert!((got - global).abs() <= 1e-12, "from {start}: u* = {got} vs {global}");
     }
 }
+
+/// The certificate's minimum condition (`ControlLaw::minimum_gap`) on `min cos u + c u`,
+/// `-7 <= u <= 7`, `c = 0.1`: at the local minimizer `u_0 = pi - asin(c)` a grid point
+/// near the global one `u_-1 = u_0 - 2 pi` is lower by about `2 pi c`; at `u_-1` none is.
+/// With the hard row `-u <= 0` the lower basin is infeasible and `u_0` passes.
+#[test]
+fn the_minimum_gap_finds_the_lower_basin_and_respects_a_hard_row() {
+    let u = sym("u");
+    let c = 0.1_f64;
+    let h = cos(&u) + c * u.clone();
+    let controls = [("u", Some(Expr::constant(-7.0)), Some(Expr::constant(7.0)))];
+    let value = |x: f64| x.cos() + c * x;
+    let (local, global) = (PI - c.asin(), -PI - c.asin());
+    let gap_at = |law: &ControlLaw, at: f64| {
+        let mut ws = law.workspace();
+        ws.inputs_mut()[0] = at;
+        law.minimum_gap(&mut ws).expect("a control")
+    };
+    let law = ControlLaw::new(&LawProblem::from_hamiltonian(&h, &controls, &[], &[]), LawSettings::default()).unwrap();
+    let g = gap_at(&law, local);
+    assert!((g.at_minimizer - value(local)).abs() < 1e-14);
+    let exact = value(local) - value(global);
+    // The grid (33 points, spacing 0.4375) lands within 0.22 of u_-1: H'' = 1 there.
+    assert!(g.at_minimizer - g.sampled > exact - 0.5 * 0.22_f64.powi(2) && g.at_minimizer - g.sampled <= exact + 1e-12, "{g:?}");
+    assert!((g.u[0] - global).abs() <= 0.22, "{g:?}");
+    let g = gap_at(&law, global);
+    assert_eq!(g.sampled, g.at_minimizer, "{g:?}");
+    let rows = [("u >= 0", -u.clone(), Expr::constant(0.0))];
+    let law = ControlLaw::new(&LawProblem::from_hamiltonian(&h, &controls, &rows, &[]), LawSettings::default()).unwrap();
+    let g = gap_at(&law, local);
+    assert_eq!(g.sampled, g.at_minimizer, "{g:?}");
+}

@@ -1,7 +1,8 @@
 //! The problem zoo (`examples/zoo/`, issue #15): classic problems written plainly, solved as
 //! `pontryagin solve FILE` does (default settings, no flags), one test per file.
 //!
-//! A file in [`SOLVES`] must end `converged` with its cost within [`ZOO_TOLERANCE`]
+//! A file in [`SOLVES`] must end `converged`, with its first-order certificate holding
+//! (`indirect::certificate`), and its cost within [`ZOO_TOLERANCE`]
 //! (relative to `max(1, |J_ref|)`) of an independent reference: the analytic value where
 //! there is one, else the direct value of `bench/reference/zoo_reference.json`
 //! (`bench/reference/zoo_reference.py`), or the references quoted in [`OTHER_REFERENCES`].
@@ -45,19 +46,25 @@ fn reference(name: &str) -> f64 {
 }
 
 /// Solves `name` with the defaults; `(status, cost of the last converged solution, error)`.
-fn solve(name: &str) -> (RunStatus, Option<f64>, Option<f64>) {
+/// Status, cost, relative error and the certificate's failure (if any) of `name`.
+fn solve(name: &str) -> (RunStatus, Option<f64>, Option<f64>, Option<String>) {
     let run = zoo_common::solve(&load(&format!("zoo/{name}.toml")));
     let r = reference(name);
     let cost = run.solution.as_ref().map(|s| s.cost);
     let err = cost.map(|j| (j - r).abs() / r.abs().max(1.0));
-    (run.status, cost, err)
+    let refuted = match run.solution.as_ref().map(|s| s.certificate.as_ref()) {
+        Some(Some(c)) => c.failure.as_ref().map(ToString::to_string),
+        _ => Some("no certificate".into()),
+    };
+    (run.status, cost, err, refuted)
 }
 
 fn assert_solves(name: &str) {
-    let (status, cost, err) = solve(name);
+    let (status, cost, err, refuted) = solve(name);
     assert_eq!(status, RunStatus::Solved, "{name}: {status:?} (J = {cost:?})");
     let err = err.unwrap();
     assert!(err <= ZOO_TOLERANCE, "{name}: J = {cost:?} vs {}: relative error {err:e}", reference(name));
+    assert_eq!(refuted, None, "{name}: the first-order certificate");
 }
 
 /// Declares one test per zoo file: each must converge to its reference.

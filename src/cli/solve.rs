@@ -242,6 +242,15 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
         if !ok && summary.homotopy_steps == 0 {
             text.push_str("  (no step converged: the values above are those of the last iterate)\n");
         }
+        if let Some(c) = &summary.certificate {
+            text.push_str(&format!(
+                "  certificate {}: minimum condition gap {:.1e}, min multiplier {:.1e}{}\n",
+                if c.holds { "holds" } else { "FAILS" },
+                c.minimum_gap,
+                c.min_multiplier,
+                c.hamiltonian_variation.map_or_else(String::new, |v| format!(", H variation {v:.1e} (autonomous)")),
+            ));
+        }
         for c in summary.constraints.iter().filter(|c| !c.active_arcs.is_empty()) {
             if c.active_arcs.iter().all(|[a, b]| a == b) {
                 // Touch points (SCOP's interior points), not arcs.

@@ -19,7 +19,7 @@ use pontryagin::direct::{DirectSettings, Scheme};
 use pontryagin::ScheduleChoice;
 use pontryagin::ocp::Ocp;
 use pontryagin::report::solve::solution_table;
-use pontryagin::report::verify::{direct_table, write_verify_plots, IndirectOutcome, VerifySummary};
+use pontryagin::report::verify::{direct_table, write_verify_plots, IndirectOutcome, Verdict, VerifySummary};
 use pontryagin::report::write_json;
 
 /// Default number of uniform mesh intervals of the direct solve: with Hermite–Simpson the
@@ -100,7 +100,7 @@ pub fn run(opts: &VerifyOptions) -> Result<ExitCode> {
     let files: Vec<PathBuf> = files.iter().map(|p| folder.final_path(p)).collect();
     folder.commit()?;
 
-    let ok = summary.indirect_status == IndirectOutcome::Solved && direct.status.is_success();
+    let ok = summary.verdict == Verdict::Agree;
     if opts.json {
         outln!("{}", serde_json::to_string_pretty(summary)?)?;
     } else if !opts.quiet || !ok {
@@ -154,6 +154,15 @@ fn print_table(ocp: &Ocp, s: &VerifySummary, json: &Path, plots: &[PathBuf], ok:
          max |x_direct - x_indirect|:         {:.3e}\n",
         s.cost_difference, s.trajectory_sq_error, s.max_state_difference
     ));
+    if let (Some(jc), Some(e)) = (s.direct_coarse_cost, s.direct_mesh_error) {
+        text.push_str(&format!("direct on N/2 intervals: J = {jc:.12} (mesh error {e:.3e})\n"));
+    }
+    let verdict = match s.verdict {
+        Verdict::Agree => "AGREE",
+        Verdict::Disagree => "DISAGREE",
+        Verdict::Inconclusive => "INCONCLUSIVE",
+    };
+    text.push_str(&format!("verdict: {verdict}: {}\n", s.verdict_reason));
     if s.indirect_status != IndirectOutcome::Solved {
         text.push_str(&format!("indirect: {indirect_status}\n"));
     }

@@ -299,10 +299,12 @@ fn run_continued(
     let start = Instant::now();
     let run = solve_ocp(ocp, &settings.solve, schedule, None)?;
     let wall = start.elapsed().as_secs_f64();
+    // A run whose certificate fails is no solved row.
+    let solved = run.optimum().is_some();
     let Some(sol) = run.solution else {
         return Ok(Outcome::without_solution(row(method, RowStatus::Failed, run_message(&run.status), wall)));
     };
-    let status = if run.status == RunStatus::Solved { RowStatus::Solved } else { RowStatus::Stopped };
+    let status = if solved { RowStatus::Solved } else { RowStatus::Stopped };
     let states = IndirectStates::new(ocp, &sol)?;
     let mut r = row(method, status, run_message(&run.status), wall);
     if let Some(p) = sol.penalty_integral {

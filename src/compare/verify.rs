@@ -8,7 +8,7 @@ use crate::direct::{solve_direct, DirectError, DirectSettings, DirectSolution};
 use crate::indirect::pipeline::{solve_ocp, SolveOcpError};
 use crate::indirect::{OcpSolution, RunStatus, ScheduleChoice, SolveSettings};
 use crate::ocp::Ocp;
-use crate::report::verify::{sq_error_curve, IndirectOutcome, IndirectStates, VerifyError as StatesError, VerifySummary};
+use crate::report::verify::{sq_error_curve, IndirectOutcome, IndirectStates, Verdict, VerifyError as StatesError, VerifySummary};
 
 /// What [`verify`] runs.
 #[derive(Debug, Clone)]
@@ -61,6 +61,25 @@ pub enum VerifyError {
     States(#[from] StatesError),
 }
 
+/// Agreement floor of the verdict, relative to `1 + |J|`: the tolerances of both solvers
+/// (IPOPT `tol = 1e-8` on the scaled NLP; the BVP's `tol = 1e-6` puts the indirect cost
+/// within about 2e-8) and the offset of an FDA row `g(x + f dt) <= 0` from the direct
+/// method's `g <= 0` (3.2e-7 on one_link at `dt = 1e-3`, bench/reference/direct_reference.json).
+pub const VERDICT_FLOOR: f64 = 1e-6;
+/// Safety factor on the direct method's mesh error `|J_N - J_{N/2}|`: with Hermite-Simpson
+/// (order 4 on smooth arcs) the error of `J_N` is about a fifteenth of it; at the
+/// junctions of a state constraint the order drops towards 1, where it is about equal.
+pub const VERDICT_MESH_FACTOR: f64 = 2.0;
+
+/// The largest `|J_direct - J_indirect|` that counts as agreement:
+/// `VERDICT_MESH_FACTOR |J_N - J_{N/2}| + |bias| + VERDICT_FLOOR (1 + |J_N|)`, with `bias`
+/// the indirect run's own estimated offsets (the regularization's and the soft rows' bias
+/// estimates).
+#[must_use]
+pub fn agreement_bound(direct: f64, coarse: f64, bias: f64) -> f64 {
+    VERDICT_MESH_FACTOR * (direct - coarse).abs() + bias.abs() + VERDICT_FLOOR * (1.0 + direct.abs())
+}
+
 /// Solves `ocp` by the direct method (first: without the `ipopt` feature this fails at
 /// once) and by the indirect one, and compares them: costs, violations,
 /// `int |x_direct - x_indirect|^2 dt` ([`DirectSolution::trajectory_sq_error`]) and the
@@ -78,6 +97,15 @@ pub fn verify(ocp: &Ocp, settings: &VerifySettings) -> Result<VerifyReport, Veri
     let start = Instant::now();
     let direct = solve_direct(ocp, &settings.direct).map_err(VerifyError::Direct)?;
     let direct_wall = start.elapsed().as_secs_f64();
+    // The same scheme on half the intervals: the direct method's own mesh error.
+    let coarse = DirectSettings {
+        intervals: (settings.direct.intervals / 2).max(2),
+        ..settings.direct.clone()
+    };
+    let direct_coarse = solve_direct(ocp, &coarse)
+        .ok()
+        .filter(|d| d.status.is_success() && d.cost.is_finite())
+        .map(|d| d.cost);
 
     let start = Instant::now();
     let run = solve_ocp(ocp, &settings.solve, &settings.schedule, None)
@@ -94,6 +122,35 @@ pub fn verify(ocp: &Ocp, settings: &VerifySettings) -> Result<VerifyReport, Veri
     let interp = IndirectStates::new(ocp, &indirect)?;
     let sq_error = direct.trajectory_sq_error(&|t| interp.at(t));
     let (curve_t, curve_e, max_dx) = sq_error_curve(&direct, &interp);
+    let certified = indirect.certificate.as_ref().is_none_or(|c| c.failure.is_none());
+    let bias = run.regularization.as_ref().and_then(|r| r.bias_estimate).unwrap_or(0.0).abs()
+        + run.designed.as_ref().and_then(|d| d.soft_rows.as_ref()).and_then(|r| r.bias_estimate).unwrap_or(0.0).abs();
+    let bound = direct_coarse.map(|jc| agreement_bound(direct.cost, jc, bias));
+    let difference = direct.cost - indirect.cost;
+    let (verdict, reason) = if outcome != IndirectOutcome::Solved {
+        (Verdict::Inconclusive, format!("the indirect method stopped: {message}"))
+    } else if !certified {
+        (Verdict::Inconclusive, "the indirect solution's certificate fails".to_owned())
+    } else if !direct.status.is_success() || !direct.cost.is_finite() {
+        (Verdict::Inconclusive, format!("the direct method did not solve: {}", direct.status))
+    } else {
+        match bound {
+            None => (Verdict::Inconclusive, "the direct method did not solve on half the intervals (no mesh error)".to_owned()),
+            Some(b) if difference.abs() <= b => (
+                Verdict::Agree,
+                format!("|J_direct - J_indirect| = {:.3e} <= {b:.3e} (the direct mesh error and tolerance)", difference.abs()),
+            ),
+            Some(b) => (
+                Verdict::Disagree,
+                format!(
+                    "|J_direct - J_indirect| = {:.3e} > {b:.3e}: more than the direct method's own mesh error and \
+                     tolerance (another local optimum, or a wrong one)",
+                    difference.abs()
+                ),
+            ),
+        }
+    };
+    let by_name = |names: &[String], values: &[f64]| names.iter().cloned().zip(values.iter().copied()).collect();
     let summary = VerifySummary {
         problem: ocp.name.clone(),
         indirect_status: outcome,
@@ -110,9 +167,17 @@ pub fn verify(ocp: &Ocp, settings: &VerifySettings) -> Result<VerifyReport, Veri
         scheme: direct.scheme,
         intervals: settings.direct.intervals,
         direct_points: direct.t.len(),
-        cost_difference: direct.cost - indirect.cost,
+        cost_difference: difference,
         trajectory_sq_error: sq_error,
         max_state_difference: max_dx,
+        indirect_parameters: by_name(&indirect.param_names, &indirect.parameters),
+        direct_parameters: by_name(&indirect.param_names, &direct.parameters),
+        final_times: [indirect.final_time, direct.final_time],
+        direct_coarse_cost: direct_coarse,
+        direct_mesh_error: direct_coarse.map(|jc| (direct.cost - jc).abs()),
+        agreement_bound: bound,
+        verdict,
+        verdict_reason: reason,
     };
     Ok(VerifyReport { summary, indirect, direct, error_curve: (curve_t, curve_e) })
 }

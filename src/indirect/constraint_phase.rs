@@ -100,9 +100,11 @@ pub(crate) fn relaxation_for(range: Option<(f64, f64)>) -> f64 {
 /// `sol` (`ranges[k]` along the first solution, `p_k` the order). `sol` was solved at the
 /// look-ahead `q dt`; the row `g + dt g' + .. + dt^p g^(p) / p!` has `h_u ~ dt^p`, so its
 /// multiplier `mu = H_u / h_u` grows by `q^p` on the way to `dt`, and `rho0` is sized for
-/// the multiplier there. `None` when no such row is active.
+/// the multiplier there. `time_scale` turns the solution's multipliers (physical time) into
+/// the law's (`mu T` when the chain scaled time by `T`, else 1). `None` when no such row is
+/// active.
 #[must_use]
-pub(crate) fn soft_start(plan: &ContinuationPlan, ranges: &[Option<(f64, f64)>], sol: &OcpSolution, q: f64) -> Option<f64> {
+pub(crate) fn soft_start(plan: &ContinuationPlan, ranges: &[Option<(f64, f64)>], sol: &OcpSolution, q: f64, time_scale: f64) -> Option<f64> {
     let mut rho0 = f64::INFINITY;
     for (c, r) in plan.constraints.iter().zip(ranges) {
         let (Some((hi, lo)), true) = (*r, c.continued) else { continue };
@@ -113,7 +115,8 @@ pub(crate) fn soft_start(plan: &ContinuationPlan, ranges: &[Option<(f64, f64)>],
             .iter()
             .filter_map(|m| m.get(j).copied())
             .filter(|v| v.is_finite())
-            .fold(0.0_f64, f64::max);
+            .fold(0.0_f64, f64::max)
+            * time_scale;
         let growth = q.max(1.0).powi(i32::try_from(c.order.unwrap_or(1)).unwrap_or(1));
         if mu > 0.0 && hi > lo {
             rho0 = rho0.min(SOFT_START_VIOLATION * (hi - lo) / (mu * growth));
@@ -235,12 +238,12 @@ mod tests {
         let mu = sol.multipliers.iter().map(|m| m[j]).fold(0.0_f64, f64::max);
         assert!(mu > 0.0, "the constraint is active");
         let (hi, lo) = (0.3, -0.5);
-        let rho0 = soft_start(&plan, &[Some((hi, lo))], &sol, 4.0).unwrap();
+        let rho0 = soft_start(&plan, &[Some((hi, lo))], &sol, 4.0, 1.0).unwrap();
         let want = SOFT_START_VIOLATION * (hi - lo) / (mu * 4.0);
         assert!((rho0 - want).abs() <= 1e-12 * want, "{rho0} vs {want}");
         // Below q = 1 the multiplier does not grow; no range, no start.
-        let at_dt = soft_start(&plan, &[Some((hi, lo))], &sol, 0.5).unwrap();
+        let at_dt = soft_start(&plan, &[Some((hi, lo))], &sol, 0.5, 1.0).unwrap();
         assert!((at_dt - 4.0 * want).abs() <= 1e-12 * want);
-        assert_eq!(soft_start(&plan, &[None], &sol, 4.0), None);
+        assert_eq!(soft_start(&plan, &[None], &sol, 4.0, 1.0), None);
     }
 }

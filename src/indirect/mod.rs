@@ -50,6 +50,7 @@
 //! assert!((sol.cost - 6.0).abs() < 1e-6);
 //! ```
 
+pub mod certificate;
 pub mod conditions;
 pub mod constraint_phase;
 pub mod derive;
@@ -317,6 +318,17 @@ impl Indirect {
             yielded_points: view.yielded_points(),
             bvp: sol,
         })
+    }
+
+    /// [`Indirect::solution`] with its [`certificate`] when `certify` (a run's final
+    /// solution).
+    #[must_use]
+    pub fn certified_solution(&self, bvp: &BvpSolution, certify: bool) -> OcpSolution {
+        let mut sol = self.solution(bvp);
+        if certify {
+            sol.certificate = Some(self.certificate(bvp, &sol));
+        }
+        sol
     }
 
     /// Maps a BVP solution back to the user's variables (see [`OcpSolution`]).

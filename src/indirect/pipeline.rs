@@ -81,11 +81,14 @@ pub struct OcpRun {
 
 impl OcpRun {
     /// The solution of the real problem: `Some` only when every stage reached its end
-    /// ([`RunStatus::Solved`]), so a stopped run's last converged step or a failed solve's
-    /// iterate is never taken for the optimum.
+    /// ([`RunStatus::Solved`]) and its certificate holds ([`super::certificate`]), so a
+    /// stopped run's last converged step, a failed solve's iterate or a refuted extremal is
+    /// never taken for the optimum.
     #[must_use]
     pub fn optimum(&self) -> Option<&OcpSolution> {
-        self.solution.as_ref().filter(|_| self.status == RunStatus::Solved)
+        self.solution
+            .as_ref()
+            .filter(|s| self.status == RunStatus::Solved && s.certificate.as_ref().is_none_or(|c| c.failure.is_none()))
     }
 }
 
@@ -313,9 +316,10 @@ pub fn solve_ocp(
             }
         }
     }
+    let solved = out.status == RunStatus::Solved;
     Ok(OcpRun {
+        solution: out.last.as_ref().map(|s| ind.certified_solution(s, solved)),
         status: out.status,
-        solution: out.last.as_ref().map(|s| ind.solution(s)),
         steps,
         schedule: sched.map(|s| s.name.clone()),
         stop: out.stop,

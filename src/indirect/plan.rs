@@ -161,6 +161,15 @@ impl fmt::Display for ContinuationPlan {
                 _ => writeln!(f, "  state constraint `{}`: {order}, {method}{chosen}; as stated", c.name)?,
             }
         }
+        if self.constraints.iter().any(|c| c.continued) {
+            writeln!(
+                f,
+                "  recovery: a constraint stage or decade that stalls (step below {:e} of the stage) is run again \
+                 with the continued rows soft, h - rho mu <= 0, then rho down by {}",
+                super::regularize::STALL_MIN_STEP,
+                1.0 / super::constraint_phase::SOFT_END_RATIO
+            )?;
+        }
         Ok(())
     }
 }

@@ -354,6 +354,20 @@ impl SolveView<'_> {
         })
     }
 
+    /// The control law at one point (as [`SolveView::point`]) and its minimum condition
+    /// checked on a grid over the control set ([`crate::indirect::law::ControlLaw::minimum_gap`]).
+    ///
+    /// # Errors
+    /// The pointwise diagnostic.
+    pub fn minimum_gap(&self, t: f64, y: &[f64], p: &[f64]) -> Result<Option<crate::indirect::law::MinimumGap>, PointDiagnostic> {
+        let b = self.bvp;
+        let mut guard = self.state.borrow_mut();
+        let w = &mut *guard;
+        b.load(&mut w.law, t, y, p);
+        b.law.solve(&mut w.law, &mut w.warm, t)?;
+        Ok(b.law.minimum_gap(&mut w.law))
+    }
+
     /// Runs the control law at `(t, y, p)`; on failure stores the diagnostic, resets the
     /// warm start (the next point starts afresh) and returns false.
     fn law_at(&self, w: &mut SolveState, t: f64, y: &[f64], p: &[f64]) -> bool {

@@ -415,21 +415,24 @@ pub(crate) fn solve_designed(
             }
             let next = (eps / DECADE).max(EPS_FLOOR);
             let mut from = eps;
+            let mut patient = false;
             loop {
                 let before = run.steps.len();
                 let decade = vec![constant_stage(&weight, from, next, Spacing::Logarithmic)];
-                let recoverable = phase.as_ref().is_some_and(|p| p.soft.is_none());
-                let out = if recoverable { run.run_with_min_step(decade, STALL_MIN_STEP)? } else { run.run(decade, None)? };
+                let raised = !patient && phase.as_ref().is_some_and(|p| p.soft.is_none());
+                let out = if raised { run.run_with_min_step(decade, STALL_MIN_STEP)? } else { run.run(decade, None)? };
                 eps_costs.extend(run.steps[before..].iter().map(|s| (s.value, s.solution.cost)));
                 let Err(s) = out else { break };
-                // Once more from the last converged weight with soft rows, if any.
+                // Once more from the last converged weight: with soft rows if there are
+                // rows to soften, else with the settings' own smallest step.
                 let softened = match phase.as_mut() {
                     Some(p) => soften(&mut run, &base, &plan, p, &weight)?,
                     None => false,
                 };
-                if !softened {
+                if !softened && !raised {
                     return Ok(Err(s));
                 }
+                patient = !softened;
                 from = eps_costs.last().map_or(eps, |e| e.0);
             }
             if let Some(j) = run.last_cost() {
@@ -458,7 +461,7 @@ pub(crate) fn solve_designed(
     if let Some(w) = final_weight {
         run.ind.set_constant(&weight, w);
     }
-    let solution = run.last.as_ref().map(|s| run.ind.solution(s));
+    let solution = run.last.as_ref().map(|s| run.ind.certified_solution(s, status == RunStatus::Solved));
     let schedule = ocp::Schedule {
         name: SCHEDULE_NAME.into(),
         stages: run.log.clone(),
@@ -555,7 +558,7 @@ pub(crate) fn solve_from_drift(
         Ok(()) => (RunStatus::Solved, None),
         Err(s) => (s.status, s.stop),
     };
-    let solution = run.last.as_ref().map(|s| run.ind.solution(s));
+    let solution = run.last.as_ref().map(|s| run.ind.certified_solution(s, status == RunStatus::Solved));
     let schedule = ocp::Schedule {
         name: SCHEDULE_NAME.into(),
         stages: run.log.clone(),
@@ -623,7 +626,7 @@ impl PhaseState {
 
 /// The soft-row recovery of the designed continuation: after a failed stage of the
 /// constraint phase or of the regularization, the continued rows are made soft
-/// (`h - rho mu <= 0`, [`constraint_phase::soft_start`]) and the stage is run again; the
+/// (`h - rho mu <= 0`, sized by `constraint_phase::soft_start`) and the stage is run again; the
 /// last stage takes `rho` down by [`constraint_phase::SOFT_END_RATIO`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct SoftRowsReport {
@@ -726,6 +729,8 @@ fn constraint_phase_run(
         soft: None,
         soft_step: 0,
     };
+    // Whether the stall test is off (the recovery had nothing to soften).
+    let mut patient = false;
     loop {
         let (relaxation, dt_scale) = (phase.names.relaxation.clone(), phase.names.dt_scale.clone());
         let s_now = run.last_value(&relaxation, phase.first_step);
@@ -747,7 +752,8 @@ fn constraint_phase_run(
         if stages.is_empty() {
             return Ok((phase, Ok(())));
         }
-        let out = if phase.soft.is_none() { run.run_with_min_step(stages, STALL_MIN_STEP)? } else { run.run(stages, None)? };
+        let raised = phase.soft.is_none() && !patient;
+        let out = if raised { run.run_with_min_step(stages, STALL_MIN_STEP)? } else { run.run(stages, None)? };
         if run.last_value(&relaxation, phase.first_step) == Some(0.0) {
             let q = run.last_value(&dt_scale, phase.first_step).unwrap_or(q0);
             for r in reports.iter_mut() {
@@ -755,9 +761,14 @@ fn constraint_phase_run(
             }
         }
         if let Err(stop) = out {
-            if !soften(run, base, plan, &mut phase, weight)? {
+            if soften(run, base, plan, &mut phase, weight)? {
+                continue;
+            }
+            // No soft rows to try: once more with the settings' own smallest step.
+            if !raised {
                 return Ok((phase, Err(stop)));
             }
+            patient = true;
         }
     }
 }
@@ -791,7 +802,12 @@ fn soften(
     let Some(sol) = run.last.as_ref().map(|s| run.ind.solution(s)) else {
         return Ok(false);
     };
-    let Some(rho0) = constraint_phase::soft_start(plan, &phase.ranges, &sol, q_now) else {
+    // Physical time per BVP time (T under the chain's time scaling, else 1).
+    let time_scale = run.last.as_ref().map_or(1.0, |b| {
+        let (tb, tp) = (b.mesh.last().copied().unwrap_or(1.0) - b.mesh.first().copied().unwrap_or(0.0), sol.final_time - sol.initial_time);
+        if tb > 0.0 && tp.is_finite() && tp > 0.0 { tp / tb } else { 1.0 }
+    });
+    let Some(rho0) = constraint_phase::soft_start(plan, &phase.ranges, &sol, q_now, time_scale) else {
         return Ok(false);
     };
     let after = match run.steps.last() {

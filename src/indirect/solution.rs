@@ -109,6 +109,9 @@ pub struct OcpSolution {
     pub stats: BvpStats,
     /// Number of nodes of the final BVP mesh (the length of `t`).
     pub nodes: usize,
+    /// The first-order certificate ([`super::certificate`]): computed for the final
+    /// solution of a run that reached its end, `None` for the steps on the way.
+    pub certificate: Option<super::certificate::Certificate>,
 }
 
 impl OcpSolution {
@@ -516,6 +519,7 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
         failed_points,
         stats: sol.stats.clone(),
         nodes: sol.n_nodes(),
+        certificate: None,
     }
 }
 

@@ -13,6 +13,7 @@ use serde::Serialize;
 
 use super::csv::Table;
 use super::json::{bvp_status_message, bvp_status_name, write_json};
+use crate::indirect::certificate::{Certificate, CertificateFailure};
 use super::plot::PlotError;
 #[cfg(feature = "plot")]
 use super::plot::{write_panels, Curve, CurveRole, Panel};
@@ -179,6 +180,10 @@ pub struct SolveSummary {
     /// split, a relaxed degenerate end value), one sentence each (absent when none).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub rewrites: Vec<String>,
+    /// The first-order certificate of the final solution (absent for a run that did not
+    /// reach its end).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub certificate: Option<CertificateSummary>,
 }
 
 /// `summary.json`'s `designed_continuation`: the stages the solver built and, per continued
@@ -383,7 +388,9 @@ impl SolveSummary {
     #[must_use]
     pub fn new(ocp: &Ocp, run: &OcpRun, sol: &OcpSolution, wall_time_s: f64) -> Self {
         let failure = failure_message(run, sol);
+        let refuted = sol.certificate.as_ref().and_then(|c| c.failure.as_ref());
         let status = match (&run.status, &run.stop) {
+            (RunStatus::Solved, _) if refuted.is_some() => refuted.map_or("converged", CertificateFailure::status_name),
             (RunStatus::Solved, _) => "converged",
             (_, Some(r)) => stop_reason_name(r),
             (_, None) => "value_failed",
@@ -391,7 +398,7 @@ impl SolveSummary {
         SolveSummary {
             problem: ocp.name.clone(),
             status,
-            message: failure.as_ref().map(|f| f.0.clone()),
+            message: failure.as_ref().map(|f| f.0.clone()).or_else(|| refuted.map(|f| format!("the certificate fails: {f}"))),
             cost: sol.cost,
             penalized_cost: sol.penalized_cost(),
             penalty_integral: sol.penalty_integral,
@@ -424,6 +431,39 @@ impl SolveSummary {
             regularization: run.regularization.as_ref().map(RegularizationSummary::new),
             designed_continuation: run.designed.as_ref().map(DesignedSummary::new),
             rewrites: run.rewrites.iter().map(ToString::to_string).collect(),
+            certificate: sol.certificate.as_ref().map(CertificateSummary::new),
+        }
+    }
+}
+
+/// `summary.json`'s `certificate`: the first-order checks of the final solution
+/// (`indirect::certificate`).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct CertificateSummary {
+    /// Whether every check holds.
+    pub holds: bool,
+    /// `max (H(u*) - min_grid H) / (1 + |H|)` over the nodes.
+    pub minimum_gap: f64,
+    /// Where it is largest (physical `t`).
+    pub minimum_gap_t: Option<f64>,
+    /// The most negative multiplier relative to `1 + max |mu|`.
+    pub min_multiplier: f64,
+    /// `max |H - mean H| / (1 + |mean H|)` (autonomous problems only).
+    pub hamiltonian_variation: Option<f64>,
+    /// The failed check, in words.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub failure: Option<String>,
+}
+
+impl CertificateSummary {
+    fn new(c: &Certificate) -> Self {
+        CertificateSummary {
+            holds: c.failure.is_none(),
+            minimum_gap: c.minimum_gap,
+            minimum_gap_t: c.minimum_gap_at.as_ref().map(|a| a.0),
+            min_multiplier: c.min_multiplier,
+            hamiltonian_variation: c.hamiltonian_variation,
+            failure: c.failure.as_ref().map(ToString::to_string),
         }
     }
 }

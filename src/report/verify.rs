@@ -76,6 +76,35 @@ pub struct VerifySummary {
     pub trajectory_sq_error: f64,
     /// `max_k max_i |x_direct(t_k) - x_indirect(t_k)|` over the error-curve samples.
     pub max_state_difference: f64,
+    /// The indirect parameters by name.
+    pub indirect_parameters: std::collections::BTreeMap<String, f64>,
+    /// The direct parameters by name.
+    pub direct_parameters: std::collections::BTreeMap<String, f64>,
+    /// The indirect and the direct final time.
+    pub final_times: [f64; 2],
+    /// The direct cost on half the intervals (`None`: that solve failed).
+    pub direct_coarse_cost: Option<f64>,
+    /// The direct method's own mesh error, `|J_N - J_{N/2}|`.
+    pub direct_mesh_error: Option<f64>,
+    /// The largest `|cost_difference|` that counts as agreement
+    /// (`agreement_bound` of the compare module).
+    pub agreement_bound: Option<f64>,
+    /// The verdict.
+    pub verdict: Verdict,
+    /// Why, in words.
+    pub verdict_reason: String,
+}
+
+/// The verdict of `verify` (`verify.json`'s `verdict`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Verdict {
+    /// Both solved, and the costs agree within the direct method's mesh error.
+    Agree,
+    /// Both solved, and the costs differ by more.
+    Disagree,
+    /// A method did not solve (or the indirect certificate failed): nothing to compare.
+    Inconclusive,
 }
 
 /// Errors of the comparison.

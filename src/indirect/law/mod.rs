@@ -36,7 +36,7 @@
 mod solver;
 
 pub use solver::{
-    is_strictly_convex_in, ControlLaw, LawOutcome, LawProblem, LawWorkspace, Row, WarmStart, MAX_CONTROLS,
+    is_strictly_convex_in, ControlLaw, LawOutcome, LawProblem, LawWorkspace, MinimumGap, Row, WarmStart, MAX_CONTROLS,
     MAX_ENUMERATED_SETS,
 };
 

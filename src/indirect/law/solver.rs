@@ -7,7 +7,7 @@ use crate::indirect::linalg::{lu_factor, lu_solve, positive_definite, PD_REL};
 use crate::indirect::PointDiagnostic;
 
 mod global;
-pub use global::is_strictly_convex_in;
+pub use global::{is_strictly_convex_in, MinimumGap};
 
 /// Most active sets the enumeration of independent active sets tries at one point (a bound
 /// on the cost of the fallback; a point has a few rows, e.g. 2 controls and 6 rows give 22).

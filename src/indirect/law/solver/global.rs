@@ -469,3 +469,139 @@ impl ControlLaw {
         Ok(())
     }
 }
+
+/// Points per control of the certificate's grid (`CHECK_SAMPLES_PER_CONTROL^d` points, at
+/// most [`CHECK_SAMPLES`]).
+const CHECK_SAMPLES_PER_CONTROL: usize = 33;
+/// Most points of the certificate's grid (one `H` evaluation each; four times the solve's
+/// global check, which runs at every collocation point of every iteration).
+const CHECK_SAMPLES: usize = 256;
+/// Half-width of the certificate's grid for an unbounded control that enters other than
+/// through sin/cos, in units of `1 + |u*|`.
+const CHECK_UNBOUNDED_SPAN: f64 = 10.0;
+
+/// How far the law's minimizer may exceed an active hard mixed row (its rounding: the
+/// active-set Newton meets the row to about `1e-15` of its terms).
+const MINIMIZER_ROW_SLACK: f64 = 1e-9;
+
+/// The sampled minimum condition at one solved point ([`ControlLaw::minimum_gap`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MinimumGap {
+    /// The minimized function at the law's minimizer `u*`: `H`, plus `max(h, 0)^2 / (2 rho)`
+    /// for each soft mixed row.
+    pub at_minimizer: f64,
+    /// Its smallest value over the feasible grid points (hard mixed rows `h <= 0`).
+    pub sampled: f64,
+    /// The grid point of `sampled`.
+    pub u: [f64; MAX_CONTROLS],
+}
+
+impl ControlLaw {
+    /// `H(u) + sum_soft max(h_j(u), 0)^2 / (2 rho_j)` at `u`, or `None` where a hard mixed
+    /// row exceeds `slack` or a value is not finite (evaluates the law tape at `u`).
+    fn penalized_value(&self, w: &mut LawWorkspace, u: &[f64], slack: f64) -> Option<f64> {
+        self.eval_law(w, u);
+        let mut extra = 0.0;
+        for j in 0..self.rows.len() {
+            if !matches!(self.rows[j], Row::Mixed { .. }) {
+                continue;
+            }
+            let (h, rho) = (self.row_value(w, j), self.softness(w, j));
+            if !h.is_finite() {
+                return None;
+            }
+            if rho > 0.0 {
+                extra += h.max(0.0).powi(2) / (2.0 * rho);
+            } else if h > slack {
+                return None;
+            }
+        }
+        let f = self.lag_value(w, u) + extra;
+        f.is_finite().then_some(f)
+    }
+
+    /// The minimum condition at the point of the last successful [`ControlLaw::solve`] in
+    /// `w`, checked against a grid over the control set: `H` (mixed multipliers 0) at `u*`
+    /// and its smallest value over the grid points where the hard mixed rows hold (soft rows
+    /// by their penalty). The grid spans the box, one period centred on `u*` for an unbounded
+    /// control inside sin/cos, and `u* +- 10 (1 + |u*|)` for another unbounded control. A
+    /// feasible point below `u*` shows that `u*` is not the global minimizer (a point of a
+    /// grid cannot show the converse). `None` without controls or where `H(u*)` is not
+    /// finite. Leaves `w` evaluated at `u*` with its multipliers.
+    pub fn minimum_gap(&self, w: &mut LawWorkspace) -> Option<MinimumGap> {
+        let r = self.r;
+        if r == 0 {
+            return None;
+        }
+        let mut ustar = [0.0_f64; MAX_CONTROLS];
+        for (i, v) in self.controls(w).enumerate() {
+            ustar[i] = v;
+        }
+        let saved = w.mu_rows.clone();
+        w.mu_rows.fill(0.0);
+        let out = self.sampled_minimum(w, &ustar[..r]);
+        w.mu_rows.copy_from_slice(&saved);
+        self.eval_law(w, &ustar[..r]);
+        out
+    }
+
+    /// [`ControlLaw::minimum_gap`] with the mixed multipliers already 0.
+    fn sampled_minimum(&self, w: &mut LawWorkspace, ustar: &[f64]) -> Option<MinimumGap> {
+        let r = self.r;
+        // The law's minimizer meets an active hard row to rounding; grid points must meet
+        // them exactly (a slack times a large multiplier would lower H).
+        let at = self.penalized_value(w, ustar, MINIMIZER_ROW_SLACK)?;
+        let bx = self.control_box(w);
+        let bounded = |i: usize| bx.lo[i].is_finite() && bx.hi[i].is_finite() && bx.hi[i] > bx.lo[i];
+        let fixed = |i: usize| bx.lo[i].is_finite() && bx.hi[i].is_finite() && bx.hi[i] <= bx.lo[i];
+        let d = (0..r).filter(|&i| !fixed(i)).count();
+        let mut k = 2_usize;
+        while k < CHECK_SAMPLES_PER_CONTROL && (k + 1).checked_pow(d as u32).is_some_and(|n| n <= CHECK_SAMPLES) {
+            k += 1;
+        }
+        let span = |i: usize| -> (f64, f64) {
+            if bounded(i) {
+                (bx.lo[i], bx.hi[i])
+            } else if self.trig[i] {
+                ((ustar[i] - std::f64::consts::PI).max(bx.lo[i]), (ustar[i] + std::f64::consts::PI).min(bx.hi[i]))
+            } else {
+                let h = CHECK_UNBOUNDED_SPAN * (1.0 + ustar[i].abs());
+                ((ustar[i] - h).max(bx.lo[i]), (ustar[i] + h).min(bx.hi[i]))
+            }
+        };
+        let mut best = MinimumGap {
+            at_minimizer: at,
+            sampled: at,
+            u: [0.0; MAX_CONTROLS],
+        };
+        best.u[..r].copy_from_slice(ustar);
+        let n = k.pow(d as u32);
+        let mut point = [0.0_f64; MAX_CONTROLS];
+        for index in 0..n {
+            let mut rest = index;
+            for (i, pi) in point.iter_mut().enumerate().take(r) {
+                *pi = if fixed(i) {
+                    bx.lo[i]
+                } else {
+                    let q = rest % k;
+                    rest /= k;
+                    let (a, b) = span(i);
+                    a + (b - a) * q as f64 / (k - 1) as f64
+                };
+            }
+            // H alone first (the value tape; the penalty only adds): most points stop here.
+            let h = self.lag_value(w, &point[..r]);
+            // (a NaN value is no lower point)
+            if h.partial_cmp(&best.sampled) != Some(std::cmp::Ordering::Less) {
+                continue;
+            }
+            if let Some(f) = self.penalized_value(w, &point[..r], 0.0) {
+                if f < best.sampled {
+                    best.sampled = f;
+                    best.u[..r].copy_from_slice(&point[..r]);
+                }
+            }
+        }
+        Some(best)
+    }
+}
