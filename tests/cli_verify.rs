@@ -158,24 +158,33 @@ mod with_ipopt {
         assert!((3.5..4.5).contains(&ratio), "order 2 expected: {diffs:?}");
     }
 
+    /// Runs verify on a problem given as text (written to a fresh folder); returns the
+    /// output and verify.json, and removes both folders.
+    fn verify_text(tag: &str, text: &str, extra: &[&str]) -> (Output, Value) {
+        let dir = out_dir(&format!("{tag}-file"));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join(format!("{tag}.toml"));
+        std::fs::write(&file, text).unwrap();
+        let out = out_dir(tag);
+        let o = verify(file.to_str().unwrap(), &out, extra);
+        let v = cli_common::read_json(&out.join("verify.json"));
+        let _ = std::fs::remove_dir_all(out);
+        let _ = std::fs::remove_dir_all(dir);
+        (o, v)
+    }
+
     #[test]
     fn the_verdict_agrees_within_the_direct_mesh_error_and_reports_the_parameters() {
         // The issue's bounded parameter: x' = p u, x(0) = 0, x(1) = 1, min int u^2 + p^2 dt,
         // 0.5 <= p <= 2: p = 1, J = 2 (a guess of 0.6 once gave p = 0.5, J = 4.25 and exit 0).
-        let dir = out_dir("param-file");
-        std::fs::create_dir_all(&dir).unwrap();
-        let file = dir.join("scaled_control.toml");
-        std::fs::write(
-            &file,
+        let (o, v) = verify_text(
+            "param",
             "[ocp]\nname = \"scaled_control\"\nt0 = 0.0\ntf = 1.0\n[parameters]\np = { guess = 0.6, lower = 0.5, upper = 2.0 }\n\
              [states]\nx = { initial = 0.0, final = 1.0 }\n[controls]\nu = {}\n[dynamics]\nx = \"p*u\"\n\
              [cost]\nrunning = \"u^2 + p^2\"\n",
-        )
-        .unwrap();
-        let out = out_dir("param");
-        let o = verify(file.to_str().unwrap(), &out, &["--quiet"]);
+            &["--quiet"],
+        );
         assert!(o.status.success(), "{}", cli_common::stderr(&o));
-        let v = cli_common::read_json(&out.join("verify.json"));
         assert_eq!(v["verdict"], "agree", "{v}");
         assert!((v["indirect_parameters"]["p"].as_f64().unwrap() - 1.0).abs() < 1e-7, "{v}");
         assert!((v["direct_parameters"]["p"].as_f64().unwrap() - 1.0).abs() < 1e-6, "{v}");
@@ -185,33 +194,23 @@ mod with_ipopt {
         let bound = 2.0 * num(&v, "direct_mesh_error") + 1e-6 * (1.0 + num(&v, "direct_cost").abs());
         assert!((num(&v, "agreement_bound") - bound).abs() <= 1e-15, "{v}");
         assert!(num(&v, "cost_difference").abs() <= bound, "{v}");
-        let _ = std::fs::remove_dir_all(out);
-        let _ = std::fs::remove_dir_all(dir);
     }
 
     #[test]
     fn a_refuted_indirect_result_is_inconclusive_and_exits_non_zero() {
         // tests/certificate.rs: the BVP converges at u = 0, which is no minimum of H (a
         // narrow deeper well at u ~ 0.93); the direct method finds the well.
-        let dir = out_dir("well-file");
-        std::fs::create_dir_all(&dir).unwrap();
-        let file = dir.join("narrow_well.toml");
-        std::fs::write(
-            &file,
+        let (o, v) = verify_text(
+            "well",
             "[ocp]\nname = \"narrow_well\"\nt0 = 0.0\ntf = 1.0\n[states]\nx = { initial = 0.0 }\n\
              [controls]\nu = { lower = -1.0, upper = 1.0 }\n[dynamics]\nx = \"u\"\n\
              [cost]\nrunning = \"u^2 - 2*exp(-((u - 0.93)/0.01)^2)\"\n",
-        )
-        .unwrap();
-        let out = out_dir("well");
-        let o = verify(file.to_str().unwrap(), &out, &[]);
+            &[],
+        );
         assert!(!o.status.success());
-        let v = cli_common::read_json(&out.join("verify.json"));
         assert_eq!(v["verdict"], "inconclusive", "{v}");
         assert!(v["verdict_reason"].as_str().unwrap().contains("certificate"), "{v}");
         assert!(cli_common::stderr(&o).contains("verdict: INCONCLUSIVE"), "{}", cli_common::stderr(&o));
-        let _ = std::fs::remove_dir_all(out);
-        let _ = std::fs::remove_dir_all(dir);
     }
 
     #[test]
