@@ -281,6 +281,9 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
         if let (Some(p), Some(j)) = (summary.penalty_integral, summary.penalized_cost) {
             text.push_str(&format!("  penalty (eq 33): cost with the penalty integral {j:.12}, integral {p:.6e}\n"));
         }
+        for r in &summary.retried {
+            text.push_str(&format!("  retried: {r}\n"));
+        }
         for r in &summary.rewrites {
             text.push_str(&format!("  rewritten (no [homotopy]): {r}\n"));
         }

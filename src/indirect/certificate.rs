@@ -8,11 +8,11 @@
 //!   minimizer of the pointwise law);
 //! - the signs of the constraint multipliers (`mu >= 0`);
 //! - `H` constant in time where the problem is autonomous (no explicit `t` in `H`, the
-//!   bounds and the mixed rows), as Pontryagin's principle gives along an optimum.
+//!   bounds and the mixed rows), as Pontryagin's principle gives along an optimum;
+//! - there, at an active bound of a free `tf`, the sign of `dJ/dtf = phi_tf + H`.
 //!
-//! The sign of a parameter's or a free final time's bound and the BVP residuals are
-//! carried by the conditions themselves (`conditions::param_stationarity`, the residual
-//! test of the BVP core).
+//! The sign at a parameter's bound and the BVP residuals are carried by the conditions
+//! themselves (`conditions::param_stationarity`, the residual test of the BVP core).
 
 use super::{Indirect, OcpSolution};
 use crate::bvp::BvpSolution;
@@ -80,6 +80,15 @@ pub enum CertificateFailure {
         /// Its value.
         value: f64,
     },
+    /// A free `tf` ends on a bound that the cost points away from: `dJ/dtf = phi_tf + H`
+    /// is positive at the upper bound (a shorter horizon is cheaper) or negative at the
+    /// lower one.
+    FinalTimeBound {
+        /// The bound `tf` sits on.
+        bound: f64,
+        /// `dJ/dtf` there.
+        derivative: f64,
+    },
     /// An autonomous problem's `H` is not constant.
     HamiltonianNotConstant {
         /// `max |H - mean H| / (1 + |mean H|)`.
@@ -97,6 +106,7 @@ impl CertificateFailure {
             CertificateFailure::NonFinite { .. } => "not_finite",
             CertificateFailure::NotMinimum { .. } => "stationary_not_minimum",
             CertificateFailure::NegativeMultiplier { .. } => "negative_multiplier",
+            CertificateFailure::FinalTimeBound { .. } => "final_time_bound_not_optimal",
             CertificateFailure::HamiltonianNotConstant { .. } => "hamiltonian_not_constant",
         }
     }
@@ -116,6 +126,12 @@ impl std::fmt::Display for CertificateFailure {
             CertificateFailure::NegativeMultiplier { name, t, value } => {
                 write!(f, "the multiplier {name} is {value:e} < 0 at t = {t}")
             }
+            CertificateFailure::FinalTimeBound { bound, derivative } => write!(
+                f,
+                "tf ends on its bound {bound}, where dJ/dtf = phi_tf + H = {derivative:.6e} points into the \
+                 interval: a stationary point of the bound's substitution (paper eq 29), not the optimum; try a \
+                 tf guess away from the bound"
+            ),
             CertificateFailure::HamiltonianNotConstant { variation, bound } => write!(
                 f,
                 "H varies by {variation:.3e} (relative) along the solution of an autonomous problem (more than \
@@ -177,6 +193,66 @@ fn costate_scale(bvp: &BvpSolution, n: usize) -> f64 {
         })
         .filter(|v| v.is_finite())
         .fold(0.0, f64::max)
+}
+
+/// `tf` within this of a bound (relative to `1 + |bound|`) sits on it.
+const ON_BOUND_REL: f64 = 1e-8;
+/// `dJ/dtf` counts as pointing into the interval beyond `FINAL_TIME_SIGN_TOL (1 + |phi_tf|
+/// + |H|)` (the BVP's tolerance on both terms).
+const FINAL_TIME_SIGN_TOL: f64 = 1e-6;
+
+/// The sign condition at an active bound of a free `tf` (an autonomous problem whose final
+/// values do not depend on `tf`): `dJ/dtf = phi_tf + H` (physical `H`, the constant
+/// `h_mean` of the extremal) must be `<= 0` at the upper bound and `>= 0` at the lower one.
+/// Eq 29's substitution `T(s)` makes either bound a solution of `dJ/ds = T'(s) dJ/dT = 0`.
+fn final_time_bound(ind: &Indirect, sol: &OcpSolution, h_mean: f64) -> Option<CertificateFailure> {
+    use super::normal::{Horizon, ParamBound};
+    let orig = &ind.chain.original;
+    if !matches!(orig.horizon, Horizon::FreeFinal { .. }) {
+        return None;
+    }
+    let (lo, hi) = match orig.final_time_bound {
+        ParamBound::Interval { lo, hi } => (Some(lo), Some(hi)),
+        ParamBound::Lower(lo) => (Some(lo), None),
+        ParamBound::Upper(hi) => (None, Some(hi)),
+        ParamBound::None => return None,
+    };
+    let tf = sol.final_time;
+    let on = |b: Option<f64>| b.filter(|b| (tf - b).abs() <= ON_BOUND_REL * (1.0 + b.abs()));
+    let (at_lo, at_hi) = (on(lo), on(hi));
+    if at_lo.is_none() && at_hi.is_none() {
+        return None;
+    }
+    let time = &orig.time;
+    let depends = orig.boundary_equations.iter().any(|b| b.psi.depends_on(time))
+        || orig.states.iter().any(|s| s.terminal.value().is_some_and(|v| v.depends_on(time)));
+    if depends {
+        return None;
+    }
+    let last = sol.states.last()?;
+    let lookup = |name: &str| -> Option<f64> {
+        if name == crate::indirect::normal::sym_name(time) {
+            return Some(tf);
+        }
+        if let Some(i) = orig.states.iter().position(|s| crate::indirect::normal::sym_name(&s.symbol) == name) {
+            return last.get(i).copied();
+        }
+        if let Some(i) = orig.params.iter().position(|p| crate::indirect::normal::sym_name(&p.symbol) == name) {
+            return sol.parameters.get(i).copied();
+        }
+        if name == crate::indirect::normal::sym_name(&orig.homotopy) {
+            return Some(sol.c);
+        }
+        orig.constants.iter().find(|(k, _)| crate::indirect::normal::sym_name(k) == name).map(|(_, v)| *v)
+    };
+    let phi_tf = orig.terminal_cost.diff(time).eval(&lookup).ok().filter(|v| v.is_finite())?;
+    let derivative = phi_tf + h_mean;
+    let tol = FINAL_TIME_SIGN_TOL * (1.0 + phi_tf.abs() + h_mean.abs());
+    match (at_lo, at_hi) {
+        (_, Some(b)) if derivative > tol => Some(CertificateFailure::FinalTimeBound { bound: b, derivative }),
+        (Some(b), _) if derivative < -tol => Some(CertificateFailure::FinalTimeBound { bound: b, derivative }),
+        _ => None,
+    }
 }
 
 /// Whether the solved conditions are autonomous: no explicit time in `H`, the bounds or the
@@ -245,11 +321,17 @@ impl Indirect {
         if values.is_empty() {
             values.clone_from(&sol.hamiltonian);
         }
+        let mut bound_failure = None;
         if is_autonomous(self) && !values.is_empty() {
             let mean = values.iter().sum::<f64>() / values.len() as f64;
             let dev = values.iter().fold(0.0_f64, |m, h| m.max((h - mean).abs()));
             let scale = 1.0 + mean.abs() + costate_scale(bvp, self.bvp.conditions.layout.x.len());
             cert.hamiltonian_variation = Some(dev / scale);
+            // The law's values are in BVP time (`T H` under time scaling).
+            let span = bvp.mesh.last().copied().unwrap_or(1.0) - bvp.mesh.first().copied().unwrap_or(0.0);
+            let time_scale = if span > 0.0 { (sol.final_time - sol.initial_time) / span } else { 1.0 };
+            let h_mean = if minimized.iter().any(Option::is_some) { mean / time_scale } else { mean };
+            bound_failure = final_time_bound(self, sol, h_mean);
         }
         cert.failure = if let (true, Some((t, u))) = (cert.minimum_gap > MINIMUM_GAP_TOL, &cert.minimum_gap_at) {
             Some(CertificateFailure::NotMinimum {
@@ -263,6 +345,8 @@ impl Indirect {
                 t: *t,
                 value: cert.min_multiplier * scale,
             })
+        } else if bound_failure.is_some() {
+            bound_failure
         } else {
             match cert.hamiltonian_variation {
                 Some(v) if v > HAMILTONIAN_TOL_PER_TOL * self.settings.bvp.tol => Some(CertificateFailure::HamiltonianNotConstant {

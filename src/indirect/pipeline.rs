@@ -77,6 +77,9 @@ pub struct OcpRun {
     /// The solver's exact rewrites of the stated problem ([`crate::ocp::Ocp::prepare_plain`];
     /// empty: solved as stated). The solutions are in the stated problem's variables.
     pub rewrites: Vec<crate::ocp::PlainRewrite>,
+    /// What the solver ran once more after its certificate refuted a first result, one
+    /// sentence each (empty: nothing).
+    pub retried: Vec<String>,
 }
 
 impl OcpRun {
@@ -257,9 +260,38 @@ pub fn solve_ocp(
     ocp: &Ocp,
     settings: &SolveSettings,
     schedule: &ScheduleChoice,
-    observer: Option<&mut dyn SolveObserver>,
+    mut observer: Option<&mut dyn SolveObserver>,
 ) -> Result<OcpRun, SolveOcpError> {
     settings.validate()?;
+    let run = solve_ocp_once(ocp, settings, schedule, observer.as_mut().map(|o| &mut **o as &mut dyn SolveObserver))?;
+    // A free tf that ended on a bound the cost points away from (eq 29 makes either bound
+    // a solution): once more from a guess inside the bounds.
+    let refuted = run
+        .solution
+        .as_ref()
+        .and_then(|s| s.certificate.as_ref())
+        .is_some_and(|c| matches!(c.failure, Some(super::certificate::CertificateFailure::FinalTimeBound { .. })));
+    if let (true, Some(inner)) = (refuted, ocp.with_final_time_guess_inside()) {
+        let mut again = solve_ocp_once(&inner, settings, schedule, observer)?;
+        if again.optimum().is_some() {
+            let (from, to) = (ocp.horizon.tf.value_or_guess(), inner.horizon.tf.value_or_guess());
+            let ended = run.solution.as_ref().map_or(f64::NAN, |s| s.final_time);
+            again.retried.push(format!(
+                "from the tf guess {from}, tf ended on its bound {ended}, which the certificate refuted; solved again from the guess {to}"
+            ));
+            return Ok(again);
+        }
+    }
+    Ok(run)
+}
+
+/// [`solve_ocp`] without the retry of a refuted final-time bound.
+fn solve_ocp_once(
+    ocp: &Ocp,
+    settings: &SolveSettings,
+    schedule: &ScheduleChoice,
+    observer: Option<&mut dyn SolveObserver>,
+) -> Result<OcpRun, SolveOcpError> {
     if let Some(p) = super::rewrites::prepare(ocp, schedule) {
         return super::rewrites::solve_prepared(ocp, &p, settings, schedule, observer);
     }
@@ -327,6 +359,7 @@ pub fn solve_ocp(
         regularization: None,
         designed: None,
         rewrites: Vec::new(),
+        retried: Vec::new(),
     })
 }
 

@@ -493,6 +493,7 @@ pub(crate) fn solve_designed(
             soft_rows,
         }),
         rewrites: Vec::new(),
+        retried: Vec::new(),
     })
 }
 
@@ -580,6 +581,7 @@ pub(crate) fn solve_from_drift(
             soft_rows: None,
         }),
         rewrites: Vec::new(),
+        retried: Vec::new(),
     }))
 }
 

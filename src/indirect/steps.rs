@@ -176,8 +176,9 @@ pub(crate) fn integrals_to_states(ocp: &NormalOcp, cost_state: bool) -> (NormalO
 /// `lo + b'^2` or `hi - b'^2`. The guess of `b'` inverts the map (`asin`, `sqrt`), moved off
 /// the stationary points `b' = +-pi/2, 0`. (The map keeps every Newton iterate's `T` inside
 /// its bounds, on which the tuned minimum-time continuations rely; but its stationary points
-/// make both bounds solutions, so an active `tf` bound is not certified. Other parameters
-/// keep their bounds: [`clamp_param_guesses`].)
+/// make both bounds solutions: the certificate checks the sign of `dJ/dtf` at an active
+/// bound, `super::certificate`. Other parameters keep their bounds:
+/// [`clamp_param_guesses`].)
 #[must_use]
 pub(crate) fn substitute_param_bounds(ocp: &NormalOcp, index: Option<usize>) -> (NormalOcp, Vec<StepRecord>) {
     /// Fraction of the range kept between the guess and a bound (the map is stationary there).

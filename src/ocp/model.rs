@@ -649,6 +649,27 @@ impl Ocp {
     pub fn builder(name: &str) -> crate::ocp::OcpBuilder {
         crate::ocp::OcpBuilder::new(name)
     }
+    /// The same problem with a free `tf`'s guess moved inside its bounds, away from both:
+    /// the middle of `[lower, upper]`, twice as far from a lone lower bound (at least
+    /// `1 + |lower|` beyond it), half way from `t0` to a lone upper bound. `None` for a
+    /// fixed or unbounded `tf`, or when the guess is there already.
+    #[must_use]
+    pub fn with_final_time_guess_inside(&self) -> Option<Ocp> {
+        let FinalTime::Free { guess, lower, upper } = self.horizon.tf else { return None };
+        let inside = match (lower, upper) {
+            (Some(lo), Some(hi)) => 0.5 * (lo + hi),
+            (Some(lo), None) => lo + (2.0 * (guess - lo)).max(1.0 + lo.abs()),
+            (None, Some(hi)) => self.horizon.t0 + 0.5 * (hi - self.horizon.t0),
+            (None, None) => return None,
+        };
+        if !inside.is_finite() || inside <= self.horizon.t0 || (inside - guess).abs() <= 1e-12 * (1.0 + guess.abs()) {
+            return None;
+        }
+        let mut o = self.clone();
+        o.horizon.tf = FinalTime::Free { guess: inside, lower, upper };
+        Some(o)
+    }
+
 
     /// State symbols in order.
     #[must_use]

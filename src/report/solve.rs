@@ -180,6 +180,10 @@ pub struct SolveSummary {
     /// split, a relaxed degenerate end value), one sentence each (absent when none).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub rewrites: Vec<String>,
+    /// What the solver ran once more after its certificate refuted a first result (absent
+    /// when nothing).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub retried: Vec<String>,
     /// The first-order certificate of the final solution (absent for a run that did not
     /// reach its end).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -431,6 +435,7 @@ impl SolveSummary {
             regularization: run.regularization.as_ref().map(RegularizationSummary::new),
             designed_continuation: run.designed.as_ref().map(DesignedSummary::new),
             rewrites: run.rewrites.iter().map(ToString::to_string).collect(),
+            retried: run.retried.clone(),
             certificate: sol.certificate.as_ref().map(CertificateSummary::new),
         }
     }
@@ -910,6 +915,7 @@ pub fn write_scop_outputs(
         regularization: None,
         designed: None,
         rewrites: Vec::new(),
+        retried: Vec::new(),
     };
     let Some(sol) = run.solution.as_ref() else {
         let why = match &scop.status {
