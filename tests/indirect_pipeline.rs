@@ -102,3 +102,28 @@ fn van_der_pol_file_c_then_dt_continuation() {
     );
     assert_eq!(floor.active_arcs.len(), 1, "{:?}", floor.active_arcs);
 }
+
+/// A failed solve's last iterate keeps its time grid (issue #16, item 13): where the control
+/// law fails (a bang-bang problem without regularization: `Lag_uu = 0`) the outputs are NaN,
+/// but the physical time is the mesh's (fixed horizon) or `t0 + tau T` (free `tf`).
+#[test]
+fn a_failed_iterate_keeps_its_physical_times() {
+    for (tf, lo_hi) in [("3.0", (0.0, 3.0)), ("{ guess = 2.5, lower = 1.0, upper = 4.0 }", (0.5, 3.0))] {
+        let text = format!(
+            "[ocp]\nname = \"bang\"\nt0 = 0.5\ntf = {tf}\n[states]\nx = {{ initial = 1.0, final = 0.0 }}\n\
+             v = {{ initial = 0.0, final = 0.0 }}\n[controls]\nu = {{ lower = -1.0, upper = 1.0 }}\n\
+             [dynamics]\nx = \"v\"\nv = \"u\"\n[cost]\nrunning = \"u\"\n"
+        );
+        let ocp = pontryagin::ocp::parse_ocp("bang.toml", &text).unwrap();
+        let ind = pontryagin::indirect::Indirect::from_ocp(&ocp, &SolveSettings::default()).unwrap();
+        let run = ind.solve(&ind.line_guess(15), None).unwrap();
+        assert!(!run.bvp.status.is_converged(), "{:?}", run.bvp.status);
+        let sol = ind.solution(&run.bvp);
+        assert!(sol.t.iter().all(|t| t.is_finite()), "{:?}", sol.t);
+        let (t0, tf) = (sol.t[0], *sol.t.last().unwrap());
+        assert_eq!(t0, 0.5, "tf = {tf}");
+        let want_tf = if lo_hi.0 == 0.0 { 3.0 } else { 2.5 };
+        assert!((tf - want_tf).abs() < 1e-12, "{tf} vs {want_tf}");
+        assert_eq!((sol.initial_time, sol.final_time), (t0, tf));
+    }
+}

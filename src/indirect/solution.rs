@@ -333,7 +333,8 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
         let y = sol.y_at(k);
         let pe = eval_point(ind, &view, sol.mesh[k], y, p, &mut buf, &mut scratch);
         let big_t = pe.out[1];
-        t.push(pe.out[0]);
+        // Where the control law failed the outputs are NaN; the time is known anyway.
+        t.push(if pe.ok { pe.out[0] } else { physical_time(&ind.chain, sol.mesh[k], p) });
         states.push(y[..n_user].to_vec());
         costates.push(y[n..n + n_user].to_vec());
         controls.push(pe.u.clone());
@@ -521,6 +522,27 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
         nodes: sol.n_nodes(),
         certificate: None,
     }
+}
+
+/// The physical time of the BVP time `tau` with the BVP parameters `p`: `tau` itself, or
+/// `t0 + tau T` under the chain's time scaling (`T` through eq 29's substitution where
+/// bounded); NaN where `T` does not evaluate.
+fn physical_time(chain: &Chain, tau: f64, p: &[f64]) -> f64 {
+    let Some((t0, param)) = chain.records.iter().find_map(|r| match r {
+        StepRecord::TimeScaling { t0, param, .. } => Some((*t0, *param)),
+        _ => None,
+    }) else {
+        return tau;
+    };
+    let Some(&raw) = p.get(param) else { return f64::NAN };
+    let duration = chain.records.iter().find_map(|r| match r {
+        StepRecord::ParamSubstitution { index, value, .. } if *index == param => {
+            let free = chain.transformed.params.get(param).map(|b| sym_name(&b.symbol));
+            value.eval(&|name: &str| (Some(name) == free.as_deref()).then_some(raw)).ok()
+        }
+        _ => None,
+    });
+    t0 + tau * duration.unwrap_or(raw)
 }
 
 /// The physical times of the BVP times `at`, by linear interpolation of the node times
