@@ -185,8 +185,8 @@ fn a_first_step_that_fails_is_a_readable_error() {
 
 /// A Hamiltonian that is not convex in an unbounded control (here `-u^2` in the cost): the
 /// run fails at once with the law's diagnosis (where, and what to add), printed as the run's
-/// message, and the plots that would have no finite data are left out (a stale one of an
-/// earlier run is removed), not reported instead of it.
+/// message, and the plots are this run's (a stale one of an earlier run is removed; those
+/// with no finite data are left out), not reported instead of it.
 #[test]
 fn a_nonconvex_hamiltonian_is_reported_with_its_place() {
     let dir = out_dir("nonconvex");
@@ -206,7 +206,10 @@ fn a_nonconvex_hamiltonian_is_reported_with_its_place() {
     assert!(!err.contains("no finite data"), "{err}");
     assert!(err.contains("(no step converged: the values above are those of the last iterate)"), "{err}");
     assert_eq!(read_json(&out_path.join("summary.json"))["status"], "value_failed");
-    assert!(!out_path.join("states.svg").exists(), "a stale plot was left in place");
+    // The iterate's states and times are finite (the time grid is known even where the law
+    // fails), so states.svg is this run's; the stale one is gone either way.
+    let states = std::fs::read_to_string(out_path.join("states.svg")).unwrap_or_default();
+    assert!(!states.contains("stale"), "a stale plot was left in place");
     assert!(out_path.join("solution.csv").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
