@@ -313,12 +313,12 @@ impl Indirect {
                 }
             }
         }
-        // H constant for an autonomous problem.
-        // With soft rows the invariant is `H + sum max(h, 0)^2 / (2 rho)` (the penalized
-        // problem's Hamiltonian), the law's minimized value; without controls, `H`.
-        // Nodes where the law gave no value are left out (without controls: H itself).
+        // H constant for an autonomous problem. With soft rows the invariant is
+        // `H + sum max(h, 0)^2 / (2 rho)` (the penalized problem's Hamiltonian), the law's
+        // minimized value; nodes where the law gave none are left out; without controls, `H`.
         let mut values: Vec<f64> = minimized.iter().flatten().copied().collect();
-        if values.is_empty() {
+        let from_law = !values.is_empty();
+        if !from_law {
             values.clone_from(&sol.hamiltonian);
         }
         let mut bound_failure = None;
@@ -328,9 +328,7 @@ impl Indirect {
             let scale = 1.0 + mean.abs() + costate_scale(bvp, self.bvp.conditions.layout.x.len());
             cert.hamiltonian_variation = Some(dev / scale);
             // The law's values are in BVP time (`T H` under time scaling).
-            let span = bvp.mesh.last().copied().unwrap_or(1.0) - bvp.mesh.first().copied().unwrap_or(0.0);
-            let time_scale = if span > 0.0 { (sol.final_time - sol.initial_time) / span } else { 1.0 };
-            let h_mean = if minimized.iter().any(Option::is_some) { mean / time_scale } else { mean };
+            let h_mean = if from_law { mean / sol.time_scale(bvp) } else { mean };
             bound_failure = final_time_bound(self, sol, h_mean);
         }
         cert.failure = if let (true, Some((t, u))) = (cert.minimum_gap > MINIMUM_GAP_TOL, &cert.minimum_gap_at) {

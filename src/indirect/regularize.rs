@@ -453,7 +453,7 @@ pub(crate) fn solve_designed(
     };
     let final_weight = eps_costs.last().map(|p| p.0).or_else(|| (regularized && !run.steps.is_empty()).then_some(eps_start));
     let bias_estimate = match eps_costs[..] {
-        [.., (e1, j1), (e2, j2)] if e1 > e2 => Some((j1 - j2) * e2 / (e1 - e2)),
+        [.., a, b] => linear_bias(a, b),
         _ => None,
     };
     // The last converged solution, evaluated at the weight it was solved with (a failed
@@ -804,11 +804,7 @@ fn soften(
     let Some(sol) = run.last.as_ref().map(|s| run.ind.solution(s)) else {
         return Ok(false);
     };
-    // Physical time per BVP time (T under the chain's time scaling, else 1).
-    let time_scale = run.last.as_ref().map_or(1.0, |b| {
-        let (tb, tp) = (b.mesh.last().copied().unwrap_or(1.0) - b.mesh.first().copied().unwrap_or(0.0), sol.final_time - sol.initial_time);
-        if tb > 0.0 && tp.is_finite() && tp > 0.0 { tp / tb } else { 1.0 }
-    });
+    let time_scale = run.last.as_ref().map_or(1.0, |b| sol.time_scale(b));
     let Some(rho0) = constraint_phase::soft_start(plan, &phase.ranges, &sol, q_now, time_scale) else {
         return Ok(false);
     };
@@ -841,8 +837,14 @@ fn soft_end_stage(run: &mut Run<'_, '_>, phase: &mut PhaseState) -> Result<Resul
     let out = run.run(vec![constant_stage(name, soft.start, soft.end, Spacing::Logarithmic)], None)?;
     soft.reached = run.last_value(name, before);
     if let (Some(ja), Some(jb), Some(rb)) = (first_cost, run.last_cost(), soft.reached) {
-        let ra = soft.start;
-        soft.bias_estimate = (ra > rb).then(|| (ja - jb) * rb / (ra - rb));
+        soft.bias_estimate = linear_bias((soft.start, ja), (rb, jb));
     }
     Ok(out)
+}
+
+/// The bias `J(w_b) - J(0)` of the cost at a weight `w_b` (regularization or softness), by
+/// linear extrapolation through two converged weights `w_a > w_b`:
+/// `(J(w_a) - J(w_b)) w_b / (w_a - w_b)`; `None` unless `w_a > w_b`.
+fn linear_bias((wa, ja): (f64, f64), (wb, jb): (f64, f64)) -> Option<f64> {
+    (wa > wb).then(|| (ja - jb) * wb / (wa - wb))
 }

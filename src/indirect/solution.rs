@@ -135,6 +135,19 @@ impl OcpSolution {
         self.regularization_integral.map(|r| self.cost + r)
     }
 
+    /// Physical time per BVP time of `bvp`, the BVP this solution maps back: `T` under the
+    /// chain's time scaling, else 1 (also 1 where either span is not positive and finite).
+    #[must_use]
+    pub fn time_scale(&self, bvp: &BvpSolution) -> f64 {
+        let span = bvp.mesh.last().copied().unwrap_or(1.0) - bvp.mesh.first().copied().unwrap_or(0.0);
+        let physical = self.final_time - self.initial_time;
+        if span > 0.0 && physical.is_finite() && physical > 0.0 {
+            physical / span
+        } else {
+            1.0
+        }
+    }
+
     /// Largest violation over all constraints.
     #[must_use]
     pub fn max_violation(&self) -> f64 {
