@@ -32,7 +32,7 @@ use super::blocks::{Assembled, Block, Instance, Target};
 use super::nlp::{solve_nlp, Nlp, NlpSettings, NlpSolution, NlpStatus};
 use super::DirectError;
 use crate::expr::Expr;
-use crate::ocp::{
+use crate::ocp::{BoundaryKind, Relation, 
     final_symbol_name, initial_symbol_name, EndCondition, FinalTime, Ocp, FINAL_TIME, HOMOTOPY,
     INITIAL_TIME, TIME,
 };
@@ -506,7 +506,7 @@ impl Transcription {
     }
 
     /// Variable bounds (controls at every point, parameters, `tf`, fixed boundary values)
-    /// and constraint bounds (defects and `psi` = 0, path <= 0, integrals = `k_f`).
+    /// and constraint bounds (defects and `psi` = 0 or <= 0, path <= 0, integrals `=`, `<=` or `>=` `k_f`).
     fn set_bounds(ocp: &Ocp, c: f64, layout: &Layout, nlp: &mut Assembled) -> Result<(), DirectError> {
         for (j, ctl) in ocp.controls.iter().enumerate() {
             let lo = match &ctl.lower {
@@ -551,8 +551,18 @@ impl Transcription {
         }
         for (q, ic) in ocp.integral_constraints.iter().enumerate() {
             let v = value(ocp, &ic.value, c, || format!("value of integral constraint {}", ic.name))?;
-            nlp.g_l[layout.int_row0 + q] = v;
-            nlp.g_u[layout.int_row0 + q] = v;
+            let (lo, hi) = match ic.relation {
+                Relation::Equal => (v, v),
+                Relation::AtMost => (f64::NEG_INFINITY, v),
+                Relation::AtLeast => (v, f64::INFINITY),
+            };
+            nlp.g_l[layout.int_row0 + q] = lo;
+            nlp.g_u[layout.int_row0 + q] = hi;
+        }
+        for (q, bc) in ocp.boundary_equations.iter().enumerate() {
+            if bc.kind == BoundaryKind::Inequality {
+                nlp.g_l[layout.psi_row0 + q] = f64::NEG_INFINITY;
+            }
         }
         Ok(())
     }

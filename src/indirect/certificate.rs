@@ -14,7 +14,9 @@
 //! The sign at a parameter's bound and the BVP residuals are carried by the conditions
 //! themselves (`conditions::param_stationarity`, the residual test of the BVP core).
 
+use super::solution::BoundaryMultiplier;
 use super::{Indirect, OcpSolution};
+use crate::ocp::BoundaryKind;
 use crate::bvp::BvpSolution;
 
 /// A node fails the minimum condition when a feasible grid control lowers `H` by more than
@@ -313,6 +315,18 @@ impl Indirect {
                 }
             }
         }
+        // The multipliers of boundary inequalities (their own scale).
+        let ineq: Vec<&BoundaryMultiplier> =
+            sol.boundary_multipliers.iter().filter(|m| m.kind == BoundaryKind::Inequality).collect();
+        let nu_scale = 1.0 + ineq.iter().fold(0.0_f64, |m, b| m.max(b.value.abs()));
+        let mut min_value = cert.min_multiplier * scale;
+        for b in ineq {
+            if b.value / nu_scale < cert.min_multiplier {
+                min_value = b.value;
+                cert.min_multiplier = b.value / nu_scale;
+                cert.min_multiplier_at = Some((format!("nu[{}]", b.name), sol.final_time));
+            }
+        }
         // H constant for an autonomous problem. With soft rows the invariant is
         // `H + sum max(h, 0)^2 / (2 rho)` (the penalized problem's Hamiltonian), the law's
         // minimized value; nodes where the law gave none are left out; without controls, `H`.
@@ -341,7 +355,7 @@ impl Indirect {
             Some(CertificateFailure::NegativeMultiplier {
                 name: name.clone(),
                 t: *t,
-                value: cert.min_multiplier * scale,
+                value: min_value,
             })
         } else if bound_failure.is_some() {
             bound_failure

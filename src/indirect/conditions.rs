@@ -13,7 +13,7 @@
 //! `m(tf) = phi_b + sum_k nu_k psi_k,b` (for a bounded `b` its projected form, see
 //! `param_stationarity`); and `psi_k = 0`.
 
-use super::normal::{sym_name, EndCondition, End, NormalOcp, ParamBound};
+use super::normal::{sym_name, BoundaryKind, EndCondition, End, NormalOcp, ParamBound};
 use crate::expr::{hessian, max, min, sat, Expr};
 
 /// Whether the multiplier terms of the costate equations carry the homotopy factor `c`.
@@ -361,6 +361,18 @@ fn param_stationarity(name: &str, b: &Expr, m_f: &Expr, d: Expr, bound: ParamBou
     }
 }
 
+/// The row of a boundary inequality `psi <= 0` with multiplier `nu`: `min(nu, -psi) = 0`,
+/// which holds exactly when `nu >= 0`, `psi <= 0` and `nu psi = 0` (the KKT conditions of
+/// `phi + nu psi`); a semismooth row that Newton solves piecewise, as the projected
+/// parameter row (Facchinei & Pang, "Finite-Dimensional Variational Inequalities and
+/// Complementarity Problems", 2003, sec. 9.1, the min function).
+fn complementarity(name: &str, nu: &Expr, psi: &Expr) -> BoundaryCondition {
+    BoundaryCondition {
+        label: format!("{name}: {psi} <= 0, {nu} >= 0, {nu} * ({psi}) = 0"),
+        residual: min(nu.clone(), -psi),
+    }
+}
+
 /// The boundary conditions and the symbols of `y(t0)`, `y(tf)`.
 /// `cl` holds the bounded parameters in their bounds (every condition but a bounded
 /// parameter's own row sees the clamped value).
@@ -447,15 +459,18 @@ fn boundary_conditions(
         let d = cl(all_psi_b.diff(&l.b[k]));
         bcs.push(param_stationarity(&name, &l.b[k], &yb[2 * n + k], d, ocp.params[k].bound));
     }
-    for e in &ocp.boundary_equations {
+    for (e, nu) in ocp.boundary_equations.iter().zip(&l.nu) {
         let sub = match e.at {
             End::Initial => &at_a,
             End::Terminal => &at_b,
         };
         let r = cl(e.psi.substitute(sub));
-        bcs.push(BoundaryCondition {
-            label: format!("{}: {} = 0", e.name, r),
-            residual: r,
+        bcs.push(match e.kind {
+            BoundaryKind::Equation => BoundaryCondition {
+                label: format!("{}: {} = 0", e.name, r),
+                residual: r,
+            },
+            BoundaryKind::Inequality => complementarity(&e.name, nu, &r),
         });
     }
     (ya, yb, bcs)

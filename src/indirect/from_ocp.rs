@@ -216,9 +216,10 @@ impl NormalOcp {
             }
         }
         for k in &o.integral_constraints {
-            p.integral_constraint(
+            p.integral_relation(
                 &k.name,
                 fix(&k.integrand, &format!("integral constraint `{}`", k.name))?,
+                k.relation,
                 k.value.clone(),
             );
         }
@@ -271,7 +272,7 @@ impl NormalOcp {
                     }
                 }
             }
-            p.boundary_equation(&e.name, at, psi.substitute(&sub));
+            p.boundary_condition(&e.name, at, psi.substitute(&sub), e.kind);
         }
         if let Some(s) = &hs.multiplier_scale {
             p.multiplier_scale = s.clone();

@@ -86,7 +86,7 @@ pub use settings::{
     ScheduleChoice, SolveSettings, DEFAULT_MAX_NEWTON_FAILURES, DEFAULT_MAX_NEWTON_ITERATIONS,
 };
 pub use solver::Solver;
-pub use solution::{ConstraintKind, ConstraintReport, OcpSolution};
+pub use solution::{BoundaryMultiplier, ConstraintKind, ConstraintReport, OcpSolution};
 pub use steps::{Chain, ChainOptions, StepRecord};
 
 use conditions::derive_conditions;

@@ -20,7 +20,7 @@
 //! time symbol means `tf`.
 
 use crate::expr::{exp, Expr};
-pub(crate) use crate::ocp::EndCondition;
+pub(crate) use crate::ocp::{BoundaryKind, EndCondition, Relation};
 
 /// An end of the horizon.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -149,18 +149,20 @@ pub struct MixedConstraint {
     pub softness: Expr,
 }
 
-/// An integral constraint `int k dt = value` (IVEC, eq 5).
+/// An integral constraint `int k dt = value` (IVEC, eq 5), or `<=` / `>=`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct IntegralConstraint {
     /// Name.
     pub name: String,
     /// Integrand `k(x, u, b, t)`.
     pub k: Expr,
+    /// How the integral compares with `value`.
+    pub relation: Relation,
     /// Required value `k_f`.
     pub value: Expr,
 }
 
-/// A general boundary equation `psi(x(end), b) = 0` at one end.
+/// A general boundary condition `psi(x(end), b) = 0` (or `<= 0`) at one end.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BoundaryEquation {
     /// Name.
@@ -169,6 +171,8 @@ pub struct BoundaryEquation {
     pub at: End,
     /// `psi`, in the state symbols (meaning their values at `at`), parameters, constants.
     pub psi: Expr,
+    /// `psi = 0` or `psi <= 0`.
+    pub kind: BoundaryKind,
 }
 
 /// The horizon `[t0, tf]` of the normal form: unlike [`crate::ocp::Horizon`] a free `tf`
@@ -357,20 +361,28 @@ impl NormalOcp {
     }
 
     /// Adds an integral constraint `int k dt = value`.
+    #[cfg(test)]
     pub fn integral_constraint(&mut self, name: &str, k: Expr, value: Expr) {
+        self.integral_relation(name, k, Relation::Equal, value);
+    }
+
+    /// Adds an integral constraint `int k dt` `=`, `<=` or `>=` `value`.
+    pub fn integral_relation(&mut self, name: &str, k: Expr, relation: Relation, value: Expr) {
         self.integrals.push(IntegralConstraint {
             name: name.to_owned(),
             k,
+            relation,
             value,
         });
     }
 
-    /// Adds a boundary equation `psi = 0` at `at`.
-    pub fn boundary_equation(&mut self, name: &str, at: End, psi: Expr) {
+    /// Adds a boundary condition `psi = 0` or `psi <= 0` at `at`.
+    pub fn boundary_condition(&mut self, name: &str, at: End, psi: Expr, kind: BoundaryKind) {
         self.boundary_equations.push(BoundaryEquation {
             name: name.to_owned(),
             at,
             psi,
+            kind,
         });
     }
 

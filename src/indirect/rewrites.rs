@@ -7,7 +7,7 @@
 use super::pipeline::{solve_ocp, OcpRun, SolveObserver, SolveOcpError};
 use super::settings::{ScheduleChoice, SolveSettings};
 use super::solution::{ConstraintKind, ConstraintReport, OcpSolution};
-use crate::ocp::{Ocp, PlainRewrite, PreparedOcp, RelaxedOrigin};
+use crate::ocp::{Ocp, PlainRewrite, PreparedOcp, Relation, RelaxedOrigin};
 
 /// The rewritten problem when `solve_ocp` should solve `ocp` through its rewrites: with the
 /// problem's default schedule and [`Ocp::prepare_plain`] applicable (no `[homotopy]`).
@@ -61,7 +61,8 @@ pub(crate) fn map_solution(stated: &Ocp, rewrites: &[PlainRewrite], sol: &mut Oc
                 drop_slack(sol, slack);
                 if let RelaxedOrigin::Integral { name, index } = origin {
                     let target = stated.eval_value(value, sol.c).unwrap_or(f64::NAN);
-                    restore_integral(sol, state, name, *index, target);
+                    let relation = stated.integral_constraints.get(*index).map_or(Relation::Equal, |k| k.relation);
+                    restore_integral(sol, state, name, *index, relation, target);
                 }
             }
         }
@@ -142,10 +143,10 @@ fn drop_slack(sol: &mut OcpSolution, slack: &str) {
 }
 
 /// Leaves the integral's state out and reports the integral constraint `name` (the
-/// `index`-th of the stated problem) with `|x(tf) - target|`.
-fn restore_integral(sol: &mut OcpSolution, state: &str, name: &str, index: usize, target: f64) {
+/// `index`-th of the stated problem) with `|x(tf) - target|` (an inequality: its excess).
+fn restore_integral(sol: &mut OcpSolution, state: &str, name: &str, index: usize, relation: Relation, target: f64) {
     let Some(j) = sol.state_names.iter().position(|n| n == state) else { return };
-    let err = sol.states.last().map_or(f64::NAN, |x| (x[j] - target).abs());
+    let excess = sol.states.last().map_or(f64::NAN, |x| relation.excess(x[j], target));
     sol.state_names.remove(j);
     for row in sol.states.iter_mut().chain(sol.costates.iter_mut()) {
         if j < row.len() {
@@ -163,8 +164,8 @@ fn restore_integral(sol: &mut OcpSolution, state: &str, name: &str, index: usize
         ConstraintReport {
             name: name.to_owned(),
             kind: ConstraintKind::Integral,
-            max_violation: err,
-            max_value: err,
+            max_violation: excess.max(0.0),
+            max_value: excess,
             active_arcs: Vec::new(),
         },
     );

@@ -24,7 +24,7 @@ pub enum ConstraintKind {
     /// A state constraint `g <= 0` (checked in its original form, not the FDA form; a
     /// penalty constraint too).
     State,
-    /// An integral constraint (violation = |int k dt - k_f|).
+    /// An integral constraint (violation = |int k dt - k_f|, or the excess over a bound).
     Integral,
 }
 
@@ -112,6 +112,21 @@ pub struct OcpSolution {
     /// The first-order certificate ([`super::certificate`]): computed for the final
     /// solution of a run that reached its end, `None` for the steps on the way.
     pub certificate: Option<super::certificate::Certificate>,
+    /// The multiplier `nu` of every boundary condition (with the transversality conditions
+    /// `lambda(tf) = d(phi + nu^T psi)/dx(tf)`, `lambda(t0) = -d(nu^T psi)/dx(t0)`), including
+    /// the rows an integral inequality adds: `nu >= 0` for an inequality, 0 where inactive.
+    pub boundary_multipliers: Vec<BoundaryMultiplier>,
+}
+
+/// The multiplier of one boundary condition `psi = 0` or `psi <= 0`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BoundaryMultiplier {
+    /// The condition's name (an integral inequality's: the constraint's name).
+    pub name: String,
+    /// Equation or inequality.
+    pub kind: crate::ocp::BoundaryKind,
+    /// `nu`.
+    pub value: f64,
 }
 
 impl OcpSolution {
@@ -485,12 +500,12 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
         });
     }
     for (q, k) in orig.integrals.iter().enumerate() {
-        let err = (kint[q] - ot.k_values[q]).abs();
+        let excess = k.relation.excess(kint[q], ot.k_values[q]);
         constraints.push(ConstraintReport {
             name: k.name.clone(),
             kind: ConstraintKind::Integral,
-            max_violation: err,
-            max_value: err,
+            max_violation: excess.max(0.0),
+            max_value: excess,
             active_arcs: Vec::new(),
         });
     }
@@ -507,6 +522,19 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
         });
     }
     let jumps = physical_times(&sol.mesh, &t, &sol.jumps);
+    let nu0 = p.len().saturating_sub(l.nu.len());
+    let boundary_multipliers = ind
+        .chain
+        .transformed
+        .boundary_equations
+        .iter()
+        .zip(p.iter().skip(nu0))
+        .map(|(e, &value)| BoundaryMultiplier {
+            name: e.name.clone(),
+            kind: e.kind,
+            value,
+        })
+        .collect();
     OcpSolution {
         status: sol.status,
         c: ind.bvp.c(),
@@ -534,6 +562,7 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
         stats: sol.stats.clone(),
         nodes: sol.n_nodes(),
         certificate: None,
+        boundary_multipliers,
     }
 }
 

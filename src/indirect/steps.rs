@@ -3,7 +3,7 @@
 //! new problem back to the old one ([`StepRecord`], used by `solution`).
 
 use super::error::IndirectError;
-use super::normal::{
+use super::normal::{BoundaryKind, Relation,
     sym_name, EndCondition, ConstraintOrigin, End, Horizon, MixedConstraint, NormalOcp,
     ParamBound, State, SvicMethod, TimeScale,
 };
@@ -128,7 +128,8 @@ pub(crate) fn validate(ocp: &NormalOcp) -> Result<(), IndirectError> {
 }
 
 /// Step 1 (eq 26): every integral constraint `int k dt = k_f` becomes a state `q` with
-/// `q' = k`, `q(t0) = 0`, `q(tf) = k_f`. With `cost_state`, also the running cost becomes a
+/// `q' = k`, `q(t0) = 0`, `q(tf) = k_f`; an inequality `<= k_f` (`>= k_f`) leaves `q(tf)`
+/// free and adds the terminal inequality `q(tf) - k_f <= 0` (`k_f - q(tf) <= 0`). With `cost_state`, also the running cost becomes a
 /// state `J` with `J' = L`, `J(t0) = 0`, free `J(tf)`, and `phi <- phi + J(tf)`, `L <- 0`
 /// (Mayer form, eqs 27-28).
 #[must_use]
@@ -140,12 +141,26 @@ pub(crate) fn integrals_to_states(ocp: &NormalOcp, cost_state: bool) -> (NormalO
     for k in &integrals {
         let name = out.fresh_name(&format!("int_{}", k.name));
         let q = Expr::symbol(&name);
+        let terminal = match k.relation {
+            Relation::Equal => EndCondition::Fixed(k.value.clone()),
+            Relation::AtMost | Relation::AtLeast => EndCondition::Free,
+        };
         out.states.push(State {
-            symbol: q,
+            symbol: q.clone(),
             initial: EndCondition::Fixed(Expr::zero()),
-            terminal: EndCondition::Fixed(k.value.clone()),
+            terminal,
         });
         out.dynamics.push(k.k.clone());
+        // An inequality keeps `q(tf)` free with `q(tf) - k_f <= 0` (`k_f - q(tf)` for `>=`):
+        // its multiplier `nu >= 0` is the constant costate `lambda_q` (complementarity row).
+        let excess = match k.relation {
+            Relation::Equal => None,
+            Relation::AtMost => Some(&q - &k.value),
+            Relation::AtLeast => Some(&k.value - &q),
+        };
+        if let Some(g) = excess {
+            out.boundary_condition(&k.name, End::Terminal, g, BoundaryKind::Inequality);
+        }
     }
     if !integrals.is_empty() {
         records.push(StepRecord::IntegralStates {

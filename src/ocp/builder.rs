@@ -268,9 +268,21 @@ impl OcpBuilder {
 
     /// `int k dt = value`.
     pub fn integral_constraint(&mut self, name: &str, integrand: impl Into<Expr>, value: impl Into<Expr>) -> &mut Self {
+        self.integral_relation(name, integrand, Relation::Equal, value)
+    }
+
+    /// `int k dt = value`, `<= value` or `>= value`.
+    pub fn integral_relation(
+        &mut self,
+        name: &str,
+        integrand: impl Into<Expr>,
+        relation: Relation,
+        value: impl Into<Expr>,
+    ) -> &mut Self {
         self.ocp.integral_constraints.push(IntegralConstraint {
             name: name.into(),
             integrand: integrand.into(),
+            relation,
             value: value.into(),
         });
         self
@@ -281,6 +293,17 @@ impl OcpBuilder {
         self.ocp.boundary_equations.push(BoundaryEquation {
             name: name.into(),
             psi: psi.into(),
+            kind: BoundaryKind::Equation,
+        });
+        self
+    }
+
+    /// A boundary inequality `g <= 0` in the boundary symbols (e.g. `x_f - a` for `x(tf) <= a`).
+    pub fn boundary_inequality(&mut self, name: &str, g: impl Into<Expr>) -> &mut Self {
+        self.ocp.boundary_equations.push(BoundaryEquation {
+            name: name.into(),
+            psi: g.into(),
+            kind: BoundaryKind::Inequality,
         });
         self
     }

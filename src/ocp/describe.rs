@@ -143,13 +143,15 @@ impl fmt::Display for Ocp {
         if !self.integral_constraints.is_empty() {
             writeln!(o, "integral constraints:")?;
             for k in &self.integral_constraints {
-                writeln!(o, "  {}: int {} dt = {}", k.name, k.integrand, k.value)?;
+                writeln!(o, "  {}: int {} dt {} {}", k.name, k.integrand, k.relation.symbol(), k.value)?;
             }
         }
         if !self.boundary_equations.is_empty() {
-            writeln!(o, "boundary equations (psi = 0):")?;
+            let all_equations = self.boundary_equations.iter().all(|b| b.kind == BoundaryKind::Equation);
+            writeln!(o, "{}", if all_equations { "boundary equations (psi = 0):" } else { "boundary conditions:" })?;
             for b in &self.boundary_equations {
-                writeln!(o, "  {}: {} = 0", b.name, b.psi)?;
+                let rel = if b.kind == BoundaryKind::Equation { "=" } else { "<=" };
+                writeln!(o, "  {}: {} {rel} 0", b.name, b.psi)?;
             }
         }
         let h = &self.homotopy;

@@ -367,26 +367,73 @@ pub struct StateConstraint {
     pub method: StateConstraintMethod,
 }
 
-/// An integral constraint `int_{t0}^{tf} k(x, u, b, t) dt = value` (eq 5).
+/// How an integral compares with its value: `int k dt = value`, `<= value` or `>= value`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Relation {
+    /// `=`.
+    Equal,
+    /// `<=`.
+    AtMost,
+    /// `>=`.
+    AtLeast,
+}
+
+impl Relation {
+    /// The signed violation of `q REL target`: `q - target` for `<=`, `target - q` for `>=`
+    /// (feasible where `<= 0`), `|q - target|` for `=`.
+    #[must_use]
+    pub fn excess(self, q: f64, target: f64) -> f64 {
+        match self {
+            Relation::Equal => (q - target).abs(),
+            Relation::AtMost => q - target,
+            Relation::AtLeast => target - q,
+        }
+    }
+
+    /// The operator as written in a formula (`=`, `<=`, `>=`).
+    #[must_use]
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Relation::Equal => "=",
+            Relation::AtMost => "<=",
+            Relation::AtLeast => ">=",
+        }
+    }
+}
+
+/// An integral constraint `int_{t0}^{tf} k(x, u, b, t) dt` `=`, `<=` or `>=` `value`
+/// (eq 5; an inequality carries a constant multiplier `nu >= 0` with complementarity).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct IntegralConstraint {
     /// The constraint's name, unique among all constraints (it labels report columns).
     pub name: String,
     /// The integrand `k(x, u, b, t)`.
     pub integrand: Expr,
+    /// How the integral compares with `value`.
+    pub relation: Relation,
     /// `k_f`, an expression of constants and `c`.
     pub value: Expr,
 }
 
-/// A general boundary condition `psi = 0`, where `psi` uses `x_0`/`x_f` symbols (see
-/// [`initial_symbol_name`]), parameters, constants, `c`, `t0` and `tf`.
+/// Whether a boundary condition is an equation `psi = 0` or an inequality `psi <= 0`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum BoundaryKind {
+    /// `psi = 0`, with a free multiplier `nu`.
+    Equation,
+    /// `psi <= 0`, with a multiplier `nu >= 0` and `nu psi = 0`.
+    Inequality,
+}
+
+/// A general boundary condition `psi = 0` or `psi <= 0`, where `psi` uses `x_0`/`x_f`
+/// symbols (see [`initial_symbol_name`]), parameters, constants, `c`, `t0` and `tf`.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct BoundaryEquation {
     /// The equation's name, unique among all constraints (it labels report columns).
     pub name: String,
-    /// The residual `psi(x(t0), x(tf), b, tf)`, in `x_0` / `x_f` symbols; the condition is
-    /// `psi = 0`.
+    /// The residual `psi(x(t0), x(tf), b, tf)`, in `x_0` / `x_f` symbols.
     pub psi: Expr,
+    /// `psi = 0` or `psi <= 0`.
+    pub kind: BoundaryKind,
 }
 
 /// The powers of the convex homotopy `X = c^n X1 + (1 - c^n) X0` (eq 15) for each part.

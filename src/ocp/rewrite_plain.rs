@@ -56,6 +56,8 @@ pub enum PlainRewrite {
         start: f64,
         /// The target `V` (constants and `c`).
         value: Expr,
+        /// `x(tf) = V`, or an integral inequality's `<= V` / `>= V`.
+        relation: super::model::Relation,
     },
 }
 
@@ -94,16 +96,21 @@ impl std::fmt::Display for PlainRewrite {
                 softness,
                 start,
                 value,
+                relation,
                 ..
             } => {
                 match origin {
                     RelaxedOrigin::Integral { name, .. } => write!(f, "integral constraint `{name}`")?,
                     RelaxedOrigin::FinalValue => write!(f, "final value of `{state}`")?,
                 }
+                let excess = match relation {
+                    super::model::Relation::AtLeast => format!("{value} - {state}(tf)"),
+                    _ => format!("{state}(tf) - {value}"),
+                };
+                let op = if *relation == super::model::Relation::Equal { "=" } else { "<=" };
                 write!(
                     f,
-                    " relaxed: {state}(tf) - {value} = {softness}^2 lambda_{state}(tf), {softness} \
-                     continued {start} -> 0"
+                    " relaxed: {excess} {op} {softness}^2 nu, {softness} continued {start} -> 0"
                 )
             }
         }

@@ -23,7 +23,7 @@
 //! `x(t0) = 0`, `x(tf) = V` (eq 26) and is tested and relaxed as such.
 
 use super::model::{
-    final_symbol_name, BoundaryEquation, Constant, ContinuationParameter, EndCondition, Ocp,
+    final_symbol_name, BoundaryEquation, BoundaryKind, Relation, Constant, ContinuationParameter, EndCondition, Ocp,
     Parameter, Spacing, Stage, StagePath, State, FINAL_TIME, HOMOTOPY, INITIAL_TIME, TIME,
 };
 use super::rewrite_plain::{PlainRewrite, RelaxedOrigin};
@@ -117,7 +117,7 @@ impl Ocp {
             if self.is_insensitive_at_reference(&self.dynamics[i], Some(&x.name)) {
                 o.states[i].terminal = EndCondition::Free;
                 let equation = o.fresh_constraint_name(&format!("{}_final", x.name));
-                rewrites.push(o.relax_end(RelaxedOrigin::FinalValue, &x.name, &x.name, equation, v.clone()));
+                rewrites.push(o.relax_end(RelaxedOrigin::FinalValue, &x.name, &x.name, equation, Relation::Equal, v.clone()));
             }
         }
         let mut kept = Vec::new();
@@ -138,15 +138,24 @@ impl Ocp {
                 name: k.name.clone(),
                 index,
             };
-            rewrites.push(o.relax_end(origin, &state, &base, k.name.clone(), k.value.clone()));
+            rewrites.push(o.relax_end(origin, &state, &base, k.name.clone(), k.relation, k.value.clone()));
         }
         o.integral_constraints = kept;
         (o, rewrites)
     }
 
-    /// Adds the slack, the constant `rho`, the boundary equation `state(tf) - value - rho s`,
-    /// the terminal cost `s^2 / 2` and the `rho` stage; `state`'s final value is already free.
-    fn relax_end(&mut self, origin: RelaxedOrigin, state: &str, base: &str, equation: String, value: Expr) -> PlainRewrite {
+    /// Adds the slack, the constant `rho`, the boundary condition `e - rho s = 0` (`<= 0` for
+    /// an inequality) with `e = state(tf) - value` (`value - state(tf)` for `>=`), the terminal
+    /// cost `s^2 / 2` and the `rho` stage; `state`'s final value is already free.
+    fn relax_end(
+        &mut self,
+        origin: RelaxedOrigin,
+        state: &str,
+        base: &str,
+        equation: String,
+        relation: Relation,
+        value: Expr,
+    ) -> PlainRewrite {
         let slack = self.fresh_symbol_name(&format!("{base}_slack"));
         self.parameters.push(Parameter {
             name: slack.clone(),
@@ -160,9 +169,16 @@ impl Ocp {
             value: 0.0,
         });
         let (s, rho) = (Expr::symbol(&slack), Expr::symbol(&softness));
+        let x_f = Expr::symbol(&final_symbol_name(state));
+        let (excess, kind) = match relation {
+            Relation::Equal => (&x_f - &value, BoundaryKind::Equation),
+            Relation::AtMost => (&x_f - &value, BoundaryKind::Inequality),
+            Relation::AtLeast => (&value - &x_f, BoundaryKind::Inequality),
+        };
         self.boundary_equations.push(BoundaryEquation {
             name: equation.clone(),
-            psi: Expr::symbol(&final_symbol_name(state)) - &value - &rho * &s,
+            psi: excess - &rho * &s,
+            kind,
         });
         self.terminal_cost = &self.terminal_cost + 0.5 * s.powi(2);
         let start = relaxation_start(self.eval_value(&value, 1.0).unwrap_or(1.0));
@@ -182,6 +198,7 @@ impl Ocp {
             softness,
             start,
             value,
+            relation,
         }
     }
 

@@ -10,7 +10,7 @@ use toml::Spanned;
 use super::bvp_model::{boundary_symbols, BvpModel, GuessSpec};
 use crate::bvp::BvpSettings;
 use crate::expr::Expr;
-use crate::ocp::file::raw::{Formula, OrderedMap, RawBoundary};
+use crate::ocp::file::raw::{Formula, OrderedMap};
 use crate::ocp::file::reader::{name_or, KnownNames, Reader};
 use crate::ocp::suggest::suggest;
 use crate::ocp::{is_identifier, Constant, Diagnostic, Item, SymbolKind, FUNCTION_NAMES, TIME};
@@ -64,8 +64,16 @@ pub struct RawBvpFile {
     pub parameters: OrderedMap<Spanned<RawBvpParameter>>,
     pub ode: Spanned<OrderedMap<Spanned<Formula>>>,
     #[serde(default)]
-    pub boundary_condition: Vec<Spanned<RawBoundary>>,
+    pub boundary_condition: Vec<Spanned<RawBvpBoundary>>,
     pub guess_table: Option<Spanned<RawGuessTable>>,
+}
+
+/// `[[boundary_condition]]` of a BVP file: an equation (a BVP has no inequality rows).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawBvpBoundary {
+    pub name: Option<Spanned<String>>,
+    pub equation: Spanned<Formula>,
 }
 
 // ---------------------------------------------------------------------------------------

@@ -139,6 +139,10 @@ pub struct SolveSummary {
     pub final_time: f64,
     /// The user's parameters by name.
     pub parameters: BTreeMap<String, f64>,
+    /// The multiplier `nu` of each boundary condition and integral inequality by name
+    /// (`>= 0` for an inequality, 0 where inactive); absent when there are none.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub boundary_multipliers: BTreeMap<String, f64>,
     /// Largest violation of any constraint on the fine grid.
     pub max_violation: f64,
     /// Each constraint's kind, violation and active arcs.
@@ -409,6 +413,7 @@ impl SolveSummary {
             initial_time: sol.initial_time,
             final_time: sol.final_time,
             parameters: sol.param_names.iter().cloned().zip(sol.parameters.iter().copied()).collect(),
+            boundary_multipliers: sol.boundary_multipliers.iter().map(|m| (m.name.clone(), m.value)).collect(),
             max_violation: sol.max_violation(),
             constraints: sol
                 .constraints

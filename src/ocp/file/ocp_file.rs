@@ -174,24 +174,81 @@ pub(crate) fn convert(r: &mut Reader<'_>, raw: &RawOcpFile) -> Option<Ocp> {
             k += gs.len();
         }
     }
+    let mut k = 0;
     for (i, ic) in raw.integral_constraint.iter().enumerate() {
+        let whole = ic.span();
         let ic = ic.get_ref();
         let name = name_or(&ic.name, format!("integral{}", i + 1));
         let what = format!("the integral constraint `{name}`");
-        let k_e = r.formula(&ic.integrand, &Item::IntegralConstraint(i), &what);
-        let v = r.formula(&ic.value, &Item::IntegralValue(i), &format!("the value of {what}"));
-        if let (Some(k_e), Some(v)) = (k_e, v) {
-            b.integral_constraint(&name, k_e, v);
+        let sides: Vec<(Relation, &Spanned<Formula>)> = match (&ic.value, &ic.lower, &ic.upper) {
+            (Some(v), None, None) => vec![(Relation::Equal, v)],
+            (None, lo, hi) if lo.is_some() || hi.is_some() => {
+                lo.iter().map(|f| (Relation::AtLeast, f)).chain(hi.iter().map(|f| (Relation::AtMost, f))).collect()
+            }
+            _ => {
+                r.error(
+                    Diagnostic::new(format!("{what} needs either `value` (int = value) or `lower` and/or `upper` (int >= lower, int <= upper)"))
+                        .at(whole, "here")
+                        .help("e.g. `value = 2.0`, `upper = 10.0`, or `lower = 1.0, upper = 2.0`"),
+                );
+                continue;
+            }
+        };
+        let item = Item::IntegralConstraint(k);
+        let Some(k_e) = r.formula(&ic.integrand, &item, &what) else {
+            k += sides.len();
+            continue;
+        };
+        let count = sides.len();
+        for (j, (relation, f)) in sides.into_iter().enumerate() {
+            if j > 0 {
+                copy_location(r, &item, &Item::IntegralConstraint(k + j));
+            }
+            let side = side_name(&name, j, count);
+            if let Some(v) = r.formula(f, &Item::IntegralValue(k + j), &format!("the bound of {what}")) {
+                b.integral_relation(&side, k_e.clone(), relation, v);
+            }
         }
+        k += count;
     }
     let mut bc_names = Vec::new();
+    let mut k = 0;
     for (i, bc) in raw.boundary_condition.iter().enumerate() {
+        let whole = bc.span();
         let bc = bc.get_ref();
         let name = name_or(&bc.name, format!("bc{}", i + 1));
-        if let Some(psi) = r.equation(&bc.equation, &Item::BoundaryEquation(i), &format!("the boundary condition `{name}`")) {
-            b.boundary_equation(&name, psi);
+        let what = format!("the boundary condition `{name}`");
+        let f = match (&bc.equation, &bc.constraint) {
+            (Some(f), None) | (None, Some(f)) => f,
+            _ => {
+                r.error(
+                    Diagnostic::new(format!("{what} needs exactly one of `equation` and `constraint`"))
+                        .at(whole, "here")
+                        .help("e.g. `equation = \"x1_f = x1_0\"` or `constraint = \"x1_f <= 0.5\"`"),
+                );
+                bc_names.push(name);
+                continue;
+            }
+        };
+        let item = Item::BoundaryEquation(k);
+        let Some(rows) = r.boundary_relation(f, &item, &what) else {
+            bc_names.push(name);
+            k += 1;
+            continue;
+        };
+        let count = rows.len();
+        for (j, (psi, kind)) in rows.into_iter().enumerate() {
+            if j > 0 {
+                copy_location(r, &item, &Item::BoundaryEquation(k + j));
+            }
+            let side = side_name(&name, j, count);
+            match kind {
+                BoundaryKind::Equation => b.boundary_equation(&side, psi),
+                BoundaryKind::Inequality => b.boundary_inequality(&side, psi),
+            };
+            bc_names.push(side);
         }
-        bc_names.push(name);
+        k += count;
     }
 
     if let Some(h) = &raw.homotopy {

@@ -184,14 +184,22 @@ pub struct RawStateConstraint {
 pub struct RawIntegral {
     pub name: Option<Spanned<String>>,
     pub integrand: Spanned<Formula>,
-    pub value: Spanned<Formula>,
+    /// `int k dt = value`.
+    pub value: Option<Spanned<Formula>>,
+    /// `int k dt >= lower`.
+    pub lower: Option<Spanned<Formula>>,
+    /// `int k dt <= upper`.
+    pub upper: Option<Spanned<Formula>>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawBoundary {
     pub name: Option<Spanned<String>>,
-    pub equation: Spanned<Formula>,
+    /// `lhs = rhs`, `lhs <= rhs`, `lhs >= rhs` or two-sided `lo <= e <= hi`.
+    pub equation: Option<Spanned<Formula>>,
+    /// The same as `equation` (the key reads better for an inequality).
+    pub constraint: Option<Spanned<Formula>>,
 }
 
 #[derive(Debug, Clone, Deserialize)]

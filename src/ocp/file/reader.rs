@@ -10,6 +10,7 @@ use super::strings::StringMap;
 use crate::expr::{parse_with, Expr, ParseErrorKind};
 use crate::ocp::diagnostic::{Diagnostic, SourceFile};
 use crate::ocp::error::{Item, ModelError, ModelErrorKind};
+use crate::ocp::model::BoundaryKind;
 use crate::ocp::suggest::suggest;
 use crate::ocp::validate::is_identifier;
 
@@ -327,6 +328,21 @@ impl<'a> Reader<'a> {
             let (first, second) = (g(&exprs[0], &exprs[1]), g(&exprs[1], &exprs[2]));
             if le { vec![first, second] } else { vec![second, first] }
         })
+    }
+
+    /// A boundary condition: an equation (see [`Reader::equation`]) or an inequality (see
+    /// [`Reader::inequality`]; two-sided gives [lower, upper]), as `psi` with its kind.
+    pub fn boundary_relation(&mut self, f: &Spanned<Formula>, item: &Item, what: &str) -> Option<Vec<(Expr, BoundaryKind)>> {
+        let is_inequality = match f.get_ref() {
+            Formula::Text(s) => Self::relations(s).iter().any(|(_, op)| matches!(op, RelOp::Le | RelOp::Ge)),
+            Formula::Number(_) => false,
+        };
+        if is_inequality {
+            let gs = self.inequality(f, item, what)?;
+            Some(gs.into_iter().map(|g| (g, BoundaryKind::Inequality)).collect())
+        } else {
+            Some(vec![(self.equation(f, item, what)?, BoundaryKind::Equation)])
+        }
     }
 
     /// An equation `lhs = rhs` (as `lhs - rhs`) or an expression meaning `expr = 0`.
