@@ -77,6 +77,16 @@ enum Command {
         /// a constant used only by the replaced softness are dropped).
         #[arg(long, allow_hyphen_values = true)]
         softness: Option<f64>,
+        /// Start from this table (a solution.csv of `solve`, the direct.csv of `verify`, or
+        /// any CSV with `t` and the states by name; costates `lambda_x` where present):
+        /// the real problem is solved from it first, the continuation runs only if that fails.
+        #[arg(long)]
+        guess: Option<PathBuf>,
+        /// How to start: `zero` (the continuation from the solver's own start, nothing
+        /// else), `direct` (a coarse direct solve by IPOPT first, its solution as the guess).
+        /// Default: the continuation, then, where IPOPT is built in and it failed, the direct start.
+        #[arg(long, value_enum)]
+        init: Option<cli::solve::InitArg>,
         #[command(flatten)]
         solver: cli::SolverArgs,
     },
@@ -195,8 +205,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Check { file } => cli::check::run(&file),
         Command::Bvp { file, out, quiet } => cli::bvp::run(&file, out, quiet),
-        Command::Solve { file, out, quiet, json, schedule, method, penalty_eps, softness, solver } => {
-            cli::solve::run(&cli::solve::SolveOptions { file, out, quiet, json, schedule, method, penalty_eps, softness, solver })
+        Command::Solve { file, out, quiet, json, schedule, method, penalty_eps, softness, guess, init, solver } => {
+            cli::solve::run(&cli::solve::SolveOptions { file, out, quiet, json, schedule, method, penalty_eps, softness, guess, init, solver })
         }
         Command::Derive { file, latex, homotopy } => cli::derive::run(&file, latex, homotopy),
         Command::Verify { file, out, nodes, scheme, schedule, quiet, json, solver } => {

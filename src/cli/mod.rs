@@ -149,9 +149,14 @@ pub fn method_help() -> String {
 
 /// [`read_ocp`] with the file's `[solver]` table.
 pub fn read_ocp_with_solver(file: &Path, command: &str, hint: &str) -> Result<Option<(Ocp, SettingsOverlay)>> {
+    Ok(read_ocp_with_guess(file, command, hint)?.map(|(o, s, _)| (o, s)))
+}
+
+/// [`read_ocp_with_solver`] with the file's `[guess]` table.
+pub fn read_ocp_with_guess(file: &Path, command: &str, hint: &str) -> Result<Option<(Ocp, SettingsOverlay, Option<pontryagin::ocp::GuessSpec>)>> {
     let Some(f) = read_file(file) else { return Ok(None) };
     match f.problem {
-        Problem::Ocp(ocp) => Ok(Some((*ocp, f.solver))),
+        Problem::Ocp(ocp) => Ok(Some((*ocp, f.solver, f.guess))),
         Problem::Bvp(_) => anyhow::bail!(
             "{} is a plain BVP file ([bvp]); {hint}`pontryagin {command}` needs an optimal control problem ([ocp])",
             file.display()

@@ -17,9 +17,12 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use pontryagin::bvp::BvpSolution;
 use pontryagin::homotopy::StepReport;
-use pontryagin::indirect::{solve_ocp, solve_scop, SolveObserver};
+use pontryagin::direct::start::{solve_from_direct, DIRECT_START_INTERVALS};
+use pontryagin::homotopy::StopReason;
+use pontryagin::indirect::{solve_ocp, solve_ocp_from, solve_scop, OcpGuess, SolveObserver};
+use pontryagin::report::guess::read_guess_csv;
 use pontryagin::{ScheduleChoice, SolveSettings};
-use pontryagin::ocp::{Ocp, StateConstraintMethod};
+use pontryagin::ocp::{GuessSpec, Ocp, StateConstraintMethod};
 use pontryagin::report::bvp_status_name;
 use pontryagin::report::solve::{
     write_failure_summary, write_scop_outputs, write_solve_outputs, FailureSummary, SolveSummary,
@@ -42,8 +45,21 @@ pub struct SolveOptions {
     /// Softness of every FDA / Taylor row and mixed constraint instead of the file's
     /// (`--softness`).
     pub softness: Option<f64>,
+    /// A guess table (`--guess`).
+    pub guess: Option<PathBuf>,
+    /// How to start (`--init`).
+    pub init: Option<InitArg>,
     /// The solver flags (over the file's `[solver]`).
     pub solver: super::SolverArgs,
+}
+
+/// `--init`: how the indirect solve starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum InitArg {
+    /// The solver's continuation from its own start only.
+    Zero,
+    /// A coarse direct solve (IPOPT) first; its solution is the guess.
+    Direct,
 }
 
 /// Set by the SIGINT / SIGTERM handler: the continuation stops before its next step and
@@ -147,12 +163,38 @@ impl Drop for Progress {
 
 /// The problem's homotopy (FDA, Taylor or penalty constraints), with the progress bar;
 /// writes the folder `out`.
-fn solve_continued(opts: &SolveOptions, ocp: &Ocp, settings: &SolveSettings, out: &std::path::Path) -> Result<(SolveSummary, Vec<PathBuf>)> {
+fn solve_continued(
+    opts: &SolveOptions,
+    ocp: &Ocp,
+    settings: &SolveSettings,
+    guess: Option<&OcpGuess>,
+    out: &std::path::Path,
+) -> Result<(SolveSummary, Vec<PathBuf>)> {
     let file = &opts.file;
     let mut progress = Progress::new(!opts.quiet && !opts.json);
     let start = Instant::now();
-    let run = solve_ocp(ocp, settings, &ScheduleChoice::from_flag(opts.schedule.as_deref()), Some(&mut progress))
-        .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
+    let schedule = ScheduleChoice::from_flag(opts.schedule.as_deref());
+    let context = |e: &dyn std::fmt::Display| anyhow::anyhow!("{}: {e}", file.display());
+    let run = if let Some(guess) = guess {
+        solve_ocp_from(ocp, settings, &schedule, guess, Some(&mut progress)).map_err(|e| context(&e))?
+    } else if opts.init == Some(InitArg::Direct) {
+        solve_from_direct(ocp, settings, &schedule, DIRECT_START_INTERVALS, Some(&mut progress)).map_err(|e| context(&e))?
+    } else {
+        let run = solve_ocp(ocp, settings, &schedule, Some(&mut progress)).map_err(|e| context(&e))?;
+        let failed = run.optimum().is_none() && run.stop != Some(StopReason::Interrupted);
+        if failed && cfg!(feature = "ipopt") && opts.init != Some(InitArg::Zero) {
+            // After a failed continuation, where IPOPT is built in: the direct start.
+            match solve_from_direct(ocp, settings, &schedule, DIRECT_START_INTERVALS, Some(&mut progress)) {
+                Ok(mut again) if again.optimum().is_some() => {
+                    again.retried.push("the continuation failed; solved from a direct start".into());
+                    again
+                }
+                _ => run,
+            }
+        } else {
+            run
+        }
+    };
     let wall = start.elapsed().as_secs_f64();
     drop(progress);
     write_solve_outputs(out, ocp, &run, wall).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))
@@ -172,8 +214,19 @@ fn solve_by_scop(opts: &SolveOptions, ocp: &Ocp, settings: &SolveSettings, out: 
 /// Solves, writes the folder, prints a short report (or summary.json with `--json`).
 pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
     let file = &opts.file;
-    let Some((ocp, file_solver)) = super::read_ocp_with_solver(file, "solve", "solve it with `pontryagin bvp`, ")? else {
+    let Some((ocp, file_solver, file_guess)) = super::read_ocp_with_guess(file, "solve", "solve it with `pontryagin bvp`, ")? else {
         return Ok(ExitCode::FAILURE);
+    };
+    // `--guess` over the file's `[guess]`.
+    let guess = match (&opts.guess, file_guess) {
+        (Some(path), _) => Some(read_guess_csv(path).map_err(|e| anyhow::anyhow!("--guess {e}"))?),
+        (None, Some(GuessSpec::Table { path })) => {
+            Some(read_guess_csv(&path).map_err(|e| anyhow::anyhow!("{}: [guess] {e}", file.display()))?)
+        }
+        (None, Some(GuessSpec::Formulas { nodes, values })) => {
+            Some(OcpGuess::from_formulas(&ocp, nodes, &values).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?)
+        }
+        (None, None) => None,
     };
     if !(opts.penalty_eps > 0.0 && opts.penalty_eps.is_finite()) {
         anyhow::bail!("--penalty-eps must be positive (got {})", opts.penalty_eps);
@@ -207,7 +260,7 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
     let result = if scop {
         solve_by_scop(opts, &ocp, &settings, folder.staging())
     } else {
-        solve_continued(opts, &ocp, &settings, folder.staging())
+        solve_continued(opts, &ocp, &settings, guess.as_ref(), folder.staging())
     };
     let (summary, paths) = match result {
         Ok(r) => r,
@@ -283,6 +336,15 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
         }
         for r in &summary.retried {
             text.push_str(&format!("  retried: {r}\n"));
+        }
+        if let Some(w) = &summary.warm_start {
+            if let Some(st) = &w.stage {
+                text.push_str(&format!(
+                    "  {} on {} intervals: {}, J = {:.9}, {} iterations, {:.3} s\n",
+                    st.method, st.intervals, st.status, st.cost, st.iterations, st.wall_time_s
+                ));
+            }
+            text.push_str(&format!("  guess ({}): {}\n", w.source, w.message));
         }
         for r in &summary.rewrites {
             text.push_str(&format!("  rewritten (no [homotopy]): {r}\n"));

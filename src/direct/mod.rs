@@ -15,6 +15,7 @@
 
 mod blocks;
 pub mod nlp;
+pub mod start;
 pub mod transcription;
 
 #[cfg(feature = "ipopt")]

@@ -70,6 +70,7 @@ pub mod settings;
 pub mod solution;
 mod solver;
 pub mod steps;
+pub mod warm;
 
 pub use conditions::{Conditions, Layout, MultiplierHomotopy};
 pub use derive::{derive_report, DerivedReport};
@@ -88,6 +89,7 @@ pub use settings::{
 pub use solver::Solver;
 pub use solution::{BoundaryMultiplier, ConstraintKind, ConstraintReport, OcpSolution};
 pub use steps::{Chain, ChainOptions, StepRecord};
+pub use warm::{solve_ocp_from, GuessError, GuessStage, OcpGuess, WarmPath, WarmStartReport};
 
 use conditions::derive_conditions;
 use normal::NormalOcp;

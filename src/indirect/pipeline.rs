@@ -80,6 +80,8 @@ pub struct OcpRun {
     /// What the solver ran once more after its certificate refuted a first result, one
     /// sentence each (empty: nothing).
     pub retried: Vec<String>,
+    /// How the run used its guess ([`super::warm::solve_ocp_from`]; `None`: no guess).
+    pub warm_start: Option<super::warm::WarmStartReport>,
 }
 
 impl OcpRun {
@@ -113,6 +115,9 @@ pub enum SolveOcpError {
     /// The settings are invalid ([`SolveSettings::validate`]).
     #[error("invalid solver settings: {0}")]
     Settings(#[from] SettingsError),
+    /// The initial guess does not fit the problem ([`super::warm::solve_ocp_from`]).
+    #[error(transparent)]
+    Guess(#[from] super::warm::GuessError),
 }
 
 /// A continuation stage on a constant that appears nowhere in the transformed problem (see
@@ -360,6 +365,7 @@ fn solve_ocp_once(
         designed: None,
         rewrites: Vec::new(),
         retried: Vec::new(),
+        warm_start: None,
     })
 }
 

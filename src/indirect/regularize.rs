@@ -269,9 +269,31 @@ fn constant_stage(name: &str, from: f64, to: f64, spacing: Spacing) -> Stage {
 ///
 /// # Errors
 /// As [`super::solve_ocp`].
+/// The first iterate of a first solve of the designed continuation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Start {
+    /// The straight line ([`Indirect::line_guess`]).
+    Line,
+    /// The simulated path ([`Indirect::simulated_guess`]).
+    Simulated,
+    /// The user's guess ([`Indirect::guess_from`]).
+    Given,
+}
+
 pub(crate) fn solve_designed(
     ocp: &Ocp,
     settings: &SolveSettings,
+    observer: Option<&mut dyn SolveObserver>,
+) -> Result<OcpRun, SolveOcpError> {
+    solve_designed_from(ocp, settings, None, observer)
+}
+
+/// [`solve_designed`] whose first solve starts from `guess` (then, if that fails, from the
+/// line and the simulated path as without it).
+pub(crate) fn solve_designed_from(
+    ocp: &Ocp,
+    settings: &SolveSettings,
+    guess: Option<&super::warm::OcpGuess>,
     observer: Option<&mut dyn SolveObserver>,
 ) -> Result<OcpRun, SolveOcpError> {
     let plan = designed_continuation(ocp).unwrap_or_default();
@@ -340,25 +362,25 @@ pub(crate) fn solve_designed(
         // The starts, in order: the straight line, the simulated path (where it exists),
         // then the line at larger first weights (regularized problems only).
         // Each guess is built only when its turn comes (the simulation costs RK4 runs).
-        let mut starts: Vec<(String, f64, bool)> = vec![
-            (format!("line guess{}", at_eps(regularized, EPS_START)), EPS_START, false),
-            (format!("simulated path{}", at_eps(regularized, EPS_START)), EPS_START, true),
-        ];
+        let mut starts: Vec<(String, f64, Start)> = Vec::new();
+        if let Some(g) = guess {
+            starts.push((format!("{}{}", g.source, at_eps(regularized, EPS_START)), EPS_START, Start::Given));
+        }
+        starts.push((format!("line guess{}", at_eps(regularized, EPS_START)), EPS_START, Start::Line));
+        starts.push((format!("simulated path{}", at_eps(regularized, EPS_START)), EPS_START, Start::Simulated));
         if regularized {
-            starts.extend(EPS_RECOVERY.iter().map(|&e| (format!("line guess{}", at_eps(true, e)), e, false)));
+            starts.extend(EPS_RECOVERY.iter().map(|&e| (format!("line guess{}", at_eps(true, e)), e, Start::Line)));
         }
         let mut line = Some(start);
         let mut stopped = None;
-        for (k, (what, e, simulated)) in starts.into_iter().enumerate() {
+        for (k, (what, e, kind)) in starts.into_iter().enumerate() {
             let nodes = super::pipeline::ZERO_GUESS_NODES;
-            let guess = if simulated {
-                match run.ind.simulated_guess(nodes) {
-                    Some(g) => g,
-                    None => continue,
-                }
-            } else {
-                line.take().unwrap_or_else(|| run.ind.line_guess(nodes))
+            let first_iterate = match kind {
+                Start::Simulated => run.ind.simulated_guess(nodes),
+                Start::Given => guess.and_then(|g| run.ind.guess_from(g).ok()),
+                Start::Line => Some(line.take().unwrap_or_else(|| run.ind.line_guess(nodes))),
             };
+            let Some(guess) = first_iterate else { continue };
             if k > 0 {
                 run.observer.offset -= first.len();
             }
@@ -494,6 +516,7 @@ pub(crate) fn solve_designed(
         }),
         rewrites: Vec::new(),
         retried: Vec::new(),
+        warm_start: None,
     })
 }
 
@@ -582,6 +605,7 @@ pub(crate) fn solve_from_drift(
         }),
         rewrites: Vec::new(),
         retried: Vec::new(),
+        warm_start: None,
     }))
 }
 

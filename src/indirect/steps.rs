@@ -34,6 +34,8 @@ pub enum StepRecord {
         /// `b` in terms of the free parameter `b_free`: `lo + (hi - lo)(1 + sin b_free)/2`,
         /// `lo + b_free^2` or `hi - b_free^2`.
         value: Expr,
+        /// The bounds of `b` that the map keeps.
+        bound: ParamBound,
     },
     /// Time was scaled (eqs 51-52): `t = t0 + T tau`, `T` the parameter `param` (symbol
     /// `duration`, which a later bound substitution may replace).
@@ -196,8 +198,6 @@ pub(crate) fn integrals_to_states(ocp: &NormalOcp, cost_state: bool) -> (NormalO
 /// [`clamp_param_guesses`].)
 #[must_use]
 pub(crate) fn substitute_param_bounds(ocp: &NormalOcp, index: Option<usize>) -> (NormalOcp, Vec<StepRecord>) {
-    /// Fraction of the range kept between the guess and a bound (the map is stationary there).
-    const GUESS_MARGIN: f64 = 1e-3;
     let mut out = ocp.clone();
     let mut records = Vec::new();
     let mut pairs = Vec::new();
@@ -209,24 +209,21 @@ pub(crate) fn substitute_param_bounds(ocp: &NormalOcp, index: Option<usize>) -> 
         }
         let name = out.fresh_name(&format!("{}_free", sym_name(&p.symbol)));
         let bp = Expr::symbol(&name);
-        let (value, guess) = match p.bound {
-            ParamBound::Interval { lo, hi } => {
-                let s = (2.0 * (p.guess - lo) / (hi - lo) - 1.0)
-                    .clamp(-1.0 + GUESS_MARGIN, 1.0 - GUESS_MARGIN);
-                (lo + (hi - lo) * (1.0 + sin(&bp)) / 2.0, s.asin())
-            }
-            ParamBound::Lower(lo) => (lo + bp.powi(2), (p.guess - lo).max(GUESS_MARGIN).sqrt()),
-            ParamBound::Upper(hi) => (hi - bp.powi(2), (hi - p.guess).max(GUESS_MARGIN).sqrt()),
+        let value = match p.bound {
+            ParamBound::Interval { lo, hi } => lo + (hi - lo) * (1.0 + sin(&bp)) / 2.0,
+            ParamBound::Lower(lo) => lo + bp.powi(2),
+            ParamBound::Upper(hi) => hi - bp.powi(2),
             ParamBound::None => unreachable!(),
         };
         out.params[index].symbol = bp;
-        out.params[index].guess = guess;
+        out.params[index].guess = free_value(p.bound, p.guess);
         out.params[index].bound = ParamBound::None;
         pairs.push((p.symbol.clone(), value.clone()));
         records.push(StepRecord::ParamSubstitution {
             index,
             original: p.symbol.clone(),
             value,
+            bound: p.bound,
         });
     }
     if !pairs.is_empty() {
@@ -234,6 +231,22 @@ pub(crate) fn substitute_param_bounds(ocp: &NormalOcp, index: Option<usize>) -> 
     }
     (out, records)
 }
+
+/// The free parameter `b'` of [`substitute_param_bounds`] whose image is `value` (`asin`,
+/// `sqrt`), kept [`GUESS_MARGIN`] off the map's stationary points `b' = +-pi/2, 0`.
+pub(crate) fn free_value(bound: ParamBound, value: f64) -> f64 {
+    match bound {
+        ParamBound::Interval { lo, hi } => {
+            (2.0 * (value - lo) / (hi - lo) - 1.0).clamp(-1.0 + GUESS_MARGIN, 1.0 - GUESS_MARGIN).asin()
+        }
+        ParamBound::Lower(lo) => (value - lo).max(GUESS_MARGIN).sqrt(),
+        ParamBound::Upper(hi) => (hi - value).max(GUESS_MARGIN).sqrt(),
+        ParamBound::None => value,
+    }
+}
+
+/// Fraction of the range kept between a guess and a bound of eq 29's map (stationary there).
+const GUESS_MARGIN: f64 = 1e-3;
 
 /// Step 2b: the other bounded parameters stay parameters with their bounds; the conditions
 /// replace their stationarity `dJ/db = 0` by the projected form

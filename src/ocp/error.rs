@@ -9,6 +9,8 @@ use std::fmt;
 pub enum Item {
     /// The model as a whole (no better place).
     Model,
+    /// A formula of the `[guess]` table (not part of the model).
+    Guess,
     /// The declaration of `constants[i]` (its name or value).
     Constant(usize),
     /// The declaration of `states[i]` (its name; also where missing dynamics are reported).

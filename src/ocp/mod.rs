@@ -28,7 +28,7 @@ pub use constraint_order::UncontrollableConstraint;
 pub use diagnostic::{Diagnostic, FileError, SourceFile};
 pub use error::{Item, ModelError, ModelErrorKind, ModelErrors, Place, SymbolKind};
 pub use file::{
-    parse_ocp, parse_ocp_with_solver, read_ocp_file, read_ocp_file_with_solver, OcpFile, OverlayCheck, SettingProblem,
+    parse_ocp, parse_ocp_with_solver, read_ocp_file, read_ocp_file_with_solver, GuessSpec, OcpFile, OverlayCheck, DEFAULT_GUESS_NODES, SettingProblem,
     SettingsError, SettingsOverlay,
 };
 pub use model::*;

@@ -41,6 +41,8 @@ pub struct ProblemFile {
     pub problem: Problem,
     /// The `[solver]` table's settings.
     pub solver: SettingsOverlay,
+    /// An OCP file's `[guess]` table (a table's path resolved against the file's folder).
+    pub guess: Option<crate::ocp::GuessSpec>,
 }
 
 /// Reads and checks a problem file of either kind (the `[solver]` values are read, not
@@ -55,7 +57,9 @@ pub fn read_problem_file(path: impl AsRef<Path>) -> Result<Problem, FileError> {
 /// library `indirect::SolveSettings::check_overlay`), each problem located at its key.
 pub fn read_problem_file_with_solver(path: impl AsRef<Path>, check: OverlayCheck<'_>) -> Result<ProblemFile, FileError> {
     let (name, text) = read_text(path.as_ref())?;
-    parse(&name, &text, Some(check))
+    let mut f = parse(&name, &text, Some(check))?;
+    f.guess = f.guess.map(|g| g.relative_to(path.as_ref()));
+    Ok(f)
 }
 
 /// Parses problem-file text of either kind; `name` is used in error locations (the
@@ -75,7 +79,7 @@ fn parse(name: &str, text: &str, check: Option<OverlayCheck<'_>>) -> Result<Prob
     match file_kind(&src, text)? {
         FileKind::Ocp => {
             let f = convert_ocp_file(&src, text, check)?;
-            Ok(ProblemFile { problem: Problem::Ocp(Box::new(f.ocp)), solver: f.solver })
+            Ok(ProblemFile { problem: Problem::Ocp(Box::new(f.ocp)), solver: f.solver, guess: f.guess })
         }
         FileKind::Bvp => {
             let raw: bvp_file::RawBvpFile = toml::from_str(text).map_err(|e| {
@@ -88,7 +92,7 @@ fn parse(name: &str, text: &str, check: Option<OverlayCheck<'_>>) -> Result<Prob
             let mut r = Reader::new(&src);
             let bvp = bvp_file::convert(&mut r, &raw);
             let bvp = finish(&src, &mut r, bvp)?;
-            Ok(ProblemFile { problem: Problem::Bvp(Box::new(bvp)), solver: SettingsOverlay::default() })
+            Ok(ProblemFile { problem: Problem::Bvp(Box::new(bvp)), solver: SettingsOverlay::default(), guess: None })
         }
     }
 }

@@ -5,6 +5,7 @@
 pub mod arm;
 pub mod compare;
 pub mod csv;
+pub mod guess;
 mod json;
 pub mod overlay;
 pub mod plot;

@@ -192,6 +192,9 @@ pub struct SolveSummary {
     /// reach its end).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub certificate: Option<CertificateSummary>,
+    /// How the run used its initial guess (absent without one).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub warm_start: Option<super::guess::WarmStartSummary>,
 }
 
 /// `summary.json`'s `designed_continuation`: the stages the solver built and, per continued
@@ -442,6 +445,7 @@ impl SolveSummary {
             rewrites: run.rewrites.iter().map(ToString::to_string).collect(),
             retried: run.retried.clone(),
             certificate: sol.certificate.as_ref().map(CertificateSummary::new),
+            warm_start: run.warm_start.as_ref().map(super::guess::WarmStartSummary::new),
         }
     }
 }
@@ -921,6 +925,7 @@ pub fn write_scop_outputs(
         designed: None,
         rewrites: Vec::new(),
         retried: Vec::new(),
+        warm_start: None,
     };
     let Some(sol) = run.solution.as_ref() else {
         let why = match &scop.status {

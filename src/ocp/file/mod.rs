@@ -30,7 +30,32 @@ pub struct OcpFile {
     pub ocp: Ocp,
     /// The `[solver]` table's settings.
     pub solver: SettingsOverlay,
+    /// The `[guess]` table, if any.
+    pub guess: Option<GuessSpec>,
 }
+
+/// An OCP file's `[guess]` table: a starting trajectory for the solve (the problem stays
+/// separate from it, as from the `[solver]` table).
+#[derive(Debug, Clone, PartialEq)]
+pub enum GuessSpec {
+    /// `file = "path.csv"`: a table with `t` and the states (as `solve` writes
+    /// `solution.csv`); a relative path is relative to the problem file's folder.
+    Table {
+        /// The path (resolved against the file's folder when read from a file).
+        path: std::path::PathBuf,
+    },
+    /// Formulas of `t` (and constants, `t0`, `tf`) for states and costates (`lambda_x`),
+    /// sampled at `nodes` equally spaced times over `[t0, tf]` (`tf`: its guess if free).
+    Formulas {
+        /// Equally spaced sample times (default [`DEFAULT_GUESS_NODES`]).
+        nodes: usize,
+        /// `(name, formula)`: a state or `lambda_<state>`.
+        values: Vec<(String, crate::expr::Expr)>,
+    },
+}
+
+/// Sample times of a `[guess]` given by formulas when `nodes` is not set.
+pub const DEFAULT_GUESS_NODES: usize = 101;
 
 /// Which kind of problem a file declares by its top-level table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -113,7 +138,8 @@ pub(crate) fn convert_ocp_file(src: &SourceFile, text: &str, check: Option<Overl
     let ocp = ocp_file::convert(&mut r, &raw);
     // after the problem: the [solver] numbers may use its constants
     let solver = solver::convert(&mut r, &raw.solver, check);
-    finish(src, &mut r, ocp.map(|ocp| OcpFile { ocp, solver }))
+    let guess = ocp.as_ref().and_then(|o| ocp_file::guess(&mut r, &raw.guess, o));
+    finish(src, &mut r, ocp.map(|ocp| OcpFile { ocp, solver, guess }))
 }
 
 /// Parses OCP-file text with its `[solver]` table, whose values `check` validates (in the
@@ -145,7 +171,22 @@ pub fn parse_ocp(name: &str, text: &str) -> Result<Ocp, FileError> {
 /// (an error if it is a BVP file). I/O errors are reported as a [`FileError`] too.
 pub fn read_ocp_file_with_solver(path: impl AsRef<Path>, check: OverlayCheck<'_>) -> Result<OcpFile, FileError> {
     let (name, text) = read_text(path.as_ref())?;
-    parse_ocp_with_solver(&name, &text, check)
+    let mut f = parse_ocp_with_solver(&name, &text, check)?;
+    f.guess = f.guess.map(|g| g.relative_to(path.as_ref()));
+    Ok(f)
+}
+
+impl GuessSpec {
+    /// A table's relative path resolved against the folder of the problem file `file`.
+    #[must_use]
+    pub fn relative_to(self, file: &Path) -> Self {
+        match self {
+            GuessSpec::Table { path } if path.is_relative() => GuessSpec::Table {
+                path: file.parent().map_or_else(|| path.clone(), |d| d.join(&path)),
+            },
+            other => other,
+        }
+    }
 }
 
 /// Reads and checks an OCP file (an error if it is a BVP file; the `[solver]` values are

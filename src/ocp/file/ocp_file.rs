@@ -616,3 +616,66 @@ fn stage(r: &mut Reader<'_>, st: &Spanned<RawStage>) -> Option<Stage> {
     };
     Some(Stage { parameter, path })
 }
+
+/// Reads `[guess]`: `file = "path.csv"` alone, or formulas of `t`, the constants, `t0` and
+/// `tf` (its guess if free) per state or costate `lambda_<state>`, with an optional `nodes`.
+pub(super) fn guess(r: &mut Reader<'_>, raw: &Option<Spanned<OrderedMap<Spanned<Formula>>>>, ocp: &Ocp) -> Option<super::GuessSpec> {
+    let table = raw.as_ref()?;
+    let entries = &table.get_ref().0;
+    let file = entries.iter().find(|(k, _)| k.get_ref() == "file");
+    if let Some((key, f)) = file {
+        if let Some((other, _)) = entries.iter().find(|(k, _)| k.get_ref() != "file") {
+            r.error(
+                Diagnostic::new(format!("[guess] has `file` and `{}`: give either a table file or formulas", other.get_ref()))
+                    .at(other.span(), "here")
+                    .at(key.span(), "the file"),
+            );
+            return None;
+        }
+        return match f.get_ref() {
+            Formula::Text(p) if !p.trim().is_empty() => Some(super::GuessSpec::Table { path: p.trim().into() }),
+            _ => {
+                r.error(Diagnostic::new("[guess] `file` must be a path string").at(f.span(), "expected a path"));
+                None
+            }
+        };
+    }
+    let mut nodes = super::DEFAULT_GUESS_NODES;
+    let mut values = Vec::new();
+    let ok = |n: &str| {
+        ocp.constants.iter().any(|c| c.name == n) || [TIME, INITIAL_TIME, FINAL_TIME, "pi"].contains(&n)
+    };
+    for (key, f) in entries {
+        let name = key.get_ref();
+        if name == "nodes" {
+            match f.get_ref() {
+                Formula::Number(v) if *v >= 2.0 && v.fract() == 0.0 && *v <= 1e6 => nodes = *v as usize,
+                _ => r.error(Diagnostic::new("[guess] `nodes` must be an integer in [2, 1000000]").at(f.span(), "here")),
+            }
+            continue;
+        }
+        let target = name.strip_prefix("lambda_").unwrap_or(name);
+        if !ocp.states.iter().any(|s| s.name == target) {
+            let states: Vec<&str> = ocp.states.iter().map(|s| s.name.as_str()).collect();
+            let mut d = Diagnostic::new(format!("[guess] `{name}` is neither a state nor the costate `lambda_<state>` of one"))
+                .at(key.span(), "unknown name")
+                .help(format!("the states: {}; or `file = \"guess.csv\"`", states.join(", ")));
+            if let Some(s) = suggest(target, states.iter().copied()) {
+                d = d.help(format!("did you mean `{s}`?"));
+            }
+            r.error(d);
+            continue;
+        }
+        let what = format!("the guess of `{name}`");
+        let Some(e) = r.formula(f, &Item::Guess, &what) else { continue };
+        if let Some(bad) = e.free_symbols().into_iter().find(|n| !ok(n)) {
+            r.error(
+                Diagnostic::new(format!("{what} uses `{bad}`: a guess may use `t`, the constants, `t0` and `tf`"))
+                    .at(f.span(), "in this formula"),
+            );
+            continue;
+        }
+        values.push((name.clone(), e));
+    }
+    Some(super::GuessSpec::Formulas { nodes, values })
+}

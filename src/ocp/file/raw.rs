@@ -278,5 +278,7 @@ pub struct RawOcpFile {
     pub homotopy: Option<RawHomotopy>,
     /// Per-problem solver settings (`solver::SettingsOverlay`).
     pub solver: Option<Spanned<RawSolver>>,
+    /// An initial guess: `file = "guess.csv"`, or formulas of `t` per state / costate.
+    pub guess: Option<Spanned<OrderedMap<Spanned<Formula>>>>,
 }
 
