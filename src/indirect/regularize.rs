@@ -288,8 +288,8 @@ pub(crate) fn solve_designed(
     solve_designed_from(ocp, settings, None, observer)
 }
 
-/// [`solve_designed`] whose first solve starts from `guess` (then, if that fails, from the
-/// line and the simulated path as without it).
+/// [`solve_designed`] whose first solve may also start from `guess`: after the line and
+/// the simulated path, before the line at larger first weights.
 pub(crate) fn solve_designed_from(
     ocp: &Ocp,
     settings: &SolveSettings,
@@ -362,12 +362,16 @@ pub(crate) fn solve_designed_from(
         // The starts, in order: the straight line, the simulated path (where it exists),
         // then the line at larger first weights (regularized problems only).
         // Each guess is built only when its turn comes (the simulation costs RK4 runs).
-        let mut starts: Vec<(String, f64, Start)> = Vec::new();
+        // A user's guess comes after the solver's own starts: it is of the unregularized
+        // problem, and measured on the zoo it made the regularized path slower where the
+        // line start works (bench/README.md).
+        let mut starts: Vec<(String, f64, Start)> = vec![
+            (format!("line guess{}", at_eps(regularized, EPS_START)), EPS_START, Start::Line),
+            (format!("simulated path{}", at_eps(regularized, EPS_START)), EPS_START, Start::Simulated),
+        ];
         if let Some(g) = guess {
             starts.push((format!("{}{}", g.source, at_eps(regularized, EPS_START)), EPS_START, Start::Given));
         }
-        starts.push((format!("line guess{}", at_eps(regularized, EPS_START)), EPS_START, Start::Line));
-        starts.push((format!("simulated path{}", at_eps(regularized, EPS_START)), EPS_START, Start::Simulated));
         if regularized {
             starts.extend(EPS_RECOVERY.iter().map(|&e| (format!("line guess{}", at_eps(true, e)), e, Start::Line)));
         }

@@ -384,9 +384,10 @@ pub enum WarmPath {
     /// The guess was not used: the solver splits `abs(u)` into two controls (or rewrites a
     /// regularized problem), so the problem it solves is not the one the guess is of.
     NotUsed,
-    /// The problem's continuation ran with the guess as its first iterate (the real
-    /// problem alone is not solved directly: e.g. its control law is bang-bang and the
-    /// solver's regularization stage must run).
+    /// The solver's regularized continuation ran, with the guess among its first starts
+    /// (after its own line and simulated starts): the real problem alone is not solved
+    /// directly, since its control law is bang-bang or singular and the regularization
+    /// stage chooses the final weight.
     FirstIterate,
 }
 

@@ -114,7 +114,7 @@ impl WarmStartSummary {
             }
             WarmPath::FirstIterate => {
                 s.path = "first_iterate";
-                s.message = "the solver's continuation (regularized control law) started from the guess".into();
+                s.message = "the solver's regularized continuation ran; the guess is one of its first starts, tried after the straight line and the simulated path".into();
             }
             WarmPath::NotUsed => {
                 s.path = "not_used";
