@@ -112,6 +112,7 @@ impl Expr {
                 Node::Call1(f, a) => f.apply(v(a)),
                 Node::Call2(f, a, b) => f.apply(v(a), v(b)),
                 Node::Select(c, t, f) => select(v(c), v(t), v(f)),
+                Node::Table(f, args) => f.table.eval(&args.iter().map(v).collect::<Vec<_>>(), f.orders),
             };
             vals.insert(e, value);
         }
@@ -189,6 +190,10 @@ fn substitute_rec(e: &Expr, map: &HashMap<Expr, Expr>, memo: &mut HashMap<Expr, 
             let (c, t, f) = (s(c), s(t), s(f));
             Expr::select(&c, &t, &f)
         }
+        Node::Table(f, args) => {
+            let args: Vec<Expr> = args.iter().map(s).collect();
+            Expr::table_call((**f).clone(), &args)
+        }
     };
     memo.insert(e.clone(), out.clone());
     out
@@ -259,6 +264,19 @@ impl Differentiator<'_> {
                 let (dt, df) = (self.d(t), self.d(f));
                 Expr::select(c, &dt, &df)
             }
+            // (T(a, b))' = T_x(a, b) a' + T_y(a, b) b'
+            Node::Table(f, args) => args
+                .iter()
+                .enumerate()
+                .map(|(k, a)| {
+                    let da = self.d(a);
+                    if da.is_const(0.0) {
+                        da
+                    } else {
+                        Expr::table_call(f.derivative(k), args) * da
+                    }
+                })
+                .sum(),
         }
     }
 }

@@ -23,7 +23,7 @@
 //! Layout: [`node`] (nodes, interner, simplifying constructors, operators),
 //! [`calculus`] (derivatives, substitution, reference evaluator), `print` (text and
 //! LaTeX), `parse` (recursive descent with spans), [`simplify`] (display cleanup, [`tidy`]),
-//! `tape` (compiled evaluation).
+//! `tape` (compiled evaluation), [`table`] (tabulated functions: C2 splines).
 
 pub mod calculus;
 pub mod node;
@@ -31,6 +31,7 @@ mod parse;
 mod print;
 pub use print::number_text;
 pub mod simplify;
+pub mod table;
 mod tape;
 
 pub use calculus::{dag_size, gradient, hessian, jacobian, postorder, tree_size, EvalError};
@@ -38,6 +39,7 @@ pub use node::{
     abs, atan, atan2, cos, cosh, exp, ln, max, min, sat, select_nonneg, signum, sin, sinh,
     smooth_step, sqrt, tan, tanh, Expr, Func1, Func2, Node,
 };
-pub use parse::{parse, parse_with, ParseError, ParseErrorKind};
+pub use parse::{parse, parse_with, parse_with_tables, ParseError, ParseErrorKind};
 pub use simplify::tidy;
+pub use table::{take_range_error, Table, TableError, TableFn, TableRangeError};
 pub use tape::{CompileError, Tape, TapeScratch, LANES};

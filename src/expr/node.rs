@@ -19,6 +19,8 @@ use std::hash::{Hash, Hasher};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, OnceLock, Weak};
 
+use super::table::TableFn;
+
 /// A function of one argument.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Func1 {
@@ -194,6 +196,8 @@ pub enum Node {
     Call2(Func2, Expr, Expr),
     /// `select(c, t, f)`: `t` where `c >= 0`, else `f`.
     Select(Expr, Expr, Expr),
+    /// A tabulated function (or one of its derivatives) of one or two arguments.
+    Table(Arc<TableFn>, Vec<Expr>),
 }
 
 impl Node {
@@ -210,6 +214,7 @@ impl Node {
             | Node::Pow(a, b)
             | Node::Call2(_, a, b) => vec![a, b],
             Node::Select(c, t, f) => vec![c, t, f],
+            Node::Table(_, args) => args.iter().collect(),
         }
     }
 
@@ -228,6 +233,11 @@ impl Node {
             Node::Powi(a, n) => Key::Op(7, [a.id(), *n as u32 as u64, 0]),
             Node::Call1(f, a) => Key::Op(16 + *f as u8, [a.id(), 0, 0]),
             Node::Call2(f, a, b) => Key::Op(64 + *f as u8, [a.id(), b.id(), 0]),
+            Node::Table(f, args) => Key::Table(
+                f.table.id(),
+                f.orders,
+                [args.first().map_or(0, Expr::id), args.get(1).map_or(0, Expr::id)],
+            ),
         }
     }
 }
@@ -238,6 +248,8 @@ enum Key {
     Const(u64),
     Sym(Box<str>),
     Op(u8, [u64; 3]),
+    /// Table id, derivative orders, argument ids.
+    Table(u64, [u8; 2], [u64; 2]),
 }
 
 struct Inner {
@@ -527,6 +539,24 @@ impl Expr {
             _ if a == b && f != Func2::Atan2 => a.clone(),
             _ => intern(Node::Call2(f, a.clone(), b.clone())),
         }
+    }
+
+    /// The call `f(args)` of a tabulated function (`args.len()` = its arity): a constant
+    /// where every argument is a constant inside the range, 0 for a derivative of order
+    /// above 3 in an argument (the spline is cubic).
+    #[must_use]
+    pub fn table_call(f: TableFn, args: &[Expr]) -> Expr {
+        if f.orders.iter().any(|&o| o > 3) {
+            return Expr::zero();
+        }
+        let values: Option<Vec<f64>> = args.iter().map(Expr::as_constant).collect();
+        if let Some(v) = values.filter(|v| v.iter().enumerate().all(|(k, &a)| {
+            let (lo, hi) = f.table.range(k);
+            a >= lo && a <= hi
+        })) {
+            return Expr::constant(f.table.eval(&v, f.orders));
+        }
+        intern(Node::Table(Arc::new(f), args.to_vec()))
     }
 
     /// `select(c, t, f)`: `t` where `c >= 0`, else `f`; a constant `c` picks its branch,

@@ -19,8 +19,10 @@
 //! become symbols.
 
 use std::ops::Range;
+use std::sync::Arc;
 
 use super::node::{self, Expr, Func1, Func2};
+use super::table::{Table, TableFn};
 
 /// Deepest nesting of parentheses/unary operators accepted (guards the recursion; a
 /// formula in a problem file never comes close).
@@ -93,8 +95,22 @@ pub fn parse(src: &str) -> Result<Expr, ParseError> {
 /// # Errors
 /// A [`ParseError`] with the span of the offending text.
 pub fn parse_with(src: &str, lookup: &mut dyn FnMut(&str, Range<usize>) -> Option<Expr>) -> Result<Expr, ParseError> {
+    parse_with_tables(src, lookup, &|_| None)
+}
+
+/// [`parse_with`] where a call `name(args)` that is no built-in function may name a
+/// tabulated function: `tables(name)` returns it (the problem file's `[tables]`).
+///
+/// # Errors
+/// A [`ParseError`] with the span of the offending text (a table called with the wrong
+/// number of arguments is [`ParseErrorKind::WrongArity`]).
+pub fn parse_with_tables(
+    src: &str,
+    lookup: &mut dyn FnMut(&str, Range<usize>) -> Option<Expr>,
+    tables: &dyn Fn(&str) -> Option<Arc<Table>>,
+) -> Result<Expr, ParseError> {
     let tokens = lex(src)?;
-    let mut p = Parser { src, tokens, pos: 0, depth: 0, lookup };
+    let mut p = Parser { src, tokens, pos: 0, depth: 0, lookup, tables };
     let e = p.expr()?;
     let t = p.peek();
     if t.tok != Tok::End {
@@ -307,6 +323,8 @@ struct Parser<'a> {
     depth: usize,
     /// Expressions standing for identifiers ([`parse_with`]).
     lookup: &'a mut dyn FnMut(&str, Range<usize>) -> Option<Expr>,
+    /// Tabulated functions by name ([`parse_with_tables`]).
+    tables: &'a dyn Fn(&str) -> Option<Arc<Table>>,
 }
 
 impl Parser<'_> {
@@ -469,7 +487,9 @@ impl Parser<'_> {
     /// A call `name(args)`; the current token is `(`.
     fn call(&mut self, name: &str, name_span: Range<usize>) -> Result<Expr, ParseError> {
         let fs = functions();
-        let Some(f) = fs.iter().find(|f| f.name == name) else {
+        let builtin = fs.iter().find(|f| f.name == name);
+        let table = if builtin.is_none() { (self.tables)(name) } else { None };
+        let Some(arity) = builtin.map(|f| f.arity).or(table.as_ref().map(|t| t.arity())) else {
             let suggestion = suggest(name, &fs);
             let hint = suggestion.as_ref().map_or(String::new(), |s| format!("; did you mean `{s}`?"));
             return Err(ParseError::new(
@@ -494,19 +514,24 @@ impl Parser<'_> {
         self.depth -= 1;
         let close_end = self.peek().span.end;
         self.close_paren(&open)?;
-        if args.len() != f.arity {
+        if args.len() != arity {
             return Err(ParseError::new(
-                ParseErrorKind::WrongArity { name: name.to_owned(), expected: f.arity, found: args.len() },
+                ParseErrorKind::WrongArity { name: name.to_owned(), expected: arity, found: args.len() },
                 name_span.start..close_end,
                 format!(
-                    "function `{name}` takes {} argument{}, found {}",
-                    f.arity,
-                    if f.arity == 1 { "" } else { "s" },
+                    "{} `{name}` takes {} argument{}, found {}",
+                    if table.is_some() { "table" } else { "function" },
+                    arity,
+                    if arity == 1 { "" } else { "s" },
                     args.len()
                 ),
             ));
         }
-        Ok((f.build)(&args))
+        Ok(match (builtin, table) {
+            (Some(f), _) => (f.build)(&args),
+            (None, Some(t)) => Expr::table_call(TableFn { table: t, orders: [0, 0] }, &args),
+            (None, None) => unreachable!("the arity came from one of them"),
+        })
     }
 }
 

@@ -98,6 +98,7 @@ fn text_bare(e: &Expr, out: &mut String) {
         Node::Call1(f, a) => call(f.name(), &[a], out),
         Node::Call2(f, a, b) => call(f.name(), &[a, b], out),
         Node::Select(c, t, f) => call("select", &[c, t, f], out),
+        Node::Table(f, args) => call(&f.display_name(), &args.iter().collect::<Vec<_>>(), out),
     }
 }
 
@@ -162,7 +163,7 @@ fn latex_rhs(e: &Expr, min: u8, out: &mut String) {
 /// parentheses (a `\frac` too).
 fn latex_base(e: &Expr, out: &mut String) {
     let plain = match e.node() {
-        Node::Sym(_) | Node::Call1(..) | Node::Call2(..) => true,
+        Node::Sym(_) | Node::Call1(..) | Node::Call2(..) | Node::Table(..) => true,
         Node::Const(v) => *v >= 0.0 && v.is_finite(),
         _ => false,
     };
@@ -235,6 +236,10 @@ fn latex_bare(e: &Expr, out: &mut String) {
             out.push_str(" \\geq 0 \\\\ ");
             latex(f, 0, out);
             out.push_str(" & \\text{otherwise} \\end{cases}");
+        }
+        Node::Table(f, args) => {
+            let name = format!("\\operatorname{{{}}}", f.display_name().replace('_', "\\_"));
+            latex_call(&name, &args.iter().collect::<Vec<_>>(), out);
         }
     }
 }

@@ -51,6 +51,10 @@ fn tidy_rec(e: &Expr, memo: &mut HashMap<Expr, Expr>) -> Expr {
             let (c, x, y) = (t(c), t(x), t(y));
             Expr::select(&c, &x, &y)
         }
+        Node::Table(f, args) => {
+            let args: Vec<Expr> = args.iter().map(t).collect();
+            Expr::table_call((**f).clone(), &args)
+        }
     };
     memo.insert(e.clone(), out.clone());
     out

@@ -21,9 +21,11 @@
 
 use std::collections::{HashMap, HashSet};
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
 
 use super::calculus::postorder;
 use super::node::{select, sign, Expr, Func1, Func2, Node};
+use super::table::TableFn;
 
 /// Error compiling a tape.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -121,6 +123,8 @@ enum Instr {
     NegDiv(Reg, Reg),
     /// `sin(a)` into the instruction's register and `cos(a)` into the next one.
     SinCos(Reg),
+    /// The tape's table function `k` at `(a)` or `(a, b)` (`b` = `a` for one argument).
+    Table(u32, Reg, Reg),
 }
 
 impl Instr {
@@ -150,6 +154,8 @@ pub struct Tape {
     n_results: usize,
     /// Register of each output.
     outputs: Vec<Reg>,
+    /// The table functions of [`Instr::Table`], by index.
+    tables: Vec<Arc<TableFn>>,
 }
 
 /// Points evaluated together by [`Tape::eval_batch`]: each instruction runs over a block
@@ -206,6 +212,7 @@ impl Tape {
         let numerators = absorbed_numerators(&order, outputs, &absorbed);
         let sin_cos = sin_cos_pairs(&order);
         let mut instrs = Vec::new();
+        let mut tables: Vec<Arc<TableFn>> = Vec::new();
         let mut next = first_tmp; // first free result register
         for e in schedule(&order) {
             if absorbed.contains(&e) || numerators.contains(&e) || reg.contains_key(&e) {
@@ -222,6 +229,18 @@ impl Tape {
                     reg.insert(cosine.clone(), (next + 1) as Reg);
                     ins
                 }
+                None if matches!(e.node(), Node::Table(..)) => {
+                    let Node::Table(f, args) = e.node() else { unreachable!("a table") };
+                    let k = tables.iter().position(|t| **t == **f).unwrap_or_else(|| {
+                        tables.push(f.clone());
+                        tables.len() - 1
+                    });
+                    let a = reg[&args[0]];
+                    let b = args.get(1).map_or(a, |x| reg[x]);
+                    let ins = Instr::Table(k as u32, a, b);
+                    reg.insert(e, next as Reg);
+                    ins
+                }
                 None => {
                     let ins = instruction(&e, &reg, &absorbed, &numerators);
                     reg.insert(e, next as Reg);
@@ -236,7 +255,7 @@ impl Tape {
         // Checked always (not only in debug builds): `run` relies on it for memory safety.
         assert!(operands_precede(first_tmp, &instrs, &outputs), "Tape::compile: operand order violated");
         let id = NEXT_TAPE_ID.fetch_add(1, Ordering::Relaxed);
-        Ok(Tape { id, n_inputs: inputs.len(), constants, instrs, n_results, outputs })
+        Ok(Tape { id, n_inputs: inputs.len(), constants, instrs, n_results, outputs, tables })
     }
 
     /// Number of inputs.
@@ -441,6 +460,10 @@ impl Tape {
                 Instr::MulMulAddDiv(a, b, c, d, e) => map!(|x, y, z, w, v| (x * y + z * w) / v, a, b, c, d, e),
                 Instr::MulMulSubDiv(a, b, c, d, e) => map!(|x, y, z, w, v| (x * y - z * w) / v, a, b, c, d, e),
                 Instr::NegDiv(a, b) => map!(|x, y| -(x / y), a, b),
+                Instr::Table(k, a, b) => {
+                    let f = &self.tables[k as usize];
+                    map!(|x, y| f.table.eval(&[x, y], f.orders), a, b)
+                }
                 Instr::SinCos(a) => {
                     // SAFETY: as above.
                     let xa = unsafe { *p.add(a as usize) };
@@ -517,6 +540,10 @@ impl Tape {
                 Instr::MulMulAddDiv(a, b, c, d, e) => (g(a) * g(b) + g(c) * g(d)) / g(e),
                 Instr::MulMulSubDiv(a, b, c, d, e) => (g(a) * g(b) - g(c) * g(d)) / g(e),
                 Instr::NegDiv(a, b) => -(g(a) / g(b)),
+                Instr::Table(k, a, b) => {
+                    let f = &self.tables[k as usize];
+                    f.table.eval(&[g(a), g(b)], f.orders)
+                }
                 Instr::SinCos(a) => {
                     let (sine, cosine) = g(a).sin_cos();
                     // SAFETY: dst + 1 < r.len() (a `SinCos` has two result registers).
@@ -560,7 +587,8 @@ fn operands(ins: &Instr) -> Vec<Reg> {
         | Instr::Atan2(a, b)
         | Instr::Min(a, b)
         | Instr::Max(a, b)
-        | Instr::NegDiv(a, b) => vec![a, b],
+        | Instr::NegDiv(a, b)
+        | Instr::Table(_, a, b) => vec![a, b],
         Instr::Select(a, b, c)
         | Instr::MulAdd(a, b, c)
         | Instr::MulSub(a, b, c)
@@ -793,5 +821,6 @@ fn instruction(e: &Expr, reg: &HashMap<Expr, Reg>, absorbed: &HashSet<Expr>, num
             }
         }
         Node::Select(c, t, f) => Instr::Select(r(c), r(t), r(f)),
+        Node::Table(..) => unreachable!("table calls are compiled by `Tape::compile`"),
     }
 }

@@ -268,7 +268,9 @@ pub fn solve_ocp(
     mut observer: Option<&mut dyn SolveObserver>,
 ) -> Result<OcpRun, SolveOcpError> {
     settings.validate()?;
-    let run = solve_ocp_once(ocp, settings, schedule, observer.as_mut().map(|o| &mut **o as &mut dyn SolveObserver))?;
+    let _stale = crate::expr::take_range_error();
+    let mut run = solve_ocp_once(ocp, settings, schedule, observer.as_mut().map(|o| &mut **o as &mut dyn SolveObserver))?;
+    note_table_range(&mut run);
     // A free tf that ended on a bound the cost points away from (eq 29 makes either bound
     // a solution): once more from a guess inside the bounds.
     let refuted = run
@@ -288,6 +290,19 @@ pub fn solve_ocp(
         }
     }
     Ok(run)
+}
+
+/// A stopped run's diagnostic names a table evaluated outside its data range, if one was
+/// (the evaluation gives NaN there and records it: `expr::take_range_error`). The record
+/// is global to the process: a run clears it when it starts.
+pub(crate) fn note_table_range(run: &mut OcpRun) {
+    let Some(e) = crate::expr::take_range_error() else { return };
+    if let RunStatus::Stopped { diagnostic, .. } = &mut run.status {
+        *diagnostic = Some(match diagnostic.take() {
+            Some(d) => format!("{d}; {e}"),
+            None => e.to_string(),
+        });
+    }
 }
 
 /// [`solve_ocp`] without the retry of a refuted final-time bound.

@@ -408,6 +408,7 @@ pub fn solve_ocp_from(
     mut observer: Option<&mut dyn SolveObserver>,
 ) -> Result<OcpRun, SolveOcpError> {
     settings.validate()?;
+    let _stale = crate::expr::take_range_error();
     let with_costates = guess.has_costates(ocp);
     let report = |path: WarmPath| WarmStartReport { source: guess.source.clone(), with_costates, path, stage: None };
     // A relaxed end only helps the straight-line start, so the stated problem is the target;

@@ -23,6 +23,7 @@ pub(crate) fn convert(r: &mut Reader<'_>, raw: &RawOcpFile) -> Option<Ocp> {
         b.description(d);
     }
 
+    tables(r, raw);
     // constants: plain numbers
     for (i, (key, value)) in raw.constants.0.iter().enumerate() {
         r.locate(Item::Constant(i), key.span());
@@ -678,4 +679,44 @@ pub(super) fn guess(r: &mut Reader<'_>, raw: &Option<Spanned<OrderedMap<Spanned<
         values.push((name.clone(), e));
     }
     Some(super::GuessSpec::Formulas { nodes, values })
+}
+
+/// Reads `[tables]`: each entry a 1-D table `{ x, y }` or a 2-D table `{ x, y, z }`, a
+/// function of that name in every formula. A name must be an identifier that is no
+/// built-in function and no other declared name.
+fn tables(r: &mut Reader<'_>, raw: &RawOcpFile) {
+    let Some(tables) = &raw.tables else { return };
+    let declared = |n: &str| {
+        raw.constants.0.iter().any(|(k, _)| k.get_ref() == n)
+            || raw.states.get_ref().0.iter().any(|(k, _)| k.get_ref() == n)
+            || raw.controls.0.iter().any(|(k, _)| k.get_ref() == n)
+            || raw.parameters.0.iter().any(|(k, _)| k.get_ref() == n)
+    };
+    for (key, t) in &tables.0 {
+        let name = key.get_ref();
+        let clash = if !crate::ocp::is_identifier(name) {
+            Some("is not an identifier".to_owned())
+        } else if crate::ocp::FUNCTION_NAMES.contains(&name.as_str()) {
+            Some("is a built-in function".to_owned())
+        } else if declared(name) {
+            Some("is declared already (a constant, state, control or parameter)".to_owned())
+        } else {
+            reserved_meaning(name).map(|m| format!("is reserved ({m})"))
+        };
+        if let Some(why) = clash {
+            r.error(Diagnostic::new(format!("table name `{name}` {why}")).at(key.span(), "this name"));
+            continue;
+        }
+        let raw_t = t.get_ref();
+        let built = match &raw_t.z {
+            None => crate::expr::Table::one(name, raw_t.x.clone(), raw_t.y.clone()),
+            Some(z) => crate::expr::Table::two(name, raw_t.x.clone(), raw_t.y.clone(), z.clone()),
+        };
+        match built {
+            Ok(table) => {
+                r.tables.insert(name.clone(), std::sync::Arc::new(table));
+            }
+            Err(e) => r.error(Diagnostic::new(format!("[tables] {e}")).at(t.span(), "in this table")),
+        }
+    }
 }

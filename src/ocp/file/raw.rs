@@ -192,6 +192,15 @@ pub struct RawIntegral {
     pub upper: Option<Spanned<Formula>>,
 }
 
+/// `[tables]` entry: `x`, `y` (1-D: `y(x)`), and `z` for a 2-D table `z(x, y)` (rows per `x`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawTable {
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub z: Option<Vec<Vec<f64>>>,
+}
+
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawBoundary {
@@ -278,6 +287,8 @@ pub struct RawOcpFile {
     pub homotopy: Option<RawHomotopy>,
     /// Per-problem solver settings (`solver::SettingsOverlay`).
     pub solver: Option<Spanned<RawSolver>>,
+    /// Tabulated functions by name: `{ x = [...], y = [...] }` (1-D) or with `z` (2-D).
+    pub tables: Option<OrderedMap<Spanned<RawTable>>>,
     /// An initial guess: `file = "guess.csv"`, or formulas of `t` per state / costate.
     pub guess: Option<Spanned<OrderedMap<Spanned<Formula>>>>,
 }

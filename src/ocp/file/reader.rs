@@ -7,7 +7,7 @@ use toml::Spanned;
 
 use super::raw::{Formula, OrderedMap};
 use super::strings::StringMap;
-use crate::expr::{parse_with, Expr, ParseErrorKind};
+use crate::expr::{parse_with_tables, Expr, ParseErrorKind};
 use crate::ocp::diagnostic::{Diagnostic, SourceFile};
 use crate::ocp::error::{Item, ModelError, ModelErrorKind};
 use crate::ocp::model::BoundaryKind;
@@ -131,6 +131,8 @@ pub(crate) struct Reader<'a> {
     pub uses: HashMap<Item, Vec<(String, Range<usize>)>>,
     /// Uses found by the last parse, not yet attached to an item.
     pending_uses: Vec<(String, Range<usize>)>,
+    /// The `[tables]` by name (formulas call them as functions).
+    pub tables: HashMap<String, std::sync::Arc<crate::expr::Table>>,
 }
 
 impl<'a> Reader<'a> {
@@ -141,6 +143,7 @@ impl<'a> Reader<'a> {
             spans: HashMap::new(),
             formulas: HashMap::new(),
             constants: HashMap::new(),
+            tables: HashMap::new(),
             definitions: Vec::new(),
             definition_index: HashMap::new(),
             failed_definitions: HashSet::new(),
@@ -190,13 +193,17 @@ impl<'a> Reader<'a> {
     /// recording their uses in `pending_uses`; on error records a diagnostic.
     fn parse_raw(&mut self, fs: &FormulaSrc, range: Range<usize>, what: &str) -> Option<Expr> {
         let part = &fs.text[range.clone()];
-        let (definitions, index) = (&self.definitions, &self.definition_index);
+        let (definitions, index, tables) = (&self.definitions, &self.definition_index, &self.tables);
         let mut used = Vec::new();
-        let parsed = parse_with(part, &mut |name, span| {
-            let d = &definitions[*index.get(name)?];
-            used.push((name.to_owned(), span));
-            Some(d.expr.clone())
-        });
+        let parsed = parse_with_tables(
+            part,
+            &mut |name, span| {
+                let d = &definitions[*index.get(name)?];
+                used.push((name.to_owned(), span));
+                Some(d.expr.clone())
+            },
+            &|name| tables.get(name).cloned(),
+        );
         for (name, span) in used {
             let span = fs.file_span(span.start + range.start..span.end + range.start);
             self.pending_uses.push((name, span));
