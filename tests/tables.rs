@@ -78,7 +78,7 @@ fn derivatives_of_a_table_are_the_splines_derivatives() {
     // The printed derivative names the table's derivative.
     assert!(d1.to_string().contains("gsin_x(x1)"), "{d1}");
     // The compiled tape gives the same values as the expression.
-    let tape = pontryagin::expr::Tape::compile(&[d1.clone()], &[x1.clone(), x2.clone(), Expr::symbol("u"), Expr::symbol("g"), Expr::symbol("l"), Expr::symbol("m"), Expr::symbol("dt")]).unwrap();
+    let tape = pontryagin::expr::Tape::compile(std::slice::from_ref(&d1), &[x1.clone(), x2.clone(), Expr::symbol("u"), Expr::symbol("g"), Expr::symbol("l"), Expr::symbol("m"), Expr::symbol("dt")]).unwrap();
     let mut out = [0.0];
     tape.eval(&[0.13, 0.2, 0.0, 9.8, 1.0, 2.0, 0.001], &mut out, &mut tape.scratch());
     assert!((out[0] - at(&d1, 0.13, 0.2)).abs() < 1e-14);

@@ -360,12 +360,6 @@ impl NormalOcp {
         self.penalties.push(Penalty { name: name.to_owned(), g, term });
     }
 
-    /// Adds an integral constraint `int k dt = value`.
-    #[cfg(test)]
-    pub fn integral_constraint(&mut self, name: &str, k: Expr, value: Expr) {
-        self.integral_relation(name, k, Relation::Equal, value);
-    }
-
     /// Adds an integral constraint `int k dt` `=`, `<=` or `>=` `value`.
     pub fn integral_relation(&mut self, name: &str, k: Expr, relation: Relation, value: Expr) {
         self.integrals.push(IntegralConstraint {

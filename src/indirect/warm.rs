@@ -347,8 +347,9 @@ pub struct WarmStartReport {
     pub stage: Option<GuessStage>,
 }
 
-/// The stage that computed a guess (`solve --init direct`).
-#[derive(Debug, Clone, PartialEq)]
+/// The stage that computed a guess (`solve --init direct`; summary.json
+/// `warm_start.stage`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct GuessStage {
     /// The method, e.g. `direct Hermite-Simpson + IPOPT`.
     pub method: String,
@@ -446,46 +447,41 @@ pub fn solve_ocp_from(
             newton_iterations: solved.stats.newton_iterations,
             nodes: solved.n_nodes(),
         };
-        return Ok(OcpRun {
-            steps: vec![HomotopyStep { stage: 0, parameter: "c".into(), value: 1.0, solution: sol.clone() }],
-            solution: Some(sol),
-            status: RunStatus::Solved,
-            schedule: None,
-            stop: None,
-            attempts: 1,
-            regularization: None,
-            designed: None,
-            rewrites: Vec::new(),
-            retried: Vec::new(),
-            warm_start: Some(report(path)),
-        });
+        let steps = vec![HomotopyStep { stage: 0, parameter: "c".into(), value: 1.0, solution: sol.clone() }];
+        return Ok(one_solve_run(RunStatus::Solved, steps, sol, report(path)));
     }
     let fell_back = WarmPath::FellBack { status: solved.status, refuted };
     if *schedule == ScheduleChoice::SingleSolve {
-        return Ok(OcpRun {
-            steps: Vec::new(),
-            solution: Some(sol),
-            status: RunStatus::Stopped {
-                stage: 0,
-                parameter: "c".into(),
-                failed_at: 1.0,
-                reached: None,
-                status: solved.status,
-                diagnostic: None,
-            },
-            schedule: None,
-            stop: None,
-            attempts: 1,
-            regularization: None,
-            designed: None,
-            rewrites: Vec::new(),
-            retried: Vec::new(),
-            warm_start: Some(report(fell_back)),
-        });
+        let status = RunStatus::Stopped {
+            stage: 0,
+            parameter: "c".into(),
+            failed_at: 1.0,
+            reached: None,
+            status: solved.status,
+            diagnostic: None,
+        };
+        return Ok(one_solve_run(status, Vec::new(), sol, report(fell_back)));
     }
     let mut run = solve_ocp(ocp, settings, schedule, observer)?;
     run.warm_start = Some(report(fell_back));
     Ok(run)
+}
+
+/// The run of the one solve from a guess.
+fn one_solve_run(status: RunStatus, steps: Vec<HomotopyStep>, sol: OcpSolution, warm: WarmStartReport) -> OcpRun {
+    OcpRun {
+        steps,
+        solution: Some(sol),
+        status,
+        schedule: None,
+        stop: None,
+        attempts: 1,
+        regularization: None,
+        designed: None,
+        rewrites: Vec::new(),
+        retried: Vec::new(),
+        warm_start: Some(warm),
+    }
 }
 
 /// Whether the solver's designed continuation regularizes the problem (its final weight is

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use crate::indirect::{GuessError, OcpGuess, WarmPath, WarmStartReport};
+use crate::indirect::{GuessError, GuessStage, OcpGuess, WarmPath, WarmStartReport};
 
 use super::bvp_status_name;
 
@@ -56,24 +56,7 @@ pub struct WarmStartSummary {
     pub message: String,
     /// The stage that computed the guess (the direct start), if the solver ran one.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub stage: Option<GuessStageSummary>,
-}
-
-/// summary.json `warm_start.stage`.
-#[derive(Debug, Clone, Serialize, PartialEq)]
-pub struct GuessStageSummary {
-    /// The method.
-    pub method: String,
-    /// Mesh intervals.
-    pub intervals: usize,
-    /// How its solver ended.
-    pub status: String,
-    /// Its cost on that mesh.
-    pub cost: f64,
-    /// Its solver's iterations.
-    pub iterations: usize,
-    /// Its wall time, seconds.
-    pub wall_time_s: f64,
+    pub stage: Option<GuessStage>,
 }
 
 impl WarmStartSummary {
@@ -88,14 +71,7 @@ impl WarmStartSummary {
             status: None,
             refuted: None,
             message: String::new(),
-            stage: r.stage.as_ref().map(|g| GuessStageSummary {
-                method: g.method.clone(),
-                intervals: g.intervals,
-                status: g.status.clone(),
-                cost: g.cost,
-                iterations: g.iterations,
-                wall_time_s: g.wall_time_s,
-            }),
+            stage: r.stage.clone(),
         };
         match &r.path {
             WarmPath::SolvedAtTarget { newton_iterations, nodes } => {
