@@ -74,3 +74,23 @@ fn solve_starts_from_the_direct_solution_after_a_failed_continuation() {
         let _ = std::fs::remove_dir_all(d);
     }
 }
+
+#[test]
+fn a_regularized_problem_starts_at_a_small_weight_from_the_direct_solution() {
+    // Orbit raising (examples/zoo: H not strictly convex in the heading, regularized):
+    // from the direct solution the real problem converges at eps = 1e-3 with no first
+    // solve at eps = 0.1 and no decades above 1e-3. Reference: -1.525277701
+    // (bench/reference/zoo_reference.json, +-1.5e-10).
+    let ocp = load_ocp("zoo/orbit_raising.toml");
+    let cold = solve_ocp(&ocp, &SolveSettings::default(), &ScheduleChoice::ProblemDefault, None).unwrap();
+    let run = solve_from_direct(&ocp, &SolveSettings::default(), &ScheduleChoice::ProblemDefault, DIRECT_START_INTERVALS, None).unwrap();
+    assert!(matches!(run.warm_start.as_ref().unwrap().path, WarmPath::FirstIterate));
+    let d = run.designed.as_ref().expect("the designed continuation ran");
+    assert!(d.first_solve[0].start.contains("the real problem at eps = 0.001"), "{:?}", d.first_solve);
+    assert_eq!(d.first_solve[0].failed, None);
+    let reg = run.regularization.as_ref().unwrap();
+    assert_eq!(reg.start, 1e-3);
+    let j = run.optimum().expect("certified").cost;
+    assert!((j + 1.525_277_701).abs() < 1e-7, "J = {j}");
+    assert!(run.steps.len() < cold.steps.len(), "{} vs {} steps", run.steps.len(), cold.steps.len());
+}

@@ -28,6 +28,12 @@ use crate::ocp::{self, ContinuationParameter, ControlCurvature, Ocp, Stage, Stag
 /// guess (costates 0), so the first solve is a minimum-effort problem (DESIGN 7.1: a `c`
 /// stage at eps = 0.1, measured by hand on bang-singular-bang problems).
 pub const EPS_START: f64 = 0.1;
+/// The first weights tried, in order, for a regularized problem solved from a user's guess
+/// (of the unregularized problem, e.g. the direct start); the decades below the one that
+/// converges run as usual. 1e-3 converged on most of the zoo's regularized problems from
+/// the direct start, 1e-2 on the free-time ones where 1e-3 was singular (bench/README.md,
+/// "Warm starts").
+pub const EPS_GUESS: [f64; 2] = [1e-3, 1e-2];
 /// The smallest weight tried: below about 1e-7 the meshes and times grow fast at the
 /// near-discontinuous controls (DESIGN 7.1), and 1e-6 leaves a bias of about 1e-6 relative
 /// or less in the true objective on bang-bang problems.
@@ -264,11 +270,6 @@ fn constant_stage(name: &str, from: f64, to: f64, spacing: Spacing) -> Stage {
     }
 }
 
-/// Solves `ocp` (no `[homotopy]`, and [`ContinuationPlan::is_active`]) with the designed
-/// continuation of the module doc.
-///
-/// # Errors
-/// As [`super::solve_ocp`].
 /// The first iterate of a first solve of the designed continuation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Start {
@@ -280,6 +281,11 @@ enum Start {
     Given,
 }
 
+/// Solves `ocp` (no `[homotopy]`, and [`ContinuationPlan::is_active`]) with the designed
+/// continuation of the module doc.
+///
+/// # Errors
+/// As [`super::solve_ocp`].
 pub(crate) fn solve_designed(
     ocp: &Ocp,
     settings: &SolveSettings,
@@ -333,92 +339,118 @@ pub(crate) fn solve_designed_from(
     let mut eps_start = EPS_START;
     let mut phase: Option<PhaseState> = None;
     let outcome = (|| -> Result<Result<RegularizationEnd, Stopped>, SolveOcpError> {
-        // Phase 1: the first solve.
-        let mut first = vec![if regularized {
-            Stage {
+        // With a guess: the real problem (constraints as stated) at a small first weight,
+        // from it; on success the first solve and the constraint phase are done.
+        let mut at_target = false;
+        for (g, eps) in guess.filter(|_| regularized).into_iter().flat_map(|g| EPS_GUESS.map(|e| (g, e))) {
+            run.rebuild(&base, Some((&weight, eps)))?;
+            run.ind.set_c(1.0);
+            let what = format!("{} (the real problem{})", g.source, at_eps(true, eps));
+            let Ok(start) = run.ind.guess_from(g) else { break };
+            let stage = Stage {
                 parameter: ContinuationParameter::Constant(weight.clone()),
-                path: StagePath::Values(vec![EPS_START]),
-            }
-        } else {
-            // At c = 0 when anchored (c then runs to 1 below), else the problem itself.
-            Stage {
-                parameter: ContinuationParameter::Homotopy,
-                path: StagePath::Values(vec![if final_time_anchor { 0.0 } else { 1.0 }]),
-            }
-        }];
-        if final_time_anchor {
-            first.push(Stage {
-                parameter: ContinuationParameter::Homotopy,
-                path: StagePath::Automatic {
-                    from: 0.0,
-                    to: 1.0,
-                    spacing: Spacing::Linear,
-                },
-            });
-        }
-        // The stages of the solver's exact rewrites (`Ocp::prepare_plain`), at the first
-        // weight: e.g. the L1 weight 0 -> 1, a relaxed end value rho -> 0.
-        first.extend(ocp.homotopy.solver_stages.iter().cloned());
-        // The starts, in order: the straight line, the simulated path (where it exists),
-        // then the line at larger first weights (regularized problems only).
-        // Each guess is built only when its turn comes (the simulation costs RK4 runs).
-        // A user's guess comes after the solver's own starts: it is of the unregularized
-        // problem, and measured on the zoo it made the regularized path slower where the
-        // line start works (bench/README.md).
-        let mut starts: Vec<(String, f64, Start)> = vec![
-            (format!("line guess{}", at_eps(regularized, EPS_START)), EPS_START, Start::Line),
-            (format!("simulated path{}", at_eps(regularized, EPS_START)), EPS_START, Start::Simulated),
-        ];
-        if let Some(g) = guess {
-            starts.push((format!("{}{}", g.source, at_eps(regularized, EPS_START)), EPS_START, Start::Given));
-        }
-        if regularized {
-            starts.extend(EPS_RECOVERY.iter().map(|&e| (format!("line guess{}", at_eps(true, e)), e, Start::Line)));
-        }
-        let mut line = Some(start);
-        let mut stopped = None;
-        for (k, (what, e, kind)) in starts.into_iter().enumerate() {
-            let nodes = super::pipeline::ZERO_GUESS_NODES;
-            let first_iterate = match kind {
-                Start::Simulated => run.ind.simulated_guess(nodes),
-                Start::Given => guess.and_then(|g| run.ind.guess_from(g).ok()),
-                Start::Line => Some(line.take().unwrap_or_else(|| run.ind.line_guess(nodes))),
+                path: StagePath::Values(vec![eps]),
             };
-            let Some(guess) = first_iterate else { continue };
-            if k > 0 {
-                run.observer.offset -= first.len();
+            let out = run.run(vec![stage], Some(start))?;
+            first_solve.push(FirstSolveAttempt { start: what, failed: out.as_ref().err().and_then(Stopped::bvp_status) });
+            if out.is_ok() {
+                at_target = true;
+                eps_start = eps;
+                break;
             }
-            let mut stages = first.clone();
-            if regularized {
-                stages[0].path = StagePath::Values(vec![e]);
-            }
-            match run.run(stages, Some(guess))? {
-                Ok(()) => {
-                    first_solve.push(FirstSolveAttempt { start: what, failed: None });
-                    eps_start = e;
-                    stopped = None;
-                    break;
+        }
+        if guess.is_some() && regularized && !at_target {
+            run.rebuild(&first_model, None)?;
+            run.last = None;
+        }
+        if !at_target {
+            // Phase 1: the first solve.
+            let mut first = vec![if regularized {
+                Stage {
+                    parameter: ContinuationParameter::Constant(weight.clone()),
+                    path: StagePath::Values(vec![EPS_START]),
                 }
-                Err(s) => {
-                    first_solve.push(FirstSolveAttempt { start: what, failed: s.bvp_status() });
-                    stopped = Some(s);
-                    // A later stage of the first phase failed after a converged start: the
-                    // start was not the problem.
-                    if run.last.is_some() {
+            } else {
+                // At c = 0 when anchored (c then runs to 1 below), else the problem itself.
+                Stage {
+                    parameter: ContinuationParameter::Homotopy,
+                    path: StagePath::Values(vec![if final_time_anchor { 0.0 } else { 1.0 }]),
+                }
+            }];
+            if final_time_anchor {
+                first.push(Stage {
+                    parameter: ContinuationParameter::Homotopy,
+                    path: StagePath::Automatic {
+                        from: 0.0,
+                        to: 1.0,
+                        spacing: Spacing::Linear,
+                    },
+                });
+            }
+            // The stages of the solver's exact rewrites (`Ocp::prepare_plain`), at the first
+            // weight: e.g. the L1 weight 0 -> 1, a relaxed end value rho -> 0.
+            first.extend(ocp.homotopy.solver_stages.iter().cloned());
+            // The starts, in order: the straight line, the simulated path (where it exists),
+            // then the line at larger first weights (regularized problems only).
+            // Each guess is built only when its turn comes (the simulation costs RK4 runs).
+            // A user's guess comes after the solver's own starts: it is of the unregularized
+            // problem, and measured on the zoo it made the regularized path slower where the
+            // line start works (bench/README.md).
+            let mut starts: Vec<(String, f64, Start)> = vec![
+                (format!("line guess{}", at_eps(regularized, EPS_START)), EPS_START, Start::Line),
+                (format!("simulated path{}", at_eps(regularized, EPS_START)), EPS_START, Start::Simulated),
+            ];
+            if let Some(g) = guess {
+                starts.push((format!("{}{}", g.source, at_eps(regularized, EPS_START)), EPS_START, Start::Given));
+            }
+            if regularized {
+                starts.extend(EPS_RECOVERY.iter().map(|&e| (format!("line guess{}", at_eps(true, e)), e, Start::Line)));
+            }
+            let mut line = Some(start);
+            let mut stopped = None;
+            for (k, (what, e, kind)) in starts.into_iter().enumerate() {
+                let nodes = super::pipeline::ZERO_GUESS_NODES;
+                let first_iterate = match kind {
+                    Start::Simulated => run.ind.simulated_guess(nodes),
+                    Start::Given => guess.and_then(|g| run.ind.guess_from(g).ok()),
+                    Start::Line => Some(line.take().unwrap_or_else(|| run.ind.line_guess(nodes))),
+                };
+                let Some(guess) = first_iterate else { continue };
+                if k > 0 {
+                    run.observer.offset -= first.len();
+                }
+                let mut stages = first.clone();
+                if regularized {
+                    stages[0].path = StagePath::Values(vec![e]);
+                }
+                match run.run(stages, Some(guess))? {
+                    Ok(()) => {
+                        first_solve.push(FirstSolveAttempt { start: what, failed: None });
+                        eps_start = e;
+                        stopped = None;
                         break;
+                    }
+                    Err(s) => {
+                        first_solve.push(FirstSolveAttempt { start: what, failed: s.bvp_status() });
+                        stopped = Some(s);
+                        // A later stage of the first phase failed after a converged start: the
+                        // start was not the problem.
+                        if run.last.is_some() {
+                            break;
+                        }
                     }
                 }
             }
-        }
-        if let Some(s) = stopped {
-            return Ok(Err(s));
-        }
-        // Phase 2: the state constraints.
-        if plan.constraints.iter().any(|c| c.continued) {
-            let (p, out) = constraint_phase_run(&mut run, &base, &plan, &weight, eps_start, &mut constraint_reports)?;
-            phase = Some(p);
-            if let Err(s) = out {
+            if let Some(s) = stopped {
                 return Ok(Err(s));
+            }
+            // Phase 2: the state constraints.
+            if plan.constraints.iter().any(|c| c.continued) {
+                let (p, out) = constraint_phase_run(&mut run, &base, &plan, &weight, eps_start, &mut constraint_reports)?;
+                phase = Some(p);
+                if let Err(s) = out {
+                    return Ok(Err(s));
+                }
             }
         }
         if !regularized {

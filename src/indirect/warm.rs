@@ -385,10 +385,11 @@ pub enum WarmPath {
     /// The guess was not used: the solver splits `abs(u)` into two controls (or rewrites a
     /// regularized problem), so the problem it solves is not the one the guess is of.
     NotUsed,
-    /// The solver's regularized continuation ran, with the guess among its first starts
-    /// (after its own line and simulated starts): the real problem alone is not solved
-    /// directly, since its control law is bang-bang or singular and the regularization
-    /// stage chooses the final weight.
+    /// The solver's regularized continuation ran (H not strictly convex in u; the run
+    /// chooses the final weight): from the guess it first solves the real problem at the
+    /// weights [`super::regularize::EPS_GUESS`] and continues the decades below; where that
+    /// fails, its own starts run, with the guess as a later rung
+    /// (`DesignedReport::first_solve` lists what was tried).
     FirstIterate,
 }
 

@@ -90,7 +90,7 @@ impl WarmStartSummary {
             }
             WarmPath::FirstIterate => {
                 s.path = "first_iterate";
-                s.message = "the solver's regularized continuation ran; the guess is one of its first starts, tried after the straight line and the simulated path".into();
+                s.message = "the solver's regularized continuation ran from the guess: the real problem at eps = 1e-3 (or 1e-2) first, then the decades below; where that failed, its own starts (designed_continuation.first_solve)".into();
             }
             WarmPath::NotUsed => {
                 s.path = "not_used";
