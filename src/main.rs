@@ -50,8 +50,8 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
-    /// Solve an OCP from a zero guess (indirect method, homotopy with automatic steps);
-    /// write summary.json, solution.csv, homotopy/ and SVG plots.
+    /// Solve an OCP by the indirect method (the problem's homotopy, or the solver's designed
+    /// continuation, or from a guess); write summary.json, solution.csv, homotopy/ and SVG plots.
     Solve {
         /// The OCP file (TOML with an [ocp] table).
         file: PathBuf,
@@ -84,8 +84,9 @@ enum Command {
         guess: Option<PathBuf>,
         /// How to start: `zero` (the continuation from the solver's own start, nothing
         /// else), `direct` (a coarse direct solve by IPOPT first, its solution as the guess).
-        /// Default: the continuation, then, where IPOPT is built in and it failed, the direct start.
-        #[arg(long, value_enum)]
+        /// Either ignores the file's [guess]. Default: the file's [guess] if any, else the
+        /// continuation, then, where IPOPT is built in and it failed, the direct start.
+        #[arg(long, value_enum, conflicts_with = "guess")]
         init: Option<cli::solve::InitArg>,
         #[command(flatten)]
         solver: cli::SolverArgs,

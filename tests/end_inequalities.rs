@@ -159,8 +159,11 @@ fn an_integral_needs_one_kind_of_bound_and_a_condition_one_formula() {
     let base = std::fs::read_to_string(examples_common::example_path("integral_inequality.toml")).unwrap();
     let both = base.replace("lower = \"b\"", "lower = \"b\"\nvalue = 1.0");
     let err = parse_problem("both.toml", &both).unwrap_err().to_string();
-    assert!(err.contains("integral constraint `area` needs either `value`"), "{err}");
+    assert!(err.contains("integral constraint `area` has `value` and a bound") && err.contains("not both"), "{err}");
     assert!(err.contains("both.toml:"), "located: {err}");
+    let crossed = base.replace("lower = \"b\"", "lower = 5.0\nupper = \"b\"");
+    let err = parse_problem("crossed.toml", &crossed).unwrap_err().to_string();
+    assert!(err.contains("has `lower` = 5 above `upper` = 0.666") && err.contains("crossed.toml:"), "{err}");
     let none = base.replace("lower = \"b\"", "");
     let err = parse_problem("none.toml", &none).unwrap_err().to_string();
     assert!(err.contains("needs either `value`"), "{err}");
@@ -170,5 +173,5 @@ fn an_integral_needs_one_kind_of_bound_and_a_condition_one_formula() {
     assert!(err.contains("exactly one of `equation` and `constraint`"), "{err}");
     let strict = t.replace("x_f <= a", "x_f < a");
     let err = parse_problem("strict.toml", &strict).unwrap_err().to_string();
-    assert!(err.contains("reach"), "{err}");
+    assert!(err.contains("`reach` must be an inequality with `<=` or `>=`"), "{err}");
 }

@@ -107,6 +107,7 @@ fn table_errors_in_the_file_are_located() {
     let err = |text: &str| parse_problem("t.toml", text).unwrap_err().to_string();
     let e = err(&base.replace("x = [-0.5, 0.0, 0.5, 1.0]", "x = [-0.5, 0.5, 0.0, 1.0]"));
     assert!(e.contains("table `friction`: `x` must increase strictly") && e.contains("t.toml:"), "{e}");
+    assert!(!e.contains("unknown function"), "a bad table's calls are not reported again: {e}");
     let e = err(&base.replace("friction(x1, x2)", "friction(x1)"));
     assert!(e.contains("table `friction` takes 2 arguments, found 1"), "{e}");
     let e = err(&base.replace("[tables.friction]", "[tables.sin]").replace("friction(x1, x2)", "3*x2"));

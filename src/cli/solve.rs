@@ -189,7 +189,8 @@ fn solve_continued(
                     again.retried.push("the continuation failed; solved from a direct start".into());
                     again
                 }
-                _ => run,
+                Ok(_) => retried(run, "the continuation failed; the direct start did not solve it either".into()),
+                Err(e) => retried(run, format!("the continuation failed; the direct start could not run: {e}")),
             }
         } else {
             run
@@ -198,6 +199,12 @@ fn solve_continued(
     let wall = start.elapsed().as_secs_f64();
     drop(progress);
     write_solve_outputs(out, ocp, &run, wall).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))
+}
+
+/// `run` with `what` added to what was retried.
+fn retried(mut run: pontryagin::indirect::OcpRun, what: String) -> pontryagin::indirect::OcpRun {
+    run.retried.push(what);
+    run
 }
 
 /// SCOP for the `method = "scop"` state constraints (the others keep their methods), with
@@ -217,7 +224,8 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
     let Some((ocp, file_solver, file_guess)) = super::read_ocp_with_guess(file, "solve", "solve it with `pontryagin bvp`, ")? else {
         return Ok(ExitCode::FAILURE);
     };
-    // `--guess` over the file's `[guess]`.
+    // `--guess` over the file's `[guess]`; `--init` sets the start and ignores `[guess]`.
+    let file_guess = file_guess.filter(|_| opts.init.is_none());
     let guess = match (&opts.guess, file_guess) {
         (Some(path), _) => Some(read_guess_csv(path).map_err(|e| anyhow::anyhow!("--guess {e}"))?),
         (None, Some(GuessSpec::Table { path })) => {

@@ -6,7 +6,7 @@
 use std::time::Instant;
 
 use super::{solve_direct, DirectError, DirectSettings, DirectSolution, NlpStatus};
-use crate::indirect::{solve_ocp_from, GuessStage, OcpGuess, OcpRun, ScheduleChoice, SolveObserver, SolveOcpError, SolveSettings};
+use crate::indirect::{guess_is_used, solve_ocp_from, GuessStage, OcpGuess, WarmPath, WarmStartReport, OcpRun, ScheduleChoice, SolveObserver, SolveOcpError, SolveSettings};
 use crate::ocp::Ocp;
 
 /// Mesh intervals of the coarse direct solve (Hermite-Simpson: `2 N + 1` points). Coarse,
@@ -72,6 +72,17 @@ pub fn solve_from_direct(
     intervals: usize,
     observer: Option<&mut dyn SolveObserver>,
 ) -> Result<OcpRun, DirectStartError> {
+    if !guess_is_used(ocp, schedule) {
+        // The indirect solve would not use the direct solution: skip the NLP.
+        let mut run = crate::indirect::solve_ocp(ocp, settings, schedule, observer)?;
+        run.warm_start = Some(WarmStartReport {
+            source: "direct solution (not computed)".into(),
+            with_costates: false,
+            path: WarmPath::NotUsed,
+            stage: None,
+        });
+        return Ok(run);
+    }
     let start = Instant::now();
     let ds = DirectSettings { intervals, ..DirectSettings::default() };
     let d = solve_direct(ocp, &ds)?;

@@ -89,7 +89,7 @@ pub use settings::{
 pub use solver::Solver;
 pub use solution::{BoundaryMultiplier, ConstraintKind, ConstraintReport, OcpSolution};
 pub use steps::{Chain, ChainOptions, StepRecord};
-pub use warm::{solve_ocp_from, GuessError, GuessStage, OcpGuess, WarmPath, WarmStartReport};
+pub use warm::{guess_is_used, solve_ocp_from, GuessError, GuessStage, OcpGuess, WarmPath, WarmStartReport};
 
 use conditions::derive_conditions;
 use normal::NormalOcp;

@@ -85,7 +85,7 @@ pub enum GuessError {
         previous: f64,
     },
     /// A state of the problem without a column.
-    #[error("{origin}: no column for the state `{state}` (the guess has: {columns})")]
+    #[error("{origin}: the guess gives no values for the state `{state}` (every state needs a column or formula; the guess has: {columns})")]
     MissingState {
         /// The source (with `:line` for a file's row).
         origin: String,
@@ -413,11 +413,7 @@ pub fn solve_ocp_from(
     let _stale = crate::expr::take_range_error();
     let with_costates = guess.has_costates(ocp);
     let report = |path: WarmPath| WarmStartReport { source: guess.source.clone(), with_costates, path, stage: None };
-    // A relaxed end only helps the straight-line start, so the stated problem is the target;
-    // an `abs(u)` split changes the controls the law solves for (and is regularized).
-    let rewritten = super::rewrites::prepare(ocp, schedule);
-    let split = rewritten.as_ref().is_some_and(|p| p.rewrites.iter().any(|r| matches!(r, crate::ocp::PlainRewrite::AbsSplit { .. })));
-    if split || (rewritten.is_some() && regularized_plan(ocp, schedule)) {
+    if !guess_is_used(ocp, schedule) {
         let mut run = solve_ocp(ocp, settings, schedule, observer)?;
         run.warm_start = Some(report(WarmPath::NotUsed));
         return Ok(run);
@@ -483,6 +479,17 @@ fn one_solve_run(status: RunStatus, steps: Vec<HomotopyStep>, sol: OcpSolution, 
         retried: Vec::new(),
         warm_start: Some(warm),
     }
+}
+
+/// Whether [`solve_ocp_from`] uses a guess for `ocp`: not where the solver splits `abs(u)`
+/// (the law then solves for other controls) or both rewrites and regularizes the problem.
+/// A relaxed end alone only helps the straight-line start, so the stated problem stays the
+/// target there.
+#[must_use]
+pub fn guess_is_used(ocp: &Ocp, schedule: &ScheduleChoice) -> bool {
+    let Some(rewritten) = super::rewrites::prepare(ocp, schedule) else { return true };
+    let split = rewritten.rewrites.iter().any(|r| matches!(r, crate::ocp::PlainRewrite::AbsSplit { .. }));
+    !split && !regularized_plan(ocp, schedule)
 }
 
 /// Whether the solver's designed continuation regularizes the problem (its final weight is

@@ -186,12 +186,13 @@ pub(crate) fn convert(r: &mut Reader<'_>, raw: &RawOcpFile) -> Option<Ocp> {
             (None, lo, hi) if lo.is_some() || hi.is_some() => {
                 lo.iter().map(|f| (Relation::AtLeast, f)).chain(hi.iter().map(|f| (Relation::AtMost, f))).collect()
             }
-            _ => {
-                r.error(
-                    Diagnostic::new(format!("{what} needs either `value` (int = value) or `lower` and/or `upper` (int >= lower, int <= upper)"))
-                        .at(whole, "here")
-                        .help("e.g. `value = 2.0`, `upper = 10.0`, or `lower = 1.0, upper = 2.0`"),
-                );
+            (value, _, _) => {
+                let msg = if value.is_some() {
+                    format!("{what} has `value` and a bound: give either `value` (int = value) or `lower` and/or `upper`, not both")
+                } else {
+                    format!("{what} needs either `value` (int = value) or `lower` and/or `upper` (int >= lower, int <= upper)")
+                };
+                r.error(Diagnostic::new(msg).at(whole, "here").help("e.g. `value = 2.0`, `upper = 10.0`, or `lower = 1.0, upper = 2.0`"));
                 continue;
             }
         };
@@ -201,13 +202,24 @@ pub(crate) fn convert(r: &mut Reader<'_>, raw: &RawOcpFile) -> Option<Ocp> {
             continue;
         };
         let count = sides.len();
+        let mut bounds = Vec::new();
         for (j, (relation, f)) in sides.into_iter().enumerate() {
             if j > 0 {
                 copy_location(r, &item, &Item::IntegralConstraint(k + j));
             }
             let side = side_name(&name, j, count);
             if let Some(v) = r.formula(f, &Item::IntegralValue(k + j), &format!("the bound of {what}")) {
+                let constants = &r.constants;
+                bounds.push((f.span(), v.eval(&|n: &str| constants.get(n).copied().or((n == HOMOTOPY).then_some(1.0))).ok()));
                 b.integral_relation(&side, k_e.clone(), relation, v);
+            }
+        }
+        if let [(_, Some(lo)), (span, Some(hi))] = &bounds[..] {
+            if lo > hi {
+                r.error(
+                    Diagnostic::new(format!("{what} has `lower` = {lo} above `upper` = {hi}: no integral satisfies both"))
+                        .at(span.clone(), "upper bound"),
+                );
             }
         }
         k += count;
@@ -716,7 +728,17 @@ fn tables(r: &mut Reader<'_>, raw: &RawOcpFile) {
             Ok(table) => {
                 r.tables.insert(name.clone(), std::sync::Arc::new(table));
             }
-            Err(e) => r.error(Diagnostic::new(format!("[tables] {e}")).at(t.span(), "in this table")),
+            Err(e) => {
+                r.error(Diagnostic::new(format!("[tables] {e}")).at(t.span(), "in this table"));
+                // Its name stays declared, so its calls are not reported again as unknown.
+                let placeholder = match raw_t.z {
+                    None => crate::expr::Table::one(name, vec![0.0, 1.0], vec![0.0, 0.0]),
+                    Some(_) => crate::expr::Table::two(name, vec![0.0, 1.0], vec![0.0, 1.0], vec![vec![0.0; 2]; 2]),
+                };
+                if let Ok(p) = placeholder {
+                    r.tables.insert(name.clone(), std::sync::Arc::new(p));
+                }
+            }
         }
     }
 }

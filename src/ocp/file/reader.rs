@@ -341,7 +341,7 @@ impl<'a> Reader<'a> {
     /// [`Reader::inequality`]; two-sided gives [lower, upper]), as `psi` with its kind.
     pub fn boundary_relation(&mut self, f: &Spanned<Formula>, item: &Item, what: &str) -> Option<Vec<(Expr, BoundaryKind)>> {
         let is_inequality = match f.get_ref() {
-            Formula::Text(s) => Self::relations(s).iter().any(|(_, op)| matches!(op, RelOp::Le | RelOp::Ge)),
+            Formula::Text(s) => Self::relations(s).iter().any(|(_, op)| matches!(op, RelOp::Le | RelOp::Ge | RelOp::Strict)),
             Formula::Number(_) => false,
         };
         if is_inequality {
