@@ -175,3 +175,54 @@ fn an_integral_needs_one_kind_of_bound_and_a_condition_one_formula() {
     let err = parse_problem("strict.toml", &strict).unwrap_err().to_string();
     assert!(err.contains("`reach` must be an inequality with `<=` or `>=`"), "{err}");
 }
+
+/// `min int_0^1 (x - sin 2 pi t)^2 + u^2 dt`, `x' = u`, both ends free, with `BC`.
+fn tracking(bc: &str) -> Ocp {
+    let text = format!(
+        "[ocp]\nname = \"tracking\"\nt0 = 0.0\ntf = 1.0\n[states]\nx = {{}}\n[controls]\nu = {{}}\n[dynamics]\nx = \"u\"\n\
+         [cost]\nrunning = \"(x - sin(2*pi*t))^2 + u^2\"\n[[boundary_condition]]\nname = \"link\"\n{bc}\n"
+    );
+    match parse_problem("tracking.toml", &text) {
+        Ok(Problem::Ocp(o)) => *o,
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn a_periodic_condition_links_both_ends_with_one_multiplier() {
+    // x'' = x - sin(2 pi t) with x(0) = x(1) and lambda(0) = lambda(1) (both = nu): the
+    // periodic solution x = A sin(2 pi t), A = 1/(1 + 4 pi^2), J = 2 pi^2 A.
+    let run = solve(&tracking("equation = \"x_f = x_0\""));
+    let sol = run.optimum().expect("certified");
+    let a = 1.0 / (1.0 + 4.0 * std::f64::consts::PI.powi(2));
+    let exact = 2.0 * std::f64::consts::PI.powi(2) * a;
+    assert!((sol.cost - exact).abs() < 1e-8, "J = {}, exact {exact}", sol.cost);
+    let (x0, x1) = (sol.states[0][0], sol.states.last().unwrap()[0]);
+    assert!(x0.abs() < 1e-8 && x1.abs() < 1e-8, "x(0) = {x0}, x(1) = {x1}");
+    let (l0, l1) = (sol.costates[0][0], sol.costates.last().unwrap()[0]);
+    assert!((l0 - l1).abs() < 1e-8, "lambda(0) = {l0}, lambda(1) = {l1}");
+}
+
+#[test]
+fn an_inequality_linking_both_ends_is_active_or_inactive() {
+    // min int_0^1 u^2 dt, x' = u, x(0) = 0, x(1) free, x(1) - x(0) >= d: u = max(d, 0),
+    // J = max(d, 0)^2; lambda(1) = nu dpsi/dx_f = -nu and u = -lambda/2, so nu = 2 max(d, 0).
+    let problem = |d: f64| {
+        let text = format!(
+            "[ocp]\nname = \"rise\"\nt0 = 0.0\ntf = 1.0\n[states]\nx = {{ initial = 0.0 }}\n[controls]\nu = {{}}\n\
+             [dynamics]\nx = \"u\"\n[cost]\nrunning = \"u^2\"\n[[boundary_condition]]\nname = \"link\"\n\
+             constraint = \"x_f - x_0 >= {d}\"\n"
+        );
+        match parse_problem("rise.toml", &text) {
+            Ok(Problem::Ocp(o)) => *o,
+            other => panic!("{other:?}"),
+        }
+    };
+    for d in [0.5, -0.5] {
+        let run = solve(&problem(d));
+        let (j, nu) = optimum_and_nu(&run, "link");
+        let active = d.max(0.0);
+        assert!((j - active * active).abs() < 1e-9, "d = {d}: J = {j}");
+        assert!((nu - 2.0 * active).abs() < 1e-8, "d = {d}: nu = {nu}");
+    }
+}

@@ -416,6 +416,18 @@ fn boundary_conditions(
     let psi_a = nu_psi(End::Initial);
     let psi_b = nu_psi(End::Terminal);
     let g_b = &phi + &psi_b; // phi + nu^T psi_f
+    // Conditions linking both ends, in the boundary symbols x_0, x_f: their transversality
+    // terms are d(nu^T psi)/dx_0 at t0 and d(nu^T psi)/dx_f at tf.
+    let psi_ab = nu_psi(End::Both);
+    let sym0: Vec<Expr> = l.x.iter().map(|s| Expr::symbol(&crate::ocp::initial_symbol_name(&sym_name(s)))).collect();
+    let symf: Vec<Expr> = l.x.iter().map(|s| Expr::symbol(&crate::ocp::final_symbol_name(&sym_name(s)))).collect();
+    let at_ab: Vec<(Expr, Expr)> = sym0
+        .iter()
+        .cloned()
+        .zip(ya[..n].iter().cloned())
+        .chain(symf.iter().cloned().zip(yb[..n].iter().cloned()))
+        .chain([(l.t.clone(), Expr::constant(tf))])
+        .collect();
     let mut bcs = Vec::new();
     for (i, st) in ocp.states.iter().enumerate() {
         let name = sym_name(&st.symbol);
@@ -425,7 +437,7 @@ fn boundary_conditions(
                 residual: &ya[i] - v.substitute(&at_a),
             },
             EndCondition::Free => {
-                let d = psi_a.diff(&l.x[i]).substitute(&at_a);
+                let d = psi_a.diff(&l.x[i]).substitute(&at_a) + psi_ab.diff(&sym0[i]).substitute(&at_ab);
                 BoundaryCondition {
                     label: format!("lambda_{name}(t0) = {}", -&d),
                     residual: &ya[n + i] + d,
@@ -438,7 +450,7 @@ fn boundary_conditions(
                 residual: &yb[i] - v.substitute(&at_b),
             },
             EndCondition::Free => {
-                let d = g_b.diff(&l.x[i]).substitute(&at_b);
+                let d = g_b.diff(&l.x[i]).substitute(&at_b) + psi_ab.diff(&symf[i]).substitute(&at_ab);
                 BoundaryCondition {
                     label: format!("lambda_{name}(tf) = {d}"),
                     residual: &yb[n + i] - d,
@@ -446,7 +458,7 @@ fn boundary_conditions(
             }
         });
     }
-    let all_psi_b = psi_a.substitute(&at_a) + g_b.substitute(&at_b);
+    let all_psi_b = psi_a.substitute(&at_a) + g_b.substitute(&at_b) + psi_ab.substitute(&at_ab);
     for bc in &mut bcs {
         bc.residual = cl(bc.residual.clone());
     }
@@ -463,6 +475,7 @@ fn boundary_conditions(
         let sub = match e.at {
             End::Initial => &at_a,
             End::Terminal => &at_b,
+            End::Both => &at_ab,
         };
         let r = cl(e.psi.substitute(sub));
         bcs.push(match e.kind {

@@ -250,22 +250,18 @@ impl NormalOcp {
                 psi = blend(&c, pw.boundary, &psi, bh);
             }
             let uses = |pairs: &[(Expr, Expr)]| pairs.iter().any(|(s, _)| psi.depends_on(s));
+            // One end: its boundary symbols become the plain state symbols; both ends: the
+            // boundary symbols stay (the conditions step tells the ends apart by them).
+            let none: Vec<(Expr, Expr)> = Vec::new();
             let (at, pairs) = match (uses(&init), uses(&fin)) {
-                (true, true) => {
-                    return Err(IndirectError::Invalid {
-                        what: "boundary equation",
-                        name: e.name.clone(),
-                        reason: "it uses states at both ends; only one-end equations are supported"
-                            .into(),
-                    })
-                }
+                (true, true) => (End::Both, &none),
                 (true, false) => (End::Initial, &init),
                 _ => (End::Terminal, &fin),
             };
             let mut sub: Vec<(Expr, Expr)> = pairs.clone();
             sub.push((ocp::initial_time(), Expr::constant(t0)));
             match at {
-                End::Terminal => sub.push((ocp::final_time(), p.time.clone())),
+                End::Terminal | End::Both => sub.push((ocp::final_time(), p.time.clone())),
                 End::Initial => {
                     if let FinalTime::Fixed(tf) = o.horizon.tf {
                         sub.push((ocp::final_time(), Expr::constant(tf)));

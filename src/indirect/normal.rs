@@ -29,6 +29,9 @@ pub enum End {
     Initial,
     /// `tf`.
     Terminal,
+    /// Both ends (a condition linking them, e.g. periodicity `x(tf) = x(t0)`): its `psi`
+    /// keeps the boundary symbols `x_0`, `x_f` of [`crate::ocp::initial_symbol_name`].
+    Both,
 }
 
 /// A state variable with its boundary values.
@@ -169,7 +172,8 @@ pub struct BoundaryEquation {
     pub name: String,
     /// Which end the states refer to.
     pub at: End,
-    /// `psi`, in the state symbols (meaning their values at `at`), parameters, constants.
+    /// `psi`, in the state symbols (meaning their values at `at`; at [`End::Both`] the
+    /// boundary symbols `x_0`, `x_f`), parameters, constants.
     pub psi: Expr,
     /// `psi = 0` or `psi <= 0`.
     pub kind: BoundaryKind,

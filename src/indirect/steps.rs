@@ -94,7 +94,22 @@ pub(crate) fn validate(ocp: &NormalOcp) -> Result<(), IndirectError> {
         check(format!("integral constraint `{}`", k.name), &k.k)?;
     }
     for b in &ocp.boundary_equations {
-        check(format!("boundary equation `{}`", b.name), &b.psi)?;
+        let place = format!("boundary equation `{}`", b.name);
+        if b.at == End::Both {
+            // The boundary symbols of the states stand for their end values there.
+            let ends: Vec<(Expr, Expr)> = ocp
+                .states
+                .iter()
+                .flat_map(|s| {
+                    let n = sym_name(&s.symbol);
+                    [crate::ocp::initial_symbol_name(&n), crate::ocp::final_symbol_name(&n)]
+                        .map(|e| (Expr::symbol(&e), s.symbol.clone()))
+                })
+                .collect();
+            check(place, &b.psi.substitute(&ends))?;
+        } else {
+            check(place, &b.psi)?;
+        }
     }
     // Control bounds at the constants' values and c = 1 (a continuation moves them later).
     let value = |name: &str| {
@@ -320,7 +335,7 @@ pub(crate) fn scale_time(ocp: &NormalOcp) -> (NormalOcp, Vec<StepRecord>) {
     for b in &mut out.boundary_equations {
         b.psi = b.psi.substitute(match b.at {
             End::Initial => &at_start,
-            End::Terminal => &at_end,
+            End::Terminal | End::Both => &at_end,
         });
     }
     out.horizon = Horizon::Fixed { t0: 0.0, tf: 1.0 };
