@@ -18,25 +18,19 @@ pub const DIRECT_START_INTERVALS: usize = 50;
 /// parameters, and its final time (the last point).
 #[must_use]
 pub fn guess_from_direct(ocp: &Ocp, d: &DirectSolution, source: &str) -> OcpGuess {
-    let mut columns = Vec::new();
-    for (i, s) in ocp.states.iter().enumerate() {
-        columns.push((s.name.clone(), d.states.iter().map(|x| x[i]).collect()));
-    }
-    if d.costates.iter().all(|l| l.len() == ocp.states.len()) && !d.costates.is_empty() {
-        for (i, s) in ocp.states.iter().enumerate() {
-            columns.push((format!("lambda_{}", s.name), d.costates.iter().map(|l| l[i]).collect()));
-        }
-    }
-    for (j, u) in ocp.controls.iter().enumerate() {
-        columns.push((u.name.clone(), d.controls.iter().map(|c| c[j]).collect()));
-    }
-    OcpGuess {
+    let mut guess = OcpGuess {
         t: d.t.clone(),
-        columns,
+        columns: Vec::new(),
         parameters: ocp.parameters.iter().map(|p| p.name.clone()).zip(d.parameters.iter().copied()).collect(),
         boundary_multipliers: Vec::new(),
         source: source.to_owned(),
+    };
+    guess.add_columns(ocp.states.iter().map(|s| s.name.clone()), &d.states);
+    if d.costates.iter().all(|l| l.len() == ocp.states.len()) && !d.costates.is_empty() {
+        guess.add_columns(ocp.states.iter().map(|s| format!("lambda_{}", s.name)), &d.costates);
     }
+    guess.add_columns(ocp.controls.iter().map(|u| u.name.clone()), &d.controls);
+    guess
 }
 
 /// Errors of [`solve_from_direct`].

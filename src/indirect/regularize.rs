@@ -342,26 +342,31 @@ pub(crate) fn solve_designed_from(
         // With a guess: the real problem (constraints as stated) at a small first weight,
         // from it; on success the first solve and the constraint phase are done.
         let mut at_target = false;
-        for (g, eps) in guess.filter(|_| regularized).into_iter().flat_map(|g| EPS_GUESS.map(|e| (g, e))) {
-            run.rebuild(&base, Some((&weight, eps)))?;
+        if let Some(g) = guess.filter(|_| regularized) {
+            // One compiled model and one first iterate for every weight tried (each stage
+            // sets its weight).
+            run.rebuild(&base, None)?;
             run.ind.set_c(1.0);
-            let what = format!("{} (the real problem{})", g.source, at_eps(true, eps));
-            let Ok(start) = run.ind.guess_from(g) else { break };
-            let stage = Stage {
-                parameter: ContinuationParameter::Constant(weight.clone()),
-                path: StagePath::Values(vec![eps]),
-            };
-            let out = run.run(vec![stage], Some(start))?;
-            first_solve.push(FirstSolveAttempt { start: what, failed: out.as_ref().err().and_then(Stopped::bvp_status) });
-            if out.is_ok() {
-                at_target = true;
-                eps_start = eps;
-                break;
+            if let Ok(start) = run.ind.guess_from(g) {
+                for eps in EPS_GUESS {
+                    let stage = Stage {
+                        parameter: ContinuationParameter::Constant(weight.clone()),
+                        path: StagePath::Values(vec![eps]),
+                    };
+                    let out = run.run(vec![stage], Some(start.clone()))?;
+                    let start = format!("{} (the real problem{})", g.source, at_eps(true, eps));
+                    first_solve.push(FirstSolveAttempt { start, failed: out.as_ref().err().and_then(Stopped::bvp_status) });
+                    if out.is_ok() {
+                        at_target = true;
+                        eps_start = eps;
+                        break;
+                    }
+                }
             }
-        }
-        if guess.is_some() && regularized && !at_target {
-            run.rebuild(&first_model, None)?;
-            run.last = None;
+            if !at_target {
+                run.rebuild(&first_model, None)?;
+                run.last = None;
+            }
         }
         if !at_target {
             // Phase 1: the first solve.

@@ -113,22 +113,24 @@ impl OcpGuess {
     /// and boundary multipliers.
     #[must_use]
     pub fn from_solution(sol: &OcpSolution, source: &str) -> Self {
-        let mut columns = Vec::new();
-        for (i, name) in sol.state_names.iter().enumerate() {
-            columns.push((name.clone(), sol.states.iter().map(|x| x[i]).collect()));
-        }
-        for (i, name) in sol.state_names.iter().enumerate() {
-            columns.push((format!("lambda_{name}"), sol.costates.iter().map(|l| l[i]).collect()));
-        }
-        for (j, name) in sol.control_names.iter().enumerate() {
-            columns.push((name.clone(), sol.controls.iter().map(|u| u[j]).collect()));
-        }
-        OcpGuess {
+        let mut guess = OcpGuess {
             t: sol.t.clone(),
-            columns,
+            columns: Vec::new(),
             parameters: sol.param_names.iter().cloned().zip(sol.parameters.iter().copied()).collect(),
             boundary_multipliers: sol.boundary_multipliers.iter().map(|m| (m.name.clone(), m.value)).collect(),
             source: source.to_owned(),
+        };
+        guess.add_columns(sol.state_names.iter().cloned(), &sol.states);
+        guess.add_columns(sol.state_names.iter().map(|n| format!("lambda_{n}")), &sol.costates);
+        guess.add_columns(sol.control_names.iter().cloned(), &sol.controls);
+        guess
+    }
+
+    /// Adds one column per name from point-major rows: `rows[k][i]` is the `i`-th named
+    /// column at the `k`-th time.
+    pub fn add_columns(&mut self, names: impl IntoIterator<Item = String>, rows: &[Vec<f64>]) {
+        for (i, name) in names.into_iter().enumerate() {
+            self.columns.push((name, rows.iter().map(|r| r[i]).collect()));
         }
     }
 
