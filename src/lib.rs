@@ -82,6 +82,7 @@ pub mod indirect;
 pub mod ocp;
 pub mod problem_file;
 pub mod report;
+pub mod sweep;
 #[doc(hidden)]
 pub mod test_models;
 

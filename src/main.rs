@@ -6,6 +6,8 @@
 //! pontryagin bvp FILE [--out DIR]          solve a plain BVP file (bvp4c replacement)
 //! pontryagin solve FILE [--out DIR] [--quiet] [--json] [--schedule NAME]
 //!                                          zero guess -> homotopy -> optimal solution
+//! pontryagin sweep FILE --vary NAME=start:stop:count... [--workers N] [--out DIR]
+//!                                          a family of problems, in parallel, warm-started
 //! pontryagin derive FILE [--latex]         print the derived necessary conditions
 //! pontryagin verify FILE [--out DIR] [--nodes N] [--scheme S]
 //!                                          indirect vs direct (NLP) solution
@@ -88,6 +90,38 @@ enum Command {
         /// continuation, then, where IPOPT is built in and it failed, the direct start.
         #[arg(long, value_enum, conflicts_with = "guess")]
         init: Option<cli::solve::InitArg>,
+        #[command(flatten)]
+        solver: cli::SolverArgs,
+    },
+    /// Solve a family of OCPs that differ in constants or fixed boundary values, in
+    /// parallel, each point from its solved neighbour; write sweep.csv, sweep.json,
+    /// points/ and sweep.svg.
+    Sweep {
+        /// The OCP file (TOML with an [ocp] table).
+        file: PathBuf,
+        /// An axis: `NAME=start:stop:count` (evenly spaced, both ends included) or
+        /// `NAME=v1,v2,...`; NAME is a constant of the file, `x_0` / `x_f` of a state with a
+        /// fixed end, or a fixed `tf`. Several --vary make a grid of every combination.
+        #[arg(long, required = true, allow_hyphen_values = true)]
+        vary: Vec<String>,
+        /// Worker threads [default: 0, one per core].
+        #[arg(long, default_value_t = 0)]
+        workers: usize,
+        /// Solve every point from the problem's own start instead of its solved neighbour.
+        #[arg(long)]
+        cold: bool,
+        /// Output directory [default: out/<file stem>_sweep].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// No progress bar; print nothing when every point converged.
+        #[arg(long)]
+        quiet: bool,
+        /// Print sweep.json to stdout.
+        #[arg(long)]
+        json: bool,
+        /// Homotopy schedule of each point's own start [default: the problem's first].
+        #[arg(long)]
+        schedule: Option<String>,
         #[command(flatten)]
         solver: cli::SolverArgs,
     },
@@ -208,6 +242,9 @@ fn main() -> ExitCode {
         Command::Bvp { file, out, quiet } => cli::bvp::run(&file, out, quiet),
         Command::Solve { file, out, quiet, json, schedule, method, penalty_eps, softness, guess, init, solver } => {
             cli::solve::run(&cli::solve::SolveOptions { file, out, quiet, json, schedule, method, penalty_eps, softness, guess, init, solver })
+        }
+        Command::Sweep { file, vary, workers, cold, out, quiet, json, schedule, solver } => {
+            cli::sweep::run(&cli::sweep::SweepOptions { file, vary, workers, cold, out, quiet, json, schedule, solver })
         }
         Command::Derive { file, latex, homotopy } => cli::derive::run(&file, latex, homotopy),
         Command::Verify { file, out, nodes, scheme, schedule, quiet, json, solver } => {

@@ -30,6 +30,8 @@ const LAYERS: &[(&str, Knows)] = &[
     ("indirect", Knows::Before),
     // direct: direct transcription of the same Ocp + IPOPT (verification)
     ("direct", Knows::Before),
+    // sweep: families of problems solved in parallel, each from its neighbour's solution
+    ("sweep", Knows::Before),
     // test_models: the paper's problems as values, for tests (#[doc(hidden)])
     ("test_models", Knows::Before),
     // report: output records, CSV/JSON writers, SVG plots

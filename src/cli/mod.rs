@@ -9,6 +9,7 @@ pub mod outdir;
 pub mod plot;
 pub mod solve;
 pub mod stream;
+pub mod sweep;
 pub mod verify;
 
 use std::path::{Path, PathBuf};

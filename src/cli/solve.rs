@@ -64,14 +64,14 @@ pub enum InitArg {
 
 /// Set by the SIGINT / SIGTERM handler: the continuation stops before its next step and
 /// the last converged solution is written with status `interrupted`.
-static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+pub(crate) static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
 /// Exit status of an interrupted run (128 + SIGINT, the shell's convention).
-const EXIT_INTERRUPTED: u8 = 130;
+pub(crate) const EXIT_INTERRUPTED: u8 = 130;
 
 /// Installs the handler once: the first signal asks the continuation to stop, a second one
 /// ends the process at once.
-fn install_interrupt_handler() {
+pub(crate) fn install_interrupt_handler() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         // If a handler cannot be installed (one exists already), signals keep their default.

@@ -16,9 +16,10 @@
 //! (natural ends). A point outside `[x_0, x_n]` evaluates to NaN and is recorded
 //! ([`take_range_error`]), so that a solve names the table, the argument and the range.
 
+use std::cell::RefCell;
 use std::fmt;
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 /// Relative slack of the range test (rounding at the ends of the data).
 const RANGE_SLACK: f64 = 1e-12;
@@ -79,18 +80,25 @@ impl fmt::Display for TableRangeError {
 }
 
 static NEXT_TABLE: AtomicU64 = AtomicU64::new(1);
-static RANGE_ERROR: Mutex<Option<TableRangeError>> = Mutex::new(None);
+thread_local! {
+    // Per thread: a solve runs on one thread, and solves on other threads (a sweep) must
+    // not see each other's out-of-range calls.
+    static RANGE_ERROR: RefCell<Option<TableRangeError>> = const { RefCell::new(None) };
+}
 
-/// The first out-of-range evaluation since the last call, if any (and clears it).
+/// The first out-of-range evaluation on this thread since the last call, if any (and
+/// clears it).
 pub fn take_range_error() -> Option<TableRangeError> {
-    RANGE_ERROR.lock().unwrap_or_else(std::sync::PoisonError::into_inner).take()
+    RANGE_ERROR.with(|slot| slot.borrow_mut().take())
 }
 
 fn record(table: &str, argument: usize, value: f64, range: (f64, f64)) {
-    let mut slot = RANGE_ERROR.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
-    if slot.is_none() {
-        *slot = Some(TableRangeError { table: table.to_owned(), argument, value, range });
-    }
+    RANGE_ERROR.with(|slot| {
+        let mut slot = slot.borrow_mut();
+        if slot.is_none() {
+            *slot = Some(TableRangeError { table: table.to_owned(), argument, value, range });
+        }
+    });
 }
 
 /// Checks knots: at least 2, finite, strictly increasing.

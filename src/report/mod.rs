@@ -10,6 +10,7 @@ mod json;
 pub mod overlay;
 pub mod plot;
 pub mod solve;
+pub mod sweep;
 pub mod verify;
 
 pub use csv::Table;
