@@ -303,18 +303,9 @@ fn point_values(axes: &[SweepAxis], mut index: usize) -> Vec<f64> {
     v
 }
 
-/// Solves every point of the grid `axes` over `ocp` (see the module docs). Errors only for
-/// a bad set-up (no axis, an empty or non-finite axis, a name the problem does not have, a
-/// name twice, a worker pool that cannot start); each point's own failure is recorded in it.
-pub fn sweep(
-    ocp: &Ocp,
-    settings: &SolveSettings,
-    schedule: &ScheduleChoice,
-    axes: &[SweepAxis],
-    options: &SweepOptions,
-    observer: Option<&dyn SweepObserver>,
-) -> Result<Sweep, SweepError> {
-    let start = Instant::now();
+/// Resolves the axes' names (see [`target`]) after checking the values: at least one
+/// axis, each with finite values, no name twice.
+fn targets(ocp: &Ocp, axes: &[SweepAxis]) -> Result<Vec<SweepTarget>, SweepError> {
     if axes.is_empty() {
         return Err(SweepError::Values("a sweep needs at least one axis".into()));
     }
@@ -331,21 +322,37 @@ pub fn sweep(
         }
         targets.push(target(ocp, &a.name)?);
     }
+    Ok(targets)
+}
+
+/// Solves every point of the grid `axes` over `ocp` (see the module docs). Errors only for
+/// a bad set-up (no axis, an empty or non-finite axis, a name the problem does not have, a
+/// name twice, a worker pool that cannot start); each point's own failure is recorded in it.
+pub fn sweep(
+    ocp: &Ocp,
+    settings: &SolveSettings,
+    schedule: &ScheduleChoice,
+    axes: &[SweepAxis],
+    options: &SweepOptions,
+    observer: Option<&dyn SweepObserver>,
+) -> Result<Sweep, SweepError> {
+    let start = Instant::now();
+    let targets = targets(ocp, axes)?;
     let sizes: Vec<usize> = axes.iter().map(|a| a.values.len()).collect();
-    let order = snake_order(&sizes);
+    let order: Vec<IndexedPoint> = snake_order(&sizes).into_iter().map(|i| (i, point_values(axes, i))).collect();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(options.workers)
         .build()
         .map_err(|e| SweepError::Values(format!("cannot start the worker threads: {e}")))?;
     let workers = pool.current_num_threads().min(order.len()).max(1);
     let chunk = order.len().div_ceil(workers);
-    let chunks: Vec<(usize, &[usize])> = order.chunks(chunk).enumerate().collect();
+    let chunks: Vec<(usize, &[IndexedPoint])> = order.chunks(chunk).enumerate().collect();
     let solved: Vec<Vec<SweepPoint>> = pool.install(|| {
         chunks
             .par_iter()
-            .map(|&(worker, indices)| {
-                let ctx = Chunk { ocp, settings, schedule, axes, targets: &targets, warm: options.warm_start, observer, worker };
-                ctx.solve(indices)
+            .map(|&(worker, points)| {
+                let ctx = Chunk { ocp, settings, schedule, targets: &targets, warm: options.warm_start, observer, worker };
+                ctx.solve(points)
             })
             .collect()
     });
@@ -354,12 +361,39 @@ pub fn sweep(
     Ok(Sweep { axes: axes.to_vec(), points, workers: chunks.len(), wall_time_s: start.elapsed().as_secs_f64() })
 }
 
+/// One worker's share of a sweep, on the calling thread: `points` (grid index and values,
+/// one value per name of `names`) in the order given, each from the last solution this
+/// call converged (with `warm_start`). The building block of a sweep spread over several
+/// processes or machines (the Python package's Dask recipe): each gets a contiguous run of
+/// [`snake_order`]. Errors as [`sweep`]'s, and for a point without one value per name.
+#[allow(clippy::too_many_arguments)] // the settings of `sweep`, with the points instead of the grid
+pub fn solve_points(
+    ocp: &Ocp,
+    settings: &SolveSettings,
+    schedule: &ScheduleChoice,
+    names: &[String],
+    points: &[(usize, Vec<f64>)],
+    warm_start: bool,
+    worker: usize,
+    observer: Option<&dyn SweepObserver>,
+) -> Result<Vec<SweepPoint>, SweepError> {
+    let axes: Vec<SweepAxis> = names.iter().enumerate().map(|(i, n)| SweepAxis { name: n.clone(), values: points.iter().map(|p| p.1.get(i).copied().unwrap_or(0.0)).collect() }).collect();
+    if let Some((index, v)) = points.iter().find(|p| p.1.len() != names.len()) {
+        return Err(SweepError::Values(format!("point {index} has {} values for {} names", v.len(), names.len())));
+    }
+    let targets = if points.is_empty() { names.iter().map(|n| target(ocp, n)).collect::<Result<Vec<_>, _>>()? } else { targets(ocp, &axes)? };
+    let ctx = Chunk { ocp, settings, schedule, targets: &targets, warm: warm_start, observer, worker };
+    Ok(ctx.solve(points))
+}
+
+/// A point to solve: its grid index and its value on each axis.
+type IndexedPoint = (usize, Vec<f64>);
+
 /// What a worker needs to solve its chunk.
 struct Chunk<'a> {
     ocp: &'a Ocp,
     settings: &'a SolveSettings,
     schedule: &'a ScheduleChoice,
-    axes: &'a [SweepAxis],
     targets: &'a [SweepTarget],
     warm: bool,
     observer: Option<&'a dyn SweepObserver>,
@@ -367,12 +401,12 @@ struct Chunk<'a> {
 }
 
 impl Chunk<'_> {
-    /// Solves `indices` in order, each from the last converged solution of the chunk.
-    fn solve(&self, indices: &[usize]) -> Vec<SweepPoint> {
+    /// Solves `points` in order, each from the last converged solution of the chunk.
+    fn solve(&self, points: &[IndexedPoint]) -> Vec<SweepPoint> {
         let mut last: Option<(usize, OcpGuess)> = None;
-        let mut out = Vec::with_capacity(indices.len());
-        for &index in indices {
-            let values = point_values(self.axes, index);
+        let mut out = Vec::with_capacity(points.len());
+        for (index, values) in points {
+            let (index, values) = (*index, values.clone());
             if self.observer.is_some_and(|o| o.interrupted()) {
                 out.push(SweepPoint { index, values, outcome: PointOutcome::Skipped, warm_from: None, worker: self.worker, wall_time_s: 0.0 });
                 continue;

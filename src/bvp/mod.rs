@@ -46,6 +46,7 @@ mod observer;
 mod problem;
 mod settings;
 mod solution;
+pub(crate) use solution::hermite_weights;
 mod solver;
 
 pub use error::BvpSetupError;

@@ -69,6 +69,11 @@ pub struct OcpSolution {
     pub controls: Vec<Vec<f64>>,
     /// `costates[k][i]` (physical time: the same as in scaled time).
     pub costates: Vec<Vec<f64>>,
+    /// `rates[k]`: the derivatives in physical time of the states, then of the costates, at
+    /// node `k`, as the collocation's continuous extension has them (the BVP's `y'` over
+    /// the time scale `T`). With `states` and `costates` they define the dense output
+    /// [`OcpSolution::eval`].
+    pub rates: Vec<Vec<f64>>,
     /// `multipliers[k][j]` in physical time (`mu / T` under time scaling).
     pub multipliers: Vec<Vec<f64>>,
     /// `H(t)` in physical time.
@@ -161,6 +166,52 @@ impl OcpSolution {
         } else {
             1.0
         }
+    }
+
+    /// The dense output at physical time `t`: the states, then the costates, by the cubic
+    /// Hermite interpolant through the node values and [`OcpSolution::rates`] (the
+    /// collocation's own continuous extension, C1 between jumps). At a repeated node (an
+    /// interface of a multi-region mesh) the right side's cubic is used; outside
+    /// `[t0, tf]` the end cubic is extrapolated. `None` with fewer than two nodes or
+    /// without rates.
+    #[must_use]
+    pub fn eval(&self, t: f64) -> Option<Vec<f64>> {
+        let k = self.interval(t)?;
+        let (a, b) = (self.t[k], self.t[k + 1]);
+        let h = b - a;
+        let w = crate::bvp::hermite_weights((t - a) / h, h, false);
+        let (y0, y1) = (self.states[k].iter().chain(&self.costates[k]), self.states[k + 1].iter().chain(&self.costates[k + 1]));
+        let out = y0.zip(y1).zip(self.rates[k].iter().zip(&self.rates[k + 1])).map(|((y0, y1), (f0, f1))| w[0] * y0 + w[1] * f0 + w[2] * y1 + w[3] * f1);
+        Some(out.collect())
+    }
+
+    /// The controls at physical time `t`, linear between nodes (a control may have kinks
+    /// where a bound or constraint becomes active, which a cubic would overshoot); outside
+    /// `[t0, tf]` the end value. `None` with fewer than two nodes.
+    #[must_use]
+    pub fn eval_controls(&self, t: f64) -> Option<Vec<f64>> {
+        let k = self.interval(t)?;
+        let (a, b) = (self.t[k], self.t[k + 1]);
+        let s = ((t - a) / (b - a)).clamp(0.0, 1.0);
+        Some(self.controls[k].iter().zip(&self.controls[k + 1]).map(|(u0, u1)| u0 + s * (u1 - u0)).collect())
+    }
+
+    /// The node interval `[t_k, t_k+1]` of positive length holding `t` (the last one that
+    /// starts at or before `t`; the first or last interval outside the nodes).
+    fn interval(&self, t: f64) -> Option<usize> {
+        let m = self.t.len();
+        if m < 2 || self.rates.len() != m || !t.is_finite() {
+            return None;
+        }
+        let mut k = self.t.partition_point(|&s| s <= t).saturating_sub(1).min(m - 2);
+        // A zero-length interval (a repeated interface node): the next one, else the previous.
+        while k + 2 < m && self.t[k + 1] <= self.t[k] {
+            k += 1;
+        }
+        while k > 0 && self.t[k + 1] <= self.t[k] {
+            k -= 1;
+        }
+        (self.t[k + 1] > self.t[k]).then_some(k)
     }
 
     /// Largest violation over all constraints.
@@ -355,6 +406,7 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
     let mut states = Vec::new();
     let mut controls = Vec::new();
     let mut costates = Vec::new();
+    let mut rates = Vec::new();
     let mut multipliers = Vec::new();
     let mut hamiltonian = Vec::new();
     for k in 0..sol.n_nodes() {
@@ -365,6 +417,8 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
         t.push(if pe.ok { pe.out[0] } else { physical_time(&ind.chain, sol.mesh[k], p) });
         states.push(y[..n_user].to_vec());
         costates.push(y[n..n + n_user].to_vec());
+        let yp = &sol.yp[k * sol.n..(k + 1) * sol.n];
+        rates.push(yp[..n_user].iter().chain(&yp[n..n + n_user]).map(|r| r / big_t).collect());
         controls.push(pe.u.clone());
         multipliers.push(pe.mu.iter().map(|m| m / big_t).collect());
         hamiltonian.push(pe.out[4]);
@@ -546,6 +600,7 @@ pub(crate) fn map_back(ind: &Indirect, sol: &BvpSolution) -> OcpSolution {
         states,
         controls,
         costates,
+        rates,
         multipliers,
         hamiltonian,
         cost,

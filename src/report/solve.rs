@@ -865,7 +865,7 @@ pub fn write_failure_summary(dir: &Path, summary: &FailureSummary) -> Result<Pat
 
 /// Why a run has no solution at all: the stage, value and BVP status of the failed step,
 /// with where (t and the variable) for a non-finite value.
-pub(crate) fn no_solution_reason(status: &RunStatus, ocp: &Ocp) -> String {
+pub fn no_solution_reason(status: &RunStatus, ocp: &Ocp) -> String {
     match status {
         RunStatus::Stopped { stage, parameter, failed_at, status, diagnostic, .. } => {
             let mut names: Vec<String> = ocp.states.iter().map(|s| s.name.clone()).collect();
