@@ -16,6 +16,37 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 #[cfg(feature = "plot")]
+/// plotters' SVG backend writes whole units; every figure is drawn at this multiple of its
+/// size and declared at its size with the larger `viewBox`, so that a curve's points sit
+/// within 1/8 pixel of their place instead of 1/2 (smooth curves are not staircases).
+pub(crate) const SUPERSAMPLE: u32 = 4;
+
+#[cfg(feature = "plot")]
+/// A length of the figure in drawing units (pixels times [`SUPERSAMPLE`]).
+pub(crate) const fn px(v: u32) -> u32 {
+    v * SUPERSAMPLE
+}
+
+#[cfg(feature = "plot")]
+/// [`px`] for signed offsets.
+pub(crate) const fn pxi(v: i32) -> i32 {
+    v * SUPERSAMPLE as i32
+}
+
+#[cfg(feature = "plot")]
+/// Rewrites the header of the SVG at `path`, drawn at `size` drawing units, to declare the
+/// size in pixels (`size / SUPERSAMPLE`) and keep the drawing units as its `viewBox`.
+pub(crate) fn declare_pixel_size(path: &Path, size: (u32, u32)) -> std::io::Result<()> {
+    let text = std::fs::read_to_string(path)?;
+    let from = format!("<svg width=\"{}\" height=\"{}\"", size.0, size.1);
+    let to = format!("<svg width=\"{}\" height=\"{}\"", size.0 / SUPERSAMPLE, size.1 / SUPERSAMPLE);
+    if !text.starts_with(&from) {
+        return Err(std::io::Error::other(format!("unexpected SVG header in {}", path.display())));
+    }
+    std::fs::write(path, text.replacen(&from, &to, 1))
+}
+
+#[cfg(feature = "plot")]
 /// Size of one panel in pixels (width, height).
 const PANEL_SIZE: (u32, u32) = (900, 260);
 #[cfg(feature = "plot")]
@@ -153,17 +184,20 @@ pub fn write_panels(path: &Path, title: &str, panels: &[Panel]) -> Result<(), Pl
         return Err(PlotError::Empty { path: shown });
     }
     let n = u32::try_from(panels.len().max(1)).unwrap_or(1);
-    let size = (PANEL_SIZE.0, TITLE_HEIGHT + n * PANEL_SIZE.1);
-    let root = SVGBackend::new(path, size).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| draw_err(&e))?;
-    let (head, body) = root.split_vertically(TITLE_HEIGHT);
-    head.titled(title, ("sans-serif", 22)).map_err(|e| draw_err(&e))?;
-    let areas = body.split_evenly((panels.len().max(1), 1));
-    for (area, panel) in areas.iter().zip(panels) {
-        draw_panel(area, panel, true).map_err(|e| draw_err(&e))?;
+    let size = (px(PANEL_SIZE.0), px(TITLE_HEIGHT + n * PANEL_SIZE.1));
+    {
+        let root = SVGBackend::new(path, size).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| draw_err(&e))?;
+        let (head, body) = root.split_vertically(px(TITLE_HEIGHT));
+        head.titled(title, ("sans-serif", px(22))).map_err(|e| draw_err(&e))?;
+        let areas = body.split_evenly((panels.len().max(1), 1));
+        let legend = shared_legend_width(panels.iter(), px(PANEL_SIZE.0));
+        for (area, panel) in areas.iter().zip(panels) {
+            draw_panel(area, panel, Some(legend)).map_err(|e| draw_err(&e))?;
+        }
+        root.present().map_err(|e| draw_err(&e))?;
     }
-    root.present().map_err(|e| draw_err(&e))?;
-    Ok(())
+    declare_pixel_size(path, size).map_err(|e| draw_err(&e))
 }
 
 #[cfg(feature = "plot")]
@@ -186,64 +220,105 @@ pub fn write_figure(path: &Path, figure: &Figure) -> Result<(), PlotError> {
     let cell = if ncols == 1 { PANEL_SIZE } else { GRID_CELL_SIZE };
     let legend_h = if figure.legend.is_empty() { 0 } else { LEGEND_HEIGHT };
     let to_u32 = |n: usize| u32::try_from(n).unwrap_or(u32::MAX);
-    let size = (cell.0 * to_u32(ncols), TITLE_HEIGHT + legend_h + cell.1 * to_u32(nrows));
-    let root = SVGBackend::new(path, size).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| draw_err(&e))?;
-    let (head, body) = root.split_vertically(TITLE_HEIGHT + legend_h);
-    let (title, legend) = head.split_vertically(TITLE_HEIGHT);
-    title.titled(&figure.title, ("sans-serif", 22)).map_err(|e| draw_err(&e))?;
-    if !figure.legend.is_empty() {
-        let bounds = figure.rows.iter().flatten().any(|p| !p.bounds.is_empty());
-        draw_figure_legend(&legend, &figure.legend, bounds).map_err(|e| draw_err(&e))?;
-    }
-    let areas = body.split_evenly((nrows, ncols));
-    let own_legend = figure.legend.is_empty();
-    for (r, row) in figure.rows.iter().enumerate() {
-        for (c, panel) in row.iter().enumerate() {
-            draw_panel(&areas[r * ncols + c], panel, own_legend).map_err(|e| draw_err(&e))?;
+    let size = (px(cell.0 * to_u32(ncols)), px(TITLE_HEIGHT + legend_h + cell.1 * to_u32(nrows)));
+    {
+        let root = SVGBackend::new(path, size).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| draw_err(&e))?;
+        let (head, body) = root.split_vertically(px(TITLE_HEIGHT + legend_h));
+        let (title, legend) = head.split_vertically(px(TITLE_HEIGHT));
+        title.titled(&figure.title, ("sans-serif", px(22))).map_err(|e| draw_err(&e))?;
+        if !figure.legend.is_empty() {
+            let bounds = figure.rows.iter().flatten().any(|p| !p.bounds.is_empty());
+            let mut entries: Vec<LegendEntry> =
+                figure.legend.iter().enumerate().map(|(k, n)| LegendEntry { sample: Sample::Swatch(palette(k), series_width(k)), label: n.clone() }).collect();
+            if bounds {
+                entries.push(LegendEntry { sample: Sample::Dashed(BOUND_COLOUR), label: "bound".into() });
+            }
+            draw_legend_row(&legend, &entries).map_err(|e| draw_err(&e))?;
         }
+        let areas = body.split_evenly((nrows, ncols));
+        let legend = figure.legend.is_empty().then(|| shared_legend_width(figure.rows.iter().flatten(), px(cell.0)));
+        for (r, row) in figure.rows.iter().enumerate() {
+            for (c, panel) in row.iter().enumerate() {
+                draw_panel(&areas[r * ncols + c], panel, legend).map_err(|e| draw_err(&e))?;
+            }
+        }
+        root.present().map_err(|e| draw_err(&e))?;
     }
-    root.present().map_err(|e| draw_err(&e))?;
+    declare_pixel_size(path, size).map_err(|e| draw_err(&e))
+}
+
+#[cfg(feature = "plot")]
+/// How a legend entry shows its curve.
+enum Sample {
+    /// A filled bar of the curve's colour and width (pixels).
+    Swatch(RGBColor, u32),
+    /// A line of the curve's colour and width (pixels).
+    Line(RGBColor, u32),
+    /// A dashed thin line (a bound).
+    Dashed(RGBColor),
+}
+
+#[cfg(feature = "plot")]
+/// One entry of a legend.
+struct LegendEntry {
+    sample: Sample,
+    label: String,
+}
+
+#[cfg(feature = "plot")]
+/// Approximate width of one character of the 14 px sans-serif legend font, pixels.
+const CHAR_WIDTH: i32 = 8;
+
+#[cfg(feature = "plot")]
+/// Draws the sample of `entry` from `(x, y)` to the right, [`LEGEND_SAMPLE`] long.
+fn draw_sample(area: &Area<'_>, entry: &LegendEntry, (x, y): (i32, i32)) -> Result<(), Box<dyn std::error::Error>> {
+    let end = x + pxi(LEGEND_SAMPLE);
+    match entry.sample {
+        Sample::Swatch(c, w) => {
+            let half = (pxi(i32::try_from(w).unwrap_or(2)) / 2).max(1);
+            area.draw(&Rectangle::new([(x, y - half), (end, y + half)], c.filled()))?;
+        }
+        Sample::Line(c, w) => area.draw(&PathElement::new(vec![(x, y), (end, y)], c.stroke_width(px(w))))?,
+        Sample::Dashed(c) => area.draw(&DashedPathElement::new(vec![(x, y), (end, y)], pxi(6), pxi(4), c.stroke_width(px(1))))?,
+    }
+    area.draw(&Text::new(entry.label.clone(), (end + pxi(6), y - pxi(7)), ("sans-serif", px(14)).into_font().color(&BLACK)))?;
     Ok(())
 }
 
 #[cfg(feature = "plot")]
-/// The legend strip of a figure: a filled swatch and the name of each palette colour, then
-/// a dashed sample for "bound" if `bounds`; centred.
-fn draw_figure_legend(area: &Area<'_>, names: &[String], bounds: bool) -> Result<(), Box<dyn std::error::Error>> {
-    /// Approximate width of one character of the 14 px sans-serif legend font, pixels.
-    const CHAR_WIDTH: i32 = 8;
+/// A legend strip: the entries side by side, centred (a figure's legend under its title).
+fn draw_legend_row(area: &Area<'_>, entries: &[LegendEntry]) -> Result<(), Box<dyn std::error::Error>> {
     const GAP: i32 = 24;
-    let mut entries: Vec<(Option<(RGBColor, i32)>, &str)> = names
-        .iter()
-        .enumerate()
-        .map(|(k, n)| (Some((palette(k), i32::try_from(series_width(k)).unwrap_or(2))), n.as_str()))
-        .collect();
-    if bounds {
-        entries.push((None, "bound"));
-    }
-    let width = |label: &str| LEGEND_SAMPLE + 6 + CHAR_WIDTH * i32::try_from(label.chars().count()).unwrap_or(0);
-    let total: i32 = entries.iter().map(|(_, l)| width(l) + GAP).sum::<i32>() - GAP;
+    let width = |label: &str| pxi(LEGEND_SAMPLE + 6 + CHAR_WIDTH * i32::try_from(label.chars().count()).unwrap_or(0));
+    let total: i32 = entries.iter().map(|e| width(&e.label) + pxi(GAP)).sum::<i32>() - pxi(GAP);
     let (w, h) = area.dim_in_pixel();
-    let mut x = ((i32::try_from(w).unwrap_or(0) - total) / 2).max(8);
+    let mut x = ((i32::try_from(w).unwrap_or(0) - total) / 2).max(pxi(8));
     let y = i32::try_from(h).unwrap_or(0) / 2;
-    for (colour, label) in entries {
-        match colour {
-            Some((c, w)) => {
-                let half = (w / 2).max(1);
-                area.draw(&Rectangle::new([(x, y - half), (x + LEGEND_SAMPLE, y + half)], c.filled()))?;
-            }
-            None => {
-                let style = BOUND_COLOUR.stroke_width(1);
-                area.draw(&DashedPathElement::new(vec![(x, y), (x + LEGEND_SAMPLE, y)], 6, 4, style))?;
-            }
-        }
-        area.draw(&Text::new(
-            label.to_owned(),
-            (x + LEGEND_SAMPLE + 6, y - 7),
-            ("sans-serif", 14).into_font().color(&BLACK),
-        ))?;
-        x += width(label) + GAP;
+    for e in entries {
+        draw_sample(area, e, (x, y))?;
+        x += width(&e.label) + pxi(GAP);
+    }
+    Ok(())
+}
+
+#[cfg(feature = "plot")]
+/// Width of a panel's legend column for `entries`, pixels: the longest label and its
+/// sample, at most 40 % of the panel.
+fn legend_column_width(entries: &[LegendEntry], panel_width: u32) -> u32 {
+    let longest = entries.iter().map(|e| e.label.chars().count()).max().unwrap_or(0);
+    let w = u32::try_from(LEGEND_SAMPLE + 20 + CHAR_WIDTH * i32::try_from(longest).unwrap_or(0)).unwrap_or(0);
+    px(w).min(panel_width * 2 / 5)
+}
+
+#[cfg(feature = "plot")]
+/// A panel's legend: the entries one under another at the top of its own column, beside
+/// the plot (never over the data).
+fn draw_legend_column(area: &Area<'_>, entries: &[LegendEntry]) -> Result<(), Box<dyn std::error::Error>> {
+    let mut y = pxi(40);
+    for e in entries {
+        draw_sample(area, e, (pxi(6), y))?;
+        y += pxi(20);
     }
     Ok(())
 }
@@ -252,64 +327,100 @@ fn draw_figure_legend(area: &Area<'_>, names: &[String], bounds: bool) -> Result
 type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
 
 #[cfg(feature = "plot")]
-/// Draws one panel: grey intermediates first, then bounds, then the final curves; its own
-/// legend (upper right) if `own_legend` and some curve or bound has a label.
-fn draw_panel(area: &Area<'_>, panel: &Panel, own_legend: bool) -> Result<(), Box<dyn std::error::Error>> {
+/// The stroke colour and width (pixels) of each final curve of `panel`, in order, with
+/// `None` for intermediates: [`CurveRole::Series`] by its palette entry, [`CurveRole::Final`]
+/// by its rank among the panel's finals.
+fn final_styles(panel: &Panel) -> Vec<Option<(RGBColor, u32)>> {
+    let mut k_final = 0;
+    panel
+        .curves
+        .iter()
+        .map(|c| match c.role {
+            CurveRole::Intermediate => None,
+            CurveRole::Series(k) => Some((palette(k), series_width(k))),
+            CurveRole::Final => {
+                k_final += 1;
+                Some((palette(k_final - 1), 2))
+            }
+        })
+        .collect()
+}
+
+#[cfg(feature = "plot")]
+/// The legend entries of a panel: its labelled bounds, then its labelled final curves.
+fn legend_entries(panel: &Panel) -> Vec<LegendEntry> {
+    let mut entries: Vec<LegendEntry> = panel
+        .bounds
+        .iter()
+        .filter(|(_, l)| !l.is_empty())
+        .map(|(_, l)| LegendEntry { sample: Sample::Dashed(BOUND_COLOUR), label: l.clone() })
+        .collect();
+    for (curve, style) in panel.curves.iter().zip(final_styles(panel)) {
+        if let (Some((c, w)), false) = (style, curve.label.is_empty()) {
+            entries.push(LegendEntry { sample: Sample::Line(c, w), label: curve.label.clone() });
+        }
+    }
+    entries
+}
+
+#[cfg(feature = "plot")]
+/// The legend column of panels `panels` drawn `width` units wide: the widest any of them
+/// needs (the same for all, so that their plots line up); 0 when none has a legend.
+fn shared_legend_width<'a>(panels: impl Iterator<Item = &'a Panel>, width: u32) -> u32 {
+    panels.map(legend_entries).filter(|e| !e.is_empty()).map(|e| legend_column_width(&e, width)).max().unwrap_or(0)
+}
+
+#[cfg(feature = "plot")]
+/// Draws one panel: grey intermediates first, then bounds, then the final curves; with
+/// `legend_width`, its legend in a column that wide to the right of the plot (never over
+/// the data).
+fn draw_panel(area: &Area<'_>, panel: &Panel, legend_width: Option<u32>) -> Result<(), Box<dyn std::error::Error>> {
     let Some(((x0, x1), (y0, y1))) = data_range(panel) else {
         return Ok(());
     };
-    let mut chart = ChartBuilder::on(area)
-        .margin(12)
-        .caption(&panel.title, ("sans-serif", 16))
-        .x_label_area_size(36)
-        .y_label_area_size(64)
+    let styles = final_styles(panel);
+    let entries = legend_entries(panel);
+    let (plot_area, legend_area) = match legend_width {
+        Some(lw) if lw > 0 => {
+            let (w, _) = area.dim_in_pixel();
+            let (p, l) = area.split_horizontally(w.saturating_sub(lw));
+            (p, Some(l))
+        }
+        _ => (area.clone(), None),
+    };
+    let mut chart = ChartBuilder::on(&plot_area)
+        .margin(px(12))
+        .caption(&panel.title, ("sans-serif", px(16)))
+        .x_label_area_size(px(36))
+        .y_label_area_size(px(64))
         .build_cartesian_2d(x0..x1, y0..y1)?;
     chart
         .configure_mesh()
         .x_desc(panel.x_label.as_str())
         .y_desc(panel.y_label.as_str())
-        .light_line_style(RGBColor(240, 240, 240))
-        .label_style(("sans-serif", 13))
+        .light_line_style(RGBColor(240, 240, 240).stroke_width(px(1)))
+        .bold_line_style(RGBColor(220, 220, 220).stroke_width(px(1)))
+        .axis_style(BLACK.stroke_width(px(1)))
+        .set_all_tick_mark_size(px(5))
+        .label_style(("sans-serif", px(13)))
+        .axis_desc_style(("sans-serif", px(14)))
         .x_label_formatter(&|v| tick_label(*v))
         .y_label_formatter(&|v| tick_label(*v))
         .draw()?;
     for curve in panel.curves.iter().filter(|c| c.role == CurveRole::Intermediate) {
-        chart.draw_series(LineSeries::new(finite_points(curve), INTERMEDIATE_GREY.stroke_width(1)))?;
+        chart.draw_series(LineSeries::new(finite_points(curve), INTERMEDIATE_GREY.stroke_width(px(1))))?;
     }
-    let mut any_label = false;
-    for (value, label) in &panel.bounds {
-        let style = BOUND_COLOUR.stroke_width(1);
-        chart
-            .draw_series(DashedLineSeries::new(vec![(x0, *value), (x1, *value)], 6, 4, style))?
-            .label(label.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
-        any_label |= !label.is_empty();
+    for (value, _) in &panel.bounds {
+        let style = BOUND_COLOUR.stroke_width(px(1));
+        chart.draw_series(DashedLineSeries::new(vec![(x0, *value), (x1, *value)], pxi(6), pxi(4), style))?;
     }
-    let mut k_final = 0;
-    for curve in &panel.curves {
-        let (colour, width) = match curve.role {
-            CurveRole::Intermediate => continue,
-            CurveRole::Series(k) => (palette(k), series_width(k)),
-            CurveRole::Final => {
-                k_final += 1;
-                (palette(k_final - 1), 2)
-            }
-        };
-        let style = colour.stroke_width(width);
-        chart
-            .draw_series(LineSeries::new(finite_points(curve), style))?
-            .label(curve.label.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
-        any_label |= !curve.label.is_empty();
+    for (curve, style) in panel.curves.iter().zip(&styles) {
+        if let Some((colour, width)) = style {
+            chart.draw_series(LineSeries::new(finite_points(curve), colour.stroke_width(px(*width))))?;
+        }
     }
-    if any_label && own_legend {
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(180, 180, 180))
-            .label_font(("sans-serif", 13))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()?;
+    if let Some(l) = legend_area {
+        draw_legend_column(&l, &entries)?;
     }
     Ok(())
 }
@@ -429,6 +540,16 @@ mod tests {
         write_panels(&path, "test", &[panel.clone(), panel]).unwrap();
         let svg = std::fs::read_to_string(&path).unwrap();
         assert!(svg.contains("x2 &lt;= 0.4") || svg.contains("x2 <= 0.4"));
+        // Declared in pixels, drawn in quarter pixels.
+        assert!(svg.starts_with("<svg width=\"900\" height=\"560\" viewBox=\"0 0 3600 2240\""), "{}", &svg[..80]);
+        // The legend sits right of every curve's point (not on the data).
+        let blue = svg.split("<polyline").filter(|l| l.contains("stroke=\"#1F77B4\"")).flat_map(|l| {
+            let pts = l.split("points=\"").nth(1).unwrap().split('"').next().unwrap().to_owned();
+            pts.split_whitespace().map(|p| p.split(',').next().unwrap().parse::<f64>().unwrap()).collect::<Vec<_>>()
+        });
+        let right = blue.fold(0.0f64, f64::max);
+        let label_x: f64 = svg.split("<text x=\"").filter(|t| t.contains("x2 &lt;= 0.4")).map(|t| t.split('"').next().unwrap().parse().unwrap()).next().unwrap();
+        assert!(right > 2000.0 && label_x > right, "legend at x = {label_x}, data up to {right}");
         assert!(svg.contains("rgb(200,200,200)") || svg.contains("#C8C8C8"));
         let empty = Panel::default();
         assert!(matches!(write_panels(&dir.join("e.svg"), "e", &[empty]), Err(PlotError::Empty { .. })));
