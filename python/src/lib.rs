@@ -210,6 +210,23 @@ fn schedule(ocp: &Ocp, name: Option<&str>) -> PyResult<ScheduleChoice> {
     Ok(ScheduleChoice::from_flag(name))
 }
 
+/// What every solve needs from its arguments: the problem, the settings (keywords over the
+/// file's `[solver]`), the schedule, and the file's `[guess]`.
+struct Prepared {
+    ocp: Ocp,
+    settings: SolveSettings,
+    schedule: ScheduleChoice,
+    file_guess: Option<GuessSpec>,
+}
+
+/// Reads the problem and checks the keywords and the schedule against it.
+fn prepare(name: &str, text: &str, format: &str, base: Option<&str>, schedule_name: Option<&str>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Prepared> {
+    let (ocp, file_solver, file_guess) = read_ocp(name, text, format, base)?;
+    let settings = settings(kwargs, &file_solver)?;
+    let schedule = schedule(&ocp, schedule_name)?;
+    Ok(Prepared { ocp, settings, schedule, file_guess })
+}
+
 /// Rows of `rows` as columns: `out[i][k] = rows[k][i]` (the layout of scipy's `y`).
 fn columns(rows: &[Vec<f64>], n: usize) -> Vec<Vec<f64>> {
     (0..n).map(|i| rows.iter().map(|r| r.get(i).copied().unwrap_or(f64::NAN)).collect()).collect()
@@ -293,12 +310,10 @@ fn solve<'py>(
     guess: Option<&Bound<'py, PyAny>>,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (ocp, file_solver, file_guess) = read_ocp(name, text, format, base)?;
+    let Prepared { ocp, settings, schedule, file_guess } = prepare(name, text, format, base, schedule_name, kwargs)?;
     if ocp.state_constraints.iter().any(|s| s.method == pontryagin::StateConstraintMethod::Scop) {
         return Err(ProblemError::new_err(format!("{name}: state constraints with method = \"scop\" are solved by `pontryagin solve` (the CLI); from Python use fda, taylor or penalty")));
     }
-    let settings = settings(kwargs, &file_solver)?;
-    let schedule = schedule(&ocp, schedule_name)?;
     let guess = guess_of(&ocp, guess, file_guess)?;
     let start = std::time::Instant::now();
     let run = py
@@ -442,9 +457,7 @@ fn sweep<'py>(
     schedule_name: Option<&str>,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<(Bound<'py, PyList>, usize, f64)> {
-    let (ocp, file_solver, _) = read_ocp(name, text, format, base)?;
-    let settings = settings(kwargs, &file_solver)?;
-    let schedule = schedule(&ocp, schedule_name)?;
+    let Prepared { ocp, settings, schedule, .. } = prepare(name, text, format, base, schedule_name, kwargs)?;
     let axes: Vec<SweepAxis> = axes.into_iter().map(|(name, values)| SweepAxis { name, values }).collect();
     let options = SweepOptions { workers, warm_start };
     let result = py.detach(|| sweeps::sweep(&ocp, &settings, &schedule, &axes, &options, None)).map_err(problem_err)?;
@@ -475,9 +488,7 @@ fn solve_points<'py>(
     schedule_name: Option<&str>,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyList>> {
-    let (ocp, file_solver, _) = read_ocp(name, text, format, base)?;
-    let settings = settings(kwargs, &file_solver)?;
-    let schedule = schedule(&ocp, schedule_name)?;
+    let Prepared { ocp, settings, schedule, .. } = prepare(name, text, format, base, schedule_name, kwargs)?;
     let solved = py
         .detach(|| sweeps::solve_points(&ocp, &settings, &schedule, &names, &points, warm_start, worker, None))
         .map_err(problem_err)?;
