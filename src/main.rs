@@ -90,6 +90,9 @@ enum Command {
         /// continuation, then, where IPOPT is built in and it failed, the direct start.
         #[arg(long, value_enum, conflicts_with = "guess")]
         init: Option<cli::solve::InitArg>,
+        /// Also write a PNG of each figure, at twice its SVG pixel size.
+        #[arg(long)]
+        png: bool,
         #[command(flatten)]
         solver: cli::SolverArgs,
     },
@@ -122,6 +125,9 @@ enum Command {
         /// Homotopy schedule of each point's own start [default: the problem's first].
         #[arg(long)]
         schedule: Option<String>,
+        /// Also write a PNG of each figure, at twice its SVG pixel size.
+        #[arg(long)]
+        png: bool,
         #[command(flatten)]
         solver: cli::SolverArgs,
     },
@@ -160,6 +166,9 @@ enum Command {
         /// Print verify.json to stdout instead of the table.
         #[arg(long)]
         json: bool,
+        /// Also write a PNG of each figure, at twice its SVG pixel size.
+        #[arg(long)]
+        png: bool,
         #[command(flatten)]
         solver: cli::SolverArgs,
     },
@@ -190,6 +199,9 @@ enum Command {
         /// Uniform mesh intervals of the direct solve.
         #[arg(long, default_value_t = cli::verify::DEFAULT_INTERVALS)]
         nodes: usize,
+        /// Also write a PNG of each figure, at twice its SVG pixel size.
+        #[arg(long)]
+        png: bool,
         #[command(flatten)]
         solver: cli::SolverArgs,
     },
@@ -229,6 +241,9 @@ enum Command {
         /// Output SVG file (`.svg` is appended if missing).
         #[arg(long, default_value = cli::plot::DEFAULT_OUT)]
         out: PathBuf,
+        /// Also write the figure as PNG beside it (FILE.png), at twice its SVG pixel size.
+        #[arg(long)]
+        png: bool,
         /// Print nothing on success.
         #[arg(long)]
         quiet: bool,
@@ -240,20 +255,20 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Check { file } => cli::check::run(&file),
         Command::Bvp { file, out, quiet } => cli::bvp::run(&file, out, quiet),
-        Command::Solve { file, out, quiet, json, schedule, method, penalty_eps, softness, guess, init, solver } => {
-            cli::solve::run(&cli::solve::SolveOptions { file, out, quiet, json, schedule, method, penalty_eps, softness, guess, init, solver })
+        Command::Solve { file, out, quiet, json, schedule, method, penalty_eps, softness, guess, init, png, solver } => {
+            cli::solve::run(&cli::solve::SolveOptions { file, out, quiet, json, schedule, method, penalty_eps, softness, guess, init, png, solver })
         }
-        Command::Sweep { file, vary, workers, cold, out, quiet, json, schedule, solver } => {
-            cli::sweep::run(&cli::sweep::SweepOptions { file, vary, workers, cold, out, quiet, json, schedule, solver })
+        Command::Sweep { file, vary, workers, cold, out, quiet, json, schedule, png, solver } => {
+            cli::sweep::run(&cli::sweep::SweepOptions { file, vary, workers, cold, out, quiet, json, schedule, png, solver })
         }
         Command::Derive { file, latex, homotopy } => cli::derive::run(&file, latex, homotopy),
-        Command::Verify { file, out, nodes, scheme, schedule, quiet, json, solver } => {
-            cli::verify::run(&cli::verify::VerifyOptions { file, out, intervals: nodes, scheme, schedule, quiet, json, solver })
+        Command::Verify { file, out, nodes, scheme, schedule, quiet, json, png, solver } => {
+            cli::verify::run(&cli::verify::VerifyOptions { file, out, intervals: nodes, scheme, schedule, quiet, json, png, solver })
         }
-        Command::Compare { file, methods, out, json, quiet, schedule, eps, nodes, solver } => {
-            cli::compare::run(&cli::compare::CompareOptions { file, methods, out, json, quiet, schedule, eps, intervals: nodes, solver })
+        Command::Compare { file, methods, out, json, quiet, schedule, eps, nodes, png, solver } => {
+            cli::compare::run(&cli::compare::CompareOptions { file, methods, out, json, quiet, schedule, eps, intervals: nodes, png, solver })
         }
-        Command::Plot { files, labels, panels, scale, bounds, split, x, title, out, quiet } => {
+        Command::Plot { files, labels, panels, scale, bounds, split, x, title, out, png, quiet } => {
             cli::plot::run(&cli::plot::PlotOptions {
                 files,
                 labels,
@@ -264,6 +279,7 @@ fn main() -> ExitCode {
                 bounds,
                 title,
                 out: Some(out),
+                png,
                 quiet,
             })
         }

@@ -276,3 +276,43 @@ fn out_as_a_folder_gets_the_default_file_name() {
     assert!(!dir.join("existing.svg").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Width and height of a PNG file (its IHDR chunk), after checking its signature.
+fn png_size(path: &Path) -> (u32, u32) {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{}", path.display());
+    let be = |i: usize| u32::from_be_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
+    (be(16), be(20))
+}
+
+/// The size an SVG declares (`<svg width="W" height="H"`).
+fn svg_size(path: &Path) -> (u32, u32) {
+    let svg = std::fs::read_to_string(path).unwrap();
+    let attr = |name: &str| svg.split(&format!("{name}=\"")).nth(1).unwrap().split('"').next().unwrap().parse().unwrap();
+    (attr("width"), attr("height"))
+}
+
+#[test]
+fn png_copies_have_twice_the_declared_size_of_their_svgs() {
+    let dir = out_dir("plot", "png");
+    let a = write(&dir, "a.csv", &table(40, 2.0, 1.0, 0.5, false));
+    let fig = dir.join("fig.svg");
+    let o = run(["plot".as_ref(), a.as_os_str(), "--panels".as_ref(), "q,w".as_ref(), "--out".as_ref(), fig.as_os_str(), "--png".as_ref(), "--quiet".as_ref()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (w, h) = svg_size(&fig);
+    assert_eq!(png_size(&fig.with_extension("png")), (2 * w, 2 * h));
+    // Every figure of `solve` gets its PNG.
+    let out = dir.join("solve");
+    let o = cli_common::subcommand("solve", "one_link.toml", &out, &["--quiet", "--png"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut svgs = 0;
+    for entry in std::fs::read_dir(&out).unwrap() {
+        let p = entry.unwrap().path();
+        if p.extension().is_some_and(|x| x == "svg") {
+            let (w, h) = svg_size(&p);
+            assert_eq!(png_size(&p.with_extension("png")), (2 * w, 2 * h), "{}", p.display());
+            svgs += 1;
+        }
+    }
+    assert!(svgs >= 4, "{svgs} figures");
+}

@@ -72,6 +72,8 @@ pub struct CompareOptions {
     pub intervals: usize,
     /// The solver flags of the indirect solves (over the file's `[solver]`).
     pub solver: super::SolverArgs,
+    /// Also a PNG of each figure (`--png`).
+    pub png: bool,
 }
 
 /// Runs every method, writes the output folder, prints the table (or the JSON).
@@ -129,7 +131,10 @@ pub fn run(opts: &CompareOptions) -> Result<ExitCode> {
             parameters: s.parameters.clone(),
         })
         .collect();
-    let plots = write_compare_plots(&out, &ocp, &trajs, report.final_time())?;
+    let mut plots = write_compare_plots(&out, &ocp, &trajs, report.final_time())?;
+    if opts.png {
+        plots.extend(pontryagin::report::png::png_copies(&out)?);
+    }
     let json_path = folder.final_path(&json_path);
     let plots: Vec<_> = plots.iter().map(|p| folder.final_path(p)).collect();
     folder.commit()?;

@@ -29,6 +29,8 @@ pub struct PlotOptions {
     pub title: Option<String>,
     pub out: Option<PathBuf>,
     pub quiet: bool,
+    /// Also a PNG of each figure (`--png`).
+    pub png: bool,
 }
 
 /// The legend names: `labels` if given (one per file), else each file's stem, or its
@@ -132,6 +134,14 @@ pub fn run(opts: &PlotOptions) -> Result<ExitCode> {
             return Err(e.into());
         }
     };
+    if opts.png {
+        let (staged_png, png) = (staged.with_extension("png"), out.with_extension("png"));
+        if let Err(e) = pontryagin::report::png::svg_to_png(&staged, &staged_png) {
+            let _ = std::fs::remove_file(&staged);
+            return Err(e.into());
+        }
+        std::fs::rename(&staged_png, &png).with_context(|| format!("cannot write {}", png.display()))?;
+    }
     std::fs::rename(&staged, &out).with_context(|| format!("cannot write {}", out.display()))?;
     if !opts.quiet {
         let panels: usize = summary.rows.iter().map(Vec::len).sum();

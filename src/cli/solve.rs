@@ -51,6 +51,8 @@ pub struct SolveOptions {
     pub init: Option<InitArg>,
     /// The solver flags (over the file's `[solver]`).
     pub solver: super::SolverArgs,
+    /// Also a PNG of each figure (`--png`).
+    pub png: bool,
 }
 
 /// `--init`: how the indirect solve starts.
@@ -282,6 +284,9 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
             return Err(e);
         }
     };
+    if opts.png {
+        pontryagin::report::png::png_copies(folder.staging())?;
+    }
     folder.commit()?;
     let ok = summary.status == "converged";
     if opts.json {

@@ -35,6 +35,8 @@ pub struct SweepOptions {
     pub json: bool,
     pub schedule: Option<String>,
     pub solver: super::SolverArgs,
+    /// Also a PNG of each figure (`--png`).
+    pub png: bool,
 }
 
 /// The progress bar over the points; stops the sweep on SIGINT / SIGTERM.
@@ -98,6 +100,9 @@ pub fn run(opts: &SweepOptions) -> Result<ExitCode> {
         bar.finish_and_clear();
     }
     let (summary, _paths) = write_sweep_outputs(folder.staging(), &ocp, &result).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
+    if opts.png {
+        pontryagin::report::png::png_copies(folder.staging())?;
+    }
     folder.commit()?;
     let interrupted = summary.rows.iter().any(|r| r.status == "skipped");
     let ok = summary.converged == summary.points;

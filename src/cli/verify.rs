@@ -58,6 +58,8 @@ pub struct VerifyOptions {
     pub json: bool,
     /// The solver flags of the indirect solve (over the file's `[solver]`).
     pub solver: super::SolverArgs,
+    /// Also a PNG of each figure (`--png`).
+    pub png: bool,
 }
 
 /// Runs both methods, writes the output folder, prints the table (or the JSON).
@@ -97,6 +99,9 @@ pub fn run(opts: &VerifyOptions) -> Result<ExitCode> {
     }
     files.extend(write_verify_plots(&out, &ocp, indirect, direct, (curve_t, curve_e))?);
     let json_path = folder.final_path(&json_path);
+    if opts.png {
+        files.extend(pontryagin::report::png::png_copies(&out)?);
+    }
     let files: Vec<PathBuf> = files.iter().map(|p| folder.final_path(p)).collect();
     folder.commit()?;
 

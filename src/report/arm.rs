@@ -14,7 +14,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::plot::PlotError;
+use super::plot::{declare_pixel_size, draw_legend_column, legend_column_width, px, LegendEntry, PlotError, Sample};
 
 /// Size of one panel in pixels (square, so that equal axes need no distortion).
 const PANEL_PIXELS: u32 = 560;
@@ -140,25 +140,44 @@ pub fn write_stroboscope(
         StroboLayout::SideBySide => motions.len(),
         StroboLayout::Overlay => 1,
     };
-    let size = (PANEL_PIXELS * u32::try_from(panels).unwrap_or(1), TITLE_HEIGHT + PANEL_PIXELS);
-    let root = SVGBackend::new(path, size).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| draw_err(&e))?;
-    let (head, body) = root.split_vertically(TITLE_HEIGHT);
-    head.titled(title, ("sans-serif", 22)).map_err(|e| draw_err(&e))?;
-    let areas = body.split_evenly((1, panels));
+    // In quarter pixels (report::plot's SUPERSAMPLE); an overlay's legend in a column
+    // beside the square panel, off the drawing.
+    let entries: Vec<LegendEntry> = match layout {
+        StroboLayout::Overlay if motions.len() > 1 => motions
+            .iter()
+            .enumerate()
+            .filter(|(_, m)| !m.label.is_empty())
+            .map(|(k, m)| LegendEntry { sample: Sample::Line(MOTION_COLOURS[k % MOTION_COLOURS.len()], LEGEND_STROKE), label: m.label.clone() })
+            .collect(),
+        _ => Vec::new(),
+    };
+    let legend_w = if entries.is_empty() { 0 } else { legend_column_width(&entries, px(2 * PANEL_PIXELS)) };
+    let size = (px(PANEL_PIXELS * u32::try_from(panels).unwrap_or(1)) + legend_w, px(TITLE_HEIGHT + PANEL_PIXELS));
     let mut segments = 0;
-    match layout {
-        StroboLayout::SideBySide => {
-            for (k, (area, m)) in areas.iter().zip(motions).enumerate() {
-                segments += draw_panel(area, &m.label, extent, link_lengths, &[(k, m)], instants).map_err(|e| draw_err(&e))?;
+    {
+        let root = SVGBackend::new(path, size).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| draw_err(&e))?;
+        let (head, body) = root.split_vertically(px(TITLE_HEIGHT));
+        head.titled(title, ("sans-serif", px(22))).map_err(|e| draw_err(&e))?;
+        let (body, legend) = body.split_horizontally(size.0 - legend_w);
+        let areas = body.split_evenly((1, panels));
+        match layout {
+            StroboLayout::SideBySide => {
+                for (k, (area, m)) in areas.iter().zip(motions).enumerate() {
+                    segments += draw_panel(area, &m.label, extent, link_lengths, &[(k, m)], instants).map_err(|e| draw_err(&e))?;
+                }
+            }
+            StroboLayout::Overlay => {
+                let all: Vec<(usize, &ArmMotion)> = motions.iter().enumerate().collect();
+                segments += draw_panel(&areas[0], "", extent, link_lengths, &all, instants).map_err(|e| draw_err(&e))?;
             }
         }
-        StroboLayout::Overlay => {
-            let all: Vec<(usize, &ArmMotion)> = motions.iter().enumerate().collect();
-            segments += draw_panel(&areas[0], "", extent, link_lengths, &all, instants).map_err(|e| draw_err(&e))?;
+        if !entries.is_empty() {
+            draw_legend_column(&legend, &entries).map_err(|e| draw_err(&e))?;
         }
+        root.present().map_err(|e| draw_err(&e))?;
     }
-    root.present().map_err(|e| draw_err(&e))?;
+    declare_pixel_size(path, size).map_err(|e| draw_err(&e))?;
     Ok(StroboSummary { segments, instants })
 }
 
@@ -203,10 +222,10 @@ fn draw_panel(
     instants: usize,
 ) -> Result<usize, Box<dyn std::error::Error>> {
     let mut chart = ChartBuilder::on(area)
-        .margin(14)
-        .caption(caption, ("sans-serif", 16))
-        .x_label_area_size(36)
-        .y_label_area_size(52)
+        .margin(px(14))
+        .caption(caption, ("sans-serif", px(16)))
+        .x_label_area_size(px(36))
+        .y_label_area_size(px(52))
         .build_cartesian_2d(x0..x1, y0..y1)?;
     chart
         .configure_mesh()
@@ -214,8 +233,12 @@ fn draw_panel(
         .y_desc("y (m)")
         .x_label_formatter(&|v| tick_label(*v))
         .y_label_formatter(&|v| tick_label(*v))
-        .light_line_style(RGBColor(240, 240, 240))
-        .label_style(("sans-serif", 13))
+        .light_line_style(RGBColor(240, 240, 240).stroke_width(px(1)))
+        .bold_line_style(RGBColor(220, 220, 220).stroke_width(px(1)))
+        .axis_style(BLACK.stroke_width(px(1)))
+        .set_all_tick_mark_size(px(5))
+        .label_style(("sans-serif", px(13)))
+        .axis_desc_style(("sans-serif", px(14)))
         .draw()?;
     let mut segments = 0;
     for &(k, m) in motions {
@@ -223,11 +246,7 @@ fn draw_panel(
         // tip path, from every sample
         let tip: Vec<(f64, f64)> =
             m.angles.iter().filter_map(|a| joint_positions(link_lengths, a).last().copied()).collect();
-        let series = chart.draw_series(LineSeries::new(tip, colour.mix(0.6).stroke_width(TIP_STROKE)))?;
-        if !m.label.is_empty() && motions.len() > 1 {
-            let style = colour.stroke_width(LEGEND_STROKE);
-            series.label(m.label.as_str()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
-        }
+        chart.draw_series(LineSeries::new(tip, colour.mix(0.6).stroke_width(px(TIP_STROKE))))?;
         let times = instants_of(m, instants);
         for (j, s) in times.iter().enumerate() {
             let alpha = FIRST_OPACITY + (1.0 - FIRST_OPACITY) * j as f64 / (instants - 1).max(1) as f64;
@@ -235,24 +254,15 @@ fn draw_panel(
             for w in p.windows(2) {
                 chart.draw_series(std::iter::once(PathElement::new(
                     vec![w[0], w[1]],
-                    colour.mix(alpha).stroke_width(LINK_STROKE),
+                    colour.mix(alpha).stroke_width(px(LINK_STROKE)),
                 )))?;
                 segments += 1;
             }
-            chart.draw_series(p[1..].iter().map(|&q| Circle::new(q, JOINT_RADIUS, colour.mix(alpha).filled())))?;
+            chart.draw_series(p[1..].iter().map(|&q| Circle::new(q, px(JOINT_RADIUS), colour.mix(alpha).filled())))?;
         }
     }
     // the base: a black square at the origin
-    chart.draw_series(std::iter::once(Circle::new((0.0, 0.0), JOINT_RADIUS + 2, BLACK.filled())))?;
-    if motions.len() > 1 {
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(180, 180, 180))
-            .label_font(("sans-serif", 13))
-            .position(SeriesLabelPosition::UpperLeft)
-            .draw()?;
-    }
+    chart.draw_series(std::iter::once(Circle::new((0.0, 0.0), px(JOINT_RADIUS + 2), BLACK.filled())))?;
     Ok(segments)
 }
 
@@ -287,7 +297,7 @@ mod tests {
             // link segments are the two-point polylines of width LINK_STROKE
             let links = svg
                 .lines()
-                .filter(|l| l.contains("<polyline") && l.contains(&format!("stroke-width=\"{LINK_STROKE}\"")))
+                .filter(|l| l.contains("<polyline") && l.contains(&format!("stroke-width=\"{}\"", px(LINK_STROKE))))
                 .filter(|l| {
                     let points = l.split("points=\"").nth(1).and_then(|p| p.split('"').next());
                     points.is_some_and(|p| p.split_whitespace().count() == 2)

@@ -9,6 +9,8 @@ pub mod guess;
 mod json;
 pub mod overlay;
 pub mod plot;
+#[cfg(feature = "png")]
+pub mod png;
 pub mod solve;
 pub mod sweep;
 pub mod verify;

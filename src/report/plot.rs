@@ -250,7 +250,7 @@ pub fn write_figure(path: &Path, figure: &Figure) -> Result<(), PlotError> {
 
 #[cfg(feature = "plot")]
 /// How a legend entry shows its curve.
-enum Sample {
+pub(crate) enum Sample {
     /// A filled bar of the curve's colour and width (pixels).
     Swatch(RGBColor, u32),
     /// A line of the curve's colour and width (pixels).
@@ -261,9 +261,9 @@ enum Sample {
 
 #[cfg(feature = "plot")]
 /// One entry of a legend.
-struct LegendEntry {
-    sample: Sample,
-    label: String,
+pub(crate) struct LegendEntry {
+    pub(crate) sample: Sample,
+    pub(crate) label: String,
 }
 
 #[cfg(feature = "plot")]
@@ -305,7 +305,7 @@ fn draw_legend_row(area: &Area<'_>, entries: &[LegendEntry]) -> Result<(), Box<d
 #[cfg(feature = "plot")]
 /// Width of a panel's legend column for `entries`, pixels: the longest label and its
 /// sample, at most 40 % of the panel.
-fn legend_column_width(entries: &[LegendEntry], panel_width: u32) -> u32 {
+pub(crate) fn legend_column_width(entries: &[LegendEntry], panel_width: u32) -> u32 {
     let longest = entries.iter().map(|e| e.label.chars().count()).max().unwrap_or(0);
     let w = u32::try_from(LEGEND_SAMPLE + 20 + CHAR_WIDTH * i32::try_from(longest).unwrap_or(0)).unwrap_or(0);
     px(w).min(panel_width * 2 / 5)
@@ -314,7 +314,7 @@ fn legend_column_width(entries: &[LegendEntry], panel_width: u32) -> u32 {
 #[cfg(feature = "plot")]
 /// A panel's legend: the entries one under another at the top of its own column, beside
 /// the plot (never over the data).
-fn draw_legend_column(area: &Area<'_>, entries: &[LegendEntry]) -> Result<(), Box<dyn std::error::Error>> {
+pub(crate) fn draw_legend_column(area: &Area<'_>, entries: &[LegendEntry]) -> Result<(), Box<dyn std::error::Error>> {
     let mut y = pxi(40);
     for e in entries {
         draw_sample(area, e, (pxi(6), y))?;
@@ -324,7 +324,7 @@ fn draw_legend_column(area: &Area<'_>, entries: &[LegendEntry]) -> Result<(), Bo
 }
 
 #[cfg(feature = "plot")]
-type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
+pub(crate) type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
 
 #[cfg(feature = "plot")]
 /// The stroke colour and width (pixels) of each final curve of `panel`, in order, with

@@ -16,7 +16,7 @@ use super::json::{bvp_status_message, bvp_status_name, write_json};
 use crate::indirect::certificate::{Certificate, CertificateFailure};
 use super::plot::PlotError;
 #[cfg(feature = "plot")]
-use super::plot::{write_panels, Curve, CurveRole, Panel};
+use super::plot::{declare_pixel_size, draw_legend_column, legend_column_width, px, write_panels, Curve, CurveRole, LegendEntry, Panel, Sample};
 use crate::homotopy::StopReason;
 use crate::indirect::scop::{ScopRun, ScopStatus};
 use crate::indirect::{ConstraintKind, OcpRun, OcpSolution, RunStatus};
@@ -26,7 +26,7 @@ use crate::ocp::{Ocp, TIME};
 
 #[cfg(feature = "plot")]
 /// Size of the phase portrait in pixels.
-const PHASE_SIZE: (u32, u32) = (760, 640);
+const PHASE_SIZE: (u32, u32) = (900, 640);
 #[cfg(feature = "plot")]
 /// Light grey of intermediate homotopy solutions (as in [`super::plot`]).
 const GREY: RGBColor = RGBColor(200, 200, 200);
@@ -740,63 +740,62 @@ fn write_phase(
     };
     let ((x0, x1), (y0, y1)) = (pad(x0, x1), pad(y0, y1));
     let (n1, n2) = (&fin.state_names[0], &fin.state_names[1]);
-    let root = SVGBackend::new(path, PHASE_SIZE).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    let title = format!("{}: phase portrait {n2} vs {n1}", ocp.name);
-    let mut chart = ChartBuilder::on(&root)
-        .margin(16)
-        .caption(title, ("sans-serif", 20))
-        .x_label_area_size(44)
-        .y_label_area_size(64)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(|e| err(&e))?;
-    chart
-        .configure_mesh()
-        .x_desc(n1.as_str())
-        .y_desc(n2.as_str())
-        .light_line_style(RGBColor(240, 240, 240))
-        .label_style(("sans-serif", 13))
-        .draw()
-        .map_err(|e| err(&e))?;
-    for s in inter {
-        chart.draw_series(LineSeries::new(pts(s), GREY.stroke_width(1))).map_err(|e| err(&e))?;
-    }
-    let bstyle = BOUND_COLOUR.stroke_width(1);
-    for &(i, v, side) in bounds {
-        let line = match i {
-            0 => vec![(v, y0), (v, y1)],
-            1 => vec![(x0, v), (x1, v)],
-            _ => continue,
-        };
-        chart
-            .draw_series(DashedLineSeries::new(line, 6, 4, bstyle))
-            .map_err(|e| err(&e))?
-            .label(bound_label(&fin.state_names[i], v, side))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], bstyle));
-    }
-    let fstyle = FINAL_COLOUR.stroke_width(2);
-    chart
-        .draw_series(LineSeries::new(fin_pts.clone(), fstyle))
-        .map_err(|e| err(&e))?
-        .label(format!("optimal ({n1}, {n2})"))
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], fstyle));
-    let ends = [(fin_pts[0], "start"), (fin_pts[fin_pts.len() - 1], "end")];
-    for (p, name) in ends {
-        chart.draw_series(std::iter::once(Circle::new(p, 4, FINAL_COLOUR.filled()))).map_err(|e| err(&e))?;
-        chart
-            .draw_series(std::iter::once(Text::new(format!(" {name}"), p, ("sans-serif", 13))))
+    // In quarter pixels with the legend in a column beside the plot, as report::plot draws.
+    let mut entries: Vec<LegendEntry> = bounds
+        .iter()
+        .filter(|(i, _, _)| *i < 2)
+        .map(|&(i, v, side)| LegendEntry { sample: Sample::Dashed(BOUND_COLOUR), label: bound_label(&fin.state_names[i], v, side) })
+        .collect();
+    entries.push(LegendEntry { sample: Sample::Line(FINAL_COLOUR, 2), label: format!("optimal ({n1}, {n2})") });
+    let size = (px(PHASE_SIZE.0), px(PHASE_SIZE.1));
+    {
+        let root = SVGBackend::new(path, size).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let (plot_area, legend_area) = root.split_horizontally(size.0 - legend_column_width(&entries, size.0));
+        let title = format!("{}: phase portrait {n2} vs {n1}", ocp.name);
+        let mut chart = ChartBuilder::on(&plot_area)
+            .margin(px(16))
+            .caption(title, ("sans-serif", px(20)))
+            .x_label_area_size(px(44))
+            .y_label_area_size(px(64))
+            .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(|e| err(&e))?;
+        chart
+            .configure_mesh()
+            .x_desc(n1.as_str())
+            .y_desc(n2.as_str())
+            .light_line_style(RGBColor(240, 240, 240).stroke_width(px(1)))
+            .bold_line_style(RGBColor(220, 220, 220).stroke_width(px(1)))
+            .axis_style(BLACK.stroke_width(px(1)))
+            .set_all_tick_mark_size(px(5))
+            .label_style(("sans-serif", px(13)))
+            .axis_desc_style(("sans-serif", px(14)))
+            .draw()
+            .map_err(|e| err(&e))?;
+        for s in inter {
+            chart.draw_series(LineSeries::new(pts(s), GREY.stroke_width(px(1)))).map_err(|e| err(&e))?;
+        }
+        let bstyle = BOUND_COLOUR.stroke_width(px(1));
+        for &(i, v, _) in bounds {
+            let line = match i {
+                0 => vec![(v, y0), (v, y1)],
+                1 => vec![(x0, v), (x1, v)],
+                _ => continue,
+            };
+            chart.draw_series(DashedLineSeries::new(line, super::plot::pxi(6), super::plot::pxi(4), bstyle)).map_err(|e| err(&e))?;
+        }
+        chart.draw_series(LineSeries::new(fin_pts.clone(), FINAL_COLOUR.stroke_width(px(2)))).map_err(|e| err(&e))?;
+        let ends = [(fin_pts[0], "start"), (fin_pts[fin_pts.len() - 1], "end")];
+        for (p, name) in ends {
+            chart.draw_series(std::iter::once(Circle::new(p, px(4), FINAL_COLOUR.filled()))).map_err(|e| err(&e))?;
+            chart
+                .draw_series(std::iter::once(Text::new(format!(" {name}"), p, ("sans-serif", px(13)))))
+                .map_err(|e| err(&e))?;
+        }
+        draw_legend_column(&legend_area, &entries).map_err(|e| err(&e))?;
+        root.present().map_err(|e| err(&e))?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(180, 180, 180))
-        .label_font(("sans-serif", 13))
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(|e| err(&e))?;
-    root.present().map_err(|e| err(&e))?;
-    Ok(())
+    Ok(declare_pixel_size(path, size).map_err(|e| err(&e))?)
 }
 
 /// File name of converged step `k` in `homotopy/`: `step_<k>_<parameter>_<value>.csv`.
