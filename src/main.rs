@@ -107,7 +107,7 @@ enum Command {
         /// fixed end, or a fixed `tf`. Several --vary make a grid of every combination.
         #[arg(long, required = true, allow_hyphen_values = true)]
         vary: Vec<String>,
-        /// Worker threads [default: 0, one per core].
+        /// Worker threads; 0: one per core.
         #[arg(long, default_value_t = 0)]
         workers: usize,
         /// Solve every point from the problem's own start instead of its solved neighbour.

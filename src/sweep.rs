@@ -303,9 +303,17 @@ fn point_values(axes: &[SweepAxis], mut index: usize) -> Vec<f64> {
     v
 }
 
-/// Resolves the axes' names (see [`target`]) after checking the values: at least one
-/// axis, each with finite values, no name twice.
-fn targets(ocp: &Ocp, axes: &[SweepAxis]) -> Result<Vec<SweepTarget>, SweepError> {
+/// Resolves the axes' names (see [`target`]) after checking the problem and the values:
+/// no SCOP constraint, at least one axis, each with finite values, no name twice. (What
+/// [`sweep`] checks before it solves anything; a caller that spreads the points over other
+/// processes checks the same first.)
+pub fn targets(ocp: &Ocp, axes: &[SweepAxis]) -> Result<Vec<SweepTarget>, SweepError> {
+    if let Some(s) = ocp.state_constraints.iter().find(|s| s.method == crate::ocp::StateConstraintMethod::Scop) {
+        return Err(SweepError::Values(format!(
+            "the state constraint `{}` has method = \"scop\", which a sweep does not run (its points solve by the continuation); use fda, taylor or penalty",
+            s.name
+        )));
+    }
     if axes.is_empty() {
         return Err(SweepError::Values("a sweep needs at least one axis".into()));
     }

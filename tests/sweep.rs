@@ -135,6 +135,9 @@ fn a_fixed_final_value_can_be_swept_and_bad_names_are_refused_with_a_suggestion(
     let e = sweep(&free, &SolveSettings::default(), &ScheduleChoice::ProblemDefault, &[SweepAxis { name: "x1_f".into(), values: vec![0.0] }], &SweepOptions::default(), None)
         .unwrap_err();
     assert!(matches!(e, SweepError::Name { .. }) && e.to_string().contains("free"), "{e}");
+    let scop = load_ocp("one_link_scop.toml");
+    let e = sweep(&scop, &SolveSettings::default(), &ScheduleChoice::ProblemDefault, &[SweepAxis { name: "v".into(), values: vec![6.0] }], &SweepOptions::default(), None).unwrap_err();
+    assert!(e.to_string().contains("method = \"scop\""), "{e}");
     let twice = [SweepAxis::parse("g=9,10").unwrap(), SweepAxis::parse("g=1,2").unwrap()];
     let e = sweep(&ocp, &SolveSettings::default(), &ScheduleChoice::ProblemDefault, &twice, &SweepOptions::default(), None).unwrap_err();
     assert!(e.to_string().contains("varied twice"), "{e}");
@@ -165,7 +168,7 @@ fn the_cli_writes_the_table_and_the_points_and_exits_0() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
     let mut lines = csv.lines();
-    assert_eq!(lines.next().unwrap(), "index,v,status,cost,final_time,max_violation,homotopy_steps,warm_from,worker,wall_time_s,message");
+    assert_eq!(lines.next().unwrap(), "index,v,status,cost,final_time,c,max_violation,homotopy_steps,warm_from,worker,wall_time_s,message");
     let row: Vec<&str> = lines.nth(1).unwrap().split(',').collect();
     assert_eq!(&row[..3], ["1", "6.0", "converged"]);
     let j: f64 = row[3].parse().unwrap();

@@ -47,11 +47,35 @@ __all__ = [
 Problem = Union[str, "os.PathLike[str]", Mapping[str, Any]]
 
 
+def _plain(value: Any, path: str) -> Any:
+    """``value`` as JSON-ready Python values: numpy scalars and arrays as numbers and lists,
+    a non-finite float as ``{"$float": "nan"}`` (written as TOML's ``nan``, which the reader
+    then refuses with its own located message)."""
+    if isinstance(value, Mapping):
+        out = {}
+        for k, v in value.items():
+            if not isinstance(k, str):
+                raise TypeError(f"problem dict: the key {k!r} at `{path}` is not a string")
+            out[k] = _plain(v, f"{path}.{k}" if path else k)
+        return out
+    if isinstance(value, np.ndarray):
+        return _plain(value.tolist(), path)
+    if isinstance(value, (list, tuple)):
+        return [_plain(v, f"{path}[{i}]") for i, v in enumerate(value)]
+    if isinstance(value, np.generic):
+        return _plain(value.item(), path)
+    if isinstance(value, float) and not math.isfinite(value):
+        return {"$float": "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf")}
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return value
+    raise TypeError(f"problem dict: `{path}` is a {type(value).__name__}; values are numbers, strings, booleans, lists and dicts")
+
+
 def _source(problem: Problem) -> tuple[str, str, str, Optional[str]]:
     """``(name, text, format, base)`` of a problem: a path, TOML text, or a dict (sent as
     JSON, turned into TOML by the extension). ``base`` locates a ``[guess]`` file."""
     if isinstance(problem, Mapping):
-        return ("<dict>", json.dumps(problem), "json", None)
+        return ("<dict>", json.dumps(_plain(problem, "")), "json", None)
     if isinstance(problem, str) and ("\n" in problem or problem.lstrip().startswith("[")):
         return ("<string>", problem, "toml", None)
     if isinstance(problem, (str, os.PathLike)):
@@ -91,7 +115,12 @@ class Solution:
     ``multiplier_names``), ``H``, ``status`` (as summary.json's: ``converged``, ``stopped``,
     ...), ``success``, ``message``, ``cost``, ``final_time``, ``initial_time``,
     ``parameters`` (dict), ``boundary_multipliers`` (dict), ``summary`` (the dict of
-    ``pontryagin solve``'s summary.json), ``state_names``, ``control_names``.
+    ``pontryagin solve``'s summary.json), ``state_names``, ``control_names``, and ``c``,
+    the homotopy parameter of the solution: 1 for the real problem; below 1 (a stopped
+    run) the arrays and the cost are those of the last converged step.
+
+    ``sol(t)`` and ``sol.costate(t)`` extrapolate the end cubics outside ``[t0, tf]``;
+    ``sol.control(t)`` holds the end values there.
     """
 
     def __init__(self, d: Mapping[str, Any]):
@@ -109,6 +138,7 @@ class Solution:
         self.summary: dict[str, Any] = json.loads(d["summary_json"])
         self.status: str = self.summary["status"]
         self.success: bool = self.status == "converged"
+        self.c: float = float(self.summary["c"])
         self.message: Optional[str] = self.summary.get("message")
         self.cost: float = float(self.summary["cost"])
         self.final_time: float = float(self.summary["final_time"])
@@ -181,7 +211,13 @@ def solve(problem: Problem, *, schedule: Optional[str] = None, guess: Any = None
     returns its last converged solution with ``success`` False.
     """
     name, text, fmt, base = _source(problem)
+    _check_schedule(schedule)
     return Solution(_native.solve(name, text, fmt, base, schedule, _guess_arg(guess), **settings))
+
+
+def _check_schedule(schedule: Any) -> None:
+    if schedule is not None and not isinstance(schedule, str):
+        raise TypeError(f"schedule must be the name of a homotopy schedule of the problem (a str), not {type(schedule).__name__}")
 
 
 def derive(problem: Problem, *, latex: bool = False, homotopy: bool = False) -> str:
@@ -189,15 +225,17 @@ def derive(problem: Problem, *, latex: bool = False, homotopy: bool = False) -> 
     costate equations, control law, multipliers, boundary conditions) as text, or as a
     LaTeX fragment; with ``homotopy`` those of the whole ``c``-family."""
     name, text, fmt, _ = _source(problem)
-    return _native.derive(name, text, fmt, latex, homotopy)
+    return _native.derive(name, text, fmt, latex, homotopy).replace("(`--homotopy` prints", "(`homotopy=True` prints")
 
 
 class BvpResult:
     """The result of :func:`solve_bvp`, with the fields of scipy's: ``x`` (mesh), ``y``
     (``y[i]`` is variable ``i``), ``yp``, ``p``, ``sol`` (callable: the cubic interpolant),
-    ``rms_residuals``, ``niter`` (Newton iterations), ``status`` (0 converged, 1 the node
-    limit, 2 a singular Jacobian, 3 otherwise), ``message``, ``success``; and
-    ``variables``, ``parameters`` (names) and ``summary`` (``pontryagin bvp``'s summary.json).
+    ``rms_residuals``, ``niter`` (meshes solved, as scipy's: refinements + 1), ``status``
+    (0 converged, 1 the node limit, 2 a singular Jacobian, 3 otherwise), ``message``,
+    ``success``; and ``newton_iterations`` (over all meshes), ``variables``, ``parameters``
+    (names) and ``summary`` (``pontryagin bvp``'s summary.json). ``sol(x)`` extrapolates the
+    end cubics outside the interval.
     """
 
     def __init__(self, d: Mapping[str, Any]):
@@ -212,6 +250,7 @@ class BvpResult:
         self.status: int = int(d["status"])
         self.message: str = d["message"]
         self.niter: int = int(d["niter"])
+        self.newton_iterations: int = int(d["newton_iterations"])
         self.success: bool = bool(d["success"])
         self.summary: dict[str, Any] = json.loads(d["summary_json"])
 
@@ -291,6 +330,13 @@ def solve_bvp(
     ``max_nodes`` (default 1000, or the file's) set the tolerances. Returns a
     :class:`BvpResult` with scipy's fields.
     """
+    if callable(fun) or callable(bc):
+        raise TypeError(
+            "solve_bvp takes the right-hand sides and boundary conditions as expression strings (compiled once), "
+            "not Python callables: e.g. solve_bvp(['y1', '-exp(y0)'], ['y0_a', 'y0_b'], x, y)"
+        )
+    if isinstance(bc, str):
+        raise TypeError(f"bc must be a list of strings, one per condition (got the string {bc!r}; write [{bc!r}])")
     if bc is None and x is None and (isinstance(fun, os.PathLike) or isinstance(fun, str)):
         fname, text, _, _ = _source(fun)
         return BvpResult(_native.solve_bvp(fname, text, None, None, None, tol, bc_tol, max_nodes))
@@ -312,19 +358,30 @@ def solve_bvp(
     pa = None if p is None else np.atleast_1d(np.asarray(p, dtype=float))
     if parameters is None and pa is not None:
         parameters = [f"p{i}" for i in range(pa.size)]
+    if not np.all(np.diff(xa) > 0):
+        raise ValueError("solve_bvp: the mesh x must be strictly increasing")
+    names = list(fun.keys()) if isinstance(fun, Mapping) else (list(variables) if variables is not None else [])
+    for v in names + list(parameters or []) + list(constants or {}):
+        if not (isinstance(v, str) and v.isidentifier()):
+            raise ValueError(f"solve_bvp: {v!r} is not a valid name (letters, digits and _, not starting with a digit)")
     text = _bvp_text(fun, bc, xa, variables, parameters, constants, name)
-    return BvpResult(
-        _native.solve_bvp(
-            "<solve_bvp>",
-            text,
-            xa.tolist(),
-            ya.tolist(),
-            None if pa is None else pa.tolist(),
-            1e-3 if tol is None else tol,
-            bc_tol,
-            1000 if max_nodes is None else max_nodes,
+    try:
+        return BvpResult(
+            _native.solve_bvp(
+                "<solve_bvp>",
+                text,
+                xa.tolist(),
+                ya.tolist(),
+                None if pa is None else pa.tolist(),
+                1e-3 if tol is None else tol,
+                bc_tol,
+                1000 if max_nodes is None else max_nodes,
+            )
         )
-    )
+    except ProblemError as e:
+        if "unknown symbol `x`" in str(e):
+            raise ProblemError(f"{e}\n(the independent variable is `t`, not `x`)") from None
+        raise
 
 
 class SweepResult:
@@ -333,8 +390,9 @@ class SweepResult:
 
     - ``axes``: ``{name: values}`` as given; ``values``: array ``(points, axes)``;
     - ``status`` (list of str, as summary.json's, or ``error``/``skipped``), ``cost``,
-      ``final_time`` (arrays, NaN without a solution), ``rows`` (a dict per point: status,
-      message, parameters, ``warm_from``, ``worker``, ``wall_time_s``, ...);
+      ``final_time`` (arrays, NaN where the point did not converge), ``rows`` (a dict per
+      point: status, message, cost and ``c`` of its last converged step, parameters,
+      ``warm_from``, ``worker``, ``wall_time_s``, ...);
     - ``solutions``: a :class:`Solution` per point (``None`` where none was found);
     - ``converged``, ``workers``, ``wall_time_s``, ``solves_per_second``.
     """
@@ -348,8 +406,11 @@ class SweepResult:
         self.values = np.array([[r["values"][n] for n in names] for r in self.rows], dtype=float).reshape(len(self.rows), len(names))
         self.status: list[str] = [r["status"] for r in self.rows]
         nan = float("nan")
-        self.cost = np.array([nan if r["cost"] is None else r["cost"] for r in self.rows], dtype=float)
-        self.final_time = np.array([nan if r["final_time"] is None else r["final_time"] for r in self.rows], dtype=float)
+        # Only a converged point has the problem's cost; a stopped one's row keeps the cost of
+        # its last converged step (at its `c` < 1), which is not the problem's.
+        ok = [s == "converged" for s in self.status]
+        self.cost = np.array([r["cost"] if k and r["cost"] is not None else nan for r, k in zip(self.rows, ok)], dtype=float)
+        self.final_time = np.array([r["final_time"] if k and r["final_time"] is not None else nan for r, k in zip(self.rows, ok)], dtype=float)
         self.converged = sum(s == "converged" for s in self.status)
         self.workers = workers
         self.wall_time_s = wall_time_s
@@ -366,7 +427,19 @@ def _grid(values: Mapping[str, Sequence[float]]) -> tuple[list[str], list[list[f
     if not isinstance(values, Mapping) or not values:
         raise ValueError("sweep: give the varied names and their values, e.g. {'x2max': numpy.linspace(0.3, 0.6, 20)}")
     names = list(values)
-    axes = [[float(v) for v in np.atleast_1d(np.asarray(values[n], dtype=float))] for n in names]
+    axes = []
+    for n in names:
+        raw = values[n]
+        items = list(raw) if isinstance(raw, (list, tuple)) else None
+        if items is not None and any(v is None for v in items):
+            raise ValueError(f"sweep: the axis `{n}` has None at position {[v is None for v in items].index(True)}")
+        a = np.asarray(raw, dtype=float)
+        if a.ndim > 1:
+            raise ValueError(f"sweep: the values of `{n}` must be a 1-D sequence, not an array of shape {a.shape}")
+        a = np.atleast_1d(a)
+        if a.size == 0:
+            raise ValueError(f"sweep: the axis `{n}` has no values")
+        axes.append([float(v) for v in a])
     return names, axes
 
 
@@ -410,12 +483,17 @@ def sweep(
     ``settings`` and ``schedule`` are as for :func:`solve`.
     """
     name, text, fmt, base = _source(problem)
+    _check_schedule(schedule)
     names, axes = _grid(values)
+    if not isinstance(workers, int) or workers < 0:
+        raise ValueError(f"sweep: workers must be a whole number >= 0 (0: one per core), not {workers!r}")
     if client is None:
         results, used, wall = _native.sweep(name, text, fmt, base, list(zip(names, axes)), workers, warm_start, schedule, **settings)
         return SweepResult(dict(zip(names, axes)), results, used, wall)
     import time
 
+    # Everything a worker would refuse is refused here, before any task is submitted.
+    _native.check_sweep(name, text, fmt, base, list(zip(names, axes)), schedule, **settings)
     order = _native.sweep_order([len(a) for a in axes])
     if chunks is None:
         chunks = max(1, sum(client.nthreads().values()))

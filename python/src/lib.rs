@@ -14,11 +14,11 @@ use pyo3::types::{PyDict, PyList};
 
 use pontryagin::bvp::{self, BvpGuess, BvpSettings};
 use pontryagin::indirect::derive::{derive_report_ocp, DeriveOptions, Family};
-use pontryagin::indirect::{solve_ocp, solve_ocp_from, OcpGuess, OcpRun, OcpSolution};
+use pontryagin::indirect::{solve_ocp, solve_ocp_from, solve_scop, OcpGuess, OcpSolution};
 use pontryagin::ocp::{GuessSpec, Ocp, SettingsOverlay};
 use pontryagin::problem_file::{parse_problem_with_solver, BvpFile, Problem, ProblemFile};
 use pontryagin::report::guess::read_guess_csv;
-use pontryagin::report::solve::SolveSummary;
+use pontryagin::report::solve::{scop_summary, SolveSummary};
 use pontryagin::report::sweep::SweepRow;
 use pontryagin::report::BvpSummary;
 use pontryagin::sweep::{self as sweeps, SweepAxis, SweepOptions, SweepPoint};
@@ -125,6 +125,11 @@ fn inline(v: &serde_json::Value, path: &mut Vec<String>) -> PyResult<String> {
             }
             format!("[{}]", parts.join(", "))
         }
+        // The Python layer's spelling of a non-finite float, which JSON cannot carry.
+        Value::Object(m) if m.len() == 1 && m.contains_key("$float") => match m["$float"].as_str() {
+            Some(f @ ("nan" | "inf" | "-inf")) => f.to_owned(),
+            _ => return Err(problem_err(format!("a bad non-finite value at `{}`", path.join(".")))),
+        },
         Value::Object(m) => {
             let mut parts = Vec::with_capacity(m.len());
             for (k, item) in m {
@@ -172,7 +177,7 @@ macro_rules! overlay_reader {
                 match key.as_str() {
                     $( stringify!($key) => {
                         o.$key = Some(v.extract::<$ty>().map_err(|_| PyTypeError::new_err(format!(
-                            "setting `{}` must be {}, got {}", key, stringify!($ty), v.repr().map_or_else(|_| "?".into(), |r| r.to_string())
+                            "setting `{}` must be {}, got {}", key, kind_of(stringify!($ty)), v.repr().map_or_else(|_| "?".into(), |r| r.to_string())
                         )))?);
                     } )*
                     _ => {
@@ -190,6 +195,39 @@ macro_rules! overlay_reader {
 }
 
 pontryagin::solver_knobs!(overlay_reader);
+
+/// A knob's type in words.
+fn kind_of(ty: &str) -> &'static str {
+    match ty {
+        "f64" => "a number",
+        "usize" => "a whole number >= 0",
+        _ => "a value of another type",
+    }
+}
+
+/// Python's pending signal (Ctrl-C: `KeyboardInterrupt`) checked between continuation
+/// steps; the first one stops the run and is raised after it.
+#[derive(Default)]
+struct Signals {
+    raised: std::sync::Mutex<Option<PyErr>>,
+}
+
+impl pontryagin::SolveObserver for Signals {
+    fn interrupted(&self) -> bool {
+        let mut slot = self.raised.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        if slot.is_none() {
+            *slot = Python::attach(|py| py.check_signals().err());
+        }
+        slot.is_some()
+    }
+}
+
+impl Signals {
+    /// The signal's exception, if one stopped the run.
+    fn take(self) -> Option<PyErr> {
+        self.raised.into_inner().unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+}
 
 /// The settings of a run: defaults, the file's `[solver]`, the keywords, in increasing
 /// precedence; an invalid combination is a `ValueError` naming the keys.
@@ -232,8 +270,9 @@ fn columns(rows: &[Vec<f64>], n: usize) -> Vec<Vec<f64>> {
     (0..n).map(|i| rows.iter().map(|r| r.get(i).copied().unwrap_or(f64::NAN)).collect()).collect()
 }
 
-/// A solution as a dict of plain values (the Python `Solution` reads it).
-fn solution_dict<'py>(py: Python<'py>, ocp: &Ocp, run: &OcpRun, sol: &OcpSolution, wall: f64) -> PyResult<Bound<'py, PyDict>> {
+/// A solution as a dict of plain values (the Python `Solution` reads it), with the
+/// summary.json of its run.
+fn solution_dict<'py>(py: Python<'py>, sol: &OcpSolution, summary: &SolveSummary) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let (ns, nu) = (sol.state_names.len(), sol.control_names.len());
     d.set_item("t", &sol.t)?;
@@ -246,8 +285,7 @@ fn solution_dict<'py>(py: Python<'py>, ocp: &Ocp, run: &OcpRun, sol: &OcpSolutio
     d.set_item("state_names", &sol.state_names)?;
     d.set_item("control_names", &sol.control_names)?;
     d.set_item("multiplier_names", &sol.multiplier_names)?;
-    let summary = SolveSummary::new(ocp, run, sol, wall);
-    d.set_item("summary_json", serde_json::to_string(&summary).map_err(problem_err)?)?;
+    d.set_item("summary_json", serde_json::to_string(summary).map_err(problem_err)?)?;
     Ok(d)
 }
 
@@ -312,21 +350,29 @@ fn solve<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let Prepared { ocp, settings, schedule, file_guess } = prepare(name, text, format, base, schedule_name, kwargs)?;
     if ocp.state_constraints.iter().any(|s| s.method == pontryagin::StateConstraintMethod::Scop) {
-        return Err(ProblemError::new_err(format!("{name}: state constraints with method = \"scop\" are solved by `pontryagin solve` (the CLI); from Python use fda, taylor or penalty")));
+        // SCOP, as `pontryagin solve` runs it (a guess does not apply).
+        let start = std::time::Instant::now();
+        let scop = py.detach(|| solve_scop(&ocp, &settings, &schedule)).map_err(|e| SolverError::new_err(format!("{name}: {e}")))?;
+        let (run, summary) = scop_summary(&ocp, &scop, settings.scop.tol, start.elapsed().as_secs_f64()).map_err(|e| SolverError::new_err(format!("{name}: {e}")))?;
+        let Some(sol) = run.solution.as_ref() else { return Err(SolverError::new_err(format!("{name}: SCOP returned no solution"))) };
+        return solution_dict(py, sol, &summary);
     }
     let guess = guess_of(&ocp, guess, file_guess)?;
     let start = std::time::Instant::now();
-    let run = py
-        .detach(|| match &guess {
-            Some(g) => solve_ocp_from(&ocp, &settings, &schedule, g, None),
-            None => solve_ocp(&ocp, &settings, &schedule, None),
-        })
-        .map_err(|e| SolverError::new_err(format!("{name}: {e}")))?;
+    let mut signals = Signals::default();
+    let run = py.detach(|| match &guess {
+        Some(g) => solve_ocp_from(&ocp, &settings, &schedule, g, Some(&mut signals)),
+        None => solve_ocp(&ocp, &settings, &schedule, Some(&mut signals)),
+    });
+    if let Some(e) = signals.take() {
+        return Err(e);
+    }
+    let run = run.map_err(|e| SolverError::new_err(format!("{name}: {e}")))?;
     let wall = start.elapsed().as_secs_f64();
     let Some(sol) = run.solution.as_ref() else {
         return Err(SolverError::new_err(format!("{name}: no continuation step converged: {}", pontryagin::report::solve::no_solution_reason(&run.status, &ocp))));
     };
-    solution_dict(py, &ocp, &run, sol, wall)
+    solution_dict(py, sol, &SolveSummary::new(&ocp, &run, sol, wall))
 }
 
 /// scipy's status code of a BVP status: 0 converged, 1 the node limit, 2 a singular
@@ -375,6 +421,15 @@ fn solve_bvp<'py>(
     let mut guess: BvpGuess = model.initial_guess();
     let n = model.variables.len();
     if let Some(mesh) = mesh {
+        let [a, b] = model.interval;
+        let near = |u: f64, v: f64| (u - v).abs() <= 1e-12 * (1.0 + v.abs());
+        if mesh.len() < 2 || !near(mesh[0], a) || !near(mesh[mesh.len() - 1], b) {
+            return Err(PyValueError::new_err(format!(
+                "solve_bvp: the mesh x must run over the file's interval [{a}, {b}] (it runs from {} to {})",
+                mesh.first().copied().unwrap_or(f64::NAN),
+                mesh.last().copied().unwrap_or(f64::NAN)
+            )));
+        }
         let y = y.ok_or_else(|| PyValueError::new_err("solve_bvp: a mesh `x` needs its guess `y` (one row per variable)"))?;
         if y.len() != n || y.iter().any(|r| r.len() != mesh.len()) {
             return Err(PyValueError::new_err(format!("solve_bvp: y must have shape ({n}, {}), one row per variable ({})", mesh.len(), model.variables.join(", "))));
@@ -402,7 +457,9 @@ fn solve_bvp<'py>(
     d.set_item("status", scipy_status(&sol.status))?;
     let summary = BvpSummary::new(&model.name, &sol, &model.variables, &model.parameters);
     d.set_item("message", &summary.message)?;
-    d.set_item("niter", sol.stats.newton_iterations)?;
+    // scipy's niter counts the meshes solved (refinement iterations), not Newton steps.
+    d.set_item("niter", sol.stats.mesh_refinements + 1)?;
+    d.set_item("newton_iterations", sol.stats.newton_iterations)?;
     d.set_item("success", sol.status.is_converged())?;
     d.set_item("variables", &model.variables)?;
     d.set_item("parameters", &model.parameters)?;
@@ -420,6 +477,16 @@ fn derive(name: &str, text: &str, format: &str, latex: bool, homotopy: bool) -> 
     Ok(if latex { report.to_latex() } else { report.to_string() })
 }
 
+/// Checks a sweep's problem, keywords, schedule and axes without solving (what `sweep`
+/// checks first; the Dask path runs it before it submits any task).
+#[pyfunction]
+#[pyo3(signature = (name, text, format, base, axes, schedule_name=None, **kwargs))]
+fn check_sweep(name: &str, text: &str, format: &str, base: Option<&str>, axes: Vec<(String, Vec<f64>)>, schedule_name: Option<&str>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<()> {
+    let Prepared { ocp, .. } = prepare(name, text, format, base, schedule_name, kwargs)?;
+    let axes: Vec<SweepAxis> = axes.into_iter().map(|(name, values)| SweepAxis { name, values }).collect();
+    sweeps::targets(&ocp, &axes).map(|_| ()).map_err(problem_err)
+}
+
 /// The grid's points in solving order (`pontryagin::sweep::snake_order`).
 #[pyfunction]
 fn sweep_order(sizes: Vec<usize>) -> Vec<usize> {
@@ -434,7 +501,7 @@ fn point_result<'py>(py: Python<'py>, ocp: &Ocp, targets: &[sweeps::SweepTarget]
     let json = serde_json::to_string(&row).map_err(problem_err)?;
     let row = py.import("json")?.call_method1("loads", (json,))?.cast_into::<PyDict>()?;
     let sol = match p.run().and_then(|r| r.solution.as_ref().map(|s| (r, s))) {
-        Some((run, s)) => Some(solution_dict(py, &own, run, s, p.wall_time_s)?),
+        Some((run, s)) => Some(solution_dict(py, s, &SolveSummary::new(&own, run, s, p.wall_time_s))?),
         None => None,
     };
     Ok((row, sol))
@@ -511,6 +578,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(derive, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_order, m)?)?;
+    m.add_function(wrap_pyfunction!(check_sweep, m)?)?;
     m.add_function(wrap_pyfunction!(solve_points, m)?)?;
     Ok(())
 }

@@ -75,3 +75,23 @@ def test_bad_bvp_input_raises_with_the_place():
         pontryagin.solve_bvp(EXAMPLES / "one_link.toml")
     with pytest.raises(TypeError, match="boundary conditions"):
         pontryagin.solve_bvp(["y1", "-y0"])
+
+
+def test_scipy_habits_get_clear_errors():
+    x = np.linspace(0, 1, 5)
+    with pytest.raises(TypeError, match="expression strings"):
+        pontryagin.solve_bvp(lambda t, y: y, lambda a, b: a, x, np.zeros((2, 5)))
+    with pytest.raises(TypeError, match="bc must be a list of strings"):
+        pontryagin.solve_bvp(["y1", "-exp(y0)"], "y0_a", x)
+    with pytest.raises(pontryagin.ProblemError, match="independent variable is `t`"):
+        pontryagin.solve_bvp(["y1", "-x"], ["y0_a", "y0_b"], x, np.zeros((2, 5)))
+    with pytest.raises(ValueError, match="strictly increasing"):
+        pontryagin.solve_bvp(["y1", "-y0"], ["y0_a", "y0_b"], x[::-1], np.zeros((2, 5)))
+    with pytest.raises(ValueError, match="not a valid name"):
+        pontryagin.solve_bvp({"y 0": "y1", "y1": "-y0"}, ["y1_a"], x, np.zeros((2, 5)))
+    with pytest.raises(ValueError, match=r"interval \[0, 1\]"):
+        pontryagin.solve_bvp(EXAMPLES / "bvp_bratu.toml", x=np.linspace(0, 2, 5), y=np.zeros((2, 5)))
+    with pytest.raises(pontryagin.ProblemError, match="not a finite number"):
+        pontryagin.solve_bvp(["y1", "-k*exp(y0)"], ["y0_a", "y0_b"], x, np.zeros((2, 5)), constants={"k": float("inf")})
+    r = pontryagin.solve_bvp(["y1", "-exp(y0)"], ["y0_a", "y0_b"], x, np.zeros((2, 5)))
+    assert r.niter >= 1 and r.newton_iterations >= r.niter

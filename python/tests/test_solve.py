@@ -88,7 +88,7 @@ def test_settings_are_the_solver_table_keys():
     assert tight.t.size > loose.t.size
     with pytest.raises(TypeError, match="unknown setting `max_node`; did you mean `max_nodes`"):
         pontryagin.solve(ONE_LINK, max_node=10)
-    with pytest.raises(TypeError, match="`max_nodes` must be usize"):
+    with pytest.raises(TypeError, match="`max_nodes` must be a whole number >= 0"):
         pontryagin.solve(ONE_LINK, max_nodes="many")
     with pytest.raises(ValueError, match="min_step"):
         pontryagin.solve(ONE_LINK, min_step=0.5, max_step=0.1)
@@ -125,7 +125,7 @@ def test_derive_gives_the_conditions_as_text_and_latex(cli):
     assert text.startswith("Necessary conditions of `one_link`")
     assert "lambda_x1" in text
     cli_text = subprocess.run([cli, "derive", ONE_LINK], check=True, capture_output=True, text=True).stdout
-    assert cli_text.startswith(text)
+    assert cli_text.replace("(`--homotopy` prints", "(`homotopy=True` prints").startswith(text)
     latex = pontryagin.derive(ONE_LINK, latex=True)
     assert "\\lambda" in latex
     assert "c" in pontryagin.derive(ONE_LINK, homotopy=True)
@@ -137,3 +137,51 @@ def test_a_solution_pickles():
     sol = pontryagin.solve(exponential_problem())
     back = pickle.loads(pickle.dumps(sol))
     assert back.cost == sol.cost and np.array_equal(back(0.3), sol(0.3))
+
+
+def test_a_scop_file_solves_as_the_cli_solves_it(cli, tmp_path):
+    scop = EXAMPLES / "one_link_scop.toml"
+    out = tmp_path / "scop"
+    subprocess.run([cli, "solve", scop, "--out", out, "--quiet"], check=True)
+    summary = json.loads((out / "summary.json").read_text())
+    sol = pontryagin.solve(scop)
+    assert sol.success and sol.summary["scop"]["status"] == summary["scop"]["status"]
+    assert sol.cost == pytest.approx(summary["cost"], rel=1e-12)
+    assert sol.summary["scop"]["points"] == summary["scop"]["points"]
+
+
+def test_ctrl_c_stops_a_solve_with_keyboard_interrupt():
+    import _thread
+    import threading
+    import time
+
+    threading.Timer(0.5, _thread.interrupt_main).start()
+    start = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt):
+        pontryagin.solve(EXAMPLES / "zoo" / "cartpole_swing_up.toml")  # about 15 s when left alone
+    assert time.perf_counter() - start < 8
+
+
+def test_numpy_values_and_non_finite_numbers_in_a_dict():
+    problem = exponential_problem()
+    problem["ocp"]["tf"] = np.float32(1.0)
+    problem["states"]["x"]["initial"] = np.int64(1)
+    assert pontryagin.solve(problem).cost == pytest.approx(0.5 / math.tanh(1.0), abs=1e-6)
+    problem["states"]["x"]["initial"] = float("nan")
+    with pytest.raises(pontryagin.ProblemError, match="(?i)nan|finite"):
+        pontryagin.solve(problem)
+    problem["states"]["x"]["initial"] = object()
+    with pytest.raises(TypeError, match="states.x.initial"):
+        pontryagin.solve(problem)
+
+
+def test_a_stopped_run_says_its_c_and_the_message_reads_once():
+    sol = pontryagin.solve(ONE_LINK, max_steps=2)
+    assert not sol.success and sol.c < 1
+    assert "converged: converged" not in (sol.message or "")
+    assert pontryagin.solve(exponential_problem()).c == 1.0
+    with pytest.raises(TypeError, match="schedule must be the name"):
+        pontryagin.solve(ONE_LINK, schedule=3)
+    with pytest.raises(TypeError, match="must be a whole number >= 0"):
+        pontryagin.solve(ONE_LINK, max_nodes=100.5)
+    assert "homotopy=True" in pontryagin.derive(ONE_LINK)

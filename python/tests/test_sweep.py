@@ -49,6 +49,9 @@ def test_a_dask_local_cluster_gives_the_same_costs(problem, threads):
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         with distributed.Client(cluster) as client:
             on_dask = pontryagin.sweep(problem, {"x2max": LIMITS}, client=client)
+            # refused here, before any task: the worker would refuse it too
+            with pytest.raises(pontryagin.ProblemError, match="did you mean `x2max`"):
+                pontryagin.sweep(problem, {"x2mx": LIMITS}, client=client)
     assert on_dask.workers == 2 and on_dask.converged == 20
     np.testing.assert_allclose(on_dask.cost, threads.cost, rtol=1e-7)
     assert {r["worker"] for r in on_dask.rows} == {0, 1}
@@ -71,3 +74,24 @@ def test_two_axes_make_a_grid_and_bad_names_raise():
         pontryagin.sweep(EXAMPLES / "one_link.toml", {"vv": [1.0]})
     with pytest.raises(ValueError):
         pontryagin.sweep(EXAMPLES / "one_link.toml", {})
+    with pytest.raises(pontryagin.ProblemError, match='method = "scop"'):
+        pontryagin.sweep(EXAMPLES / "one_link_scop.toml", {"v": [5.0, 6.0]})
+
+
+def test_bad_values_are_refused_before_solving():
+    f = EXAMPLES / "one_link.toml"
+    with pytest.raises(ValueError, match="None at position 1"):
+        pontryagin.sweep(f, {"v": [5.0, None]})
+    with pytest.raises(ValueError, match="no values"):
+        pontryagin.sweep(f, {"v": []})
+    with pytest.raises(ValueError, match="1-D"):
+        pontryagin.sweep(f, {"v": np.ones((2, 2))})
+    with pytest.raises(ValueError, match="workers must be a whole number"):
+        pontryagin.sweep(f, {"v": [5.0]}, workers=-1)
+
+
+def test_a_stopped_point_has_no_cost_but_its_row_keeps_the_step_it_reached():
+    r = pontryagin.sweep(EXAMPLES / "one_link.toml", {"x1_f": [0.2, 0.4]}, workers=1, warm_start=False, max_steps=2)
+    assert r.status == ["max_steps", "max_steps"]
+    assert np.all(np.isnan(r.cost)) and np.all(np.isnan(r.final_time))
+    assert all(row["c"] < 1 and row["cost"] is not None for row in r.rows)

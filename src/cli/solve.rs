@@ -284,9 +284,7 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
             return Err(e);
         }
     };
-    if opts.png {
-        pontryagin::report::png::png_copies(folder.staging())?;
-    }
+    let pngs = if opts.png { pontryagin::report::png::png_copies(folder.staging())?.len() } else { 0 };
     folder.commit()?;
     let ok = summary.status == "converged";
     if opts.json {
@@ -422,7 +420,7 @@ pub fn run(opts: &SolveOptions) -> Result<ExitCode> {
         if let Some(m) = &summary.message {
             text.push_str(&format!("  {m}\n"));
         }
-        text.push_str(&format!("  wrote {} ({} files and homotopy/)", out.display(), paths.len() - 1));
+        text.push_str(&format!("  wrote {} ({} files and homotopy/)", out.display(), paths.len() - 1 + pngs));
         if ok {
             outln!("{text}")?;
         } else {

@@ -99,9 +99,9 @@ pub fn run(opts: &SweepOptions) -> Result<ExitCode> {
     if let Some(bar) = &progress.bar {
         bar.finish_and_clear();
     }
-    let (summary, _paths) = write_sweep_outputs(folder.staging(), &ocp, &result).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
+    let (summary, mut paths) = write_sweep_outputs(folder.staging(), &ocp, &result).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
     if opts.png {
-        pontryagin::report::png::png_copies(folder.staging())?;
+        paths.extend(pontryagin::report::png::png_copies(folder.staging())?);
     }
     folder.commit()?;
     let interrupted = summary.rows.iter().any(|r| r.status == "skipped");
@@ -110,14 +110,24 @@ pub fn run(opts: &SweepOptions) -> Result<ExitCode> {
         outln!("{}", serde_json::to_string_pretty(&summary)?)?;
     } else if !opts.quiet || !ok {
         let mut text = format!(
-            "{}: {} of {} points converged, {} workers, {:.3} s ({:.2} solves/s)\n",
-            ocp.name, summary.converged, summary.points, summary.workers, summary.wall_time_s, summary.solves_per_second
+            "{}: {} of {} points converged, {} worker{}, {:.3} s ({:.2} solves/s)\n",
+            ocp.name,
+            summary.converged,
+            summary.points,
+            summary.workers,
+            if summary.workers == 1 { "" } else { "s" },
+            summary.wall_time_s,
+            summary.solves_per_second
         );
         for r in summary.rows.iter().filter(|r| r.status != "converged") {
             let at: Vec<String> = r.values.iter().map(|(n, v)| format!("{n} = {v}")).collect();
             text.push_str(&format!("  point {} ({}): {}{}\n", r.index, at.join(", "), r.status, r.message.as_ref().map_or_else(String::new, |m| format!(": {m}"))));
         }
-        text.push_str(&format!("  wrote {} (sweep.csv, sweep.json, points/)", out.display()));
+        let names: Vec<String> = paths.iter().filter_map(|p| p.file_name()).map(|n| n.to_string_lossy().into_owned()).map(|n| if n == "points" { "points/".into() } else { n }).collect();
+        text.push_str(&format!("  wrote {} ({})", out.display(), names.join(", ")));
+        if summary.converged == 0 {
+            text.push_str("; no figure: no point converged");
+        }
         if ok {
             outln!("{text}")?;
         } else {

@@ -127,6 +127,9 @@ pub(crate) fn convert(r: &mut Reader<'_>, raw: &RawBvpFile) -> Option<BvpFile> {
     for (key, v) in &raw.constants.0 {
         declare(r, key, BvpSym::Const, "constant");
         match v.get_ref() {
+            Formula::Number(x) if !x.is_finite() => r.error(
+                Diagnostic::new(format!("constant `{}` is not a finite number ({x})", key.get_ref())).at(v.span(), "not finite"),
+            ),
             Formula::Number(x) => {
                 r.constants.insert(key.get_ref().clone(), *x);
                 constants.push(Constant { name: key.get_ref().clone(), value: *x });

@@ -428,7 +428,7 @@ fn draw_panel(area: &Area<'_>, panel: &Panel, legend_width: Option<u32>) -> Resu
 #[cfg(feature = "plot")]
 /// A tick label: `v` with at most [`TICK_DIGITS`] significant digits, without trailing zeros
 /// (`8000`, `0.25`, `-1.5e-5`); exponent form outside 1e-3 ..= 1e6.
-fn tick_label(v: f64) -> String {
+pub(crate) fn tick_label(v: f64) -> String {
     /// Significant digits of tick labels (ticks are round numbers; 4 digits show 1.254 s).
     const TICK_DIGITS: usize = 4;
     if v == 0.0 || !v.is_finite() {

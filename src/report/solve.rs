@@ -376,11 +376,15 @@ fn failure_message(run: &OcpRun, sol: &OcpSolution) -> Option<(String, Reached)>
         Some(StopReason::Interrupted) => "interrupted (SIGINT or SIGTERM)".to_owned(),
         _ => "the schedule has no alternative value".to_owned(),
     };
+    // A stage stopped by its step budget may have converged its last attempt.
+    let outcome = if status.is_converged() {
+        "converged".to_owned()
+    } else {
+        format!("ended with {}: {}", bvp_status_name(status), bvp_status_message(status, &names))
+    };
     let text = format!(
         "continuation stage {stage} in `{parameter}` stopped: {why}; the last attempt at {parameter} = {failed_at} \
-         ended with {}: {}{}. Reported: the last converged solution, {}",
-        bvp_status_name(status),
-        bvp_status_message(status, &names),
+         {outcome}{}. Reported: the last converged solution, {}",
         diagnostic.as_ref().map_or_else(String::new, |d| format!(" ({d})")),
         reached.map_or_else(|| format!("none in this stage (c = {})", sol.c), |v| format!("{parameter} = {v}")),
     );
@@ -764,6 +768,8 @@ fn write_phase(
             .configure_mesh()
             .x_desc(n1.as_str())
             .y_desc(n2.as_str())
+            .x_label_formatter(&|v| super::plot::tick_label(*v))
+            .y_label_formatter(&|v| super::plot::tick_label(*v))
             .light_line_style(RGBColor(240, 240, 240).stroke_width(px(1)))
             .bold_line_style(RGBColor(220, 220, 220).stroke_width(px(1)))
             .axis_style(BLACK.stroke_width(px(1)))
@@ -894,22 +900,12 @@ fn scop_status_name(status: &ScopStatus) -> &'static str {
     }
 }
 
-/// The output folder of a SCOP run (state constraints with `method = "scop"`), the same
-/// files as [`write_solve_outputs`]: `status` is `converged` when SCOP ended feasible
-/// (`max g <= tol` on every SCOP constraint), else `scop_<status>` with a `message`;
-/// `homotopy_steps` counts the unconstrained continuation steps and the BVP solves of every
-/// iteration (as `compare`), `homotopy/` is empty (SCOP keeps no intermediate solutions),
-/// and `scop` holds the points, multipliers and violation history.
+/// The run and summary.json of a SCOP solve (status `converged` when feasible, else its
+/// `scop_*` status with the reason), with its `scop` section.
 ///
 /// # Errors
-/// [`SolveReportError`].
-pub fn write_scop_outputs(
-    dir: &Path,
-    ocp: &Ocp,
-    scop: &ScopRun,
-    tol: f64,
-    wall_time_s: f64,
-) -> Result<(SolveSummary, Vec<PathBuf>), SolveReportError> {
+/// [`SolveReportError::NoSolution`] when even the unconstrained first solve found none.
+pub fn scop_summary(ocp: &Ocp, scop: &ScopRun, tol: f64, wall_time_s: f64) -> Result<(OcpRun, SolveSummary), SolveReportError> {
     let run = OcpRun {
         status: match &scop.status {
             ScopStatus::UnconstrainedStopped(s) => s.clone(),
@@ -983,6 +979,29 @@ pub fn write_scop_outputs(
         violation_history: scop.violation_history.clone(),
         unconstrained_steps: scop.unconstrained_steps,
     });
+    Ok((run, summary))
+}
+
+/// The output folder of a SCOP run (state constraints with `method = "scop"`), the same
+/// files as [`write_solve_outputs`]: `status` is `converged` when SCOP ended feasible
+/// (`max g <= tol` on every SCOP constraint), else `scop_<status>` with a `message`;
+/// `homotopy_steps` counts the unconstrained continuation steps and the BVP solves of every
+/// iteration (as `compare`), `homotopy/` is empty (SCOP keeps no intermediate solutions),
+/// and `scop` holds the points, multipliers and violation history.
+///
+/// # Errors
+/// [`SolveReportError`].
+pub fn write_scop_outputs(
+    dir: &Path,
+    ocp: &Ocp,
+    scop: &ScopRun,
+    tol: f64,
+    wall_time_s: f64,
+) -> Result<(SolveSummary, Vec<PathBuf>), SolveReportError> {
+    let (run, summary) = scop_summary(ocp, scop, tol, wall_time_s)?;
+    let Some(sol) = run.solution.as_ref() else {
+        return Err(SolveReportError::NoSolution("SCOP returned no solution".into()));
+    };
     let paths = write_folder(dir, ocp, &run, sol, &summary)?;
     Ok((summary, paths))
 }

@@ -33,6 +33,10 @@ pub struct SweepRow {
     pub cost: f64,
     /// The final time (NaN without a solution).
     pub final_time: f64,
+    /// The homotopy parameter of the reported solution: 1 for the real problem; below 1,
+    /// the cost and final time are those of the last converged step of a stopped run, not
+    /// of the problem (NaN without a solution).
+    pub c: f64,
     /// The free parameters, by name.
     pub parameters: BTreeMap<String, f64>,
     /// The largest constraint violation (NaN without a solution).
@@ -81,6 +85,7 @@ impl SweepRow {
             message: None,
             cost: f64::NAN,
             final_time: f64::NAN,
+            c: f64::NAN,
             parameters: BTreeMap::new(),
             max_violation: f64::NAN,
             homotopy_steps: 0,
@@ -105,6 +110,7 @@ impl SweepRow {
                         row.message = s.message;
                         row.cost = s.cost;
                         row.final_time = s.final_time;
+                        row.c = s.c;
                         row.parameters = s.parameters;
                         row.max_violation = s.max_violation;
                     }
@@ -139,7 +145,7 @@ impl SweepSummary {
     }
 }
 
-/// Writes `sweep.csv`: `index`, one column per axis, `status`, `cost`, `final_time`, one
+/// Writes `sweep.csv`: `index`, one column per axis, `status`, `cost`, `final_time`, `c`, one
 /// column per parameter, `max_violation`, `homotopy_steps`, `warm_from` (empty for none),
 /// `worker`, `wall_time_s`, `message`. Numbers as in every CSV of the crate (`{:?}`).
 fn write_csv(path: &Path, summary: &SweepSummary) -> std::io::Result<()> {
@@ -147,14 +153,14 @@ fn write_csv(path: &Path, summary: &SweepSummary) -> std::io::Result<()> {
     let mut w = csv::Writer::from_path(path)?;
     let mut header = vec!["index".to_owned()];
     header.extend(summary.axes.iter().map(|(n, _)| n.clone()));
-    header.extend(["status", "cost", "final_time"].map(String::from));
+    header.extend(["status", "cost", "final_time", "c"].map(String::from));
     header.extend(params.iter().cloned());
     header.extend(["max_violation", "homotopy_steps", "warm_from", "worker", "wall_time_s", "message"].map(String::from));
     w.write_record(&header)?;
     for r in &summary.rows {
         let mut rec = vec![r.index.to_string()];
         rec.extend(summary.axes.iter().map(|(n, _)| format!("{:?}", r.values[n])));
-        rec.extend([r.status.to_owned(), format!("{:?}", r.cost), format!("{:?}", r.final_time)]);
+        rec.extend([r.status.to_owned(), format!("{:?}", r.cost), format!("{:?}", r.final_time), format!("{:?}", r.c)]);
         rec.extend(params.iter().map(|p| r.parameters.get(p).map_or_else(|| "NaN".to_owned(), |v| format!("{v:?}"))));
         rec.extend([
             format!("{:?}", r.max_violation),
@@ -233,7 +239,9 @@ fn write_sweep_figure(dir: &Path, ocp: &Ocp, summary: &SweepSummary) -> Result<O
         let curve = |y: Vec<f64>| Curve { x: x.clone(), y, label: String::new(), role: CurveRole::Series(k) };
         cost.push(curve(rows.iter().map(|r| r.cost).collect()));
         tf.push(curve(rows.iter().map(|r| r.final_time).collect()));
-        legend.push(second.as_ref().map_or_else(|| ocp.name.clone(), |n| format!("{n} = {s}")));
+        if let Some(n) = &second {
+            legend.push(format!("{n} = {s}"));
+        }
     }
     if cost.iter().all(|c| c.x.is_empty()) {
         return Ok(None);
