@@ -493,6 +493,48 @@ fn sweep_order(sizes: Vec<usize>) -> Vec<usize> {
     sweeps::snake_order(&sizes)
 }
 
+/// Set when Python has a pending signal: the sweep's workers start no further point.
+#[derive(Default)]
+struct StopFlag(std::sync::atomic::AtomicBool);
+
+impl sweeps::SweepObserver for StopFlag {
+    fn interrupted(&self) -> bool {
+        self.0.load(std::sync::atomic::Ordering::SeqCst)
+    }
+}
+
+/// Polling interval of the signal check while a sweep runs.
+const SIGNAL_POLL: std::time::Duration = std::time::Duration::from_millis(50);
+
+/// Runs `work` on a thread of its own while this (Python's) thread, without the GIL
+/// between checks, looks for a pending signal every [`SIGNAL_POLL`]: Python signals reach
+/// only its main thread, never the sweep's workers. On one (Ctrl-C) it sets `stop`, so
+/// that no further point starts, waits for the points under way, and returns the signal's
+/// exception.
+fn watch_signals<T: Send>(py: Python<'_>, stop: &StopFlag, work: impl FnOnce() -> T + Send) -> PyResult<T> {
+    let mut raised = None;
+    let out = py.detach(|| {
+        std::thread::scope(|s| {
+            let handle = s.spawn(work);
+            while !handle.is_finished() {
+                std::thread::sleep(SIGNAL_POLL);
+                if raised.is_none() {
+                    raised = Python::attach(|py| py.check_signals().err());
+                    if raised.is_some() {
+                        stop.0.store(true, std::sync::atomic::Ordering::SeqCst);
+                    }
+                }
+            }
+            handle.join()
+        })
+    });
+    match (raised, out) {
+        (Some(e), _) => Err(e),
+        (None, Ok(v)) => Ok(v),
+        (None, Err(_)) => Err(SolverError::new_err("internal error: the sweep's thread panicked (a bug; please report it)")),
+    }
+}
+
 /// A point of a sweep as `(row dict, solution dict or None)`.
 fn point_result<'py>(py: Python<'py>, ocp: &Ocp, targets: &[sweeps::SweepTarget], names: &[String], p: &SweepPoint) -> PyResult<(Bound<'py, PyDict>, Option<Bound<'py, PyDict>>)> {
     // The row's status uses the point's own problem (its bounds at the point's values).
@@ -527,7 +569,8 @@ fn sweep<'py>(
     let Prepared { ocp, settings, schedule, .. } = prepare(name, text, format, base, schedule_name, kwargs)?;
     let axes: Vec<SweepAxis> = axes.into_iter().map(|(name, values)| SweepAxis { name, values }).collect();
     let options = SweepOptions { workers, warm_start };
-    let result = py.detach(|| sweeps::sweep(&ocp, &settings, &schedule, &axes, &options, None)).map_err(problem_err)?;
+    let stop = StopFlag::default();
+    let result = watch_signals(py, &stop, || sweeps::sweep(&ocp, &settings, &schedule, &axes, &options, Some(&stop)))?.map_err(problem_err)?;
     let names: Vec<String> = axes.iter().map(|a| a.name.clone()).collect();
     let targets: Vec<_> = names.iter().map(|n| sweeps::target(&ocp, n)).collect::<Result<_, _>>().map_err(problem_err)?;
     let out = PyList::empty(py);
@@ -556,9 +599,8 @@ fn solve_points<'py>(
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyList>> {
     let Prepared { ocp, settings, schedule, .. } = prepare(name, text, format, base, schedule_name, kwargs)?;
-    let solved = py
-        .detach(|| sweeps::solve_points(&ocp, &settings, &schedule, &names, &points, warm_start, worker, None))
-        .map_err(problem_err)?;
+    let stop = StopFlag::default();
+    let solved = watch_signals(py, &stop, || sweeps::solve_points(&ocp, &settings, &schedule, &names, &points, warm_start, worker, Some(&stop)))?.map_err(problem_err)?;
     let targets: Vec<_> = names.iter().map(|n| sweeps::target(&ocp, n)).collect::<Result<_, _>>().map_err(problem_err)?;
     let out = PyList::empty(py);
     for p in &solved {

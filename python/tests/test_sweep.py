@@ -95,3 +95,15 @@ def test_a_stopped_point_has_no_cost_but_its_row_keeps_the_step_it_reached():
     assert r.status == ["max_steps", "max_steps"]
     assert np.all(np.isnan(r.cost)) and np.all(np.isnan(r.final_time))
     assert all(row["c"] < 1 and row["cost"] is not None for row in r.rows)
+
+
+def test_ctrl_c_stops_a_sweep_after_the_points_under_way(problem):
+    import _thread
+    import threading
+    import time
+
+    threading.Timer(0.5, _thread.interrupt_main).start()
+    start = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt):
+        pontryagin.sweep(problem, {"x2max": np.linspace(0.3, 0.6, 40)}, workers=1, warm_start=False)  # about 7 s whole
+    assert time.perf_counter() - start < 3
