@@ -96,9 +96,11 @@ enum Command {
         #[command(flatten)]
         solver: cli::SolverArgs,
     },
-    /// Solve a family of OCPs that differ in constants or fixed boundary values, in
-    /// parallel, each point from its solved neighbour; write sweep.csv, sweep.json,
-    /// points/ and sweep.svg.
+    /// Solve a family of OCPs that differ in constants, fixed boundary values or a fixed tf,
+    /// in parallel, each point from its solved neighbour; write sweep.csv, sweep.json,
+    /// points/ and sweep.svg. Exit status 0 when every point converged, 1 when some did
+    /// not, 130 when interrupted (Ctrl-C: the points under way finish, the others are
+    /// skipped).
     Sweep {
         /// The OCP file (TOML with an [ocp] table).
         file: PathBuf,

@@ -1,5 +1,5 @@
-//! Families of problems that differ in constants or fixed boundary values, solved in
-//! parallel, each point warm-started from its nearest solved neighbour.
+//! Families of problems that differ in constants, fixed boundary values or a fixed `tf`,
+//! solved in parallel, each point warm-started from its nearest solved neighbour.
 //!
 //! A sweep is a grid: one [`SweepAxis`] per varied name, every combination a point. The
 //! points are ordered so that consecutive ones are grid neighbours (a boustrophedon: the

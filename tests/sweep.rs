@@ -168,7 +168,7 @@ fn the_cli_writes_the_table_and_the_points_and_exits_0() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
     let mut lines = csv.lines();
-    assert_eq!(lines.next().unwrap(), "index,v,status,cost,final_time,c,max_violation,homotopy_steps,warm_from,worker,wall_time_s,message");
+    assert_eq!(lines.next().unwrap(), "index,v,status,cost,final_time,c,max_violation,homotopy_steps,warm_from,warm_path,worker,wall_time_s,message");
     let row: Vec<&str> = lines.nth(1).unwrap().split(',').collect();
     assert_eq!(&row[..3], ["1", "6.0", "converged"]);
     let j: f64 = row[3].parse().unwrap();

@@ -5,7 +5,10 @@
 """
 
 import pathlib
-import tomllib
+try:
+    import tomllib  # Python >= 3.11
+except ModuleNotFoundError:  # Python 3.9, 3.10: the same module from PyPI
+    import tomli as tomllib
 
 import numpy as np
 

@@ -9,13 +9,16 @@ describe the method and the problem format); this package calls it in-process:
 - :func:`solve_bvp` solves a plain two-point BVP in the shape of
   ``scipy.integrate.solve_bvp`` (expression strings, compiled; no Python callbacks);
 - :func:`derive` returns the derived necessary conditions as text or LaTeX;
-- :func:`sweep` solves a family of problems that differ in constants or fixed boundary
-  values, in parallel on threads, or on a Dask cluster with ``client=``.
+- :func:`sweep` solves a family of problems that differ in constants, fixed boundary
+  values or a fixed ``tf``, in parallel on threads, or on a Dask cluster with ``client=``.
 
-Errors are :class:`ProblemError` (a problem that cannot be read; the message names
-``file:line:column`` and the variable) and :class:`SolverError` (the solver could not
-start); a solve that runs but does not converge returns a :class:`Solution` whose
-``status`` says why (``success`` is False).
+Errors are :class:`ProblemError` (a ``ValueError``: a problem that cannot be read; the
+message names ``file:line:column`` and the variable; for a dict, the line of the TOML it
+was written as, which the message shows), :class:`SolverError` (a ``RuntimeError``: the
+solver could not start), ``ValueError`` for an invalid setting value, schedule or sweep
+axis, ``TypeError`` for an unknown setting or a value of the wrong type, and
+``KeyboardInterrupt`` on Ctrl-C. A solve that runs but does not converge returns a
+:class:`Solution` whose ``status`` says why (``success`` is False).
 """
 
 from __future__ import annotations
@@ -180,8 +183,9 @@ class Solution:
         }
 
     def __repr__(self) -> str:
+        c = "" if self.c == 1.0 else f", c={self.c:.6g}"
         return (
-            f"Solution(status={self.status!r}, cost={self.cost:.12g}, final_time={self.final_time:.9g}, "
+            f"Solution(status={self.status!r}, cost={self.cost:.12g}, final_time={self.final_time:.9g}{c}, "
             f"nodes={self.t.size}, states={self.state_names}, controls={self.control_names})"
         )
 
@@ -207,8 +211,10 @@ def solve(problem: Problem, *, schedule: Optional[str] = None, guess: Any = None
     from the guess first, the continuation runs only where that fails.
 
     Raises :class:`ProblemError` for a problem that cannot be read, :class:`SolverError`
-    when the solver cannot start, ``TypeError`` for an unknown setting. A run that stops
-    returns its last converged solution with ``success`` False.
+    when the solver cannot start, ``TypeError`` for an unknown setting, ``ValueError`` for
+    an invalid setting value or schedule, ``KeyboardInterrupt`` on Ctrl-C (checked between
+    continuation steps). A run that stops returns its last converged solution with
+    ``success`` False and its ``c`` below 1.
     """
     name, text, fmt, base = _source(problem)
     _check_schedule(schedule)

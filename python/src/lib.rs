@@ -184,7 +184,7 @@ macro_rules! overlay_reader {
                         let hint = pontryagin::ocp::suggest::suggest(&key, SettingsOverlay::KEYS.iter().copied())
                             .map_or_else(String::new, |s| format!("; did you mean `{s}`?"));
                         return Err(PyTypeError::new_err(format!(
-                            "unknown setting `{key}`{hint} (the settings are: {}, and schedule, guess)", SettingsOverlay::KEYS.join(", ")
+                            "unknown setting `{key}`{hint} (the settings are the [solver] keys: {})", SettingsOverlay::KEYS.join(", ")
                         )));
                     }
                 }
@@ -325,7 +325,7 @@ fn guess_of(ocp: &Ocp, given: Option<&Bound<'_, PyAny>>, file: Option<GuessSpec>
             return guess_from_dict(d).map(Some);
         }
         let path: std::path::PathBuf = g.extract().map_err(|_| PyTypeError::new_err("guess must be a Solution, or the path of a CSV table"))?;
-        return read_guess_csv(&path).map(Some).map_err(|e| SolverError::new_err(format!("guess {e}")));
+        return read_guess_csv(&path).map(Some).map_err(|e| SolverError::new_err(format!("guess: {e}")));
     }
     match file {
         Some(GuessSpec::Table { path }) => read_guess_csv(&path).map(Some).map_err(|e| SolverError::new_err(format!("[guess] {e}"))),

@@ -4,7 +4,10 @@ comparisons run (built by `cargo build --release` when it is not there yet)."""
 import os
 import pathlib
 import subprocess
-import tomllib
+try:
+    import tomllib  # Python >= 3.11
+except ModuleNotFoundError:  # Python 3.9, 3.10: the same module from PyPI
+    import tomli as tomllib
 
 import pytest
 

@@ -43,7 +43,7 @@ def test_one_link_from_python_equals_the_cli(cli, tmp_path):
 
 def test_a_dict_and_a_toml_string_are_the_same_problem():
     text = ONE_LINK.read_text()
-    import tomllib
+    from conftest import tomllib
 
     a = pontryagin.solve(text)
     b = pontryagin.solve(tomllib.loads(text))

@@ -146,7 +146,8 @@ pub fn run(opts: &PlotOptions) -> Result<ExitCode> {
     if !opts.quiet {
         let panels: usize = summary.rows.iter().map(Vec::len).sum();
         let series: Vec<String> = summary.series.iter().map(|(l, n)| format!("{l} ({n} points)")).collect();
-        outln!("wrote {}: {panels} panels in {} rows; {}", out.display(), summary.rows.len(), series.join(", "))?;
+        let png = if opts.png { format!(" and {}", out.with_extension("png").display()) } else { String::new() };
+        outln!("wrote {}{png}: {panels} panels in {} rows; {}", out.display(), summary.rows.len(), series.join(", "))?;
     }
     Ok(ExitCode::SUCCESS)
 }

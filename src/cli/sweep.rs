@@ -1,5 +1,6 @@
 //! `pontryagin sweep FILE --vary NAME=start:stop:count [--vary ...] [--workers N]`: solve a
-//! family of problems that differ in constants or fixed boundary values, in parallel, each
+//! family of problems that differ in constants, fixed boundary values or a fixed `tf`, in
+//! parallel, each
 //! point from its solved neighbour (`pontryagin::sweep`); write sweep.csv, sweep.json,
 //! points/ and sweep.svg (`pontryagin::report::sweep`). Exit status 0 only when every point
 //! converged.
@@ -71,7 +72,12 @@ pub fn run(opts: &SweepOptions) -> Result<ExitCode> {
     let settings = super::run_settings(&opts.solver.overlay(), &file_solver)?;
     if let Some(name) = &opts.schedule {
         if ocp.homotopy.schedule(name).is_none() {
-            anyhow::bail!("{}: no homotopy schedule named `{name}`", file.display());
+            let known: Vec<&str> = ocp.homotopy.schedules.iter().map(|s| s.name.as_str()).collect();
+            anyhow::bail!(
+                "{}: no homotopy schedule named `{name}` (the file has: {})",
+                file.display(),
+                if known.is_empty() { "none".to_owned() } else { known.join(", ") }
+            );
         }
     }
     let out = opts.out.clone().unwrap_or_else(|| {
@@ -95,7 +101,7 @@ pub fn run(opts: &SweepOptions) -> Result<ExitCode> {
     install_interrupt_handler();
     let options = LibOptions { workers: opts.workers, warm_start: !opts.cold };
     let schedule = ScheduleChoice::from_flag(opts.schedule.as_deref());
-    let result = sweep(&ocp, &settings, &schedule, &axes, &options, Some(&progress)).map_err(|e| anyhow::anyhow!("{}: --vary {e}", file.display()))?;
+    let result = sweep(&ocp, &settings, &schedule, &axes, &options, Some(&progress)).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
     if let Some(bar) = &progress.bar {
         bar.finish_and_clear();
     }
@@ -119,7 +125,11 @@ pub fn run(opts: &SweepOptions) -> Result<ExitCode> {
             summary.wall_time_s,
             summary.solves_per_second
         );
-        for r in summary.rows.iter().filter(|r| r.status != "converged") {
+        let skipped: Vec<usize> = summary.rows.iter().filter(|r| r.status == "skipped").map(|r| r.index).collect();
+        if !skipped.is_empty() {
+            text.push_str(&format!("  interrupted: {} points skipped (not solved)\n", skipped.len()));
+        }
+        for r in summary.rows.iter().filter(|r| r.status != "converged" && r.status != "skipped") {
             let at: Vec<String> = r.values.iter().map(|(n, v)| format!("{n} = {v}")).collect();
             text.push_str(&format!("  point {} ({}): {}{}\n", r.index, at.join(", "), r.status, r.message.as_ref().map_or_else(String::new, |m| format!(": {m}"))));
         }

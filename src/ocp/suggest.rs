@@ -21,7 +21,9 @@ pub fn edit_distance(a: &str, b: &str) -> usize {
 
 /// The candidate closest to `name`, if it is close enough to be a plausible typo: distance
 /// at most `max(1, len/3)` (the rule of thumb rustc uses for its suggestions), 0 for a
-/// one-letter name; a difference in case only always counts. Ties go to the first candidate.
+/// one-letter name; a difference in case only always counts. Ties go to the name first in
+/// alphabetical order (callers pass names in hash order, so the suggestion stays the same
+/// from run to run).
 #[must_use]
 pub fn suggest<'a, I>(name: &str, candidates: I) -> Option<String>
 where
@@ -38,7 +40,7 @@ where
         let d = edit_distance(name, cand);
         // a case-only difference is always worth suggesting
         let d = if cand.eq_ignore_ascii_case(name) { 0 } else { d };
-        if d <= limit && best.is_none_or(|(bd, _)| d < bd) {
+        if d <= limit && best.is_none_or(|(bd, bc)| (d, cand) < (bd, bc)) {
             best = Some((d, cand));
         }
     }
@@ -48,6 +50,12 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ties_go_to_the_first_name_in_alphabetical_order() {
+        assert_eq!(suggest("x3", ["x2", "x1"]).as_deref(), Some("x1"));
+        assert_eq!(suggest("x3", ["x1", "x2"]).as_deref(), Some("x1"));
+    }
 
     #[test]
     fn distances() {

@@ -41,7 +41,8 @@ pub struct SweepRow {
     pub parameters: BTreeMap<String, f64>,
     /// The largest constraint violation (NaN without a solution).
     pub max_violation: f64,
-    /// Converged homotopy steps (0 for a point solved at once from its guess).
+    /// Converged homotopy steps (1 for a point solved at once from its guess; 0 without a
+    /// solution).
     pub homotopy_steps: usize,
     /// The point whose solution was the guess; `None`: the problem's own start.
     pub warm_from: Option<usize>,
@@ -147,6 +148,7 @@ impl SweepSummary {
 
 /// Writes `sweep.csv`: `index`, one column per axis, `status`, `cost`, `final_time`, `c`, one
 /// column per parameter, `max_violation`, `homotopy_steps`, `warm_from` (empty for none),
+/// `warm_path` (empty without a guess),
 /// `worker`, `wall_time_s`, `message`. Numbers as in every CSV of the crate (`{:?}`).
 fn write_csv(path: &Path, summary: &SweepSummary) -> std::io::Result<()> {
     let params: Vec<String> = summary.rows.iter().flat_map(|r| r.parameters.keys().cloned()).collect::<std::collections::BTreeSet<_>>().into_iter().collect();
@@ -155,7 +157,7 @@ fn write_csv(path: &Path, summary: &SweepSummary) -> std::io::Result<()> {
     header.extend(summary.axes.iter().map(|(n, _)| n.clone()));
     header.extend(["status", "cost", "final_time", "c"].map(String::from));
     header.extend(params.iter().cloned());
-    header.extend(["max_violation", "homotopy_steps", "warm_from", "worker", "wall_time_s", "message"].map(String::from));
+    header.extend(["max_violation", "homotopy_steps", "warm_from", "warm_path", "worker", "wall_time_s", "message"].map(String::from));
     w.write_record(&header)?;
     for r in &summary.rows {
         let mut rec = vec![r.index.to_string()];
@@ -166,6 +168,7 @@ fn write_csv(path: &Path, summary: &SweepSummary) -> std::io::Result<()> {
             format!("{:?}", r.max_violation),
             r.homotopy_steps.to_string(),
             r.warm_from.map_or_else(String::new, |i| i.to_string()),
+            r.warm_path.unwrap_or_default().to_owned(),
             r.worker.to_string(),
             format!("{:?}", r.wall_time_s),
             r.message.clone().unwrap_or_default(),
