@@ -227,19 +227,9 @@ fn draw_panel(
         .x_label_area_size(px(36))
         .y_label_area_size(px(52))
         .build_cartesian_2d(x0..x1, y0..y1)?;
-    chart
-        .configure_mesh()
-        .x_desc("x (m)")
-        .y_desc("y (m)")
-        .x_label_formatter(&|v| tick_label(*v))
-        .y_label_formatter(&|v| tick_label(*v))
-        .light_line_style(RGBColor(240, 240, 240).stroke_width(px(1)))
-        .bold_line_style(RGBColor(220, 220, 220).stroke_width(px(1)))
-        .axis_style(BLACK.stroke_width(px(1)))
-        .set_all_tick_mark_size(px(5))
-        .label_style(("sans-serif", px(13)))
-        .axis_desc_style(("sans-serif", px(14)))
-        .draw()?;
+    let mut mesh = chart.configure_mesh();
+    super::plot::mesh_style(&mut mesh).x_desc("x (m)").y_desc("y (m)");
+    mesh.x_label_formatter(&|v| tick_label(*v)).y_label_formatter(&|v| tick_label(*v)).draw()?;
     let mut segments = 0;
     for &(k, m) in motions {
         let colour = MOTION_COLOURS[k % MOTION_COLOURS.len()];

@@ -347,6 +347,22 @@ fn final_styles(panel: &Panel) -> Vec<Option<(RGBColor, u32)>> {
 }
 
 #[cfg(feature = "plot")]
+/// The grid, axes, ticks and labels of every chart of the crate, in drawing units.
+pub(crate) fn mesh_style<'m, 'a, 'b, X, Y, DB>(mesh: &'m mut plotters::chart::MeshStyle<'a, 'b, X, Y, DB>) -> &'m mut plotters::chart::MeshStyle<'a, 'b, X, Y, DB>
+where
+    X: plotters::coord::ranged1d::Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+    Y: plotters::coord::ranged1d::Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+    DB: DrawingBackend,
+{
+    mesh.light_line_style(RGBColor(240, 240, 240).stroke_width(px(1)))
+        .bold_line_style(RGBColor(220, 220, 220).stroke_width(px(1)))
+        .axis_style(BLACK.stroke_width(px(1)))
+        .set_all_tick_mark_size(px(5))
+        .label_style(("sans-serif", px(13)))
+        .axis_desc_style(("sans-serif", px(14)))
+}
+
+#[cfg(feature = "plot")]
 /// The legend entries of a panel: its labelled bounds, then its labelled final curves.
 fn legend_entries(panel: &Panel) -> Vec<LegendEntry> {
     let mut entries: Vec<LegendEntry> = panel
@@ -394,19 +410,9 @@ fn draw_panel(area: &Area<'_>, panel: &Panel, legend_width: Option<u32>) -> Resu
         .x_label_area_size(px(36))
         .y_label_area_size(px(64))
         .build_cartesian_2d(x0..x1, y0..y1)?;
-    chart
-        .configure_mesh()
-        .x_desc(panel.x_label.as_str())
-        .y_desc(panel.y_label.as_str())
-        .light_line_style(RGBColor(240, 240, 240).stroke_width(px(1)))
-        .bold_line_style(RGBColor(220, 220, 220).stroke_width(px(1)))
-        .axis_style(BLACK.stroke_width(px(1)))
-        .set_all_tick_mark_size(px(5))
-        .label_style(("sans-serif", px(13)))
-        .axis_desc_style(("sans-serif", px(14)))
-        .x_label_formatter(&|v| tick_label(*v))
-        .y_label_formatter(&|v| tick_label(*v))
-        .draw()?;
+    let mut mesh = chart.configure_mesh();
+    mesh_style(&mut mesh).x_desc(panel.x_label.as_str()).y_desc(panel.y_label.as_str());
+    mesh.x_label_formatter(&|v| tick_label(*v)).y_label_formatter(&|v| tick_label(*v)).draw()?;
     for curve in panel.curves.iter().filter(|c| c.role == CurveRole::Intermediate) {
         chart.draw_series(LineSeries::new(finite_points(curve), INTERMEDIATE_GREY.stroke_width(px(1))))?;
     }

@@ -764,20 +764,9 @@ fn write_phase(
             .y_label_area_size(px(64))
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(|e| err(&e))?;
-        chart
-            .configure_mesh()
-            .x_desc(n1.as_str())
-            .y_desc(n2.as_str())
-            .x_label_formatter(&|v| super::plot::tick_label(*v))
-            .y_label_formatter(&|v| super::plot::tick_label(*v))
-            .light_line_style(RGBColor(240, 240, 240).stroke_width(px(1)))
-            .bold_line_style(RGBColor(220, 220, 220).stroke_width(px(1)))
-            .axis_style(BLACK.stroke_width(px(1)))
-            .set_all_tick_mark_size(px(5))
-            .label_style(("sans-serif", px(13)))
-            .axis_desc_style(("sans-serif", px(14)))
-            .draw()
-            .map_err(|e| err(&e))?;
+        let mut mesh = chart.configure_mesh();
+        super::plot::mesh_style(&mut mesh).x_desc(n1.as_str()).y_desc(n2.as_str());
+        mesh.x_label_formatter(&|v| super::plot::tick_label(*v)).y_label_formatter(&|v| super::plot::tick_label(*v)).draw().map_err(|e| err(&e))?;
         for s in inter {
             chart.draw_series(LineSeries::new(pts(s), GREY.stroke_width(px(1)))).map_err(|e| err(&e))?;
         }
