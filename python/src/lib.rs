@@ -549,6 +549,16 @@ fn point_result<'py>(py: Python<'py>, ocp: &Ocp, targets: &[sweeps::SweepTarget]
     Ok((row, sol))
 }
 
+/// The `(row, solution)` list of solved sweep points over the names `names`.
+fn point_results<'py>(py: Python<'py>, ocp: &Ocp, names: &[String], points: &[SweepPoint]) -> PyResult<Bound<'py, PyList>> {
+    let targets: Vec<_> = names.iter().map(|n| sweeps::target(ocp, n)).collect::<Result<_, _>>().map_err(problem_err)?;
+    let out = PyList::empty(py);
+    for p in points {
+        out.append(point_result(py, ocp, &targets, names, p)?)?;
+    }
+    Ok(out)
+}
+
 /// Solves a sweep on `workers` threads (0: one per core); returns the list of
 /// `(row, solution)` by grid index and the wall time.
 #[pyfunction]
@@ -572,12 +582,7 @@ fn sweep<'py>(
     let stop = StopFlag::default();
     let result = watch_signals(py, &stop, || sweeps::sweep(&ocp, &settings, &schedule, &axes, &options, Some(&stop)))?.map_err(problem_err)?;
     let names: Vec<String> = axes.iter().map(|a| a.name.clone()).collect();
-    let targets: Vec<_> = names.iter().map(|n| sweeps::target(&ocp, n)).collect::<Result<_, _>>().map_err(problem_err)?;
-    let out = PyList::empty(py);
-    for p in &result.points {
-        out.append(point_result(py, &ocp, &targets, &names, p)?)?;
-    }
-    Ok((out, result.workers, result.wall_time_s))
+    Ok((point_results(py, &ocp, &names, &result.points)?, result.workers, result.wall_time_s))
 }
 
 /// One worker's share of a sweep (`pontryagin::sweep::solve_points`): `points` as
@@ -601,12 +606,7 @@ fn solve_points<'py>(
     let Prepared { ocp, settings, schedule, .. } = prepare(name, text, format, base, schedule_name, kwargs)?;
     let stop = StopFlag::default();
     let solved = watch_signals(py, &stop, || sweeps::solve_points(&ocp, &settings, &schedule, &names, &points, warm_start, worker, Some(&stop)))?.map_err(problem_err)?;
-    let targets: Vec<_> = names.iter().map(|n| sweeps::target(&ocp, n)).collect::<Result<_, _>>().map_err(problem_err)?;
-    let out = PyList::empty(py);
-    for p in &solved {
-        out.append(point_result(py, &ocp, &targets, &names, p)?)?;
-    }
-    Ok(out)
+    point_results(py, &ocp, &names, &solved)
 }
 
 /// The extension module.

@@ -15,7 +15,7 @@ REPO = pathlib.Path(__file__).resolve().parents[2]
 EXAMPLES = REPO / "examples"
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def cli() -> pathlib.Path:
     """The release binary of this checkout."""
     target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target"))
