@@ -131,7 +131,11 @@ impl SweepSummary {
     #[must_use]
     pub fn new(ocp: &Ocp, sweep: &Sweep) -> Self {
         let names: Vec<String> = sweep.axes.iter().map(|a| a.name.clone()).collect();
-        let rows: Vec<SweepRow> = sweep.points.iter().map(|p| SweepRow::new(ocp, &names, p)).collect();
+        // Each row's status from the point's own problem (its bounds at its values), as
+        // the Python rows have it.
+        let targets: Option<Vec<_>> = names.iter().map(|n| crate::sweep::target(ocp, n).ok()).collect();
+        let own = |p: &SweepPoint| targets.as_ref().and_then(|t| crate::sweep::apply(ocp, t, &p.values).ok());
+        let rows: Vec<SweepRow> = sweep.points.iter().map(|p| SweepRow::new(&own(p).unwrap_or_else(|| ocp.clone()), &names, p)).collect();
         let converged = rows.iter().filter(|r| r.status == "converged").count();
         SweepSummary {
             problem: ocp.name.clone(),
