@@ -21,7 +21,7 @@ const VDP_FDA: f64 = 2.9538783579200;
 /// interior points.
 const ONE_LINK_SCOP: f64 = 2.1179548197;
 /// The same, penalty row (eps = 1e-3): the cost without the penalty integral 0.0191.
-const ONE_LINK_PENALTY: f64 = 2.1829676154;
+const ONE_LINK_PENALTY: f64 = 2.1829676171;
 
 fn out_dir(tag: &str) -> std::path::PathBuf {
     cli_common::out_dir("cli-solve", tag)

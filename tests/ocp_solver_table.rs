@@ -47,7 +47,7 @@ fn read(text: &str) -> ProblemFile {
 fn options_are_read_next_to_the_problem() {
     let text = vdp_with(
         "[solver]\ntol = 1e-7\nbc_tol = 1e-8\nmax_nodes = 5000\nmax_newton_iterations = 30\n\
-         max_newton_failures = 7\njump_width = 1e-2\ninitial_step = 0.05\nmin_step = 1e-6\nmax_step = 0.5\nmax_steps = 100\nscop_tol = 1e-4\n",
+         max_newton_failures = 7\njump_width = 1e-2\ninitial_step = 0.05\nmin_step = 1e-6\nmax_step = 0.5\nmax_steps = 100\npath_tol = 1e-4\nscop_tol = 1e-4\n",
     );
     let f = read(&text);
     let want = SettingsOverlay {
@@ -61,6 +61,7 @@ fn options_are_read_next_to_the_problem() {
         min_step: Some(1e-6),
         max_step: Some(0.5),
         max_steps: Some(100),
+        path_tol: Some(1e-4),
         scop_tol: Some(1e-4),
     };
     assert_eq!(f.solver, want);
@@ -77,6 +78,7 @@ fn options_are_read_next_to_the_problem() {
     assert_eq!(bvp.jump_width, 1e-2);
     let steps = &s.steps;
     assert_eq!((steps.initial_step, steps.min_step, steps.max_step, steps.max_steps), (0.05, 1e-6, 0.5, 100));
+    assert_eq!(steps.path_tol, 1e-4);
     assert_eq!(s.scop.tol, 1e-4);
     // and read back knob by knob
     assert_eq!(s.knob_values(), want);

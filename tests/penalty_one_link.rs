@@ -65,7 +65,7 @@ fn penalty_one_link_offset() {
 
 /// `pontryagin solve examples/one_link_penalty.toml`'s J (tests/cli_solve.rs,
 /// `ONE_LINK_PENALTY`): the problem's cost without the penalty integral.
-const CLI_J: f64 = 2.1829676154;
+const CLI_J: f64 = 2.1829676171;
 
 /// The library's solution of examples/one_link_penalty.toml reports what the CLI prints:
 /// the problem's own J as `cost` (not the penalized cost the continuation minimized),

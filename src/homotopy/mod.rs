@@ -131,6 +131,11 @@ pub trait Schedule {
     fn step(&self) -> Option<f64> {
         None
     }
+    /// Whether `v`, the value just proposed, is the schedule's last (solved at the full
+    /// tolerance by [`run_on_path`]). Default: no.
+    fn is_last(&self, _v: f64) -> bool {
+        false
+    }
 }
 
 /// The paper's fixed zero path: a list of values, stopping at the first failure.
@@ -166,6 +171,9 @@ impl Schedule for FixedSchedule {
         self.pos += 1;
         v
     }
+    fn is_last(&self, _v: f64) -> bool {
+        self.pos == self.values.len()
+    }
 }
 
 /// Spacing of a [`StepControl`] schedule (declared with the model's stages).
@@ -194,6 +202,10 @@ pub const DEFAULT_FAST_ITERATIONS: usize = 8;
 /// next step by [`DEFAULT_SHRINK`] (the step converged, but the path is bending). Below the
 /// BVP's per-mesh limit (`indirect::DEFAULT_MAX_NEWTON_ITERATIONS` = 20).
 pub const DEFAULT_SLOW_ITERATIONS: usize = 16;
+/// BVP tolerance of the homotopy steps before a stage's last: scipy's `solve_bvp` default
+/// `tol`. The one-link path at 1e-3, then its last step at 1e-6, takes a third of the time
+/// of the path at 1e-6, to the same cost (bench/README.md, "the tolerance along the path").
+pub const DEFAULT_PATH_TOL: f64 = 1e-3;
 /// Safety bound on attempted steps per stage.
 pub const DEFAULT_MAX_STEPS: usize = 400;
 
@@ -220,6 +232,22 @@ pub struct StepSettings {
     pub max_steps: usize,
     /// The predictor. Default [`Predictor::Secant`].
     pub predictor: Predictor,
+    /// BVP tolerance (`tol` and `bc_tol`) of the homotopy steps in `c` before a stage's
+    /// last, where it is looser than the solve's own (see [`StepSettings::path_settings`]
+    /// and [`run_on_path`]). Default [`DEFAULT_PATH_TOL`].
+    pub path_tol: f64,
+}
+
+impl StepSettings {
+    /// The BVP settings of the steps before a stage's last: `settings` with `tol` and
+    /// `bc_tol` raised to [`StepSettings::path_tol`] where they are tighter.
+    #[must_use]
+    pub fn path_settings(&self, settings: &BvpSettings) -> BvpSettings {
+        let mut s = settings.clone();
+        s.tol = s.tol.max(self.path_tol);
+        s.bc_tol = s.bc_tol.max(self.path_tol);
+        s
+    }
 }
 
 impl Default for StepSettings {
@@ -234,6 +262,7 @@ impl Default for StepSettings {
             slow_iterations: DEFAULT_SLOW_ITERATIONS,
             max_steps: DEFAULT_MAX_STEPS,
             predictor: Predictor::Secant,
+            path_tol: DEFAULT_PATH_TOL,
         }
     }
 }
@@ -382,6 +411,9 @@ impl Schedule for StepControl {
     }
     fn step(&self) -> Option<f64> {
         self.last_step.map(|h| h * self.span())
+    }
+    fn is_last(&self, v: f64) -> bool {
+        v == self.to
     }
 }
 
@@ -545,6 +577,45 @@ fn uses_secant(steps: &[ContinuationStep], schedule: &dyn Schedule) -> bool {
     matches!((schedule.predictor(), steps), (Predictor::Secant, [.., prev, last]) if prev.c != last.c)
 }
 
+/// `family` with its parameter set to `c`.
+fn family_at(family: &mut dyn Family, c: f64) -> &mut dyn Family {
+    family.set_c(c);
+    family
+}
+
+/// One solve of `family` at `c` (already set) from `g`, reported to the observers: the
+/// solution, its Newton iterations on the first mesh, and the family's diagnostic.
+fn solve_reported<'b, 'c>(
+    family: &dyn Family,
+    c: f64,
+    step: Option<f64>,
+    g: &BvpGuess,
+    settings: &BvpSettings,
+    mut observer: Option<&mut (dyn ContinuationObserver + 'c)>,
+    bvp_observer: Option<&mut (dyn BvpObserver + 'b)>,
+) -> Result<(BvpSolution, usize, Option<String>), BvpSetupError> {
+    let mut counter = FirstMeshCounter {
+        inner: bvp_observer,
+        iterations: 0,
+        stop: observer.as_deref(),
+    };
+    let FamilySolution { solution: sol, diagnostic } = family.solve(g, settings, Some(&mut counter))?;
+    let first = counter.iterations;
+    let report = StepReport {
+        value: c,
+        step,
+        newton_iterations: sol.stats.newton_iterations,
+        first_mesh_iterations: first,
+        nodes: sol.n_nodes(),
+        status: sol.status,
+    };
+    if let Some(o) = observer.as_deref_mut() {
+        o.on_step(c, &sol);
+        o.on_report(&report);
+    }
+    Ok((sol, first, diagnostic))
+}
+
 /// Counts the Newton iterations on the first mesh and forwards everything to `inner`.
 struct FirstMeshCounter<'a, 'b, 'c> {
     inner: Option<&'a mut (dyn BvpObserver + 'b)>,
@@ -592,6 +663,24 @@ pub fn run(
     schedule: &mut dyn Schedule,
     guess: &BvpGuess,
     settings: &BvpSettings,
+    observer: Option<&mut dyn ContinuationObserver>,
+    bvp_observer: Option<&mut dyn BvpObserver>,
+) -> Result<Continuation, BvpSetupError> {
+    run_on_path(family, schedule, guess, settings, settings, observer, bvp_observer)
+}
+
+/// [`run`] that solves the values before the schedule's last ([`Schedule::is_last`]) with
+/// `path` and the last with `settings`: the path's solutions only need to be close enough
+/// to predict the next one, and a looser tolerance keeps their meshes coarse.
+///
+/// # Errors
+/// A [`BvpSetupError`] (bad guess or settings).
+pub fn run_on_path(
+    family: &mut dyn Family,
+    schedule: &mut dyn Schedule,
+    guess: &BvpGuess,
+    settings: &BvpSettings,
+    path: &BvpSettings,
     mut observer: Option<&mut dyn ContinuationObserver>,
     mut bvp_observer: Option<&mut dyn BvpObserver>,
 ) -> Result<Continuation, BvpSetupError> {
@@ -601,37 +690,22 @@ pub fn run(
     let mut last_status = BvpStatus::Converged;
     let mut attempts = 0;
     let mut interrupted = false;
+    let mut on_path = (path.tol, path.bc_tol) != (settings.tol, settings.bc_tol);
     while let Some(c) = schedule.next(last.as_ref()) {
         if observer.as_deref().is_some_and(|o| o.interrupted()) {
             interrupted = true;
             break;
         }
-        family.set_c(c);
         let secant = uses_secant(&steps, schedule);
-        let mut attempt = |g: &BvpGuess| -> Result<(BvpSolution, usize, Option<String>), BvpSetupError> {
-            attempts += 1;
-            let mut counter = FirstMeshCounter {
-                inner: bvp_observer.as_deref_mut(),
-                iterations: 0,
-                stop: observer.as_deref(),
-            };
-            let FamilySolution { solution: sol, diagnostic } = family.solve(g, settings, Some(&mut counter))?;
-            let first = counter.iterations;
-            let report = StepReport {
-                value: c,
-                step: schedule.step(),
-                newton_iterations: sol.stats.newton_iterations,
-                first_mesh_iterations: first,
-                nodes: sol.n_nodes(),
-                status: sol.status,
-            };
-            if let Some(o) = observer.as_deref_mut() {
-                o.on_step(c, &sol);
-                o.on_report(&report);
-            }
-            Ok((sol, first, diagnostic))
+        let step_settings = if on_path { path } else { settings };
+        let polish = on_path && schedule.is_last(c);
+        let step = schedule.step();
+        let mut attempt = |g: &BvpGuess, settings: &BvpSettings| {
+            family.set_c(c);
+            solve_reported(&*family, c, step, g, settings, observer.as_deref_mut(), bvp_observer.as_deref_mut())
         };
-        let (mut sol, mut first, mut diagnostic) = attempt(&predict(&steps, guess, c, schedule))?;
+        attempts += 1;
+        let (mut sol, mut first, mut diagnostic) = attempt(&predict(&steps, guess, c, schedule), step_settings)?;
         if !sol.status.is_converged() && secant {
             // The secant extrapolates badly across a kink of the solution path (an active
             // arc that is born or ends between the last two values, where the path is only
@@ -640,7 +714,33 @@ pub fn run(
             // near c = 0.9959: the secant guess fails at every step down to the minimum,
             // the last solution converges at steps of 1e-4 and 5e-4.
             let last_sol = &steps[steps.len() - 1].solution;
-            (sol, first, diagnostic) = attempt(&BvpGuess::from_solution(last_sol))?;
+            attempts += 1;
+            (sol, first, diagnostic) = attempt(&BvpGuess::from_solution(last_sol), step_settings)?;
+        }
+        if polish && sol.status.is_converged() {
+            // The last value once more at the full tolerance, from its solution on the path.
+            (sol, _, diagnostic) = attempt(&BvpGuess::from_solution(&sol), settings)?;
+        }
+        if on_path && !sol.status.is_converged() {
+            // A hard stretch of the path: the rest of the stage at the full tolerance, from
+            // the last converged step solved again at it (the path's coarse meshes and
+            // rougher predictions fail where the full tolerance's do not: measured on the
+            // constrained two-link and brachistochrone problems).
+            on_path = false;
+            if let Some(last) = steps.last_mut() {
+                let (tight, _, _) = solve_reported(
+                    &*family_at(family, last.c),
+                    last.c,
+                    None,
+                    &BvpGuess::from_solution(&last.solution),
+                    settings,
+                    observer.as_deref_mut(),
+                    bvp_observer.as_deref_mut(),
+                )?;
+                if tight.status.is_converged() {
+                    last.solution = tight;
+                }
+            }
         }
         let ok = sol.status.is_converged();
         last_status = sol.status;

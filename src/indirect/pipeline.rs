@@ -270,6 +270,29 @@ pub fn solve_ocp(
     settings.validate()?;
     let _stale = crate::expr::take_range_error();
     let mut run = solve_ocp_once(ocp, settings, schedule, observer.as_mut().map(|o| &mut **o as &mut dyn SolveObserver))?;
+    // A run that stopped with the steps before each stage's last at the path tolerance:
+    // once more with every step at the full tolerance (finer meshes on the path; measured
+    // on the constrained two-link files, bench/README.md "the tolerance along the path").
+    let tight = settings.steps.path_settings(&settings.bvp);
+    let on_path = (tight.tol, tight.bc_tol) != (settings.bvp.tol, settings.bvp.bc_tol);
+    if on_path && matches!(run.status, RunStatus::Stopped { .. }) && run.stop != Some(StopReason::Interrupted) {
+        let mut full = settings.clone();
+        full.steps.path_tol = settings.bvp.tol.min(settings.bvp.bc_tol);
+        let mut again = solve_ocp_once(ocp, &full, schedule, observer.as_mut().map(|o| &mut **o as &mut dyn SolveObserver))?;
+        if again.status == RunStatus::Solved {
+            again.retried.push(format!(
+                "the continuation with its steps at the path tolerance {:e} stopped ({}); solved again with every step at tol {:e}",
+                settings.steps.path_tol,
+                match &run.status {
+                    RunStatus::Stopped { stage, parameter, failed_at, .. } => format!("stage {stage} in `{parameter}` at {failed_at}"),
+                    RunStatus::Solved => String::new(),
+                },
+                settings.bvp.tol
+            ));
+            again.attempts += run.attempts;
+            run = again;
+        }
+    }
     note_table_range(&mut run);
     // A free tf that ended on a bound the cost points away from (eq 29 makes either bound
     // a solution): once more from a guess inside the bounds.
@@ -436,6 +459,7 @@ pub(crate) fn run_stages(
 ) -> Result<StagesOutcome, BvpSetupError> {
     let bvp_settings = ind.settings.bvp.clone();
     let step_settings = ind.settings.steps;
+    let path_settings = step_settings.path_settings(&bvp_settings);
     let guess0 = start.cloned().unwrap_or_else(|| ind.zero_guess(ZERO_GUESS_NODES));
     let Some(sched) = sched else {
         ind.set_c(1.0);
@@ -508,14 +532,21 @@ pub(crate) fn run_stages(
             parameter: pname.clone(),
         };
         let cont = match &st.parameter {
-            ContinuationParameter::Homotopy => homotopy::run(
+            // The homotopy from the auxiliary problem: the steps before the last only
+            // predict the next one, at the path tolerance.
+            ContinuationParameter::Homotopy => homotopy::run_on_path(
                 ind,
                 schedule.as_mut(),
                 &guess,
                 &bvp_settings,
+                &path_settings,
                 Some(&mut so),
                 None,
             )?,
+            // A constant's stage drives a stiff limit (dt, a weight or a softness to 0),
+            // where coarse meshes lose the layers and Newton from them thrashes (measured:
+            // 189 iterations for the last dt step of van_der_pol at the path tolerance):
+            // every step at the full tolerance.
             ContinuationParameter::Constant(name) => homotopy::run(
                 &mut ConstantFamily::new(ind, name),
                 schedule.as_mut(),

@@ -212,6 +212,9 @@ impl SolveSettings {
         if s.max_steps == 0 {
             bad(&["max_steps"], "`max_steps` must be at least 1".to_owned());
         }
+        if !(positive(s.path_tol) && s.path_tol < 1.0) {
+            bad(&["path_tol"], format!("`path_tol` must be in (0, 1) (a relative residual), got {}", s.path_tol));
+        }
         if !positive(self.scop.tol) {
             bad(&["scop_tol"], format!("`scop_tol` must be finite and > 0, got {}", self.scop.tol));
         }

@@ -57,6 +57,9 @@ macro_rules! solver_knobs {
             max_step: f64 => steps.max_step;
             /// Attempted homotopy steps per stage before giving up.
             max_steps: usize => steps.max_steps;
+            /// BVP tolerance of the homotopy steps in c before a stage's last (which is solved at
+            /// it, then at tol), where looser than tol.
+            path_tol: f64 => steps.path_tol;
             /// SCOP feasibility tolerance on max g (state constraints with method = "scop").
             scop_tol: f64 => scop.tol;
         }
