@@ -577,6 +577,21 @@ fn uses_secant(steps: &[ContinuationStep], schedule: &dyn Schedule) -> bool {
     matches!((schedule.predictor(), steps), (Predictor::Secant, [.., prev, last]) if prev.c != last.c)
 }
 
+/// Growth of the mesh within one continuation step, at most: a step from a converged
+/// neighbour needs a similar mesh, and a corrector that keeps refining is failing. Measured
+/// on examples/two_link_tocp_constrained.toml: the failed step at c = 0.21 refined from 380
+/// to 92 098 nodes (46 s of the 60 s run) before it ended at `max_nodes`.
+pub const STEP_MESH_GROWTH: usize = 16;
+/// The nodes a continuation step may always use, whatever its start mesh.
+pub const STEP_MESH_FLOOR: usize = 1000;
+
+/// The node limit of a continuation step from a mesh of `nodes` nodes:
+/// `max(STEP_MESH_FLOOR, STEP_MESH_GROWTH * nodes)` (and at most the settings' own).
+#[must_use]
+pub fn step_mesh_cap(nodes: usize) -> usize {
+    STEP_MESH_FLOOR.max(STEP_MESH_GROWTH.saturating_mul(nodes))
+}
+
 /// `family` with its parameter set to `c`.
 fn family_at(family: &mut dyn Family, c: f64) -> &mut dyn Family {
     family.set_c(c);
@@ -700,8 +715,16 @@ pub fn run_on_path(
         let step_settings = if on_path { path } else { settings };
         let polish = on_path && schedule.is_last(c);
         let step = schedule.step();
+        let continued = !steps.is_empty();
         let mut attempt = |g: &BvpGuess, settings: &BvpSettings| {
             family.set_c(c);
+            let mut capped;
+            let mut settings = settings;
+            if continued {
+                capped = settings.clone();
+                capped.max_nodes = capped.max_nodes.min(step_mesh_cap(g.mesh.len()));
+                settings = &capped;
+            }
             solve_reported(&*family, c, step, g, settings, observer.as_deref_mut(), bvp_observer.as_deref_mut())
         };
         attempts += 1;
@@ -718,8 +741,18 @@ pub fn run_on_path(
             (sol, first, diagnostic) = attempt(&BvpGuess::from_solution(last_sol), step_settings)?;
         }
         if polish && sol.status.is_converged() {
-            // The last value once more at the full tolerance, from its solution on the path.
-            (sol, _, diagnostic) = attempt(&BvpGuess::from_solution(&sol), settings)?;
+            // The last value once more at the full tolerance, from its solution on the path
+            // (no mesh cap: the tighter tolerance needs more nodes).
+            family.set_c(c);
+            (sol, _, diagnostic) = solve_reported(
+                &*family,
+                c,
+                step,
+                &BvpGuess::from_solution(&sol),
+                settings,
+                observer.as_deref_mut(),
+                bvp_observer.as_deref_mut(),
+            )?;
         }
         if on_path && !sol.status.is_converged() {
             // A hard stretch of the path: the rest of the stage at the full tolerance, from
@@ -755,6 +788,11 @@ pub fn run_on_path(
         } else {
             failure = Some((c, sol.status, diagnostic));
         }
+    }
+    // A signal during the last solve ends it unconverged, and the schedule may then give
+    // up before the loop asks the observer: the run was interrupted all the same.
+    if failure.is_some() && observer.as_deref().is_some_and(|o| o.interrupted()) {
+        interrupted = true;
     }
     if let Some(s) = steps.last() {
         family.set_c(s.c);

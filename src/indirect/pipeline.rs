@@ -291,6 +291,10 @@ pub fn solve_ocp(
             ));
             again.attempts += run.attempts;
             run = again;
+        } else if again.stop == Some(StopReason::Interrupted) {
+            // Interrupted on the second run: the first run's last solution, as interrupted.
+            run.stop = again.stop;
+            run.attempts += again.attempts;
         }
     }
     note_table_range(&mut run);
