@@ -606,7 +606,7 @@ fn solve_reported<'b, 'c>(
     step: Option<f64>,
     g: &BvpGuess,
     settings: &BvpSettings,
-    mut observer: Option<&mut (dyn ContinuationObserver + 'c)>,
+    observer: Option<&mut (dyn ContinuationObserver + 'c)>,
     bvp_observer: Option<&mut (dyn BvpObserver + 'b)>,
 ) -> Result<(BvpSolution, usize, Option<String>), BvpSetupError> {
     let mut counter = FirstMeshCounter {
@@ -624,7 +624,7 @@ fn solve_reported<'b, 'c>(
         nodes: sol.n_nodes(),
         status: sol.status,
     };
-    if let Some(o) = observer.as_deref_mut() {
+    if let Some(o) = observer {
         o.on_step(c, &sol);
         o.on_report(&report);
     }
