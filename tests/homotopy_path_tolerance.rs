@@ -8,7 +8,8 @@
 
 use std::cell::{Cell, RefCell};
 
-use pontryagin::bvp::{BvpGuess, BvpObserver, BvpProblem, BvpSettings, BvpSetupError};
+use pontryagin::bvp::models::{self, ClosedForm};
+use pontryagin::bvp::{BvpGuess, BvpObserver, BvpSettings, BvpSetupError};
 use pontryagin::homotopy::{
     run_on_path, solve_problem, step_mesh_cap, ContinuationStatus, Family, FamilySolution, Spacing, StepControl,
     StepSettings, STEP_MESH_FLOOR, STEP_MESH_GROWTH,
@@ -24,10 +25,11 @@ struct Call {
     converged: bool,
 }
 
-/// Bratu's family in `c`; the first `fail_first` solves with `c > fail_from` report a
-/// failure (a hard stretch of the path); every call is recorded.
+/// Bratu's family in `c` (the library's model, `lambda = c`); the first `fail_first` solves
+/// with `c > fail_from` report a failure (a hard stretch of the path); every call is
+/// recorded.
 struct Bratu {
-    c: f64,
+    model: models::Bratu,
     fail_from: f64,
     fail_first: Cell<usize>,
     calls: RefCell<Vec<Call>>,
@@ -35,27 +37,14 @@ struct Bratu {
 
 impl Bratu {
     fn new(fail_from: f64, fail_first: usize) -> Self {
-        Bratu { c: 0.0, fail_from, fail_first: Cell::new(fail_first), calls: RefCell::new(Vec::new()) }
-    }
-}
-
-impl BvpProblem for Bratu {
-    fn n_states(&self) -> usize {
-        2
-    }
-    fn rhs(&self, _t: f64, _r: usize, y: &[f64], _p: &[f64], dy: &mut [f64]) {
-        dy[0] = y[1];
-        dy[1] = -self.c * y[0].exp();
-    }
-    fn bc(&self, ya: &[f64], yb: &[f64], _p: &[f64], res: &mut [f64]) {
-        res[0] = ya[0];
-        res[1] = yb[0];
+        let model = models::Bratu { lambda: 0.0, upper: false, analytic: true };
+        Bratu { model, fail_from, fail_first: Cell::new(fail_first), calls: RefCell::new(Vec::new()) }
     }
 }
 
 impl Family for Bratu {
     fn set_c(&mut self, c: f64) {
-        self.c = c;
+        self.model.lambda = c;
     }
     fn solve(
         &self,
@@ -63,13 +52,14 @@ impl Family for Bratu {
         settings: &BvpSettings,
         observer: Option<&mut dyn BvpObserver>,
     ) -> Result<FamilySolution, BvpSetupError> {
-        let mut out = solve_problem(self, guess, settings, observer)?;
-        if self.c > self.fail_from && self.fail_first.get() > 0 {
+        let c = self.model.lambda;
+        let mut out = solve_problem(&self.model, guess, settings, observer)?;
+        if c > self.fail_from && self.fail_first.get() > 0 {
             self.fail_first.set(self.fail_first.get() - 1);
             out.solution.status = pontryagin::bvp::BvpStatus::NotConverged;
         }
         self.calls.borrow_mut().push(Call {
-            c: self.c,
+            c,
             tol: settings.tol,
             max_nodes: settings.max_nodes,
             guess_nodes: guess.mesh.len(),
@@ -79,15 +69,11 @@ impl Family for Bratu {
     }
 }
 
-/// The lower branch at `t` for `c` (Newton on `th = sqrt(2c) cosh(th/4)` from 0).
+/// The lower branch at `t` for `c` (`models::Bratu`'s closed form).
 fn bratu_exact(c: f64, t: f64) -> f64 {
-    let mut th = 0.0_f64;
-    for _ in 0..50 {
-        let f = th - (2.0 * c).sqrt() * (th / 4.0).cosh();
-        let df = 1.0 - (2.0 * c).sqrt() * (th / 4.0).sinh() / 4.0;
-        th -= f / df;
-    }
-    -2.0 * (((t - 0.5) * th / 2.0).cosh() / (th / 4.0).cosh()).ln()
+    let mut y = [0.0; 2];
+    models::Bratu { lambda: c, upper: false, analytic: true }.exact(t, 0, &mut y);
+    y[0]
 }
 
 const TOL: f64 = 1e-8;
@@ -219,4 +205,30 @@ fn a_constant_stage_keeps_the_full_tolerance() {
     let (c_last, c_path) = c_steps.split_last().unwrap();
     assert!(c_path.iter().all(|s| s.solution.nodes * 4 < c_last.solution.nodes), "{:?}",
         c_steps.iter().map(|s| s.solution.nodes).collect::<Vec<_>>());
+}
+
+#[test]
+fn path_tol_outside_0_1_is_refused_by_name() {
+    for bad in [0.0, 1.0, -1e-3, f64::NAN] {
+        let mut s = pontryagin::indirect::SolveSettings::default();
+        s.steps.path_tol = bad;
+        let e = s.validate().expect_err("refused");
+        assert!(e.problems.iter().any(|p| p.keys == ["path_tol"] && p.message.contains("`path_tol` must be in (0, 1)")), "{bad}: {e:?}");
+    }
+}
+
+#[test]
+fn a_fixed_list_polishes_its_last_value_only() {
+    let (full, path) = settings();
+    for values in [&[1.0][..], &[0.0, 0.5, 1.0][..]] {
+        let mut fam = Bratu::new(f64::INFINITY, 0);
+        let mut sched = pontryagin::homotopy::FixedSchedule::new(values);
+        let cont = run_on_path(&mut fam, &mut sched, &zero_guess(), &full, &path, None, None).unwrap();
+        assert_eq!(cont.status, ContinuationStatus::Completed);
+        let got: Vec<(f64, f64)> = fam.calls.borrow().iter().map(|c| (c.c, c.tol)).collect();
+        let mut want: Vec<(f64, f64)> = values.iter().map(|&v| (v, PATH_TOL)).collect();
+        want.push((1.0, TOL));
+        assert_eq!(got, want);
+        assert!(cont.steps.last().unwrap().solution.max_residual <= TOL);
+    }
 }

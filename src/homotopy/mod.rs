@@ -706,6 +706,7 @@ pub fn run_on_path(
     let mut attempts = 0;
     let mut interrupted = false;
     let mut on_path = (path.tol, path.bc_tol) != (settings.tol, settings.bc_tol);
+    let mut uncapped = false;
     while let Some(c) = schedule.next(last.as_ref()) {
         if observer.as_deref().is_some_and(|o| o.interrupted()) {
             interrupted = true;
@@ -715,7 +716,7 @@ pub fn run_on_path(
         let step_settings = if on_path { path } else { settings };
         let polish = on_path && schedule.is_last(c);
         let step = schedule.step();
-        let continued = !steps.is_empty();
+        let continued = !steps.is_empty() && !std::mem::take(&mut uncapped);
         let mut attempt = |g: &BvpGuess, settings: &BvpSettings| {
             family.set_c(c);
             let mut capped;
@@ -740,7 +741,8 @@ pub fn run_on_path(
             attempts += 1;
             (sol, first, diagnostic) = attempt(&BvpGuess::from_solution(last_sol), step_settings)?;
         }
-        if polish && sol.status.is_converged() {
+        let stopping = observer.as_deref().is_some_and(|o| o.interrupted());
+        if polish && sol.status.is_converged() && !stopping {
             // The last value once more at the full tolerance, from its solution on the path
             // (no mesh cap: the tighter tolerance needs more nodes).
             family.set_c(c);
@@ -754,7 +756,7 @@ pub fn run_on_path(
                 bvp_observer.as_deref_mut(),
             )?;
         }
-        if on_path && !sol.status.is_converged() {
+        if on_path && !sol.status.is_converged() && !stopping {
             // A hard stretch of the path: the rest of the stage at the full tolerance, from
             // the last converged step solved again at it (the path's coarse meshes and
             // rougher predictions fail where the full tolerance's do not: measured on the
@@ -772,6 +774,9 @@ pub fn run_on_path(
                 )?;
                 if tight.status.is_converged() {
                     last.solution = tight;
+                } else {
+                    // The next step starts from the path's coarse mesh: no cap for it.
+                    uncapped = true;
                 }
             }
         }

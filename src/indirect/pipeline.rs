@@ -77,8 +77,9 @@ pub struct OcpRun {
     /// The solver's exact rewrites of the stated problem ([`crate::ocp::Ocp::prepare_plain`];
     /// empty: solved as stated). The solutions are in the stated problem's variables.
     pub rewrites: Vec<crate::ocp::PlainRewrite>,
-    /// What the solver ran once more after its certificate refuted a first result, one
-    /// sentence each (empty: nothing).
+    /// What the solver ran once more, one sentence each (empty: nothing): after its
+    /// certificate refuted a first result, or after a stage in `c` stopped at the path
+    /// tolerance.
     pub retried: Vec<String>,
     /// How the run used its guess ([`super::warm::solve_ocp_from`]; `None`: no guess).
     pub warm_start: Option<super::warm::WarmStartReport>,
@@ -270,30 +271,31 @@ pub fn solve_ocp(
     settings.validate()?;
     let _stale = crate::expr::take_range_error();
     let mut run = solve_ocp_once(ocp, settings, schedule, observer.as_mut().map(|o| &mut **o as &mut dyn SolveObserver))?;
-    // A run that stopped with the steps before each stage's last at the path tolerance:
-    // once more with every step at the full tolerance (finer meshes on the path; measured
-    // on the constrained two-link files, bench/README.md "the tolerance along the path").
-    let tight = settings.steps.path_settings(&settings.bvp);
-    let on_path = (tight.tol, tight.bc_tol) != (settings.bvp.tol, settings.bvp.bc_tol);
-    if on_path && matches!(run.status, RunStatus::Stopped { .. }) && run.stop != Some(StopReason::Interrupted) {
+    if stopped_on_path(&run, settings) {
         let mut full = settings.clone();
         full.steps.path_tol = settings.bvp.tol.min(settings.bvp.bc_tol);
         let mut again = solve_ocp_once(ocp, &full, schedule, observer.as_mut().map(|o| &mut **o as &mut dyn SolveObserver))?;
+        let first = match &run.status {
+            RunStatus::Stopped { stage, parameter, failed_at, .. } => format!("stage {stage} in `{parameter}` at {failed_at}"),
+            RunStatus::Solved => String::new(),
+        };
+        let tol = settings.bvp.tol;
         if again.status == RunStatus::Solved {
             again.retried.push(format!(
-                "the continuation with its steps at the path tolerance {:e} stopped ({}); solved again with every step at tol {:e}",
-                settings.steps.path_tol,
-                match &run.status {
-                    RunStatus::Stopped { stage, parameter, failed_at, .. } => format!("stage {stage} in `{parameter}` at {failed_at}"),
-                    RunStatus::Solved => String::new(),
-                },
-                settings.bvp.tol
+                "the continuation with its steps at the path tolerance {:e} stopped ({first}); solved again with every step at tol {tol:e}",
+                settings.steps.path_tol
             ));
             again.attempts += run.attempts;
             run = again;
-        } else if again.stop == Some(StopReason::Interrupted) {
-            // Interrupted on the second run: the first run's last solution, as interrupted.
-            run.stop = again.stop;
+        } else {
+            // Both stopped: the first run's last solution, with the second one's outcome.
+            run.retried.push(format!(
+                "solved again with every step at tol {tol:e} after stopping on the path ({first}): {}",
+                if again.stop == Some(StopReason::Interrupted) { "interrupted".to_owned() } else { "stopped too".to_owned() }
+            ));
+            if again.stop == Some(StopReason::Interrupted) {
+                run.stop = again.stop;
+            }
             run.attempts += again.attempts;
         }
     }
@@ -317,6 +319,18 @@ pub fn solve_ocp(
         }
     }
     Ok(run)
+}
+
+/// Whether `run` stopped in a stage in `c` that ran at the path tolerance
+/// ([`crate::homotopy::StepSettings::path_tol`] looser than `tol` or `bc_tol`), not on a
+/// signal: [`solve_ocp`] then solves once more with every step at `tol`. Not a single solve
+/// (no schedule), a constant's stage, or a rewritten problem (whose inner [`solve_ocp`]
+/// has retried already).
+fn stopped_on_path(run: &OcpRun, settings: &SolveSettings) -> bool {
+    let path = settings.steps.path_settings(&settings.bvp);
+    let on_path = (path.tol, path.bc_tol) != (settings.bvp.tol, settings.bvp.bc_tol);
+    let in_c = matches!(&run.status, RunStatus::Stopped { parameter, .. } if parameter == "c");
+    on_path && in_c && run.schedule.is_some() && run.rewrites.is_empty() && run.stop != Some(StopReason::Interrupted)
 }
 
 /// A stopped run's diagnostic names a table evaluated outside its data range, if one was

@@ -578,7 +578,18 @@ fn run_schedule(
     let sched = find_schedule(ocp, schedule).map_err(ScopError::UnknownSchedule)?;
     check_stages(ind, sched)?;
     let mut count = 0;
-    let out = run_stages(ind, sched, None, None, &mut |_, _, _, _, _| count += 1)?;
+    let mut out = run_stages(ind, sched, None, None, &mut |_, _, _, _, _| count += 1)?;
+    let path = ind.settings.steps.path_settings(&ind.settings.bvp);
+    let in_c = matches!(&out.status, RunStatus::Stopped { parameter, .. } if parameter == "c");
+    if in_c && sched.is_some() && (path.tol, path.bc_tol) != (ind.settings.bvp.tol, ind.settings.bvp.bc_tol) {
+        // Stopped on the path: once more with every step at tol (as `solve_ocp`).
+        let keep = ind.settings.steps.path_tol;
+        ind.settings.steps.path_tol = ind.settings.bvp.tol.min(ind.settings.bvp.bc_tol);
+        count = 0;
+        let again = run_stages(ind, sched, None, None, &mut |_, _, _, _, _| count += 1);
+        ind.settings.steps.path_tol = keep;
+        out = again?;
+    }
     Ok((out.status, count, out.last))
 }
 
