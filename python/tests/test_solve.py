@@ -158,7 +158,7 @@ def test_ctrl_c_stops_a_solve_with_keyboard_interrupt():
     threading.Timer(0.5, _thread.interrupt_main).start()
     start = time.perf_counter()
     with pytest.raises(KeyboardInterrupt):
-        pontryagin.solve(EXAMPLES / "zoo" / "cartpole_swing_up.toml")  # about 15 s when left alone
+        pontryagin.solve(EXAMPLES / "two_link_tocp_constrained.toml")  # about 18 s when left alone
     assert time.perf_counter() - start < 8
 
 

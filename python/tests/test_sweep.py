@@ -105,5 +105,5 @@ def test_ctrl_c_stops_a_sweep_after_the_points_under_way(problem):
     threading.Timer(0.5, _thread.interrupt_main).start()
     start = time.perf_counter()
     with pytest.raises(KeyboardInterrupt):
-        pontryagin.sweep(problem, {"x2max": np.linspace(0.3, 0.6, 40)}, workers=1, warm_start=False)  # about 7 s whole
+        pontryagin.sweep(problem, {"x2max": np.linspace(0.3, 0.6, 40)}, workers=1, warm_start=False)  # about 2 s whole
     assert time.perf_counter() - start < 3
