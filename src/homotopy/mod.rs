@@ -15,7 +15,9 @@
 //!
 //! Steps are measured in the schedule's coordinate `s(v)`: `v` itself ([`Spacing::Linear`])
 //! or `ln v` ([`Spacing::Logarithmic`], for a `dt` over decades), as a fraction of the
-//! stage's length `|s(to) - s(from)|`. [`run`] keeps every converged step.
+//! stage's length `|s(to) - s(from)|`. [`run`] keeps every converged step;
+//! [`run_on_path`] solves the values before the last at a looser path tolerance. A step
+//! after the first may grow its mesh at most [`STEP_MESH_GROWTH`]-fold.
 
 use crate::bvp::{
     solve, BvpGuess, BvpObserver, BvpProblem, BvpSettings, BvpSetupError, BvpSolution, BvpStatus,
