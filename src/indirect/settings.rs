@@ -213,7 +213,7 @@ impl SolveSettings {
             bad(&["max_steps"], "`max_steps` must be at least 1".to_owned());
         }
         if !(positive(s.path_tol) && s.path_tol < 1.0) {
-            bad(&["path_tol"], format!("`path_tol` must be in (0, 1) (a relative residual), got {}", s.path_tol));
+            bad(&["path_tol"], format!("`path_tol` must be in (0, 1) (a BVP tolerance; a value <= tol solves every step at tol), got {}", s.path_tol));
         }
         if !positive(self.scop.tol) {
             bad(&["scop_tol"], format!("`scop_tol` must be finite and > 0, got {}", self.scop.tol));
