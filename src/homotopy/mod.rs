@@ -250,6 +250,18 @@ impl StepSettings {
         s.bc_tol = s.bc_tol.max(self.path_tol);
         s
     }
+
+    /// Whether [`StepSettings::path_settings`] of `settings` is looser than `settings`.
+    #[must_use]
+    pub fn loosens(&self, settings: &BvpSettings) -> bool {
+        self.path_tol > settings.tol.min(settings.bc_tol)
+    }
+
+    /// The `path_tol` that solves every step at `settings`' own tolerance.
+    #[must_use]
+    pub fn every_step_at_tol(settings: &BvpSettings) -> f64 {
+        settings.tol.min(settings.bc_tol)
+    }
 }
 
 impl Default for StepSettings {

@@ -5,7 +5,7 @@ use super::settings::{ScheduleChoice, SolveSettings};
 use super::{Indirect, IndirectError, OcpSolution};
 use crate::bvp::{BvpGuess, BvpObserver, BvpSettings, BvpSetupError, BvpSolution, BvpStatus};
 use crate::homotopy::{
-    self, ContinuationObserver, Family, FamilySolution, FixedSchedule, Schedule, Spacing, StepControl, StepReport,
+    self, ContinuationObserver, Family, FamilySolution, FixedSchedule, Schedule, Spacing, StepControl, StepReport, StepSettings,
     StopReason,
 };
 use crate::ocp::SettingsError;
@@ -273,7 +273,7 @@ pub fn solve_ocp(
     let mut run = solve_ocp_once(ocp, settings, schedule, observer.as_mut().map(|o| &mut **o as &mut dyn SolveObserver))?;
     if stopped_on_path(&run, settings) {
         let mut full = settings.clone();
-        full.steps.path_tol = settings.bvp.tol.min(settings.bvp.bc_tol);
+        full.steps.path_tol = StepSettings::every_step_at_tol(&settings.bvp);
         let mut again = solve_ocp_once(ocp, &full, schedule, observer.as_mut().map(|o| &mut **o as &mut dyn SolveObserver))?;
         let first = match &run.status {
             RunStatus::Stopped { stage, parameter, failed_at, .. } => format!("stage {stage} in `{parameter}` at {failed_at}"),
@@ -327,8 +327,7 @@ pub fn solve_ocp(
 /// (no schedule), a constant's stage, or a rewritten problem (whose inner [`solve_ocp`]
 /// has retried already).
 fn stopped_on_path(run: &OcpRun, settings: &SolveSettings) -> bool {
-    let path = settings.steps.path_settings(&settings.bvp);
-    let on_path = (path.tol, path.bc_tol) != (settings.bvp.tol, settings.bvp.bc_tol);
+    let on_path = settings.steps.loosens(&settings.bvp);
     let in_c = matches!(&run.status, RunStatus::Stopped { parameter, .. } if parameter == "c");
     on_path && in_c && run.schedule.is_some() && run.rewrites.is_empty() && run.stop != Some(StopReason::Interrupted)
 }

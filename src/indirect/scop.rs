@@ -579,12 +579,11 @@ fn run_schedule(
     check_stages(ind, sched)?;
     let mut count = 0;
     let mut out = run_stages(ind, sched, None, None, &mut |_, _, _, _, _| count += 1)?;
-    let path = ind.settings.steps.path_settings(&ind.settings.bvp);
     let in_c = matches!(&out.status, RunStatus::Stopped { parameter, .. } if parameter == "c");
-    if in_c && sched.is_some() && (path.tol, path.bc_tol) != (ind.settings.bvp.tol, ind.settings.bvp.bc_tol) {
+    if in_c && sched.is_some() && ind.settings.steps.loosens(&ind.settings.bvp) {
         // Stopped on the path: once more with every step at tol (as `solve_ocp`).
         let keep = ind.settings.steps.path_tol;
-        ind.settings.steps.path_tol = ind.settings.bvp.tol.min(ind.settings.bvp.bc_tol);
+        ind.settings.steps.path_tol = crate::homotopy::StepSettings::every_step_at_tol(&ind.settings.bvp);
         count = 0;
         let again = run_stages(ind, sched, None, None, &mut |_, _, _, _, _| count += 1);
         ind.settings.steps.path_tol = keep;
